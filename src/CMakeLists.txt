@@ -1,0 +1,35 @@
+# afada_core: everything that does not need SUMO (maps, topology, time, channel,
+# cells, monitors, experiments). Most tests link only this.
+add_library(afada_core
+  core/ids.cpp
+  core/rng.cpp
+  core/input_error.cpp
+  core/grid_map.cpp
+  core/topology.cpp
+  core/event_queue.cpp
+  core/channel.cpp
+  core/output_files.cpp
+  cells/routing_table.cpp
+  cells/connection_detector.cpp
+  cells/cell.cpp
+  cells/cell_network.cpp
+  monitors/routing_checker.cpp
+  monitors/convergence_tracker.cpp
+  experiments/scripted_event.cpp
+  experiments/routing_run.cpp
+  experiments/routing_report.cpp
+)
+target_include_directories(afada_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(afada_core
+  PUBLIC Boost::graph fmt::fmt nlohmann_json::nlohmann_json
+  PRIVATE afada_options)
+
+# afada_sumo: the SUMO adapter, the only code that links libsumo.
+if(AFADA_WITH_SUMO)
+  add_library(afada_sumo sumo/sumo_session.cpp)
+  target_link_libraries(afada_sumo PUBLIC afada_core SUMO::libsumocpp PRIVATE afada_options)
+endif()
+
+add_executable(afada app/main.cpp app/routing_command.cpp)
+target_link_libraries(afada PRIVATE afada_core CLI11::CLI11 afada_options)
+target_compile_definitions(afada PRIVATE AFADA_VERSION="${PROJECT_VERSION}")

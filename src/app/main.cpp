@@ -1,0 +1,28 @@
+// The `afada` command line: thin wiring from subcommands to the library.
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include <iostream>
+
+#include "app/routing_command.hpp"
+#include "core/input_error.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"afada: cells that map the floor and guide map-less vehicles (AFADA), coupled to SUMO"};
+  app.set_version_flag("--version", std::string("afada ") + AFADA_VERSION);
+  app.require_subcommand(1);
+  int exit_code = 0;
+  afada::add_routing_command(app, exit_code);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const afada::InputError& e) {
+    std::cerr << "afada: error: " << e.what() << '\n';
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "afada: error: " << e.what() << '\n';
+    return 1;
+  }
+  return exit_code;
+}

@@ -1,0 +1,147 @@
+#include "app/routing_command.hpp"
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+
+#include "core/input_error.hpp"
+#include "core/output_files.hpp"
+#include "core/topology.hpp"
+#include "experiments/routing_report.hpp"
+
+namespace afada {
+
+namespace {
+
+struct RoutingOptions {
+  std::string map_file;
+  std::uint64_t seed = 1;
+  double until_s = -1.0;  // < 0: auto
+  std::vector<std::string> add, remove, crash, recover;
+  double loss = 0.0;
+  double duplication = 0.0;
+  double latency_s = ChannelParams{}.latency_s;
+  double jitter_s = 0.0;
+  int max_diameter = 0;
+  bool corrupt = false;
+  std::string recovery = "keep";
+  double routing_period_s = 2.0;
+  double heartbeat_period_s = 3.0;
+  double heartbeat_timeout_s = 10.0;
+  std::string dump_tables;
+  std::string json;
+  bool quiet = false;
+};
+
+RoutingRunConfig build_config(const RoutingOptions& o, const GridMap& map) {
+  RoutingRunConfig c;
+  auto& n = c.network;
+  n.seed = o.seed;
+  n.channel = {o.latency_s, o.jitter_s, o.loss, o.duplication};
+  n.max_diameter = static_cast<std::uint16_t>(o.max_diameter);
+  n.corrupt_start = o.corrupt;
+  n.recovery = o.recovery == "empty" ? RecoveryState::Empty
+               : o.recovery == "corrupt" ? RecoveryState::Corrupt
+                                         : RecoveryState::Keep;
+  n.routing_period_s = o.routing_period_s;
+  n.heartbeat_period_s = o.heartbeat_period_s;
+  n.heartbeat_timeout_s = o.heartbeat_timeout_s;
+  const std::string source = "command line";
+  std::vector<ScriptedEvent> events;
+  auto parse_all = [&](const std::vector<std::string>& texts, ScriptedEvent::Kind k) {
+    for (const auto& t : texts) events.push_back(parse_scripted_event(k, t, source));
+  };
+  parse_all(o.add, ScriptedEvent::Kind::Add);
+  parse_all(o.remove, ScriptedEvent::Kind::Remove);
+  parse_all(o.crash, ScriptedEvent::Kind::Crash);
+  parse_all(o.recover, ScriptedEvent::Kind::Recover);
+  c.events = validate_events(map, std::move(events), source);
+  if (o.until_s >= 0.0) {
+    c.until_s = o.until_s;
+    if (!c.events.empty() && c.events.back().t_s > o.until_s) {
+      throw InputError(source, 0, fmt::format("--until {}: a scripted event happens later, at t = {} s", o.until_s,
+                                              c.events.back().t_s));
+    }
+  }
+  if (n.heartbeat_timeout_s <= n.heartbeat_period_s) {
+    throw InputError(source, 0, fmt::format("--heartbeat-timeout {} must be longer than --heartbeat-period {}",
+                                            n.heartbeat_timeout_s, n.heartbeat_period_s));
+  }
+  return c;
+}
+
+int run_routing(const RoutingOptions& o) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  const GridMap map = GridMap::read(o.map_file);
+  RoutingRunConfig config = build_config(o, map);
+  if (!o.json.empty()) OutputFiles::check_writable_folder(o.json, "--json");
+  if (!o.dump_tables.empty()) OutputFiles::check_writable_folder(o.dump_tables, "--dump-tables");
+
+  const MapStats stats = Topology(map).stats();
+  RoutingRun run(map, stats, std::move(config));
+  const bool show_progress = !o.quiet && isatty(STDERR_FILENO) != 0;
+  run.run([&](double now, double horizon) {
+    if (show_progress) std::fprintf(stderr, "\r  simulated %.0f s of at most %.0f s ", now, horizon);
+  });
+  if (show_progress) std::fprintf(stderr, "\r%60s\r", "");
+
+  RoutingReportInfo info;
+  info.map_file = o.map_file;
+  info.max_diameter_defaulted = o.max_diameter == 0;
+  info.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  OutputFiles out;
+  if (!o.json.empty()) out.add(o.json, routing_report(run, info).dump(2) + "\n");
+  if (!o.dump_tables.empty()) out.add(o.dump_tables, routing_tables_csv(run.network()));
+  out.commit();
+  if (!o.quiet) std::cout << routing_summary(run, info);
+  return 0;
+}
+
+}  // namespace
+
+void add_routing_command(CLI::App& app, int& exit_code) {
+  auto o = std::make_shared<RoutingOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "routing", "Run the cells' self-stabilizing routing (Algorithm 1) on a map and measure convergence");
+  cmd->add_option("MAP", o->map_file, "movingai .map or afada map file")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--seed", o->seed, "master seed of the run")->capture_default_str();
+  cmd->add_option("--until", o->until_s,
+                  "simulated seconds to run; default: until the tables have been correct for two rounds after "
+                  "the last event (with a cap of timeout + (3D + 10) rounds)");
+  cmd->add_option("--add", o->add, "add a cell at X,Y at time T, written X,Y@T (repeatable)");
+  cmd->add_option("--remove", o->remove, "remove the cell at X,Y at time T: X,Y@T (repeatable)");
+  cmd->add_option("--crash", o->crash, "crash the cell at X,Y at time T: X,Y@T (repeatable)");
+  cmd->add_option("--recover", o->recover, "recover the crashed cell at X,Y at time T: X,Y@T (repeatable)");
+  cmd->add_option("--loss", o->loss, "probability that a message is lost")
+      ->check(CLI::Range(0.0, 1.0))->capture_default_str();
+  cmd->add_option("--duplication", o->duplication, "probability that a message is delivered twice")
+      ->check(CLI::Range(0.0, 1.0))->capture_default_str();
+  cmd->add_option("--latency", o->latency_s, "fixed one-way message delay, seconds")
+      ->check(CLI::Range(0.0, 60.0))->capture_default_str();
+  cmd->add_option("--latency-jitter", o->jitter_s, "extra delay, uniform in [0, S] seconds (reorders messages)")
+      ->check(CLI::Range(0.0, 60.0))->capture_default_str();
+  cmd->add_option("--max-diameter", o->max_diameter,
+                  "D of Algorithm 1: entries >= D are ignored; default 2 * (map diameter) + 2")
+      ->check(CLI::Range(1, 65534));
+  cmd->add_flag("--corrupt", o->corrupt,
+                "start every cell from random garbage tables (including ids that hold no cell)");
+  cmd->add_option("--recovery-state", o->recovery, "what a crashed cell keeps when it recovers")
+      ->check(CLI::IsMember({"keep", "empty", "corrupt"}))->capture_default_str();
+  cmd->add_option("--routing-period", o->routing_period_s, "seconds between a cell's broadcasts")
+      ->check(CLI::Range(0.001, 3600.0))->capture_default_str();
+  cmd->add_option("--heartbeat-period", o->heartbeat_period_s, "seconds between heartbeats")
+      ->check(CLI::Range(0.001, 3600.0))->capture_default_str();
+  cmd->add_option("--heartbeat-timeout", o->heartbeat_timeout_s, "silence after which a neighbour is dropped")
+      ->check(CLI::Range(0.001, 36000.0))->capture_default_str();
+  cmd->add_option("--dump-tables", o->dump_tables,
+                  "write the final tables as CSV (cell_x,cell_y,dest_x,dest_y,dist,next_x,next_y)");
+  cmd->add_option("--json", o->json, "write the JSON report here");
+  cmd->add_flag("-q,--quiet", o->quiet, "print nothing but errors");
+  cmd->callback([o, &exit_code] { exit_code = run_routing(*o); });
+}
+
+}  // namespace afada

@@ -1,0 +1,124 @@
+#include "cells/cell.hpp"
+
+namespace afada {
+
+namespace {
+constexpr std::size_t kHeaderBytes = 8;
+constexpr std::size_t kEntryBytes = 6;
+}  // namespace
+
+std::size_t wire_bytes(const CellMessage& m) {
+  if (const auto* r = std::get_if<RoutingMessage>(&m)) return kHeaderBytes + kEntryBytes * r->table->entries;
+  return kHeaderBytes;
+}
+
+Cell::Cell(const CellConfig& config, CellEnvironment& env, VersionCounter& versions)
+    : config_(config), env_(env), versions_(versions),
+      table_(config.id, config.key_count, config.max_diameter, versions),
+      detector_(config.heartbeat_timeout) {}
+
+SimTime Cell::next_aligned(SimDuration phase, SimDuration period) const {
+  const SimTime now = env_.now();
+  if (now <= phase) return phase;
+  const auto k = (now - phase + period - SimDuration{1}) / period;
+  return phase + k * period;
+}
+
+void Cell::start() {
+  env_.set_timer(id(), next_aligned(config_.routing_phase, config_.routing_period), TimerKind::RoutingRound,
+                 Direction::North);
+  env_.set_timer(id(), next_aligned(config_.heartbeat_phase, config_.heartbeat_period), TimerKind::Heartbeat,
+                 Direction::North);
+  // A freshly (re)started cell greets its neighbours at once (physical detection
+  // told it they are there; the greeting lets them hear it).
+  heartbeat_round();
+}
+
+void Cell::on_timer(TimerKind kind, Direction port) {
+  switch (kind) {
+    case TimerKind::RoutingRound:
+      routing_round();
+      env_.set_timer(id(), env_.now() + config_.routing_period, TimerKind::RoutingRound, port);
+      break;
+    case TimerKind::Heartbeat:
+      heartbeat_round();
+      env_.set_timer(id(), env_.now() + config_.heartbeat_period, TimerKind::Heartbeat, port);
+      break;
+    case TimerKind::HeartbeatTimeout:
+      apply(port, detector_.check(port, env_.now()));
+      break;
+  }
+}
+
+// Algorithm 1: broadcast dist_i (line 2), then rebuild it from the latest tables of
+// the current neighbours (lines 3-8).
+void Cell::routing_round() {
+  ++rounds_;
+  for (Direction p : kDirections) {
+    if (detector_.is_up(p)) env_.send(id(), p, RoutingMessage{table_.published()});
+  }
+  PortInputs inputs{};
+  for (Direction p : kDirections) {
+    if (detector_.is_up(p) && config_.may_route_via[index(p)]) inputs[index(p)] = latest_[index(p)];
+  }
+  if (table_.recompute(inputs)) env_.table_changed(id());
+}
+
+void Cell::heartbeat_round() {
+  for (Direction p : kDirections) {
+    if (detector_.is_physical(p)) env_.send(id(), p, HeartbeatMessage{});
+  }
+}
+
+void Cell::apply(Direction port, const ConnectionDetector::Change& change) {
+  if (change.check_at) env_.set_timer(id(), *change.check_at, TimerKind::HeartbeatTimeout, port);
+  // A neighbour that is no longer current contributes nothing until it is heard
+  // again and sends a fresh table.
+  if (change.port_changed && !detector_.is_up(port)) latest_[index(port)] = nullptr;
+}
+
+void Cell::on_message(Direction from, const CellMessage& message) {
+  apply(from, detector_.heard(from, env_.now()));
+  if (const auto* r = std::get_if<RoutingMessage>(&message)) {
+    if (detector_.is_up(from)) latest_[index(from)] = r->table;
+  }
+}
+
+void Cell::on_physical_connect(Direction port) {
+  detector_.physical_connect(port);
+  latest_[index(port)] = nullptr;
+}
+
+void Cell::on_physical_disconnect(Direction port) {
+  detector_.physical_disconnect(port);
+  latest_[index(port)] = nullptr;
+}
+
+void Cell::corrupt(Rng& rng) {
+  table_.corrupt(rng);
+  detector_.assume_up(env_.now());
+  for (Direction p : kDirections) {
+    latest_[index(p)] = detector_.is_physical(p)
+                            ? RoutingTable::garbage_snapshot(config_.key_count, config_.max_diameter, versions_, rng)
+                            : nullptr;
+  }
+  env_.table_changed(id());
+}
+
+void Cell::recover(RecoveryState what, Rng& rng) {
+  detector_.restart();
+  switch (what) {
+    case RecoveryState::Keep: break;
+    case RecoveryState::Empty:
+      table_.reset_empty();
+      latest_ = {};
+      break;
+    case RecoveryState::Corrupt:
+      corrupt(rng);
+      detector_.restart();
+      break;
+  }
+  env_.table_changed(id());
+}
+
+}  // namespace afada

@@ -1,0 +1,89 @@
+// The physical floor: which cells are plugged in and which have crashed, the links
+// between adjacent cells, and the channel the cells talk over. It is the world's
+// truth that monitors read; the cells themselves only see their messages.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <vector>
+
+#include "cells/cell.hpp"
+#include "core/channel.hpp"
+#include "core/event_queue.hpp"
+#include "core/grid_map.hpp"
+
+namespace afada {
+
+struct CellNetworkParams {
+  double routing_period_s = 2.0;     // Algorithm 1 period (the prototype's 2 s)
+  double heartbeat_period_s = 3.0;   // the prototype's 3 s
+  double heartbeat_timeout_s = 10.0; // the prototype's 10 s
+  std::uint16_t max_diameter = 0;    // D; 0 = default_max_diameter(map)
+  ChannelParams channel;
+  bool corrupt_start = false;        // boot every cell with garbage state
+  RecoveryState recovery = RecoveryState::Keep;  // what a crashed cell keeps
+  std::uint64_t seed = 1;
+};
+
+// D when none is given: twice the map's diameter plus 2, so that routes around
+// removed cells up to twice the original diameter stay representable while stale
+// entries still die out in O(diameter) rounds. At least 4, at most 65534.
+std::uint16_t default_max_diameter(int map_diameter);
+
+class CellNetwork final : public CellEnvironment {
+ public:
+  CellNetwork(const GridMap& map, const CellNetworkParams& params, EventQueue& queue);
+  CellNetwork(const CellNetwork&) = delete;
+  CellNetwork& operator=(const CellNetwork&) = delete;
+
+  // Powers on every cell of the map at the current time.
+  void boot();
+  // Run-time changes (the scripted events). Preconditions are checked by the caller.
+  void add_cell(Position p);
+  void remove_cell(Position p);
+  void crash_cell(Position p);
+  void recover_cell(Position p);
+
+  // Physical truth.
+  bool is_present(CellId id) const { return cells_[id.value] != nullptr; }
+  bool is_crashed(CellId id) const { return crashed_[id.value]; }
+  bool is_live(CellId id) const { return is_present(id) && !is_crashed(id); }
+  std::vector<bool> live_mask() const;
+  const Cell* cell(CellId id) const { return cells_[id.value].get(); }
+
+  const GridMap& map() const { return map_; }
+  const CellNetworkParams& params() const { return params_; }
+  std::uint16_t max_diameter() const { return max_diameter_; }
+  const Channel& channel() const { return channel_; }
+  std::uint64_t table_changes() const { return table_changes_; }
+
+  // Called after a live cell's dist or next changed (for monitors).
+  void set_table_observer(std::function<void(CellId)> observer) { observer_ = std::move(observer); }
+
+  // CellEnvironment
+  SimTime now() const override { return queue_.now(); }
+  void send(CellId from, Direction port, CellMessage message) override;
+  void set_timer(CellId owner, SimTime at, TimerKind kind, Direction port) override;
+  void table_changed(CellId cell) override;
+
+ private:
+  CellConfig config_for(Position p) const;
+  void plug_in(Position p);
+  std::optional<CellId> neighbour(Position p, Direction d) const;
+
+  const GridMap& map_;
+  CellNetworkParams params_;
+  std::uint16_t max_diameter_;
+  EventQueue& queue_;
+  Channel channel_;
+  VersionCounter versions_;
+  Rng state_rng_;  // garbage for corrupted states
+  std::vector<std::unique_ptr<Cell>> cells_;  // indexed by CellId; null = no cell
+  std::vector<bool> crashed_;
+  std::vector<std::uint32_t> link_epoch_;  // bumped when the cell is plugged in or out
+  std::vector<std::uint32_t> run_epoch_;   // bumped at every (re)start, crash, removal
+  std::function<void(CellId)> observer_;
+  std::uint64_t table_changes_ = 0;
+};
+
+}  // namespace afada

@@ -1,0 +1,60 @@
+// The message channel between adjacent cells: latency (fixed plus uniform jitter),
+// loss and duplication, drawn from one seeded stream, with counts and bytes per
+// message kind. Whether the receiver is still there when a message arrives is the
+// caller's business (the physical world knows, the channel does not).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <string_view>
+
+#include "core/event_queue.hpp"
+#include "core/rng.hpp"
+
+namespace afada {
+
+struct ChannelParams {
+  double latency_s = 0.005;      // fixed part of the one-way delay; a serial link is fast
+  double latency_jitter_s = 0.0; // extra delay, uniform in [0, jitter]; > 0 lets messages overtake
+  double loss = 0.0;             // probability that a message is lost
+  double duplication = 0.0;      // probability that a message is delivered twice
+};
+
+enum class MessageKind : std::uint8_t { Heartbeat = 0, RoutingTable = 1 };
+inline constexpr std::size_t kMessageKindCount = 2;
+std::string_view message_kind_name(MessageKind k);
+
+struct MessageCounts {
+  std::uint64_t sent = 0;        // handed to the channel
+  std::uint64_t lost = 0;        // dropped by the loss model
+  std::uint64_t duplicated = 0;  // extra copies made by the duplication model
+  std::uint64_t delivered = 0;   // handed to a live receiver
+  std::uint64_t undeliverable = 0;  // arrived at a removed or crashed cell
+  std::uint64_t bytes_sent = 0;  // wire bytes of `sent` (see docs/messages.md)
+};
+
+class Channel {
+ public:
+  // `deliver` is called at arrival time and returns whether a live receiver took it.
+  using Deliver = std::function<bool()>;
+
+  Channel(EventQueue& queue, const ChannelParams& params, std::uint64_t seed);
+
+  void send(MessageKind kind, std::size_t wire_bytes, Deliver deliver);
+
+  const ChannelParams& params() const { return params_; }
+  const MessageCounts& counts(MessageKind k) const { return counts_[static_cast<std::size_t>(k)]; }
+  MessageCounts total() const;
+
+ private:
+  SimDuration draw_latency();
+  void schedule_delivery(MessageKind kind, const Deliver& deliver);
+
+  EventQueue& queue_;
+  ChannelParams params_;
+  Rng rng_;
+  std::array<MessageCounts, kMessageKindCount> counts_{};
+};
+
+}  // namespace afada

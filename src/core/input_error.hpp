@@ -1,0 +1,23 @@
+// The one error type for bad user input (maps, scenarios, options): it names the
+// source, the line where there is one, and what was expected.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+
+namespace afada {
+
+class InputError : public std::runtime_error {
+ public:
+  // `line` is 1-based; 0 when the problem has no line (e.g. a command-line option).
+  InputError(std::string source, int line, const std::string& message);
+
+  const std::string& source() const { return source_; }
+  int line() const { return line_; }
+
+ private:
+  std::string source_;
+  int line_;
+};
+
+}  // namespace afada

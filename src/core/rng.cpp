@@ -1,0 +1,27 @@
+#include "core/rng.hpp"
+
+namespace afada {
+
+namespace {
+std::uint64_t splitmix64(std::uint64_t x) {
+  x += 0x9E3779B97F4A7C15ULL;
+  x = (x ^ (x >> 30U)) * 0xBF58476D1CE4E5B9ULL;
+  x = (x ^ (x >> 27U)) * 0x94D049BB133111EBULL;
+  return x ^ (x >> 31U);
+}
+}  // namespace
+
+std::uint64_t derive_seed(std::uint64_t master, StreamPurpose purpose, std::uint64_t index) {
+  std::uint64_t h = splitmix64(master);
+  h = splitmix64(h ^ static_cast<std::uint64_t>(purpose));
+  return splitmix64(h ^ index);
+}
+
+std::uint64_t Rng::below(std::uint64_t n) {
+  const std::uint64_t limit = UINT64_MAX - UINT64_MAX % n;
+  std::uint64_t r = engine_();
+  while (r >= limit) r = engine_();
+  return r % n;
+}
+
+}  // namespace afada

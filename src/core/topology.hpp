@@ -1,0 +1,57 @@
+// The move graph over the cells that are present: a Boost.Graph directed graph with
+// an edge i -> j for every move GridMap::can_move allows. Used for ground truth
+// (BFS distances, diameter), never by the cells themselves.
+#pragma once
+
+#include <boost/graph/adjacency_list.hpp>
+
+#include <cstdint>
+#include <vector>
+
+#include "core/grid_map.hpp"
+
+namespace afada {
+
+using MoveGraph = boost::adjacency_list<boost::vecS, boost::vecS, boost::directedS>;
+
+// Size figures of a map's own cells, computed once per run.
+struct MapStats {
+  std::size_t cells = 0;
+  std::size_t links = 0;  // unordered pairs of adjacent cells
+  std::size_t moves = 0;  // directed edges of the move graph
+  int diameter = 0;
+};
+
+class Topology {
+ public:
+  // `present[id]` says whether the slot currently holds a working cell; empty means
+  // "exactly the map's cells".
+  explicit Topology(const GridMap& map, const std::vector<bool>& present = {});
+
+  const MoveGraph& graph() const { return graph_; }
+  std::size_t vertex_count() const { return cells_.size(); }
+  std::size_t move_count() const { return boost::num_edges(graph_); }
+  // Unordered pairs of adjacent present cells: the communication links.
+  std::size_t link_count() const { return links_; }
+
+  // Vertex index of a cell, or -1 when the slot is not present.
+  std::int64_t vertex_of(CellId id) const { return vertex_of_[id.value]; }
+  CellId cell_of(std::size_t vertex) const { return cells_[vertex]; }
+
+  // Hop distances from `source` to every slot (indexed by CellId); -1 when
+  // unreachable or not present.
+  std::vector<std::int32_t> distances_from(CellId source) const;
+
+  // Largest finite shortest-path length between any two cells (0 for <= 1 cell).
+  int diameter() const;
+
+  MapStats stats() const { return {vertex_count(), link_count(), move_count(), diameter()}; }
+
+ private:
+  MoveGraph graph_;
+  std::vector<CellId> cells_;
+  std::vector<std::int64_t> vertex_of_;
+  std::size_t links_ = 0;
+};
+
+}  // namespace afada

@@ -1,0 +1,83 @@
+#include "experiments/routing_run.hpp"
+
+#include <algorithm>
+
+namespace afada {
+
+RoutingRunConfig with_defaults(RoutingRunConfig config, const MapStats& stats) {
+  if (config.network.max_diameter == 0) config.network.max_diameter = default_max_diameter(stats.diameter);
+  return config;
+}
+
+RoutingRun::RoutingRun(const GridMap& map, const MapStats& stats, RoutingRunConfig config)
+    : map_(map), stats_(stats), config_(with_defaults(std::move(config), stats)), network_(map_, config_.network, queue_), tracker_(network_) {
+  network_.set_table_observer([this](CellId c) { tracker_.table_changed(c); });
+}
+
+double RoutingRun::auto_until_cap_s() const {
+  const double last = config_.events.empty() ? 0.0 : config_.events.back().t_s;
+  const auto& p = config_.network;
+  // Stale entries grow by at least one every two rounds until they reach D.
+  return last + p.heartbeat_timeout_s + (3.0 * network_.max_diameter() + 10.0) * p.routing_period_s;
+}
+
+// Records the convergence time of the window that is ending, for all its outcomes.
+void RoutingRun::close_window() {
+  std::optional<double> after;
+  if (auto since = tracker_.converged_since()) after = to_seconds(*since) - outcomes_[window_start_].t_s;
+  for (std::size_t i = window_start_; i < outcomes_.size(); ++i) outcomes_[i].converged_after_s = after;
+}
+
+void RoutingRun::apply_group(std::size_t first, std::size_t last) {
+  close_window();
+  window_start_ = outcomes_.size();
+  for (std::size_t i = first; i < last; ++i) {
+    const ScriptedEvent& e = config_.events[i];
+    switch (e.kind) {
+      case ScriptedEvent::Kind::Add: network_.add_cell(e.cell); break;
+      case ScriptedEvent::Kind::Remove: network_.remove_cell(e.cell); break;
+      case ScriptedEvent::Kind::Crash: network_.crash_cell(e.cell); break;
+      case ScriptedEvent::Kind::Recover: network_.recover_cell(e.cell); break;
+    }
+  }
+  tracker_.topology_changed();
+  for (std::size_t i = first; i < last; ++i) {
+    const ScriptedEvent& e = config_.events[i];
+    outcomes_.push_back({std::string(kind_name(e.kind)), e.cell, e.t_s, tracker_.checker().live_cells().size(),
+                         tracker_.checker().live_diameter(), std::nullopt});
+  }
+}
+
+bool RoutingRun::settled() const {
+  const auto since = tracker_.converged_since();
+  if (!since) return false;
+  const auto& p = config_.network;
+  const double margin = 2.0 * p.routing_period_s + p.channel.latency_s + p.channel.latency_jitter_s;
+  return to_seconds(queue_.now() - *since) >= margin;
+}
+
+void RoutingRun::run(const std::function<void(double, double)>& progress) {
+  network_.boot();
+  tracker_.topology_changed();
+  outcomes_.push_back({"start", std::nullopt, 0.0, tracker_.checker().live_cells().size(),
+                       tracker_.checker().live_diameter(), std::nullopt});
+  // Events at one instant form one group: one change of the live graph.
+  const auto& ev = config_.events;
+  for (std::size_t i = 0; i < ev.size();) {
+    std::size_t j = i;
+    while (j < ev.size() && ev[j].t_s == ev[i].t_s) ++j;
+    queue_.schedule_at(from_seconds(ev[i].t_s), [this, i, j] { apply_group(i, j); });
+    i = j;
+  }
+  const double last_event = ev.empty() ? 0.0 : ev.back().t_s;
+  const double horizon = config_.until_s.value_or(auto_until_cap_s());
+  const SimDuration chunk = from_seconds(config_.network.routing_period_s);
+  while (queue_.now() < from_seconds(horizon)) {
+    queue_.run_until(std::min(queue_.now() + chunk, from_seconds(horizon)));
+    if (progress) progress(end_time_s(), horizon);
+    if (!config_.until_s && end_time_s() >= last_event && settled()) break;
+  }
+  close_window();
+}
+
+}  // namespace afada

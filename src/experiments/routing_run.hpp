@@ -1,0 +1,74 @@
+// One routing experiment: boot the cells of a map, apply scripted topology changes,
+// and measure, for the start and every change, the simulated time until all tables
+// equal ground truth (the routing checker), plus message counts.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "cells/cell_network.hpp"
+#include "core/topology.hpp"
+#include "core/event_queue.hpp"
+#include "experiments/scripted_event.hpp"
+#include "monitors/convergence_tracker.hpp"
+
+namespace afada {
+
+struct RoutingRunConfig {
+  CellNetworkParams network;
+  std::vector<ScriptedEvent> events;  // validated (validate_events)
+  // Stop time; none = stop once the tables have been correct for two periods after
+  // the last event, or at auto_until_cap_s() if they never are.
+  std::optional<double> until_s;
+};
+
+// The config with its defaults filled in from the map (D when 0).
+RoutingRunConfig with_defaults(RoutingRunConfig config, const MapStats& stats);
+
+struct EventOutcome {
+  std::string kind;               // "start", "add", "remove", "crash", "recover"
+  std::optional<Position> cell;   // none for "start"
+  double t_s = 0.0;
+  std::size_t live_cells = 0;     // after the change
+  int live_diameter = 0;          // of the live move graph after the change
+  std::optional<double> converged_after_s;  // none: not converged before the next change / the end
+};
+
+class RoutingRun {
+ public:
+  // `stats` are the map's own figures (Topology(map).stats()).
+  RoutingRun(const GridMap& map, const MapStats& stats, RoutingRunConfig config);
+
+  // `progress(now_s, horizon_s)` is called about once per simulated routing period.
+  void run(const std::function<void(double, double)>& progress = {});
+
+  const GridMap& map() const { return map_; }
+  const MapStats& map_stats() const { return stats_; }
+  const RoutingRunConfig& config() const { return config_; }
+  const CellNetwork& network() const { return network_; }
+  const ConvergenceTracker& tracker() const { return tracker_; }
+  const std::vector<EventOutcome>& outcomes() const { return outcomes_; }
+  double end_time_s() const { return to_seconds(queue_.now()); }
+  std::uint64_t events_executed() const { return queue_.executed(); }
+  // The hard stop of an automatic run.
+  double auto_until_cap_s() const;
+
+ private:
+  void apply_group(std::size_t first, std::size_t last);
+  void close_window();
+  bool settled() const;
+
+  const GridMap& map_;
+  MapStats stats_;
+  RoutingRunConfig config_;
+  EventQueue queue_;
+  CellNetwork network_;
+  ConvergenceTracker tracker_;
+  std::vector<EventOutcome> outcomes_;
+  std::size_t window_start_ = 0;  // first outcome of the current window
+};
+
+}  // namespace afada

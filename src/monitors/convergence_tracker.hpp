@@ -1,0 +1,41 @@
+// Watches a CellNetwork and tells when every live cell's tables equal ground truth
+// (RoutingChecker): re-checks a cell whenever its tables change, and every cell
+// when the live graph changes. Convergence time = the last instant the number of
+// wrong cells dropped to zero.
+#pragma once
+
+#include <optional>
+#include <vector>
+
+#include "cells/cell_network.hpp"
+#include "monitors/routing_checker.hpp"
+
+namespace afada {
+
+class ConvergenceTracker {
+ public:
+  explicit ConvergenceTracker(const CellNetwork& network);
+
+  // The live graph changed (boot, add, remove, crash, recover).
+  void topology_changed();
+  void table_changed(CellId cell);
+
+  bool converged() const { return wrong_count_ == 0; }
+  std::size_t wrong_cells() const { return wrong_count_; }
+  // When the tables last became all correct, if they are now.
+  std::optional<SimTime> converged_since() const { return converged() ? converged_since_ : std::nullopt; }
+  const RoutingChecker& checker() const { return checker_; }
+  // The first wrong cell's problem, for diagnostics.
+  std::optional<std::string> first_error() const;
+
+ private:
+  void recheck(CellId cell);
+
+  const CellNetwork& network_;
+  RoutingChecker checker_;
+  std::vector<bool> wrong_;
+  std::size_t wrong_count_ = 0;
+  std::optional<SimTime> converged_since_;
+};
+
+}  // namespace afada

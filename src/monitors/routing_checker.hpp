@@ -1,0 +1,49 @@
+// Ground truth for routing, independent of the routing code: BFS distances on the
+// live move graph (Boost.Graph), truncated at D as Algorithm 1 keeps no entry for a
+// cell more than D hops away, and a verdict on one cell's tables:
+//   dist_i[k] = bfs(i, k) for every id k (absent where bfs is undefined or > D), and
+//   next_i[k] is a live neighbour j with i -> j allowed and bfs(j, k) = bfs(i, k) - 1
+//   (the paper's next-hop property, checked against ground truth, not j's table).
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/grid_map.hpp"
+
+namespace afada {
+
+class RoutingChecker {
+ public:
+  RoutingChecker(const GridMap& map, std::uint16_t max_diameter);
+
+  // Recomputes ground truth for the cells marked live (indexed by CellId).
+  void set_live_cells(const std::vector<bool>& live);
+
+  // Why a cell's tables are wrong, or nullopt when they are right.
+  std::optional<std::string> find_error(CellId cell, const std::vector<std::uint16_t>& dist,
+                                        const std::vector<std::uint8_t>& next) const;
+  bool is_correct(CellId cell, const std::vector<std::uint16_t>& dist,
+                  const std::vector<std::uint8_t>& next) const {
+    return !find_error(cell, dist, next).has_value();
+  }
+
+  // Truth for one pair: hops, or -1 when unreachable / beyond D / not live.
+  int expected(CellId from, CellId to) const;
+  const std::vector<CellId>& live_cells() const { return live_cells_; }
+  int live_diameter() const { return live_diameter_; }  // untruncated
+
+ private:
+  static constexpr std::uint16_t kUnreachable = 0xFFFF;
+  const GridMap& map_;
+  std::uint16_t max_diameter_;
+  std::vector<bool> live_;
+  std::vector<CellId> live_cells_;
+  std::vector<std::int64_t> row_of_;        // CellId -> row in expected_, -1 if not live
+  std::vector<std::uint16_t> expected_;     // row * slot_count + k
+  int live_diameter_ = 0;
+};
+
+}  // namespace afada
