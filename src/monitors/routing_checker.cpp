@@ -16,7 +16,7 @@ constexpr std::uint16_t kStoredAbsent = 0xFFFF;
 }  // namespace
 
 RoutingChecker::RoutingChecker(const GridMap& map, std::uint16_t max_diameter)
-    : map_(map), max_diameter_(max_diameter) {}
+    : map_(map), max_diameter_(max_diameter), row_of_(map.slot_count(), -1) {}
 
 void RoutingChecker::set_live_cells(const std::vector<bool>& live) {
   live_ = live;

@@ -1,0 +1,107 @@
+// Routing kernels (Google Benchmark): one Algorithm 1 round, a round in which no
+// input changed, and full convergence from empty on open grids, with memory per
+// cell. Figures, not pass/fail: see README "Performance".
+#include <benchmark/benchmark.h>
+
+#include <fstream>
+#include <unistd.h>
+
+#include "cells/cell_network.hpp"
+#include "monitors/routing_checker.hpp"
+
+namespace afada {
+namespace {
+
+std::size_t resident_bytes() {
+  std::ifstream statm("/proc/self/statm");
+  std::size_t pages = 0;
+  std::size_t resident = 0;
+  statm >> pages >> resident;
+  return resident * static_cast<std::size_t>(sysconf(_SC_PAGESIZE));
+}
+
+struct OpenFloor {
+  explicit OpenFloor(int side)
+      : map(GridMap::open_grid(side, side)), net(map, params(side), queue) { net.boot(); }
+  static CellNetworkParams params(int side) {
+    CellNetworkParams p;
+    p.max_diameter = static_cast<std::uint16_t>(4 * side);  // = default 2 * diameter + 2, without the BFS
+    return p;
+  }
+  // Runs whole rounds until no table changed for two rounds; returns simulated s.
+  double converge() {
+    std::uint64_t last = ~0ULL;
+    int quiet = 0;
+    while (quiet < 2) {
+      queue.run_until(queue.now() + from_seconds(2.0));
+      quiet = net.table_changes() == last ? quiet + 1 : 0;
+      last = net.table_changes();
+    }
+    return to_seconds(queue.now());
+  }
+  std::size_t table_bytes() const {
+    std::size_t b = 0;
+    for (std::uint32_t v = 0; v < map.slot_count(); ++v) b += net.cell(CellId{v})->routing().memory_bytes();
+    return b;
+  }
+  GridMap map;
+  EventQueue queue;
+  CellNetwork net;
+};
+
+void BM_ConvergeFromEmpty(benchmark::State& state) {
+  const int side = static_cast<int>(state.range(0));
+  double sim_s = 0;
+  std::size_t rss = 0;
+  std::size_t table = 0;
+  for (auto _ : state) {
+    const std::size_t before = resident_bytes();
+    OpenFloor f(side);
+    sim_s = f.converge();
+    rss = resident_bytes() - before;
+    table = f.table_bytes();
+    state.PauseTiming();
+    // Not timed: the result must be right, or the figure means nothing.
+    RoutingChecker check(f.map, f.net.max_diameter());
+    check.set_live_cells(f.net.live_mask());
+    for (std::uint32_t v = 0; v < f.map.slot_count(); ++v) {
+      const RoutingTable& t = f.net.cell(CellId{v})->routing();
+      if (!check.is_correct(CellId{v}, t.dist_array(), t.next_array())) state.SkipWithError("tables not correct");
+    }
+    state.ResumeTiming();
+  }
+  const double cells = static_cast<double>(side) * side;
+  state.counters["cells"] = cells;
+  state.counters["sim_s_to_quiet"] = sim_s;
+  state.counters["table_bytes_per_cell"] = static_cast<double>(table) / cells;
+  state.counters["rss_bytes_per_cell"] = static_cast<double>(rss) / cells;
+}
+BENCHMARK(BM_ConvergeFromEmpty)->Arg(32)->Arg(64)->Arg(100)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+// One round of every cell while the tables are still growing (the first rounds).
+void BM_RoundWhileConverging(benchmark::State& state) {
+  const int side = static_cast<int>(state.range(0));
+  OpenFloor f(side);
+  f.queue.run_until(from_seconds(2.0 * side / 2));  // half way: every round changes most tables
+  for (auto _ : state) f.queue.run_until(f.queue.now() + from_seconds(2.0));
+  state.counters["cells"] = static_cast<double>(side) * side;
+}
+BENCHMARK(BM_RoundWhileConverging)->Arg(32)->Arg(64)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+// One round of every cell once converged: inputs unchanged, so the recompute is
+// skipped and only the broadcasts (shared snapshots) and heartbeats remain.
+void BM_RoundNoChange(benchmark::State& state) {
+  const int side = static_cast<int>(state.range(0));
+  OpenFloor f(side);
+  f.converge();
+  const auto changes = f.net.table_changes();
+  for (auto _ : state) f.queue.run_until(f.queue.now() + from_seconds(2.0));
+  if (f.net.table_changes() != changes) state.SkipWithError("a table changed in a quiet round");
+  state.counters["cells"] = static_cast<double>(side) * side;
+}
+BENCHMARK(BM_RoundNoChange)->Arg(32)->Arg(64)->Arg(100)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace afada
+
+BENCHMARK_MAIN();

@@ -1,0 +1,148 @@
+// `afada routing` as a user runs it: help, outputs, errors with file and line, and
+// nothing written when a run cannot start.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace afada {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr together
+};
+
+Result afada(const std::string& args) {
+  const std::string cmd = std::string(AFADA_BINARY) + " " + args + " 2>&1";
+  Result r;
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (pipe == nullptr) return r;
+  std::array<char, 4096> buf{};
+  std::size_t n = 0;
+  while ((n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0) r.output.append(buf.data(), n);
+  const int status = pclose(pipe);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+class RoutingCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("afada-cli-" + std::to_string(::getpid()) + "-" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string write(const std::string& name, const std::string& text) {
+    std::ofstream(dir_ / name) << text;
+    return (dir_ / name).string();
+  }
+  fs::path dir_;
+  const std::string map_ = std::string(AFADA_SOURCE_DIR) + "/networks/room-32-32-4.map";
+};
+
+TEST_F(RoutingCli, HelpListsTheOptions) {
+  const Result r = afada("routing --help");
+  EXPECT_EQ(r.exit_code, 0);
+  for (const char* opt : {"--seed", "--until", "--remove", "--add", "--crash", "--recover", "--loss", "--latency",
+                          "--max-diameter", "--corrupt", "--dump-tables", "--json"}) {
+    EXPECT_NE(r.output.find(opt), std::string::npos) << opt;
+  }
+  EXPECT_EQ(afada("--help").exit_code, 0);
+}
+
+TEST_F(RoutingCli, WritesTheReportAndTheTables) {
+  const auto json = dir_ / "r.json";
+  const auto csv = dir_ / "t.csv";
+  const Result r = afada("routing " + map_ + " --seed 9 --crash 3,1@400 --loss 0.05 --json " + json.string() +
+                         " --dump-tables " + csv.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("converged after"), std::string::npos) << r.output;
+  const auto j = nlohmann::json::parse(slurp(json));
+  for (const char* key : {"cells", "links", "diameter", "seed", "parameters", "events", "messages", "wall_clock"}) {
+    EXPECT_TRUE(j.contains(key)) << key;
+  }
+  EXPECT_EQ(j["cells"], 682);
+  EXPECT_EQ(j["seed"], 9);
+  EXPECT_EQ(j["parameters"]["loss"], 0.05);
+  ASSERT_EQ(j["events"].size(), 2U);
+  EXPECT_EQ(j["events"][1]["kind"], "crash");
+  EXPECT_TRUE(j["events"][0]["converged_after_s"].is_number());
+  EXPECT_GT(j["messages"]["routing_table"]["bytes"].get<double>(), 0.0);
+  std::istringstream rows(slurp(csv));
+  std::string header;
+  std::getline(rows, header);
+  EXPECT_EQ(header, "cell_x,cell_y,dest_x,dest_y,dist,next_x,next_y");
+  std::size_t n = 0;
+  for (std::string line; std::getline(rows, line);) ++n;
+  EXPECT_GT(n, 681U * 600U);  // every live cell knows its whole (connected) room
+}
+
+TEST_F(RoutingCli, SameSeedGivesIdenticalJsonApartFromWallClock) {
+  auto run = [&](const std::string& name) {
+    const auto out = dir_ / name;
+    EXPECT_EQ(afada("routing " + map_ + " -q --seed 5 --corrupt --latency-jitter 0.2 --json " + out.string()).exit_code, 0);
+    auto j = nlohmann::json::parse(slurp(out));
+    j.erase("wall_clock");
+    return j.dump();
+  };
+  EXPECT_EQ(run("a.json"), run("b.json"));
+}
+
+TEST_F(RoutingCli, MalformedMapNamesFileAndLine) {
+  const std::string bad = write("bad.map", "type octile\nheight 2\nwidth 3\nmap\n...\n.x.\n");
+  const auto json = dir_ / "r.json";
+  const Result r = afada("routing " + bad + " --json " + json.string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("bad.map:6:"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("expected one of"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(json));
+}
+
+TEST_F(RoutingCli, BadOptionsAreRefusedBeforeAnythingIsWritten) {
+  const auto json = dir_ / "r.json";
+  const std::string out = " --json " + json.string();
+  struct Case {
+    std::string args;
+    std::string says;
+  };
+  for (const Case& c : std::vector<Case>{
+           {"--crash 3,4", "expected X,Y@T"},
+           {"--crash a,1@3", "expected X,Y@T"},
+           {"--remove 0,0@10", "expected a cell at (0,0)"},         // blocked in room-32-32-4
+           {"--recover 1,1@10", "expected a crashed cell"},
+           {"--add 99,1@10", "outside the 32x32 map"},
+           {"--crash 1,1@500 --until 100", "a scripted event happens later"},
+           {"--loss 1.5", "--loss"},
+           {"--max-diameter 0", "--max-diameter"},
+           {"--recovery-state maybe", "--recovery-state"},
+           {"--heartbeat-timeout 2", "must be longer than --heartbeat-period"},
+           {"--json /nonexistent/folder/r.json", "does not exist"},
+       }) {
+    const Result r = afada("routing " + map_ + " " + c.args + (c.args.find("--json") == 0 ? "" : out));
+    EXPECT_NE(r.exit_code, 0) << c.args;
+    EXPECT_NE(r.output.find(c.says), std::string::npos) << c.args << " -> " << r.output;
+    EXPECT_FALSE(fs::exists(json)) << c.args;
+  }
+  const Result missing = afada("routing " + (dir_ / "none.map").string());
+  EXPECT_NE(missing.exit_code, 0);
+  EXPECT_NE(missing.output.find("none.map"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace afada

@@ -1,0 +1,267 @@
+// Algorithm 1 on whole floors: convergence to BFS distances, the next-hop property,
+// self-stabilization from corrupted state, topology changes (removal, crash,
+// addition, partition and healing) and determinism.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "experiments/routing_report.hpp"
+#include "random_maps.hpp"
+
+namespace afada {
+namespace {
+
+RoutingRun make_run(const GridMap& map, RoutingRunConfig config) {
+  return RoutingRun(map, Topology(map).stats(), std::move(config));
+}
+
+// The paper's property, checked on the tables alone: next_i[g] = k implies
+// dist_k[g] = dist_i[g] - 1, for every live cell i and destination g != i.
+void expect_next_hop_property(const CellNetwork& net) {
+  const GridMap& map = net.map();
+  for (std::uint32_t i = 0; i < map.slot_count(); ++i) {
+    if (!net.is_live(CellId{i})) continue;
+    const RoutingTable& t = net.cell(CellId{i})->routing();
+    for (std::uint32_t g = 0; g < map.slot_count(); ++g) {
+      if (g == i || t.dist(CellId{g}) == kNoRoute) continue;
+      const std::uint8_t port = t.next(CellId{g});
+      ASSERT_LT(port, kPortCount);
+      const Position k = step(map.position_of(CellId{i}), static_cast<Direction>(port));
+      ASSERT_TRUE(net.is_live(map.id_of(k)));
+      ASSERT_EQ(net.cell(map.id_of(k))->routing().dist(CellId{g}), t.dist(CellId{g}) - 1)
+          << "next" << to_string(map.position_of(CellId{i})) << "[" << to_string(map.position_of(CellId{g})) << "]";
+    }
+  }
+}
+
+void expect_converged(const RoutingRun& run, const std::string& what) {
+  for (const EventOutcome& o : run.outcomes()) {
+    EXPECT_TRUE(o.converged_after_s.has_value()) << what << ": " << o.kind << " at t=" << o.t_s;
+  }
+  EXPECT_TRUE(run.tracker().converged()) << what << ": " << run.tracker().first_error().value_or("");
+  expect_next_hop_property(run.network());
+}
+
+TEST(RoutingConvergence, OpenGridConvergesFromEmpty) {
+  const GridMap map = GridMap::open_grid(8, 8);
+  RoutingRun run = make_run(map, {});
+  run.run();
+  expect_converged(run, "open 8x8");
+  // Information travels at most one hop per round, so no faster than the diameter.
+  EXPECT_GE(*run.outcomes()[0].converged_after_s, 14 * 2.0 * 0.5);
+  EXPECT_EQ(run.network().cell(map.id_of({0, 0}))->routing().dist(map.id_of({7, 7})), 14);
+}
+
+TEST(RoutingConvergence, RandomMapsWithOneWayCellsConverge) {
+  for (std::uint64_t seed = 1; seed <= 40; ++seed) {
+    Rng rng(seed, StreamPurpose::Test);
+    const GridMap map = testing::random_map(seed, 4 + static_cast<int>(rng.below(12)),
+                                            4 + static_cast<int>(rng.below(12)), 0.25 * rng.uniform01(),
+                                            0.3 * rng.uniform01());
+    RoutingRunConfig c;
+    c.network.seed = seed;
+    RoutingRun run = make_run(map, c);
+    run.run();
+    expect_converged(run, map.name());
+  }
+}
+
+TEST(RoutingConvergence, ConvergesDespiteLossDuplicationAndReordering) {
+  for (std::uint64_t seed = 1; seed <= 12; ++seed) {
+    const GridMap map = testing::random_map(100 + seed, 10, 10, 0.2, 0.1);
+    RoutingRunConfig c;
+    c.network.seed = seed;
+    c.network.channel = {0.01, 1.5, 0.3 * static_cast<double>(seed % 4) / 3.0, 0.1};
+    RoutingRun run = make_run(map, c);
+    run.run();
+    expect_converged(run, map.name() + " with faults");
+    EXPECT_GT(run.network().channel().total().duplicated, 0U);
+  }
+}
+
+TEST(RoutingConvergence, ShippedMovingAiMapsConverge) {
+  for (const char* name : {"random-32-32-10", "room-32-32-4", "maze-32-32-2", "den312d"}) {
+    const GridMap map = GridMap::read(std::filesystem::path(AFADA_SOURCE_DIR) / "networks" / (std::string(name) + ".map"));
+    RoutingRun run = make_run(map, {});
+    run.run();
+    expect_converged(run, name);
+  }
+}
+
+TEST(RoutingConvergence, SelfStabilizesFromCorruptedState) {
+  for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+    const GridMap map = testing::random_map(200 + seed, 12, 9, 0.2, 0.1);
+    RoutingRunConfig c;
+    c.network.seed = seed;
+    c.network.corrupt_start = true;
+    c.network.channel.loss = 0.1;
+    RoutingRun run = make_run(map, c);
+    run.run();
+    expect_converged(run, map.name() + " corrupted");
+    // Entries for ids that hold no cell (garbage at the start) are all gone.
+    for (std::uint32_t i = 0; i < map.slot_count(); ++i) {
+      if (!run.network().is_live(CellId{i})) continue;
+      for (std::uint32_t k = 0; k < map.slot_count(); ++k) {
+        if (!map.has_cell(map.position_of(CellId{k}))) {
+          EXPECT_EQ(run.network().cell(CellId{i})->routing().dist(CellId{k}), kNoRoute);
+        }
+      }
+    }
+  }
+}
+
+// Direct access to the floor for timing questions.
+struct Floor {
+  explicit Floor(const GridMap& m, CellNetworkParams p = {}) : map(m), net(map, p, queue), tracker(net) {
+    net.set_table_observer([this](CellId c) { tracker.table_changed(c); });
+    net.boot();
+    tracker.topology_changed();
+  }
+  void run_to(double t_s) { queue.run_until(from_seconds(t_s)); }
+  const ConnectionDetector& detector(Position p) const { return net.cell(map.id_of(p))->connections(); }
+  GridMap map;
+  EventQueue queue;
+  CellNetwork net;
+  ConvergenceTracker tracker;
+};
+
+TEST(RoutingConvergence, ACrashIsNoticedWithinTheHeartbeatTimeout) {
+  Floor f(GridMap::open_grid(5, 5));
+  f.run_to(100);
+  ASSERT_TRUE(f.tracker.converged());
+  f.net.crash_cell({2, 2});
+  f.tracker.topology_changed();
+  EXPECT_TRUE(f.detector({2, 1}).is_up(Direction::South));
+  f.run_to(100 + 10.0 + 0.01);  // last heartbeat heard at or before the crash
+  for (auto [p, d] : {std::pair{Position{2, 1}, Direction::South}, {Position{1, 2}, Direction::East},
+                      {Position{3, 2}, Direction::West}, {Position{2, 3}, Direction::North}}) {
+    EXPECT_FALSE(f.detector(p).is_up(d)) << to_string(p);
+  }
+}
+
+TEST(RoutingConvergence, ARemovalIsNoticedAtOnce) {
+  Floor f(GridMap::open_grid(5, 5));
+  f.run_to(50);
+  f.net.remove_cell({2, 2});
+  EXPECT_FALSE(f.detector({2, 1}).is_up(Direction::South));
+  EXPECT_FALSE(f.detector({2, 1}).is_physical(Direction::South));
+}
+
+TEST(RoutingConvergence, UnreachableEntriesDisappearWithinTheDBound) {
+  // A dead-end corridor: crashing (1,0) cuts (0,0) off, and every other cell's entry
+  // for (0,0) must count up to D and vanish.
+  const GridMap map = GridMap::parse("type octile\nheight 1\nwidth 12\nmap\n............\n", "corridor");
+  RoutingRunConfig c;
+  c.events = validate_events(map, {{ScriptedEvent::Kind::Crash, {1, 0}, 60.0}}, "test");
+  RoutingRun run = make_run(map, c);
+  run.run();
+  expect_converged(run, "corridor crash");
+  const double bound = c.network.heartbeat_timeout_s + 3.0 * run.network().max_diameter() * c.network.routing_period_s;
+  EXPECT_LE(*run.outcomes()[1].converged_after_s, bound);
+  for (int x = 2; x < 12; ++x) {
+    EXPECT_EQ(run.network().cell(map.id_of({x, 0}))->routing().dist(map.id_of({0, 0})), kNoRoute);
+  }
+}
+
+TEST(RoutingConvergence, AnAddedCellAppearsEverywhereReachable) {
+  const GridMap map = GridMap::parse("type octile\nheight 3\nwidth 5\nmap\n.....\n.@@@.\n.....\n", "ring");
+  RoutingRunConfig c;
+  c.events = validate_events(map, {{ScriptedEvent::Kind::Add, {2, 1}, 80.0}}, "test");
+  RoutingRun run = make_run(map, c);
+  run.run();
+  expect_converged(run, "ring add");
+  const CellId added = map.id_of({2, 1});
+  for (std::uint32_t i = 0; i < map.slot_count(); ++i) {
+    if (!run.network().is_live(CellId{i})) continue;
+    EXPECT_NE(run.network().cell(CellId{i})->routing().dist(added), kNoRoute);
+  }
+  // The shortcut through the new cell is used: (2,0) -> (2,2) is now 2 hops.
+  EXPECT_EQ(run.network().cell(map.id_of({2, 0}))->routing().dist(map.id_of({2, 2})), 2);
+}
+
+TEST(RoutingConvergence, APartitionAndItsHealing) {
+  const GridMap map = GridMap::parse("type octile\nheight 2\nwidth 9\nmap\n.........\n.........\n", "band");
+  RoutingRunConfig c;
+  c.events = validate_events(map,
+                             {{ScriptedEvent::Kind::Remove, {4, 0}, 60.0},
+                              {ScriptedEvent::Kind::Crash, {4, 1}, 60.0},
+                              {ScriptedEvent::Kind::Add, {4, 0}, 300.0},
+                              {ScriptedEvent::Kind::Recover, {4, 1}, 300.0}},
+                             "test");
+  c.until_s = 299.0;
+  {
+    RoutingRun split = make_run(map, c);
+    split.run();
+    expect_converged(split, "partitioned");
+    EXPECT_EQ(split.network().cell(map.id_of({0, 0}))->routing().dist(map.id_of({8, 0})), kNoRoute);
+    EXPECT_EQ(split.network().cell(map.id_of({0, 0}))->routing().dist(map.id_of({3, 1})), 4);
+  }
+  c.until_s.reset();
+  RoutingRun healed = make_run(map, c);
+  healed.run();
+  expect_converged(healed, "healed");
+  EXPECT_EQ(healed.network().cell(map.id_of({0, 0}))->routing().dist(map.id_of({8, 0})), 8);
+}
+
+TEST(RoutingConvergence, RecoveryFromEveryKindOfKeptState) {
+  const GridMap map = testing::random_map(77, 9, 9, 0.15, 0.0);
+  Position victim{0, 0};
+  while (!map.has_cell(victim)) ++victim.x;
+  for (RecoveryState r : {RecoveryState::Keep, RecoveryState::Empty, RecoveryState::Corrupt}) {
+    RoutingRunConfig c;
+    c.network.recovery = r;
+    c.events = validate_events(map,
+                               {{ScriptedEvent::Kind::Crash, victim, 50.0},
+                                {ScriptedEvent::Kind::Recover, victim, 70.0}},
+                               "test");
+    RoutingRun run = make_run(map, c);
+    run.run();
+    EXPECT_TRUE(run.outcomes().back().converged_after_s.has_value());
+    EXPECT_TRUE(run.tracker().converged());
+  }
+}
+
+std::string report_without_wall_clock(const RoutingRun& run) {
+  auto j = routing_report(run, {"m.map", true, 0.0});
+  j.erase("wall_clock");
+  return j.dump();
+}
+
+TEST(RoutingConvergence, SameSeedSameBytesOtherSeedOtherRun) {
+  const GridMap map = testing::random_map(5, 10, 10, 0.2, 0.1);
+  auto run_with = [&](std::uint64_t seed) {
+    RoutingRunConfig c;
+    c.network.seed = seed;
+    c.network.channel = {0.01, 0.3, 0.1, 0.05};
+    c.network.corrupt_start = true;
+    c.events = validate_events(map, {{ScriptedEvent::Kind::Crash, {5, 5}, 40.0}}, "test");
+    if (!map.has_cell({5, 5})) c.events.clear();
+    RoutingRun run = make_run(map, c);
+    run.run();
+    return std::pair{report_without_wall_clock(run), routing_tables_csv(run.network())};
+  };
+  const auto a = run_with(3);
+  const auto b = run_with(3);
+  EXPECT_EQ(a.first, b.first);
+  EXPECT_EQ(a.second, b.second);
+  EXPECT_NE(a.first, run_with(4).first);
+}
+
+// Golden hash: a fixed scenario's full JSON report (without wall clock). If a change
+// alters behaviour on purpose, update the constant and say why in the commit.
+TEST(RoutingConvergence, GoldenDeterminismHash) {
+  const GridMap map = testing::random_map(42, 12, 12, 0.2, 0.1);
+  RoutingRunConfig c;
+  c.network.seed = 42;
+  c.network.channel = {0.01, 0.5, 0.15, 0.05};
+  c.network.corrupt_start = true;
+  RoutingRun run = make_run(map, c);
+  run.run();
+  const std::string text = report_without_wall_clock(run) + routing_tables_csv(run.network());
+  std::uint64_t h = 1469598103934665603ULL;  // FNV-1a
+  for (unsigned char ch : text) h = (h ^ ch) * 1099511628211ULL;
+  EXPECT_EQ(h, 5817252521758125038ULL) << "golden hash";
+}
+
+}  // namespace
+}  // namespace afada
