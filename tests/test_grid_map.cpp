@@ -164,7 +164,9 @@ TEST_P(ShippedMaps, ReadUnchanged) {
       const CellSpec& s = m.at({x, y});
       ASSERT_EQ(m.has_cell({x, y}), passable) << "at " << to_string({x, y}) << " char " << c;
       ASSERT_EQ(s.kind, passable ? CellKind::Open : CellKind::Blocked);
-      if (passable) ASSERT_EQ(s.exits, DirectionSet::all());
+      if (passable) {
+        ASSERT_EQ(s.exits, DirectionSet::all());
+      }
       ASSERT_FALSE(s.entry || s.exit || s.may_fail);
       ASSERT_EQ(m.position_of(m.id_of({x, y})), (Position{x, y}));
     }
@@ -186,8 +188,8 @@ INSTANTIATE_TEST_SUITE_P(Networks, ShippedMaps,
                                            ShippedMap{"maze-32-32-2.map", 32, 32, 666},
                                            ShippedMap{"den312d.map", 65, 81, 2445},
                                            ShippedMap{"warehouse-10-20-10-2-1.map", 161, 63, 5699}),
-                         [](const ::testing::TestParamInfo<ShippedMap>& info) {
-                           std::string n = std::filesystem::path(info.param.file).stem().string();
+                         [](const ::testing::TestParamInfo<ShippedMap>& param_info) {
+                           std::string n = std::filesystem::path(param_info.param.file).stem().string();
                            for (char& c : n) {
                              if (c == '-') c = '_';
                            }

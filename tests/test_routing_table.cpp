@@ -3,6 +3,7 @@
 // same dist and next, whatever the sequence of inputs.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <map>
 #include <optional>
 
@@ -41,16 +42,16 @@ LiteralTable to_literal(const DistSnapshot& s) {
   return t;
 }
 
-SnapshotPtr snapshot(VersionCounter& v, std::vector<std::uint16_t> dist) {
+SnapshotPtr snapshot(TableWorkspace& v, std::vector<std::uint16_t> dist) {
   auto s = std::make_shared<DistSnapshot>();
-  s->version = v.take();
+  s->version = v.take_version();
   s->dist = std::move(dist);
   for (auto d : s->dist) s->entries += d != kNoRoute;
   return s;
 }
 
 TEST(RoutingTable, FirstRoundWithoutNeighboursKnowsOnlyItself) {
-  VersionCounter v;
+  TableWorkspace v;
   RoutingTable t(CellId{2}, 5, 10, v);
   EXPECT_EQ(t.published()->entries, 0U);
   EXPECT_TRUE(t.recompute({}));
@@ -62,7 +63,7 @@ TEST(RoutingTable, FirstRoundWithoutNeighboursKnowsOnlyItself) {
 }
 
 TEST(RoutingTable, AddsOneHopAndIgnoresEntriesAtOrAboveD) {
-  VersionCounter v;
+  TableWorkspace v;
   RoutingTable t(CellId{0}, 6, 5, v);
   PortInputs in{};
   in[index(Direction::East)] = snapshot(v, {1, 0, 3, 4, 5, kNoRoute});
@@ -77,7 +78,7 @@ TEST(RoutingTable, AddsOneHopAndIgnoresEntriesAtOrAboveD) {
 }
 
 TEST(RoutingTable, TiesGoToTheFirstPortAndStrictlyShorterWins) {
-  VersionCounter v;
+  TableWorkspace v;
   RoutingTable t(CellId{0}, 3, 10, v);
   PortInputs in{};
   in[index(Direction::South)] = snapshot(v, {kNoRoute, 2, 1});
@@ -90,20 +91,20 @@ TEST(RoutingTable, TiesGoToTheFirstPortAndStrictlyShorterWins) {
 }
 
 TEST(RoutingTable, AnUnchangedRoundKeepsTheSameSnapshot) {
-  VersionCounter v;
+  TableWorkspace v;
   RoutingTable t(CellId{0}, 4, 10, v);
   PortInputs in{};
   in[1] = snapshot(v, {1, 0, 1, 2});
   ASSERT_TRUE(t.recompute(in));
   const DistSnapshot* before = t.published().get();
-  const auto version = v.next;
+  const auto versions = v.versions_taken();
   EXPECT_FALSE(t.recompute(in));
   EXPECT_EQ(t.published().get(), before);  // nothing copied, nothing published
-  EXPECT_EQ(v.next, version);
+  EXPECT_EQ(v.versions_taken(), versions);
 }
 
 TEST(RoutingTable, ANeighbourThatLeavesTakesItsRoutesAlong) {
-  VersionCounter v;
+  TableWorkspace v;
   RoutingTable t(CellId{0}, 3, 10, v);
   PortInputs in{};
   in[0] = snapshot(v, {1, 0, kNoRoute});
@@ -118,7 +119,7 @@ TEST(RoutingTable, ANeighbourThatLeavesTakesItsRoutesAlong) {
 }
 
 TEST(RoutingTable, CorruptStateIsReplacedByTheExactResultOfOneRound) {
-  VersionCounter v;
+  TableWorkspace v;
   Rng rng(7);
   RoutingTable t(CellId{1}, 50, 20, v);
   t.corrupt(rng);
@@ -140,7 +141,7 @@ TEST(RoutingTable, IncrementalRecomputeEqualsLiteralAlgorithmOnRandomInputs) {
     const auto n = static_cast<std::uint32_t>(8 + rng.below(120));
     const auto D = static_cast<std::uint16_t>(3 + rng.below(30));
     const auto self = static_cast<std::uint32_t>(rng.below(n));
-    VersionCounter v;
+    TableWorkspace v;
     RoutingTable t(CellId{self}, n, D, v);
     PortInputs in{};
     for (int round = 0; round < 60; ++round) {
@@ -151,15 +152,22 @@ TEST(RoutingTable, IncrementalRecomputeEqualsLiteralAlgorithmOnRandomInputs) {
         } else if (what <= 3 || !in[p]) {
           // A neighbour's next table: a few keys changed, described by a diff.
           auto s = std::make_shared<DistSnapshot>();
-          s->version = v.take();
+          s->version = v.take_version();
           s->dist = in[p] ? in[p]->dist : std::vector<std::uint16_t>(n, kNoRoute);
           const auto changes = rng.below(6);
           for (std::uint64_t c = 0; c < changes; ++c) {
             const auto k = static_cast<std::uint32_t>(rng.below(n));
             const auto val = rng.below(4) == 0 ? kNoRoute : static_cast<std::uint16_t>(rng.below(D + 3ULL));
             if (s->dist[k] == val) continue;
+            const auto before = in[p] ? in[p]->dist[k] : kNoRoute;
+            // A key may change twice in one snapshot: the diff keeps one entry per key.
+            auto it = std::find_if(s->changes.begin(), s->changes.end(), [&](const DistChange& x) { return x.key == k; });
+            if (it == s->changes.end()) {
+              s->changes.push_back({k, before, val});
+            } else {
+              it->after = val;
+            }
             s->dist[k] = val;
-            s->changed.push_back(k);
           }
           if (in[p] && rng.below(3) != 0) {
             s->base_version = in[p]->version;
@@ -189,7 +197,7 @@ TEST(RoutingTable, IncrementalRecomputeEqualsLiteralAlgorithmOnRandomInputs) {
 }
 
 TEST(RoutingTable, RejectsImpossibleParameters) {
-  VersionCounter v;
+  TableWorkspace v;
   EXPECT_THROW(RoutingTable(CellId{5}, 5, 10, v), std::invalid_argument);
   EXPECT_THROW(RoutingTable(CellId{0}, 5, 0, v), std::invalid_argument);
 }

@@ -4,6 +4,7 @@
 
 #include <boost/graph/graph_traits.hpp>
 
+#include <algorithm>
 #include <cstdint>
 #include <deque>
 #include <string>
@@ -157,7 +158,9 @@ TEST(Topology, EveryEdgeIsAnAllowedMove) {
         const Position q = step({x, y}, d);
         const bool allowed = m.can_move({x, y}, d);
         expected_moves += allowed ? 1U : 0U;
-        if (m.inside(q)) EXPECT_EQ(has_edge(t, m, {x, y}, q), allowed) << to_string({x, y}) << direction_letter(d);
+        if (m.inside(q)) {
+          EXPECT_EQ(has_edge(t, m, {x, y}, q), allowed) << to_string({x, y}) << direction_letter(d);
+        }
       }
     }
   }
@@ -188,7 +191,7 @@ TEST(Topology, DistancesMatchReferenceBfsOnShippedMaps) {
     const Topology t(m);
     EXPECT_EQ(t.vertex_count(), m.cell_count());
     int checked = 0;
-    for (std::uint32_t v = 0; v < m.slot_count() && checked < 6; v += 97) {
+    for (std::uint32_t v = 0; v < m.slot_count() && checked < 6; v += 37) {
       const Position p = m.position_of(CellId{v});
       if (!m.has_cell(p)) continue;
       ++checked;
@@ -196,6 +199,20 @@ TEST(Topology, DistancesMatchReferenceBfsOnShippedMaps) {
     }
     EXPECT_EQ(checked, 6);
   }
+}
+
+TEST(Topology, DiameterMatchesReferenceBfsOnShippedMap) {
+  const GridMap m = GridMap::read(std::string(AFADA_SOURCE_DIR) + "/networks/room-32-32-4.map");
+  const Topology t(m);
+  std::int32_t best = 0;
+  for (std::uint32_t v = 0; v < m.slot_count(); ++v) {
+    for (std::int32_t d : reference_bfs(m, m.position_of(CellId{v}))) best = std::max(best, d);
+  }
+  EXPECT_GT(best, 31);  // at least corner to corner along one side
+  EXPECT_EQ(t.diameter(), best);
+  EXPECT_EQ(t.stats().diameter, best);
+  EXPECT_EQ(t.stats().cells, 682U);
+  EXPECT_EQ(t.move_count(), 2 * t.link_count());  // movingai maps are two-way
 }
 
 TEST(Topology, DistancesMatchReferenceBfsOnOneWayMap) {

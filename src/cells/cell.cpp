@@ -12,9 +12,9 @@ std::size_t wire_bytes(const CellMessage& m) {
   return kHeaderBytes;
 }
 
-Cell::Cell(const CellConfig& config, CellEnvironment& env, VersionCounter& versions)
-    : config_(config), env_(env), versions_(versions),
-      table_(config.id, config.key_count, config.max_diameter, versions),
+Cell::Cell(const CellConfig& config, CellEnvironment& env, TableWorkspace& workspace)
+    : config_(config), env_(env), workspace_(workspace),
+      table_(config.id, config.key_count, config.max_diameter, workspace),
       detector_(config.heartbeat_timeout) {}
 
 SimTime Cell::next_aligned(SimDuration phase, SimDuration period) const {
@@ -54,9 +54,8 @@ void Cell::on_timer(TimerKind kind, Direction port) {
 // the current neighbours (lines 3-8).
 void Cell::routing_round() {
   ++rounds_;
-  for (Direction p : kDirections) {
-    if (detector_.is_up(p)) env_.send(id(), p, RoutingMessage{table_.published()});
-  }
+  const DirectionSet up = ports_where(&ConnectionDetector::is_up);
+  if (!up.empty()) env_.broadcast(id(), up, RoutingMessage{table_.published()});
   PortInputs inputs{};
   for (Direction p : kDirections) {
     if (detector_.is_up(p) && config_.may_route_via[index(p)]) inputs[index(p)] = latest_[index(p)];
@@ -65,9 +64,16 @@ void Cell::routing_round() {
 }
 
 void Cell::heartbeat_round() {
+  const DirectionSet plugged = ports_where(&ConnectionDetector::is_physical);
+  if (!plugged.empty()) env_.broadcast(id(), plugged, HeartbeatMessage{});
+}
+
+DirectionSet Cell::ports_where(bool (ConnectionDetector::*is)(Direction) const) const {
+  DirectionSet s;
   for (Direction p : kDirections) {
-    if (detector_.is_physical(p)) env_.send(id(), p, HeartbeatMessage{});
+    if ((detector_.*is)(p)) s.insert(p);
   }
+  return s;
 }
 
 void Cell::apply(Direction port, const ConnectionDetector::Change& change) {
@@ -98,9 +104,13 @@ void Cell::corrupt(Rng& rng) {
   table_.corrupt(rng);
   detector_.assume_up(env_.now());
   for (Direction p : kDirections) {
-    latest_[index(p)] = detector_.is_physical(p)
-                            ? RoutingTable::garbage_snapshot(config_.key_count, config_.max_diameter, versions_, rng)
-                            : nullptr;
+    if (!detector_.is_physical(p)) {
+      latest_[index(p)] = nullptr;
+      continue;
+    }
+    latest_[index(p)] = RoutingTable::garbage_snapshot(config_.key_count, config_.max_diameter, workspace_, rng);
+    // The belief "up" must be confirmed by a heartbeat within the timeout, like any.
+    env_.set_timer(id(), env_.now() + config_.heartbeat_timeout, TimerKind::HeartbeatTimeout, p);
   }
   env_.table_changed(id());
 }

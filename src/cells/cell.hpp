@@ -29,7 +29,8 @@ class CellEnvironment {
  public:
   virtual ~CellEnvironment() = default;
   virtual SimTime now() const = 0;
-  virtual void send(CellId from, Direction port, CellMessage message) = 0;
+  // Sends one message to the neighbours on `ports` (each copy meets its own fate).
+  virtual void broadcast(CellId from, DirectionSet ports, const CellMessage& message) = 0;
   virtual void set_timer(CellId owner, SimTime at, TimerKind kind, Direction port) = 0;
   // Observation hook for monitors (not part of the protocol): dist or next changed.
   virtual void table_changed(CellId cell) = 0;
@@ -53,7 +54,7 @@ enum class RecoveryState { Keep, Empty, Corrupt };
 
 class Cell {
  public:
-  Cell(const CellConfig& config, CellEnvironment& env, VersionCounter& versions);
+  Cell(const CellConfig& config, CellEnvironment& env, TableWorkspace& workspace);
 
   // Starts the periodic timers at this cell's next phase-aligned instants.
   void start();
@@ -77,11 +78,12 @@ class Cell {
   void routing_round();
   void heartbeat_round();
   void apply(Direction port, const ConnectionDetector::Change& change);
+  DirectionSet ports_where(bool (ConnectionDetector::*is)(Direction) const) const;
   SimTime next_aligned(SimDuration phase, SimDuration period) const;
 
   CellConfig config_;
   CellEnvironment& env_;
-  VersionCounter& versions_;
+  TableWorkspace& workspace_;
   RoutingTable table_;
   ConnectionDetector detector_;
   PortInputs latest_{};  // the latest table received on each port

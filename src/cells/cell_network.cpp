@@ -48,7 +48,7 @@ std::optional<CellId> CellNetwork::neighbour(Position p, Direction d) const {
 
 void CellNetwork::plug_in(Position p) {
   const CellId id = map_.id_of(p);
-  cells_[id.value] = std::make_unique<Cell>(config_for(p), *this, versions_);
+  cells_[id.value] = std::make_unique<Cell>(config_for(p), *this, workspace_);
   crashed_[id.value] = false;
   ++link_epoch_[id.value];
   ++run_epoch_[id.value];
@@ -108,21 +108,47 @@ std::vector<bool> CellNetwork::live_mask() const {
   return live;
 }
 
-void CellNetwork::send(CellId from, Direction port, CellMessage message) {
-  const auto to = neighbour(map_.position_of(from), port);
-  if (!to) return;  // nothing plugged in on that side
+// Every copy that arrives at the same instant is delivered by one event (with the
+// default fixed latency: one event per broadcast), in port order.
+void CellNetwork::broadcast(CellId from, DirectionSet ports, const CellMessage& message) {
   const MessageKind kind =
       std::holds_alternative<RoutingMessage>(message) ? MessageKind::RoutingTable : MessageKind::Heartbeat;
   const std::size_t bytes = wire_bytes(message);
-  channel_.send(kind, bytes,
-                [this, from, to = *to, port, link_from = link_epoch_[from.value], link_to = link_epoch_[to->value],
-                 run_to = run_epoch_[to->value], message = std::move(message)] {
-                  // The link must still exist and the receiver be the same running cell.
-                  if (link_epoch_[from.value] != link_from || link_epoch_[to.value] != link_to) return false;
-                  if (run_epoch_[to.value] != run_to || crashed_[to.value] || !cells_[to.value]) return false;
-                  cells_[to.value]->on_message(opposite(port), message);
-                  return true;
-                });
+  const Position here = map_.position_of(from);
+  struct Copy {
+    SimDuration latency;
+    CellId to;
+    Direction port;
+    std::uint32_t link_to;
+    std::uint32_t run_to;
+  };
+  std::vector<Copy> copies;
+  for (Direction d : kDirections) {
+    if (!ports.contains(d)) continue;
+    const auto to = neighbour(here, d);
+    if (!to) continue;  // nothing plugged in on that side
+    const MessageFate fate = channel_.admit(kind, bytes);
+    for (int c = 0; c < fate.copies; ++c) {
+      copies.push_back({fate.latency[static_cast<std::size_t>(c)], *to, d, link_epoch_[to->value], run_epoch_[to->value]});
+    }
+  }
+  std::stable_sort(copies.begin(), copies.end(), [](const Copy& a, const Copy& b) { return a.latency < b.latency; });
+  for (std::size_t i = 0; i < copies.size();) {
+    std::size_t j = i;
+    while (j < copies.size() && copies[j].latency == copies[i].latency) ++j;
+    queue_.schedule_after(copies[i].latency, [this, kind, from, link_from = link_epoch_[from.value], message,
+                                              group = std::vector<Copy>(copies.begin() + static_cast<std::ptrdiff_t>(i),
+                                                                        copies.begin() + static_cast<std::ptrdiff_t>(j))] {
+      for (const Copy& c : group) {
+        // The link must still exist and the receiver be the same running cell.
+        const bool ok = link_epoch_[from.value] == link_from && link_epoch_[c.to.value] == c.link_to &&
+                        run_epoch_[c.to.value] == c.run_to && !crashed_[c.to.value] && cells_[c.to.value];
+        if (ok) cells_[c.to.value]->on_message(opposite(c.port), message);
+        channel_.record_arrival(kind, ok);
+      }
+    });
+    i = j;
+  }
 }
 
 void CellNetwork::set_timer(CellId owner, SimTime at, TimerKind kind, Direction port) {

@@ -62,7 +62,7 @@ class CellNetwork final : public CellEnvironment {
 
   // CellEnvironment
   SimTime now() const override { return queue_.now(); }
-  void send(CellId from, Direction port, CellMessage message) override;
+  void broadcast(CellId from, DirectionSet ports, const CellMessage& message) override;
   void set_timer(CellId owner, SimTime at, TimerKind kind, Direction port) override;
   void table_changed(CellId cell) override;
 
@@ -76,7 +76,7 @@ class CellNetwork final : public CellEnvironment {
   std::uint16_t max_diameter_;
   EventQueue& queue_;
   Channel channel_;
-  VersionCounter versions_;
+  TableWorkspace workspace_;
   Rng state_rng_;  // garbage for corrupted states
   std::vector<std::unique_ptr<Cell>> cells_;  // indexed by CellId; null = no cell
   std::vector<bool> crashed_;

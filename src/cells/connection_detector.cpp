@@ -52,7 +52,7 @@ void ConnectionDetector::restart() {
 
 void ConnectionDetector::assume_up(SimTime now) {
   for (Port& port : ports_) {
-    if (port.physical) port = Port{true, true, false, now};
+    if (port.physical) port = Port{true, true, true, now};  // the caller schedules the check
   }
 }
 

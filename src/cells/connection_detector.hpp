@@ -30,7 +30,8 @@ class ConnectionDetector {
   Change check(Direction p, SimTime now);
   // After a reboot: links stay plugged in, liveness is forgotten.
   void restart();
-  // Corrupted belief: physically connected ports are taken as up, heard at `now`.
+  // Corrupted belief: physically connected ports are taken as up, heard at `now`;
+  // the caller schedules a timeout check for each at now + timeout.
   void assume_up(SimTime now);
 
   bool is_up(Direction p) const { return ports_[index(p)].up; }

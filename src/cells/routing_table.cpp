@@ -6,19 +6,19 @@
 namespace afada {
 
 RoutingTable::RoutingTable(CellId self, std::uint32_t key_count, std::uint16_t max_diameter,
-                           VersionCounter& versions)
-    : self_(self), key_count_(key_count), max_diameter_(max_diameter), versions_(&versions),
-      dirty_mark_(key_count, 0) {
+                           TableWorkspace& workspace)
+    : self_(self), key_count_(key_count), max_diameter_(max_diameter), ws_(&workspace) {
   if (self.value >= key_count) throw std::invalid_argument("RoutingTable: self id outside the key space");
   if (max_diameter == 0 || max_diameter > kMaxDiameterLimit) {
     throw std::invalid_argument("RoutingTable: max diameter must be in 1..65534");
   }
+  if (ws_->slot_of_.size() < key_count) ws_->slot_of_.resize(key_count, 0);
   reset_empty();
 }
 
 void RoutingTable::reset_empty() {
   auto s = std::make_shared<DistSnapshot>();
-  s->version = versions_->take();
+  s->version = ws_->take_version();
   s->dist.assign(key_count_, kNoRoute);
   current_ = std::move(s);
   next_.assign(key_count_, kNextNone);
@@ -28,7 +28,7 @@ void RoutingTable::reset_empty() {
 
 void RoutingTable::corrupt(Rng& rng) {
   auto s = std::make_shared<DistSnapshot>();
-  s->version = versions_->take();
+  s->version = ws_->take_version();
   s->dist.assign(key_count_, kNoRoute);
   next_.assign(key_count_, kNextNone);
   for (std::uint32_t k = 0; k < key_count_; ++k) {
@@ -43,9 +43,9 @@ void RoutingTable::corrupt(Rng& rng) {
 }
 
 SnapshotPtr RoutingTable::garbage_snapshot(std::uint32_t key_count, std::uint16_t max_diameter,
-                                           VersionCounter& versions, Rng& rng) {
+                                           TableWorkspace& workspace, Rng& rng) {
   auto s = std::make_shared<DistSnapshot>();
-  s->version = versions.take();
+  s->version = workspace.take_version();
   s->dist.assign(key_count, kNoRoute);
   for (std::uint32_t k = 0; k < key_count; ++k) {
     if (rng.below(2) == 0) continue;
@@ -55,93 +55,103 @@ SnapshotPtr RoutingTable::garbage_snapshot(std::uint32_t key_count, std::uint16_
   return s;
 }
 
-// dist_i[k] per lines 3-8 for one key: 0 for the cell itself, else one more than the
-// best neighbour entry below D, the first port winning ties.
-std::uint16_t RoutingTable::candidate(std::uint32_t k, const PortInputs& in, std::uint8_t& next_out) const {
-  std::uint16_t best = kNoRoute;
-  next_out = kNextNone;
-  if (k == self_.value) {
-    next_out = kNextSelf;
-    return 0;
-  }
-  for (std::uint8_t p = 0; p < kPortCount; ++p) {
-    if (!in[p]) continue;
-    const std::uint16_t v = in[p]->dist[k];
-    if (v >= max_diameter_) continue;
-    const auto c = static_cast<std::uint16_t>(v + 1);
-    if (c < best) {
-      best = c;
-      next_out = p;
-    }
-  }
-  return best;
-}
-
 bool RoutingTable::recompute(const PortInputs& inputs) {
   bool same_ports = true;
   for (std::size_t p = 0; p < kPortCount; ++p) same_ports &= (inputs[p] == nullptr) == (used_[p] == nullptr);
-  if (need_full_ || !same_ports) return recompute_full(inputs);
-  collect_changed_inputs(inputs);
-  if (dirty_keys_.size() > key_count_ / 4) {
-    for (std::uint32_t k : dirty_keys_) dirty_mark_[k] = 0;
-    dirty_keys_.clear();
-    return recompute_full(inputs);
-  }
-  return recompute_keys(inputs);
+  if (need_full_ || !same_ports || !gather_changes(inputs)) return recompute_full(inputs);
+  return apply_pending(inputs);
 }
 
-// Keys whose input value differs between the snapshot used last time and now.
-void RoutingTable::collect_changed_inputs(const PortInputs& inputs) {
-  dirty_keys_.clear();
-  auto mark = [this](std::uint32_t k) {
-    if (dirty_mark_[k] == 0) {
-      dirty_mark_[k] = 1;
-      dirty_keys_.push_back(k);
+// Port `port`'s entry for `key` went from `before` to `after`. The best route so far
+// (pending, or the current one) stays right unless that very port got worse; a
+// better offer is taken at once, first port winning ties as in the full loop.
+void RoutingTable::note_change(std::uint8_t port, std::uint32_t key, std::uint16_t before, std::uint16_t after) {
+  if (key == self_.value) return;  // dist_i[i] = 0 whatever the neighbours say
+  const std::uint16_t was = contribution(before);
+  const std::uint16_t now = contribution(after);
+  if (was == now) return;
+  std::uint32_t& slot = ws_->slot_of_[key];
+  if (slot == 0) {
+    ws_->pending_.push_back({key, current_->dist[key], next_[key], false});
+    slot = static_cast<std::uint32_t>(ws_->pending_.size());
+  }
+  TableWorkspace::Pending& p = ws_->pending_[slot - 1];
+  if (p.rescan) return;
+  if (now < was) {
+    if (now < p.dist || (now == p.dist && port < p.next)) {
+      p.dist = now;
+      p.next = port;
     }
-  };
-  for (std::size_t p = 0; p < kPortCount; ++p) {
+  } else if (p.next == port) {
+    p.rescan = true;
+  }
+}
+
+// Collects, per key, the effect of every input entry that changed since the last
+// recompute. False when so much changed that a full recompute is cheaper.
+bool RoutingTable::gather_changes(const PortInputs& inputs) {
+  ws_->pending_.clear();
+  const std::size_t limit = key_count_ / 4;
+  for (std::uint8_t p = 0; p < kPortCount; ++p) {
     const DistSnapshot* now = inputs[p].get();
     const DistSnapshot* before = used_[p].get();
     if (now == nullptr || now->version == before->version) continue;
     if (now->diff_valid && now->base_version == before->version) {
-      for (std::uint32_t k : now->changed) mark(k);
-    } else {
+      for (const DistChange& c : now->changes) note_change(p, c.key, c.before, c.after);
+    } else {  // a broken chain (lost or reordered message): compare whole tables
       for (std::uint32_t k = 0; k < key_count_; ++k) {
-        if (now->dist[k] != before->dist[k]) mark(k);
+        if (now->dist[k] != before->dist[k]) note_change(p, k, before->dist[k], now->dist[k]);
       }
     }
-  }
-}
-
-bool RoutingTable::recompute_keys(const PortInputs& inputs) {
-  used_ = inputs;
-  if (dirty_keys_.empty()) return false;  // nothing changed: the round costs nothing
-  std::sort(dirty_keys_.begin(), dirty_keys_.end());
-  std::vector<std::uint32_t> changed;
-  bool next_changed = false;
-  const auto& old = current_->dist;
-  std::vector<std::pair<std::uint32_t, std::uint16_t>> new_values;
-  for (std::uint32_t k : dirty_keys_) {
-    dirty_mark_[k] = 0;
-    std::uint8_t nx = kNextNone;
-    const std::uint16_t d = candidate(k, inputs, nx);
-    if (d != old[k]) new_values.emplace_back(k, d);
-    if (nx != next_[k]) {
-      next_[k] = nx;
-      next_changed = true;
+    if (ws_->pending_.size() > limit) {
+      for (const auto& q : ws_->pending_) ws_->slot_of_[q.key] = 0;
+      ws_->pending_.clear();
+      return false;
     }
   }
-  dirty_keys_.clear();
-  if (new_values.empty()) return next_changed;
-  std::vector<std::uint16_t> dist(old);
+  return true;
+}
+
+bool RoutingTable::apply_pending(const PortInputs& inputs) {
+  used_ = inputs;
+  if (ws_->pending_.empty()) return false;  // nothing changed: the round costs nothing
+  std::array<const std::uint16_t*, kPortCount> src{};
+  for (std::size_t p = 0; p < kPortCount; ++p) src[p] = inputs[p] ? inputs[p]->dist.data() : nullptr;
+  const std::uint16_t* old = current_->dist.data();
+  std::shared_ptr<DistSnapshot> s;
+  bool next_changed = false;
   std::int64_t entries = current_->entries;
-  changed.reserve(new_values.size());
-  for (auto [k, d] : new_values) {
-    entries += (d != kNoRoute) - (dist[k] != kNoRoute);
-    dist[k] = d;
-    changed.push_back(k);
+  for (TableWorkspace::Pending& q : ws_->pending_) {
+    ws_->slot_of_[q.key] = 0;
+    if (q.rescan) {  // lines 4-8 for this key alone
+      q.dist = kNoRoute;
+      q.next = kNextNone;
+      for (std::uint8_t p = 0; p < kPortCount; ++p) {
+        if (src[p] == nullptr) continue;
+        const std::uint16_t c = contribution(src[p][q.key]);
+        if (c < q.dist) {
+          q.dist = c;
+          q.next = p;
+        }
+      }
+    }
+    if (q.next != next_[q.key]) {
+      next_[q.key] = q.next;
+      next_changed = true;
+    }
+    if (q.dist == old[q.key]) continue;
+    if (!s) {
+      s = fresh_snapshot();
+      s->dist.assign(old, old + key_count_);
+      s->changes.clear();
+    }
+    entries += (q.dist != kNoRoute) - (old[q.key] != kNoRoute);
+    s->changes.push_back({q.key, old[q.key], q.dist});
+    s->dist[q.key] = q.dist;
   }
-  publish(std::move(dist), std::move(changed), static_cast<std::uint32_t>(entries));
+  ws_->pending_.clear();
+  if (!s) return next_changed;
+  publish(std::move(s), static_cast<std::uint32_t>(entries));
   return true;
 }
 
@@ -149,7 +159,9 @@ bool RoutingTable::recompute_full(const PortInputs& inputs) {
   used_ = inputs;
   const bool was_derived = !need_full_;
   need_full_ = false;
-  std::vector<std::uint16_t> dist(key_count_, kNoRoute);
+  std::shared_ptr<DistSnapshot> s = fresh_snapshot();
+  std::vector<std::uint16_t>& dist = s->dist;
+  dist.assign(key_count_, kNoRoute);
   std::vector<std::uint8_t> next(key_count_, kNextNone);
   // Line 3 (clear, dist[i] = 0) is applied last: no neighbour entry can beat 0.
   for (std::uint8_t p = 0; p < kPortCount; ++p) {
@@ -168,33 +180,51 @@ bool RoutingTable::recompute_full(const PortInputs& inputs) {
 
   const bool next_changed = next != next_;
   next_.swap(next);
-  std::vector<std::uint32_t> changed;
+  s->changes.clear();
   const auto& old = current_->dist;
+  std::uint32_t entries = 0;
   for (std::uint32_t k = 0; k < key_count_; ++k) {
-    if (dist[k] != old[k]) changed.push_back(k);
+    entries += dist[k] != kNoRoute;
+    if (dist[k] != old[k]) s->changes.push_back({k, old[k], dist[k]});
   }
-  if (changed.empty()) return next_changed || !was_derived;
-  const auto entries = static_cast<std::uint32_t>(
-      std::count_if(dist.begin(), dist.end(), [](std::uint16_t v) { return v != kNoRoute; }));
-  publish(std::move(dist), std::move(changed), entries);
+  if (s->changes.empty()) {
+    retired_.push_back(std::move(s));  // unused: keep the buffer for next time
+    return next_changed || !was_derived;
+  }
+  publish(std::move(s), entries);
   return true;
 }
 
-void RoutingTable::publish(std::vector<std::uint16_t>&& dist, std::vector<std::uint32_t>&& changed,
-                           std::uint32_t entries) {
-  auto s = std::make_shared<DistSnapshot>();
-  s->version = versions_->take();
+// A snapshot to fill: a retired one of ours that no neighbour holds any more, or new.
+std::shared_ptr<DistSnapshot> RoutingTable::fresh_snapshot() {
+  for (auto it = retired_.begin(); it != retired_.end(); ++it) {
+    if (it->use_count() == 1) {
+      std::shared_ptr<DistSnapshot> s = std::move(*it);
+      retired_.erase(it);
+      return s;
+    }
+  }
+  return std::make_shared<DistSnapshot>();
+}
+
+void RoutingTable::publish(std::shared_ptr<DistSnapshot> s, std::uint32_t entries) {
+  s->version = ws_->take_version();
   s->base_version = current_->version;
   s->diff_valid = true;
-  s->changed = std::move(changed);
-  s->dist = std::move(dist);
   s->entries = entries;
+  // The old snapshot may still be in flight or held by neighbours; it is reused only
+  // once nobody else refers to it.
+  if (retired_.size() < kMaxRetired) retired_.push_back(std::const_pointer_cast<DistSnapshot>(current_));
   current_ = std::move(s);
 }
 
 std::size_t RoutingTable::memory_bytes() const {
-  return sizeof(*this) + next_.capacity() + dirty_mark_.capacity() +
-         current_->dist.capacity() * sizeof(std::uint16_t) + current_->changed.capacity() * sizeof(std::uint32_t);
+  auto snapshot_bytes = [](const DistSnapshot& s) {
+    return sizeof(s) + s.dist.capacity() * sizeof(std::uint16_t) + s.changes.capacity() * sizeof(DistChange);
+  };
+  std::size_t b = sizeof(*this) + next_.capacity() + snapshot_bytes(*current_);
+  for (const auto& r : retired_) b += snapshot_bytes(*r);
+  return b;
 }
 
 }  // namespace afada

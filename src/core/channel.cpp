@@ -19,30 +19,35 @@ SimDuration Channel::draw_latency() {
   return from_seconds(s);
 }
 
-void Channel::schedule_delivery(MessageKind kind, const Deliver& deliver) {
-  queue_.schedule_after(draw_latency(), [this, kind, deliver] {
-    MessageCounts& c = counts_[static_cast<std::size_t>(kind)];
-    (deliver() ? c.delivered : c.undeliverable) += 1;
-  });
-}
-
-void Channel::send(MessageKind kind, std::size_t wire_bytes, Deliver deliver) {
+MessageFate Channel::admit(MessageKind kind, std::size_t wire_bytes) {
   MessageCounts& c = counts_[static_cast<std::size_t>(kind)];
   ++c.sent;
   c.bytes_sent += wire_bytes;
-  // Draw loss and duplication for every message, so the stream's use does not
-  // depend on earlier outcomes beyond the message count.
   const bool lost = rng_.bernoulli(params_.loss);
   const bool duplicate = rng_.bernoulli(params_.duplication);
+  MessageFate f;
+  f.latency = {draw_latency(), draw_latency()};
   if (lost) {
     ++c.lost;
-    return;
-  }
-  if (duplicate) {
+    f.copies = 0;
+  } else if (duplicate) {
     ++c.duplicated;
-    schedule_delivery(kind, deliver);
+    f.copies = 2;
   }
-  schedule_delivery(kind, std::move(deliver));
+  return f;
+}
+
+void Channel::record_arrival(MessageKind kind, bool delivered) {
+  MessageCounts& c = counts_[static_cast<std::size_t>(kind)];
+  (delivered ? c.delivered : c.undeliverable) += 1;
+}
+
+void Channel::send(MessageKind kind, std::size_t wire_bytes, Deliver deliver) {
+  const MessageFate f = admit(kind, wire_bytes);
+  for (int i = 0; i < f.copies; ++i) {
+    queue_.schedule_after(f.latency[static_cast<std::size_t>(i)],
+                          [this, kind, deliver] { record_arrival(kind, deliver()); });
+  }
 }
 
 MessageCounts Channel::total() const {

@@ -34,6 +34,13 @@ struct MessageCounts {
   std::uint64_t bytes_sent = 0;  // wire bytes of `sent` (see docs/messages.md)
 };
 
+// What happens to one message: how many copies arrive (0 = lost, 2 = duplicated)
+// and after which delay each.
+struct MessageFate {
+  int copies = 1;
+  std::array<SimDuration, 2> latency{};
+};
+
 class Channel {
  public:
   // `deliver` is called at arrival time and returns whether a live receiver took it.
@@ -41,7 +48,15 @@ class Channel {
 
   Channel(EventQueue& queue, const ChannelParams& params, std::uint64_t seed);
 
+  // Sends one message through the queue.
   void send(MessageKind kind, std::size_t wire_bytes, Deliver deliver);
+
+  // For callers that schedule deliveries themselves (one event per broadcast):
+  // decides a message's fate and counts it as sent. Every message takes the same
+  // number of random draws, so later fates never depend on earlier outcomes.
+  MessageFate admit(MessageKind kind, std::size_t wire_bytes);
+  // Counts the arrival of one copy admitted earlier.
+  void record_arrival(MessageKind kind, bool delivered);
 
   const ChannelParams& params() const { return params_; }
   const MessageCounts& counts(MessageKind k) const { return counts_[static_cast<std::size_t>(k)]; }
@@ -49,7 +64,6 @@ class Channel {
 
  private:
   SimDuration draw_latency();
-  void schedule_delivery(MessageKind kind, const Deliver& deliver);
 
   EventQueue& queue_;
   ChannelParams params_;
