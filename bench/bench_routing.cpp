@@ -64,9 +64,11 @@ void BM_ConvergeFromEmpty(benchmark::State& state) {
     // Not timed: the result must be right, or the figure means nothing.
     RoutingChecker check(f.map, f.net.max_diameter());
     check.set_live_cells(f.net.live_mask());
+    std::vector<std::uint16_t> dist;
+    std::vector<std::uint8_t> next;
     for (std::uint32_t v = 0; v < f.map.slot_count(); ++v) {
-      const RoutingTable& t = f.net.cell(CellId{v})->routing();
-      if (!check.is_correct(CellId{v}, t.dist_array(), t.next_array())) state.SkipWithError("tables not correct");
+      f.net.cell(CellId{v})->routing().export_tables(dist, next);
+      if (!check.is_correct(CellId{v}, dist, next)) state.SkipWithError("tables not correct");
     }
     state.ResumeTiming();
   }

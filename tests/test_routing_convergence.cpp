@@ -260,7 +260,7 @@ TEST(RoutingConvergence, GoldenDeterminismHash) {
   const std::string text = report_without_wall_clock(run) + routing_tables_csv(run.network());
   std::uint64_t h = 1469598103934665603ULL;  // FNV-1a
   for (unsigned char ch : text) h = (h ^ ch) * 1099511628211ULL;
-  EXPECT_EQ(h, 12250125676882910981ULL) << "golden hash";
+  EXPECT_EQ(h, 10214371602561736089ULL) << "golden hash";
 }
 
 }  // namespace

@@ -34,32 +34,38 @@ std::pair<LiteralTable, std::map<std::uint32_t, std::uint8_t>> literal_round(
   return {dist, next};
 }
 
-LiteralTable to_literal(const DistSnapshot& s) {
+LiteralTable to_literal(const RouteSnapshot& s) {
   LiteralTable t;
-  for (std::uint32_t k = 0; k < s.dist.size(); ++k) {
-    if (s.dist[k] != kNoRoute) t[k] = s.dist[k];
+  for (std::uint32_t k = 0; k < s.words.size(); ++k) {
+    if (word_dist(s.words[k]) != kNoRoute) t[k] = word_dist(s.words[k]);
   }
   return t;
 }
 
-SnapshotPtr snapshot(TableWorkspace& v, std::vector<std::uint16_t> dist) {
-  auto s = std::make_shared<DistSnapshot>();
+// A neighbour's table as received: only its dist bits matter to the receiver, so
+// the next bits are filled with noise to prove it.
+RouteWord word(std::uint16_t dist, std::uint64_t noise = 7) {
+  return dist == kNoRoute ? kAbsentWord : static_cast<RouteWord>(dist << 3U | (noise % 8));
+}
+
+SnapshotPtr snapshot(TableWorkspace& v, const std::vector<std::uint16_t>& dist) {
+  auto s = std::make_shared<RouteSnapshot>();
   s->version = v.take_version();
-  s->dist = std::move(dist);
-  for (auto d : s->dist) s->entries += d != kNoRoute;
+  for (std::size_t k = 0; k < dist.size(); ++k) s->words.push_back(word(dist[k], k));
+  for (auto d : dist) s->present += d != kNoRoute;
   return s;
 }
 
 TEST(RoutingTable, FirstRoundWithoutNeighboursKnowsOnlyItself) {
   TableWorkspace v;
   RoutingTable t(CellId{2}, 5, 10, v);
-  EXPECT_EQ(t.published()->entries, 0U);
+  EXPECT_EQ(t.published()->present, 0U);
   EXPECT_TRUE(t.recompute({}));
   EXPECT_EQ(t.dist(CellId{2}), 0);
   EXPECT_EQ(t.next(CellId{2}), kNextSelf);
   EXPECT_EQ(t.dist(CellId{0}), kNoRoute);
   EXPECT_EQ(t.next(CellId{0}), kNextNone);
-  EXPECT_EQ(t.published()->entries, 1U);
+  EXPECT_EQ(t.published()->present, 1U);
 }
 
 TEST(RoutingTable, AddsOneHopAndIgnoresEntriesAtOrAboveD) {
@@ -96,7 +102,7 @@ TEST(RoutingTable, AnUnchangedRoundKeepsTheSameSnapshot) {
   PortInputs in{};
   in[1] = snapshot(v, {1, 0, 1, 2});
   ASSERT_TRUE(t.recompute(in));
-  const DistSnapshot* before = t.published().get();
+  const RouteSnapshot* before = t.published().get();
   const auto versions = v.versions_taken();
   EXPECT_FALSE(t.recompute(in));
   EXPECT_EQ(t.published().get(), before);  // nothing copied, nothing published
@@ -123,7 +129,7 @@ TEST(RoutingTable, CorruptStateIsReplacedByTheExactResultOfOneRound) {
   Rng rng(7);
   RoutingTable t(CellId{1}, 50, 20, v);
   t.corrupt(rng);
-  EXPECT_GT(t.published()->entries, 0U);
+  EXPECT_GT(t.published()->present, 0U);
   PortInputs in{};
   in[3] = RoutingTable::garbage_snapshot(50, 20, v, rng);
   t.recompute(in);
@@ -151,29 +157,30 @@ TEST(RoutingTable, IncrementalRecomputeEqualsLiteralAlgorithmOnRandomInputs) {
           in[p] = nullptr;
         } else if (what <= 3 || !in[p]) {
           // A neighbour's next table: a few keys changed, described by a diff.
-          auto s = std::make_shared<DistSnapshot>();
+          auto s = std::make_shared<RouteSnapshot>();
           s->version = v.take_version();
-          s->dist = in[p] ? in[p]->dist : std::vector<std::uint16_t>(n, kNoRoute);
+          s->words = in[p] ? in[p]->words : std::vector<RouteWord>(n, kAbsentWord);
           const auto changes = rng.below(6);
           for (std::uint64_t c = 0; c < changes; ++c) {
             const auto k = static_cast<std::uint32_t>(rng.below(n));
-            const auto val = rng.below(4) == 0 ? kNoRoute : static_cast<std::uint16_t>(rng.below(D + 3ULL));
-            if (s->dist[k] == val) continue;
-            const auto before = in[p] ? in[p]->dist[k] : kNoRoute;
+            const RouteWord val = rng.below(4) == 0 ? kAbsentWord
+                                                    : word(static_cast<std::uint16_t>(rng.below(D + 3ULL)), rng.below(8));
+            if (s->words[k] == val) continue;
+            const RouteWord before = in[p] ? in[p]->words[k] : kAbsentWord;
             // A key may change twice in one snapshot: the diff keeps one entry per key.
-            auto it = std::find_if(s->changes.begin(), s->changes.end(), [&](const DistChange& x) { return x.key == k; });
+            auto it = std::find_if(s->changes.begin(), s->changes.end(), [&](const RouteChange& x) { return x.key == k; });
             if (it == s->changes.end()) {
               s->changes.push_back({k, before, val});
             } else {
               it->after = val;
             }
-            s->dist[k] = val;
+            s->words[k] = val;
           }
           if (in[p] && rng.below(3) != 0) {
             s->base_version = in[p]->version;
             s->diff_valid = true;
           }
-          for (auto d : s->dist) s->entries += d != kNoRoute;
+          for (auto w : s->words) s->present += w != kAbsentWord;
           in[p] = s;
         } else if (what == 4) {
           in[p] = RoutingTable::garbage_snapshot(n, D, v, rng);
@@ -191,7 +198,7 @@ TEST(RoutingTable, IncrementalRecomputeEqualsLiteralAlgorithmOnRandomInputs) {
         ASSERT_EQ(t.next(CellId{k}), it == want_next.end() ? kNextNone : it->second)
             << "seed " << seed << " round " << round << " key " << k;
       }
-      ASSERT_EQ(t.published()->entries, want.size());
+      ASSERT_EQ(t.published()->present, want.size());
     }
   }
 }

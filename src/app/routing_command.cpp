@@ -126,7 +126,7 @@ void add_routing_command(CLI::App& app, int& exit_code) {
       ->check(CLI::Range(0.0, 60.0))->capture_default_str();
   cmd->add_option("--max-diameter", o->max_diameter,
                   "D of Algorithm 1: entries >= D are ignored; default 2 * (map diameter) + 2")
-      ->check(CLI::Range(1, 65534));
+      ->check(CLI::Range(1, 8190));
   cmd->add_flag("--corrupt", o->corrupt,
                 "start every cell from random garbage tables (including ids that hold no cell)");
   cmd->add_option("--recovery-state", o->recovery, "what a crashed cell keeps when it recovers")

@@ -8,7 +8,7 @@ constexpr std::size_t kEntryBytes = 6;
 }  // namespace
 
 std::size_t wire_bytes(const CellMessage& m) {
-  if (const auto* r = std::get_if<RoutingMessage>(&m)) return kHeaderBytes + kEntryBytes * r->table->entries;
+  if (const auto* r = std::get_if<RoutingMessage>(&m)) return kHeaderBytes + kEntryBytes * r->table->present;
   return kHeaderBytes;
 }
 

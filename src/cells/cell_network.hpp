@@ -27,7 +27,7 @@ struct CellNetworkParams {
 
 // D when none is given: twice the map's diameter plus 2, so that routes around
 // removed cells up to twice the original diameter stay representable while stale
-// entries still die out in O(diameter) rounds. At least 4, at most 65534.
+// entries still die out in O(diameter) rounds. At least 4, at most kMaxDiameterLimit (8190).
 std::uint16_t default_max_diameter(int map_diameter);
 
 class CellNetwork final : public CellEnvironment {

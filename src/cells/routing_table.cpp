@@ -5,52 +5,63 @@
 
 namespace afada {
 
+namespace {
+constexpr RouteWord kSelfWord = kNextSelf;  // dist 0, next = self
+constexpr unsigned kNoneCode = 7;
+RouteWord pack(std::uint64_t dist, std::uint64_t code) { return static_cast<RouteWord>(dist << 3U | code); }
+}  // namespace
+
 RoutingTable::RoutingTable(CellId self, std::uint32_t key_count, std::uint16_t max_diameter,
                            TableWorkspace& workspace)
     : self_(self), key_count_(key_count), max_diameter_(max_diameter), ws_(&workspace) {
   if (self.value >= key_count) throw std::invalid_argument("RoutingTable: self id outside the key space");
   if (max_diameter == 0 || max_diameter > kMaxDiameterLimit) {
-    throw std::invalid_argument("RoutingTable: max diameter must be in 1..65534");
+    throw std::invalid_argument("RoutingTable: max diameter must be in 1..8190");
   }
   if (ws_->slot_of_.size() < key_count) ws_->slot_of_.resize(key_count, 0);
   reset_empty();
 }
 
+std::uint8_t RoutingTable::next(CellId k) const {
+  const RouteWord w = current_->words[k.value];
+  const unsigned code = w & 7U;
+  return w == kAbsentWord || code == kNoneCode ? kNextNone : static_cast<std::uint8_t>(code);
+}
+
+void RoutingTable::export_tables(std::vector<std::uint16_t>& dist, std::vector<std::uint8_t>& next) const {
+  dist.resize(key_count_);
+  next.resize(key_count_);
+  for (std::uint32_t k = 0; k < key_count_; ++k) {
+    dist[k] = this->dist(CellId{k});
+    next[k] = this->next(CellId{k});
+  }
+}
+
 void RoutingTable::reset_empty() {
-  auto s = std::make_shared<DistSnapshot>();
+  auto s = std::make_shared<RouteSnapshot>();
   s->version = ws_->take_version();
-  s->dist.assign(key_count_, kNoRoute);
+  s->words.assign(key_count_, kAbsentWord);
   current_ = std::move(s);
-  next_.assign(key_count_, kNextNone);
   used_ = {};
   need_full_ = true;
 }
 
 void RoutingTable::corrupt(Rng& rng) {
-  auto s = std::make_shared<DistSnapshot>();
-  s->version = ws_->take_version();
-  s->dist.assign(key_count_, kNoRoute);
-  next_.assign(key_count_, kNextNone);
-  for (std::uint32_t k = 0; k < key_count_; ++k) {
-    if (rng.below(2) == 0) continue;
-    s->dist[k] = static_cast<std::uint16_t>(rng.below(2ULL * max_diameter_ + 2));
-    next_[k] = static_cast<std::uint8_t>(rng.below(kPortCount + 1));
-    ++s->entries;
-  }
-  current_ = std::move(s);
+  current_ = garbage_snapshot(key_count_, max_diameter_, *ws_, rng);
   used_ = {};
   need_full_ = true;
 }
 
 SnapshotPtr RoutingTable::garbage_snapshot(std::uint32_t key_count, std::uint16_t max_diameter,
                                            TableWorkspace& workspace, Rng& rng) {
-  auto s = std::make_shared<DistSnapshot>();
+  auto s = std::make_shared<RouteSnapshot>();
   s->version = workspace.take_version();
-  s->dist.assign(key_count, kNoRoute);
+  s->words.assign(key_count, kAbsentWord);
   for (std::uint32_t k = 0; k < key_count; ++k) {
     if (rng.below(2) == 0) continue;
-    s->dist[k] = static_cast<std::uint16_t>(rng.below(2ULL * max_diameter + 2));
-    ++s->entries;
+    const auto d = std::min<std::uint64_t>(rng.below(2ULL * max_diameter + 2), kMaxDiameterLimit);
+    s->words[k] = pack(d, rng.below(kPortCount + 1));
+    ++s->present;
   }
   return s;
 }
@@ -62,27 +73,24 @@ bool RoutingTable::recompute(const PortInputs& inputs) {
   return apply_pending(inputs);
 }
 
-// Port `port`'s entry for `key` went from `before` to `after`. The best route so far
-// (pending, or the current one) stays right unless that very port got worse; a
-// better offer is taken at once, first port winning ties as in the full loop.
-void RoutingTable::note_change(std::uint8_t port, std::uint32_t key, std::uint16_t before, std::uint16_t after) {
+// Port `port`'s entry for `key` went from `before` to `after`. The best offer so far
+// (pending, or the current word) stays right unless it came from this very port
+// and that port got worse; a better offer is taken at once.
+void RoutingTable::note_change(std::uint8_t port, std::uint32_t key, RouteWord before, RouteWord after) {
   if (key == self_.value) return;  // dist_i[i] = 0 whatever the neighbours say
-  const std::uint16_t was = contribution(before);
-  const std::uint16_t now = contribution(after);
+  const RouteWord was = offer(before, port);
+  const RouteWord now = offer(after, port);
   if (was == now) return;
   std::uint32_t& slot = ws_->slot_of_[key];
   if (slot == 0) {
-    ws_->pending_.push_back({key, current_->dist[key], next_[key], false});
+    ws_->pending_.push_back({key, current_->words[key], false});
     slot = static_cast<std::uint32_t>(ws_->pending_.size());
   }
   TableWorkspace::Pending& p = ws_->pending_[slot - 1];
   if (p.rescan) return;
   if (now < was) {
-    if (now < p.dist || (now == p.dist && port < p.next)) {
-      p.dist = now;
-      p.next = port;
-    }
-  } else if (p.next == port) {
+    p.best = std::min(p.best, now);
+  } else if (p.best == was) {
     p.rescan = true;
   }
 }
@@ -93,14 +101,14 @@ bool RoutingTable::gather_changes(const PortInputs& inputs) {
   ws_->pending_.clear();
   const std::size_t limit = key_count_ / 4;
   for (std::uint8_t p = 0; p < kPortCount; ++p) {
-    const DistSnapshot* now = inputs[p].get();
-    const DistSnapshot* before = used_[p].get();
+    const RouteSnapshot* now = inputs[p].get();
+    const RouteSnapshot* before = used_[p].get();
     if (now == nullptr || now->version == before->version) continue;
     if (now->diff_valid && now->base_version == before->version) {
-      for (const DistChange& c : now->changes) note_change(p, c.key, c.before, c.after);
+      for (const RouteChange& c : now->changes) note_change(p, c.key, c.before, c.after);
     } else {  // a broken chain (lost or reordered message): compare whole tables
       for (std::uint32_t k = 0; k < key_count_; ++k) {
-        if (now->dist[k] != before->dist[k]) note_change(p, k, before->dist[k], now->dist[k]);
+        if (now->words[k] != before->words[k]) note_change(p, k, before->words[k], now->words[k]);
       }
     }
     if (ws_->pending_.size() > limit) {
@@ -115,43 +123,29 @@ bool RoutingTable::gather_changes(const PortInputs& inputs) {
 bool RoutingTable::apply_pending(const PortInputs& inputs) {
   used_ = inputs;
   if (ws_->pending_.empty()) return false;  // nothing changed: the round costs nothing
-  std::array<const std::uint16_t*, kPortCount> src{};
-  for (std::size_t p = 0; p < kPortCount; ++p) src[p] = inputs[p] ? inputs[p]->dist.data() : nullptr;
-  const std::uint16_t* old = current_->dist.data();
-  std::shared_ptr<DistSnapshot> s;
-  bool next_changed = false;
-  std::int64_t entries = current_->entries;
+  std::array<const RouteWord*, kPortCount> src{};
+  for (std::size_t p = 0; p < kPortCount; ++p) src[p] = inputs[p] ? inputs[p]->words.data() : nullptr;
+  const RouteWord* old = current_->words.data();
+  std::shared_ptr<RouteSnapshot> s;
+  std::int64_t present = current_->present;
   for (TableWorkspace::Pending& q : ws_->pending_) {
     ws_->slot_of_[q.key] = 0;
     if (q.rescan) {  // lines 4-8 for this key alone
-      q.dist = kNoRoute;
-      q.next = kNextNone;
+      q.best = kAbsentWord;
       for (std::uint8_t p = 0; p < kPortCount; ++p) {
-        if (src[p] == nullptr) continue;
-        const std::uint16_t c = contribution(src[p][q.key]);
-        if (c < q.dist) {
-          q.dist = c;
-          q.next = p;
-        }
+        if (src[p] != nullptr) q.best = std::min(q.best, offer(src[p][q.key], p));
       }
     }
-    if (q.next != next_[q.key]) {
-      next_[q.key] = q.next;
-      next_changed = true;
-    }
-    if (q.dist == old[q.key]) continue;
-    if (!s) {
-      s = fresh_snapshot();
-      s->dist.assign(old, old + key_count_);
-      s->changes.clear();
-    }
-    entries += (q.dist != kNoRoute) - (old[q.key] != kNoRoute);
-    s->changes.push_back({q.key, old[q.key], q.dist});
-    s->dist[q.key] = q.dist;
+    const RouteWord was = old[q.key];
+    if (q.best == was) continue;
+    if (!s) s = copy_of_current();
+    present += (q.best != kAbsentWord) - (was != kAbsentWord);
+    s->changes.push_back({q.key, was, q.best});
+    s->words[q.key] = q.best;
   }
   ws_->pending_.clear();
-  if (!s) return next_changed;
-  publish(std::move(s), static_cast<std::uint32_t>(entries));
+  if (!s) return false;
+  publish(std::move(s), static_cast<std::uint32_t>(present));
   return true;
 }
 
@@ -159,70 +153,97 @@ bool RoutingTable::recompute_full(const PortInputs& inputs) {
   used_ = inputs;
   const bool was_derived = !need_full_;
   need_full_ = false;
-  std::shared_ptr<DistSnapshot> s = fresh_snapshot();
-  std::vector<std::uint16_t>& dist = s->dist;
-  dist.assign(key_count_, kNoRoute);
-  std::vector<std::uint8_t> next(key_count_, kNextNone);
-  // Line 3 (clear, dist[i] = 0) is applied last: no neighbour entry can beat 0.
+  std::shared_ptr<RouteSnapshot> s = fresh_snapshot();
+  std::vector<RouteWord>& w = s->words;
+  w.assign(key_count_, kAbsentWord);
   for (std::uint8_t p = 0; p < kPortCount; ++p) {
     if (!inputs[p]) continue;
-    const std::uint16_t* in = inputs[p]->dist.data();
-    for (std::uint32_t k = 0; k < key_count_; ++k) {
-      const std::uint16_t v = in[k];
-      const auto c = static_cast<std::uint16_t>(v + 1);
-      const bool better = v < max_diameter_ && c < dist[k];
-      dist[k] = better ? c : dist[k];
-      next[k] = better ? p : next[k];
-    }
+    const RouteWord* in = inputs[p]->words.data();
+    for (std::uint32_t k = 0; k < key_count_; ++k) w[k] = std::min(w[k], offer(in[k], p));
   }
-  dist[self_.value] = 0;
-  next[self_.value] = kNextSelf;
+  w[self_.value] = kSelfWord;  // line 3: dist_i[i] = 0, next_i[i] = i (no offer beats it)
 
-  const bool next_changed = next != next_;
-  next_.swap(next);
   s->changes.clear();
-  const auto& old = current_->dist;
-  std::uint32_t entries = 0;
+  const RouteWord* old = current_->words.data();
+  std::uint32_t present = 0;
   for (std::uint32_t k = 0; k < key_count_; ++k) {
-    entries += dist[k] != kNoRoute;
-    if (dist[k] != old[k]) s->changes.push_back({k, old[k], dist[k]});
+    present += w[k] != kAbsentWord;
+    if (w[k] != old[k]) s->changes.push_back({k, old[k], w[k]});
   }
   if (s->changes.empty()) {
+    s->version = 0;  // its content is no published version: never a replay base
     retired_.push_back(std::move(s));  // unused: keep the buffer for next time
-    return next_changed || !was_derived;
+    return !was_derived;
   }
-  publish(std::move(s), entries);
+  publish(std::move(s), present);
   return true;
 }
 
-// A snapshot to fill: a retired one of ours that no neighbour holds any more, or new.
-std::shared_ptr<DistSnapshot> RoutingTable::fresh_snapshot() {
+// A private copy of the current table to edit. Neighbours usually still hold the
+// snapshot one diff behind, but not the one two behind: a free retired buffer is
+// caught up by replaying the diffs of the snapshots published after it (all in
+// retired_ or current_); only if that chain is broken is the table copied whole.
+std::shared_ptr<RouteSnapshot> RoutingTable::copy_of_current() {
+  auto find = [this](std::uint64_t version) -> const RouteSnapshot* {
+    for (const auto& r : retired_) {
+      if (r->version == version) return r.get();
+    }
+    return nullptr;
+  };
+  for (auto it = retired_.begin(); it != retired_.end(); ++it) {
+    if (it->use_count() != 1) continue;
+    const std::uint64_t from = (*it)->version;
+    std::array<const RouteSnapshot*, kMaxRetired + 1> chain{};
+    std::size_t n = 0;
+    const RouteSnapshot* x = current_.get();
+    while (x != nullptr && x->diff_valid && n < chain.size()) {
+      chain[n++] = x;
+      if (x->base_version == from) break;
+      x = find(x->base_version);
+    }
+    if (n == 0 || chain[n - 1]->base_version != from || !chain[n - 1]->diff_valid) continue;
+    std::shared_ptr<RouteSnapshot> s = std::move(*it);
+    retired_.erase(it);
+    for (std::size_t i = n; i-- > 0;) {
+      for (const RouteChange& c : chain[i]->changes) s->words[c.key] = c.after;
+    }
+    s->changes.clear();
+    return s;
+  }
+  std::shared_ptr<RouteSnapshot> s = fresh_snapshot();
+  s->words.assign(current_->words.begin(), current_->words.end());
+  s->changes.clear();
+  return s;
+}
+
+// A snapshot buffer to fill from scratch: a retired one nobody holds, or new.
+std::shared_ptr<RouteSnapshot> RoutingTable::fresh_snapshot() {
   for (auto it = retired_.begin(); it != retired_.end(); ++it) {
     if (it->use_count() == 1) {
-      std::shared_ptr<DistSnapshot> s = std::move(*it);
+      std::shared_ptr<RouteSnapshot> s = std::move(*it);
       retired_.erase(it);
       return s;
     }
   }
-  return std::make_shared<DistSnapshot>();
+  return std::make_shared<RouteSnapshot>();
 }
 
-void RoutingTable::publish(std::shared_ptr<DistSnapshot> s, std::uint32_t entries) {
+void RoutingTable::publish(std::shared_ptr<RouteSnapshot> s, std::uint32_t present) {
   s->version = ws_->take_version();
   s->base_version = current_->version;
   s->diff_valid = true;
-  s->entries = entries;
+  s->present = present;
   // The old snapshot may still be in flight or held by neighbours; it is reused only
   // once nobody else refers to it.
-  if (retired_.size() < kMaxRetired) retired_.push_back(std::const_pointer_cast<DistSnapshot>(current_));
+  if (retired_.size() < kMaxRetired) retired_.push_back(std::const_pointer_cast<RouteSnapshot>(current_));
   current_ = std::move(s);
 }
 
 std::size_t RoutingTable::memory_bytes() const {
-  auto snapshot_bytes = [](const DistSnapshot& s) {
-    return sizeof(s) + s.dist.capacity() * sizeof(std::uint16_t) + s.changes.capacity() * sizeof(DistChange);
+  auto snapshot_bytes = [](const RouteSnapshot& s) {
+    return sizeof(s) + s.words.capacity() * sizeof(RouteWord) + s.changes.capacity() * sizeof(RouteChange);
   };
-  std::size_t b = sizeof(*this) + next_.capacity() + snapshot_bytes(*current_);
+  std::size_t b = sizeof(*this) + snapshot_bytes(*current_);
   for (const auto& r : retired_) b += snapshot_bytes(*r);
   return b;
 }

@@ -2,13 +2,16 @@
 // Environment for Robot Navigation" (§III-A): dist_i (hop estimates to every cell id)
 // and next_i (the port towards it).
 //
-// Data layout, not semantics, is optimised here (docs/routing.md): dist is a dense
-// array of uint16 over the whole id space, published as an immutable shared
-// snapshot (the broadcast of line 2 shares it with every receiver) that also lists
-// which entries changed since the sender's previous one. A recompute then touches
-// only the keys whose inputs changed. The result is always exactly what lines 3-8
-// compute from scratch (tests/test_routing_table.cpp checks it against a literal
-// transcription).
+// Data layout, not semantics, is optimised here (README, "Routing internals"):
+//  - one 16-bit word per key packs dist (13 bits) and next (3 bits), so that the
+//    paper's "first neighbour with a strictly shorter route wins" is a plain
+//    numeric minimum over (dist + 1) << 3 | port;
+//  - the table is published as an immutable shared snapshot (the broadcast of
+//    line 2 shares it with every receiver, which reads only the dist bits), listing
+//    the entries that changed since the sender's previous snapshot;
+//  - a recompute touches only the keys whose inputs changed.
+// The result is always exactly what lines 3-8 compute from scratch
+// (tests/test_routing_table.cpp checks it against a literal transcription).
 #pragma once
 
 #include <array>
@@ -21,36 +24,41 @@
 
 namespace afada {
 
-inline constexpr std::uint16_t kNoRoute = 0xFFFF;  // "k is not in dist_i.keys"
-inline constexpr std::uint16_t kMaxDiameterLimit = 0xFFFE;
+inline constexpr std::uint16_t kNoRoute = 0xFFFF;       // dist(k) when k is not in dist_i.keys
+inline constexpr std::uint16_t kMaxDiameterLimit = 8190;  // largest D the 13 dist bits hold
 
-// next_i[k] as stored: a port index 0-3 (Direction), the cell itself, or none.
+// next_i[k] as reported by next(): a port index 0-3 (Direction), the cell itself, or none.
 inline constexpr std::uint8_t kNextSelf = 4;
 inline constexpr std::uint8_t kNextNone = 0xFF;
 
+// The packed word: dist << 3 | next code (0-3 port, 4 self, 7 none); 0xFFFF = absent.
+using RouteWord = std::uint16_t;
+inline constexpr RouteWord kAbsentWord = 0xFFFF;
+constexpr std::uint16_t word_dist(RouteWord w) { return w == kAbsentWord ? kNoRoute : static_cast<std::uint16_t>(w >> 3U); }
+
 // One entry that differs between a snapshot and the one it was derived from.
-struct DistChange {
+struct RouteChange {
   std::uint32_t key;
-  std::uint16_t before;
-  std::uint16_t after;
+  RouteWord before;
+  RouteWord after;
 };
 
-// One published dist_i. Immutable while shared.
-struct DistSnapshot {
+// One published table. Immutable while shared; receivers read only word_dist().
+struct RouteSnapshot {
   std::uint64_t version = 0;       // unique in the run (TableWorkspace)
   std::uint64_t base_version = 0;  // the snapshot this one was derived from
   bool diff_valid = false;         // `changes` lists every key differing from base
-  std::vector<DistChange> changes;
-  std::vector<std::uint16_t> dist;  // indexed by CellId; kNoRoute = absent
-  std::uint32_t entries = 0;        // keys present (sets the message's wire size)
+  std::vector<RouteChange> changes;
+  std::vector<RouteWord> words;    // indexed by CellId
+  std::uint32_t present = 0;       // keys with a route (sets the message's wire size)
 };
 
-using SnapshotPtr = std::shared_ptr<const DistSnapshot>;
+using SnapshotPtr = std::shared_ptr<const RouteSnapshot>;
 using PortInputs = std::array<SnapshotPtr, kPortCount>;  // null: port not usable
 
 // Shared by all tables of one run (the simulation is single-threaded): snapshot
-// versions and the scratch space of a recompute, so that a cell holds no
-// per-key scratch of its own.
+// versions and the scratch space of a recompute, so that a cell holds no per-key
+// scratch of its own.
 class TableWorkspace {
  public:
   std::uint64_t take_version() { return next_version_++; }
@@ -60,9 +68,8 @@ class TableWorkspace {
   friend class RoutingTable;
   struct Pending {
     std::uint32_t key;
-    std::uint16_t dist;
-    std::uint8_t next;
-    bool rescan;  // the route's own port got worse: take the min over all ports
+    RouteWord best;  // best offer so far, packed
+    bool rescan;     // the best offer's own port got worse: take the min over all ports
   };
   std::uint64_t next_version_ = 1;
   std::vector<std::uint32_t> slot_of_;  // key -> index + 1 into pending_, 0 = none
@@ -78,12 +85,12 @@ class RoutingTable {
   // or next changed.
   bool recompute(const PortInputs& inputs);
 
-  // dist_i as it stands: what the next broadcast (line 2) sends.
+  // The table as it stands: what the next broadcast (line 2) sends.
   const SnapshotPtr& published() const { return current_; }
-  std::uint16_t dist(CellId k) const { return current_->dist[k.value]; }
-  std::uint8_t next(CellId k) const { return next_[k.value]; }
-  const std::vector<std::uint16_t>& dist_array() const { return current_->dist; }
-  const std::vector<std::uint8_t>& next_array() const { return next_; }
+  std::uint16_t dist(CellId k) const { return word_dist(current_->words[k.value]); }
+  std::uint8_t next(CellId k) const;
+  // dist and next of every key, in the plain encodings above (for checkers).
+  void export_tables(std::vector<std::uint16_t>& dist, std::vector<std::uint8_t>& next) const;
   std::uint32_t key_count() const { return key_count_; }
   std::uint16_t max_diameter() const { return max_diameter_; }
   CellId self() const { return self_; }
@@ -97,20 +104,22 @@ class RoutingTable {
   static SnapshotPtr garbage_snapshot(std::uint32_t key_count, std::uint16_t max_diameter,
                                       TableWorkspace& workspace, Rng& rng);
 
-  // Bytes held by this table alone (next_ and its snapshots), for reports.
+  // Bytes held by this table alone (its snapshots), for reports.
   std::size_t memory_bytes() const;
 
  private:
-  // What port p's entry contributes to dist_i[k]: dist_j[k] + 1, or kNoRoute at >= D.
-  std::uint16_t contribution(std::uint16_t v) const {
-    return v < max_diameter_ ? static_cast<std::uint16_t>(v + 1) : kNoRoute;
+  // Port p's offer for a key from its neighbour's word: (dist + 1) << 3 | p, or
+  // absent when dist >= D. Smaller offers win; equal dists go to the lower port.
+  RouteWord offer(RouteWord w, std::uint8_t port) const {
+    return word_dist(w) < max_diameter_ ? static_cast<RouteWord>(((w >> 3U) + 1U) << 3U | port) : kAbsentWord;
   }
   bool recompute_full(const PortInputs& inputs);
   bool gather_changes(const PortInputs& inputs);
-  void note_change(std::uint8_t port, std::uint32_t key, std::uint16_t before, std::uint16_t after);
+  void note_change(std::uint8_t port, std::uint32_t key, RouteWord before, RouteWord after);
   bool apply_pending(const PortInputs& inputs);
-  std::shared_ptr<DistSnapshot> fresh_snapshot();
-  void publish(std::shared_ptr<DistSnapshot> s, std::uint32_t entries);
+  std::shared_ptr<RouteSnapshot> copy_of_current();
+  std::shared_ptr<RouteSnapshot> fresh_snapshot();
+  void publish(std::shared_ptr<RouteSnapshot> s, std::uint32_t present);
 
   CellId self_;
   std::uint32_t key_count_;
@@ -118,13 +127,12 @@ class RoutingTable {
   TableWorkspace* ws_;
 
   SnapshotPtr current_;
-  std::vector<std::uint8_t> next_;
   PortInputs used_;        // the inputs of the last recompute
   bool need_full_ = true;  // state not derived from `used_` (start, corruption)
-  // Snapshots this table published before; their buffers are reused once no
-  // neighbour holds them (use_count 1), so a round allocates nothing.
+  // Snapshots this table published before; once no neighbour holds one (use_count
+  // 1) its buffer is brought up to date by replaying diffs instead of a copy.
   static constexpr std::size_t kMaxRetired = 3;
-  std::vector<std::shared_ptr<DistSnapshot>> retired_;
+  std::vector<std::shared_ptr<RouteSnapshot>> retired_;
 };
 
 }  // namespace afada

@@ -13,8 +13,8 @@ void ConvergenceTracker::recheck(CellId cell) {
   const bool was_wrong = wrong_[cell.value];
   bool is_wrong = false;
   if (network_.is_live(cell)) {
-    const RoutingTable& t = network_.cell(cell)->routing();
-    is_wrong = !checker_.is_correct(cell, t.dist_array(), t.next_array());
+    network_.cell(cell)->routing().export_tables(dist_, next_);
+    is_wrong = !checker_.is_correct(cell, dist_, next_);
   }
   if (was_wrong == is_wrong) return;
   wrong_[cell.value] = is_wrong;
@@ -39,8 +39,10 @@ void ConvergenceTracker::table_changed(CellId cell) { recheck(cell); }
 std::optional<std::string> ConvergenceTracker::first_error() const {
   for (std::uint32_t v = 0; v < wrong_.size(); ++v) {
     if (!wrong_[v]) continue;
-    const RoutingTable& t = network_.cell(CellId{v})->routing();
-    return checker_.find_error(CellId{v}, t.dist_array(), t.next_array());
+    std::vector<std::uint16_t> dist;
+    std::vector<std::uint8_t> next;
+    network_.cell(CellId{v})->routing().export_tables(dist, next);
+    return checker_.find_error(CellId{v}, dist, next);
   }
   return std::nullopt;
 }

@@ -36,6 +36,8 @@ class ConvergenceTracker {
   std::vector<bool> wrong_;
   std::size_t wrong_count_ = 0;
   std::optional<SimTime> converged_since_;
+  std::vector<std::uint16_t> dist_;  // scratch: the table under check
+  std::vector<std::uint8_t> next_;
 };
 
 }  // namespace afada
