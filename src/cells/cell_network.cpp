@@ -108,6 +108,10 @@ std::vector<bool> CellNetwork::live_mask() const {
   return live;
 }
 
+namespace {
+constexpr std::uint64_t kDeliveryTag = 1ULL << 63U;
+}  // namespace
+
 // Every copy that arrives at the same instant is delivered by one event (with the
 // default fixed latency: one event per broadcast), in port order.
 void CellNetwork::broadcast(CellId from, DirectionSet ports, const CellMessage& message) {
@@ -115,47 +119,81 @@ void CellNetwork::broadcast(CellId from, DirectionSet ports, const CellMessage& 
       std::holds_alternative<RoutingMessage>(message) ? MessageKind::RoutingTable : MessageKind::Heartbeat;
   const std::size_t bytes = wire_bytes(message);
   const Position here = map_.position_of(from);
-  struct Copy {
+  struct Timed {
     SimDuration latency;
-    CellId to;
-    Direction port;
-    std::uint32_t link_to;
-    std::uint32_t run_to;
+    Delivery::Copy copy;
   };
-  std::vector<Copy> copies;
+  std::array<Timed, 2 * kPortCount> copies{};
+  std::size_t n = 0;
   for (Direction d : kDirections) {
     if (!ports.contains(d)) continue;
     const auto to = neighbour(here, d);
     if (!to) continue;  // nothing plugged in on that side
     const MessageFate fate = channel_.admit(kind, bytes);
     for (int c = 0; c < fate.copies; ++c) {
-      copies.push_back({fate.latency[static_cast<std::size_t>(c)], *to, d, link_epoch_[to->value], run_epoch_[to->value]});
+      copies[n++] = {fate.latency[static_cast<std::size_t>(c)],
+                     {*to, d, link_epoch_[to->value], run_epoch_[to->value]}};
     }
   }
-  std::stable_sort(copies.begin(), copies.end(), [](const Copy& a, const Copy& b) { return a.latency < b.latency; });
-  for (std::size_t i = 0; i < copies.size();) {
-    std::size_t j = i;
-    while (j < copies.size() && copies[j].latency == copies[i].latency) ++j;
-    queue_.schedule_after(copies[i].latency, [this, kind, from, link_from = link_epoch_[from.value], message,
-                                              group = std::vector<Copy>(copies.begin() + static_cast<std::ptrdiff_t>(i),
-                                                                        copies.begin() + static_cast<std::ptrdiff_t>(j))] {
-      for (const Copy& c : group) {
-        // The link must still exist and the receiver be the same running cell.
-        const bool ok = link_epoch_[from.value] == link_from && link_epoch_[c.to.value] == c.link_to &&
-                        run_epoch_[c.to.value] == c.run_to && !crashed_[c.to.value] && cells_[c.to.value];
-        if (ok) cells_[c.to.value]->on_message(opposite(c.port), message);
-        channel_.record_arrival(kind, ok);
-      }
-    });
-    i = j;
+  std::stable_sort(copies.begin(), copies.begin() + static_cast<std::ptrdiff_t>(n),
+                   [](const Timed& a, const Timed& b) { return a.latency < b.latency; });
+  for (std::size_t i = 0; i < n;) {
+    std::size_t slot = 0;
+    if (free_deliveries_.empty()) {
+      slot = deliveries_.size();
+      deliveries_.emplace_back();
+    } else {
+      slot = free_deliveries_.back();
+      free_deliveries_.pop_back();
+    }
+    Delivery& d = deliveries_[slot];
+    d.kind = kind;
+    d.from = from;
+    d.link_from = link_epoch_[from.value];
+    d.message = message;
+    d.count = 0;
+    const SimDuration latency = copies[i].latency;
+    for (; i < n && copies[i].latency == latency; ++i) d.copies[d.count++] = copies[i].copy;
+    queue_.schedule_at(queue_.now() + latency, *this, kDeliveryTag | slot, 0);
+  }
+}
+
+void CellNetwork::deliver(std::size_t slot) {
+  // Take the delivery out first: on_message may broadcast and reuse the slab.
+  Delivery d = std::move(deliveries_[slot]);
+  deliveries_[slot].message = HeartbeatMessage{};
+  free_deliveries_.push_back(slot);
+  for (std::size_t i = 0; i < d.count; ++i) {
+    const Delivery::Copy& c = d.copies[i];
+    // The link must still exist and the receiver be the same running cell.
+    const bool ok = link_epoch_[d.from.value] == d.link_from && link_epoch_[c.to.value] == c.link_to &&
+                    run_epoch_[c.to.value] == c.run_to && !crashed_[c.to.value] && cells_[c.to.value];
+    if (ok) cells_[c.to.value]->on_message(opposite(c.port), d.message);
+    channel_.record_arrival(d.kind, ok);
   }
 }
 
 void CellNetwork::set_timer(CellId owner, SimTime at, TimerKind kind, Direction port) {
-  queue_.schedule_at(at, [this, owner, kind, port, run = run_epoch_[owner.value]] {
-    if (run_epoch_[owner.value] != run || !cells_[owner.value] || crashed_[owner.value]) return;
-    cells_[owner.value]->on_timer(kind, port);
-  });
+  const std::uint64_t a = owner.value | static_cast<std::uint64_t>(kind) << 32U |
+                          static_cast<std::uint64_t>(index(port)) << 40U;
+  queue_.schedule_at(at, *this, a, run_epoch_[owner.value]);
+}
+
+void CellNetwork::fire_timer(std::uint64_t a, std::uint64_t run) {
+  const auto owner = static_cast<std::uint32_t>(a & 0xFFFFFFFFU);
+  const auto kind = static_cast<TimerKind>((a >> 32U) & 0xFFU);
+  const auto port = static_cast<Direction>((a >> 40U) & 0xFFU);
+  // A timer of an earlier life of the cell (before a crash or removal) is void.
+  if (run_epoch_[owner] != run || !cells_[owner] || crashed_[owner]) return;
+  cells_[owner]->on_timer(kind, port);
+}
+
+void CellNetwork::on_event(std::uint64_t a, std::uint64_t b) {
+  if ((a & kDeliveryTag) != 0) {
+    deliver(static_cast<std::size_t>(a & ~kDeliveryTag));
+  } else {
+    fire_timer(a, b);
+  }
 }
 
 void CellNetwork::table_changed(CellId cell) {

@@ -30,7 +30,7 @@ struct CellNetworkParams {
 // entries still die out in O(diameter) rounds. At least 4, at most kMaxDiameterLimit (8190).
 std::uint16_t default_max_diameter(int map_diameter);
 
-class CellNetwork final : public CellEnvironment {
+class CellNetwork final : public CellEnvironment, private EventHandler {
  public:
   CellNetwork(const GridMap& map, const CellNetworkParams& params, EventQueue& queue);
   CellNetwork(const CellNetwork&) = delete;
@@ -67,6 +67,24 @@ class CellNetwork final : public CellEnvironment {
   void table_changed(CellId cell) override;
 
  private:
+  // A broadcast's copies that arrive at one instant: delivered by one typed event.
+  struct Delivery {
+    struct Copy {
+      CellId to;
+      Direction port;
+      std::uint32_t link_to;
+      std::uint32_t run_to;
+    };
+    MessageKind kind = MessageKind::Heartbeat;
+    CellId from;
+    std::uint32_t link_from = 0;
+    CellMessage message;
+    std::array<Copy, 2 * kPortCount> copies{};
+    std::size_t count = 0;
+  };
+  void on_event(std::uint64_t a, std::uint64_t b) override;
+  void deliver(std::size_t slot);
+  void fire_timer(std::uint64_t a, std::uint64_t run);
   CellConfig config_for(Position p) const;
   void plug_in(Position p);
   std::optional<CellId> neighbour(Position p, Direction d) const;
@@ -82,6 +100,8 @@ class CellNetwork final : public CellEnvironment {
   std::vector<bool> crashed_;
   std::vector<std::uint32_t> link_epoch_;  // bumped when the cell is plugged in or out
   std::vector<std::uint32_t> run_epoch_;   // bumped at every (re)start, crash, removal
+  std::vector<Delivery> deliveries_;  // slab; free slots in free_deliveries_
+  std::vector<std::size_t> free_deliveries_;
   std::function<void(CellId)> observer_;
   std::uint64_t table_changes_ = 0;
 };

@@ -105,7 +105,15 @@ bool RoutingTable::gather_changes(const PortInputs& inputs) {
     const RouteSnapshot* before = used_[p].get();
     if (now == nullptr || now->version == before->version) continue;
     if (now->diff_valid && now->base_version == before->version) {
-      for (const RouteChange& c : now->changes) note_change(p, c.key, c.before, c.after);
+      // The own words these changes touch are scattered over the table and cold
+      // (the cell last ran a round ago): ask for them a few changes ahead.
+      constexpr std::size_t kAhead = 8;
+      const auto& ch = now->changes;
+      const RouteWord* own = current_->words.data();
+      for (std::size_t i = 0; i < ch.size(); ++i) {
+        if (i + kAhead < ch.size()) __builtin_prefetch(own + ch[i + kAhead].key);
+        note_change(p, ch[i].key, ch[i].before, ch[i].after);
+      }
     } else {  // a broken chain (lost or reordered message): compare whole tables
       for (std::uint32_t k = 0; k < key_count_; ++k) {
         if (now->words[k] != before->words[k]) note_change(p, k, before->words[k], now->words[k]);

@@ -4,23 +4,49 @@
 
 namespace afada {
 
+void EventQueue::push(Event e) {
+  heap_.push_back(e);
+  std::push_heap(heap_.begin(), heap_.end(), later);
+}
+
 void EventQueue::schedule_at(SimTime at, Action action) {
-  queue_.push(Event{std::max(at, now_), next_seq_++, std::move(action)});
+  std::uint64_t slot = 0;
+  if (free_actions_.empty()) {
+    slot = actions_.size();
+    actions_.push_back(std::move(action));
+  } else {
+    slot = free_actions_.back();
+    free_actions_.pop_back();
+    actions_[slot] = std::move(action);
+  }
+  push({std::max(at, now_), next_seq_++, nullptr, slot, 0});
+}
+
+void EventQueue::schedule_at(SimTime at, EventHandler& handler, std::uint64_t a, std::uint64_t b) {
+  push({std::max(at, now_), next_seq_++, &handler, a, b});
 }
 
 bool EventQueue::run_next() {
-  if (queue_.empty()) return false;
-  // Move the action out before popping: it may schedule further events.
-  Event e = std::move(const_cast<Event&>(queue_.top()));  // NOLINT: top() is only const for ordering
-  queue_.pop();
+  if (heap_.empty()) return false;
+  std::pop_heap(heap_.begin(), heap_.end(), later);
+  const Event e = heap_.back();
+  heap_.pop_back();
   now_ = e.at;
   ++executed_;
-  e.action();
+  if (e.handler != nullptr) {
+    e.handler->on_event(e.a, e.b);
+  } else {
+    // Move the action out first: it may schedule further events (and reuse slots).
+    Action action = std::move(actions_[e.a]);
+    actions_[e.a] = nullptr;
+    free_actions_.push_back(e.a);
+    action();
+  }
   return true;
 }
 
 void EventQueue::run_until(SimTime until) {
-  while (!queue_.empty() && queue_.top().at <= until) run_next();
+  while (!heap_.empty() && heap_.front().at <= until) run_next();
   now_ = std::max(now_, until);
 }
 

@@ -1,15 +1,26 @@
 // The simulated clock and its event queue. Events at equal times run in the order
 // they were scheduled, so a run is a pure function of its inputs and seed.
+//
+// Two kinds of event share one order: closures (for scripted and one-off events)
+// and typed events, two integers handed to an EventHandler, which cost no
+// allocation (cell timers and message deliveries, millions per run).
 #pragma once
 
 #include <cstdint>
 #include <functional>
-#include <queue>
 #include <vector>
 
 #include "core/sim_time.hpp"
 
 namespace afada {
+
+class EventHandler {
+ public:
+  virtual void on_event(std::uint64_t a, std::uint64_t b) = 0;
+
+ protected:
+  ~EventHandler() = default;
+};
 
 class EventQueue {
  public:
@@ -19,6 +30,8 @@ class EventQueue {
   // Schedules `action` at `at` (clamped to now: the past cannot be changed).
   void schedule_at(SimTime at, Action action);
   void schedule_after(SimDuration delay, Action action) { schedule_at(now_ + delay, std::move(action)); }
+  // Schedules handler.on_event(a, b) at `at`.
+  void schedule_at(SimTime at, EventHandler& handler, std::uint64_t a, std::uint64_t b);
 
   // Runs every event with time <= `until` (including those they schedule), then sets
   // the clock to `until`.
@@ -26,24 +39,25 @@ class EventQueue {
   // Runs the earliest event; false when none is left.
   bool run_next();
 
-  std::size_t pending() const { return queue_.size(); }
+  std::size_t pending() const { return heap_.size(); }
   std::uint64_t executed() const { return executed_; }
   // Time of the earliest pending event, or `fallback` when none.
-  SimTime next_time(SimTime fallback) const { return queue_.empty() ? fallback : queue_.top().at; }
+  SimTime next_time(SimTime fallback) const { return heap_.empty() ? fallback : heap_.front().at; }
 
  private:
   struct Event {
     SimTime at;
     std::uint64_t seq;
-    Action action;
+    EventHandler* handler;  // null: a closure, `a` is its slot in actions_
+    std::uint64_t a;
+    std::uint64_t b;
   };
-  struct Later {
-    bool operator()(const Event& a, const Event& b) const {
-      return a.at != b.at ? a.at > b.at : a.seq > b.seq;
-    }
-  };
+  static bool later(const Event& x, const Event& y) { return x.at != y.at ? x.at > y.at : x.seq > y.seq; }
+  void push(Event e);
 
-  std::priority_queue<Event, std::vector<Event>, Later> queue_;
+  std::vector<Event> heap_;  // binary min-heap by (at, seq)
+  std::vector<Action> actions_;
+  std::vector<std::uint64_t> free_actions_;
   SimTime now_{0};
   std::uint64_t next_seq_ = 0;
   std::uint64_t executed_ = 0;
