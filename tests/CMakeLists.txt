@@ -3,9 +3,6 @@ include(GoogleTest)
 
 # One binary per module; each links the core only unless it tests SUMO.
 function(afada_test name)
-  if(NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${name}.cpp)  # TEMP while tests are written
-    return()
-  endif()
   add_executable(${name} ${name}.cpp ${ARGN})
   target_link_libraries(${name} PRIVATE afada_core GTest::gtest_main afada_options)
   target_compile_definitions(${name} PRIVATE
