@@ -8,6 +8,6 @@ cd "$(dirname "$0")/.."
 scripts/setup.sh release
 mkdir -p out/main
 build/release/bin/afada routing networks/random-32-32-10.map --seed 1 \
-  --crash 16,16@300 --recover 16,16@700 --remove 5,5@1100 \
+  --crash 16,16@300 --recover 16,16@900 --remove 5,5@1200 \
   --json out/main/routing.json --dump-tables out/main/tables.csv
 echo "outputs: out/main/routing.json (report), out/main/tables.csv (final tables)"
