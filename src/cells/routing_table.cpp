@@ -73,9 +73,8 @@ bool RoutingTable::recompute(const PortInputs& inputs) {
   return apply_pending(inputs);
 }
 
-// Port `port`'s entry for `key` went from `before` to `after`. The best offer so far
-// (pending, or the current word) stays right unless it came from this very port
-// and that port got worse; a better offer is taken at once.
+// Port `port`'s entry for `key` went from `before` to `after`: note the change of
+// its offer (see TableWorkspace::Pending).
 void RoutingTable::note_change(std::uint8_t port, std::uint32_t key, RouteWord before, RouteWord after) {
   if (key == self_.value) return;  // dist_i[i] = 0 whatever the neighbours say
   const RouteWord was = offer(before, port);
@@ -83,15 +82,14 @@ void RoutingTable::note_change(std::uint8_t port, std::uint32_t key, RouteWord b
   if (was == now) return;
   std::uint32_t& slot = ws_->slot_of_[key];
   if (slot == 0) {
-    ws_->pending_.push_back({key, current_->words[key], false});
+    ws_->pending_.push_back({key, kAbsentWord, {kAbsentWord, kAbsentWord, kAbsentWord, kAbsentWord}});
     slot = static_cast<std::uint32_t>(ws_->pending_.size());
   }
   TableWorkspace::Pending& p = ws_->pending_[slot - 1];
-  if (p.rescan) return;
   if (now < was) {
-    p.best = std::min(p.best, now);
-  } else if (p.best == was) {
-    p.rescan = true;
+    p.best_improved = std::min(p.best_improved, now);
+  } else {
+    p.worsened[port] = was;
   }
 }
 
@@ -105,15 +103,7 @@ bool RoutingTable::gather_changes(const PortInputs& inputs) {
     const RouteSnapshot* before = used_[p].get();
     if (now == nullptr || now->version == before->version) continue;
     if (now->diff_valid && now->base_version == before->version) {
-      // The own words these changes touch are scattered over the table and cold
-      // (the cell last ran a round ago): ask for them a few changes ahead.
-      constexpr std::size_t kAhead = 8;
-      const auto& ch = now->changes;
-      const RouteWord* own = current_->words.data();
-      for (std::size_t i = 0; i < ch.size(); ++i) {
-        if (i + kAhead < ch.size()) __builtin_prefetch(own + ch[i + kAhead].key);
-        note_change(p, ch[i].key, ch[i].before, ch[i].after);
-      }
+      for (const RouteChange& c : now->changes) note_change(p, c.key, c.before, c.after);
     } else {  // a broken chain (lost or reordered message): compare whole tables
       for (std::uint32_t k = 0; k < key_count_; ++k) {
         if (now->words[k] != before->words[k]) note_change(p, k, before->words[k], now->words[k]);
@@ -136,20 +126,27 @@ bool RoutingTable::apply_pending(const PortInputs& inputs) {
   const RouteWord* old = current_->words.data();
   std::shared_ptr<RouteSnapshot> s;
   std::int64_t present = current_->present;
-  for (TableWorkspace::Pending& q : ws_->pending_) {
+  // The table's words for these keys are scattered and cold (the cell last ran a
+  // round ago): ask for them a few keys ahead.
+  constexpr std::size_t kAhead = 16;
+  const auto& pending = ws_->pending_;
+  for (std::size_t i = 0; i < pending.size(); ++i) {
+    if (i + kAhead < pending.size()) __builtin_prefetch(old + pending[i + kAhead].key);
+    const TableWorkspace::Pending& q = pending[i];
     ws_->slot_of_[q.key] = 0;
-    if (q.rescan) {  // lines 4-8 for this key alone
-      q.best = kAbsentWord;
+    const RouteWord was = old[q.key];
+    RouteWord best = std::min(was, q.best_improved);
+    if (std::find(q.worsened.begin(), q.worsened.end(), was) != q.worsened.end() && was != kAbsentWord) {
+      best = kAbsentWord;  // the route's own port got worse: lines 4-8 for this key alone
       for (std::uint8_t p = 0; p < kPortCount; ++p) {
-        if (src[p] != nullptr) q.best = std::min(q.best, offer(src[p][q.key], p));
+        if (src[p] != nullptr) best = std::min(best, offer(src[p][q.key], p));
       }
     }
-    const RouteWord was = old[q.key];
-    if (q.best == was) continue;
+    if (best == was) continue;
     if (!s) s = copy_of_current();
-    present += (q.best != kAbsentWord) - (was != kAbsentWord);
-    s->changes.push_back({q.key, was, q.best});
-    s->words[q.key] = q.best;
+    present += (best != kAbsentWord) - (was != kAbsentWord);
+    s->changes.push_back({q.key, was, best});
+    s->words[q.key] = best;
   }
   ws_->pending_.clear();
   if (!s) return false;

@@ -66,10 +66,14 @@ class TableWorkspace {
 
  private:
   friend class RoutingTable;
+  // The changed offers for one key, gathered without reading the table itself (its
+  // words are cold): the best new offer from ports that improved, and the old
+  // offers of ports that got worse. If the current word is one of those, its port
+  // got worse and the key needs the min over all ports; otherwise min(current, best).
   struct Pending {
     std::uint32_t key;
-    RouteWord best;  // best offer so far, packed
-    bool rescan;     // the best offer's own port got worse: take the min over all ports
+    RouteWord best_improved;
+    std::array<RouteWord, kPortCount> worsened;  // old offer per port, absent if none
   };
   std::uint64_t next_version_ = 1;
   std::vector<std::uint32_t> slot_of_;  // key -> index + 1 into pending_, 0 = none
