@@ -34,11 +34,28 @@ void expect_next_hop_property(const CellNetwork& net) {
   }
 }
 
+// Wrong live cells by a fresh checker looking at whole tables (not the tracker's
+// incremental bookkeeping).
+std::size_t wrong_cells_by_full_check(const CellNetwork& net) {
+  RoutingChecker fresh(net.map(), net.max_diameter());
+  fresh.set_live_cells(net.live_mask());
+  std::size_t wrong = 0;
+  std::vector<std::uint16_t> dist;
+  std::vector<std::uint8_t> next;
+  for (std::uint32_t v = 0; v < net.map().slot_count(); ++v) {
+    if (!net.is_live(CellId{v})) continue;
+    net.cell(CellId{v})->routing().export_tables(dist, next);
+    wrong += fresh.find_error(CellId{v}, dist, next).has_value();
+  }
+  return wrong;
+}
+
 void expect_converged(const RoutingRun& run, const std::string& what) {
   for (const EventOutcome& o : run.outcomes()) {
     EXPECT_TRUE(o.converged_after_s.has_value()) << what << ": " << o.kind << " at t=" << o.t_s;
   }
   EXPECT_TRUE(run.tracker().converged()) << what << ": " << run.tracker().first_error().value_or("");
+  EXPECT_EQ(wrong_cells_by_full_check(run.network()), 0U) << what;
   expect_next_hop_property(run.network());
 }
 
@@ -124,6 +141,28 @@ struct Floor {
   CellNetwork net;
   ConvergenceTracker tracker;
 };
+
+TEST(RoutingConvergence, TrackerAgreesWithAFullCheckThroughoutFaultyRuns) {
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    const GridMap map = testing::random_map(300 + seed, 9, 9, 0.2, 0.15);
+    CellNetworkParams p;
+    p.seed = seed;
+    p.corrupt_start = seed % 2 == 0;
+    p.channel = {0.01, 0.8, 0.25, 0.1};
+    p.recovery = seed % 3 == 0 ? RecoveryState::Corrupt : RecoveryState::Empty;
+    Floor f(map, p);
+    Position victim{4, 4};
+    while (!map.has_cell(victim)) ++victim.x;
+    for (int t = 1; t <= 500; ++t) {
+      f.run_to(3.0 * t);
+      if (t == 60) f.net.crash_cell(victim);
+      if (t == 120) f.net.recover_cell(victim);
+      if (t == 60 || t == 120) f.tracker.topology_changed();
+      ASSERT_EQ(f.tracker.wrong_cells(), wrong_cells_by_full_check(f.net)) << "seed " << seed << " t " << 3 * t;
+    }
+    EXPECT_TRUE(f.tracker.converged()) << "seed " << seed;
+  }
+}
 
 TEST(RoutingConvergence, ACrashIsNoticedWithinTheHeartbeatTimeout) {
   Floor f(GridMap::open_grid(5, 5));

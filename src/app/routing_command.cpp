@@ -111,7 +111,7 @@ void add_routing_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--seed", o->seed, "master seed of the run")->capture_default_str();
   cmd->add_option("--until", o->until_s,
                   "simulated seconds to run; default: until the tables have been correct for two rounds after "
-                  "the last event (with a cap of timeout + (3D + 10) rounds)");
+                  "the last event, at most timeout + (4D + 20) / (1 - loss) rounds after it");
   cmd->add_option("--add", o->add, "add a cell at X,Y at time T, written X,Y@T (repeatable)");
   cmd->add_option("--remove", o->remove, "remove the cell at X,Y at time T: X,Y@T (repeatable)");
   cmd->add_option("--crash", o->crash, "crash the cell at X,Y at time T: X,Y@T (repeatable)");

@@ -7,7 +7,6 @@ namespace afada {
 
 namespace {
 constexpr RouteWord kSelfWord = kNextSelf;  // dist 0, next = self
-constexpr unsigned kNoneCode = 7;
 RouteWord pack(std::uint64_t dist, std::uint64_t code) { return static_cast<RouteWord>(dist << 3U | code); }
 }  // namespace
 
@@ -22,11 +21,7 @@ RoutingTable::RoutingTable(CellId self, std::uint32_t key_count, std::uint16_t m
   reset_empty();
 }
 
-std::uint8_t RoutingTable::next(CellId k) const {
-  const RouteWord w = current_->words[k.value];
-  const unsigned code = w & 7U;
-  return w == kAbsentWord || code == kNoneCode ? kNextNone : static_cast<std::uint8_t>(code);
-}
+std::uint8_t RoutingTable::next(CellId k) const { return word_next(current_->words[k.value]); }
 
 void RoutingTable::export_tables(std::vector<std::uint16_t>& dist, std::vector<std::uint8_t>& next) const {
   dist.resize(key_count_);

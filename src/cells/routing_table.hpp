@@ -35,6 +35,9 @@ inline constexpr std::uint8_t kNextNone = 0xFF;
 using RouteWord = std::uint16_t;
 inline constexpr RouteWord kAbsentWord = 0xFFFF;
 constexpr std::uint16_t word_dist(RouteWord w) { return w == kAbsentWord ? kNoRoute : static_cast<std::uint16_t>(w >> 3U); }
+constexpr std::uint8_t word_next(RouteWord w) {
+  return w == kAbsentWord || (w & 7U) == 7U ? kNextNone : static_cast<std::uint8_t>(w & 7U);
+}
 
 // One entry that differs between a snapshot and the one it was derived from.
 struct RouteChange {

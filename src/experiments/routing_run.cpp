@@ -17,8 +17,10 @@ RoutingRun::RoutingRun(const GridMap& map, const MapStats& stats, RoutingRunConf
 double RoutingRun::auto_until_cap_s() const {
   const double last = config_.events.empty() ? 0.0 : config_.events.back().t_s;
   const auto& p = config_.network;
-  // Stale entries grow by at least one every two rounds until they reach D.
-  return last + p.heartbeat_timeout_s + (3.0 * network_.max_diameter() + 10.0) * p.routing_period_s;
+  // Stale entries grow by about one every two rounds until they reach D (measured:
+  // README, "Topology changes"); a lost table delays a round. Twice that, plus slack.
+  const double rounds = (4.0 * network_.max_diameter() + 20.0) / (1.0 - std::min(p.channel.loss, 0.9));
+  return last + p.heartbeat_timeout_s + rounds * p.routing_period_s;
 }
 
 // Records the convergence time of the window that is ending, for all its outcomes.

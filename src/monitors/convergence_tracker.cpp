@@ -7,22 +7,30 @@ namespace afada {
 
 ConvergenceTracker::ConvergenceTracker(const CellNetwork& network)
     : network_(network), checker_(network.map(), network.max_diameter()),
-      wrong_(network.map().slot_count(), false) {}
+      wrong_(network.map().slot_count(), false), wrong_entries_(network.map().slot_count(), 0),
+      seen_version_(network.map().slot_count(), 0) {}
 
-void ConvergenceTracker::recheck(CellId cell) {
-  const bool was_wrong = wrong_[cell.value];
-  bool is_wrong = false;
-  if (network_.is_live(cell)) {
-    network_.cell(cell)->routing().export_tables(dist_, next_);
-    is_wrong = !checker_.is_correct(cell, dist_, next_);
-  }
-  if (was_wrong == is_wrong) return;
+void ConvergenceTracker::set_wrong(CellId cell, bool is_wrong) {
+  if (wrong_[cell.value] == is_wrong) return;
   wrong_[cell.value] = is_wrong;
   if (is_wrong) {
     ++wrong_count_;
   } else if (--wrong_count_ == 0) {
     converged_since_ = network_.now();
   }
+}
+
+// Checks a cell's whole table.
+void ConvergenceTracker::recheck(CellId cell) {
+  std::uint32_t wrong = 0;
+  if (network_.is_live(cell)) {
+    const RoutingTable& t = network_.cell(cell)->routing();
+    t.export_tables(dist_, next_);
+    for (std::uint32_t k = 0; k < dist_.size(); ++k) wrong += !checker_.entry_ok(cell, k, dist_[k], next_[k]);
+    seen_version_[cell.value] = t.published()->version;
+  }
+  wrong_entries_[cell.value] = wrong;
+  set_wrong(cell, wrong != 0);
 }
 
 void ConvergenceTracker::topology_changed() {
@@ -34,7 +42,23 @@ void ConvergenceTracker::topology_changed() {
   if (before == 0 && wrong_count_ == 0) converged_since_ = network_.now();
 }
 
-void ConvergenceTracker::table_changed(CellId cell) { recheck(cell); }
+void ConvergenceTracker::table_changed(CellId cell) {
+  if (!network_.is_live(cell)) return;
+  const RouteSnapshot& s = *network_.cell(cell)->routing().published();
+  if (s.version == seen_version_[cell.value]) return;  // same table as last checked
+  if (!s.diff_valid || s.base_version != seen_version_[cell.value]) {
+    recheck(cell);
+    return;
+  }
+  std::int64_t wrong = wrong_entries_[cell.value];
+  for (const RouteChange& c : s.changes) {
+    wrong -= !checker_.entry_ok(cell, c.key, word_dist(c.before), word_next(c.before));
+    wrong += !checker_.entry_ok(cell, c.key, word_dist(c.after), word_next(c.after));
+  }
+  seen_version_[cell.value] = s.version;
+  wrong_entries_[cell.value] = static_cast<std::uint32_t>(wrong);
+  set_wrong(cell, wrong != 0);
+}
 
 std::optional<std::string> ConvergenceTracker::first_error() const {
   for (std::uint32_t v = 0; v < wrong_.size(); ++v) {

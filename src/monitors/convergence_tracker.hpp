@@ -1,7 +1,8 @@
 // Watches a CellNetwork and tells when every live cell's tables equal ground truth
-// (RoutingChecker): re-checks a cell whenever its tables change, and every cell
-// when the live graph changes. Convergence time = the last instant the number of
-// wrong cells dropped to zero.
+// (RoutingChecker): when a cell publishes a table that lists its changes, only the
+// changed entries are re-checked; any other table, and every cell when the live
+// graph changes, is checked whole. Convergence time = the last instant the number
+// of wrong cells dropped to zero.
 #pragma once
 
 #include <optional>
@@ -30,10 +31,13 @@ class ConvergenceTracker {
 
  private:
   void recheck(CellId cell);
+  void set_wrong(CellId cell, bool wrong);
 
   const CellNetwork& network_;
   RoutingChecker checker_;
   std::vector<bool> wrong_;
+  std::vector<std::uint32_t> wrong_entries_;  // per cell, valid while its table is followed
+  std::vector<std::uint64_t> seen_version_;   // the published table last checked, per cell
   std::size_t wrong_count_ = 0;
   std::optional<SimTime> converged_since_;
   std::vector<std::uint16_t> dist_;  // scratch: the table under check

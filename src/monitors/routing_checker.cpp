@@ -11,7 +11,6 @@ namespace afada {
 namespace {
 // The stored encodings of next_i, as documented in cells/routing_table.hpp.
 constexpr std::uint8_t kStoredSelf = 4;
-constexpr std::uint8_t kStoredNone = 0xFF;
 constexpr std::uint16_t kStoredAbsent = 0xFFFF;
 }  // namespace
 
@@ -29,6 +28,18 @@ void RoutingChecker::set_live_cells(const std::vector<bool>& live) {
     live_cells_.push_back(topo.cell_of(v));
   }
   expected_.assign(live_cells_.size() * n, kUnreachable);
+  hop_row_.assign(live_cells_.size() * kPortCount, -1);
+  for (std::size_t r = 0; r < live_cells_.size(); ++r) {
+    const Position here = map_.position_of(live_cells_[r]);
+    for (Direction d : kDirections) {
+      const Position hop = step(here, d);
+      if (!map_.inside(hop)) continue;
+      const std::int64_t hr = row_of_[map_.id_of(hop).value];
+      if (hr >= 0 && GridMap::move_allowed(map_.spec_for_added_cell(here), map_.spec_for_added_cell(hop), d)) {
+        hop_row_[r * kPortCount + index(d)] = hr;
+      }
+    }
+  }
   live_diameter_ = 0;
   for (std::size_t r = 0; r < live_cells_.size(); ++r) {
     const auto d = topo.distances_from(live_cells_[r]);
@@ -48,37 +59,40 @@ int RoutingChecker::expected(CellId from, CellId to) const {
   return e == kUnreachable ? -1 : e;
 }
 
+bool RoutingChecker::entry_ok(CellId cell, std::uint32_t k, std::uint16_t dist, std::uint8_t next) const {
+  const std::int64_t r = row_of_[cell.value];
+  if (r < 0) return false;
+  const std::size_t n = map_.slot_count();
+  const std::uint16_t want = expected_[static_cast<std::size_t>(r) * n + k];
+  if (dist != want) return false;
+  if (want == kUnreachable) return true;
+  if (k == cell.value) return next == kStoredSelf;
+  if (next >= kPortCount) return false;
+  const std::int64_t hr = hop_row_[static_cast<std::size_t>(r) * kPortCount + next];
+  return hr >= 0 && expected_[static_cast<std::size_t>(hr) * n + k] == want - 1;
+}
+
+std::optional<std::string> RoutingChecker::describe(CellId cell, std::uint32_t k, std::uint16_t dist,
+                                                    std::uint8_t next) const {
+  const Position here = map_.position_of(cell);
+  const std::string where = to_string(map_.position_of(CellId{k}));
+  const int want = expected(cell, CellId{k});
+  auto text = [](int v) { return v < 0 ? std::string("absent") : std::to_string(v); };
+  if ((dist == kStoredAbsent ? -1 : dist) != want) {
+    return fmt::format("dist{}[{}] = {}, expected {}", to_string(here), where,
+                       text(dist == kStoredAbsent ? -1 : dist), text(want));
+  }
+  if (k == cell.value) return fmt::format("next{}[self] is not the cell itself", to_string(here));
+  if (next >= kPortCount) return fmt::format("next{}[{}] names no neighbour", to_string(here), where);
+  return fmt::format("next{}[{}] = {} does not lead one hop closer", to_string(here), where,
+                     to_string(step(here, static_cast<Direction>(next))));
+}
+
 std::optional<std::string> RoutingChecker::find_error(CellId cell, const std::vector<std::uint16_t>& dist,
                                                       const std::vector<std::uint8_t>& next) const {
-  const std::int64_t r = row_of_[cell.value];
-  if (r < 0) return fmt::format("cell {} is not live", to_string(map_.position_of(cell)));
-  const std::size_t n = map_.slot_count();
-  const std::uint16_t* row = &expected_[static_cast<std::size_t>(r) * n];
-  const Position here = map_.position_of(cell);
-  auto where = [&](std::size_t k) { return to_string(map_.position_of(CellId{static_cast<std::uint32_t>(k)})); };
-  for (std::size_t k = 0; k < n; ++k) {
-    const std::uint16_t want = row[k];
-    if (dist[k] != want) {
-      return fmt::format("dist{}[{}] = {}, expected {}", to_string(here), where(k),
-                         dist[k] == kStoredAbsent ? std::string("absent") : std::to_string(dist[k]),
-                         want == kUnreachable ? std::string("absent") : std::to_string(want));
-    }
-    if (want == kUnreachable) continue;
-    if (k == cell.value) {
-      if (next[k] != kStoredSelf) return fmt::format("next{}[self] is not the cell itself", to_string(here));
-      continue;
-    }
-    if (next[k] == kStoredNone || next[k] >= kPortCount) {
-      return fmt::format("next{}[{}] names no neighbour", to_string(here), where(k));
-    }
-    const auto d = static_cast<Direction>(next[k]);
-    const Position hop = step(here, d);
-    const std::int64_t hr = map_.inside(hop) ? row_of_[map_.id_of(hop).value] : -1;
-    const bool legal = hr >= 0 && GridMap::move_allowed(map_.spec_for_added_cell(here),
-                                                        map_.spec_for_added_cell(hop), d);
-    if (!legal || expected_[static_cast<std::size_t>(hr) * n + k] != want - 1) {
-      return fmt::format("next{}[{}] = {} does not lead one hop closer", to_string(here), where(k), to_string(hop));
-    }
+  if (row_of_[cell.value] < 0) return fmt::format("cell {} is not live", to_string(map_.position_of(cell)));
+  for (std::uint32_t k = 0; k < map_.slot_count(); ++k) {
+    if (!entry_ok(cell, k, dist[k], next[k])) return describe(cell, k, dist[k], next[k]);
   }
   return std::nullopt;
 }

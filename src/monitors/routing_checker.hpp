@@ -22,6 +22,8 @@ class RoutingChecker {
   // Recomputes ground truth for the cells marked live (indexed by CellId).
   void set_live_cells(const std::vector<bool>& live);
 
+  // One entry: dist_i[k] and next_i[k] (encodings of cells/routing_table.hpp).
+  bool entry_ok(CellId cell, std::uint32_t k, std::uint16_t dist, std::uint8_t next) const;
   // Why a cell's tables are wrong, or nullopt when they are right.
   std::optional<std::string> find_error(CellId cell, const std::vector<std::uint16_t>& dist,
                                         const std::vector<std::uint8_t>& next) const;
@@ -41,7 +43,10 @@ class RoutingChecker {
   std::uint16_t max_diameter_;
   std::vector<bool> live_;
   std::vector<CellId> live_cells_;
+  std::optional<std::string> describe(CellId cell, std::uint32_t k, std::uint16_t dist, std::uint8_t next) const;
+
   std::vector<std::int64_t> row_of_;        // CellId -> row in expected_, -1 if not live
+  std::vector<std::int64_t> hop_row_;       // row * 4 + port -> row of a live neighbour a move reaches, or -1
   std::vector<std::uint16_t> expected_;     // row * slot_count + k
   int live_diameter_ = 0;
 };
