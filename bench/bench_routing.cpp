@@ -25,7 +25,7 @@ struct OpenFloor {
       : map(GridMap::open_grid(side, side)), net(map, params(side), queue) { net.boot(); }
   static CellNetworkParams params(int side) {
     CellNetworkParams p;
-    p.max_diameter = static_cast<std::uint16_t>(4 * side);  // = default 2 * diameter + 2, without the BFS
+    p.max_diameter = static_cast<std::uint16_t>(4 * side - 2);  // = the default 2 * diameter + 2, without the BFS
     return p;
   }
   // Runs whole rounds until no table changed for two rounds; returns simulated s.

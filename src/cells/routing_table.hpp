@@ -138,7 +138,7 @@ class RoutingTable {
   bool need_full_ = true;  // state not derived from `used_` (start, corruption)
   // Snapshots this table published before; once no neighbour holds one (use_count
   // 1) its buffer is brought up to date by replaying diffs instead of a copy.
-  static constexpr std::size_t kMaxRetired = 3;
+  static constexpr std::size_t kMaxRetired = 2;  // enough: the one two diffs behind is free
   std::vector<std::shared_ptr<RouteSnapshot>> retired_;
 };
 

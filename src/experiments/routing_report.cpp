@@ -126,7 +126,7 @@ std::string routing_summary(const RoutingRun& run, const RoutingReportInfo& info
     s += fmt::format("  t = {:>8.1f} s  {:<18} {:>5} live cells  {}\n", o.t_s, what, o.live_cells, result);
   }
   const MessageCounts total = net.channel().total();
-  s += fmt::format("  end t = {:.1f} s: tables {} ({} of {} live cells wrong); {} messages, {:.1f} MB; wall {:.2f} s\n",
+  s += fmt::format("  end t = {:.1f} s: tables {} ({} of {} live cells wrong); {} messages, {:.1f} MB on the wire; wall {:.2f} s\n",
                    run.end_time_s(), run.tracker().converged() ? "correct" : "NOT correct",
                    run.tracker().wrong_cells(), run.tracker().checker().live_cells().size(), total.sent,
                    static_cast<double>(total.bytes_sent) / 1e6, info.wall_seconds);
