@@ -104,6 +104,22 @@ TEST_F(RoutingCli, SameSeedGivesIdenticalJsonApartFromWallClock) {
   EXPECT_EQ(run("a.json"), run("b.json"));
 }
 
+TEST_F(RoutingCli, EventsAtOneInstantApplyInCommandLineOrder) {
+  // Replacing a cell: remove it, then plug a new one into the same place.
+  const auto json = dir_ / "r.json";
+  const Result r = afada("routing " + map_ + " -q --remove 3,1@200 --add 3,1@200 --json " + json.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = nlohmann::json::parse(slurp(json));
+  ASSERT_EQ(j["events"].size(), 3U);
+  EXPECT_EQ(j["events"][1]["kind"], "remove");
+  EXPECT_EQ(j["events"][2]["kind"], "add");
+  EXPECT_EQ(j["events"][2]["live_cells"], 682);
+  // The other order is refused: there is a cell at (3,1) to add to.
+  const Result refused = afada("routing " + map_ + " -q --add 3,1@200 --remove 3,1@200");
+  EXPECT_EQ(refused.exit_code, 2);
+  EXPECT_NE(refused.output.find("expected no cell at (3,1)"), std::string::npos) << refused.output;
+}
+
 TEST_F(RoutingCli, MalformedMapNamesFileAndLine) {
   const std::string bad = write("bad.map", "type octile\nheight 2\nwidth 3\nmap\n...\n.x.\n");
   const auto json = dir_ / "r.json";
@@ -132,15 +148,20 @@ TEST_F(RoutingCli, BadOptionsAreRefusedBeforeAnythingIsWritten) {
            {"--max-diameter 0", "--max-diameter"},
            {"--recovery-state maybe", "--recovery-state"},
            {"--heartbeat-timeout 2", "must be longer than --heartbeat-period"},
+           {"--until -3", "--until"},
+           {"--until 1e13", "--until"},
+           {"--crash 1,1@1e13", "times go up to"},
            {"--json /nonexistent/folder/r.json", "does not exist"},
+           {"--json " + dir_.string(), "is a folder"},
+           {"--json " + json.string() + " --dump-tables " + json.string(), "already the target of another output"},
        }) {
     const Result r = afada("routing " + map_ + " " + c.args + (c.args.find("--json") == 0 ? "" : out));
-    EXPECT_NE(r.exit_code, 0) << c.args;
+    EXPECT_EQ(r.exit_code, 2) << c.args << " -> " << r.output;
     EXPECT_NE(r.output.find(c.says), std::string::npos) << c.args << " -> " << r.output;
     EXPECT_FALSE(fs::exists(json)) << c.args;
   }
   const Result missing = afada("routing " + (dir_ / "none.map").string());
-  EXPECT_NE(missing.exit_code, 0);
+  EXPECT_EQ(missing.exit_code, 2);
   EXPECT_NE(missing.output.find("none.map"), std::string::npos);
 }
 

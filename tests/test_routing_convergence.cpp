@@ -273,8 +273,7 @@ TEST(RoutingConvergence, SameSeedSameBytesOtherSeedOtherRun) {
     c.network.seed = seed;
     c.network.channel = {0.01, 0.3, 0.1, 0.05};
     c.network.corrupt_start = true;
-    c.events = validate_events(map, {{ScriptedEvent::Kind::Crash, {5, 5}, 40.0}}, "test");
-    if (!map.has_cell({5, 5})) c.events.clear();
+    if (map.has_cell({5, 5})) c.events = validate_events(map, {{ScriptedEvent::Kind::Crash, {5, 5}, 40.0}}, "test");
     RoutingRun run = make_run(map, c);
     run.run();
     return std::pair{report_without_wall_clock(run), routing_tables_csv(run.network())};

@@ -16,7 +16,11 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // --help and --version are "errors" with exit code 0; real usage errors exit 2,
+    // like every other bad input.
+    if (e.get_exit_code() == 0) return app.exit(e);
+    std::cerr << "afada: error: " << e.what() << " (see afada --help)\n";
+    return 2;
   } catch (const afada::InputError& e) {
     std::cerr << "afada: error: " << e.what() << '\n';
     return 2;

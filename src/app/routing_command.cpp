@@ -17,11 +17,14 @@ namespace afada {
 
 namespace {
 
+constexpr double kMaxTimeS = 1e9;  // about 31 years of simulated time
+
 struct RoutingOptions {
   std::string map_file;
   std::uint64_t seed = 1;
   double until_s = -1.0;  // < 0: auto
-  std::vector<std::string> add, remove, crash, recover;
+  // Scripted events in command-line order (events at one instant apply in that order).
+  std::vector<std::pair<ScriptedEvent::Kind, std::string>> events;
   double loss = 0.0;
   double duplication = 0.0;
   double latency_s = ChannelParams{}.latency_s;
@@ -52,13 +55,12 @@ RoutingRunConfig build_config(const RoutingOptions& o, const GridMap& map) {
   n.heartbeat_timeout_s = o.heartbeat_timeout_s;
   const std::string source = "command line";
   std::vector<ScriptedEvent> events;
-  auto parse_all = [&](const std::vector<std::string>& texts, ScriptedEvent::Kind k) {
-    for (const auto& t : texts) events.push_back(parse_scripted_event(k, t, source));
-  };
-  parse_all(o.add, ScriptedEvent::Kind::Add);
-  parse_all(o.remove, ScriptedEvent::Kind::Remove);
-  parse_all(o.crash, ScriptedEvent::Kind::Crash);
-  parse_all(o.recover, ScriptedEvent::Kind::Recover);
+  for (const auto& [kind, text] : o.events) {
+    events.push_back(parse_scripted_event(kind, text, source));
+    if (events.back().t_s > kMaxTimeS) {
+      throw InputError(source, 0, fmt::format("--{} {}: times go up to {} s", kind_name(kind), text, kMaxTimeS));
+    }
+  }
   c.events = validate_events(map, std::move(events), source);
   if (o.until_s >= 0.0) {
     c.until_s = o.until_s;
@@ -78,8 +80,9 @@ int run_routing(const RoutingOptions& o) {
   const auto wall_start = std::chrono::steady_clock::now();
   const GridMap map = GridMap::read(o.map_file);
   RoutingRunConfig config = build_config(o, map);
-  if (!o.json.empty()) OutputFiles::check_writable_folder(o.json, "--json");
-  if (!o.dump_tables.empty()) OutputFiles::check_writable_folder(o.dump_tables, "--dump-tables");
+  OutputFiles out;
+  if (!o.json.empty()) out.reserve(o.json, "--json");
+  if (!o.dump_tables.empty()) out.reserve(o.dump_tables, "--dump-tables");
 
   const MapStats stats = Topology(map).stats();
   RoutingRun run(map, stats, std::move(config));
@@ -93,7 +96,6 @@ int run_routing(const RoutingOptions& o) {
   info.map_file = o.map_file;
   info.max_diameter_defaulted = o.max_diameter == 0;
   info.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  OutputFiles out;
   if (!o.json.empty()) out.add(o.json, routing_report(run, info).dump(2) + "\n");
   if (!o.dump_tables.empty()) out.add(o.dump_tables, routing_tables_csv(run.network()));
   out.commit();
@@ -111,11 +113,20 @@ void add_routing_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--seed", o->seed, "master seed of the run")->capture_default_str();
   cmd->add_option("--until", o->until_s,
                   "simulated seconds to run; default: until the tables have been correct for two rounds after "
-                  "the last event, at most timeout + (4D + 20) / (1 - loss) rounds after it");
-  cmd->add_option("--add", o->add, "add a cell at X,Y at time T, written X,Y@T (repeatable)");
-  cmd->add_option("--remove", o->remove, "remove the cell at X,Y at time T: X,Y@T (repeatable)");
-  cmd->add_option("--crash", o->crash, "crash the cell at X,Y at time T: X,Y@T (repeatable)");
-  cmd->add_option("--recover", o->recover, "recover the crashed cell at X,Y at time T: X,Y@T (repeatable)");
+                  "the last event, at most timeout + (4D + 20) / (1 - loss) rounds of (period + latency + jitter) after it")
+      ->check(CLI::Range(0.0, kMaxTimeS));
+  auto event_option = [&](const char* name, ScriptedEvent::Kind kind, const char* help) {
+    cmd->add_option_function<std::vector<std::string>>(
+        name, [o, kind](const std::vector<std::string>& texts) {
+          for (const auto& t : texts) o->events.emplace_back(kind, t);
+        },
+        help)->trigger_on_parse();  // called per occurrence: keeps the command-line order
+  };
+  event_option("--add", ScriptedEvent::Kind::Add, "add a cell at X,Y at time T, written X,Y@T (repeatable)");
+  event_option("--remove", ScriptedEvent::Kind::Remove, "remove the cell at X,Y at time T: X,Y@T (repeatable)");
+  event_option("--crash", ScriptedEvent::Kind::Crash, "crash the cell at X,Y at time T: X,Y@T (repeatable)");
+  event_option("--recover", ScriptedEvent::Kind::Recover,
+               "recover the crashed cell at X,Y at time T: X,Y@T (repeatable)");
   cmd->add_option("--loss", o->loss, "probability that a message is lost")
       ->check(CLI::Range(0.0, 1.0))->capture_default_str();
   cmd->add_option("--duplication", o->duplication, "probability that a message is delivered twice")

@@ -117,11 +117,13 @@ void Cell::corrupt(Rng& rng) {
 
 void Cell::recover(RecoveryState what, Rng& rng) {
   detector_.restart();
+  // The neighbours' tables from before the crash are stale in every mode: a port
+  // contributes again only once it is heard and sends a fresh table.
+  latest_ = {};
   switch (what) {
-    case RecoveryState::Keep: break;
+    case RecoveryState::Keep: break;  // its own dist and next survive
     case RecoveryState::Empty:
       table_.reset_empty();
-      latest_ = {};
       break;
     case RecoveryState::Corrupt:
       corrupt(rng);

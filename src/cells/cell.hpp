@@ -66,7 +66,8 @@ class Cell {
   // Memory corruption: garbage tables, garbage copies of the neighbours' tables, and
   // a detector that believes every plugged-in neighbour is up.
   void corrupt(Rng& rng);
-  // Reboot after a crash, keeping the state `what` says; call start() after.
+  // Reboot after a crash, keeping the state `what` says (keep: its own tables;
+  // empty: nothing; corrupt: garbage); call start() after.
   void recover(RecoveryState what, Rng& rng);
 
   CellId id() const { return config_.id; }

@@ -159,7 +159,8 @@ void CellNetwork::broadcast(CellId from, DirectionSet ports, const CellMessage& 
 }
 
 void CellNetwork::deliver(std::size_t slot) {
-  // Take the delivery out first: on_message may broadcast and reuse the slab.
+  // Take the delivery out first, so that a handler that sends (and reuses the slab)
+  // cannot invalidate it.
   Delivery d = std::move(deliveries_[slot]);
   deliveries_[slot].message = HeartbeatMessage{};
   free_deliveries_.push_back(slot);

@@ -151,7 +151,6 @@ bool RoutingTable::apply_pending(const PortInputs& inputs) {
 
 bool RoutingTable::recompute_full(const PortInputs& inputs) {
   used_ = inputs;
-  const bool was_derived = !need_full_;
   need_full_ = false;
   std::shared_ptr<RouteSnapshot> s = fresh_snapshot();
   std::vector<RouteWord>& w = s->words;
@@ -172,8 +171,8 @@ bool RoutingTable::recompute_full(const PortInputs& inputs) {
   }
   if (s->changes.empty()) {
     s->version = 0;  // its content is no published version: never a replay base
-    retired_.push_back(std::move(s));  // unused: keep the buffer for next time
-    return !was_derived;
+    retire(std::move(s));  // unused: keep the buffer for next time
+    return false;
   }
   publish(std::move(s), present);
   return true;
@@ -235,8 +234,15 @@ void RoutingTable::publish(std::shared_ptr<RouteSnapshot> s, std::uint32_t prese
   s->present = present;
   // The old snapshot may still be in flight or held by neighbours; it is reused only
   // once nobody else refers to it.
-  if (retired_.size() < kMaxRetired) retired_.push_back(std::const_pointer_cast<RouteSnapshot>(current_));
+  retire(std::const_pointer_cast<RouteSnapshot>(current_));
   current_ = std::move(s);
+}
+
+// Keeps at most kMaxRetired buffers, the newest: an old one pinned for long (say,
+// by a neighbour that crashed holding it) must not block newer ones forever.
+void RoutingTable::retire(std::shared_ptr<RouteSnapshot> s) {
+  if (retired_.size() >= kMaxRetired) retired_.erase(retired_.begin());
+  retired_.push_back(std::move(s));
 }
 
 std::size_t RoutingTable::memory_bytes() const {

@@ -127,6 +127,7 @@ class RoutingTable {
   std::shared_ptr<RouteSnapshot> copy_of_current();
   std::shared_ptr<RouteSnapshot> fresh_snapshot();
   void publish(std::shared_ptr<RouteSnapshot> s, std::uint32_t present);
+  void retire(std::shared_ptr<RouteSnapshot> s);
 
   CellId self_;
   std::uint32_t key_count_;

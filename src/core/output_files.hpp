@@ -1,5 +1,7 @@
-// Writes a run's outputs all or nothing: every file goes to a temporary name beside
-// its target first, and only when all were written are they renamed into place.
+// Writes a run's outputs all or nothing. Every target is checked before the run
+// (its folder exists and is writable, it is not a folder, no two outputs share a
+// path), each file goes to a temporary name beside its target, and only when all
+// were written are they renamed into place.
 #pragma once
 
 #include <filesystem>
@@ -11,16 +13,23 @@ namespace afada {
 
 class OutputFiles {
  public:
-  // Fails early (InputError) if the folder of `path` does not exist.
-  static void check_writable_folder(const std::filesystem::path& path, const std::string& option);
+  // Checks `path` as a target of `option` (InputError naming both if it cannot be
+  // written) and reserves it; call for every output before the run starts.
+  void reserve(const std::filesystem::path& path, const std::string& option);
 
-  void add(std::filesystem::path path, std::string content);
+  // Content for a reserved path.
+  void add(const std::filesystem::path& path, std::string content);
   // Throws std::runtime_error naming the file if anything cannot be written; then
   // no target file was touched.
   void commit();
 
  private:
-  std::vector<std::pair<std::filesystem::path, std::string>> files_;
+  struct Target {
+    std::filesystem::path path;
+    std::filesystem::path canonical;
+    std::string content;
+  };
+  std::vector<Target> targets_;
 };
 
 }  // namespace afada

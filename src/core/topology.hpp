@@ -1,5 +1,5 @@
 // The move graph over the cells that are present: a Boost.Graph directed graph with
-// an edge i -> j for every move GridMap::can_move allows. Used for ground truth
+// an edge i -> j for every move GridMap::move_allowed allows. Used for ground truth
 // (BFS distances, diameter), never by the cells themselves.
 #pragma once
 
