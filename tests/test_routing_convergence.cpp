@@ -96,6 +96,33 @@ TEST(RoutingConvergence, ConvergesDespiteLossDuplicationAndReordering) {
   }
 }
 
+// The paper's heartbeat settings (3 s period, 10 s timeout) assume a reliable link:
+// when about three heartbeats and routing tables in a row are lost, a live
+// neighbour is dropped and the tables go wrong for a while. The report must show
+// it, and a reliable channel must never relapse.
+TEST(RoutingConvergence, RelapsesUnderHeavyLossAreReported) {
+  const GridMap map = testing::random_map(9, 16, 16, 0.1, 0.0);
+  auto relapses = [&](double loss) {
+    RoutingRunConfig c;
+    c.network.channel.loss = loss;
+    c.until_s = 3000.0;
+    RoutingRun run = make_run(map, c);
+    run.run();
+    const EventOutcome& start = run.outcomes()[0];
+    EXPECT_TRUE(start.first_converged_after_s.has_value());
+    if (start.relapses == 0) {
+      EXPECT_EQ(start.wrong_after_first_s, 0.0);
+    }
+    return start;
+  };
+  const EventOutcome reliable = relapses(0.0);
+  EXPECT_EQ(reliable.relapses, 0U);
+  EXPECT_EQ(reliable.converged_after_s, reliable.first_converged_after_s);
+  const EventOutcome lossy = relapses(0.35);
+  EXPECT_GT(lossy.relapses, 0U);
+  EXPECT_GT(lossy.wrong_after_first_s, 0.0);
+}
+
 TEST(RoutingConvergence, ShippedMovingAiMapsConverge) {
   for (const char* name : {"random-32-32-10", "room-32-32-4", "maze-32-32-2", "den312d"}) {
     const GridMap map = GridMap::read(std::filesystem::path(AFADA_SOURCE_DIR) / "networks" / (std::string(name) + ".map"));
@@ -298,7 +325,7 @@ TEST(RoutingConvergence, GoldenDeterminismHash) {
   const std::string text = report_without_wall_clock(run) + routing_tables_csv(run.network());
   std::uint64_t h = 1469598103934665603ULL;  // FNV-1a
   for (unsigned char ch : text) h = (h ^ ch) * 1099511628211ULL;
-  EXPECT_EQ(h, 10214371602561736089ULL) << "golden hash";
+  EXPECT_EQ(h, 15494826725358914024ULL) << "golden hash";
 }
 
 }  // namespace

@@ -112,8 +112,8 @@ void add_routing_command(CLI::App& app, int& exit_code) {
   cmd->add_option("MAP", o->map_file, "movingai .map or afada map file")->required()->check(CLI::ExistingFile);
   cmd->add_option("--seed", o->seed, "master seed of the run")->capture_default_str();
   cmd->add_option("--until", o->until_s,
-                  "simulated seconds to run; default: until the tables have been correct for two rounds after "
-                  "the last event, at most timeout + (4D + 20) / (1 - loss) rounds of (period + latency + jitter) after it")
+                  "simulated seconds to run; default: until the tables have been correct for a heartbeat timeout "
+                  "and two rounds after the last event, at most timeout + (4D + 20) / (1 - loss) rounds of (period + latency + jitter) after it")
       ->check(CLI::Range(0.0, kMaxTimeS));
   auto event_option = [&](const char* name, ScriptedEvent::Kind kind, const char* help) {
     cmd->add_option_function<std::vector<std::string>>(

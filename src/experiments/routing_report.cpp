@@ -63,6 +63,10 @@ nlohmann::ordered_json routing_report(const RoutingRun& run, const RoutingReport
     e["converged_after_s"] = o.converged_after_s ? ordered_json(*o.converged_after_s) : ordered_json(nullptr);
     e["rounds_to_converge"] = o.converged_after_s ? ordered_json(*o.converged_after_s / p.routing_period_s)
                                                   : ordered_json(nullptr);
+    e["first_converged_after_s"] =
+        o.first_converged_after_s ? ordered_json(*o.first_converged_after_s) : ordered_json(nullptr);
+    e["relapses"] = o.relapses;
+    e["wrong_after_first_s"] = o.wrong_after_first_s;
     events.push_back(e);
   }
   j["events"] = events;
@@ -122,6 +126,10 @@ std::string routing_summary(const RoutingRun& run, const RoutingReportInfo& info
       const double rounds = *o.converged_after_s / p.routing_period_s;
       result = fmt::format("converged after {:.1f} s = {:.1f} rounds", *o.converged_after_s, rounds);
       if (o.kind == "start" && o.live_diameter > 0) result += fmt::format(" ({:.2f} rounds per hop of diameter)", rounds / o.live_diameter);
+    }
+    if (o.relapses > 0) {
+      result += fmt::format("; first correct after {:.1f} s, then wrong again {} times for {:.1f} s in all",
+                            *o.first_converged_after_s, o.relapses, o.wrong_after_first_s);
     }
     s += fmt::format("  t = {:>8.1f} s  {:<18} {:>5} live cells  {}\n", o.t_s, what, o.live_cells, result);
   }

@@ -27,9 +27,27 @@ double RoutingRun::auto_until_cap_s() const {
 
 // Records the convergence time of the window that is ending, for all its outcomes.
 void RoutingRun::close_window() {
+  const double t0 = outcomes_[window_start_].t_s;
   std::optional<double> after;
-  if (auto since = tracker_.converged_since()) after = to_seconds(*since) - outcomes_[window_start_].t_s;
-  for (std::size_t i = window_start_; i < outcomes_.size(); ++i) outcomes_[i].converged_after_s = after;
+  if (auto since = tracker_.converged_since()) after = to_seconds(*since) - t0;
+  const ConvergenceTracker::Window w = tracker_.window();
+  for (std::size_t i = window_start_; i < outcomes_.size(); ++i) {
+    EventOutcome& o = outcomes_[i];
+    o.converged_after_s = after;
+    if (w.first_converged) o.first_converged_after_s = to_seconds(*w.first_converged) - t0;
+    o.relapses = w.relapses;
+    o.wrong_after_first_s = to_seconds(w.wrong_after_first);
+  }
+}
+
+EventOutcome RoutingRun::outcome_now(std::string kind, std::optional<Position> cell, double t_s) const {
+  EventOutcome o;
+  o.kind = std::move(kind);
+  o.cell = cell;
+  o.t_s = t_s;
+  o.live_cells = tracker_.checker().live_cells().size();
+  o.live_diameter = tracker_.checker().live_diameter();
+  return o;
 }
 
 void RoutingRun::apply_group(std::size_t first, std::size_t last) {
@@ -47,24 +65,25 @@ void RoutingRun::apply_group(std::size_t first, std::size_t last) {
   tracker_.topology_changed();
   for (std::size_t i = first; i < last; ++i) {
     const ScriptedEvent& e = config_.events[i];
-    outcomes_.push_back({std::string(kind_name(e.kind)), e.cell, e.t_s, tracker_.checker().live_cells().size(),
-                         tracker_.checker().live_diameter(), std::nullopt});
+    outcomes_.push_back(outcome_now(std::string(kind_name(e.kind)), e.cell, e.t_s));
   }
 }
 
 bool RoutingRun::settled() const {
   const auto since = tracker_.converged_since();
   if (!since) return false;
+  // Correct for one heartbeat timeout and two rounds: a neighbour wrongly dropped
+  // for lost heartbeats shows within the timeout.
   const auto& p = config_.network;
-  const double margin = 2.0 * p.routing_period_s + p.channel.latency_s + p.channel.latency_jitter_s;
+  const double margin =
+      p.heartbeat_timeout_s + 2.0 * p.routing_period_s + p.channel.latency_s + p.channel.latency_jitter_s;
   return to_seconds(queue_.now() - *since) >= margin;
 }
 
 void RoutingRun::run(const std::function<void(double, double)>& progress) {
   network_.boot();
   tracker_.topology_changed();
-  outcomes_.push_back({"start", std::nullopt, 0.0, tracker_.checker().live_cells().size(),
-                       tracker_.checker().live_diameter(), std::nullopt});
+  outcomes_.push_back(outcome_now("start", std::nullopt, 0.0));
   // Events at one instant form one group: one change of the live graph.
   const auto& ev = config_.events;
   for (std::size_t i = 0; i < ev.size();) {

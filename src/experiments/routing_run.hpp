@@ -20,8 +20,8 @@ namespace afada {
 struct RoutingRunConfig {
   CellNetworkParams network;
   std::vector<ScriptedEvent> events;  // validated (validate_events)
-  // Stop time; none = stop once the tables have been correct for two periods after
-  // the last event, or at auto_until_cap_s() if they never are.
+  // Stop time; none = stop once the tables have been correct for a heartbeat timeout
+  // and two rounds after the last event, or at auto_until_cap_s() if they never are.
   std::optional<double> until_s;
 };
 
@@ -35,6 +35,9 @@ struct EventOutcome {
   std::size_t live_cells = 0;     // after the change
   int live_diameter = 0;          // of the live move graph after the change
   std::optional<double> converged_after_s;  // none: not converged before the next change / the end
+  std::optional<double> first_converged_after_s;  // first time all tables were correct
+  std::uint64_t relapses = 0;     // times they went wrong again before the next change
+  double wrong_after_first_s = 0.0;  // time spent wrong after first_converged
 };
 
 class RoutingRun {
@@ -58,6 +61,7 @@ class RoutingRun {
 
  private:
   void apply_group(std::size_t first, std::size_t last);
+  EventOutcome outcome_now(std::string kind, std::optional<Position> cell, double t_s) const;
   void close_window();
   bool settled() const;
 

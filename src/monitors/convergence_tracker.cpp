@@ -13,11 +13,26 @@ ConvergenceTracker::ConvergenceTracker(const CellNetwork& network)
 void ConvergenceTracker::set_wrong(CellId cell, bool is_wrong) {
   if (wrong_[cell.value] == is_wrong) return;
   wrong_[cell.value] = is_wrong;
+  const SimTime now = network_.now();
   if (is_wrong) {
-    ++wrong_count_;
+    if (wrong_count_++ == 0) {
+      wrong_since_ = now;
+      if (window_.first_converged) ++window_.relapses;
+    }
   } else if (--wrong_count_ == 0) {
-    converged_since_ = network_.now();
+    converged_since_ = now;
+    if (!window_.first_converged) {
+      window_.first_converged = now;
+    } else {
+      window_.wrong_after_first += now - wrong_since_;
+    }
   }
+}
+
+ConvergenceTracker::Window ConvergenceTracker::window() const {
+  Window w = window_;
+  if (wrong_count_ > 0 && w.first_converged) w.wrong_after_first += network_.now() - wrong_since_;
+  return w;
 }
 
 // Checks a cell's whole table.
@@ -35,11 +50,16 @@ void ConvergenceTracker::recheck(CellId cell) {
 
 void ConvergenceTracker::topology_changed() {
   checker_.set_live_cells(network_.live_mask());
-  const std::size_t before = wrong_count_;
+  const SimTime now = network_.now();
+  window_ = Window{now, std::nullopt, 0, SimDuration{0}};
+  wrong_since_ = now;
   for (std::uint32_t v = 0; v < wrong_.size(); ++v) recheck(CellId{v});
   // Still all correct after a change (e.g. a cell nobody routed through): the new
   // state is converged from the change on.
-  if (before == 0 && wrong_count_ == 0) converged_since_ = network_.now();
+  if (wrong_count_ == 0) {
+    converged_since_ = now;
+    window_.first_converged = now;
+  }
 }
 
 void ConvergenceTracker::table_changed(CellId cell) {

@@ -21,6 +21,18 @@ class ConvergenceTracker {
   void topology_changed();
   void table_changed(CellId cell);
 
+  // Since the last topology change: when the tables were first all correct, how
+  // often they went wrong again (lost heartbeats can drop a live neighbour), and
+  // for how long in all.
+  struct Window {
+    SimTime start{0};
+    std::optional<SimTime> first_converged;
+    std::uint64_t relapses = 0;
+    SimDuration wrong_after_first{0};
+  };
+  // The current window, with the time wrong so far counted up to now.
+  Window window() const;
+
   bool converged() const { return wrong_count_ == 0; }
   std::size_t wrong_cells() const { return wrong_count_; }
   // When the tables last became all correct, if they are now.
@@ -40,6 +52,8 @@ class ConvergenceTracker {
   std::vector<std::uint64_t> seen_version_;   // the published table last checked, per cell
   std::size_t wrong_count_ = 0;
   std::optional<SimTime> converged_since_;
+  Window window_;
+  SimTime wrong_since_{0};
   std::vector<std::uint16_t> dist_;  // scratch: the table under check
   std::vector<std::uint8_t> next_;
 };
