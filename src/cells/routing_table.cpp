@@ -79,6 +79,9 @@ void RoutingTable::note_change(std::uint8_t port, std::uint32_t key, RouteWord b
   if (slot == 0) {
     ws_->pending_.push_back({key, kAbsentWord, {kAbsentWord, kAbsentWord, kAbsentWord, kAbsentWord}});
     slot = static_cast<std::uint32_t>(ws_->pending_.size());
+    // apply_pending reads this key's word, which is cold (the cell last ran a round
+    // ago): ask for it now, so it arrives while the other changes are gathered.
+    __builtin_prefetch(current_->words.data() + key);
   }
   TableWorkspace::Pending& p = ws_->pending_[slot - 1];
   if (now < was) {
@@ -121,12 +124,8 @@ bool RoutingTable::apply_pending(const PortInputs& inputs) {
   const RouteWord* old = current_->words.data();
   std::shared_ptr<RouteSnapshot> s;
   std::int64_t present = current_->present;
-  // The table's words for these keys are scattered and cold (the cell last ran a
-  // round ago): ask for them a few keys ahead.
-  constexpr std::size_t kAhead = 16;
-  const auto& pending = ws_->pending_;
+  const auto& pending = ws_->pending_;  // their words were prefetched by note_change
   for (std::size_t i = 0; i < pending.size(); ++i) {
-    if (i + kAhead < pending.size()) __builtin_prefetch(old + pending[i + kAhead].key);
     const TableWorkspace::Pending& q = pending[i];
     ws_->slot_of_[q.key] = 0;
     const RouteWord was = old[q.key];
