@@ -88,7 +88,7 @@ void BM_RoundWhileConverging(benchmark::State& state) {
   for (auto _ : state) f.queue.run_until(f.queue.now() + from_seconds(2.0));
   state.counters["cells"] = static_cast<double>(side) * side;
 }
-BENCHMARK(BM_RoundWhileConverging)->Arg(32)->Arg(64)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_RoundWhileConverging)->Arg(32)->Arg(64)->Arg(100)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 // One round of every cell once converged: inputs unchanged, so the recompute is
 // skipped and only the broadcasts (shared snapshots) and heartbeats remain.

@@ -17,7 +17,9 @@ CellNetwork::CellNetwork(const GridMap& map, const CellNetworkParams& params, Ev
       queue_(queue), channel_(queue, params.channel, params.seed),
       state_rng_(params.seed, StreamPurpose::CorruptState),
       cells_(map.slot_count()), crashed_(map.slot_count(), false),
-      link_epoch_(map.slot_count(), 0), run_epoch_(map.slot_count(), 0) {}
+      link_epoch_(map.slot_count(), 0), run_epoch_(map.slot_count(), 0) {
+  workspace_.use_grid_order(map.width(), map.height());
+}
 
 CellConfig CellNetwork::config_for(Position p) const {
   CellConfig c;

@@ -10,6 +10,36 @@ constexpr RouteWord kSelfWord = kNextSelf;  // dist 0, next = self
 RouteWord pack(std::uint64_t dist, std::uint64_t code) { return static_cast<RouteWord>(dist << 3U | code); }
 }  // namespace
 
+void TableWorkspace::use_grid_order(int width, int height) {
+  const auto n = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
+  auto morton = [](std::uint32_t x, std::uint32_t y) {
+    std::uint64_t code = 0;
+    for (unsigned b = 0; b < 16; ++b) {
+      code |= static_cast<std::uint64_t>((x >> b) & 1U) << (2 * b);
+      code |= static_cast<std::uint64_t>((y >> b) & 1U) << (2 * b + 1);
+    }
+    return code;
+  };
+  id_of_slot_.resize(n);
+  for (std::uint32_t id = 0; id < n; ++id) id_of_slot_[id] = id;
+  const auto w = static_cast<std::uint32_t>(width);
+  std::stable_sort(id_of_slot_.begin(), id_of_slot_.end(), [&](std::uint32_t a, std::uint32_t b) {
+    return morton(a % w, a / w) < morton(b % w, b / w);
+  });
+  slot_of_id_.resize(n);
+  for (std::uint32_t s = 0; s < n; ++s) slot_of_id_[id_of_slot_[s]] = s;
+}
+
+void TableWorkspace::ensure_order(std::uint32_t key_count) {
+  if (slot_of_id_.empty()) {
+    slot_of_id_.resize(key_count);
+    id_of_slot_.resize(key_count);
+    for (std::uint32_t k = 0; k < key_count; ++k) slot_of_id_[k] = id_of_slot_[k] = k;
+  }
+  if (slot_of_id_.size() != key_count) throw std::invalid_argument("RoutingTable: key space differs from the workspace's");
+  if (pending_of_.size() < key_count) pending_of_.resize(key_count, 0);
+}
+
 RoutingTable::RoutingTable(CellId self, std::uint32_t key_count, std::uint16_t max_diameter,
                            TableWorkspace& workspace)
     : self_(self), key_count_(key_count), max_diameter_(max_diameter), ws_(&workspace) {
@@ -17,18 +47,21 @@ RoutingTable::RoutingTable(CellId self, std::uint32_t key_count, std::uint16_t m
   if (max_diameter == 0 || max_diameter > kMaxDiameterLimit) {
     throw std::invalid_argument("RoutingTable: max diameter must be in 1..8190");
   }
-  if (ws_->slot_of_.size() < key_count) ws_->slot_of_.resize(key_count, 0);
+  ws_->ensure_order(key_count);
+  self_slot_ = ws_->slot_of(self.value);
   reset_empty();
 }
 
-std::uint8_t RoutingTable::next(CellId k) const { return word_next(current_->words[k.value]); }
+std::uint8_t RoutingTable::next(CellId k) const { return word_next(current_->words[ws_->slot_of(k.value)]); }
 
 void RoutingTable::export_tables(std::vector<std::uint16_t>& dist, std::vector<std::uint8_t>& next) const {
   dist.resize(key_count_);
   next.resize(key_count_);
-  for (std::uint32_t k = 0; k < key_count_; ++k) {
-    dist[k] = this->dist(CellId{k});
-    next[k] = this->next(CellId{k});
+  const RouteWord* w = current_->words.data();
+  for (std::uint32_t s = 0; s < key_count_; ++s) {
+    const std::uint32_t id = ws_->id_of(s);
+    dist[id] = word_dist(w[s]);
+    next[id] = word_next(w[s]);
   }
 }
 
@@ -52,10 +85,11 @@ SnapshotPtr RoutingTable::garbage_snapshot(std::uint32_t key_count, std::uint16_
   auto s = std::make_shared<RouteSnapshot>();
   s->version = workspace.take_version();
   s->words.assign(key_count, kAbsentWord);
-  for (std::uint32_t k = 0; k < key_count; ++k) {
+  workspace.ensure_order(key_count);
+  for (std::uint32_t k = 0; k < key_count; ++k) {  // drawn in id order: the garbage is the same in any storage order
     if (rng.below(2) == 0) continue;
     const auto d = std::min<std::uint64_t>(rng.below(2ULL * max_diameter + 2), kMaxDiameterLimit);
-    s->words[k] = pack(d, rng.below(kPortCount + 1));
+    s->words[workspace.slot_of(k)] = pack(d, rng.below(kPortCount + 1));
     ++s->present;
   }
   return s;
@@ -71,11 +105,11 @@ bool RoutingTable::recompute(const PortInputs& inputs) {
 // Port `port`'s entry for `key` went from `before` to `after`: note the change of
 // its offer (see TableWorkspace::Pending).
 void RoutingTable::note_change(std::uint8_t port, std::uint32_t key, RouteWord before, RouteWord after) {
-  if (key == self_.value) return;  // dist_i[i] = 0 whatever the neighbours say
+  if (key == self_slot_) return;  // dist_i[i] = 0 whatever the neighbours say
   const RouteWord was = offer(before, port);
   const RouteWord now = offer(after, port);
   if (was == now) return;
-  std::uint32_t& slot = ws_->slot_of_[key];
+  std::uint32_t& slot = ws_->pending_of_[key];
   if (slot == 0) {
     ws_->pending_.push_back({key, kAbsentWord, {kAbsentWord, kAbsentWord, kAbsentWord, kAbsentWord}});
     slot = static_cast<std::uint32_t>(ws_->pending_.size());
@@ -108,7 +142,7 @@ bool RoutingTable::gather_changes(const PortInputs& inputs) {
       }
     }
     if (ws_->pending_.size() > limit) {
-      for (const auto& q : ws_->pending_) ws_->slot_of_[q.key] = 0;
+      for (const auto& q : ws_->pending_) ws_->pending_of_[q.key] = 0;
       ws_->pending_.clear();
       return false;
     }
@@ -127,7 +161,7 @@ bool RoutingTable::apply_pending(const PortInputs& inputs) {
   const auto& pending = ws_->pending_;  // their words were prefetched by note_change
   for (std::size_t i = 0; i < pending.size(); ++i) {
     const TableWorkspace::Pending& q = pending[i];
-    ws_->slot_of_[q.key] = 0;
+    ws_->pending_of_[q.key] = 0;
     const RouteWord was = old[q.key];
     RouteWord best = std::min(was, q.best_improved);
     if (std::find(q.worsened.begin(), q.worsened.end(), was) != q.worsened.end() && was != kAbsentWord) {
@@ -159,7 +193,7 @@ bool RoutingTable::recompute_full(const PortInputs& inputs) {
     const RouteWord* in = inputs[p]->words.data();
     for (std::uint32_t k = 0; k < key_count_; ++k) w[k] = std::min(w[k], offer(in[k], p));
   }
-  w[self_.value] = kSelfWord;  // line 3: dist_i[i] = 0, next_i[i] = i (no offer beats it)
+  w[self_slot_] = kSelfWord;  // line 3: dist_i[i] = 0, next_i[i] = i (no offer beats it)
 
   s->changes.clear();
   const RouteWord* old = current_->words.data();

@@ -41,7 +41,7 @@ constexpr std::uint8_t word_next(RouteWord w) {
 
 // One entry that differs between a snapshot and the one it was derived from.
 struct RouteChange {
-  std::uint32_t key;
+  std::uint32_t key;  // storage index (TableWorkspace::slot_of), not the CellId
   RouteWord before;
   RouteWord after;
 };
@@ -52,7 +52,7 @@ struct RouteSnapshot {
   std::uint64_t base_version = 0;  // the snapshot this one was derived from
   bool diff_valid = false;         // `changes` lists every key differing from base
   std::vector<RouteChange> changes;
-  std::vector<RouteWord> words;    // indexed by CellId
+  std::vector<RouteWord> words;    // indexed by storage index (TableWorkspace::slot_of)
   std::uint32_t present = 0;       // keys with a route (sets the message's wire size)
 };
 
@@ -60,12 +60,19 @@ using SnapshotPtr = std::shared_ptr<const RouteSnapshot>;
 using PortInputs = std::array<SnapshotPtr, kPortCount>;  // null: port not usable
 
 // Shared by all tables of one run (the simulation is single-threaded): snapshot
-// versions and the scratch space of a recompute, so that a cell holds no per-key
-// scratch of its own.
+// versions, the storage order of keys, and the scratch space of a recompute, so
+// that a cell holds no per-key scratch of its own.
 class TableWorkspace {
  public:
   std::uint64_t take_version() { return next_version_++; }
   std::uint64_t versions_taken() const { return next_version_ - 1; }
+
+  // Stores the keys of a width x height grid in Morton (Z) order, so that the keys
+  // of nearby cells, which change together as routes spread, share cache lines.
+  // A storage permutation only: no result depends on it. Identity if never set.
+  void use_grid_order(int width, int height);
+  std::uint32_t slot_of(std::uint32_t id) const { return slot_of_id_[id]; }
+  std::uint32_t id_of(std::uint32_t slot) const { return id_of_slot_[slot]; }
 
  private:
   friend class RoutingTable;
@@ -78,8 +85,12 @@ class TableWorkspace {
     RouteWord best_improved;
     std::array<RouteWord, kPortCount> worsened;  // old offer per port, absent if none
   };
+  void ensure_order(std::uint32_t key_count);
+
   std::uint64_t next_version_ = 1;
-  std::vector<std::uint32_t> slot_of_;  // key -> index + 1 into pending_, 0 = none
+  std::vector<std::uint32_t> slot_of_id_;
+  std::vector<std::uint32_t> id_of_slot_;
+  std::vector<std::uint32_t> pending_of_;  // storage index -> index + 1 into pending_, 0 = none
   std::vector<Pending> pending_;
 };
 
@@ -94,10 +105,12 @@ class RoutingTable {
 
   // The table as it stands: what the next broadcast (line 2) sends.
   const SnapshotPtr& published() const { return current_; }
-  std::uint16_t dist(CellId k) const { return word_dist(current_->words[k.value]); }
+  std::uint16_t dist(CellId k) const { return word_dist(current_->words[ws_->slot_of(k.value)]); }
   std::uint8_t next(CellId k) const;
   // dist and next of every key, in the plain encodings above (for checkers).
   void export_tables(std::vector<std::uint16_t>& dist, std::vector<std::uint8_t>& next) const;
+  // The CellId stored at a storage index (RouteChange::key).
+  CellId id_at(std::uint32_t slot) const { return CellId{ws_->id_of(slot)}; }
   std::uint32_t key_count() const { return key_count_; }
   std::uint16_t max_diameter() const { return max_diameter_; }
   CellId self() const { return self_; }
@@ -130,6 +143,7 @@ class RoutingTable {
   void retire(std::shared_ptr<RouteSnapshot> s);
 
   CellId self_;
+  std::uint32_t self_slot_ = 0;  // storage index of self_
   std::uint32_t key_count_;
   std::uint16_t max_diameter_;
   TableWorkspace* ws_;

@@ -70,10 +70,12 @@ void ConvergenceTracker::table_changed(CellId cell) {
     recheck(cell);
     return;
   }
+  const RoutingTable& table = network_.cell(cell)->routing();
   std::int64_t wrong = wrong_entries_[cell.value];
   for (const RouteChange& c : s.changes) {
-    wrong -= !checker_.entry_ok(cell, c.key, word_dist(c.before), word_next(c.before));
-    wrong += !checker_.entry_ok(cell, c.key, word_dist(c.after), word_next(c.after));
+    const std::uint32_t k = table.id_at(c.key).value;
+    wrong -= !checker_.entry_ok(cell, k, word_dist(c.before), word_next(c.before));
+    wrong += !checker_.entry_ok(cell, k, word_dist(c.after), word_next(c.after));
   }
   seen_version_[cell.value] = s.version;
   wrong_entries_[cell.value] = static_cast<std::uint32_t>(wrong);
