@@ -60,7 +60,7 @@ void Cell::routing_round() {
   for (Direction p : kDirections) {
     if (detector_.is_up(p) && config_.may_route_via[index(p)]) inputs[index(p)] = latest_[index(p)];
   }
-  if (table_.recompute(inputs)) env_.table_changed(id());
+  if (table_.recompute(std::move(inputs))) env_.table_changed(id());
 }
 
 void Cell::heartbeat_round() {

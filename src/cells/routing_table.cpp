@@ -95,11 +95,12 @@ SnapshotPtr RoutingTable::garbage_snapshot(std::uint32_t key_count, std::uint16_
   return s;
 }
 
-bool RoutingTable::recompute(const PortInputs& inputs) {
+bool RoutingTable::recompute(PortInputs inputs) {
   bool same_ports = true;
   for (std::size_t p = 0; p < kPortCount; ++p) same_ports &= (inputs[p] == nullptr) == (used_[p] == nullptr);
-  if (need_full_ || !same_ports || !gather_changes(inputs)) return recompute_full(inputs);
-  return apply_pending(inputs);
+  const bool incremental = !need_full_ && same_ports && gather_changes(inputs);
+  used_.swap(inputs);  // from here on, used_ holds this round's inputs
+  return incremental ? apply_pending() : recompute_full();
 }
 
 // Port `port`'s entry for `key` went from `before` to `after`: note the change of
@@ -150,8 +151,8 @@ bool RoutingTable::gather_changes(const PortInputs& inputs) {
   return true;
 }
 
-bool RoutingTable::apply_pending(const PortInputs& inputs) {
-  used_ = inputs;
+bool RoutingTable::apply_pending() {
+  const PortInputs& inputs = used_;
   if (ws_->pending_.empty()) return false;  // nothing changed: the round costs nothing
   std::array<const RouteWord*, kPortCount> src{};
   for (std::size_t p = 0; p < kPortCount; ++p) src[p] = inputs[p] ? inputs[p]->words.data() : nullptr;
@@ -182,8 +183,8 @@ bool RoutingTable::apply_pending(const PortInputs& inputs) {
   return true;
 }
 
-bool RoutingTable::recompute_full(const PortInputs& inputs) {
-  used_ = inputs;
+bool RoutingTable::recompute_full() {
+  const PortInputs& inputs = used_;
   need_full_ = false;
   std::shared_ptr<RouteSnapshot> s = fresh_snapshot();
   std::vector<RouteWord>& w = s->words;

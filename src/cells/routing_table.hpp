@@ -101,7 +101,7 @@ class RoutingTable {
   // Algorithm 1, lines 3-8, over the latest tables of the usable neighbours, in port
   // order N, E, S, W (the first strictly shorter route wins). Returns whether dist
   // or next changed.
-  bool recompute(const PortInputs& inputs);
+  bool recompute(PortInputs inputs);
 
   // The table as it stands: what the next broadcast (line 2) sends.
   const SnapshotPtr& published() const { return current_; }
@@ -133,10 +133,10 @@ class RoutingTable {
   RouteWord offer(RouteWord w, std::uint8_t port) const {
     return word_dist(w) < max_diameter_ ? static_cast<RouteWord>(((w >> 3U) + 1U) << 3U | port) : kAbsentWord;
   }
-  bool recompute_full(const PortInputs& inputs);
+  bool recompute_full();
   bool gather_changes(const PortInputs& inputs);
   void note_change(std::uint8_t port, std::uint32_t key, RouteWord before, RouteWord after);
-  bool apply_pending(const PortInputs& inputs);
+  bool apply_pending();
   std::shared_ptr<RouteSnapshot> copy_of_current();
   std::shared_ptr<RouteSnapshot> fresh_snapshot();
   void publish(std::shared_ptr<RouteSnapshot> s, std::uint32_t present);
