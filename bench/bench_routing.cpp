@@ -2,9 +2,9 @@
 // input changed, and full convergence from empty on open grids, with memory per
 // cell. Figures, not pass/fail: see README "Performance".
 #include <benchmark/benchmark.h>
+#include <unistd.h>
 
 #include <fstream>
-#include <unistd.h>
 
 #include "cells/cell_network.hpp"
 #include "monitors/routing_checker.hpp"
@@ -21,8 +21,7 @@ std::size_t resident_bytes() {
 }
 
 struct OpenFloor {
-  explicit OpenFloor(int side)
-      : map(GridMap::open_grid(side, side)), net(map, params(side), queue) { net.boot(); }
+  explicit OpenFloor(int side) : map(GridMap::open_grid(side, side)), net(map, params(side), queue) { net.boot(); }
   static CellNetworkParams params(int side) {
     CellNetworkParams p;
     p.max_diameter = static_cast<std::uint16_t>(4 * side - 2);  // = the default 2 * diameter + 2, without the BFS

@@ -92,7 +92,7 @@ TEST(EventQueue, EventsScheduledFromInsideEvents) {
   q.schedule_at(us(10), [&] {
     order += 'A';
     q.schedule_after(us(5), [&] { order += 'D'; });  // at 15
-    q.schedule_at(us(10), [&] { order += 'C'; });   // same time: after B, which was scheduled first
+    q.schedule_at(us(10), [&] { order += 'C'; });    // same time: after B, which was scheduled first
     q.schedule_after(us(0), [&] { order += 'c'; });  // also 10, after C
   });
   q.schedule_at(us(10), [&] { order += 'B'; });
@@ -201,9 +201,7 @@ TEST(EventQueue, SchedulingInThePastClampsToNow) {
 TEST(EventQueue, PastEventsScheduledInsideAnEventRunAtItsTime) {
   EventQueue q;
   std::vector<std::int64_t> at;
-  q.schedule_at(us(40), [&] {
-    q.schedule_at(us(10), [&] { at.push_back(q.now().count()); });
-  });
+  q.schedule_at(us(40), [&] { q.schedule_at(us(10), [&] { at.push_back(q.now().count()); }); });
   q.run_until(us(100));
   EXPECT_EQ(at, (std::vector<std::int64_t>{40}));
 }

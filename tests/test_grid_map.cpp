@@ -121,9 +121,7 @@ TEST(InputError, LineZeroMeansNoLine) {
   EXPECT_EQ(e.line(), 0);
 }
 
-TEST(InputError, IsARuntimeError) {
-  EXPECT_THROW(throw InputError("a", 1, "b"), std::runtime_error);
-}
+TEST(InputError, IsARuntimeError) { EXPECT_THROW(throw InputError("a", 1, "b"), std::runtime_error); }
 
 // ---------------------------------------------------------------- shipped maps
 
@@ -624,7 +622,8 @@ TEST(GridMapErrors, UnknownType) {
 TEST(GridMapErrors, BadHeightOrWidthValue) {
   expect_parse_error("type octile\nheight x\nwidth 2\nmap\n", 2,
                      "expected a whole number from 1 to 4096 after 'height', found 'x'");
-  expect_parse_error("type octile\nheight 0\nwidth 2\nmap\n", 2, "expected a whole number from 1 to 4096 after 'height'");
+  expect_parse_error("type octile\nheight 0\nwidth 2\nmap\n", 2,
+                     "expected a whole number from 1 to 4096 after 'height'");
   expect_parse_error("type octile\nheight -3\nwidth 2\nmap\n", 2, "after 'height', found '-3'");
   expect_parse_error("type octile\nheight 12abc\nwidth 2\nmap\n", 2, "after 'height', found '12abc'");
   expect_parse_error("type octile\nheight 2\nwidth 4097\nmap\n", 3,
@@ -644,12 +643,15 @@ TEST(GridMapErrors, UnknownHeaderLine) {
 }
 
 TEST(GridMapErrors, HeaderEndsEarly) {
-  expect_parse_error("type octile\nheight 2\nwidth 2\n", 4, "unexpected end of file, expected 'height N', 'width N' or 'map'");
+  expect_parse_error("type octile\nheight 2\nwidth 2\n", 4,
+                     "unexpected end of file, expected 'height N', 'width N' or 'map'");
 }
 
 TEST(GridMapErrors, GridRowTooShortOrTooLong) {
-  expect_parse_error("type octile\nheight 2\nwidth 3\nmap\n...\n..\n", 6, "grid row 2 has 2 characters, expected width 3");
-  expect_parse_error("type octile\nheight 2\nwidth 3\nmap\n....\n...\n", 5, "grid row 1 has 4 characters, expected width 3");
+  expect_parse_error("type octile\nheight 2\nwidth 3\nmap\n...\n..\n", 6,
+                     "grid row 2 has 2 characters, expected width 3");
+  expect_parse_error("type octile\nheight 2\nwidth 3\nmap\n....\n...\n", 5,
+                     "grid row 1 has 4 characters, expected width 3");
   expect_parse_error("type afada\nheight 2\nwidth 3\nmap\n...\n\n", 6, "grid row 2 has 0 characters, expected width 3");
 }
 
@@ -690,7 +692,8 @@ TEST(GridMapErrors, TextAfterMovingAiGrid) {
   expect_parse_error("type octile\nheight 1\nwidth 2\nmap\n..\n\nentry 0 0\n", 7,
                      "unexpected text after the 1 grid rows: 'entry 0 0'");
   expect_parse_error("type octile\nheight 2\nwidth 2\nmap\n..\n..\n..\n", 7, "unexpected text after the 2 grid rows");
-  expect_parse_error("type octile\nheight 1\nwidth 2\nmap\n..\n# comment\n", 6, "unexpected text after the 1 grid rows");
+  expect_parse_error("type octile\nheight 1\nwidth 2\nmap\n..\n# comment\n", 6,
+                     "unexpected text after the 1 grid rows");
 }
 
 TEST(GridMapErrors, UnknownDirective) {
@@ -750,18 +753,21 @@ TEST(GridMapErrors, InvalidName) {
 }
 
 TEST(GridMapErrors, InvalidDirectionLetter) {
-  expect_parse_error(afada_map({"..", ".."}, "exits 0 0 NX\n"), 7, "'X' is not a direction, expected letters from NESW");
+  expect_parse_error(afada_map({"..", ".."}, "exits 0 0 NX\n"), 7,
+                     "'X' is not a direction, expected letters from NESW");
   expect_parse_error(afada_map({"..", ".."}, "exits 0 0 n\n"), 7, "'n' is not a direction, expected letters from NESW");
   expect_parse_error(afada_map({"..", ".."}, "exits 0 0 -N\n"), 7, "'-' is not a direction");
 }
 
 TEST(GridMapErrors, LineNumbersCountCrLfLinesOnce) {
   expect_parse_error("type afada\r\nheight 1\r\nwidth 2\r\nmap\r\n..\r\n\r\nbogus\r\n", 7, "unknown directive 'bogus'");
-  expect_parse_error("type octile\r\nheight 1\r\nwidth 2\r\nmap\r\n.\r\n", 5, "grid row 1 has 1 characters, expected width 2");
+  expect_parse_error("type octile\r\nheight 1\r\nwidth 2\r\nmap\r\n.\r\n", 5,
+                     "grid row 1 has 1 characters, expected width 2");
 }
 
 TEST(GridMapErrors, SourceNameIsWhatTheCallerPassed) {
-  expect_parse_error("type octile\nheight 1\nwidth 2\nmap\n.q\n", 5, "unknown cell character 'q'", "scenarios/floor-3.map");
+  expect_parse_error("type octile\nheight 1\nwidth 2\nmap\n.q\n", 5, "unknown cell character 'q'",
+                     "scenarios/floor-3.map");
 }
 
 TEST(GridMapErrors, NonexistentFile) {

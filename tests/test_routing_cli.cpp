@@ -1,12 +1,12 @@
 // `afada routing` as a user runs it: help, outputs, errors with file and line, and
 // nothing written when a run cannot start.
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 namespace afada {
@@ -96,7 +96,8 @@ TEST_F(RoutingCli, WritesTheReportAndTheTables) {
 TEST_F(RoutingCli, SameSeedGivesIdenticalJsonApartFromWallClock) {
   auto run = [&](const std::string& name) {
     const auto out = dir_ / name;
-    EXPECT_EQ(afada("routing " + map_ + " -q --seed 5 --corrupt --latency-jitter 0.2 --json " + out.string()).exit_code, 0);
+    EXPECT_EQ(afada("routing " + map_ + " -q --seed 5 --corrupt --latency-jitter 0.2 --json " + out.string()).exit_code,
+              0);
     auto j = nlohmann::json::parse(slurp(out));
     j.erase("wall_clock");
     return j.dump();
@@ -140,7 +141,7 @@ TEST_F(RoutingCli, BadOptionsAreRefusedBeforeAnythingIsWritten) {
   for (const Case& c : std::vector<Case>{
            {"--crash 3,4", "expected X,Y@T"},
            {"--crash a,1@3", "expected X,Y@T"},
-           {"--remove 0,0@10", "expected a cell at (0,0)"},         // blocked in room-32-32-4
+           {"--remove 0,0@10", "expected a cell at (0,0)"},  // blocked in room-32-32-4
            {"--recover 1,1@10", "expected a crashed cell"},
            {"--add 99,1@10", "outside the 32x32 map"},
            {"--crash 1,1@500 --until 100", "a scripted event happens later"},

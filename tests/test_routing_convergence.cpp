@@ -72,9 +72,9 @@ TEST(RoutingConvergence, OpenGridConvergesFromEmpty) {
 TEST(RoutingConvergence, RandomMapsWithOneWayCellsConverge) {
   for (std::uint64_t seed = 1; seed <= 40; ++seed) {
     Rng rng(seed, StreamPurpose::Test);
-    const GridMap map = testing::random_map(seed, 4 + static_cast<int>(rng.below(12)),
-                                            4 + static_cast<int>(rng.below(12)), 0.25 * rng.uniform01(),
-                                            0.3 * rng.uniform01());
+    const GridMap map =
+        testing::random_map(seed, 4 + static_cast<int>(rng.below(12)), 4 + static_cast<int>(rng.below(12)),
+                            0.25 * rng.uniform01(), 0.3 * rng.uniform01());
     RoutingRunConfig c;
     c.network.seed = seed;
     RoutingRun run = make_run(map, c);
@@ -125,7 +125,8 @@ TEST(RoutingConvergence, RelapsesUnderHeavyLossAreReported) {
 
 TEST(RoutingConvergence, ShippedMovingAiMapsConverge) {
   for (const char* name : {"random-32-32-10", "room-32-32-4", "maze-32-32-2", "den312d"}) {
-    const GridMap map = GridMap::read(std::filesystem::path(AFADA_SOURCE_DIR) / "networks" / (std::string(name) + ".map"));
+    const GridMap map =
+        GridMap::read(std::filesystem::path(AFADA_SOURCE_DIR) / "networks" / (std::string(name) + ".map"));
     RoutingRun run = make_run(map, {});
     run.run();
     expect_converged(run, name);
@@ -199,8 +200,10 @@ TEST(RoutingConvergence, ACrashIsNoticedWithinTheHeartbeatTimeout) {
   f.tracker.topology_changed();
   EXPECT_TRUE(f.detector({2, 1}).is_up(Direction::South));
   f.run_to(100 + 10.0 + 0.01);  // last heartbeat heard at or before the crash
-  for (auto [p, d] : {std::pair{Position{2, 1}, Direction::South}, {Position{1, 2}, Direction::East},
-                      {Position{3, 2}, Direction::West}, {Position{2, 3}, Direction::North}}) {
+  for (auto [p, d] : {std::pair{Position{2, 1}, Direction::South},
+                      {Position{1, 2}, Direction::East},
+                      {Position{3, 2}, Direction::West},
+                      {Position{2, 3}, Direction::North}}) {
     EXPECT_FALSE(f.detector(p).is_up(d)) << to_string(p);
   }
 }
@@ -276,10 +279,8 @@ TEST(RoutingConvergence, RecoveryFromEveryKindOfKeptState) {
   for (RecoveryState r : {RecoveryState::Keep, RecoveryState::Empty, RecoveryState::Corrupt}) {
     RoutingRunConfig c;
     c.network.recovery = r;
-    c.events = validate_events(map,
-                               {{ScriptedEvent::Kind::Crash, victim, 50.0},
-                                {ScriptedEvent::Kind::Recover, victim, 70.0}},
-                               "test");
+    c.events = validate_events(
+        map, {{ScriptedEvent::Kind::Crash, victim, 50.0}, {ScriptedEvent::Kind::Recover, victim, 70.0}}, "test");
     RoutingRun run = make_run(map, c);
     run.run();
     EXPECT_TRUE(run.outcomes().back().converged_after_s.has_value());

@@ -78,8 +78,8 @@ TEST(RoutingTable, AddsOneHopAndIgnoresEntriesAtOrAboveD) {
   EXPECT_EQ(t.dist(CellId{1}), 1);
   EXPECT_EQ(t.next(CellId{1}), index(Direction::East));
   EXPECT_EQ(t.dist(CellId{2}), 4);
-  EXPECT_EQ(t.dist(CellId{3}), 5);        // 4 < D = 5: kept, as D itself
-  EXPECT_EQ(t.dist(CellId{4}), kNoRoute); // 5 >= D: ignored
+  EXPECT_EQ(t.dist(CellId{3}), 5);         // 4 < D = 5: kept, as D itself
+  EXPECT_EQ(t.dist(CellId{4}), kNoRoute);  // 5 >= D: ignored
   EXPECT_EQ(t.dist(CellId{5}), kNoRoute);
 }
 
@@ -163,12 +163,13 @@ TEST(RoutingTable, IncrementalRecomputeEqualsLiteralAlgorithmOnRandomInputs) {
           const auto changes = rng.below(6);
           for (std::uint64_t c = 0; c < changes; ++c) {
             const auto k = static_cast<std::uint32_t>(rng.below(n));
-            const RouteWord val = rng.below(4) == 0 ? kAbsentWord
-                                                    : word(static_cast<std::uint16_t>(rng.below(D + 3ULL)), rng.below(8));
+            const RouteWord val =
+                rng.below(4) == 0 ? kAbsentWord : word(static_cast<std::uint16_t>(rng.below(D + 3ULL)), rng.below(8));
             if (s->words[k] == val) continue;
             const RouteWord before = in[p] ? in[p]->words[k] : kAbsentWord;
             // A key may change twice in one snapshot: the diff keeps one entry per key.
-            auto it = std::find_if(s->changes.begin(), s->changes.end(), [&](const RouteChange& x) { return x.key == k; });
+            auto it =
+                std::find_if(s->changes.begin(), s->changes.end(), [&](const RouteChange& x) { return x.key == k; });
             if (it == s->changes.end()) {
               s->changes.push_back({k, before, val});
             } else {

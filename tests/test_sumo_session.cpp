@@ -19,8 +19,9 @@ TEST(SumoSession, StartsStepsAndCloses) {
   std::ofstream(dir / "n.nod.xml") << "<nodes><node id=\"a\" x=\"0\" y=\"0\" type=\"unregulated\"/>"
                                       "<node id=\"b\" x=\"8\" y=\"0\" type=\"unregulated\"/></nodes>\n";
   std::ofstream(dir / "n.edg.xml") << "<edges><edge id=\"ab\" from=\"a\" to=\"b\" numLanes=\"1\"/></edges>\n";
-  const std::string cmd = "netconvert --no-warnings -n " + (dir / "n.nod.xml").string() + " -e " + (dir / "n.edg.xml").string() +
-                          " -o " + (dir / "n.net.xml").string() + " --no-internal-links > /dev/null 2>&1";
+  const std::string cmd = "netconvert --no-warnings -n " + (dir / "n.nod.xml").string() + " -e " +
+                          (dir / "n.edg.xml").string() + " -o " + (dir / "n.net.xml").string() +
+                          " --no-internal-links > /dev/null 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << "netconvert failed";
   {
     SumoSession s({"-n", (dir / "n.net.xml").string(), "--end", "20"});

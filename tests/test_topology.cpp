@@ -2,9 +2,8 @@
 // and diameter, checked against hand counts and an independent BFS over can_move.
 #include <gtest/gtest.h>
 
-#include <boost/graph/graph_traits.hpp>
-
 #include <algorithm>
+#include <boost/graph/graph_traits.hpp>
 #include <cstdint>
 #include <deque>
 #include <string>
@@ -17,8 +16,8 @@ namespace afada {
 namespace {
 
 GridMap afada_map(const std::vector<std::string>& rows, const std::string& directives = "") {
-  std::string s = "type afada\nheight " + std::to_string(rows.size()) + "\nwidth " + std::to_string(rows[0].size()) +
-                  "\nmap\n";
+  std::string s =
+      "type afada\nheight " + std::to_string(rows.size()) + "\nwidth " + std::to_string(rows[0].size()) + "\nmap\n";
   for (const std::string& r : rows) s += r + "\n";
   return GridMap::parse(s + directives, "test.map");
 }

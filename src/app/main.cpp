@@ -1,7 +1,7 @@
 // The `afada` command line: thin wiring from subcommands to the library.
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include <CLI/CLI.hpp>
 #include <iostream>
 
 #include "app/routing_command.hpp"

@@ -47,7 +47,7 @@ RoutingRunConfig build_config(const RoutingOptions& o, const GridMap& map) {
   n.channel = {o.latency_s, o.jitter_s, o.loss, o.duplication};
   n.max_diameter = static_cast<std::uint16_t>(o.max_diameter);
   n.corrupt_start = o.corrupt;
-  n.recovery = o.recovery == "empty" ? RecoveryState::Empty
+  n.recovery = o.recovery == "empty"     ? RecoveryState::Empty
                : o.recovery == "corrupt" ? RecoveryState::Corrupt
                                          : RecoveryState::Keep;
   n.routing_period_s = o.routing_period_s;
@@ -65,13 +65,15 @@ RoutingRunConfig build_config(const RoutingOptions& o, const GridMap& map) {
   if (o.until_s >= 0.0) {
     c.until_s = o.until_s;
     if (!c.events.empty() && c.events.back().t_s > o.until_s) {
-      throw InputError(source, 0, fmt::format("--until {}: a scripted event happens later, at t = {} s", o.until_s,
-                                              c.events.back().t_s));
+      throw InputError(
+          source, 0,
+          fmt::format("--until {}: a scripted event happens later, at t = {} s", o.until_s, c.events.back().t_s));
     }
   }
   if (n.heartbeat_timeout_s <= n.heartbeat_period_s) {
-    throw InputError(source, 0, fmt::format("--heartbeat-timeout {} must be longer than --heartbeat-period {}",
-                                            n.heartbeat_timeout_s, n.heartbeat_period_s));
+    throw InputError(source, 0,
+                     fmt::format("--heartbeat-timeout {} must be longer than --heartbeat-period {}",
+                                 n.heartbeat_timeout_s, n.heartbeat_period_s));
   }
   return c;
 }
@@ -113,14 +115,17 @@ void add_routing_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--seed", o->seed, "master seed of the run")->capture_default_str();
   cmd->add_option("--until", o->until_s,
                   "simulated seconds to run; default: until the tables have been correct for a heartbeat timeout "
-                  "and two rounds after the last event, at most timeout + (4D + 20) / (1 - loss) rounds of (period + latency + jitter) after it")
+                  "and two rounds after the last event, at most timeout + (4D + 20) / (1 - loss) rounds of (period + "
+                  "latency + jitter) after it")
       ->check(CLI::Range(0.0, kMaxTimeS));
   auto event_option = [&](const char* name, ScriptedEvent::Kind kind, const char* help) {
     cmd->add_option_function<std::vector<std::string>>(
-        name, [o, kind](const std::vector<std::string>& texts) {
-          for (const auto& t : texts) o->events.emplace_back(kind, t);
-        },
-        help)->trigger_on_parse();  // called per occurrence: keeps the command-line order
+           name,
+           [o, kind](const std::vector<std::string>& texts) {
+             for (const auto& t : texts) o->events.emplace_back(kind, t);
+           },
+           help)
+        ->trigger_on_parse();  // called per occurrence: keeps the command-line order
   };
   event_option("--add", ScriptedEvent::Kind::Add, "add a cell at X,Y at time T, written X,Y@T (repeatable)");
   event_option("--remove", ScriptedEvent::Kind::Remove, "remove the cell at X,Y at time T: X,Y@T (repeatable)");
@@ -128,26 +133,34 @@ void add_routing_command(CLI::App& app, int& exit_code) {
   event_option("--recover", ScriptedEvent::Kind::Recover,
                "recover the crashed cell at X,Y at time T: X,Y@T (repeatable)");
   cmd->add_option("--loss", o->loss, "probability that a message is lost")
-      ->check(CLI::Range(0.0, 1.0))->capture_default_str();
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
   cmd->add_option("--duplication", o->duplication, "probability that a message is delivered twice")
-      ->check(CLI::Range(0.0, 1.0))->capture_default_str();
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
   cmd->add_option("--latency", o->latency_s, "fixed one-way message delay, seconds")
-      ->check(CLI::Range(0.0, 60.0))->capture_default_str();
+      ->check(CLI::Range(0.0, 60.0))
+      ->capture_default_str();
   cmd->add_option("--latency-jitter", o->jitter_s, "extra delay, uniform in [0, S] seconds (reorders messages)")
-      ->check(CLI::Range(0.0, 60.0))->capture_default_str();
+      ->check(CLI::Range(0.0, 60.0))
+      ->capture_default_str();
   cmd->add_option("--max-diameter", o->max_diameter,
                   "D of Algorithm 1: entries >= D are ignored; default 2 * (map diameter) + 2")
       ->check(CLI::Range(1, 8190));
   cmd->add_flag("--corrupt", o->corrupt,
                 "start every cell from random garbage tables (including ids that hold no cell)");
   cmd->add_option("--recovery-state", o->recovery, "what a crashed cell keeps when it recovers")
-      ->check(CLI::IsMember({"keep", "empty", "corrupt"}))->capture_default_str();
+      ->check(CLI::IsMember({"keep", "empty", "corrupt"}))
+      ->capture_default_str();
   cmd->add_option("--routing-period", o->routing_period_s, "seconds between a cell's broadcasts")
-      ->check(CLI::Range(0.001, 3600.0))->capture_default_str();
+      ->check(CLI::Range(0.001, 3600.0))
+      ->capture_default_str();
   cmd->add_option("--heartbeat-period", o->heartbeat_period_s, "seconds between heartbeats")
-      ->check(CLI::Range(0.001, 3600.0))->capture_default_str();
+      ->check(CLI::Range(0.001, 3600.0))
+      ->capture_default_str();
   cmd->add_option("--heartbeat-timeout", o->heartbeat_timeout_s, "silence after which a neighbour is dropped")
-      ->check(CLI::Range(0.001, 36000.0))->capture_default_str();
+      ->check(CLI::Range(0.001, 36000.0))
+      ->capture_default_str();
   cmd->add_option("--dump-tables", o->dump_tables,
                   "write the final tables as CSV (cell_x,cell_y,dest_x,dest_y,dist,next_x,next_y)");
   cmd->add_option("--json", o->json, "write the JSON report here");

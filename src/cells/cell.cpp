@@ -13,7 +13,9 @@ std::size_t wire_bytes(const CellMessage& m) {
 }
 
 Cell::Cell(const CellConfig& config, CellEnvironment& env, TableWorkspace& workspace)
-    : config_(config), env_(env), workspace_(workspace),
+    : config_(config),
+      env_(env),
+      workspace_(workspace),
       table_(config.id, config.key_count, config.max_diameter, workspace),
       detector_(config.heartbeat_timeout) {}
 
@@ -44,16 +46,13 @@ void Cell::on_timer(TimerKind kind, Direction port) {
       heartbeat_round();
       env_.set_timer(id(), env_.now() + config_.heartbeat_period, TimerKind::Heartbeat, port);
       break;
-    case TimerKind::HeartbeatTimeout:
-      apply(port, detector_.check(port, env_.now()));
-      break;
+    case TimerKind::HeartbeatTimeout: apply(port, detector_.check(port, env_.now())); break;
   }
 }
 
 // Algorithm 1: broadcast dist_i (line 2), then rebuild it from the latest tables of
 // the current neighbours (lines 3-8).
 void Cell::routing_round() {
-  ++rounds_;
   const DirectionSet up = ports_where(&ConnectionDetector::is_up);
   if (!up.empty()) env_.broadcast(id(), up, RoutingMessage{table_.published()});
   PortInputs inputs{};
@@ -122,9 +121,7 @@ void Cell::recover(RecoveryState what, Rng& rng) {
   latest_ = {};
   switch (what) {
     case RecoveryState::Keep: break;  // its own dist and next survive
-    case RecoveryState::Empty:
-      table_.reset_empty();
-      break;
+    case RecoveryState::Empty: table_.reset_empty(); break;
     case RecoveryState::Corrupt:
       corrupt(rng);
       detector_.restart();

@@ -42,9 +42,9 @@ struct CellConfig {
   // so that neighbour's table is an input of Algorithm 1 (one-way cells, bays).
   std::array<bool, kPortCount> may_route_via{};
   std::uint32_t key_count = 0;
-  std::uint16_t max_diameter = 0;      // D of Algorithm 1
+  std::uint16_t max_diameter = 0;  // D of Algorithm 1
   SimDuration routing_period{2'000'000};
-  SimDuration routing_phase{0};        // offset of this cell's rounds in [0, period)
+  SimDuration routing_phase{0};  // offset of this cell's rounds in [0, period)
   SimDuration heartbeat_period{3'000'000};
   SimDuration heartbeat_phase{0};
   SimDuration heartbeat_timeout{10'000'000};
@@ -73,7 +73,6 @@ class Cell {
   CellId id() const { return config_.id; }
   const RoutingTable& routing() const { return table_; }
   const ConnectionDetector& connections() const { return detector_; }
-  std::uint64_t rounds() const { return rounds_; }
 
  private:
   void routing_round();
@@ -88,7 +87,6 @@ class Cell {
   RoutingTable table_;
   ConnectionDetector detector_;
   PortInputs latest_{};  // the latest table received on each port
-  std::uint64_t rounds_ = 0;
 };
 
 }  // namespace afada

@@ -12,12 +12,16 @@ std::uint16_t default_max_diameter(int map_diameter) {
 }
 
 CellNetwork::CellNetwork(const GridMap& map, const CellNetworkParams& params, EventQueue& queue)
-    : map_(map), params_(params),
+    : map_(map),
+      params_(params),
       max_diameter_(params.max_diameter != 0 ? params.max_diameter : default_max_diameter(Topology(map).diameter())),
-      queue_(queue), channel_(queue, params.channel, params.seed),
+      queue_(queue),
+      channel_(queue, params.channel, params.seed),
       state_rng_(params.seed, StreamPurpose::CorruptState),
-      cells_(map.slot_count()), crashed_(map.slot_count(), false),
-      link_epoch_(map.slot_count(), 0), run_epoch_(map.slot_count(), 0) {
+      cells_(map.slot_count()),
+      crashed_(map.slot_count(), false),
+      link_epoch_(map.slot_count(), 0),
+      run_epoch_(map.slot_count(), 0) {
   workspace_.use_grid_order(map.width(), map.height());
 }
 
@@ -36,7 +40,8 @@ CellConfig CellNetwork::config_for(Position p) const {
   c.heartbeat_timeout = from_seconds(params_.heartbeat_timeout_s);
   // Each cell's own clock phase, from the seed: cells are not in lock-step.
   Rng phase(params_.seed, StreamPurpose::TimerPhase, c.id.value);
-  c.routing_phase = SimDuration(static_cast<std::int64_t>(phase.below(static_cast<std::uint64_t>(c.routing_period.count()))));
+  c.routing_phase =
+      SimDuration(static_cast<std::int64_t>(phase.below(static_cast<std::uint64_t>(c.routing_period.count()))));
   c.heartbeat_phase =
       SimDuration(static_cast<std::int64_t>(phase.below(static_cast<std::uint64_t>(c.heartbeat_period.count()))));
   return c;
@@ -177,8 +182,8 @@ void CellNetwork::deliver(std::size_t slot) {
 }
 
 void CellNetwork::set_timer(CellId owner, SimTime at, TimerKind kind, Direction port) {
-  const std::uint64_t a = owner.value | static_cast<std::uint64_t>(kind) << 32U |
-                          static_cast<std::uint64_t>(index(port)) << 40U;
+  const std::uint64_t a =
+      owner.value | static_cast<std::uint64_t>(kind) << 32U | static_cast<std::uint64_t>(index(port)) << 40U;
   queue_.schedule_at(at, *this, a, run_epoch_[owner.value]);
 }
 

@@ -15,12 +15,12 @@
 namespace afada {
 
 struct CellNetworkParams {
-  double routing_period_s = 2.0;     // Algorithm 1 period (the prototype's 2 s)
-  double heartbeat_period_s = 3.0;   // the prototype's 3 s
-  double heartbeat_timeout_s = 10.0; // the prototype's 10 s
-  std::uint16_t max_diameter = 0;    // D; 0 = default_max_diameter(map)
+  double routing_period_s = 2.0;      // Algorithm 1 period (the prototype's 2 s)
+  double heartbeat_period_s = 3.0;    // the prototype's 3 s
+  double heartbeat_timeout_s = 10.0;  // the prototype's 10 s
+  std::uint16_t max_diameter = 0;     // D; 0 = default_max_diameter(map)
   ChannelParams channel;
-  bool corrupt_start = false;        // boot every cell with garbage state
+  bool corrupt_start = false;                    // boot every cell with garbage state
   RecoveryState recovery = RecoveryState::Keep;  // what a crashed cell keeps
   std::uint64_t seed = 1;
 };
@@ -95,12 +95,12 @@ class CellNetwork final : public CellEnvironment, private EventHandler {
   EventQueue& queue_;
   Channel channel_;
   TableWorkspace workspace_;
-  Rng state_rng_;  // garbage for corrupted states
+  Rng state_rng_;                             // garbage for corrupted states
   std::vector<std::unique_ptr<Cell>> cells_;  // indexed by CellId; null = no cell
   std::vector<bool> crashed_;
   std::vector<std::uint32_t> link_epoch_;  // bumped when the cell is plugged in or out
   std::vector<std::uint32_t> run_epoch_;   // bumped at every (re)start, crash, removal
-  std::vector<Delivery> deliveries_;  // slab; free slots in free_deliveries_
+  std::vector<Delivery> deliveries_;       // slab; free slots in free_deliveries_
   std::vector<std::size_t> free_deliveries_;
   std::function<void(CellId)> observer_;
   std::uint64_t table_changes_ = 0;

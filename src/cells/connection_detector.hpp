@@ -17,8 +17,8 @@ class ConnectionDetector {
   explicit ConnectionDetector(SimDuration timeout) : timeout_(timeout) {}
 
   struct Change {
-    bool port_changed = false;             // the port went up or down
-    std::optional<SimTime> check_at;       // schedule a timeout check then
+    bool port_changed = false;        // the port went up or down
+    std::optional<SimTime> check_at;  // schedule a timeout check then
   };
 
   void physical_connect(Direction p);

@@ -23,9 +23,8 @@ void TableWorkspace::use_grid_order(int width, int height) {
   id_of_slot_.resize(n);
   for (std::uint32_t id = 0; id < n; ++id) id_of_slot_[id] = id;
   const auto w = static_cast<std::uint32_t>(width);
-  std::stable_sort(id_of_slot_.begin(), id_of_slot_.end(), [&](std::uint32_t a, std::uint32_t b) {
-    return morton(a % w, a / w) < morton(b % w, b / w);
-  });
+  std::stable_sort(id_of_slot_.begin(), id_of_slot_.end(),
+                   [&](std::uint32_t a, std::uint32_t b) { return morton(a % w, a / w) < morton(b % w, b / w); });
   slot_of_id_.resize(n);
   for (std::uint32_t s = 0; s < n; ++s) slot_of_id_[id_of_slot_[s]] = s;
 }
@@ -36,12 +35,12 @@ void TableWorkspace::ensure_order(std::uint32_t key_count) {
     id_of_slot_.resize(key_count);
     for (std::uint32_t k = 0; k < key_count; ++k) slot_of_id_[k] = id_of_slot_[k] = k;
   }
-  if (slot_of_id_.size() != key_count) throw std::invalid_argument("RoutingTable: key space differs from the workspace's");
+  if (slot_of_id_.size() != key_count)
+    throw std::invalid_argument("RoutingTable: key space differs from the workspace's");
   if (pending_of_.size() < key_count) pending_of_.resize(key_count, 0);
 }
 
-RoutingTable::RoutingTable(CellId self, std::uint32_t key_count, std::uint16_t max_diameter,
-                           TableWorkspace& workspace)
+RoutingTable::RoutingTable(CellId self, std::uint32_t key_count, std::uint16_t max_diameter, TableWorkspace& workspace)
     : self_(self), key_count_(key_count), max_diameter_(max_diameter), ws_(&workspace) {
   if (self.value >= key_count) throw std::invalid_argument("RoutingTable: self id outside the key space");
   if (max_diameter == 0 || max_diameter > kMaxDiameterLimit) {
@@ -204,7 +203,7 @@ bool RoutingTable::recompute_full() {
     if (w[k] != old[k]) s->changes.push_back({k, old[k], w[k]});
   }
   if (s->changes.empty()) {
-    s->version = 0;  // its content is no published version: never a replay base
+    s->version = 0;        // its content is no published version: never a replay base
     retire(std::move(s));  // unused: keep the buffer for next time
     return false;
   }

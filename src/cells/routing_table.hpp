@@ -24,7 +24,7 @@
 
 namespace afada {
 
-inline constexpr std::uint16_t kNoRoute = 0xFFFF;       // dist(k) when k is not in dist_i.keys
+inline constexpr std::uint16_t kNoRoute = 0xFFFF;         // dist(k) when k is not in dist_i.keys
 inline constexpr std::uint16_t kMaxDiameterLimit = 8190;  // largest D the 13 dist bits hold
 
 // next_i[k] as reported by next(): a port index 0-3 (Direction), the cell itself, or none.
@@ -34,7 +34,9 @@ inline constexpr std::uint8_t kNextNone = 0xFF;
 // The packed word: dist << 3 | next code (0-3 port, 4 self, 7 none); 0xFFFF = absent.
 using RouteWord = std::uint16_t;
 inline constexpr RouteWord kAbsentWord = 0xFFFF;
-constexpr std::uint16_t word_dist(RouteWord w) { return w == kAbsentWord ? kNoRoute : static_cast<std::uint16_t>(w >> 3U); }
+constexpr std::uint16_t word_dist(RouteWord w) {
+  return w == kAbsentWord ? kNoRoute : static_cast<std::uint16_t>(w >> 3U);
+}
 constexpr std::uint8_t word_next(RouteWord w) {
   return w == kAbsentWord || (w & 7U) == 7U ? kNextNone : static_cast<std::uint8_t>(w & 7U);
 }
@@ -52,8 +54,8 @@ struct RouteSnapshot {
   std::uint64_t base_version = 0;  // the snapshot this one was derived from
   bool diff_valid = false;         // `changes` lists every key differing from base
   std::vector<RouteChange> changes;
-  std::vector<RouteWord> words;    // indexed by storage index (TableWorkspace::slot_of)
-  std::uint32_t present = 0;       // keys with a route (sets the message's wire size)
+  std::vector<RouteWord> words;  // indexed by storage index (TableWorkspace::slot_of)
+  std::uint32_t present = 0;     // keys with a route (sets the message's wire size)
 };
 
 using SnapshotPtr = std::shared_ptr<const RouteSnapshot>;
@@ -121,8 +123,8 @@ class RoutingTable {
   // random next ports, for random keys including ids that hold no cell.
   void corrupt(Rng& rng);
   // A garbage table as if received from a neighbour before the run started.
-  static SnapshotPtr garbage_snapshot(std::uint32_t key_count, std::uint16_t max_diameter,
-                                      TableWorkspace& workspace, Rng& rng);
+  static SnapshotPtr garbage_snapshot(std::uint32_t key_count, std::uint16_t max_diameter, TableWorkspace& workspace,
+                                      Rng& rng);
 
   // Bytes held by this table alone (its snapshots), for reports.
   std::size_t memory_bytes() const;

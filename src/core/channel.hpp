@@ -15,10 +15,10 @@
 namespace afada {
 
 struct ChannelParams {
-  double latency_s = 0.005;      // fixed part of the one-way delay; a serial link is fast
-  double latency_jitter_s = 0.0; // extra delay, uniform in [0, jitter]; > 0 lets messages overtake
-  double loss = 0.0;             // probability that a message is lost
-  double duplication = 0.0;      // probability that a message is delivered twice
+  double latency_s = 0.005;       // fixed part of the one-way delay; a serial link is fast
+  double latency_jitter_s = 0.0;  // extra delay, uniform in [0, jitter]; > 0 lets messages overtake
+  double loss = 0.0;              // probability that a message is lost
+  double duplication = 0.0;       // probability that a message is delivered twice
 };
 
 enum class MessageKind : std::uint8_t { Heartbeat = 0, RoutingTable = 1 };
@@ -26,12 +26,12 @@ inline constexpr std::size_t kMessageKindCount = 2;
 std::string_view message_kind_name(MessageKind k);
 
 struct MessageCounts {
-  std::uint64_t sent = 0;        // handed to the channel
-  std::uint64_t lost = 0;        // dropped by the loss model
-  std::uint64_t duplicated = 0;  // extra copies made by the duplication model
-  std::uint64_t delivered = 0;   // handed to a live receiver
+  std::uint64_t sent = 0;           // handed to the channel
+  std::uint64_t lost = 0;           // dropped by the loss model
+  std::uint64_t duplicated = 0;     // extra copies made by the duplication model
+  std::uint64_t delivered = 0;      // handed to a live receiver
   std::uint64_t undeliverable = 0;  // arrived at a removed or crashed cell
-  std::uint64_t bytes_sent = 0;  // wire bytes of `sent` (the sender's model, e.g. wire_bytes() in cells/cell.hpp)
+  std::uint64_t bytes_sent = 0;     // wire bytes of `sent` (the sender's model, e.g. wire_bytes() in cells/cell.hpp)
 };
 
 // What happens to one message: how many copies arrive (0 = lost, 2 = duplicated)

@@ -52,12 +52,13 @@ bool is_blank(const std::string& s) {
 // Reads one grid character into a CellSpec; false if the format does not know it.
 bool spec_from_char(char c, GridMap::Format format, CellSpec& spec) {
   switch (c) {
-    case '.': case 'G': case 'S':
-      spec = {CellKind::Open, DirectionSet::all()};
-      return true;
-    case '@': case 'O': case 'T': case 'W':
-      spec = {};
-      return true;
+    case '.':
+    case 'G':
+    case 'S': spec = {CellKind::Open, DirectionSet::all()}; return true;
+    case '@':
+    case 'O':
+    case 'T':
+    case 'W': spec = {}; return true;
     default: break;
   }
   if (format != GridMap::Format::Afada) return false;
@@ -83,9 +84,7 @@ char char_from_spec(const CellSpec& s) {
 
 bool valid_name(const std::string& n) {
   if (n.empty() || !(std::isalpha(static_cast<unsigned char>(n[0])) || n[0] == '_')) return false;
-  return std::all_of(n.begin(), n.end(), [](unsigned char c) {
-    return std::isalnum(c) != 0 || c == '_' || c == '-';
-  });
+  return std::all_of(n.begin(), n.end(), [](unsigned char c) { return std::isalnum(c) != 0 || c == '_' || c == '-'; });
 }
 
 }  // namespace
@@ -108,8 +107,7 @@ class MapParser {
 
   const Line& next_line(const char* expected) {
     if (pos_ >= lines_.size()) {
-      fail(lines_.empty() ? 1 : lines_.back().number + 1,
-           fmt::format("unexpected end of file, expected {}", expected));
+      fail(lines_.empty() ? 1 : lines_.back().number + 1, fmt::format("unexpected end of file, expected {}", expected));
     }
     return lines_[pos_++];
   }
@@ -151,13 +149,12 @@ class MapParser {
 
   void read_grid(GridMap& m) {
     m.cells_.assign(static_cast<std::size_t>(m.width_) * static_cast<std::size_t>(m.height_), {});
-    const char* legend = m.format_ == GridMap::Format::Afada ? "one of . G S @ O T W ^ > v < P"
-                                                             : "one of . G S @ O T W";
+    const char* legend =
+        m.format_ == GridMap::Format::Afada ? "one of . G S @ O T W ^ > v < P" : "one of . G S @ O T W";
     for (int y = 0; y < m.height_; ++y) {
       const Line& l = next_line(fmt::format("grid row {} of {}", y + 1, m.height_).c_str());
       if (static_cast<int>(l.text.size()) != m.width_) {
-        fail(l.number, fmt::format("grid row {} has {} characters, expected width {}", y + 1, l.text.size(),
-                                   m.width_));
+        fail(l.number, fmt::format("grid row {} has {} characters, expected width {}", y + 1, l.text.size(), m.width_));
       }
       for (int x = 0; x < m.width_; ++x) {
         CellSpec spec;

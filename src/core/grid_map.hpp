@@ -47,9 +47,7 @@ class GridMap {
   Format format() const { return format_; }
 
   bool inside(Position p) const { return p.x >= 0 && p.y >= 0 && p.x < width_ && p.y < height_; }
-  CellId id_of(Position p) const {
-    return CellId{static_cast<std::uint32_t>(p.y * width_ + p.x)};
-  }
+  CellId id_of(Position p) const { return CellId{static_cast<std::uint32_t>(p.y * width_ + p.x)}; }
   Position position_of(CellId id) const {
     return {static_cast<int>(id.value % static_cast<std::uint32_t>(width_)),
             static_cast<int>(id.value / static_cast<std::uint32_t>(width_))};

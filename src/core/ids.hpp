@@ -23,14 +23,12 @@ std::string to_string(Position p);  // "(x,y)"
 // The four ports of a cell, in the fixed order in which Algorithm 1 visits its
 // neighbours (so ties between equally short routes break the same way every run).
 enum class Direction : std::uint8_t { North = 0, East = 1, South = 2, West = 3 };
-inline constexpr std::array<Direction, 4> kDirections{Direction::North, Direction::East,
-                                                      Direction::South, Direction::West};
+inline constexpr std::array<Direction, 4> kDirections{Direction::North, Direction::East, Direction::South,
+                                                      Direction::West};
 inline constexpr std::size_t kPortCount = 4;
 
 constexpr std::size_t index(Direction d) { return static_cast<std::size_t>(d); }
-constexpr Direction opposite(Direction d) {
-  return static_cast<Direction>((static_cast<unsigned>(d) + 2U) % 4U);
-}
+constexpr Direction opposite(Direction d) { return static_cast<Direction>((static_cast<unsigned>(d) + 2U) % 4U); }
 constexpr Position step(Position p, Direction d) {
   switch (d) {
     case Direction::North: return {p.x, p.y - 1};
@@ -58,9 +56,7 @@ class DirectionSet {
 
  private:
   constexpr explicit DirectionSet(std::uint8_t b) : bits_(b) {}
-  static constexpr std::uint8_t bit(Direction d) {
-    return static_cast<std::uint8_t>(1U << static_cast<unsigned>(d));
-  }
+  static constexpr std::uint8_t bit(Direction d) { return static_cast<std::uint8_t>(1U << static_cast<unsigned>(d)); }
   std::uint8_t bits_ = 0;
 };
 

@@ -12,8 +12,6 @@ std::string format_message(const std::string& source, int line, const std::strin
 }  // namespace
 
 InputError::InputError(std::string source, int line, const std::string& message)
-    : std::runtime_error(format_message(source, line, message)),
-      source_(std::move(source)),
-      line_(line) {}
+    : std::runtime_error(format_message(source, line, message)), source_(std::move(source)), line_(line) {}
 
 }  // namespace afada

@@ -74,8 +74,7 @@ void OutputFiles::commit() {
     std::filesystem::rename(temps[i], targets_[i].path, ec);
     if (ec) {
       cleanup();
-      throw std::runtime_error(
-          fmt::format("{}: cannot write the file ({})", targets_[i].path.string(), ec.message()));
+      throw std::runtime_error(fmt::format("{}: cannot write the file ({})", targets_[i].path.string(), ec.message()));
     }
   }
   targets_.clear();

@@ -1,14 +1,12 @@
 #include "core/topology.hpp"
 
+#include <algorithm>
 #include <boost/graph/breadth_first_search.hpp>
 #include <boost/graph/visitors.hpp>
 
-#include <algorithm>
-
 namespace afada {
 
-Topology::Topology(const GridMap& map, const std::vector<bool>& present)
-    : vertex_of_(map.slot_count(), -1) {
+Topology::Topology(const GridMap& map, const std::vector<bool>& present) : vertex_of_(map.slot_count(), -1) {
   auto is_present = [&](Position p) {
     if (!map.inside(p)) return false;
     return present.empty() ? map.has_cell(p) : static_cast<bool>(present[map.id_of(p).value]);
@@ -28,8 +26,8 @@ Topology::Topology(const GridMap& map, const std::vector<bool>& present)
       if (d == Direction::East || d == Direction::South) ++links_;
       // A cell added where the map has none moves like an open cell.
       if (GridMap::move_allowed(map.spec_for_added_cell(p), map.spec_for_added_cell(q), d)) {
-        boost::add_edge(static_cast<std::size_t>(vertex_of(id)),
-                        static_cast<std::size_t>(vertex_of(map.id_of(q))), graph_);
+        boost::add_edge(static_cast<std::size_t>(vertex_of(id)), static_cast<std::size_t>(vertex_of(map.id_of(q))),
+                        graph_);
       }
     }
   }
@@ -42,9 +40,9 @@ std::vector<std::int32_t> Topology::distances_from(CellId source) const {
   std::vector<std::int32_t> hop(cells_.size(), 0);
   boost::breadth_first_search(
       graph_, static_cast<std::size_t>(s),
-      boost::visitor(boost::make_bfs_visitor(
-          boost::record_distances(boost::make_iterator_property_map(hop.begin(), boost::get(boost::vertex_index, graph_)),
-                                  boost::on_tree_edge()))));
+      boost::visitor(boost::make_bfs_visitor(boost::record_distances(
+          boost::make_iterator_property_map(hop.begin(), boost::get(boost::vertex_index, graph_)),
+          boost::on_tree_edge()))));
   for (std::size_t v = 0; v < cells_.size(); ++v) {
     if (v == static_cast<std::size_t>(s) || hop[v] > 0) by_slot[cells_[v].value] = hop[v];
   }

@@ -2,14 +2,17 @@
 
 #include <fmt/format.h>
 
-
 namespace afada {
 
 namespace {
 
 nlohmann::ordered_json counts_json(const MessageCounts& c) {
-  return {{"sent", c.sent},           {"delivered", c.delivered}, {"lost", c.lost},
-          {"duplicated", c.duplicated}, {"undeliverable", c.undeliverable}, {"bytes", c.bytes_sent}};
+  return {{"sent", c.sent},
+          {"delivered", c.delivered},
+          {"lost", c.lost},
+          {"duplicated", c.duplicated},
+          {"undeliverable", c.undeliverable},
+          {"bytes", c.bytes_sent}};
 }
 
 std::string recovery_name(RecoveryState r) {
@@ -31,7 +34,10 @@ nlohmann::ordered_json routing_report(const RoutingRun& run, const RoutingReport
   const auto& net = run.network();
   ordered_json j;
   j["command"] = "routing";
-  j["map"] = {{"file", info.map_file}, {"name", map.name()}, {"width", map.width()}, {"height", map.height()},
+  j["map"] = {{"file", info.map_file},
+              {"name", map.name()},
+              {"width", map.width()},
+              {"height", map.height()},
               {"format", map.format() == GridMap::Format::Afada ? "afada" : "movingai"}};
   j["cells"] = stats.cells;
   j["links"] = stats.links;
@@ -61,8 +67,8 @@ nlohmann::ordered_json routing_report(const RoutingRun& run, const RoutingReport
     e["live_cells"] = o.live_cells;
     e["live_diameter"] = o.live_diameter;
     e["converged_after_s"] = o.converged_after_s ? ordered_json(*o.converged_after_s) : ordered_json(nullptr);
-    e["rounds_to_converge"] = o.converged_after_s ? ordered_json(*o.converged_after_s / p.routing_period_s)
-                                                  : ordered_json(nullptr);
+    e["rounds_to_converge"] =
+        o.converged_after_s ? ordered_json(*o.converged_after_s / p.routing_period_s) : ordered_json(nullptr);
     e["first_converged_after_s"] =
         o.first_converged_after_s ? ordered_json(*o.first_converged_after_s) : ordered_json(nullptr);
     e["relapses"] = o.relapses;
@@ -114,18 +120,19 @@ std::string routing_summary(const RoutingRun& run, const RoutingReportInfo& info
   std::string s = fmt::format("afada routing {}: {} cells, {} links, {} moves, diameter {}, D = {}{}\n",
                               run.map().name(), stats.cells, stats.links, stats.moves, stats.diameter,
                               net.max_diameter(), info.max_diameter_defaulted ? " (default)" : "");
-  s += fmt::format("  seed {}, round every {} s, heartbeat {} s / timeout {} s, latency {} s (+{} jitter), loss {}, "
-                   "duplication {}{}\n",
-                   p.seed, p.routing_period_s, p.heartbeat_period_s, p.heartbeat_timeout_s, p.channel.latency_s,
-                   p.channel.latency_jitter_s, p.channel.loss, p.channel.duplication,
-                   p.corrupt_start ? ", corrupted start" : "");
+  s += fmt::format(
+      "  seed {}, round every {} s, heartbeat {} s / timeout {} s, latency {} s (+{} jitter), loss {}, "
+      "duplication {}{}\n",
+      p.seed, p.routing_period_s, p.heartbeat_period_s, p.heartbeat_timeout_s, p.channel.latency_s,
+      p.channel.latency_jitter_s, p.channel.loss, p.channel.duplication, p.corrupt_start ? ", corrupted start" : "");
   for (const EventOutcome& o : run.outcomes()) {
     const std::string what = o.cell ? fmt::format("{} {}", o.kind, to_string(*o.cell)) : o.kind;
     std::string result = "not converged";
     if (o.converged_after_s) {
       const double rounds = *o.converged_after_s / p.routing_period_s;
       result = fmt::format("converged after {:.1f} s = {:.1f} rounds", *o.converged_after_s, rounds);
-      if (o.kind == "start" && o.live_diameter > 0) result += fmt::format(" ({:.2f} rounds per hop of diameter)", rounds / o.live_diameter);
+      if (o.kind == "start" && o.live_diameter > 0)
+        result += fmt::format(" ({:.2f} rounds per hop of diameter)", rounds / o.live_diameter);
     }
     if (o.relapses > 0) {
       result += fmt::format("; first correct after {:.1f} s, then wrong again {} times for {:.1f} s in all",
@@ -134,10 +141,11 @@ std::string routing_summary(const RoutingRun& run, const RoutingReportInfo& info
     s += fmt::format("  t = {:>8.1f} s  {:<18} {:>5} live cells  {}\n", o.t_s, what, o.live_cells, result);
   }
   const MessageCounts total = net.channel().total();
-  s += fmt::format("  end t = {:.1f} s: tables {} ({} of {} live cells wrong); {} messages, {:.1f} MB on the wire; wall {:.2f} s\n",
-                   run.end_time_s(), run.tracker().converged() ? "correct" : "NOT correct",
-                   run.tracker().wrong_cells(), run.tracker().checker().live_cells().size(), total.sent,
-                   static_cast<double>(total.bytes_sent) / 1e6, info.wall_seconds);
+  s += fmt::format(
+      "  end t = {:.1f} s: tables {} ({} of {} live cells wrong); {} messages, {:.1f} MB on the wire; wall {:.2f} s\n",
+      run.end_time_s(), run.tracker().converged() ? "correct" : "NOT correct", run.tracker().wrong_cells(),
+      run.tracker().checker().live_cells().size(), total.sent, static_cast<double>(total.bytes_sent) / 1e6,
+      info.wall_seconds);
   return s;
 }
 

@@ -10,7 +10,11 @@ RoutingRunConfig with_defaults(RoutingRunConfig config, const MapStats& stats) {
 }
 
 RoutingRun::RoutingRun(const GridMap& map, const MapStats& stats, RoutingRunConfig config)
-    : map_(map), stats_(stats), config_(with_defaults(std::move(config), stats)), network_(map_, config_.network, queue_), tracker_(network_) {
+    : map_(map),
+      stats_(stats),
+      config_(with_defaults(std::move(config), stats)),
+      network_(map_, config_.network, queue_),
+      tracker_(network_) {
   network_.set_table_observer([this](CellId c) { tracker_.table_changed(c); });
 }
 

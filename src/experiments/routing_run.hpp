@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "cells/cell_network.hpp"
-#include "core/topology.hpp"
 #include "core/event_queue.hpp"
+#include "core/topology.hpp"
 #include "experiments/scripted_event.hpp"
 #include "monitors/convergence_tracker.hpp"
 
@@ -29,15 +29,15 @@ struct RoutingRunConfig {
 RoutingRunConfig with_defaults(RoutingRunConfig config, const MapStats& stats);
 
 struct EventOutcome {
-  std::string kind;               // "start", "add", "remove", "crash", "recover"
-  std::optional<Position> cell;   // none for "start"
+  std::string kind;              // "start", "add", "remove", "crash", "recover"
+  std::optional<Position> cell;  // none for "start"
   double t_s = 0.0;
-  std::size_t live_cells = 0;     // after the change
-  int live_diameter = 0;          // of the live move graph after the change
-  std::optional<double> converged_after_s;  // none: not converged before the next change / the end
+  std::size_t live_cells = 0;                     // after the change
+  int live_diameter = 0;                          // of the live move graph after the change
+  std::optional<double> converged_after_s;        // none: not converged before the next change / the end
   std::optional<double> first_converged_after_s;  // first time all tables were correct
-  std::uint64_t relapses = 0;     // times they went wrong again before the next change
-  double wrong_after_first_s = 0.0;  // time spent wrong after first_converged
+  std::uint64_t relapses = 0;                     // times they went wrong again before the next change
+  double wrong_after_first_s = 0.0;               // time spent wrong after first_converged
 };
 
 class RoutingRun {

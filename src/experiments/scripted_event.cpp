@@ -22,9 +22,9 @@ std::string_view kind_name(ScriptedEvent::Kind k) {
 
 ScriptedEvent parse_scripted_event(ScriptedEvent::Kind kind, const std::string& text, const std::string& source) {
   auto fail = [&] {
-    throw InputError(source, 0,
-                     fmt::format("--{} {}: expected X,Y@T (column, row, time in seconds), e.g. 3,4@120",
-                                 kind_name(kind), text));
+    throw InputError(
+        source, 0,
+        fmt::format("--{} {}: expected X,Y@T (column, row, time in seconds), e.g. 3,4@120", kind_name(kind), text));
   };
   const auto comma = text.find(',');
   const auto at = text.find('@');
@@ -53,18 +53,33 @@ std::vector<ScriptedEvent> validate_events(const GridMap& map, std::vector<Scrip
   for (const ScriptedEvent& e : events) {
     const std::string what = fmt::format("--{} {},{}@{}", kind_name(e.kind), e.cell.x, e.cell.y, e.t_s);
     if (!map.inside(e.cell)) {
-      throw InputError(source, 0, fmt::format("{}: {} is outside the {}x{} map", what, to_string(e.cell),
-                                              map.width(), map.height()));
+      throw InputError(
+          source, 0,
+          fmt::format("{}: {} is outside the {}x{} map", what, to_string(e.cell), map.width(), map.height()));
     }
     State& s = state[map.id_of(e.cell).value];
     auto require = [&](bool ok, const char* expected) {
-      if (!ok) throw InputError(source, 0, fmt::format("{}: expected {} at {} at that time", what, expected, to_string(e.cell)));
+      if (!ok)
+        throw InputError(source, 0,
+                         fmt::format("{}: expected {} at {} at that time", what, expected, to_string(e.cell)));
     };
     switch (e.kind) {
-      case ScriptedEvent::Kind::Add: require(s == State::None, "no cell"); s = State::Working; break;
-      case ScriptedEvent::Kind::Remove: require(s != State::None, "a cell"); s = State::None; break;
-      case ScriptedEvent::Kind::Crash: require(s == State::Working, "a working cell"); s = State::Crashed; break;
-      case ScriptedEvent::Kind::Recover: require(s == State::Crashed, "a crashed cell"); s = State::Working; break;
+      case ScriptedEvent::Kind::Add:
+        require(s == State::None, "no cell");
+        s = State::Working;
+        break;
+      case ScriptedEvent::Kind::Remove:
+        require(s != State::None, "a cell");
+        s = State::None;
+        break;
+      case ScriptedEvent::Kind::Crash:
+        require(s == State::Working, "a working cell");
+        s = State::Crashed;
+        break;
+      case ScriptedEvent::Kind::Recover:
+        require(s == State::Crashed, "a crashed cell");
+        s = State::Working;
+        break;
     }
   }
   return events;

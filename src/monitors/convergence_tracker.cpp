@@ -6,8 +6,10 @@ static_assert(afada::kNoRoute == 0xFFFF && afada::kNextSelf == 4 && afada::kNext
 namespace afada {
 
 ConvergenceTracker::ConvergenceTracker(const CellNetwork& network)
-    : network_(network), checker_(network.map(), network.max_diameter()),
-      wrong_(network.map().slot_count(), false), wrong_entries_(network.map().slot_count(), 0),
+    : network_(network),
+      checker_(network.map(), network.max_diameter()),
+      wrong_(network.map().slot_count(), false),
+      wrong_entries_(network.map().slot_count(), 0),
       seen_version_(network.map().slot_count(), 0) {}
 
 void ConvergenceTracker::set_wrong(CellId cell, bool is_wrong) {

@@ -79,8 +79,8 @@ std::optional<std::string> RoutingChecker::describe(CellId cell, std::uint32_t k
   const int want = expected(cell, CellId{k});
   auto text = [](int v) { return v < 0 ? std::string("absent") : std::to_string(v); };
   if ((dist == kStoredAbsent ? -1 : dist) != want) {
-    return fmt::format("dist{}[{}] = {}, expected {}", to_string(here), where,
-                       text(dist == kStoredAbsent ? -1 : dist), text(want));
+    return fmt::format("dist{}[{}] = {}, expected {}", to_string(here), where, text(dist == kStoredAbsent ? -1 : dist),
+                       text(want));
   }
   if (k == cell.value) return fmt::format("next{}[self] is not the cell itself", to_string(here));
   if (next >= kPortCount) return fmt::format("next{}[{}] names no neighbour", to_string(here), where);

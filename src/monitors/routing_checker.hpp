@@ -27,8 +27,7 @@ class RoutingChecker {
   // Why a cell's tables are wrong, or nullopt when they are right.
   std::optional<std::string> find_error(CellId cell, const std::vector<std::uint16_t>& dist,
                                         const std::vector<std::uint8_t>& next) const;
-  bool is_correct(CellId cell, const std::vector<std::uint16_t>& dist,
-                  const std::vector<std::uint8_t>& next) const {
+  bool is_correct(CellId cell, const std::vector<std::uint16_t>& dist, const std::vector<std::uint8_t>& next) const {
     return !find_error(cell, dist, next).has_value();
   }
 
@@ -45,9 +44,9 @@ class RoutingChecker {
   std::vector<CellId> live_cells_;
   std::optional<std::string> describe(CellId cell, std::uint32_t k, std::uint16_t dist, std::uint8_t next) const;
 
-  std::vector<std::int64_t> row_of_;        // CellId -> row in expected_, -1 if not live
-  std::vector<std::int64_t> hop_row_;       // row * 4 + port -> row of a live neighbour a move reaches, or -1
-  std::vector<std::uint16_t> expected_;     // row * slot_count + k
+  std::vector<std::int64_t> row_of_;     // CellId -> row in expected_, -1 if not live
+  std::vector<std::int64_t> hop_row_;    // row * 4 + port -> row of a live neighbour a move reaches, or -1
+  std::vector<std::uint16_t> expected_;  // row * slot_count + k
   int live_diameter_ = 0;
 };
 
