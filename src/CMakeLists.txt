@@ -1,5 +1,5 @@
 # afada_core: everything that does not need SUMO (maps, topology, time, channel,
-# cells, monitors, experiments). Most tests link only this.
+# cells, worlds, monitors, experiments). Most tests link only this.
 add_library(afada_core
   core/ids.cpp
   core/rng.cpp
@@ -15,6 +15,9 @@ add_library(afada_core
   cells/cell_network.cpp
   monitors/routing_checker.cpp
   monitors/convergence_tracker.cpp
+  monitors/safety_monitor.cpp
+  worlds/world.cpp
+  worlds/grid_world.cpp
   experiments/scripted_event.cpp
   experiments/routing_run.cpp
   experiments/routing_report.cpp

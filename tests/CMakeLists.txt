@@ -21,6 +21,8 @@ afada_test(test_routing_table)
 afada_test(test_connection_detector)
 afada_test(test_routing_convergence)
 afada_test(test_routing_cli)
+afada_test(test_grid_world)
+afada_test(test_safety_monitor)
 
 if(AFADA_WITH_SUMO)
   afada_test(test_sumo_session)

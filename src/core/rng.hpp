@@ -14,6 +14,7 @@ enum class StreamPurpose : std::uint64_t {
   Channel = 2,
   CorruptState = 3,
   RandomMap = 4,
+  MoveJitter = 5,
   Test = 99,
 };
 

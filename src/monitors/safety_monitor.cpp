@@ -1,0 +1,84 @@
+#include "monitors/safety_monitor.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cstdlib>
+
+namespace afada {
+
+SafetyMonitor::SafetyMonitor(const GridMap& map, const EventQueue& clock, FloorTruth floor)
+    : map_(map), clock_(clock), floor_(std::move(floor)), holders_(map.slot_count() + 1) {
+  if (!floor_.has_cell) floor_.has_cell = [this](Position p) { return map_.has_cell(p); };
+  if (!floor_.is_failed) floor_.is_failed = [](Position) { return false; };
+}
+
+std::size_t SafetyMonitor::slot(Position p) const { return map_.inside(p) ? map_.id_of(p).value : map_.slot_count(); }
+
+void SafetyMonitor::report(SafetyViolation::Kind k, VehicleId v, Position p, std::string what) {
+  violations_.push_back({k, to_seconds(clock_.now()), v, p, std::move(what)});
+}
+
+void SafetyMonitor::hold(VehicleId v, Position p) {
+  auto& h = holders_[slot(p)];
+  if (!h.empty()) {
+    report(SafetyViolation::Kind::Collision, v, p,
+           fmt::format("{} enters {} held by {}", to_string(v), to_string(p), to_string(h.front())));
+  }
+  h.push_back(v);
+}
+
+void SafetyMonitor::release(VehicleId v, Position p) {
+  auto& h = holders_[slot(p)];
+  h.erase(std::remove(h.begin(), h.end(), v), h.end());
+}
+
+void SafetyMonitor::on_enter(VehicleId v, Position at) {
+  if (!floor_.has_cell(at)) {
+    report(SafetyViolation::Kind::IllegalMove, v, at,
+           fmt::format("{} appears on {}, which is no cell", to_string(v), to_string(at)));
+  } else if (floor_.is_failed(at)) {
+    report(SafetyViolation::Kind::IntoFailedCell, v, at,
+           fmt::format("{} appears on {}, which is failed", to_string(v), to_string(at)));
+  }
+  hold(v, at);
+}
+
+void SafetyMonitor::on_depart(VehicleId v, Position from, Position to) {
+  const auto& here = holders_[slot(from)];
+  const bool adjacent = std::abs(from.x - to.x) + std::abs(from.y - to.y) == 1;
+  Direction d = Direction::North;
+  for (Direction c : kDirections) {
+    if (step(from, c) == to) d = c;
+  }
+  if (std::find(here.begin(), here.end(), v) == here.end()) {
+    report(SafetyViolation::Kind::IllegalMove, v, from,
+           fmt::format("{} departs from {}, where it was not", to_string(v), to_string(from)));
+  } else if (!adjacent || !floor_.has_cell(to)) {
+    report(SafetyViolation::Kind::IllegalMove, v, to,
+           fmt::format("{} moves {} -> {}: not to an adjacent cell", to_string(v), to_string(from), to_string(to)));
+  } else if (!GridMap::move_allowed(map_.spec_for_added_cell(from), map_.spec_for_added_cell(to), d)) {
+    report(SafetyViolation::Kind::IllegalMove, v, to,
+           fmt::format("{} moves {} -> {} against the floor's one-way rules", to_string(v), to_string(from),
+                       to_string(to)));
+  } else if (floor_.is_failed(to)) {
+    report(SafetyViolation::Kind::IntoFailedCell, v, to,
+           fmt::format("{} moves {} -> {}, which is failed", to_string(v), to_string(from), to_string(to)));
+  }
+  hold(v, to);  // a moving vehicle holds both ends of its move
+}
+
+void SafetyMonitor::on_arrive(VehicleId v, Position from, Position /*at*/) { release(v, from); }
+
+void SafetyMonitor::on_leave(VehicleId v, Position at) { release(v, at); }
+
+std::size_t SafetyMonitor::count(SafetyViolation::Kind k) const {
+  return static_cast<std::size_t>(
+      std::count_if(violations_.begin(), violations_.end(), [k](const SafetyViolation& x) { return x.kind == k; }));
+}
+
+std::size_t SafetyMonitor::illegal_moves() const {
+  return count(SafetyViolation::Kind::IllegalMove) + count(SafetyViolation::Kind::IntoFailedCell);
+}
+
+}  // namespace afada

@@ -1,0 +1,65 @@
+// Physical safety, checked from what the world reports and nothing else (never the
+// protocol's reservations): no cell ever holds two vehicles, a moving vehicle
+// holding both ends of its move; moves go only between adjacent cells of the floor,
+// in a direction the floor allows, and never into a failed cell.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "core/event_queue.hpp"
+#include "core/grid_map.hpp"
+#include "worlds/world.hpp"
+
+namespace afada {
+
+struct SafetyViolation {
+  enum class Kind {
+    Collision,       // a second vehicle on a held cell
+    IllegalMove,     // not to an adjacent cell of the floor, against its exits, or from elsewhere
+    IntoFailedCell,  // onto a cell that is failed (or crashed) at that moment
+  };
+  Kind kind;
+  double t_s;
+  VehicleId vehicle;
+  Position cell;
+  std::string what;  // for a person: "v2 enters (3,4) held by v1"
+};
+
+// What the monitor asks of the floor at the moment of a move (physical truth).
+struct FloorTruth {
+  std::function<bool(Position)> has_cell;   // a cell is plugged in here
+  std::function<bool(Position)> is_failed;  // it is failed or crashed
+};
+
+class SafetyMonitor final : public WorldObserver {
+ public:
+  // `floor` defaults to the map's cells, none failed.
+  SafetyMonitor(const GridMap& map, const EventQueue& clock, FloorTruth floor = {});
+
+  void on_enter(VehicleId v, Position at) override;
+  void on_depart(VehicleId v, Position from, Position to) override;
+  void on_arrive(VehicleId v, Position from, Position at) override;
+  void on_leave(VehicleId v, Position at) override;
+
+  const std::vector<SafetyViolation>& violations() const { return violations_; }
+  std::size_t count(SafetyViolation::Kind k) const;
+  std::size_t collisions() const { return count(SafetyViolation::Kind::Collision); }
+  std::size_t illegal_moves() const;  // IllegalMove and IntoFailedCell
+
+ private:
+  void hold(VehicleId v, Position p);
+  void release(VehicleId v, Position p);
+  void report(SafetyViolation::Kind k, VehicleId v, Position p, std::string what);
+  std::size_t slot(Position p) const;
+
+  const GridMap& map_;
+  const EventQueue& clock_;
+  FloorTruth floor_;
+  // Who holds each grid slot; one extra slot stands for "off the grid".
+  std::vector<std::vector<VehicleId>> holders_;
+  std::vector<SafetyViolation> violations_;
+};
+
+}  // namespace afada

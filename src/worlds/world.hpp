@@ -1,0 +1,75 @@
+// The physical world the protocol moves vehicles in (the vehicles issue, §1): start a
+// move from a cell to a neighbour, be told of the arrival, ask where a vehicle
+// physically is. GridWorld implements it here, the SUMO backend later; protocol
+// code talks to this interface only.
+//
+// A world is physics, not policy: it carries out any move it is told to, even an
+// illegal one, so that the monitors (which watch the same events) can catch it.
+#pragma once
+
+#include <compare>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/ids.hpp"
+
+namespace afada {
+
+struct VehicleId {
+  std::uint32_t value = 0;
+  friend auto operator<=>(const VehicleId&, const VehicleId&) = default;
+};
+
+// Where a vehicle physically is: on a cell, or between two while moving.
+struct VehiclePose {
+  Position at;                 // the cell it stands on, or is leaving
+  std::optional<Position> to;  // the cell it is entering, while moving
+  bool moving() const { return to.has_value(); }
+};
+
+// Hears what happens in a world, in the order it happens.
+class WorldObserver {
+ public:
+  virtual void on_enter(VehicleId /*v*/, Position /*at*/) {}
+  virtual void on_depart(VehicleId /*v*/, Position /*from*/, Position /*to*/) {}
+  virtual void on_arrive(VehicleId /*v*/, Position /*from*/, Position /*at*/) {}
+  virtual void on_leave(VehicleId /*v*/, Position /*at*/) {}
+
+ protected:
+  ~WorldObserver() = default;
+};
+
+class World {
+ public:
+  virtual ~World() = default;
+
+  // A vehicle enters the system standing on `at`. Throws std::logic_error if the id
+  // is already in the world.
+  virtual void enter(VehicleId v, Position at) = 0;
+  // Starts a move to the neighbour in direction `d`; observers hear on_depart now
+  // and on_arrive when it is there. Throws std::logic_error if the vehicle is not
+  // in the world or already moving.
+  virtual void start_move(VehicleId v, Direction d) = 0;
+  // The vehicle leaves the system from the cell it stands on. Throws
+  // std::logic_error if it is not in the world or still moving.
+  virtual void leave(VehicleId v) = 0;
+  virtual std::optional<VehiclePose> pose(VehicleId v) const = 0;
+
+  // Observers are called in the order they were added; they must outlive the world.
+  void add_observer(WorldObserver& o) { observers_.push_back(&o); }
+
+ protected:
+  void notify_enter(VehicleId v, Position at);
+  void notify_depart(VehicleId v, Position from, Position to);
+  void notify_arrive(VehicleId v, Position from, Position at);
+  void notify_leave(VehicleId v, Position at);
+
+ private:
+  std::vector<WorldObserver*> observers_;
+};
+
+std::string to_string(VehicleId v);  // "v3"
+
+}  // namespace afada
