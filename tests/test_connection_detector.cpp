@@ -1,5 +1,5 @@
-// ConnectionDetector: the two-stage detection (physical link, then heartbeats),
-// timeout checks and their rescheduling, unplugging, reboot and corrupted belief.
+// ConnectionDetector: physical connect/disconnect plus heartbeat liveness, with one
+// timeout check per cell at the earliest deadline of its ports.
 #include <gtest/gtest.h>
 
 #include "cells/connection_detector.hpp"
@@ -7,231 +7,144 @@
 namespace afada {
 namespace {
 
+SimTime us(std::int64_t v) { return SimTime{v}; }
 constexpr SimDuration kTimeout{1000};
 
-SimTime us(std::int64_t n) { return SimTime{n}; }
+// Runs the cell's check chain the way Cell does, until `until`; returns when each
+// port went down.
+std::array<std::optional<SimTime>, 4> run_checks(ConnectionDetector& d, std::optional<SimTime> first, SimTime until) {
+  std::array<std::optional<SimTime>, 4> down{};
+  std::optional<SimTime> at = first;
+  while (at && *at <= until) {
+    const auto c = d.check(*at);
+    for (Direction p : kDirections) {
+      if (c.went_down.contains(p)) down[index(p)] = *at;
+    }
+    at = c.check_at;
+  }
+  return down;
+}
 
 TEST(ConnectionDetector, StartsWithNothingConnected) {
-  const ConnectionDetector d(kTimeout);
+  ConnectionDetector d(kTimeout);
   for (Direction p : kDirections) {
-    EXPECT_FALSE(d.is_physical(p));
     EXPECT_FALSE(d.is_up(p));
+    EXPECT_FALSE(d.is_physical(p));
   }
 }
 
-TEST(ConnectionDetector, PhysicalConnectAloneIsNotUp) {
+TEST(ConnectionDetector, APluggedInLinkIsUpOnlyOnceHeard) {
   ConnectionDetector d(kTimeout);
   d.physical_connect(Direction::East);
   EXPECT_TRUE(d.is_physical(Direction::East));
   EXPECT_FALSE(d.is_up(Direction::East));
-  for (Direction p : {Direction::North, Direction::South, Direction::West}) {
-    EXPECT_FALSE(d.is_physical(p));
-    EXPECT_FALSE(d.is_up(p));
-  }
-}
-
-TEST(ConnectionDetector, HeardBringsItUpAndAsksForACheck) {
-  ConnectionDetector d(kTimeout);
-  d.physical_connect(Direction::North);
-  const auto c = d.heard(Direction::North, us(250));
-  EXPECT_TRUE(c.port_changed);
-  ASSERT_TRUE(c.check_at.has_value());
-  EXPECT_EQ(*c.check_at, us(1250));
-  EXPECT_TRUE(d.is_up(Direction::North));
-  EXPECT_FALSE(d.is_up(Direction::South));
-}
-
-TEST(ConnectionDetector, HeardAgainWhileCheckPendingChangesNothing) {
-  ConnectionDetector d(kTimeout);
-  d.physical_connect(Direction::North);
-  (void)d.heard(Direction::North, us(0));
-  const auto c = d.heard(Direction::North, us(300));
-  EXPECT_FALSE(c.port_changed);
-  EXPECT_FALSE(c.check_at.has_value());  // one check in flight is enough
-  EXPECT_TRUE(d.is_up(Direction::North));
-}
-
-TEST(ConnectionDetector, CheckBeforeTimeoutReschedulesFromLastHeard) {
-  ConnectionDetector d(kTimeout);
-  d.physical_connect(Direction::West);
-  const auto first = d.heard(Direction::West, us(100));
-  ASSERT_EQ(first.check_at, us(1100));
-  (void)d.heard(Direction::West, us(400));
-  (void)d.heard(Direction::West, us(700));
-
-  const auto c = d.check(Direction::West, us(1100));
-  EXPECT_FALSE(c.port_changed);
-  ASSERT_TRUE(c.check_at.has_value());
-  EXPECT_EQ(*c.check_at, us(1700));  // last heard 700 + timeout
-  EXPECT_TRUE(d.is_up(Direction::West));
-
-  // Silence since 700: the rescheduled check takes it down.
-  const auto down = d.check(Direction::West, us(1700));
-  EXPECT_TRUE(down.port_changed);
-  EXPECT_FALSE(down.check_at.has_value());
-  EXPECT_FALSE(d.is_up(Direction::West));
-  EXPECT_TRUE(d.is_physical(Direction::West));  // still plugged in
-}
-
-TEST(ConnectionDetector, SilenceOfExactlyTheTimeoutTakesItDown) {
-  ConnectionDetector d(kTimeout);
-  d.physical_connect(Direction::South);
-  (void)d.heard(Direction::South, us(500));
-  const auto almost = d.check(Direction::South, us(1499));
-  EXPECT_FALSE(almost.port_changed);
-  EXPECT_EQ(almost.check_at, us(1500));
-  EXPECT_TRUE(d.is_up(Direction::South));
-  const auto c = d.check(Direction::South, us(1500));
-  EXPECT_TRUE(c.port_changed);
-  EXPECT_FALSE(c.check_at.has_value());
-  EXPECT_FALSE(d.is_up(Direction::South));
-}
-
-TEST(ConnectionDetector, SilenceLongerThanTheTimeoutTakesItDown) {
-  ConnectionDetector d(kTimeout);
-  d.physical_connect(Direction::South);
-  (void)d.heard(Direction::South, us(0));
-  const auto c = d.check(Direction::South, us(50'000));
-  EXPECT_TRUE(c.port_changed);
-  EXPECT_FALSE(d.is_up(Direction::South));
-}
-
-TEST(ConnectionDetector, HeardAfterGoingDownBringsItBackUpWithANewCheck) {
-  ConnectionDetector d(kTimeout);
-  d.physical_connect(Direction::East);
-  (void)d.heard(Direction::East, us(0));
-  (void)d.check(Direction::East, us(1000));
-  ASSERT_FALSE(d.is_up(Direction::East));
-  const auto c = d.heard(Direction::East, us(3000));
-  EXPECT_TRUE(c.port_changed);
-  EXPECT_EQ(c.check_at, us(4000));
+  const auto h = d.heard(Direction::East, us(100));
+  EXPECT_TRUE(h.came_up);
+  EXPECT_EQ(h.check_at, us(1100));
   EXPECT_TRUE(d.is_up(Direction::East));
 }
 
-TEST(ConnectionDetector, CheckOnADownPortDoesNothing) {
+TEST(ConnectionDetector, OneCheckChainPerCell) {
   ConnectionDetector d(kTimeout);
   d.physical_connect(Direction::East);
-  const auto c = d.check(Direction::East, us(5000));
-  EXPECT_FALSE(c.port_changed);
-  EXPECT_FALSE(c.check_at.has_value());
-  EXPECT_FALSE(d.is_up(Direction::East));
-  const auto none = d.check(Direction::North, us(5000));  // never connected
-  EXPECT_FALSE(none.port_changed);
-  EXPECT_FALSE(none.check_at.has_value());
+  d.physical_connect(Direction::West);
+  EXPECT_TRUE(d.heard(Direction::East, us(100)).check_at.has_value());
+  const auto again = d.heard(Direction::West, us(200));
+  EXPECT_TRUE(again.came_up);
+  EXPECT_FALSE(again.check_at.has_value());  // the pending check covers it
+  EXPECT_FALSE(d.heard(Direction::East, us(300)).check_at.has_value());
+}
+
+TEST(ConnectionDetector, EachPortGoesDownAtExactlyItsOwnDeadline) {
+  ConnectionDetector d(kTimeout);
+  for (Direction p : kDirections) d.physical_connect(p);
+  const auto first = d.heard(Direction::North, us(0)).check_at;
+  d.heard(Direction::East, us(250));
+  d.heard(Direction::South, us(600));
+  d.heard(Direction::North, us(700));  // heard again: its deadline moves to 1700
+  // West is never heard and never up.
+  const auto down = run_checks(d, first, us(10'000));
+  EXPECT_EQ(down[index(Direction::North)], us(1700));
+  EXPECT_EQ(down[index(Direction::East)], us(1250));
+  EXPECT_EQ(down[index(Direction::South)], us(1600));
+  EXPECT_FALSE(down[index(Direction::West)].has_value());
+  for (Direction p : kDirections) EXPECT_FALSE(d.is_up(p));
+}
+
+TEST(ConnectionDetector, HeartbeatsKeepAPortUpAndTheChainEndsWhenAllAreDown) {
+  ConnectionDetector d(kTimeout);
+  d.physical_connect(Direction::South);
+  std::optional<SimTime> chain = d.heard(Direction::South, us(0)).check_at;
+  for (std::int64_t t = 300; t <= 3000; t += 300) {
+    // Checks that fall due before this heartbeat run first, as in the event queue.
+    while (chain && *chain < us(t)) {
+      const auto c = d.check(*chain);
+      EXPECT_TRUE(c.went_down.empty());
+      chain = c.check_at;
+    }
+    const auto h = d.heard(Direction::South, us(t));
+    if (h.check_at) chain = h.check_at;
+  }
+  EXPECT_TRUE(d.is_up(Direction::South));
+  const auto down = run_checks(d, chain, us(100'000));
+  EXPECT_EQ(down[index(Direction::South)], us(4000));                     // last heard at 3000
+  EXPECT_TRUE(d.heard(Direction::South, us(5000)).check_at.has_value());  // a new chain
 }
 
 TEST(ConnectionDetector, PhysicalDisconnectTakesItDownAtOnce) {
   ConnectionDetector d(kTimeout);
   d.physical_connect(Direction::North);
-  (void)d.heard(Direction::North, us(10));
+  d.heard(Direction::North, us(10));
   EXPECT_TRUE(d.physical_disconnect(Direction::North));
   EXPECT_FALSE(d.is_up(Direction::North));
   EXPECT_FALSE(d.is_physical(Direction::North));
-  // The check still in flight finds nothing to do.
-  const auto c = d.check(Direction::North, us(1010));
-  EXPECT_FALSE(c.port_changed);
-  EXPECT_FALSE(c.check_at.has_value());
-  // Unplugging again, or a port that was never up, reports no change.
-  EXPECT_FALSE(d.physical_disconnect(Direction::North));
+  EXPECT_FALSE(d.physical_disconnect(Direction::North));  // was not up any more
+}
+
+TEST(ConnectionDetector, NothingIsHeardOnAnUnpluggedPort) {
+  ConnectionDetector d(kTimeout);
+  const auto h = d.heard(Direction::West, us(5));
+  EXPECT_FALSE(h.came_up);
+  EXPECT_FALSE(h.check_at.has_value());
+  EXPECT_FALSE(d.is_up(Direction::West));
+}
+
+TEST(ConnectionDetector, AReplugMustBeHeardAgain) {
+  ConnectionDetector d(kTimeout);
   d.physical_connect(Direction::East);
-  EXPECT_FALSE(d.physical_disconnect(Direction::East));
-  EXPECT_FALSE(d.is_physical(Direction::East));
-}
-
-TEST(ConnectionDetector, HeardOnANonPhysicalPortDoesNothing) {
-  ConnectionDetector d(kTimeout);
-  const auto c = d.heard(Direction::West, us(10));
-  EXPECT_FALSE(c.port_changed);
-  EXPECT_FALSE(c.check_at.has_value());
-  EXPECT_FALSE(d.is_up(Direction::West));
-  EXPECT_FALSE(d.is_physical(Direction::West));
-
-  // Nor after the link was unplugged.
-  d.physical_connect(Direction::West);
-  (void)d.heard(Direction::West, us(20));
-  (void)d.physical_disconnect(Direction::West);
-  const auto late = d.heard(Direction::West, us(30));
-  EXPECT_FALSE(late.port_changed);
-  EXPECT_FALSE(late.check_at.has_value());
-  EXPECT_FALSE(d.is_up(Direction::West));
-}
-
-TEST(ConnectionDetector, ReplugNeedsToBeHeardAgain) {
-  ConnectionDetector d(kTimeout);
-  d.physical_connect(Direction::South);
-  (void)d.heard(Direction::South, us(0));
-  (void)d.physical_disconnect(Direction::South);
-  d.physical_connect(Direction::South);
-  EXPECT_TRUE(d.is_physical(Direction::South));
-  EXPECT_FALSE(d.is_up(Direction::South));
-  const auto c = d.heard(Direction::South, us(200));
-  EXPECT_TRUE(c.port_changed);
-  EXPECT_EQ(c.check_at, us(1200));  // the unplug forgot the old pending check
-}
-
-TEST(ConnectionDetector, PortsAreIndependent) {
-  ConnectionDetector d(kTimeout);
-  for (Direction p : kDirections) d.physical_connect(p);
-  (void)d.heard(Direction::North, us(0));
-  (void)d.heard(Direction::South, us(600));
-  (void)d.check(Direction::North, us(1000));
-  EXPECT_FALSE(d.is_up(Direction::North));
-  EXPECT_TRUE(d.is_up(Direction::South));
+  d.heard(Direction::East, us(0));
+  d.physical_disconnect(Direction::East);
+  d.physical_connect(Direction::East);
   EXPECT_FALSE(d.is_up(Direction::East));
-  EXPECT_FALSE(d.is_up(Direction::West));
-  EXPECT_TRUE(d.physical_disconnect(Direction::South));
-  EXPECT_TRUE(d.is_physical(Direction::North));
-  EXPECT_TRUE(d.is_physical(Direction::East));
+  EXPECT_TRUE(d.heard(Direction::East, us(50)).came_up);
 }
 
-TEST(ConnectionDetector, RestartKeepsPhysicalButForgetsUp) {
+TEST(ConnectionDetector, RestartKeepsThePlugsAndForgetsLiveness) {
   ConnectionDetector d(kTimeout);
   d.physical_connect(Direction::North);
-  d.physical_connect(Direction::East);
-  (void)d.heard(Direction::North, us(100));
-  (void)d.heard(Direction::East, us(100));
+  d.physical_connect(Direction::South);
+  d.heard(Direction::North, us(0));
   d.restart();
   EXPECT_TRUE(d.is_physical(Direction::North));
-  EXPECT_TRUE(d.is_physical(Direction::East));
-  EXPECT_FALSE(d.is_physical(Direction::South));
-  for (Direction p : kDirections) EXPECT_FALSE(d.is_up(p));
-
-  // Hearing again brings it up and, the pending-check state forgotten, asks for a
-  // fresh check.
-  const auto c = d.heard(Direction::North, us(5000));
-  EXPECT_TRUE(c.port_changed);
-  EXPECT_EQ(c.check_at, us(6000));
-  EXPECT_TRUE(d.is_up(Direction::North));
-  EXPECT_FALSE(d.is_up(Direction::East));
+  EXPECT_TRUE(d.is_physical(Direction::South));
+  EXPECT_FALSE(d.is_up(Direction::North));
+  // The old check chain died with the crash: the first message starts a new one.
+  EXPECT_EQ(d.heard(Direction::North, us(400)).check_at, us(1400));
 }
 
-TEST(ConnectionDetector, AssumeUpRaisesPhysicalPortsOnly) {
+TEST(ConnectionDetector, AssumedUpPortsMustBeConfirmedWithinTheTimeout) {
   ConnectionDetector d(kTimeout);
   d.physical_connect(Direction::East);
   d.physical_connect(Direction::West);
-  d.assume_up(us(2000));
+  const SimTime check = d.assume_up(us(2000));
+  EXPECT_EQ(check, us(3000));
   EXPECT_TRUE(d.is_up(Direction::East));
   EXPECT_TRUE(d.is_up(Direction::West));
-  EXPECT_FALSE(d.is_up(Direction::North));
-  EXPECT_FALSE(d.is_up(Direction::South));
-  EXPECT_FALSE(d.is_physical(Direction::North));
-
-  // Taken as heard at 2000: a check before 3000 reschedules, at 3000 it goes down.
-  const auto early = d.check(Direction::East, us(2500));
-  EXPECT_FALSE(early.port_changed);
-  EXPECT_EQ(early.check_at, us(3000));
-  const auto c = d.check(Direction::East, us(3000));
-  EXPECT_TRUE(c.port_changed);
-  EXPECT_FALSE(d.is_up(Direction::East));
-
-  // Hearing on an assumed-up port is no change, and asks for no second check: the
-  // caller of assume_up has scheduled one at now + timeout already.
-  const auto h = d.heard(Direction::West, us(2100));
-  EXPECT_FALSE(h.port_changed);
-  EXPECT_FALSE(h.check_at.has_value());
-  const auto later = d.check(Direction::West, us(3000));
-  EXPECT_FALSE(later.port_changed);
-  EXPECT_EQ(later.check_at, us(3100));
+  EXPECT_FALSE(d.is_up(Direction::North));                                // not plugged in: not assumed
+  EXPECT_FALSE(d.heard(Direction::West, us(2100)).check_at.has_value());  // chain already pending
+  const auto down = run_checks(d, check, us(10'000));
+  EXPECT_EQ(down[index(Direction::East)], us(3000));  // never confirmed
+  EXPECT_EQ(down[index(Direction::West)], us(3100));
 }
 
 }  // namespace

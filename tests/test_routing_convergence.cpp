@@ -326,7 +326,7 @@ TEST(RoutingConvergence, GoldenDeterminismHash) {
   const std::string text = report_without_wall_clock(run) + routing_tables_csv(run.network());
   std::uint64_t h = 1469598103934665603ULL;  // FNV-1a
   for (unsigned char ch : text) h = (h ^ ch) * 1099511628211ULL;
-  EXPECT_EQ(h, 15494826725358914024ULL) << "golden hash";
+  EXPECT_EQ(h, 10567149132581784202ULL) << "golden hash";
 }
 
 }  // namespace

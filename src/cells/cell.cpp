@@ -46,7 +46,7 @@ void Cell::on_timer(TimerKind kind, Direction port) {
       heartbeat_round();
       env_.set_timer(id(), env_.now() + config_.heartbeat_period, TimerKind::Heartbeat, port);
       break;
-    case TimerKind::HeartbeatTimeout: apply(port, detector_.check(port, env_.now())); break;
+    case TimerKind::HeartbeatTimeout: timeout_check(); break;
   }
 }
 
@@ -75,15 +75,19 @@ DirectionSet Cell::ports_where(bool (ConnectionDetector::*is)(Direction) const) 
   return s;
 }
 
-void Cell::apply(Direction port, const ConnectionDetector::Change& change) {
-  if (change.check_at) env_.set_timer(id(), *change.check_at, TimerKind::HeartbeatTimeout, port);
+void Cell::timeout_check() {
+  const ConnectionDetector::Checked c = detector_.check(env_.now());
   // A neighbour that is no longer current contributes nothing until it is heard
   // again and sends a fresh table.
-  if (change.port_changed && !detector_.is_up(port)) latest_[index(port)] = nullptr;
+  for (Direction d : kDirections) {
+    if (c.went_down.contains(d)) latest_[index(d)] = nullptr;
+  }
+  if (c.check_at) env_.set_timer(id(), *c.check_at, TimerKind::HeartbeatTimeout, Direction::North);
 }
 
 void Cell::on_message(Direction from, const CellMessage& message) {
-  apply(from, detector_.heard(from, env_.now()));
+  const ConnectionDetector::Heard h = detector_.heard(from, env_.now());
+  if (h.check_at) env_.set_timer(id(), *h.check_at, TimerKind::HeartbeatTimeout, Direction::North);
   if (const auto* r = std::get_if<RoutingMessage>(&message)) {
     if (detector_.is_up(from)) latest_[index(from)] = r->table;
   }
@@ -101,15 +105,12 @@ void Cell::on_physical_disconnect(Direction port) {
 
 void Cell::corrupt(Rng& rng) {
   table_.corrupt(rng);
-  detector_.assume_up(env_.now());
+  // The belief "up" must be confirmed by a heartbeat within the timeout, like any.
+  env_.set_timer(id(), detector_.assume_up(env_.now()), TimerKind::HeartbeatTimeout, Direction::North);
   for (Direction p : kDirections) {
-    if (!detector_.is_physical(p)) {
-      latest_[index(p)] = nullptr;
-      continue;
-    }
-    latest_[index(p)] = RoutingTable::garbage_snapshot(config_.key_count, config_.max_diameter, workspace_, rng);
-    // The belief "up" must be confirmed by a heartbeat within the timeout, like any.
-    env_.set_timer(id(), env_.now() + config_.heartbeat_timeout, TimerKind::HeartbeatTimeout, p);
+    latest_[index(p)] = detector_.is_physical(p)
+                            ? RoutingTable::garbage_snapshot(config_.key_count, config_.max_diameter, workspace_, rng)
+                            : nullptr;
   }
   env_.table_changed(id());
 }

@@ -77,7 +77,7 @@ class Cell {
  private:
   void routing_round();
   void heartbeat_round();
-  void apply(Direction port, const ConnectionDetector::Change& change);
+  void timeout_check();
   DirectionSet ports_where(bool (ConnectionDetector::*is)(Direction) const) const;
   SimTime next_aligned(SimDuration phase, SimDuration period) const;
 

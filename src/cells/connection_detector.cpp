@@ -15,45 +15,53 @@ bool ConnectionDetector::physical_disconnect(Direction p) {
   return was_up;
 }
 
-ConnectionDetector::Change ConnectionDetector::heard(Direction p, SimTime now) {
+ConnectionDetector::Heard ConnectionDetector::heard(Direction p, SimTime now) {
   Port& port = ports_[index(p)];
-  Change c;
-  if (!port.physical) return c;
+  Heard h;
+  if (!port.physical) return h;
   port.last_heard = now;
-  if (!port.up) {
-    port.up = true;
-    c.port_changed = true;
+  h.came_up = !port.up;
+  port.up = true;
+  if (!check_pending_) {
+    check_pending_ = true;
+    h.check_at = now + timeout_;
   }
-  if (!port.check_pending) {
-    port.check_pending = true;
-    c.check_at = now + timeout_;
-  }
-  return c;
+  return h;
 }
 
-ConnectionDetector::Change ConnectionDetector::check(Direction p, SimTime now) {
-  Port& port = ports_[index(p)];
-  Change c;
-  port.check_pending = false;
-  if (!port.up) return c;
-  if (now - port.last_heard >= timeout_) {
-    port.up = false;
-    c.port_changed = true;
-  } else {
-    port.check_pending = true;
-    c.check_at = port.last_heard + timeout_;
+ConnectionDetector::Checked ConnectionDetector::check(SimTime now) {
+  Checked c;
+  check_pending_ = false;
+  std::optional<SimTime> next;
+  for (Direction d : kDirections) {
+    Port& port = ports_[index(d)];
+    if (!port.up) continue;
+    const SimTime deadline = port.last_heard + timeout_;
+    if (now >= deadline) {
+      port.up = false;
+      c.went_down.insert(d);
+    } else if (!next || deadline < *next) {
+      next = deadline;
+    }
+  }
+  if (next) {
+    check_pending_ = true;
+    c.check_at = next;
   }
   return c;
 }
 
 void ConnectionDetector::restart() {
-  for (Port& port : ports_) port = Port{port.physical, false, false, SimTime{0}};
+  for (Port& port : ports_) port = Port{port.physical, false, SimTime{0}};
+  check_pending_ = false;
 }
 
-void ConnectionDetector::assume_up(SimTime now) {
+SimTime ConnectionDetector::assume_up(SimTime now) {
   for (Port& port : ports_) {
-    if (port.physical) port = Port{true, true, true, now};  // the caller schedules the check
+    if (port.physical) port = Port{true, true, now};
   }
+  check_pending_ = true;
+  return now + timeout_;
 }
 
 }  // namespace afada

@@ -12,27 +12,35 @@
 
 namespace afada {
 
+// One timeout check per cell, at the earliest deadline of its ports (a port goes
+// down at exactly its last-heard time plus the timeout): four times fewer events
+// than a check per port, with the same outcome.
 class ConnectionDetector {
  public:
   explicit ConnectionDetector(SimDuration timeout) : timeout_(timeout) {}
 
-  struct Change {
-    bool port_changed = false;        // the port went up or down
-    std::optional<SimTime> check_at;  // schedule a timeout check then
+  struct Heard {
+    bool came_up = false;             // the port was down and is up now
+    std::optional<SimTime> check_at;  // schedule the cell's timeout check then
+  };
+  struct Checked {
+    DirectionSet went_down;           // silent for the timeout
+    std::optional<SimTime> check_at;  // schedule the next check then
   };
 
   void physical_connect(Direction p);
   // Returns whether the port was up (and so went down).
   bool physical_disconnect(Direction p);
   // Any message on `p` proves the neighbour alive.
-  Change heard(Direction p, SimTime now);
-  // A timeout check scheduled earlier fires.
-  Change check(Direction p, SimTime now);
-  // After a reboot: links stay plugged in, liveness is forgotten.
+  Heard heard(Direction p, SimTime now);
+  // The timeout check scheduled earlier fires.
+  Checked check(SimTime now);
+  // After a reboot: links stay plugged in, liveness is forgotten (and any check
+  // scheduled before is void: the cell's timers died with the crash).
   void restart();
-  // Corrupted belief: physically connected ports are taken as up, heard at `now`;
-  // the caller schedules a timeout check for each at now + timeout.
-  void assume_up(SimTime now);
+  // Corrupted belief: physically connected ports are taken as up, heard at `now`.
+  // Returns when to schedule the check (now + timeout).
+  SimTime assume_up(SimTime now);
 
   bool is_up(Direction p) const { return ports_[index(p)].up; }
   bool is_physical(Direction p) const { return ports_[index(p)].physical; }
@@ -41,11 +49,11 @@ class ConnectionDetector {
   struct Port {
     bool physical = false;
     bool up = false;
-    bool check_pending = false;
     SimTime last_heard{0};
   };
   SimDuration timeout_;
   std::array<Port, kPortCount> ports_{};
+  bool check_pending_ = false;
 };
 
 }  // namespace afada
