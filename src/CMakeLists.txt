@@ -5,6 +5,7 @@ add_library(afada_core
   core/rng.cpp
   core/input_error.cpp
   core/grid_map.cpp
+  core/movingai_scen.cpp
   core/topology.cpp
   core/event_queue.cpp
   core/channel.cpp

@@ -14,6 +14,7 @@ function(afada_test name)
 endfunction()
 
 afada_test(test_grid_map)
+afada_test(test_movingai_scen)
 afada_test(test_topology)
 afada_test(test_event_queue)
 afada_test(test_channel)
