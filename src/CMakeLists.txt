@@ -19,6 +19,7 @@ add_library(afada_core
   monitors/safety_monitor.cpp
   worlds/world.cpp
   worlds/grid_world.cpp
+  worlds/failure_process.cpp
   experiments/scripted_event.cpp
   experiments/routing_run.cpp
   experiments/routing_report.cpp

@@ -15,6 +15,7 @@ enum class StreamPurpose : std::uint64_t {
   CorruptState = 3,
   RandomMap = 4,
   MoveJitter = 5,
+  CellFailures = 6,
   Test = 99,
 };
 

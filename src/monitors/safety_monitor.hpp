@@ -43,6 +43,9 @@ class SafetyMonitor final : public WorldObserver {
   void on_arrive(VehicleId v, Position from, Position at) override;
   void on_leave(VehicleId v, Position at) override;
 
+  // Whether a vehicle holds the cell now (stands on it, or moves to or from it).
+  bool held(Position p) const { return !holders_[slot(p)].empty(); }
+
   const std::vector<SafetyViolation>& violations() const { return violations_; }
   std::size_t count(SafetyViolation::Kind k) const;
   std::size_t collisions() const { return count(SafetyViolation::Kind::Collision); }

@@ -1,0 +1,53 @@
+#include "worlds/failure_process.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace afada {
+
+FailureProcess::FailureProcess(EventQueue& queue, std::vector<Position> cells, const FailureParams& params,
+                               Occupied occupied, Apply apply)
+    : queue_(queue),
+      cells_(std::move(cells)),
+      failed_(cells_.size(), false),
+      params_(params),
+      occupied_(std::move(occupied)),
+      apply_(std::move(apply)),
+      rng_(params.seed, StreamPurpose::CellFailures) {
+  const auto probability = [](double x) { return x >= 0.0 && x <= 1.0; };
+  if (!probability(params.p) || !probability(params.q) || !(params.period_s > 0.0)) {
+    throw std::invalid_argument("FailureProcess: p and q must be probabilities and the period > 0");
+  }
+}
+
+void FailureProcess::start() { queue_.schedule_at(queue_.now() + from_seconds(params_.period_s), *this, 0, 0); }
+
+void FailureProcess::on_event(std::uint64_t /*a*/, std::uint64_t /*b*/) {
+  const double t = to_seconds(queue_.now());
+  for (std::size_t i = 0; i < cells_.size(); ++i) {
+    const double u = rng_.uniform01();  // one draw per cell and period, used or not
+    if (failed_[i]) {
+      if (u < params_.q) {
+        failed_[i] = false;
+        history_.push_back({t, cells_[i], false});
+        apply_(cells_[i], false);
+      }
+    } else if (u < params_.p && !occupied_(cells_[i])) {
+      failed_[i] = true;
+      history_.push_back({t, cells_[i], true});
+      apply_(cells_[i], true);
+    }
+  }
+  queue_.schedule_at(queue_.now() + from_seconds(params_.period_s), *this, 0, 0);
+}
+
+bool FailureProcess::is_failed(Position p) const {
+  const auto it = std::find(cells_.begin(), cells_.end(), p);
+  return it != cells_.end() && failed_[static_cast<std::size_t>(it - cells_.begin())];
+}
+
+std::size_t FailureProcess::failed_count() const {
+  return static_cast<std::size_t>(std::count(failed_.begin(), failed_.end(), true));
+}
+
+}  // namespace afada

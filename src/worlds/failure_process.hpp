@@ -1,0 +1,61 @@
+// The dynamic environment of the paper's evaluation (§V-A): every period (1 s) each
+// correct cell that may fail and holds no vehicle fails with probability p, and
+// each failed cell recovers with probability q. A failed cell stops communicating
+// and must not be entered (the caller crashes and recovers it).
+//
+// Every may-fail cell takes one draw per period whether or not a vehicle is on it,
+// so two runs with the same seed (AFADA and self-nav, say) see the same random
+// process: a vehicle can only mask a failure, never shift the draws of others.
+#pragma once
+
+#include <functional>
+#include <vector>
+
+#include "core/event_queue.hpp"
+#include "core/ids.hpp"
+#include "core/rng.hpp"
+
+namespace afada {
+
+struct FailureParams {
+  double p = 0.01;        // per period, that a correct, vehicle-free cell fails (the paper's 0.01)
+  double q = 0.05;        // per period, that a failed cell recovers (the paper's 0.01 or 0.05)
+  double period_s = 1.0;  // the paper's "every second"
+  std::uint64_t seed = 1;
+};
+
+struct FailureEvent {
+  double t_s;
+  Position cell;
+  bool failed;  // true: failed; false: recovered
+};
+
+class FailureProcess final : private EventHandler {
+ public:
+  using Occupied = std::function<bool(Position)>;     // a vehicle holds the cell (physical truth)
+  using Apply = std::function<void(Position, bool)>;  // make the cell fail (true) or recover (false)
+
+  // `cells`: the cells that may fail, in the order their draws are taken.
+  FailureProcess(EventQueue& queue, std::vector<Position> cells, const FailureParams& params, Occupied occupied,
+                 Apply apply);
+
+  // First draws one period after now.
+  void start();
+  bool is_failed(Position p) const;
+  const std::vector<FailureEvent>& history() const { return history_; }
+  std::size_t failed_count() const;
+
+ private:
+  void on_event(std::uint64_t a, std::uint64_t b) override;
+
+  EventQueue& queue_;
+  std::vector<Position> cells_;
+  std::vector<bool> failed_;
+  FailureParams params_;
+  Occupied occupied_;
+  Apply apply_;
+  Rng rng_;
+  std::vector<FailureEvent> history_;
+};
+
+}  // namespace afada
