@@ -20,6 +20,7 @@ add_library(afada_core
   worlds/world.cpp
   worlds/grid_world.cpp
   worlds/failure_process.cpp
+  vehicles/self_nav_vehicle.cpp
   experiments/scripted_event.cpp
   experiments/routing_run.cpp
   experiments/routing_report.cpp

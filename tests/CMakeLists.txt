@@ -24,6 +24,7 @@ afada_test(test_routing_convergence)
 afada_test(test_routing_cli)
 afada_test(test_grid_world)
 afada_test(test_failure_process)
+afada_test(test_self_nav_vehicle)
 afada_test(test_safety_monitor)
 
 if(AFADA_WITH_SUMO)

@@ -342,3 +342,30 @@ TEST(Topology, DirectedRing) {
 
 }  // namespace
 }  // namespace afada
+
+namespace afada {
+namespace {
+
+TEST(TopologyPaths, ShortestPathFollowsMovesAndIsEmptyWithoutOne) {
+  const GridMap map = GridMap::parse("type afada\nheight 3\nwidth 4\nmap\n....\n.@@.\n>>>.\n", "paths");
+  const Topology topo(map);
+  const auto path = topo.shortest_path(map.id_of({0, 2}), map.id_of({3, 0}));
+  ASSERT_EQ(path.size(), 6U);  // 5 moves
+  EXPECT_EQ(path.front(), map.id_of({0, 2}));
+  EXPECT_EQ(path.back(), map.id_of({3, 0}));
+  for (std::size_t i = 1; i < path.size(); ++i) {
+    const Position a = map.position_of(path[i - 1]);
+    const Position b = map.position_of(path[i]);
+    bool legal = false;
+    for (Direction d : kDirections) legal |= step(a, d) == b && map.can_move(a, d);
+    EXPECT_TRUE(legal) << to_string(a) << " -> " << to_string(b);
+  }
+  EXPECT_EQ(static_cast<int>(path.size()) - 1, topo.distances_from(map.id_of({0, 2}))[map.id_of({3, 0}).value]);
+  EXPECT_EQ(topo.shortest_path(map.id_of({1, 0}), map.id_of({1, 0})).size(), 1U);
+  // The bottom row is one-way east, so going back west takes the top row: 7 moves.
+  EXPECT_EQ(topo.shortest_path(map.id_of({3, 2}), map.id_of({0, 2})).size(), 8U);
+  EXPECT_TRUE(topo.shortest_path(map.id_of({0, 0}), map.id_of({1, 1})).empty());  // (1,1) is no cell
+}
+
+}  // namespace
+}  // namespace afada

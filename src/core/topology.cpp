@@ -49,6 +49,27 @@ std::vector<std::int32_t> Topology::distances_from(CellId source) const {
   return by_slot;
 }
 
+std::vector<CellId> Topology::shortest_path(CellId from, CellId to) const {
+  const std::int64_t s = vertex_of(from);
+  const std::int64_t t = vertex_of(to);
+  if (s < 0 || t < 0) return {};
+  std::vector<std::size_t> pred(cells_.size());
+  for (std::size_t v = 0; v < pred.size(); ++v) pred[v] = v;
+  boost::breadth_first_search(
+      graph_, static_cast<std::size_t>(s),
+      boost::visitor(boost::make_bfs_visitor(boost::record_predecessors(
+          boost::make_iterator_property_map(pred.begin(), boost::get(boost::vertex_index, graph_)),
+          boost::on_tree_edge()))));
+  if (s != t && pred[static_cast<std::size_t>(t)] == static_cast<std::size_t>(t)) return {};
+  std::vector<CellId> path;
+  for (auto v = static_cast<std::size_t>(t);; v = pred[v]) {
+    path.push_back(cells_[v]);
+    if (v == static_cast<std::size_t>(s)) break;
+  }
+  std::reverse(path.begin(), path.end());
+  return path;
+}
+
 int Topology::diameter() const {
   int best = 0;
   for (CellId c : cells_) {

@@ -41,6 +41,10 @@ class Topology {
   // unreachable or not present.
   std::vector<std::int32_t> distances_from(CellId source) const;
 
+  // A shortest path of moves from `from` to `to`, both ends included, or empty when
+  // there is none. Deterministic: BFS in vertex and edge order.
+  std::vector<CellId> shortest_path(CellId from, CellId to) const;
+
   // Largest finite shortest-path length between any two cells (0 for <= 1 cell).
   int diameter() const;
 
