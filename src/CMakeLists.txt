@@ -17,6 +17,7 @@ add_library(afada_core
   monitors/routing_checker.cpp
   monitors/convergence_tracker.cpp
   monitors/safety_monitor.cpp
+  monitors/deadlock_monitor.cpp
   worlds/world.cpp
   worlds/grid_world.cpp
   worlds/failure_process.cpp

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -45,6 +46,11 @@ class SafetyMonitor final : public WorldObserver {
 
   // Whether a vehicle holds the cell now (stands on it, or moves to or from it).
   bool held(Position p) const { return !holders_[slot(p)].empty(); }
+  // The first vehicle holding the cell, if any.
+  std::optional<VehicleId> holder(Position p) const {
+    const auto& h = holders_[slot(p)];
+    return h.empty() ? std::nullopt : std::optional<VehicleId>(h.front());
+  }
 
   const std::vector<SafetyViolation>& violations() const { return violations_; }
   std::size_t count(SafetyViolation::Kind k) const;

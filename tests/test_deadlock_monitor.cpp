@@ -1,0 +1,102 @@
+// DeadlockMonitor: wait-for cycles from wants and physical holders, their duration
+// and openness, and stalls.
+#include <gtest/gtest.h>
+
+#include "monitors/deadlock_monitor.hpp"
+#include "worlds/grid_world.hpp"
+
+namespace afada {
+namespace {
+
+struct Corridor {
+  Corridor()
+      : map(GridMap::open_grid(6, 1)), world(q, {1.0, 0.0, 1}), safety(map, q), deadlocks(q, safety, {10.0, 300.0}) {
+    world.add_observer(safety);
+    world.add_observer(deadlocks);
+  }
+  void at(double t_s) { q.run_until(from_seconds(t_s)); }
+  GridMap map;
+  EventQueue q;
+  GridWorld world;
+  SafetyMonitor safety;
+  DeadlockMonitor deadlocks;
+};
+
+TEST(DeadlockMonitor, AHeadOnStandoffIsADeadlockOnceItLastsTdl) {
+  Corridor c;
+  c.world.enter(VehicleId{1}, {2, 0});
+  c.world.enter(VehicleId{2}, {3, 0});
+  c.at(5);
+  c.deadlocks.set_wanted(VehicleId{1}, Position{3, 0});  // each wants the other's cell
+  c.deadlocks.set_wanted(VehicleId{2}, Position{2, 0});
+  c.at(14.9);
+  EXPECT_TRUE(c.deadlocks.deadlocks().empty());  // 9.9 s: still just a wait
+  c.at(20);
+  ASSERT_EQ(c.deadlocks.deadlocks().size(), 1U);
+  EXPECT_EQ(c.deadlocks.open(), 1U);
+  EXPECT_EQ(c.deadlocks.deadlocks()[0].vehicles, (std::vector<VehicleId>{VehicleId{1}, VehicleId{2}}));
+  EXPECT_DOUBLE_EQ(c.deadlocks.deadlocks()[0].start_s, 5.0);
+  // Resolved: v2 backs off (its want changes), at t = 32.
+  c.at(32);
+  c.deadlocks.set_wanted(VehicleId{2}, Position{4, 0});
+  ASSERT_EQ(c.deadlocks.deadlocks().size(), 1U);
+  EXPECT_EQ(c.deadlocks.open(), 0U);
+  EXPECT_DOUBLE_EQ(*c.deadlocks.deadlocks()[0].end_s, 32.0);
+  EXPECT_DOUBLE_EQ(c.deadlocks.total_s(), 27.0);
+}
+
+TEST(DeadlockMonitor, AShortWaitAndAChainAreNoDeadlock) {
+  Corridor c;
+  c.world.enter(VehicleId{1}, {1, 0});
+  c.world.enter(VehicleId{2}, {2, 0});
+  c.world.enter(VehicleId{3}, {3, 0});
+  c.deadlocks.set_wanted(VehicleId{1}, Position{2, 0});  // a chain 1 -> 2 -> 3, no cycle
+  c.deadlocks.set_wanted(VehicleId{2}, Position{3, 0});
+  c.at(50);
+  EXPECT_TRUE(c.deadlocks.deadlocks().empty());
+  c.deadlocks.set_wanted(VehicleId{3}, Position{2, 0});  // closes a cycle 2 <-> 3 ...
+  c.at(55);
+  c.world.start_move(VehicleId{3}, Direction::East);  // ... that ends by a move after 5 s
+  c.at(100);
+  EXPECT_TRUE(c.deadlocks.deadlocks().empty());
+}
+
+TEST(DeadlockMonitor, ACycleOfThreeAroundABlockIsFound) {
+  EventQueue q;
+  const GridMap map = GridMap::open_grid(2, 2);
+  GridWorld world(q, {});
+  SafetyMonitor safety(map, q);
+  DeadlockMonitor d(q, safety, {10.0, 300.0});
+  world.add_observer(safety);
+  world.add_observer(d);
+  world.enter(VehicleId{1}, {0, 0});
+  world.enter(VehicleId{2}, {1, 0});
+  world.enter(VehicleId{3}, {1, 1});
+  d.set_wanted(VehicleId{1}, Position{1, 0});
+  d.set_wanted(VehicleId{2}, Position{1, 1});
+  d.set_wanted(VehicleId{3}, Position{0, 0});
+  q.run_until(from_seconds(60));
+  ASSERT_EQ(d.deadlocks().size(), 1U);
+  EXPECT_EQ(d.deadlocks()[0].vehicles.size(), 3U);
+  EXPECT_EQ(d.open(), 1U);
+}
+
+TEST(DeadlockMonitor, StallsNeedWorkLeftAndThreeHundredSeconds) {
+  Corridor c;
+  c.world.enter(VehicleId{1}, {0, 0});
+  c.world.enter(VehicleId{2}, {5, 0});
+  c.deadlocks.set_work_left(VehicleId{2}, false);  // done: parked, not stalled
+  c.at(299);
+  EXPECT_EQ(c.deadlocks.stalls().vehicles, 0U);
+  c.at(400);
+  EXPECT_EQ(c.deadlocks.stalls().vehicles, 1U);
+  EXPECT_EQ(c.deadlocks.stalls().episodes, 1U);
+  c.world.start_move(VehicleId{1}, Direction::East);
+  EXPECT_DOUBLE_EQ(c.deadlocks.stalls().longest_s, 400.0);
+  c.at(1000);  // idle again from t = 400
+  EXPECT_EQ(c.deadlocks.stalls().episodes, 2U);
+  EXPECT_EQ(c.deadlocks.stalls().vehicles, 1U);
+}
+
+}  // namespace
+}  // namespace afada
