@@ -3,14 +3,14 @@
 #include <gtest/gtest.h>
 
 #include "monitors/deadlock_monitor.hpp"
+#include "monitors/safety_monitor.hpp"
 #include "worlds/grid_world.hpp"
 
 namespace afada {
 namespace {
 
 struct Corridor {
-  Corridor()
-      : map(GridMap::open_grid(6, 1)), world(q, {1.0, 0.0, 1}), safety(map, q), deadlocks(q, safety, {10.0, 300.0}) {
+  Corridor() : map(GridMap::open_grid(6, 1)), world(q, {1.0, 0.0, 1}), safety(map, q), deadlocks(q, {10.0, 300.0}) {
     world.add_observer(safety);
     world.add_observer(deadlocks);
   }
@@ -66,9 +66,9 @@ TEST(DeadlockMonitor, ACycleOfThreeAroundABlockIsFound) {
   const GridMap map = GridMap::open_grid(2, 2);
   GridWorld world(q, {});
   SafetyMonitor safety(map, q);
-  DeadlockMonitor d(q, safety, {10.0, 300.0});
+  DeadlockMonitor d(q, {10.0, 300.0});
+  world.add_observer(d);  // before the safety monitor: the order must not matter
   world.add_observer(safety);
-  world.add_observer(d);
   world.enter(VehicleId{1}, {0, 0});
   world.enter(VehicleId{2}, {1, 0});
   world.enter(VehicleId{3}, {1, 1});
@@ -79,6 +79,35 @@ TEST(DeadlockMonitor, ACycleOfThreeAroundABlockIsFound) {
   ASSERT_EQ(d.deadlocks().size(), 1U);
   EXPECT_EQ(d.deadlocks()[0].vehicles.size(), 3U);
   EXPECT_EQ(d.open(), 1U);
+}
+
+TEST(DeadlockMonitor, ARetryWithinOneInstantDoesNotRestartTheClock) {
+  Corridor c;
+  c.world.enter(VehicleId{1}, {2, 0});
+  c.world.enter(VehicleId{2}, {3, 0});
+  c.deadlocks.set_wanted(VehicleId{1}, Position{3, 0});
+  c.deadlocks.set_wanted(VehicleId{2}, Position{2, 0});
+  for (int t = 4; t <= 40; t += 4) {  // v2 gives up and asks again every 4 s, at one instant
+    c.at(t);
+    c.deadlocks.set_wanted(VehicleId{2}, std::nullopt);
+    c.deadlocks.set_wanted(VehicleId{2}, Position{2, 0});
+  }
+  ASSERT_EQ(c.deadlocks.deadlocks().size(), 1U);
+  EXPECT_DOUBLE_EQ(c.deadlocks.deadlocks()[0].start_s, 0.0);
+  EXPECT_EQ(c.deadlocks.open(), 1U);
+}
+
+TEST(DeadlockMonitor, WantsToldBeforeEntryAndWorkThatResumesAreKept) {
+  Corridor c;
+  c.deadlocks.set_work_left(VehicleId{1}, false);  // a parked vehicle, told before it enters
+  c.world.enter(VehicleId{1}, {0, 0});
+  c.at(1000);
+  EXPECT_EQ(c.deadlocks.stalls().vehicles, 0U);
+  c.deadlocks.set_work_left(VehicleId{1}, true);  // new work: idle from now on
+  c.at(1200);
+  EXPECT_EQ(c.deadlocks.stalls().vehicles, 0U);
+  c.at(1300);
+  EXPECT_EQ(c.deadlocks.stalls().vehicles, 1U);
 }
 
 TEST(DeadlockMonitor, StallsNeedWorkLeftAndThreeHundredSeconds) {

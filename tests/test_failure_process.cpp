@@ -74,6 +74,7 @@ TEST(FailureProcess, EdgeProbabilities) {
   for (std::size_t i = 0; i < flip.size(); ++i) EXPECT_EQ(flip[i].failed, i % 2 == 0);
   EventQueue q;
   EXPECT_THROW(FailureProcess(q, row(1), {1.5, 0.0, 1.0, 1}, {}, {}), std::invalid_argument);
+  EXPECT_THROW(FailureProcess(q, {{0, 0}, {0, 0}}, {0.1, 0.1, 1.0, 1}, {}, {}), std::invalid_argument);
 }
 
 TEST(FailureProcess, TheFailedShareSettlesAtPOverPPlusQ) {

@@ -94,3 +94,39 @@ TEST(GridWorld, AVehicleThatLeftAndCameBackIsNotMovedByItsOldArrival) {
 
 }  // namespace
 }  // namespace afada
+
+namespace afada {
+namespace {
+
+// An observer that acts inside its callback (moves another vehicle on hearing an
+// arrival): every observer must still hear the arrival before the new departure.
+struct Reactor final : WorldObserver {
+  World* world = nullptr;
+  void on_arrive(VehicleId v, Position, Position) override {
+    if (v == VehicleId{1}) world->start_move(VehicleId{2}, Direction::East);
+  }
+};
+
+TEST(GridWorld, EveryObserverHearsAnEventBeforeTheNext) {
+  EventQueue q;
+  GridWorld w(q, {1.0, 0.0, 1});
+  Reactor reactor;
+  reactor.world = &w;
+  Recorder after;  // registered after the reactor
+  after.q = &q;
+  w.add_observer(reactor);
+  w.add_observer(after);
+  w.enter(VehicleId{1}, {1, 0});
+  w.enter(VehicleId{2}, {0, 0});
+  w.start_move(VehicleId{1}, Direction::East);
+  q.run_until(from_seconds(1.0));
+  ASSERT_EQ(after.log.size(), 5U);
+  EXPECT_EQ(after.log[3], "1000000 arrive v1(1,0)(2,0)");
+  EXPECT_EQ(after.log[4], "1000000 depart v2(0,0)(1,0)");
+  w.remove_observer(after);
+  q.run_until(from_seconds(2.0));
+  EXPECT_EQ(after.log.size(), 5U);  // v2's arrival went unheard by the removed observer
+}
+
+}  // namespace
+}  // namespace afada

@@ -103,6 +103,24 @@ TEST(SafetyMonitor, MovingIntoAFailedCellIsCaught) {
   s.settle();
   EXPECT_EQ(s.monitor->violations().size(), 1U);
   EXPECT_NE(s.monitor->violations()[0].what.find("failed"), std::string::npos);
+  // A cell that fails while a vehicle is on its way in is caught on arrival.
+  s.move(1, Direction::West);
+  failed = {{2, 0}};
+  s.settle();
+  ASSERT_EQ(s.monitor->violations().size(), 2U);
+  EXPECT_NE(s.monitor->violations()[1].what.find("failed during the move"), std::string::npos);
+}
+
+TEST(SafetyMonitor, VehiclesDrivenOffDifferentEdgesDoNotCollide) {
+  Scene s("..\n");
+  s.world.enter(VehicleId{1}, {0, 0});
+  s.world.enter(VehicleId{2}, {1, 0});
+  s.move(1, Direction::West);
+  s.move(2, Direction::East);
+  EXPECT_EQ(s.monitor->illegal_moves(), 2U);
+  EXPECT_EQ(s.monitor->collisions(), 0U);
+  EXPECT_TRUE(s.monitor->held({-1, 0}));
+  EXPECT_FALSE(s.monitor->held({-1, 5}));
 }
 
 }  // namespace

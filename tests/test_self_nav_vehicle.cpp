@@ -56,7 +56,7 @@ TEST(SelfNavVehicle, DetoursAroundAFailureItMeets) {
   EXPECT_TRUE(v.done());
   // It plans the straight row, sees (3,0) failed from (2,0), and detours: 2 + 4 moves.
   EXPECT_EQ(v.steps(), 7U);
-  EXPECT_GE(v.replans(), 2U);
+  EXPECT_GE(v.plans(), 2U);  // the first plan, and the replan at (2,0)
   EXPECT_TRUE(f.monitor.violations().empty());
 }
 

@@ -105,27 +105,35 @@ void Cell::on_physical_disconnect(Direction port) {
 
 void Cell::corrupt(Rng& rng) {
   table_.corrupt(rng);
+  corrupt_neighbour_copies(rng);
   // The belief "up" must be confirmed by a heartbeat within the timeout, like any.
   env_.set_timer(id(), detector_.assume_up(env_.now()), TimerKind::HeartbeatTimeout, Direction::North);
+  env_.table_changed(id());
+}
+
+void Cell::corrupt_neighbour_copies(Rng& rng) {
   for (Direction p : kDirections) {
     latest_[index(p)] = detector_.is_physical(p)
                             ? RoutingTable::garbage_snapshot(config_.key_count, config_.max_diameter, workspace_, rng)
                             : nullptr;
   }
-  env_.table_changed(id());
 }
 
 void Cell::recover(RecoveryState what, Rng& rng) {
+  // The detector reboots in every mode: ports are down until heard (a garbage
+  // belief in live ports would need a timeout check of its own).
   detector_.restart();
-  // The neighbours' tables from before the crash are stale in every mode: a port
-  // contributes again only once it is heard and sends a fresh table.
-  latest_ = {};
   switch (what) {
-    case RecoveryState::Keep: break;  // its own dist and next survive
-    case RecoveryState::Empty: table_.reset_empty(); break;
+    case RecoveryState::Keep:  // its own dist and next survive; the neighbours' are stale
+      latest_ = {};
+      break;
+    case RecoveryState::Empty:
+      table_.reset_empty();
+      latest_ = {};
+      break;
     case RecoveryState::Corrupt:
-      corrupt(rng);
-      detector_.restart();
+      table_.corrupt(rng);
+      corrupt_neighbour_copies(rng);
       break;
   }
   env_.table_changed(id());

@@ -78,6 +78,7 @@ class Cell {
   void routing_round();
   void heartbeat_round();
   void timeout_check();
+  void corrupt_neighbour_copies(Rng& rng);
   DirectionSet ports_where(bool (ConnectionDetector::*is)(Direction) const) const;
   SimTime next_aligned(SimDuration phase, SimDuration period) const;
 

@@ -1,72 +1,85 @@
 #include "monitors/deadlock_monitor.hpp"
 
 #include <algorithm>
-#include <set>
 
 namespace afada {
 
-DeadlockMonitor::DeadlockMonitor(const EventQueue& clock, const SafetyMonitor& occupancy, const DeadlockParams& params)
-    : clock_(clock), occupancy_(occupancy), params_(params) {}
+DeadlockMonitor::DeadlockMonitor(const EventQueue& clock, const DeadlockParams& params)
+    : clock_(clock), params_(params) {}
+
+void DeadlockMonitor::release(VehicleId v, Position p) {
+  auto it = holders_.find(p);
+  if (it == holders_.end()) return;
+  it->second.erase(v);
+  if (it->second.empty()) holders_.erase(it);
+}
+
+// Changes at one instant are judged together: when a change comes at a later
+// instant, the graph as the earlier instant left it is judged first, at that time.
+void DeadlockMonitor::settle_before_change() {
+  const SimTime now = clock_.now();
+  if (unjudged_since_ && *unjudged_since_ < now) judge(cycles(), *unjudged_since_);
+  unjudged_since_ = now;
+}
 
 void DeadlockMonitor::set_wanted(VehicleId v, std::optional<Position> cell) {
+  settle_before_change();
   vehicles_[v].wanted = cell;
-  update();
 }
 
 void DeadlockMonitor::set_work_left(VehicleId v, bool work_left) {
   account_stalls();
-  vehicles_[v].work_left = work_left;
+  VehicleState& s = vehicles_[v];
+  if (work_left && !s.work_left) {  // new work: the idle clock starts now
+    s.last_move = clock_.now();
+    s.stalled_now = false;
+  }
+  s.work_left = work_left;
 }
 
-void DeadlockMonitor::on_enter(VehicleId v, Position /*at*/) {
-  VehicleState& s = vehicles_[v];
-  s = VehicleState{};
+void DeadlockMonitor::on_enter(VehicleId v, Position at) {
+  settle_before_change();
+  VehicleState& s = vehicles_[v];  // keeps what the vehicle side said before
   s.present = true;
   s.last_move = clock_.now();
-  update();
+  s.stalled_now = false;
+  hold(v, at);
 }
 
-void DeadlockMonitor::on_depart(VehicleId v, Position /*from*/, Position /*to*/) {
+void DeadlockMonitor::on_depart(VehicleId v, Position /*from*/, Position to) {
+  settle_before_change();
   account_stalls();
   VehicleState& s = vehicles_[v];
   s.last_move = clock_.now();
   s.stalled_now = false;
-  s.wanted.reset();  // it got what it waited for
-  update();
+  if (s.wanted == to) s.wanted.reset();  // it got the cell it waited for
+  hold(v, to);
 }
 
-void DeadlockMonitor::on_arrive(VehicleId /*v*/, Position /*from*/, Position /*at*/) { update(); }
+void DeadlockMonitor::on_arrive(VehicleId v, Position from, Position /*at*/) {
+  settle_before_change();
+  release(v, from);
+}
 
-void DeadlockMonitor::on_leave(VehicleId v, Position /*at*/) {
+void DeadlockMonitor::on_leave(VehicleId v, Position at) {
+  settle_before_change();
   account_stalls();
+  release(v, at);
   vehicles_.erase(v);
-  update();
 }
 
-// Stalls are judged whenever something happens and when results are asked for.
-void DeadlockMonitor::account_stalls() {
-  const SimTime now = clock_.now();
-  for (auto& [v, s] : vehicles_) {
-    if (!s.present || !s.work_left) continue;
-    const double idle = to_seconds(now - s.last_move);
-    if (idle >= params_.stall_s) {
-      if (!s.stalled_now) ++stall_episodes_[v];
-      s.stalled_now = true;
-      longest_stall_s_ = std::max(longest_stall_s_, idle);
-    }
-  }
-}
-
-// Every waiting vehicle has at most one out-edge (the holder of the cell it wants),
-// so the cycles are found by walking each chain once.
-void DeadlockMonitor::update() {
+// Every waiting vehicle has at most one out-edge (the first holder of the cell it
+// wants), so the cycles are found by walking each chain once.
+DeadlockMonitor::Cycles DeadlockMonitor::cycles() const {
   std::map<VehicleId, VehicleId> edge;
   for (const auto& [v, s] : vehicles_) {
     if (!s.present || !s.wanted) continue;
-    const auto h = occupancy_.holder(*s.wanted);
-    if (h && *h != v) edge[v] = *h;
+    const auto h = holders_.find(*s.wanted);
+    if (h == holders_.end()) continue;
+    const auto other = std::find_if(h->second.begin(), h->second.end(), [v = v](VehicleId w) { return w != v; });
+    if (other != h->second.end()) edge[v] = *other;
   }
-  std::set<std::vector<VehicleId>> cycles;
+  Cycles found;
   std::map<VehicleId, int> state;  // 1 = on the current walk, 2 = done
   for (const auto& [start, unused] : edge) {
     std::vector<VehicleId> walk;
@@ -87,26 +100,59 @@ void DeadlockMonitor::update() {
     if (closed) {  // the cycle: from v to the walk's end
       std::vector<VehicleId> cycle(std::find(walk.begin(), walk.end(), v), walk.end());
       std::sort(cycle.begin(), cycle.end());
-      cycles.insert(cycle);
+      found.insert(cycle);
     }
     for (VehicleId w : walk) state[w] = 2;
   }
-  const SimTime now = clock_.now();
+  return found;
+}
+
+void DeadlockMonitor::judge(const Cycles& now_standing, SimTime at) {
   for (auto it = standing_.begin(); it != standing_.end();) {
-    if (cycles.count(it->first) != 0) {
+    if (now_standing.count(it->first) != 0) {
       ++it;
       continue;
     }
-    const double lasted = to_seconds(now - it->second);
-    if (lasted >= params_.min_duration_s) ended_.push_back({it->first, to_seconds(it->second), to_seconds(now)});
+    if (to_seconds(at - it->second) >= params_.min_duration_s) {
+      ended_.push_back({it->first, to_seconds(it->second), to_seconds(at)});
+    }
     it = standing_.erase(it);
   }
-  for (const auto& c : cycles) standing_.emplace(c, now);
+  for (const auto& c : now_standing) standing_.emplace(c, at);
+}
+
+// Stalls are judged whenever something happens and when results are asked for.
+void DeadlockMonitor::account_stalls() {
+  const SimTime now = clock_.now();
+  for (auto& [v, s] : vehicles_) {
+    if (!s.present || !s.work_left) continue;
+    const double idle = to_seconds(now - s.last_move);
+    if (idle < params_.stall_s) continue;
+    if (!s.stalled_now) ++stall_episodes_[v];
+    s.stalled_now = true;
+    longest_stall_s_ = std::max(longest_stall_s_, idle);
+  }
 }
 
 std::vector<DeadlockRecord> DeadlockMonitor::deadlocks() const {
+  // The standing cycles as of now, with the current instant's changes included.
+  std::map<std::vector<VehicleId>, SimTime> standing = standing_;
   std::vector<DeadlockRecord> out = ended_;
-  for (const auto& [c, since] : standing_) {
+  if (unjudged_since_) {
+    const Cycles now_cycles = cycles();
+    for (auto it = standing.begin(); it != standing.end();) {
+      if (now_cycles.count(it->first) != 0) {
+        ++it;
+        continue;
+      }
+      if (to_seconds(*unjudged_since_ - it->second) >= params_.min_duration_s) {
+        out.push_back({it->first, to_seconds(it->second), to_seconds(*unjudged_since_)});
+      }
+      it = standing.erase(it);
+    }
+    for (const auto& c : now_cycles) standing.emplace(c, *unjudged_since_);
+  }
+  for (const auto& [c, since] : standing) {
     if (to_seconds(clock_.now() - since) >= params_.min_duration_s) out.push_back({c, to_seconds(since), std::nullopt});
   }
   return out;

@@ -1,20 +1,23 @@
 // Deadlocks and stalls, observed from outside the protocol (DESIGN.md §4).
 //  - The wait-for graph has an edge a -> b when vehicle a waits to enter a cell
-//    that vehicle b physically holds. A cycle that lasts at least T_dl is a deadlock:
-//    counted once, with its duration, and "open" if it still stands at the end.
+//    that vehicle b physically holds (stands on, or moves to or from). A cycle that
+//    lasts at least T_dl is a deadlock: counted once, with its duration, and "open"
+//    if it still stands at the end.
 //  - A vehicle with work left that has not started a move for `stall_s` (300 s,
 //    SUMO's default teleport threshold) is stalled.
 // What a vehicle waits for is told by the vehicle side (set_wanted); who holds a
-// cell comes from the safety monitor's occupancy, which follows the world alone.
-// The graph is re-examined at every change, so times are exact.
+// cell it follows from the world's events itself. The graph is judged once per
+// instant, as it stands after everything that happened at that instant, so a want
+// cleared and set again at one instant does not restart a cycle's clock.
 #pragma once
 
 #include <map>
 #include <optional>
+#include <set>
 #include <vector>
 
 #include "core/event_queue.hpp"
-#include "monitors/safety_monitor.hpp"
+#include "worlds/world.hpp"
 
 namespace afada {
 
@@ -37,11 +40,13 @@ struct StallSummary {
 
 class DeadlockMonitor final : public WorldObserver {
  public:
-  DeadlockMonitor(const EventQueue& clock, const SafetyMonitor& occupancy, const DeadlockParams& params = {});
+  DeadlockMonitor(const EventQueue& clock, const DeadlockParams& params = {});
 
-  // The cell `v` waits to enter, or none when it is not waiting.
+  // The cell `v` waits to enter, or none when it is not waiting. May be told before
+  // the vehicle enters the world.
   void set_wanted(VehicleId v, std::optional<Position> cell);
-  // Whether `v` still has destinations to visit (a done vehicle cannot stall).
+  // Whether `v` still has destinations to visit (a vehicle without work cannot
+  // stall); work that resumes starts a fresh idle clock.
   void set_work_left(VehicleId v, bool work_left);
 
   void on_enter(VehicleId v, Position at) override;
@@ -49,8 +54,8 @@ class DeadlockMonitor final : public WorldObserver {
   void on_arrive(VehicleId v, Position from, Position at) override;
   void on_leave(VehicleId v, Position at) override;
 
-  // Cycles that lasted at least T_dl (those still standing are counted once their
-  // age reaches T_dl, and as open).
+  // Cycles that lasted at least T_dl (one still standing counts once its age
+  // reaches T_dl, as open).
   std::vector<DeadlockRecord> deadlocks() const;
   std::size_t open() const;
   double total_s() const;  // summed durations, open ones up to now
@@ -64,14 +69,22 @@ class DeadlockMonitor final : public WorldObserver {
     SimTime last_move{0};
     bool stalled_now = false;
   };
-  void update();
+  using Cycles = std::set<std::vector<VehicleId>>;
+
+  // Before a change at a later instant, judges the graph as the last instant left it.
+  void settle_before_change();
+  Cycles cycles() const;
+  void judge(const Cycles& now_standing, SimTime at);
   void account_stalls();
+  void hold(VehicleId v, Position p) { holders_[p].insert(v); }
+  void release(VehicleId v, Position p);
 
   const EventQueue& clock_;
-  const SafetyMonitor& occupancy_;
   DeadlockParams params_;
   std::map<VehicleId, VehicleState> vehicles_;
-  std::map<std::vector<VehicleId>, SimTime> standing_;  // cycles now, and since when
+  std::map<Position, std::set<VehicleId>> holders_;
+  std::optional<SimTime> unjudged_since_;               // an instant whose changes are not judged yet
+  std::map<std::vector<VehicleId>, SimTime> standing_;  // cycles as last judged, and since when
   std::vector<DeadlockRecord> ended_;                   // cycles that lasted >= T_dl and ended
   std::map<VehicleId, std::size_t> stall_episodes_;
   double longest_stall_s_ = 0.0;

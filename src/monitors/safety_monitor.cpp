@@ -8,19 +8,28 @@
 namespace afada {
 
 SafetyMonitor::SafetyMonitor(const GridMap& map, const EventQueue& clock, FloorTruth floor)
-    : map_(map), clock_(clock), floor_(std::move(floor)), holders_(map.slot_count() + 1) {
+    : map_(map), clock_(clock), floor_(std::move(floor)), holders_(map.slot_count()) {
   if (!floor_.has_cell) floor_.has_cell = [this](Position p) { return map_.has_cell(p); };
   if (!floor_.is_failed) floor_.is_failed = [](Position) { return false; };
 }
 
-std::size_t SafetyMonitor::slot(Position p) const { return map_.inside(p) ? map_.id_of(p).value : map_.slot_count(); }
+const std::vector<VehicleId>& SafetyMonitor::holders(Position p) const {
+  static const std::vector<VehicleId> kNobody;
+  if (map_.inside(p)) return holders_[map_.id_of(p).value];
+  const auto it = off_grid_.find(p);
+  return it == off_grid_.end() ? kNobody : it->second;
+}
+
+std::vector<VehicleId>& SafetyMonitor::holders(Position p) {
+  return map_.inside(p) ? holders_[map_.id_of(p).value] : off_grid_[p];
+}
 
 void SafetyMonitor::report(SafetyViolation::Kind k, VehicleId v, Position p, std::string what) {
   violations_.push_back({k, to_seconds(clock_.now()), v, p, std::move(what)});
 }
 
 void SafetyMonitor::hold(VehicleId v, Position p) {
-  auto& h = holders_[slot(p)];
+  auto& h = holders(p);
   if (!h.empty()) {
     report(SafetyViolation::Kind::Collision, v, p,
            fmt::format("{} enters {} held by {}", to_string(v), to_string(p), to_string(h.front())));
@@ -29,7 +38,7 @@ void SafetyMonitor::hold(VehicleId v, Position p) {
 }
 
 void SafetyMonitor::release(VehicleId v, Position p) {
-  auto& h = holders_[slot(p)];
+  auto& h = holders(p);
   h.erase(std::remove(h.begin(), h.end(), v), h.end());
 }
 
@@ -45,7 +54,7 @@ void SafetyMonitor::on_enter(VehicleId v, Position at) {
 }
 
 void SafetyMonitor::on_depart(VehicleId v, Position from, Position to) {
-  const auto& here = holders_[slot(from)];
+  const auto& here = holders(from);
   const bool adjacent = std::abs(from.x - to.x) + std::abs(from.y - to.y) == 1;
   Direction d = Direction::North;
   for (Direction c : kDirections) {
@@ -62,13 +71,23 @@ void SafetyMonitor::on_depart(VehicleId v, Position from, Position to) {
            fmt::format("{} moves {} -> {} against the floor's one-way rules", to_string(v), to_string(from),
                        to_string(to)));
   } else if (floor_.is_failed(to)) {
+    flagged_moves_.insert(v);
     report(SafetyViolation::Kind::IntoFailedCell, v, to,
            fmt::format("{} moves {} -> {}, which is failed", to_string(v), to_string(from), to_string(to)));
   }
   hold(v, to);  // a moving vehicle holds both ends of its move
 }
 
-void SafetyMonitor::on_arrive(VehicleId v, Position from, Position /*at*/) { release(v, from); }
+void SafetyMonitor::on_arrive(VehicleId v, Position from, Position at) {
+  release(v, from);
+  // A cell may fail while a vehicle is on its way in (a scripted crash, say); a
+  // move already reported at its departure is not reported twice.
+  const bool reported = flagged_moves_.erase(v) != 0;
+  if (!reported && floor_.has_cell(at) && floor_.is_failed(at)) {
+    report(SafetyViolation::Kind::IntoFailedCell, v, at,
+           fmt::format("{} arrives on {}, which failed during the move", to_string(v), to_string(at)));
+  }
+}
 
 void SafetyMonitor::on_leave(VehicleId v, Position at) { release(v, at); }
 

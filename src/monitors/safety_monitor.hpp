@@ -5,7 +5,9 @@
 #pragma once
 
 #include <functional>
+#include <map>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -45,10 +47,10 @@ class SafetyMonitor final : public WorldObserver {
   void on_leave(VehicleId v, Position at) override;
 
   // Whether a vehicle holds the cell now (stands on it, or moves to or from it).
-  bool held(Position p) const { return !holders_[slot(p)].empty(); }
+  bool held(Position p) const { return !holders(p).empty(); }
   // The first vehicle holding the cell, if any.
   std::optional<VehicleId> holder(Position p) const {
-    const auto& h = holders_[slot(p)];
+    const auto& h = holders(p);
     return h.empty() ? std::nullopt : std::optional<VehicleId>(h.front());
   }
 
@@ -61,14 +63,16 @@ class SafetyMonitor final : public WorldObserver {
   void hold(VehicleId v, Position p);
   void release(VehicleId v, Position p);
   void report(SafetyViolation::Kind k, VehicleId v, Position p, std::string what);
-  std::size_t slot(Position p) const;
+  const std::vector<VehicleId>& holders(Position p) const;
+  std::vector<VehicleId>& holders(Position p);
 
   const GridMap& map_;
   const EventQueue& clock_;
   FloorTruth floor_;
-  // Who holds each grid slot; one extra slot stands for "off the grid".
-  std::vector<std::vector<VehicleId>> holders_;
+  std::vector<std::vector<VehicleId>> holders_;          // who holds each grid slot
+  std::map<Position, std::vector<VehicleId>> off_grid_;  // vehicles driven off the grid
   std::vector<SafetyViolation> violations_;
+  std::set<VehicleId> flagged_moves_;  // moves reported as into a failed cell at departure
 };
 
 }  // namespace afada

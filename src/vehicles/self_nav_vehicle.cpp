@@ -1,5 +1,7 @@
 #include "vehicles/self_nav_vehicle.hpp"
 
+#include <stdexcept>
+
 #include "core/topology.hpp"
 
 namespace afada {
@@ -44,7 +46,8 @@ void SelfNavVehicle::look_around() {
   }
 }
 
-std::vector<CellId> SelfNavVehicle::plan() const {
+std::vector<CellId> SelfNavVehicle::plan() {
+  ++plans_;
   std::vector<bool> usable(map_.slot_count(), false);
   for (std::uint32_t v = 0; v < map_.slot_count(); ++v) {
     const Position p = map_.position_of(CellId{v});
@@ -66,7 +69,6 @@ void SelfNavVehicle::act() {
   const bool blocked = !path_.empty() && believed_failed_.count(map_.position_of(path_.front())) != 0;
   if (path_.empty() || blocked) {
     path_ = plan();
-    ++replans_;
     if (path_.empty()) {
       // Its beliefs leave no way: forget what it cannot see now, and try again.
       std::set<Position> seen;
@@ -89,6 +91,7 @@ void SelfNavVehicle::act() {
       return;
     }
   }
+  throw std::logic_error("SelfNavVehicle: the planned next cell is not adjacent");
 }
 
 }  // namespace afada

@@ -7,7 +7,10 @@
 // correct again. When its beliefs leave no path, it forgets every belief about a
 // cell it cannot see now and plans again (a failure seen long ago may have
 // recovered), so it never waits while a path exists. Only if the failures it sees
-// right now block every route does it wait, looking again every `wait_s`.
+// right now block every route does it wait, looking again every `wait_s`. (Between
+// two failures out of each other's sight it may so walk back and forth, looking,
+// until one recovers.) It knows nothing of other vehicles: it is the paper's
+// single-robot baseline.
 #pragma once
 
 #include <optional>
@@ -40,12 +43,13 @@ class SelfNavVehicle final : public WorldObserver {
   bool done() const { return next_destination_ >= destinations_.size(); }
   std::uint64_t steps() const { return steps_; }
   std::optional<double> done_at_s() const { return done_at_s_; }
-  std::uint64_t replans() const { return replans_; }
+  // Shortest-path computations, the first one of each trip included.
+  std::uint64_t plans() const { return plans_; }
 
  private:
   void act();
   void look_around();
-  std::vector<CellId> plan() const;
+  std::vector<CellId> plan();
 
   VehicleId id_;
   const GridMap& map_;
@@ -60,7 +64,7 @@ class SelfNavVehicle final : public WorldObserver {
   std::set<Position> believed_failed_;
   std::vector<CellId> path_;  // planned cells ahead, next first
   std::uint64_t steps_ = 0;
-  std::uint64_t replans_ = 0;
+  std::uint64_t plans_ = 0;
   std::optional<double> done_at_s_;
 };
 

@@ -14,6 +14,9 @@ FailureProcess::FailureProcess(EventQueue& queue, std::vector<Position> cells, c
       occupied_(std::move(occupied)),
       apply_(std::move(apply)),
       rng_(params.seed, StreamPurpose::CellFailures) {
+  for (std::size_t i = 0; i < cells_.size(); ++i) {
+    if (!index_.emplace(cells_[i], i).second) throw std::invalid_argument("FailureProcess: a cell is listed twice");
+  }
   const auto probability = [](double x) { return x >= 0.0 && x <= 1.0; };
   if (!probability(params.p) || !probability(params.q) || !(params.period_s > 0.0)) {
     throw std::invalid_argument("FailureProcess: p and q must be probabilities and the period > 0");
@@ -42,8 +45,8 @@ void FailureProcess::on_event(std::uint64_t /*a*/, std::uint64_t /*b*/) {
 }
 
 bool FailureProcess::is_failed(Position p) const {
-  const auto it = std::find(cells_.begin(), cells_.end(), p);
-  return it != cells_.end() && failed_[static_cast<std::size_t>(it - cells_.begin())];
+  const auto it = index_.find(p);
+  return it != index_.end() && failed_[it->second];
 }
 
 std::size_t FailureProcess::failed_count() const {

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <functional>
+#include <map>
 #include <vector>
 
 #include "core/event_queue.hpp"
@@ -35,7 +36,8 @@ class FailureProcess final : private EventHandler {
   using Occupied = std::function<bool(Position)>;     // a vehicle holds the cell (physical truth)
   using Apply = std::function<void(Position, bool)>;  // make the cell fail (true) or recover (false)
 
-  // `cells`: the cells that may fail, in the order their draws are taken.
+  // `cells`: the cells that may fail, in the order their draws are taken (no
+  // repeats: std::invalid_argument).
   FailureProcess(EventQueue& queue, std::vector<Position> cells, const FailureParams& params, Occupied occupied,
                  Apply apply);
 
@@ -50,6 +52,7 @@ class FailureProcess final : private EventHandler {
 
   EventQueue& queue_;
   std::vector<Position> cells_;
+  std::map<Position, std::size_t> index_;
   std::vector<bool> failed_;
   FailureParams params_;
   Occupied occupied_;

@@ -38,7 +38,11 @@ class WorldObserver {
   virtual void on_leave(VehicleId /*v*/, Position /*at*/) {}
 
  protected:
+  WorldObserver() = default;
   ~WorldObserver() = default;
+  // Observers are registered by address: not copyable or movable.
+  WorldObserver(const WorldObserver&) = delete;
+  WorldObserver& operator=(const WorldObserver&) = delete;
 };
 
 class World {
@@ -57,17 +61,31 @@ class World {
   virtual void leave(VehicleId v) = 0;
   virtual std::optional<VehiclePose> pose(VehicleId v) const = 0;
 
-  // Observers are called in the order they were added; they must outlive the world.
+  // Observers are called in the order they were added, and every observer hears an
+  // event before any hears the next: an observer that acts (enters, moves, leaves)
+  // from inside a callback has its events queued and delivered after the current
+  // one. An observer must stay registered while the world notifies.
   void add_observer(WorldObserver& o) { observers_.push_back(&o); }
+  void remove_observer(WorldObserver& o);
 
  protected:
-  void notify_enter(VehicleId v, Position at);
-  void notify_depart(VehicleId v, Position from, Position to);
-  void notify_arrive(VehicleId v, Position from, Position at);
-  void notify_leave(VehicleId v, Position at);
+  void notify_enter(VehicleId v, Position at) { notify({Event::Enter, v, at, at}); }
+  void notify_depart(VehicleId v, Position from, Position to) { notify({Event::Depart, v, from, to}); }
+  void notify_arrive(VehicleId v, Position from, Position at) { notify({Event::Arrive, v, from, at}); }
+  void notify_leave(VehicleId v, Position at) { notify({Event::Leave, v, at, at}); }
 
  private:
+  struct Event {
+    enum Kind { Enter, Depart, Arrive, Leave } kind;
+    VehicleId vehicle;
+    Position a;
+    Position b;
+  };
+  void notify(const Event& e);
+
   std::vector<WorldObserver*> observers_;
+  std::vector<Event> queued_;
+  bool notifying_ = false;
 };
 
 std::string to_string(VehicleId v);  // "v3"
