@@ -68,6 +68,22 @@ TEST(GridWorld, JitterStaysInItsBoundsAndFollowsTheSeed) {
   EXPECT_NE(a, durations(5));
 }
 
+TEST(GridWorld, MovesCanTakeADurationPerCell) {
+  EventQueue q;
+  GridWorldParams p;
+  p.duration_of = [](Position, Position to) { return to.x == 2 ? 4.0 : 1.0; };  // (2,0) is slow to enter
+  GridWorld w(q, p);
+  w.enter(VehicleId{0}, {0, 0});
+  w.start_move(VehicleId{0}, Direction::East);
+  q.run_until(from_seconds(1.0));
+  EXPECT_FALSE(w.pose(VehicleId{0})->moving());
+  w.start_move(VehicleId{0}, Direction::East);
+  q.run_until(from_seconds(4.9));
+  EXPECT_TRUE(w.pose(VehicleId{0})->moving());
+  q.run_until(from_seconds(5.0));
+  EXPECT_EQ(w.pose(VehicleId{0})->at, (Position{2, 0}));
+}
+
 TEST(GridWorld, MisuseIsRefused) {
   EventQueue q;
   GridWorld w(q, {});

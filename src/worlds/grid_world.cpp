@@ -38,7 +38,8 @@ void GridWorld::start_move(VehicleId v, Direction d) {
   s.pose.to = to;
   ++s.move_serial;
   ++moves_;
-  double duration = params_.move_duration_s;
+  double duration = params_.duration_of ? params_.duration_of(from, to) : params_.move_duration_s;
+  if (!(duration > 0.0)) throw std::invalid_argument("GridWorld: a move must take a positive time");
   if (params_.move_jitter_s > 0.0) duration += rng_.uniform(0.0, params_.move_jitter_s);
   queue_.schedule_at(queue_.now() + from_seconds(duration), *this, v.value, s.move_serial);
   notify_depart(v, from, to);

@@ -3,6 +3,7 @@
 // kinematics beyond that.
 #pragma once
 
+#include <functional>
 #include <vector>
 
 #include "core/event_queue.hpp"
@@ -17,6 +18,9 @@ struct GridWorldParams {
   double move_duration_s = 1.0;
   double move_jitter_s = 0.0;  // extra time per move, uniform in [0, jitter]
   std::uint64_t seed = 1;      // for the jitter
+  // Per-move durations, when cells differ (e.g. slow bays, a long cross-aisle):
+  // seconds for the move from `from` to `to`, used instead of move_duration_s.
+  std::function<double(Position from, Position to)> duration_of;
 };
 
 class GridWorld final : public World, private EventHandler {
