@@ -10,7 +10,7 @@ namespace afada {
 namespace {
 
 struct Corridor {
-  Corridor() : map(GridMap::open_grid(6, 1)), world(q, {1.0, 0.0, 1}), safety(map, q), deadlocks(q, {10.0, 300.0}) {
+  Corridor() : map(GridMap::open_grid(6, 1)), world(q, {1.0, 0.0, 1, {}}), safety(map, q), deadlocks(q, {10.0, 300.0}) {
     world.add_observer(safety);
     world.add_observer(deadlocks);
   }

@@ -22,7 +22,7 @@ struct Recorder final : WorldObserver {
 
 TEST(GridWorld, AMoveTakesTheMoveDurationAndShowsBothEndsMeanwhile) {
   EventQueue q;
-  GridWorld w(q, {2.5, 0.0, 1});
+  GridWorld w(q, {2.5, 0.0, 1, {}});
   Recorder r;
   r.q = &q;
   w.add_observer(r);
@@ -47,7 +47,7 @@ TEST(GridWorld, AMoveTakesTheMoveDurationAndShowsBothEndsMeanwhile) {
 TEST(GridWorld, JitterStaysInItsBoundsAndFollowsTheSeed) {
   auto durations = [](std::uint64_t seed) {
     EventQueue q;
-    GridWorld w(q, {1.0, 0.5, seed});
+    GridWorld w(q, {1.0, 0.5, seed, {}});
     std::vector<std::int64_t> out;
     w.enter(VehicleId{0}, {0, 0});
     for (int i = 0; i < 200; ++i) {
@@ -93,12 +93,12 @@ TEST(GridWorld, MisuseIsRefused) {
   w.start_move(VehicleId{0}, Direction::South);
   EXPECT_THROW(w.start_move(VehicleId{0}, Direction::South), std::logic_error);
   EXPECT_THROW(w.leave(VehicleId{0}), std::logic_error);
-  EXPECT_THROW(GridWorld(q, {0.0, 0.0, 1}), std::invalid_argument);
+  EXPECT_THROW(GridWorld(q, {0.0, 0.0, 1, {}}), std::invalid_argument);
 }
 
 TEST(GridWorld, AVehicleThatLeftAndCameBackIsNotMovedByItsOldArrival) {
   EventQueue q;
-  GridWorld w(q, {1.0, 0.0, 1});
+  GridWorld w(q, {1.0, 0.0, 1, {}});
   w.enter(VehicleId{1}, {0, 0});
   w.start_move(VehicleId{1}, Direction::East);
   q.run_until(from_seconds(1.0));
@@ -125,7 +125,7 @@ struct Reactor final : WorldObserver {
 
 TEST(GridWorld, EveryObserverHearsAnEventBeforeTheNext) {
   EventQueue q;
-  GridWorld w(q, {1.0, 0.0, 1});
+  GridWorld w(q, {1.0, 0.0, 1, {}});
   Reactor reactor;
   reactor.world = &w;
   Recorder after;  // registered after the reactor

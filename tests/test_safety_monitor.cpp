@@ -9,7 +9,7 @@ namespace afada {
 namespace {
 
 struct Scene {
-  explicit Scene(const std::string& rows, FloorTruth floor = {}) : map(parse(rows)), world(q, {1.0, 0.0, 1}) {
+  explicit Scene(const std::string& rows, FloorTruth floor = {}) : map(parse(rows)), world(q, {1.0, 0.0, 1, {}}) {
     monitor = std::make_unique<SafetyMonitor>(map, q, std::move(floor));
     world.add_observer(*monitor);
   }

@@ -16,7 +16,7 @@ struct Field {
       : map(GridMap::parse("type octile\nheight " + std::to_string(std::count(rows.begin(), rows.end(), '\n')) +
                                "\nwidth " + std::to_string(rows.find('\n')) + "\nmap\n" + rows,
                            "field")),
-        world(q, {1.0, 0.0, 1}),
+        world(q, {1.0, 0.0, 1, {}}),
         monitor(map, q, truth()) {
     world.add_observer(monitor);
   }
