@@ -230,13 +230,7 @@ class MapParser {
   std::size_t pos_ = 0;
 };
 
-GridMap GridMap::read(const std::filesystem::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw InputError(file.string(), 0, "cannot open the map file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse(text.str(), file.string());
-}
+GridMap GridMap::read(const std::filesystem::path& file) { return parse(read_input_file(file, "map"), file.string()); }
 
 GridMap GridMap::parse(const std::string& text, const std::string& source_name) {
   return MapParser(text, source_name).parse();

@@ -2,6 +2,7 @@
 // source, the line where there is one, and what was expected.
 #pragma once
 
+#include <filesystem>
 #include <stdexcept>
 #include <string>
 
@@ -19,5 +20,9 @@ class InputError : public std::runtime_error {
   std::string source_;
   int line_;
 };
+
+// The whole content of a text file the user named; InputError "cannot open the
+// <what> file" if it cannot be read.
+std::string read_input_file(const std::filesystem::path& file, const char* what);
 
 }  // namespace afada

@@ -30,11 +30,7 @@ bool parse_number(const std::string& s, T& out) {
 }  // namespace
 
 MovingAiScen MovingAiScen::read(const std::filesystem::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw InputError(file.string(), 0, "cannot open the scenario file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse(text.str(), file.string());
+  return parse(read_input_file(file, "scenario"), file.string());
 }
 
 MovingAiScen MovingAiScen::parse(const std::string& text, const std::string& source_name) {
