@@ -27,24 +27,22 @@ SimTime Cell::next_aligned(SimDuration phase, SimDuration period) const {
 }
 
 void Cell::start() {
-  env_.set_timer(id(), next_aligned(config_.routing_phase, config_.routing_period), TimerKind::RoutingRound,
-                 Direction::North);
-  env_.set_timer(id(), next_aligned(config_.heartbeat_phase, config_.heartbeat_period), TimerKind::Heartbeat,
-                 Direction::North);
+  env_.set_timer(id(), next_aligned(config_.routing_phase, config_.routing_period), TimerKind::RoutingRound);
+  env_.set_timer(id(), next_aligned(config_.heartbeat_phase, config_.heartbeat_period), TimerKind::Heartbeat);
   // A freshly (re)started cell greets its neighbours at once (physical detection
   // told it they are there; the greeting lets them hear it).
   heartbeat_round();
 }
 
-void Cell::on_timer(TimerKind kind, Direction port) {
+void Cell::on_timer(TimerKind kind) {
   switch (kind) {
     case TimerKind::RoutingRound:
       routing_round();
-      env_.set_timer(id(), env_.now() + config_.routing_period, TimerKind::RoutingRound, port);
+      env_.set_timer(id(), env_.now() + config_.routing_period, TimerKind::RoutingRound);
       break;
     case TimerKind::Heartbeat:
       heartbeat_round();
-      env_.set_timer(id(), env_.now() + config_.heartbeat_period, TimerKind::Heartbeat, port);
+      env_.set_timer(id(), env_.now() + config_.heartbeat_period, TimerKind::Heartbeat);
       break;
     case TimerKind::HeartbeatTimeout: timeout_check(); break;
   }
@@ -82,12 +80,12 @@ void Cell::timeout_check() {
   for (Direction d : kDirections) {
     if (c.went_down.contains(d)) latest_[index(d)] = nullptr;
   }
-  if (c.check_at) env_.set_timer(id(), *c.check_at, TimerKind::HeartbeatTimeout, Direction::North);
+  if (c.check_at) env_.set_timer(id(), *c.check_at, TimerKind::HeartbeatTimeout);
 }
 
 void Cell::on_message(Direction from, const CellMessage& message) {
   const ConnectionDetector::Heard h = detector_.heard(from, env_.now());
-  if (h.check_at) env_.set_timer(id(), *h.check_at, TimerKind::HeartbeatTimeout, Direction::North);
+  if (h.check_at) env_.set_timer(id(), *h.check_at, TimerKind::HeartbeatTimeout);
   if (const auto* r = std::get_if<RoutingMessage>(&message)) {
     if (detector_.is_up(from)) latest_[index(from)] = r->table;
   }
@@ -107,7 +105,7 @@ void Cell::corrupt(Rng& rng) {
   table_.corrupt(rng);
   corrupt_neighbour_copies(rng);
   // The belief "up" must be confirmed by a heartbeat within the timeout, like any.
-  env_.set_timer(id(), detector_.assume_up(env_.now()), TimerKind::HeartbeatTimeout, Direction::North);
+  env_.set_timer(id(), detector_.assume_up(env_.now()), TimerKind::HeartbeatTimeout);
   env_.table_changed(id());
 }
 

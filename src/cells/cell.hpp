@@ -31,7 +31,7 @@ class CellEnvironment {
   virtual SimTime now() const = 0;
   // Sends one message to the neighbours on `ports` (each copy meets its own fate).
   virtual void broadcast(CellId from, DirectionSet ports, const CellMessage& message) = 0;
-  virtual void set_timer(CellId owner, SimTime at, TimerKind kind, Direction port) = 0;
+  virtual void set_timer(CellId owner, SimTime at, TimerKind kind) = 0;
   // Observation hook for monitors (not part of the protocol): dist or next changed.
   virtual void table_changed(CellId cell) = 0;
 };
@@ -58,7 +58,7 @@ class Cell {
 
   // Starts the periodic timers at this cell's next phase-aligned instants.
   void start();
-  void on_timer(TimerKind kind, Direction port);
+  void on_timer(TimerKind kind);
   void on_message(Direction from, const CellMessage& message);
   void on_physical_connect(Direction port);
   void on_physical_disconnect(Direction port);

@@ -181,19 +181,16 @@ void CellNetwork::deliver(std::size_t slot) {
   }
 }
 
-void CellNetwork::set_timer(CellId owner, SimTime at, TimerKind kind, Direction port) {
-  const std::uint64_t a =
-      owner.value | static_cast<std::uint64_t>(kind) << 32U | static_cast<std::uint64_t>(index(port)) << 40U;
-  queue_.schedule_at(at, *this, a, run_epoch_[owner.value]);
+void CellNetwork::set_timer(CellId owner, SimTime at, TimerKind kind) {
+  queue_.schedule_at(at, *this, owner.value | static_cast<std::uint64_t>(kind) << 32U, run_epoch_[owner.value]);
 }
 
 void CellNetwork::fire_timer(std::uint64_t a, std::uint64_t run) {
   const auto owner = static_cast<std::uint32_t>(a & 0xFFFFFFFFU);
   const auto kind = static_cast<TimerKind>((a >> 32U) & 0xFFU);
-  const auto port = static_cast<Direction>((a >> 40U) & 0xFFU);
   // A timer of an earlier life of the cell (before a crash or removal) is void.
   if (run_epoch_[owner] != run || !cells_[owner] || crashed_[owner]) return;
-  cells_[owner]->on_timer(kind, port);
+  cells_[owner]->on_timer(kind);
 }
 
 void CellNetwork::on_event(std::uint64_t a, std::uint64_t b) {

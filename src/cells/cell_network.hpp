@@ -63,7 +63,7 @@ class CellNetwork final : public CellEnvironment, private EventHandler {
   // CellEnvironment
   SimTime now() const override { return queue_.now(); }
   void broadcast(CellId from, DirectionSet ports, const CellMessage& message) override;
-  void set_timer(CellId owner, SimTime at, TimerKind kind, Direction port) override;
+  void set_timer(CellId owner, SimTime at, TimerKind kind) override;
   void table_changed(CellId cell) override;
 
  private:
