@@ -8,7 +8,7 @@ preset="${1:-release}"
 
 packages=(g++ cmake ninja-build pkg-config
           sumo sumo-tools
-          libboost-graph-dev libfmt-dev nlohmann-json3-dev libcli11-dev
+          libboost-graph-dev libfmt-dev nlohmann-json3-dev libcli11-dev libyaml-cpp-dev
           libgtest-dev libgmock-dev libbenchmark-dev)
 missing=()
 for p in "${packages[@]}"; do

@@ -14,6 +14,7 @@ add_library(afada_core
   cells/connection_detector.cpp
   cells/cell.cpp
   cells/cell_network.cpp
+  cells/cell_reservation.cpp
   monitors/routing_checker.cpp
   monitors/convergence_tracker.cpp
   monitors/safety_monitor.cpp
@@ -22,13 +23,18 @@ add_library(afada_core
   worlds/grid_world.cpp
   worlds/failure_process.cpp
   vehicles/self_nav_vehicle.cpp
+  vehicles/guided_vehicle.cpp
   experiments/scripted_event.cpp
   experiments/routing_run.cpp
   experiments/routing_report.cpp
+  experiments/scenario.cpp
+  experiments/traffic_run.cpp
+  experiments/traffic_report.cpp
 )
 target_include_directories(afada_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(afada_core
   PUBLIC Boost::graph fmt::fmt nlohmann_json::nlohmann_json
+  PRIVATE yaml-cpp
   PRIVATE afada_options)
 
 # afada_sumo: the SUMO adapter, the only code that links libsumo.
@@ -37,6 +43,6 @@ if(AFADA_WITH_SUMO)
   target_link_libraries(afada_sumo PUBLIC afada_core SUMO::libsumocpp PRIVATE afada_options)
 endif()
 
-add_executable(afada app/main.cpp app/routing_command.cpp)
+add_executable(afada app/main.cpp app/routing_command.cpp app/run_command.cpp)
 target_link_libraries(afada PRIVATE afada_core CLI11::CLI11 afada_options)
 target_compile_definitions(afada PRIVATE AFADA_VERSION="${PROJECT_VERSION}")

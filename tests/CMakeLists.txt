@@ -27,6 +27,7 @@ afada_test(test_failure_process)
 afada_test(test_self_nav_vehicle)
 afada_test(test_safety_monitor)
 afada_test(test_deadlock_monitor)
+afada_test(test_traffic_run)
 
 if(AFADA_WITH_SUMO)
   afada_test(test_sumo_session)

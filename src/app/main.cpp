@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "app/routing_command.hpp"
+#include "app/run_command.hpp"
 #include "core/input_error.hpp"
 
 int main(int argc, char** argv) {
@@ -13,6 +14,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   int exit_code = 0;
   afada::add_routing_command(app, exit_code);
+  afada::add_run_command(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

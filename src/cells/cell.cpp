@@ -7,10 +7,29 @@ constexpr std::size_t kHeaderBytes = 8;
 constexpr std::size_t kEntryBytes = 6;
 }  // namespace
 
+MessageKind message_kind(const CellMessage& m) {
+  switch (m.index()) {
+    case 0: return MessageKind::Heartbeat;
+    case 1: return MessageKind::RoutingTable;
+    case 2: return MessageKind::ReserveRequest;
+    case 3: return MessageKind::ReserveReply;
+    default: return MessageKind::Release;
+  }
+}
+
 std::size_t wire_bytes(const CellMessage& m) {
   if (const auto* r = std::get_if<RoutingMessage>(&m)) return kHeaderBytes + kEntryBytes * r->table->present;
-  return kHeaderBytes;
+  switch (message_kind(m)) {
+    case MessageKind::ReserveRequest:
+      return kHeaderBytes + 4 + 4 + 4 + 1 + 1 + 4;  // vehicle, seq, goal, depth, horizon, budget
+    case MessageKind::ReserveReply: return kHeaderBytes + 4 + 4 + 1 + 4 + 1;  // ..., blocker, parked
+    case MessageKind::Release: return kHeaderBytes + 4;
+    default: return kHeaderBytes;
+  }
 }
+
+std::size_t wire_bytes(const VehicleAsk& m) { return kHeaderBytes + 4 + 4 + 4 * m.goals.size() + 4 + 1; }
+std::size_t wire_bytes(const Instruction& /*m*/) { return kHeaderBytes + 1 + 4 + 1 + 4 + 1 + 4 + 1; }
 
 Cell::Cell(const CellConfig& config, CellEnvironment& env, TableWorkspace& workspace)
     : config_(config),
@@ -45,6 +64,10 @@ void Cell::on_timer(TimerKind kind) {
       env_.set_timer(id(), env_.now() + config_.heartbeat_period, TimerKind::Heartbeat);
       break;
     case TimerKind::HeartbeatTimeout: timeout_check(); break;
+    case TimerKind::Reservation:
+      armed_at_ = SimTime::max();
+      reservation_check();
+      break;
   }
 }
 
@@ -88,6 +111,12 @@ void Cell::on_message(Direction from, const CellMessage& message) {
   if (h.check_at) env_.set_timer(id(), *h.check_at, TimerKind::HeartbeatTimeout);
   if (const auto* r = std::get_if<RoutingMessage>(&message)) {
     if (detector_.is_up(from)) latest_[index(from)] = r->table;
+  } else if (const auto* q = std::get_if<ReserveRequest>(&message)) {
+    on_reserve_request(from, *q);
+  } else if (const auto* a = std::get_if<ReserveReply>(&message)) {
+    on_reserve_reply(from, *a);
+  } else if (const auto* l = std::get_if<ReleaseMessage>(&message)) {
+    on_release(*l);
   }
 }
 
@@ -121,6 +150,7 @@ void Cell::recover(RecoveryState what, Rng& rng) {
   // The detector reboots in every mode: ports are down until heard (a garbage
   // belief in live ports would need a timeout check of its own).
   detector_.restart();
+  reset_reservations();
   switch (what) {
     case RecoveryState::Keep:  // its own dist and next survive; the neighbours' are stale
       latest_ = {};

@@ -4,10 +4,13 @@
 #pragma once
 
 #include <array>
+#include <optional>
 #include <variant>
 
 #include "cells/connection_detector.hpp"
+#include "cells/reservation.hpp"
 #include "cells/routing_table.hpp"
+#include "core/channel.hpp"
 #include "core/sim_time.hpp"
 
 namespace afada {
@@ -16,13 +19,17 @@ struct HeartbeatMessage {};
 struct RoutingMessage {
   SnapshotPtr table;  // dist_j at the time of the broadcast
 };
-using CellMessage = std::variant<HeartbeatMessage, RoutingMessage>;
+using CellMessage = std::variant<HeartbeatMessage, RoutingMessage, ReserveRequest, ReserveReply, ReleaseMessage>;
+MessageKind message_kind(const CellMessage& m);
 
 // Wire size of a message, for byte counts: an 8-byte header (kind, sender id,
-// length), then 6 bytes per routing entry (4-byte id, 2-byte distance).
+// length), then 6 bytes per routing entry (4-byte id, 2-byte distance), or the
+// reservation fields at their natural widths.
 std::size_t wire_bytes(const CellMessage& m);
+std::size_t wire_bytes(const VehicleAsk& m);
+std::size_t wire_bytes(const Instruction& m);
 
-enum class TimerKind : std::uint8_t { RoutingRound, Heartbeat, HeartbeatTimeout };
+enum class TimerKind : std::uint8_t { RoutingRound, Heartbeat, HeartbeatTimeout, Reservation };
 
 // What a cell may do to the world outside it; implemented by the physical floor.
 class CellEnvironment {
@@ -34,6 +41,13 @@ class CellEnvironment {
   virtual void set_timer(CellId owner, SimTime at, TimerKind kind) = 0;
   // Observation hook for monitors (not part of the protocol): dist or next changed.
   virtual void table_changed(CellId cell) = 0;
+
+  // The reservation protocol's view of the world.
+  virtual void send_to_vehicle(CellId from, VehicleId to, const Instruction& instruction) = 0;
+  // The floor sensor: whether any vehicle body is on the cell now.
+  virtual bool floor_covered(CellId cell) const = 0;
+  virtual Rng& protocol_rng() = 0;
+  virtual ReservationCounters& reservation_counters() = 0;
 };
 
 struct CellConfig {
@@ -48,6 +62,7 @@ struct CellConfig {
   SimDuration heartbeat_period{3'000'000};
   SimDuration heartbeat_phase{0};
   SimDuration heartbeat_timeout{10'000'000};
+  ReservationParams reservation;
 };
 
 enum class RecoveryState { Keep, Empty, Corrupt };
@@ -62,6 +77,10 @@ class Cell {
   void on_message(Direction from, const CellMessage& message);
   void on_physical_connect(Direction port);
   void on_physical_disconnect(Direction port);
+  // The vehicle link: a message from the vehicle on this cell (or waiting to enter).
+  void on_vehicle(const VehicleAsk& ask);
+  // The floor sensor changed (a vehicle body came onto the floor or left it).
+  void on_floor_changed();
 
   // Memory corruption: garbage tables, garbage copies of the neighbours' tables, and
   // a detector that believes every plugged-in neighbour is up.
@@ -73,8 +92,52 @@ class Cell {
   CellId id() const { return config_.id; }
   const RoutingTable& routing() const { return table_; }
   const ConnectionDetector& connections() const { return detector_; }
+  // The vehicle this cell is promised to or holds, if any (for tests and pictures).
+  std::optional<VehicleId> reserved_for() const {
+    return hold_ ? std::optional<VehicleId>(hold_->vehicle) : std::nullopt;
+  }
 
  private:
+  // Reservation state (cell_reservation.cpp). A cell acts for one vehicle at a
+  // time: the one it is promised to or that stands on it.
+  struct Hold {
+    VehicleId vehicle;
+    std::uint32_t seq = 0;  // the request that reserved the cell (0: found on the floor)
+    std::uint8_t depth = 0;
+    SimTime lease_until{0};
+    std::optional<Direction> from;  // the cell that asked on the vehicle's behalf
+    bool arrived = false;           // the vehicle has spoken from this floor
+    bool leaving = false;           // it said it leaves the system from here
+  };
+  struct Ahead {  // the request this cell sent on for its vehicle
+    std::uint32_t seq = 0;
+    Direction port = Direction::North;
+    std::uint8_t depth = 1;  // of the cell asked
+    bool pending = true;
+    std::uint8_t granted = 0;  // cells held from the one asked on
+    SimTime reply_by{0};
+    bool for_occupant = true;  // false: forwarded for a chain through this cell
+    bool detour = false;       // not next_i[g]: the random choice after a refusal
+  };
+  void on_reserve_request(Direction from, const ReserveRequest& r);
+  void on_reserve_reply(Direction from, const ReserveReply& r);
+  void on_release(const ReleaseMessage& r);
+  void admit(const VehicleAsk& ask);
+  void enquire(const VehicleAsk& ask);
+  void make_way(const VehicleAsk& ask);
+  void resolve_ahead(const ReserveReply& reply);
+  void answer_occupant();
+  // The port to ask, and whether it is a detour (not next_i[g]).
+  std::optional<std::pair<Direction, bool>> choose_port(CellId goal);
+  bool free_for(VehicleId v, std::uint32_t seq) const;
+  void take_hold(const Hold& h);
+  void free_hold();
+  void reservation_check();
+  void arm(SimTime at);
+  void reset_reservations();
+  void instruct(const Instruction& i) { env_.send_to_vehicle(id(), hold_->vehicle, i); }
+  std::uint16_t neighbour_dist(Direction port, CellId goal) const;
+
   void routing_round();
   void heartbeat_round();
   void timeout_check();
@@ -88,6 +151,16 @@ class Cell {
   RoutingTable table_;
   ConnectionDetector detector_;
   PortInputs latest_{};  // the latest table received on each port
+
+  std::optional<Hold> hold_;
+  std::optional<Ahead> ahead_;
+  std::uint32_t occupant_seq_ = 0;       // the newest ask heard from the vehicle on the floor
+  std::uint32_t occupant_refusals_ = 0;  // refusals since its last move
+  bool occupant_yields_ = true;          // the last refusal came from a vehicle it yields to
+  bool occupant_parked_ = false;         // told it is at its goal, and has asked nothing since
+  std::optional<SimTime> clear_since_;   // the floor went clear under an arrived vehicle
+  SimTime quiet_until_{0};               // after a reboot: grant nothing before this
+  SimTime armed_at_ = SimTime::max();    // earliest reservation timer set
 };
 
 }  // namespace afada

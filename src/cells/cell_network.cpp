@@ -17,11 +17,15 @@ CellNetwork::CellNetwork(const GridMap& map, const CellNetworkParams& params, Ev
       max_diameter_(params.max_diameter != 0 ? params.max_diameter : default_max_diameter(Topology(map).diameter())),
       queue_(queue),
       channel_(queue, params.channel, params.seed),
+      reservation_channel_(queue, params.channel, params.seed, 1),
+      vehicle_channel_(queue, params.vehicle_link, params.seed, 2),
       state_rng_(params.seed, StreamPurpose::CorruptState),
       cells_(map.slot_count()),
       crashed_(map.slot_count(), false),
       link_epoch_(map.slot_count(), 0),
-      run_epoch_(map.slot_count(), 0) {
+      run_epoch_(map.slot_count(), 0),
+      covered_(map.slot_count(), 0),
+      protocol_rng_(params.seed, StreamPurpose::Reservation) {
   workspace_.use_grid_order(map.width(), map.height());
 }
 
@@ -38,6 +42,7 @@ CellConfig CellNetwork::config_for(Position p) const {
   c.routing_period = from_seconds(params_.routing_period_s);
   c.heartbeat_period = from_seconds(params_.heartbeat_period_s);
   c.heartbeat_timeout = from_seconds(params_.heartbeat_timeout_s);
+  c.reservation = params_.reservation;
   // Each cell's own clock phase, from the seed: cells are not in lock-step.
   Rng phase(params_.seed, StreamPurpose::TimerPhase, c.id.value);
   c.routing_phase =
@@ -122,8 +127,8 @@ constexpr std::uint64_t kDeliveryTag = 1ULL << 63U;
 // Every copy that arrives at the same instant is delivered by one event (with the
 // default fixed latency: one event per broadcast), in port order.
 void CellNetwork::broadcast(CellId from, DirectionSet ports, const CellMessage& message) {
-  const MessageKind kind =
-      std::holds_alternative<RoutingMessage>(message) ? MessageKind::RoutingTable : MessageKind::Heartbeat;
+  const MessageKind kind = message_kind(message);
+  Channel& channel = this->*channel_of(kind);
   const std::size_t bytes = wire_bytes(message);
   const Position here = map_.position_of(from);
   struct Timed {
@@ -136,7 +141,7 @@ void CellNetwork::broadcast(CellId from, DirectionSet ports, const CellMessage& 
     if (!ports.contains(d)) continue;
     const auto to = neighbour(here, d);
     if (!to) continue;  // nothing plugged in on that side
-    const MessageFate fate = channel_.admit(kind, bytes);
+    const MessageFate fate = channel.admit(kind, bytes);
     for (int c = 0; c < fate.copies; ++c) {
       copies[n++] = {fate.latency[static_cast<std::size_t>(c)],
                      {*to, d, link_epoch_[to->value], run_epoch_[to->value]}};
@@ -177,7 +182,7 @@ void CellNetwork::deliver(std::size_t slot) {
     const bool ok = link_epoch_[d.from.value] == d.link_from && link_epoch_[c.to.value] == c.link_to &&
                     run_epoch_[c.to.value] == c.run_to && !crashed_[c.to.value] && cells_[c.to.value];
     if (ok) cells_[c.to.value]->on_message(opposite(c.port), d.message);
-    channel_.record_arrival(d.kind, ok);
+    (this->*channel_of(d.kind)).record_arrival(d.kind, ok);
   }
 }
 
@@ -200,6 +205,83 @@ void CellNetwork::on_event(std::uint64_t a, std::uint64_t b) {
     fire_timer(a, b);
   }
 }
+
+Channel CellNetwork::*CellNetwork::channel_of(MessageKind k) {
+  switch (k) {
+    case MessageKind::Heartbeat:
+    case MessageKind::RoutingTable: return &CellNetwork::channel_;
+    case MessageKind::VehicleAsk:
+    case MessageKind::Instruction: return &CellNetwork::vehicle_channel_;
+    default: return &CellNetwork::reservation_channel_;
+  }
+}
+
+const MessageCounts& CellNetwork::counts(MessageKind k) const { return (this->*channel_of(k)).counts(k); }
+
+void CellNetwork::attach_world(World& world) {
+  world_ = &world;
+  world.add_observer(*this);
+}
+
+void CellNetwork::attach_vehicle(VehicleId v, VehicleEndpoint& endpoint, std::optional<Position> entry) {
+  if (vehicles_.size() <= v.value) vehicles_.resize(v.value + 1);
+  vehicles_[v.value] = {&endpoint, entry};
+}
+
+void CellNetwork::set_entry(VehicleId v, Position entry) { vehicles_.at(v.value).entry = entry; }
+
+// The vehicle link reaches the cell the vehicle stands on; a vehicle outside
+// reaches its entry cell; a moving vehicle reaches none.
+void CellNetwork::send_from_vehicle(VehicleId v, const VehicleAsk& ask) {
+  std::optional<Position> at;
+  if (const auto pose = world_ ? world_->pose(v) : std::nullopt) {
+    if (!pose->moving()) at = pose->at;
+  } else if (v.value < vehicles_.size()) {
+    at = vehicles_[v.value].entry;
+  }
+  const MessageFate fate = vehicle_channel_.admit(MessageKind::VehicleAsk, wire_bytes(ask));
+  for (int c = 0; c < fate.copies; ++c) {
+    if (!at || !map_.inside(*at)) {
+      vehicle_channel_.record_arrival(MessageKind::VehicleAsk, false);
+      continue;
+    }
+    const CellId to = map_.id_of(*at);
+    const std::uint32_t run = run_epoch_[to.value];
+    queue_.schedule_at(queue_.now() + fate.latency[static_cast<std::size_t>(c)], [this, to, run, ask] {
+      const bool ok = run_epoch_[to.value] == run && is_live(to);
+      vehicle_channel_.record_arrival(MessageKind::VehicleAsk, ok);
+      if (ok) cells_[to.value]->on_vehicle(ask);
+    });
+  }
+}
+
+void CellNetwork::send_to_vehicle(CellId from, VehicleId to, const Instruction& instruction) {
+  const MessageFate fate = vehicle_channel_.admit(MessageKind::Instruction, wire_bytes(instruction));
+  const Position here = map_.position_of(from);
+  for (int c = 0; c < fate.copies; ++c) {
+    queue_.schedule_at(queue_.now() + fate.latency[static_cast<std::size_t>(c)], [this, here, to, instruction] {
+      bool ok = false;
+      if (to.value < vehicles_.size() && vehicles_[to.value].endpoint != nullptr) {
+        const auto pose = world_ ? world_->pose(to) : std::nullopt;
+        ok = pose ? !pose->moving() && pose->at == here : vehicles_[to.value].entry == here;
+      }
+      vehicle_channel_.record_arrival(MessageKind::Instruction, ok);
+      if (ok) vehicles_[to.value].endpoint->on_instruction(instruction);
+    });
+  }
+}
+
+void CellNetwork::floor_change(Position p, int delta) {
+  if (!map_.inside(p)) return;
+  const CellId id = map_.id_of(p);
+  covered_[id.value] += delta;
+  if (is_live(id)) cells_[id.value]->on_floor_changed();
+}
+
+void CellNetwork::on_enter(VehicleId /*v*/, Position at) { floor_change(at, +1); }
+void CellNetwork::on_depart(VehicleId /*v*/, Position /*from*/, Position to) { floor_change(to, +1); }
+void CellNetwork::on_arrive(VehicleId /*v*/, Position from, Position /*at*/) { floor_change(from, -1); }
+void CellNetwork::on_leave(VehicleId /*v*/, Position at) { floor_change(at, -1); }
 
 void CellNetwork::table_changed(CellId cell) {
   ++table_changes_;

@@ -11,15 +11,27 @@
 #include "core/channel.hpp"
 #include "core/event_queue.hpp"
 #include "core/grid_map.hpp"
+#include "worlds/world.hpp"
 
 namespace afada {
+
+// A vehicle's end of the vehicle link: what the cell under it tells it.
+class VehicleEndpoint {
+ public:
+  virtual void on_instruction(const Instruction& instruction) = 0;
+
+ protected:
+  ~VehicleEndpoint() = default;
+};
 
 struct CellNetworkParams {
   double routing_period_s = 2.0;      // Algorithm 1 period (the prototype's 2 s)
   double heartbeat_period_s = 3.0;    // the prototype's 3 s
   double heartbeat_timeout_s = 10.0;  // the prototype's 10 s
   std::uint16_t max_diameter = 0;     // D; 0 = default_max_diameter(map)
-  ChannelParams channel;
+  ChannelParams channel;              // cell to cell (routing, heartbeats, reservations)
+  ChannelParams vehicle_link;         // vehicle to the cell under it and back
+  ReservationParams reservation;
   bool corrupt_start = false;                    // boot every cell with garbage state
   RecoveryState recovery = RecoveryState::Keep;  // what a crashed cell keeps
   std::uint64_t seed = 1;
@@ -30,7 +42,10 @@ struct CellNetworkParams {
 // entries still die out in O(diameter) rounds. At least 4, at most kMaxDiameterLimit (8190).
 std::uint16_t default_max_diameter(int map_diameter);
 
-class CellNetwork final : public CellEnvironment, private EventHandler {
+// Besides the cells and their links, the floor senses vehicle bodies (from the
+// world's events) and carries the vehicle link: a vehicle talks to the cell it
+// stands on, or to the entry cell it waits at outside.
+class CellNetwork final : public CellEnvironment, public WorldObserver, private EventHandler {
  public:
   CellNetwork(const GridMap& map, const CellNetworkParams& params, EventQueue& queue);
   CellNetwork(const CellNetwork&) = delete;
@@ -57,6 +72,19 @@ class CellNetwork final : public CellEnvironment, private EventHandler {
   const Channel& channel() const { return channel_; }
   std::uint64_t table_changes() const { return table_changes_; }
 
+  // The vehicle side: the world whose vehicles the floor senses (this network adds
+  // itself as its observer), and each vehicle's end of the link.
+  void attach_world(World& world);
+  void attach_vehicle(VehicleId v, VehicleEndpoint& endpoint, std::optional<Position> entry = std::nullopt);
+  // Where a vehicle outside the system waits to enter (its asks go to that cell).
+  void set_entry(VehicleId v, Position entry);
+  void send_from_vehicle(VehicleId v, const VehicleAsk& ask);
+  const Channel& vehicle_channel() const { return vehicle_channel_; }
+  const Channel& reservation_channel() const { return reservation_channel_; }
+  // Counts of one message kind, from whichever channel carries it.
+  const MessageCounts& counts(MessageKind k) const;
+  const ReservationCounters& reservation_stats() const { return reservation_counters_; }
+
   // Called after a live cell's dist or next changed (for monitors).
   void set_table_observer(std::function<void(CellId)> observer) { observer_ = std::move(observer); }
 
@@ -65,6 +93,16 @@ class CellNetwork final : public CellEnvironment, private EventHandler {
   void broadcast(CellId from, DirectionSet ports, const CellMessage& message) override;
   void set_timer(CellId owner, SimTime at, TimerKind kind) override;
   void table_changed(CellId cell) override;
+  void send_to_vehicle(CellId from, VehicleId to, const Instruction& instruction) override;
+  bool floor_covered(CellId cell) const override { return covered_[cell.value] > 0; }
+  Rng& protocol_rng() override { return protocol_rng_; }
+  ReservationCounters& reservation_counters() override { return reservation_counters_; }
+
+  // WorldObserver: the floor sensor.
+  void on_enter(VehicleId v, Position at) override;
+  void on_depart(VehicleId v, Position from, Position to) override;
+  void on_arrive(VehicleId v, Position from, Position at) override;
+  void on_leave(VehicleId v, Position at) override;
 
  private:
   // A broadcast's copies that arrive at one instant: delivered by one typed event.
@@ -86,6 +124,12 @@ class CellNetwork final : public CellEnvironment, private EventHandler {
   void deliver(std::size_t slot);
   void fire_timer(std::uint64_t a, std::uint64_t run);
   CellConfig config_for(Position p) const;
+  static Channel CellNetwork::*channel_of(MessageKind k);
+  void floor_change(Position p, int delta);
+  struct VehicleSlot {
+    VehicleEndpoint* endpoint = nullptr;
+    std::optional<Position> entry;
+  };
   void plug_in(Position p);
   std::optional<CellId> neighbour(Position p, Direction d) const;
 
@@ -93,7 +137,9 @@ class CellNetwork final : public CellEnvironment, private EventHandler {
   CellNetworkParams params_;
   std::uint16_t max_diameter_;
   EventQueue& queue_;
-  Channel channel_;
+  Channel channel_;              // routing tables and heartbeats
+  Channel reservation_channel_;  // the same faults, its own draws
+  Channel vehicle_channel_;
   TableWorkspace workspace_;
   Rng state_rng_;                             // garbage for corrupted states
   std::vector<std::unique_ptr<Cell>> cells_;  // indexed by CellId; null = no cell
@@ -104,6 +150,11 @@ class CellNetwork final : public CellEnvironment, private EventHandler {
   std::vector<std::size_t> free_deliveries_;
   std::function<void(CellId)> observer_;
   std::uint64_t table_changes_ = 0;
+  World* world_ = nullptr;
+  std::vector<int> covered_;  // vehicle bodies on each floor slot
+  std::vector<VehicleSlot> vehicles_;
+  Rng protocol_rng_;
+  ReservationCounters reservation_counters_;
 };
 
 }  // namespace afada

@@ -6,12 +6,17 @@ std::string_view message_kind_name(MessageKind k) {
   switch (k) {
     case MessageKind::Heartbeat: return "heartbeat";
     case MessageKind::RoutingTable: return "routing_table";
+    case MessageKind::ReserveRequest: return "reserve_request";
+    case MessageKind::ReserveReply: return "reserve_reply";
+    case MessageKind::Release: return "release";
+    case MessageKind::VehicleAsk: return "vehicle_ask";
+    case MessageKind::Instruction: return "instruction";
   }
   return "unknown";
 }
 
-Channel::Channel(EventQueue& queue, const ChannelParams& params, std::uint64_t seed)
-    : queue_(queue), params_(params), rng_(seed, StreamPurpose::Channel) {}
+Channel::Channel(EventQueue& queue, const ChannelParams& params, std::uint64_t seed, std::uint64_t stream)
+    : queue_(queue), params_(params), rng_(seed, StreamPurpose::Channel, stream) {}
 
 SimDuration Channel::draw_latency() {
   double s = params_.latency_s;

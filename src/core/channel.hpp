@@ -21,8 +21,18 @@ struct ChannelParams {
   double duplication = 0.0;       // probability that a message is delivered twice
 };
 
-enum class MessageKind : std::uint8_t { Heartbeat = 0, RoutingTable = 1 };
-inline constexpr std::size_t kMessageKindCount = 2;
+// Cell to cell: heartbeats and routing tables (the foundation), then the
+// reservation protocol; cell to vehicle and back: the vehicle link.
+enum class MessageKind : std::uint8_t {
+  Heartbeat = 0,
+  RoutingTable = 1,
+  ReserveRequest = 2,
+  ReserveReply = 3,
+  Release = 4,
+  VehicleAsk = 5,
+  Instruction = 6,
+};
+inline constexpr std::size_t kMessageKindCount = 7;
 std::string_view message_kind_name(MessageKind k);
 
 struct MessageCounts {
@@ -46,7 +56,8 @@ class Channel {
   // `deliver` is called at arrival time and returns whether a live receiver took it.
   using Deliver = std::function<bool()>;
 
-  Channel(EventQueue& queue, const ChannelParams& params, std::uint64_t seed);
+  // `stream` tells apart the channels of one run (each draws its own numbers).
+  Channel(EventQueue& queue, const ChannelParams& params, std::uint64_t seed, std::uint64_t stream = 0);
 
   // Sends one message through the queue.
   void send(MessageKind kind, std::size_t wire_bytes, Deliver deliver);

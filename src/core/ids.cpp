@@ -5,6 +5,7 @@
 namespace afada {
 
 std::string to_string(Position p) { return fmt::format("({},{})", p.x, p.y); }
+std::string to_string(VehicleId v) { return fmt::format("v{}", v.value); }
 
 char direction_letter(Direction d) {
   static constexpr std::array<char, 4> kLetters{'N', 'E', 'S', 'W'};

@@ -67,4 +67,11 @@ struct CellId {
   friend auto operator<=>(const CellId&, const CellId&) = default;
 };
 
+// A vehicle (robot, car) of a run, dense from 0.
+struct VehicleId {
+  std::uint32_t value = 0;
+  friend auto operator<=>(const VehicleId&, const VehicleId&) = default;
+};
+std::string to_string(VehicleId v);  // "v3"
+
 }  // namespace afada

@@ -16,6 +16,9 @@ enum class StreamPurpose : std::uint64_t {
   RandomMap = 4,
   MoveJitter = 5,
   CellFailures = 6,
+  Reservation = 7,  // the cells' random choice of a neighbour after a refusal
+  Vehicle = 8,      // a vehicle's random waits, one stream per vehicle
+  Scenario = 9,     // scenario generation (e.g. vehicles drawn from a .scen file)
   Test = 99,
 };
 

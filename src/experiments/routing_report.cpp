@@ -4,8 +4,6 @@
 
 namespace afada {
 
-namespace {
-
 nlohmann::ordered_json counts_json(const MessageCounts& c) {
   return {{"sent", c.sent},
           {"delivered", c.delivered},
@@ -23,8 +21,6 @@ std::string recovery_name(RecoveryState r) {
   }
   return "?";
 }
-
-}  // namespace
 
 nlohmann::ordered_json routing_report(const RoutingRun& run, const RoutingReportInfo& info) {
   using nlohmann::ordered_json;
@@ -77,8 +73,7 @@ nlohmann::ordered_json routing_report(const RoutingRun& run, const RoutingReport
   }
   j["events"] = events;
   ordered_json msgs;
-  for (std::size_t k = 0; k < kMessageKindCount; ++k) {
-    const auto kind = static_cast<MessageKind>(k);
+  for (MessageKind kind : {MessageKind::Heartbeat, MessageKind::RoutingTable}) {  // the kinds of a routing run
     msgs[std::string(message_kind_name(kind))] = counts_json(net.channel().counts(kind));
   }
   msgs["total"] = counts_json(net.channel().total());

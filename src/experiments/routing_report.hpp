@@ -15,6 +15,11 @@ struct RoutingReportInfo {
   double wall_seconds = 0.0;  // kept apart under "wall_clock"
 };
 
+// Shared by the reports: a channel's counts of one message kind, and a recovery
+// mode's name ("keep", "empty", "corrupt").
+nlohmann::ordered_json counts_json(const MessageCounts& c);
+std::string recovery_name(RecoveryState r);
+
 nlohmann::ordered_json routing_report(const RoutingRun& run, const RoutingReportInfo& info);
 
 // Header cell_x,cell_y,dest_x,dest_y,dist,next_x,next_y; one row per entry of every

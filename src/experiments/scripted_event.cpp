@@ -29,7 +29,7 @@ ScriptedEvent parse_scripted_event(ScriptedEvent::Kind kind, const std::string& 
   const auto comma = text.find(',');
   const auto at = text.find('@');
   if (comma == std::string::npos || at == std::string::npos || at < comma) fail();
-  ScriptedEvent e{kind, {}, 0.0};
+  ScriptedEvent e{kind, {}, 0.0, 0};
   const char* b = text.data();
   auto [p1, e1] = std::from_chars(b, b + comma, e.cell.x);
   auto [p2, e2] = std::from_chars(b + comma + 1, b + at, e.cell.y);
@@ -51,16 +51,17 @@ std::vector<ScriptedEvent> validate_events(const GridMap& map, std::vector<Scrip
     if (map.has_cell(map.position_of(CellId{v}))) state[v] = State::Working;
   }
   for (const ScriptedEvent& e : events) {
-    const std::string what = fmt::format("--{} {},{}@{}", kind_name(e.kind), e.cell.x, e.cell.y, e.t_s);
+    const std::string what =
+        fmt::format("{}{} {},{}@{}", e.line == 0 ? "--" : "", kind_name(e.kind), e.cell.x, e.cell.y, e.t_s);
     if (!map.inside(e.cell)) {
       throw InputError(
-          source, 0,
+          source, e.line,
           fmt::format("{}: {} is outside the {}x{} map", what, to_string(e.cell), map.width(), map.height()));
     }
     State& s = state[map.id_of(e.cell).value];
     auto require = [&](bool ok, const char* expected) {
       if (!ok)
-        throw InputError(source, 0,
+        throw InputError(source, e.line,
                          fmt::format("{}: expected {} at {} at that time", what, expected, to_string(e.cell)));
     };
     switch (e.kind) {

@@ -15,6 +15,7 @@ struct ScriptedEvent {
   Kind kind = Kind::Add;
   Position cell;
   double t_s = 0.0;
+  int line = 0;  // where a scenario file gave it (0: the command line)
 };
 
 std::string_view kind_name(ScriptedEvent::Kind k);  // "add", "remove", ...

@@ -41,6 +41,7 @@ class SelfNavVehicle final : public WorldObserver {
   void on_arrive(VehicleId v, Position from, Position at) override;
 
   bool done() const { return next_destination_ >= destinations_.size(); }
+  std::size_t destinations_left() const { return destinations_.size() - next_destination_; }
   std::uint64_t steps() const { return steps_; }
   std::optional<double> done_at_s() const { return done_at_s_; }
   // Shortest-path computations, the first one of each trip included.

@@ -1,7 +1,5 @@
 #include "worlds/world.hpp"
 
-#include <fmt/format.h>
-
 #include <algorithm>
 #include <stdexcept>
 
@@ -31,7 +29,5 @@ void World::notify(const Event& e) {
   queued_.clear();
   notifying_ = false;
 }
-
-std::string to_string(VehicleId v) { return fmt::format("v{}", v.value); }
 
 }  // namespace afada

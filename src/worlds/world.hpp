@@ -17,11 +17,6 @@
 
 namespace afada {
 
-struct VehicleId {
-  std::uint32_t value = 0;
-  friend auto operator<=>(const VehicleId&, const VehicleId&) = default;
-};
-
 // Where a vehicle physically is: on a cell, or between two while moving.
 struct VehiclePose {
   Position at;                 // the cell it stands on, or is leaving
@@ -87,7 +82,5 @@ class World {
   std::vector<Event> queued_;
   bool notifying_ = false;
 };
-
-std::string to_string(VehicleId v);  // "v3"
 
 }  // namespace afada

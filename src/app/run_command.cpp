@@ -1,0 +1,80 @@
+#include "app/run_command.hpp"
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
+#include "core/input_error.hpp"
+#include "core/output_files.hpp"
+#include "experiments/traffic_report.hpp"
+
+namespace afada {
+
+namespace {
+
+struct RunOptions {
+  std::string scenario_file;
+  std::string out_dir;
+  std::optional<std::uint64_t> seed;
+  std::string backend;
+  bool quiet = false;
+};
+
+int run_scenario(const RunOptions& o) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  Scenario scenario = read_scenario(o.scenario_file);
+  if (o.seed) scenario.seed = *o.seed;
+  if (!o.backend.empty()) scenario.backend = o.backend;
+  finalize_scenario(scenario);
+
+  const std::filesystem::path dir(o.out_dir);
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw InputError("--out", 0, fmt::format("cannot create the folder {}: {}", o.out_dir, ec.message()));
+  OutputFiles out;
+  out.reserve(dir / "metrics.json", "--out");
+  out.reserve(dir / "moves.csv", "--out");
+
+  TrafficRun run(std::move(scenario));
+  const bool show_progress = !o.quiet && isatty(STDERR_FILENO) != 0;
+  run.run([&](double now, double limit) {
+    if (show_progress) std::fprintf(stderr, "\r  simulated %.0f s of at most %.0f s ", now, limit);
+  });
+  if (show_progress) std::fprintf(stderr, "\r%60s\r", "");
+
+  TrafficReportInfo info;
+  info.scenario_file = o.scenario_file;
+  info.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  out.add(dir / "metrics.json", traffic_metrics(run, info).dump(2) + "\n");
+  out.add(dir / "moves.csv", moves_csv(run));
+  out.commit();
+  if (!o.quiet) {
+    std::cout << traffic_summary(run, info);
+    std::cout << fmt::format("  wrote {} and {}\n", (dir / "metrics.json").string(), (dir / "moves.csv").string());
+  }
+  return 0;
+}
+
+}  // namespace
+
+void add_run_command(CLI::App& app, int& exit_code) {
+  auto o = std::make_shared<RunOptions>();
+  CLI::App* cmd =
+      app.add_subcommand("run", "Run a traffic scenario: cells guide map-less vehicles with the reservation protocol");
+  cmd->add_option("SCENARIO", o->scenario_file, "YAML scenario file (docs/scenario-format.md)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--out", o->out_dir, "folder for metrics.json and moves.csv (created if missing)")->required();
+  cmd->add_option_function<std::uint64_t>(
+      "--seed", [o](std::uint64_t s) { o->seed = s; }, "master seed; overrides the scenario's");
+  cmd->add_option("--backend", o->backend, "world backend; overrides the scenario's")->check(CLI::IsMember({"grid"}));
+  cmd->add_flag("-q,--quiet", o->quiet, "print nothing but errors");
+  cmd->callback([o, &exit_code] { exit_code = run_scenario(*o); });
+}
+
+}  // namespace afada

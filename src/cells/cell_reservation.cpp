@@ -1,0 +1,399 @@
+// The reservation protocol of a cell (cells/reservation.hpp has the design and the
+// rules its safety rests on).
+#include <algorithm>
+
+#include "cells/cell.hpp"
+
+namespace afada {
+
+SimDuration ReservationTiming::use_deadline(int depth) const {
+  return from_seconds(use_window_s + (depth - 1) * (move_time_max_s + hop_s));
+}
+
+SimDuration ReservationTiming::lease(int depth) const {
+  return use_deadline(depth) + from_seconds(move_time_max_s + margin_s);
+}
+
+std::uint16_t Cell::neighbour_dist(Direction port, CellId goal) const {
+  const SnapshotPtr& t = latest_[index(port)];
+  if (!t) return kNoRoute;
+  return word_dist(t->words[workspace_.slot_of(goal.value)]);
+}
+
+bool Cell::free_for(VehicleId v, std::uint32_t seq) const {
+  if (config_.reservation.grant_always) return true;
+  if (env_.floor_covered(id())) return false;
+  if (!hold_) return true;
+  // The same vehicle's newer request replaces a promise it has given up on.
+  return hold_->vehicle == v && !hold_->arrived && seq > hold_->seq;
+}
+
+void Cell::take_hold(const Hold& h) {
+  if (hold_) ++env_.reservation_counters().superseded;
+  hold_ = h;
+  ahead_.reset();
+  occupant_seq_ = 0;
+  occupant_refusals_ = 0;
+  occupant_yields_ = true;
+  occupant_parked_ = false;
+  clear_since_.reset();
+}
+
+void Cell::free_hold() {
+  hold_.reset();
+  ahead_.reset();
+  occupant_seq_ = 0;
+  occupant_refusals_ = 0;
+  occupant_yields_ = true;
+  occupant_parked_ = false;
+  clear_since_.reset();
+}
+
+void Cell::reset_reservations() {
+  free_hold();
+  armed_at_ = SimTime::max();
+  // Rule 4: every promise made before the crash lapses before a new one is made.
+  quiet_until_ = env_.now() + config_.reservation.timing.lease(config_.reservation.horizon);
+}
+
+void Cell::arm(SimTime at) {
+  if (at >= armed_at_) return;
+  armed_at_ = at;
+  env_.set_timer(id(), at, TimerKind::Reservation);
+}
+
+void Cell::on_vehicle(const VehicleAsk& ask) {
+  if (ask.leaving) {
+    if (hold_ && hold_->vehicle == ask.vehicle) {
+      hold_->leaving = true;
+      if (!env_.floor_covered(id())) free_hold();
+    }
+    return;
+  }
+  if (ask.outside) {
+    admit(ask);
+    return;
+  }
+  if (!env_.floor_covered(id())) return;  // nobody stands here: a stray copy
+  if (!hold_ || hold_->vehicle != ask.vehicle) {
+    // A vehicle the cell promised to no one (after a reboot, or placed at the start).
+    if (hold_ && !config_.reservation.grant_always) ++env_.reservation_counters().anomalies;
+    take_hold(Hold{ask.vehicle, 0, 0, SimTime{0}, std::nullopt, true, false});
+  }
+  if (!hold_->arrived) {
+    hold_->arrived = true;  // step 7: the vehicle is here, its last cell is free
+    if (hold_->from) env_.broadcast(id(), DirectionSet::only(*hold_->from), ReleaseMessage{ask.vehicle});
+  }
+  if (ask.notice_only) return;
+  if (ask.seq < occupant_seq_) return;  // an old ask, overtaken
+  if (ask.seq == occupant_seq_) {       // a duplicate: the same answer again, no new enquiry
+    if (ahead_ && ahead_->for_occupant && ahead_->seq == ask.seq && !ahead_->pending) answer_occupant();
+    return;
+  }
+  occupant_seq_ = ask.seq;
+  occupant_parked_ = false;
+  if (ask.make_way) {
+    make_way(ask);
+    return;
+  }
+  for (CellId g : ask.goals) {
+    if (g == id()) {
+      ahead_.reset();
+      Instruction i;
+      i.kind = Instruction::Kind::AtGoal;
+      i.seq = ask.seq;
+      i.goal = g;
+      occupant_parked_ = ask.goals.size() == 1;  // its last destination, as far as this cell knows
+      instruct(i);
+      return;
+    }
+  }
+  // Multi-step: the cell ahead is already held for the request the vehicle came by.
+  if (ask.chain != 0 && ask.chain == hold_->seq && ahead_ && !ahead_->for_occupant && ahead_->seq == ask.chain &&
+      !ahead_->pending && ahead_->granted > 0) {
+    Instruction i;
+    i.kind = Instruction::Kind::Move;
+    i.seq = ask.seq;
+    i.port = ahead_->port;
+    i.chain = ask.chain;
+    i.depth = ahead_->depth;
+    instruct(i);
+    return;
+  }
+  enquire(ask);
+}
+
+// Steps 2-3: ask a neighbour to reserve itself (and cells after it) for the vehicle.
+void Cell::enquire(const VehicleAsk& ask) {
+  ahead_.reset();  // an older enquiry's promises lapse, or the new request replaces them
+  std::optional<CellId> goal;
+  std::uint16_t best = config_.max_diameter;
+  for (CellId g : ask.goals) {
+    const std::uint16_t d = table_.dist(g);
+    if (d < best) {
+      best = d;
+      goal = g;
+    }
+  }
+  const auto choice = goal ? choose_port(*goal) : std::nullopt;
+  if (!choice) {
+    Instruction i;
+    i.kind = Instruction::Kind::Wait;
+    i.seq = ask.seq;
+    i.unreachable = true;
+    instruct(i);
+    return;
+  }
+  const ReservationParams& rp = config_.reservation;
+  ReserveRequest r;
+  r.vehicle = ask.vehicle;
+  r.seq = ask.seq;
+  r.goal = *goal;
+  r.depth = 1;
+  r.horizon = static_cast<std::uint8_t>(std::clamp(rp.horizon, 1, 255));
+  r.budget = from_seconds(rp.reply_timeout_s);
+  ahead_ = Ahead{ask.seq, choice->first, 1, true, 0, env_.now() + r.budget, true, choice->second};
+  ++env_.reservation_counters().requests;
+  env_.broadcast(id(), DirectionSet::only(choice->first), r);
+  arm(ahead_->reply_by);
+}
+
+// next_i[g]; after a refusal, with probability random_choice, a random other
+// neighbour that is up, may be driven to and has a route to g itself, preferring
+// any other to the cell the vehicle came from (a side pocket before backing up).
+std::optional<std::pair<Direction, bool>> Cell::choose_port(CellId goal) {
+  const std::uint8_t next = table_.next(goal);
+  if (next >= kPortCount) return std::nullopt;
+  const auto best = static_cast<Direction>(next);
+  if (occupant_refusals_ == 0 || !occupant_yields_ ||
+      !env_.protocol_rng().bernoulli(config_.reservation.random_choice)) {
+    return std::pair{best, false};
+  }
+  std::array<Direction, kPortCount> others{};
+  std::size_t n = 0;
+  bool back = false;
+  for (Direction p : kDirections) {
+    if (p == best || !detector_.is_up(p) || !config_.may_route_via[index(p)] ||
+        neighbour_dist(p, goal) >= config_.max_diameter) {
+      continue;
+    }
+    if (hold_->from == p) {
+      back = true;
+    } else {
+      others[n++] = p;
+    }
+  }
+  if (n == 0 && back) others[n++] = *hold_->from;
+  if (n == 0) return std::pair{best, false};
+  return std::pair{others[env_.protocol_rng().below(n)], true};
+}
+
+// A parked vehicle steps aside onto a random neighbour that is not the side the
+// request came from, then comes back (its goal is this cell).
+void Cell::make_way(const VehicleAsk& ask) {
+  ahead_.reset();
+  std::array<Direction, kPortCount> options{};
+  std::size_t n = 0;
+  for (Direction p : kDirections) {
+    if (p != *ask.make_way && detector_.is_up(p) && config_.may_route_via[index(p)] && latest_[index(p)] &&
+        neighbour_dist(p, id()) < config_.max_diameter) {
+      options[n++] = p;
+    }
+  }
+  if (n == 0) {
+    Instruction i;
+    i.kind = Instruction::Kind::Wait;
+    i.seq = ask.seq;
+    instruct(i);
+    return;
+  }
+  const Direction port = options[env_.protocol_rng().below(n)];
+  const ReservationParams& rp = config_.reservation;
+  ReserveRequest r;
+  r.vehicle = ask.vehicle;
+  r.seq = ask.seq;
+  r.goal = id();
+  r.depth = 1;
+  r.horizon = 1;
+  r.budget = from_seconds(rp.reply_timeout_s);
+  ahead_ = Ahead{ask.seq, port, 1, true, 0, env_.now() + r.budget, true, true};
+  ++env_.reservation_counters().requests;
+  env_.broadcast(id(), DirectionSet::only(port), r);
+  arm(ahead_->reply_by);
+}
+
+void Cell::answer_occupant() {
+  Instruction i;
+  i.seq = ahead_->seq;
+  if (ahead_->granted > 0) {
+    i.kind = Instruction::Kind::Move;  // step 4/6
+    i.port = ahead_->port;
+    i.chain = ahead_->seq;
+    i.depth = 1;
+    i.detour = ahead_->detour;
+  } else {
+    i.kind = Instruction::Kind::Wait;  // step 5: the vehicle asks again after a while
+    i.blocked = ahead_->port;
+  }
+  instruct(i);
+}
+
+void Cell::resolve_ahead(const ReserveReply& reply) {
+  const std::uint8_t granted = reply.granted;
+  ahead_->pending = false;
+  ahead_->granted = granted;
+  if (ahead_->for_occupant) {
+    if (granted > 0) {
+      occupant_refusals_ = 0;
+    } else {
+      ++occupant_refusals_;
+      // Under priority, a vehicle stands firm against a lower-ranked moving one.
+      occupant_yields_ = config_.reservation.tie_break == ReservationParams::TieBreak::Random || !reply.blocker ||
+                         reply.blocker_parked || reply.blocker->value < hold_->vehicle.value;
+    }
+    answer_occupant();
+  } else {
+    ReserveReply r{hold_->vehicle, hold_->seq, static_cast<std::uint8_t>(std::min(1 + granted, 255)), std::nullopt,
+                   false};
+    env_.broadcast(id(), DirectionSet::only(*hold_->from), r);
+  }
+}
+
+void Cell::on_reserve_request(Direction from, const ReserveRequest& r) {
+  const ReservationParams& rp = config_.reservation;
+  ReservationCounters& counters = env_.reservation_counters();
+  auto reply = [&](std::uint8_t granted) {
+    ReserveReply a{r.vehicle, r.seq, granted, std::nullopt, false};
+    if (granted == 0 && hold_ && hold_->vehicle != r.vehicle) {
+      a.blocker = hold_->vehicle;
+      a.blocker_parked = hold_->arrived && occupant_parked_;
+      if (a.blocker_parked) {  // a parked vehicle is in the way: ask it to step aside (again, if that was lost)
+        Instruction i;
+        i.kind = Instruction::Kind::MakeWay;
+        i.blocked = from;
+        instruct(i);
+      }
+    }
+    env_.broadcast(id(), DirectionSet::only(from), a);
+  };
+  if (hold_ && hold_->vehicle == r.vehicle && hold_->seq == r.seq && !hold_->arrived) {  // a duplicate
+    if (hold_->from != from) {
+      reply(0);  // the request came round a loop of stale routes
+    } else if (!ahead_ || ahead_->seq != r.seq) {
+      reply(1);
+    } else if (!ahead_->pending) {
+      reply(static_cast<std::uint8_t>(std::min(1 + ahead_->granted, 255)));
+    }  // else the answer follows when the cell ahead replies
+    return;
+  }
+  if (env_.now() < quiet_until_ && !rp.grant_always) {
+    ++counters.quiet_refusals;
+    reply(0);
+    return;
+  }
+  if (!free_for(r.vehicle, r.seq)) {
+    ++counters.refusals;
+    reply(0);
+    return;
+  }
+  ++counters.grants;
+  take_hold(Hold{r.vehicle, r.seq, r.depth, env_.now() + rp.timing.lease(r.depth), from, false, false});
+  arm(hold_->lease_until);
+  if (r.depth < r.horizon && r.goal != id()) {
+    const std::uint8_t next = table_.next(r.goal);
+    if (next < kPortCount) {
+      const auto port = static_cast<Direction>(next);
+      if (port != from && detector_.is_up(port)) {
+        ReserveRequest fwd = r;
+        fwd.depth = static_cast<std::uint8_t>(r.depth + 1);
+        fwd.budget = r.budget / 2;  // half to wait for the cell ahead, half for the way back
+        ahead_ = Ahead{r.seq, port, fwd.depth, true, 0, env_.now() + fwd.budget, false};
+        env_.broadcast(id(), DirectionSet::only(port), fwd);
+        arm(ahead_->reply_by);
+        return;
+      }
+    }
+  }
+  reply(1);
+}
+
+void Cell::on_reserve_reply(Direction from, const ReserveReply& r) {
+  if (!ahead_ || !ahead_->pending || ahead_->seq != r.seq || ahead_->port != from || !hold_ ||
+      hold_->vehicle != r.vehicle) {
+    return;  // late, duplicated, or for a request this cell gave up
+  }
+  resolve_ahead(r);
+}
+
+void Cell::on_release(const ReleaseMessage& r) {
+  if (hold_ && hold_->vehicle == r.vehicle && hold_->arrived && !env_.floor_covered(id())) free_hold();
+}
+
+void Cell::admit(const VehicleAsk& ask) {
+  const ReservationParams& rp = config_.reservation;
+  Instruction i;
+  i.seq = ask.seq;
+  if (hold_ && hold_->vehicle == ask.vehicle && hold_->seq == ask.seq && !hold_->arrived) {  // a duplicate
+    i.kind = Instruction::Kind::Enter;
+    i.chain = ask.seq;
+    env_.send_to_vehicle(id(), ask.vehicle, i);
+    return;
+  }
+  if ((env_.now() < quiet_until_ && !rp.grant_always) || !free_for(ask.vehicle, ask.seq)) {
+    ++env_.reservation_counters().refusals;
+    i.kind = Instruction::Kind::Wait;
+    env_.send_to_vehicle(id(), ask.vehicle, i);
+    return;
+  }
+  ++env_.reservation_counters().grants;
+  take_hold(Hold{ask.vehicle, ask.seq, 1, env_.now() + rp.timing.lease(1), std::nullopt, false, false});
+  arm(hold_->lease_until);
+  i.kind = Instruction::Kind::Enter;
+  i.chain = ask.seq;
+  env_.send_to_vehicle(id(), ask.vehicle, i);
+}
+
+void Cell::on_floor_changed() {
+  if (env_.floor_covered(id())) {
+    clear_since_.reset();
+    return;
+  }
+  if (!hold_) return;
+  if (hold_->arrived) {
+    if (hold_->leaving) {
+      free_hold();
+      return;
+    }
+    clear_since_ = env_.now();
+    arm(env_.now() + from_seconds(config_.reservation.release_fallback_s));
+  } else if (env_.now() >= hold_->lease_until) {
+    ++env_.reservation_counters().lease_expiries;
+    free_hold();
+  }
+}
+
+void Cell::reservation_check() {
+  const SimTime now = env_.now();
+  ReservationCounters& counters = env_.reservation_counters();
+  if (ahead_ && ahead_->pending && now >= ahead_->reply_by && hold_) {
+    ++counters.reply_timeouts;
+    resolve_ahead(ReserveReply{hold_->vehicle, ahead_->seq, 0, std::nullopt, false});
+  }
+  const bool covered = env_.floor_covered(id());
+  if (hold_ && !hold_->arrived && now >= hold_->lease_until && !covered) {
+    ++counters.lease_expiries;  // rule 3: the vehicle did not come in time
+    free_hold();
+  }
+  const SimDuration fallback = from_seconds(config_.reservation.release_fallback_s);
+  if (hold_ && hold_->arrived && !covered && clear_since_ && now >= *clear_since_ + fallback) {
+    ++counters.release_fallbacks;  // the release was lost
+    free_hold();
+  }
+  if (!hold_) return;
+  if (ahead_ && ahead_->pending) arm(ahead_->reply_by);
+  // A lease that ran out while a body is on the floor is judged when it leaves.
+  if (!hold_->arrived && hold_->lease_until > now) arm(hold_->lease_until);
+  if (hold_->arrived && clear_since_) arm(*clear_since_ + fallback);
+}
+
+}  // namespace afada

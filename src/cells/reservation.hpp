@@ -1,0 +1,143 @@
+// The reservation protocol of the paper's §III-B, run by every cell for the vehicle
+// on it and for vehicles that want to come in, made robust to lost, duplicated and
+// late messages and to crashes (README, "Reservation protocol").
+//
+// The cell i under a vehicle r asks a neighbour j (next_i[g], or after a refusal a
+// random other one) to reserve itself for r; j grants when nothing is on its floor
+// and it is promised to no one, and with a horizon above 1 forwards the request
+// along its own next_j[g] first (multi-step), so grants come back in reverse order.
+// i then tells r to move; r, on arriving at j, asks j, which releases i and either
+// sends r on to the next cell it already holds or starts the next enquiry.
+//
+// Safety rests on four rules, none of which trusts a message to arrive:
+//  1. a cell is promised to at most one vehicle at a time and never while a vehicle
+//     body is on its floor (the floor senses weight, as a cell physically can);
+//  2. a vehicle uses a grant only before a deadline counted on its own clock from
+//     the moment it asked (ReservationTiming::use_deadline), and only after seeing
+//     that the cell is not failed;
+//  3. a promise to a vehicle that has not arrived lapses only when its lease is
+//     over (longer than any deadline, counted from the grant, which comes after the
+//     ask) and the floor is clear, so a vehicle that started in time always finds
+//     it still held; a promise to a vehicle that arrived ends only once the floor is
+//     clear again;
+//  4. a cell that reboots after a crash grants nothing for the longest lease, so
+//     every promise it forgot has lapsed.
+// Sequence numbers make every handler idempotent: a duplicate gets the answer the
+// original got, a stale answer is dropped, and a vehicle's newer request replaces
+// its older promises.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "core/ids.hpp"
+#include "core/sim_time.hpp"
+
+namespace afada {
+
+// Cell to cell: "reserve yourself (and, if depth < horizon, the cells after you on
+// the way to goal) for vehicle r's request seq".
+struct ReserveRequest {
+  VehicleId vehicle;
+  std::uint32_t seq = 0;
+  CellId goal;
+  std::uint8_t depth = 1;    // the receiver's place in the chain: 1 = next to the vehicle
+  std::uint8_t horizon = 1;  // the most cells one request may reserve
+  SimDuration budget{0};     // the receiver must answer within this (it halves it for the next)
+};
+// The answer: how many cells, from the receiver of the request on, are now held for
+// the request (0 = refused).
+struct ReserveReply {
+  VehicleId vehicle;
+  std::uint32_t seq = 0;
+  std::uint8_t granted = 0;
+  // With a refusal: the vehicle the refusing cell holds, and whether it is parked
+  // (reached its destination and asks nothing), so the asker knows whom it meets.
+  std::optional<VehicleId> blocker;
+  bool blocker_parked = false;
+};
+// "vehicle r has arrived on me: you are free" (paper, step 7).
+struct ReleaseMessage {
+  VehicleId vehicle;
+};
+
+// Vehicle to the cell it stands on (or, from outside, to the entry cell it waits at).
+struct VehicleAsk {
+  VehicleId vehicle;
+  std::uint32_t seq = 0;
+  std::vector<CellId> goals;          // the next destination, or every one left when their order is free
+  std::uint32_t chain = 0;            // the request under which the vehicle holds cells ahead (0 = none)
+  bool outside = false;               // asks to enter the system onto this cell
+  bool leaving = false;               // leaves the system from this cell now: no answer expected
+  bool notice_only = false;           // "I am here" (step 7) without asking anything yet
+  std::optional<Direction> make_way;  // a parked vehicle asks to step aside, not to this side
+};
+
+// Cell to vehicle.
+struct Instruction {
+  enum class Kind : std::uint8_t {
+    Move,     // start moving to the neighbour at `port`
+    Wait,     // ask again later (`blocked`: the neighbour that refused, if any)
+    AtGoal,   // this cell is `goal`
+    Enter,    // come in onto this cell (answer to an outside ask)
+    MakeWay,  // to a parked vehicle: someone needs this cell, step aside (not towards `blocked`)
+  };
+  Kind kind = Kind::Wait;
+  std::uint32_t seq = 0;  // the ask this answers
+  Direction port = Direction::North;
+  std::uint32_t chain = 0;  // Move/Enter: the request that holds the cell
+  std::uint8_t depth = 1;   // Move/Enter: the cell's place in that request's chain
+  CellId goal;              // AtGoal
+  std::optional<Direction> blocked;
+  bool unreachable = false;  // Wait: no route to any goal from here
+  bool detour = false;       // Move: not next_i[g] but a random choice after a refusal
+};
+
+// Timing the cells and vehicles agree on (configuration, like the routing period).
+struct ReservationTiming {
+  double use_window_s = 1.0;     // a vehicle starts its first move within this of asking
+  double move_time_max_s = 1.0;  // the world's longest move between two cell centres
+  double hop_s = 0.5;            // at a held cell, the time to get the next instruction
+  double margin_s = 0.1;
+
+  // A vehicle may start the move into the depth-d cell of request seq until
+  // (ask time + use_deadline(d)), on its own clock.
+  SimDuration use_deadline(int depth) const;
+  // How long a cell keeps an unused promise at depth d: the deadline, plus one move
+  // (the body reaches the floor), plus the margin.
+  SimDuration lease(int depth) const;
+};
+
+struct ReservationParams {
+  int horizon = 1;  // 1 = single-step reservation (the paper's steps 1-8); > 1 = multi-step
+  ReservationTiming timing;
+  double reply_timeout_s = 0.4;  // how long the vehicle's cell waits for an answer
+  // After a refusal, the next request goes with this probability to a random other
+  // neighbour that has a route to the goal (the paper's random choice), else to
+  // next_i[g] again.
+  double random_choice = 0.5;
+  // Who takes that random choice when two vehicles meet: both (random, the paper's
+  // rule), or only the one of lower rank (priority: the higher vehicle id yields,
+  // and everyone yields to a parked vehicle), so that two vehicles never both back off.
+  enum class TieBreak { Random, Priority } tie_break = TieBreak::Priority;
+  double release_fallback_s = 1.0;  // a cell left without a release frees itself after this
+  // Test only: grant every request, as a broken protocol would (the safety monitor
+  // must then catch the collisions).
+  bool grant_always = false;
+};
+
+// What the cells did, summed over the run.
+struct ReservationCounters {
+  std::uint64_t requests = 0;           // enquiries started by the vehicle's cell
+  std::uint64_t grants = 0;             // promises made (each cell of a chain counts)
+  std::uint64_t refusals = 0;           // requests answered 0
+  std::uint64_t reply_timeouts = 0;     // answers that never came (lost or late)
+  std::uint64_t lease_expiries = 0;     // promises that lapsed unused
+  std::uint64_t superseded = 0;         // promises replaced by a newer request of the same vehicle
+  std::uint64_t release_fallbacks = 0;  // cells freed without the release message
+  std::uint64_t quiet_refusals = 0;     // refusals during the quiet period after a reboot
+  std::uint64_t anomalies = 0;          // a vehicle on the floor that the cell had promised to no one
+};
+
+}  // namespace afada

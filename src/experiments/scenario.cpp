@@ -1,0 +1,351 @@
+#include "experiments/scenario.hpp"
+
+#include <fmt/format.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <set>
+
+#include "core/input_error.hpp"
+#include "core/movingai_scen.hpp"
+
+namespace afada {
+
+std::string_view controller_name(Controller c) { return c == Controller::Afada ? "afada" : "self_nav"; }
+
+namespace {
+
+// Reads typed fields out of YAML nodes; every error names the file and the line.
+class Reader {
+ public:
+  explicit Reader(std::string source) : source_(std::move(source)) {}
+
+  [[noreturn]] void fail(const YAML::Node& n, const std::string& what) const {
+    throw InputError(source_, n.Mark().line >= 0 ? n.Mark().line + 1 : 0, what);
+  }
+
+  // A mapping whose keys must all be among `allowed` (typos are errors, not defaults).
+  void check_keys(const YAML::Node& n, const char* where, std::initializer_list<const char*> allowed) const {
+    if (!n.IsMap()) fail(n, fmt::format("{}: expected a mapping (key: value lines)", where));
+    for (const auto& kv : n) {
+      const auto key = kv.first.as<std::string>();
+      if (std::none_of(allowed.begin(), allowed.end(), [&](const char* a) { return key == a; })) {
+        std::string list;
+        for (const char* a : allowed) list += fmt::format("{}{}", list.empty() ? "" : ", ", a);
+        fail(kv.first, fmt::format("{}: unknown key '{}' (expected one of: {})", where, key, list));
+      }
+    }
+  }
+
+  double number(const YAML::Node& n, const char* key, double lo, double hi) const {
+    double v = 0.0;
+    try {
+      v = n.as<double>();
+    } catch (const YAML::Exception&) {
+      fail(n, fmt::format("{}: expected a number", key));
+    }
+    if (!std::isfinite(v) || v < lo || v > hi) fail(n, fmt::format("{}: expected a number in [{}, {}]", key, lo, hi));
+    return v;
+  }
+  void number_into(const YAML::Node& parent, const char* key, double& out, double lo, double hi) const {
+    if (const YAML::Node n = parent[key]) out = number(n, key, lo, hi);
+  }
+  template <class Int>
+  void integer_into(const YAML::Node& parent, const char* key, Int& out, long long lo, long long hi) const {
+    const YAML::Node n = parent[key];
+    if (!n) return;
+    long long v = 0;
+    try {
+      v = n.as<long long>();
+    } catch (const YAML::Exception&) {
+      fail(n, fmt::format("{}: expected a whole number", key));
+    }
+    if (v < lo || v > hi) fail(n, fmt::format("{}: expected a whole number in [{}, {}]", key, lo, hi));
+    out = static_cast<Int>(v);
+  }
+  std::string text(const YAML::Node& n, const char* key) const {
+    if (!n.IsScalar()) fail(n, fmt::format("{}: expected a word or a string", key));
+    return n.as<std::string>();
+  }
+  bool boolean(const YAML::Node& n, const char* key) const {
+    try {
+      return n.as<bool>();
+    } catch (const YAML::Exception&) {
+      fail(n, fmt::format("{}: expected true or false", key));
+    }
+  }
+  template <class T>
+  T choice(const YAML::Node& n, const char* key, const std::map<std::string, T>& options) const {
+    const std::string v = text(n, key);
+    const auto it = options.find(v);
+    if (it == options.end()) {
+      std::string list;
+      for (const auto& [k, _] : options) list += fmt::format("{}{}", list.empty() ? "" : ", ", k);
+      fail(n, fmt::format("{}: '{}' is not one of: {}", key, v, list));
+    }
+    return it->second;
+  }
+  // A cell: [x, y] or the name of a named cell of the map.
+  Position cell(const YAML::Node& n, const char* key, const GridMap& map) const {
+    Position p;
+    if (n.IsScalar()) {
+      const auto name = n.as<std::string>();
+      const auto q = map.named(name);
+      if (!q) fail(n, fmt::format("{}: the map has no cell named '{}'", key, name));
+      p = *q;
+    } else if (n.IsSequence() && n.size() == 2) {
+      p.x = static_cast<int>(number(n[0], key, 0, 1e6));
+      p.y = static_cast<int>(number(n[1], key, 0, 1e6));
+      if (n[0].as<double>() != p.x || n[1].as<double>() != p.y) fail(n, fmt::format("{}: expected whole x and y", key));
+    } else {
+      fail(n, fmt::format("{}: expected [x, y] or a cell name", key));
+    }
+    if (!map.inside(p))
+      fail(n, fmt::format("{}: {} is outside the {}x{} map", key, to_string(p), map.width(), map.height()));
+    return p;
+  }
+
+ private:
+  std::string source_;
+};
+
+void read_channel(const Reader& r, const YAML::Node& n, const char* where, ChannelParams& c) {
+  r.check_keys(n, where, {"latency_s", "jitter_s", "loss", "duplication"});
+  r.number_into(n, "latency_s", c.latency_s, 0.0, 60.0);
+  r.number_into(n, "jitter_s", c.latency_jitter_s, 0.0, 60.0);
+  r.number_into(n, "loss", c.loss, 0.0, 0.99);
+  r.number_into(n, "duplication", c.duplication, 0.0, 1.0);
+}
+
+void read_protocol(const Reader& r, const YAML::Node& n, Scenario& s) {
+  r.check_keys(n, "protocol",
+               {"reservation", "horizon", "random_choice", "use_window_s", "hop_s", "margin_s", "reply_timeout_s",
+                "release_fallback_s", "ask_timeout_s", "retry_wait_s"});
+  ReservationParams& rp = s.network.reservation;
+  if (const YAML::Node m = n["reservation"]) {
+    const int style = r.choice<int>(m, "reservation", {{"single", 1}, {"multi", 4}});
+    rp.horizon = style;
+  }
+  if (const YAML::Node h = n["horizon"]) {
+    if (rp.horizon == 1 && n["reservation"]) r.fail(h, "horizon: only for 'reservation: multi'");
+    r.integer_into(n, "horizon", rp.horizon, 2, 64);
+  }
+  r.number_into(n, "random_choice", rp.random_choice, 0.0, 1.0);
+  r.number_into(n, "use_window_s", rp.timing.use_window_s, 0.01, 600.0);
+  r.number_into(n, "hop_s", rp.timing.hop_s, 0.0, 600.0);
+  r.number_into(n, "margin_s", rp.timing.margin_s, 0.0, 600.0);
+  r.number_into(n, "reply_timeout_s", rp.reply_timeout_s, 0.001, 600.0);
+  r.number_into(n, "release_fallback_s", rp.release_fallback_s, 0.0, 600.0);
+  r.number_into(n, "ask_timeout_s", s.vehicle.ask_timeout_s, 0.001, 600.0);
+  r.number_into(n, "retry_wait_s", s.vehicle.retry_wait_s, 0.001, 600.0);
+}
+
+void read_routing(const Reader& r, const YAML::Node& n, Scenario& s) {
+  r.check_keys(n, "routing", {"period_s", "heartbeat_s", "timeout_s", "max_diameter", "recovery"});
+  CellNetworkParams& p = s.network;
+  r.number_into(n, "period_s", p.routing_period_s, 0.001, 3600.0);
+  r.number_into(n, "heartbeat_s", p.heartbeat_period_s, 0.001, 3600.0);
+  r.number_into(n, "timeout_s", p.heartbeat_timeout_s, 0.001, 3600.0);
+  r.integer_into(n, "max_diameter", p.max_diameter, 0, kMaxDiameterLimit);
+  if (const YAML::Node m = n["recovery"]) {
+    p.recovery = r.choice<RecoveryState>(
+        m, "recovery",
+        {{"keep", RecoveryState::Keep}, {"empty", RecoveryState::Empty}, {"corrupt", RecoveryState::Corrupt}});
+  }
+}
+
+void read_dynamics(const Reader& r, const YAML::Node& n, Scenario& s) {
+  r.check_keys(n, "dynamics", {"p", "q", "period_s", "cells"});
+  FailureParams f;
+  r.number_into(n, "p", f.p, 0.0, 1.0);
+  r.number_into(n, "q", f.q, 0.0, 1.0);
+  r.number_into(n, "period_s", f.period_s, 0.001, 3600.0);
+  s.may_fail.clear();
+  const YAML::Node cells = n["cells"];
+  if (!cells || (cells.IsScalar() && cells.as<std::string>() == "map")) {
+    for (std::uint32_t v = 0; v < s.map.slot_count(); ++v) {
+      const Position p = s.map.position_of(CellId{v});
+      if (s.map.has_cell(p) && s.map.at(p).may_fail) s.may_fail.push_back(p);
+    }
+  } else if (cells.IsScalar() && cells.as<std::string>() == "all") {
+    for (std::uint32_t v = 0; v < s.map.slot_count(); ++v) {
+      const Position p = s.map.position_of(CellId{v});
+      if (s.map.has_cell(p)) s.may_fail.push_back(p);
+    }
+  } else if (cells.IsSequence()) {
+    std::set<Position> seen;
+    for (const YAML::Node& c : cells) {
+      const Position p = r.cell(c, "dynamics.cells", s.map);
+      if (!s.map.has_cell(p)) r.fail(c, fmt::format("dynamics.cells: {} is not a cell of the map", to_string(p)));
+      if (!seen.insert(p).second) r.fail(c, fmt::format("dynamics.cells: {} is listed twice", to_string(p)));
+      s.may_fail.push_back(p);
+    }
+  } else {
+    r.fail(cells, "dynamics.cells: expected 'map' (the map's may-fail cells), 'all', or a list of [x, y]");
+  }
+  s.dynamics = f;
+}
+
+void read_events(const Reader& r, const YAML::Node& n, Scenario& s) {
+  if (!n.IsSequence()) r.fail(n, "events: expected a list of {t_s: T, add|remove|crash|recover: [x, y]}");
+  const std::map<std::string, ScriptedEvent::Kind> kinds{{"add", ScriptedEvent::Kind::Add},
+                                                         {"remove", ScriptedEvent::Kind::Remove},
+                                                         {"crash", ScriptedEvent::Kind::Crash},
+                                                         {"recover", ScriptedEvent::Kind::Recover}};
+  for (const YAML::Node& e : n) {
+    r.check_keys(e, "events", {"t_s", "add", "remove", "crash", "recover"});
+    if (!e["t_s"]) r.fail(e, "events: each event needs t_s");
+    ScriptedEvent ev;
+    ev.t_s = r.number(e["t_s"], "t_s", 0.0, 1e9);
+    ev.line = e.Mark().line + 1;
+    int actions = 0;
+    for (const auto& [key, kind] : kinds) {
+      if (const YAML::Node c = e[key]) {
+        ev.kind = kind;
+        ev.cell = r.cell(c, key.c_str(), s.map);
+        ++actions;
+      }
+    }
+    if (actions != 1) r.fail(e, "events: each event needs exactly one of add, remove, crash, recover");
+    s.events.push_back(ev);
+  }
+}
+
+void read_vehicles(const Reader& r, const YAML::Node& n, Scenario& s) {
+  if (!n.IsSequence()) r.fail(n, "vehicles: expected a list of vehicles");
+  for (const YAML::Node& v : n) {
+    r.check_keys(v, "vehicles", {"name", "start", "destinations", "order", "enter_s", "outside", "leave", "dwell_s"});
+    VehicleSpec spec;
+    spec.line = v.Mark().line + 1;
+    spec.name = v["name"] ? r.text(v["name"], "name") : fmt::format("v{}", s.vehicles.size());
+    if (!v["start"]) r.fail(v, "vehicles: each vehicle needs a start");
+    spec.start = r.cell(v["start"], "start", s.map);
+    const YAML::Node d = v["destinations"];
+    if (!d || !d.IsSequence() || d.size() == 0) r.fail(v, "vehicles: each vehicle needs a list of destinations");
+    for (const YAML::Node& c : d) spec.destinations.push_back(r.cell(c, "destinations", s.map));
+    if (const YAML::Node o = v["order"])
+      spec.any_order = r.choice<bool>(o, "order", {{"ordered", false}, {"any", true}});
+    r.number_into(v, "enter_s", spec.enter_s, 0.0, 1e9);
+    r.number_into(v, "dwell_s", spec.dwell_s, 0.0, 1e9);
+    if (const YAML::Node o = v["outside"]) spec.from_outside = r.boolean(o, "outside");
+    if (const YAML::Node l = v["leave"]) spec.leave_at_end = r.boolean(l, "leave");
+    if (spec.enter_s > 0.0) spec.from_outside = true;  // a vehicle that comes later must be let in
+    s.vehicles.push_back(spec);
+  }
+}
+
+void read_scen(const Reader& r, const YAML::Node& n, Scenario& s, const std::filesystem::path& base) {
+  r.check_keys(n, "scen", {"file", "agents"});
+  if (!n["file"] || !n["agents"]) r.fail(n, "scen: needs file and agents");
+  const std::filesystem::path file = base / r.text(n["file"], "file");
+  std::size_t agents = 0;
+  r.integer_into(n, "agents", agents, 1, 100000);
+  const MovingAiScen scen = MovingAiScen::read(file);
+  for (const ScenTask& t : scen.first(agents, s.map)) {
+    VehicleSpec v;
+    v.name = fmt::format("a{}", s.vehicles.size());
+    v.start = t.start;
+    v.destinations = {t.goal};
+    v.line = n.Mark().line + 1;
+    s.vehicles.push_back(v);
+  }
+  s.scen_file = file.string();
+}
+
+}  // namespace
+
+Scenario parse_scenario(const std::string& text, const std::string& source, const std::filesystem::path& base_dir) {
+  const Reader r(source);
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::ParserException& e) {
+    throw InputError(source, e.mark.line + 1, fmt::format("not valid YAML: {}", e.msg));
+  }
+  r.check_keys(root, "scenario",
+               {"name", "map", "cell_size_m", "seed", "backend", "controller", "duration_s", "warmup_s", "protocol",
+                "routing", "channel", "vehicle_link", "world", "dynamics", "events", "vehicles", "scen"});
+  Scenario s;
+  s.source = source;
+  if (!root["map"]) throw InputError(source, 1, "scenario: 'map' (the map file) is required");
+  s.map_file = base_dir / r.text(root["map"], "map");
+  s.map = GridMap::read(s.map_file);
+  s.name = root["name"] ? r.text(root["name"], "name") : std::filesystem::path(source).stem().string();
+  r.number_into(root, "cell_size_m", s.cell_size_m, 0.01, 1000.0);
+  r.integer_into(root, "seed", s.seed, 0, std::numeric_limits<long long>::max());
+  if (const YAML::Node b = root["backend"]) {
+    s.backend = r.choice<std::string>(b, "backend", {{"grid", "grid"}});
+  }
+  if (const YAML::Node c = root["controller"]) {
+    s.controller =
+        r.choice<Controller>(c, "controller", {{"afada", Controller::Afada}, {"self_nav", Controller::SelfNav}});
+  }
+  r.number_into(root, "duration_s", s.duration_s, 0.001, 1e9);
+  if (const YAML::Node w = root["warmup_s"]) {
+    if (w.IsScalar() && w.as<std::string>() == "converged") {
+      s.warmup_s.reset();
+    } else {
+      s.warmup_s = r.number(w, "warmup_s", 0.0, 1e9);
+    }
+  }
+  if (const YAML::Node n = root["protocol"]) read_protocol(r, n, s);
+  if (const YAML::Node n = root["routing"]) read_routing(r, n, s);
+  if (const YAML::Node n = root["channel"]) read_channel(r, n, "channel", s.network.channel);
+  if (const YAML::Node n = root["vehicle_link"]) read_channel(r, n, "vehicle_link", s.network.vehicle_link);
+  if (const YAML::Node n = root["world"]) {
+    r.check_keys(n, "world", {"move_time_s", "jitter_s"});
+    r.number_into(n, "move_time_s", s.world.move_duration_s, 0.001, 3600.0);
+    r.number_into(n, "jitter_s", s.world.move_jitter_s, 0.0, 3600.0);
+  }
+  if (const YAML::Node n = root["dynamics"]) read_dynamics(r, n, s);
+  if (const YAML::Node n = root["events"]) read_events(r, n, s);
+  if (const YAML::Node n = root["vehicles"]) read_vehicles(r, n, s);
+  if (const YAML::Node n = root["scen"]) read_scen(r, n, s, base_dir);
+  if (s.vehicles.empty()) throw InputError(source, 1, "scenario: no vehicles (give 'vehicles' or 'scen')");
+  s.events = validate_events(s.map, std::move(s.events), source);
+  finalize_scenario(s);
+  return s;
+}
+
+Scenario read_scenario(const std::filesystem::path& file) {
+  return parse_scenario(read_input_file(file, "scenario"), file.string(), file.parent_path());
+}
+
+void finalize_scenario(Scenario& s) {
+  s.network.seed = s.seed;
+  s.world.seed = s.seed;
+  if (s.dynamics) s.dynamics->seed = s.seed;
+  // The vehicles and the cells agree on one timing; the longest move is the world's.
+  s.network.reservation.timing.move_time_max_s = s.world.move_duration_s + s.world.move_jitter_s;
+  s.vehicle.timing = s.network.reservation.timing;
+  // A cell that is there at the start, or is added by an event.
+  std::set<Position> added;
+  for (const ScriptedEvent& e : s.events) {
+    if (e.kind == ScriptedEvent::Kind::Add) added.insert(e.cell);
+  }
+  std::map<Position, std::string> placed;
+  for (const VehicleSpec& v : s.vehicles) {
+    if (!s.map.has_cell(v.start)) {
+      throw InputError(s.source, v.line,
+                       fmt::format("vehicle {}: start {} is not a cell of the map", v.name, to_string(v.start)));
+    }
+    for (const Position& d : v.destinations) {
+      if (!s.map.has_cell(d) && added.count(d) == 0) {
+        throw InputError(s.source, v.line,
+                         fmt::format("vehicle {}: destination {} is not a cell of the map, nor added by an event",
+                                     v.name, to_string(d)));
+      }
+    }
+    if (!v.from_outside && v.enter_s == 0.0) {
+      const auto [it, fresh] = placed.emplace(v.start, v.name);
+      if (!fresh) {
+        throw InputError(s.source, v.line,
+                         fmt::format("vehicles {} and {} both start on {}", it->second, v.name, to_string(v.start)));
+      }
+    }
+  }
+}
+
+}  // namespace afada

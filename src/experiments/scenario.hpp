@@ -1,0 +1,69 @@
+// A traffic scenario: the map, the protocol and its parameters, channel faults,
+// the dynamic environment, scripted topology changes and the vehicles. Read from
+// the YAML format of docs/scenario-format.md; every field has a documented default,
+// and what the run used is written back into metrics.json.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "cells/cell_network.hpp"
+#include "core/grid_map.hpp"
+#include "experiments/scripted_event.hpp"
+#include "vehicles/guided_vehicle.hpp"
+#include "worlds/failure_process.hpp"
+#include "worlds/grid_world.hpp"
+
+namespace afada {
+
+struct VehicleSpec {
+  std::string name;  // "v<index>" unless given
+  Position start;    // where it stands at enter_s, or the entry it waits at
+  std::vector<Position> destinations;
+  bool any_order = false;
+  double enter_s = 0.0;
+  bool from_outside = false;  // waits outside `start` until the cell lets it in (always when enter_s > 0)
+  bool leave_at_end = false;  // leaves the system at its last destination
+  double dwell_s = 0.0;       // stays this long at each destination but the last
+  int line = 0;               // where the scenario file gave it
+};
+
+enum class Controller { Afada, SelfNav };
+std::string_view controller_name(Controller c);  // "afada", "self_nav"
+
+struct Scenario {
+  std::string source;  // the file it came from (for messages)
+  std::string name;
+  std::filesystem::path map_file;
+  GridMap map;
+  double cell_size_m = 1.0;
+  std::uint64_t seed = 1;
+  std::string backend = "grid";  // the only world until the SUMO backend lands
+  Controller controller = Controller::Afada;
+  double duration_s = 3600.0;  // time limit after warm-up
+  // Before the vehicles start: routing runs until every table is correct (none),
+  // or for this many seconds.
+  std::optional<double> warmup_s;
+  CellNetworkParams network;
+  GridWorldParams world;
+  GuidedVehicleParams vehicle;
+  std::optional<FailureParams> dynamics;  // the paper's p/q process, if any
+  std::vector<Position> may_fail;         // cells the process draws for (map order)
+  std::vector<ScriptedEvent> events;      // times after warm-up
+  std::vector<VehicleSpec> vehicles;
+  std::string scen_file;  // the movingai .scen the vehicles came from, if any
+};
+
+// Reads and checks a scenario; paths inside it are relative to its own folder.
+// Throws InputError (file, line, what was expected) on anything wrong.
+Scenario read_scenario(const std::filesystem::path& file);
+Scenario parse_scenario(const std::string& text, const std::string& source, const std::filesystem::path& base_dir);
+
+// Fills in what follows from other fields (D, the timing the vehicles and cells
+// share, the horizon of a protocol name) and checks the vehicles against the map.
+void finalize_scenario(Scenario& s);
+
+}  // namespace afada

@@ -1,0 +1,229 @@
+#include "experiments/traffic_report.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+
+#include "experiments/routing_report.hpp"
+
+namespace afada {
+
+namespace {
+
+using nlohmann::ordered_json;
+
+ordered_json channel_json(const ChannelParams& c) {
+  return {
+      {"latency_s", c.latency_s}, {"jitter_s", c.latency_jitter_s}, {"loss", c.loss}, {"duplication", c.duplication}};
+}
+
+ordered_json optional_json(const std::optional<double>& v) { return v ? ordered_json(*v) : ordered_json(nullptr); }
+
+ordered_json position_json(Position p) { return ordered_json::array({p.x, p.y}); }
+
+ordered_json parameters_json(const TrafficRun& run) {
+  const Scenario& s = run.scenario();
+  const CellNetworkParams& n = s.network;
+  const ReservationParams& r = n.reservation;
+  ordered_json p;
+  p["backend"] = s.backend;
+  p["controller"] = controller_name(s.controller);
+  p["cell_size_m"] = s.cell_size_m;
+  p["duration_s"] = s.duration_s;
+  p["warmup"] = s.warmup_s ? ordered_json(*s.warmup_s) : ordered_json("converged");
+  p["protocol"] = {{"reservation", r.horizon == 1 ? "single" : "multi"},
+                   {"horizon", r.horizon},
+                   {"random_choice", r.random_choice},
+                   {"use_window_s", r.timing.use_window_s},
+                   {"move_time_max_s", r.timing.move_time_max_s},
+                   {"hop_s", r.timing.hop_s},
+                   {"margin_s", r.timing.margin_s},
+                   {"reply_timeout_s", r.reply_timeout_s},
+                   {"release_fallback_s", r.release_fallback_s},
+                   {"ask_timeout_s", s.vehicle.ask_timeout_s},
+                   {"retry_wait_s", s.vehicle.retry_wait_s}};
+  p["routing"] = {{"period_s", n.routing_period_s},
+                  {"heartbeat_s", n.heartbeat_period_s},
+                  {"timeout_s", n.heartbeat_timeout_s},
+                  {"max_diameter", run.network().max_diameter()},
+                  {"recovery", recovery_name(n.recovery)}};
+  p["channel"] = channel_json(n.channel);
+  p["vehicle_link"] = channel_json(n.vehicle_link);
+  p["world"] = {{"move_time_s", s.world.move_duration_s}, {"jitter_s", s.world.move_jitter_s}};
+  if (s.dynamics) {
+    ordered_json cells = ordered_json::array();
+    for (Position c : s.may_fail) cells.push_back(position_json(c));
+    p["dynamics"] = {{"p", s.dynamics->p}, {"q", s.dynamics->q}, {"period_s", s.dynamics->period_s}, {"cells", cells}};
+  } else {
+    p["dynamics"] = nullptr;
+  }
+  ordered_json events = ordered_json::array();
+  for (const ScriptedEvent& e : s.events) {
+    events.push_back({{"t_s", e.t_s}, {"kind", kind_name(e.kind)}, {"cell", position_json(e.cell)}});
+  }
+  p["events"] = events;
+  return p;
+}
+
+}  // namespace
+
+ordered_json traffic_metrics(const TrafficRun& run, const TrafficReportInfo& info) {
+  const Scenario& s = run.scenario();
+  ordered_json j;
+  j["command"] = "run";
+  j["scenario"] = {{"file", info.scenario_file}, {"name", s.name}, {"map", s.map_file.string()}};
+  if (!s.scen_file.empty()) j["scenario"]["scen"] = s.scen_file;
+  j["seed"] = s.seed;
+  j["parameters"] = parameters_json(run);
+  j["warmup_s"] = run.warmup_s();
+  j["warmup_converged"] = run.warmup_converged();
+  j["end_s"] = run.end_s();
+
+  const SafetyMonitor& safety = run.safety();
+  j["collisions"] = safety.collisions();
+  j["illegal_moves"] = safety.illegal_moves();
+  ordered_json violations = ordered_json::array();
+  for (const SafetyViolation& v : safety.violations()) {
+    if (violations.size() >= 100) break;  // the first 100 tell the story
+    violations.push_back({{"t_s", v.t_s - run.warmup_s()},
+                          {"vehicle", s.vehicles[v.vehicle.value].name},
+                          {"cell", position_json(v.cell)},
+                          {"what", v.what}});
+  }
+  j["violations"] = violations;
+
+  const DeadlockMonitor& dl = run.deadlocks();
+  ordered_json cycles = ordered_json::array();
+  for (const DeadlockRecord& d : dl.deadlocks()) {
+    ordered_json names = ordered_json::array();
+    for (VehicleId v : d.vehicles) names.push_back(s.vehicles[v.value].name);
+    cycles.push_back({{"vehicles", names},
+                      {"start_s", d.start_s - run.warmup_s()},
+                      {"end_s", d.end_s ? ordered_json(*d.end_s - run.warmup_s()) : ordered_json(nullptr)}});
+  }
+  j["deadlocks"] = {{"detected", dl.deadlocks().size()},
+                    {"open_at_end", dl.open()},
+                    {"total_s", dl.total_s()},
+                    {"min_duration_s", DeadlockParams{}.min_duration_s},
+                    {"cycles", cycles}};
+  const StallSummary st = dl.stalls();
+  j["stalled"] = {{"vehicles", st.vehicles},
+                  {"episodes", st.episodes},
+                  {"longest_s", st.longest_s},
+                  {"threshold_s", DeadlockParams{}.stall_s}};
+  const std::vector<VehicleOutcome> outcomes = run.outcomes();
+  j["livelocked"] =
+      std::count_if(outcomes.begin(), outcomes.end(), [](const VehicleOutcome& o) { return o.livelocked; });
+
+  std::size_t done = 0;
+  std::uint64_t steps = 0;
+  double makespan = 0.0;
+  ordered_json vehicles = ordered_json::array();
+  for (const VehicleOutcome& o : outcomes) {
+    ordered_json v{{"name", o.name},
+                   {"steps", o.steps},
+                   {"done", o.done},
+                   {"entered_s", optional_json(o.entered_s)},
+                   {"completion_s", optional_json(o.done_s)},
+                   {"destinations_left", o.destinations_left},
+                   {"livelocked", o.livelocked}};
+    if (o.protocol) {
+      v["asks"] = o.protocol->asks;
+      v["ask_timeouts"] = o.protocol->ask_timeouts;
+      v["waits"] = o.protocol->waits;
+      v["stale_answers"] = o.protocol->stale_answers;
+      v["missed_deadlines"] = o.protocol->missed_deadlines;
+      v["seen_failed"] = o.protocol->seen_failed;
+      v["made_way"] = o.protocol->made_way;
+    }
+    vehicles.push_back(v);
+    steps += o.steps;
+    if (o.done) {
+      ++done;
+      makespan = std::max(makespan, o.done_s.value_or(0.0));
+    }
+  }
+  j["all_done"] = done == outcomes.size();
+  j["done"] = done;
+  j["vehicle_count"] = outcomes.size();
+  j["makespan_s"] = done == outcomes.size() ? ordered_json(makespan) : ordered_json(nullptr);
+  j["sum_of_steps"] = steps;
+  j["vehicles"] = vehicles;
+
+  const CellNetwork& net = run.network();
+  ordered_json msgs;
+  MessageCounts total;
+  for (std::size_t k = 0; k < kMessageKindCount; ++k) {
+    const auto kind = static_cast<MessageKind>(k);
+    const MessageCounts& c = net.counts(kind);
+    msgs[std::string(message_kind_name(kind))] = counts_json(c);
+    total.sent += c.sent;
+    total.delivered += c.delivered;
+    total.lost += c.lost;
+    total.duplicated += c.duplicated;
+    total.undeliverable += c.undeliverable;
+    total.bytes_sent += c.bytes_sent;
+  }
+  msgs["total"] = counts_json(total);
+  j["messages"] = msgs;
+  const ReservationCounters& rc = net.reservation_stats();
+  j["reservation"] = {{"requests", rc.requests},
+                      {"grants", rc.grants},
+                      {"refusals", rc.refusals},
+                      {"reply_timeouts", rc.reply_timeouts},
+                      {"lease_expiries", rc.lease_expiries},
+                      {"superseded", rc.superseded},
+                      {"release_fallbacks", rc.release_fallbacks},
+                      {"quiet_refusals", rc.quiet_refusals},
+                      {"anomalies", rc.anomalies}};
+  if (const FailureProcess* f = run.failures()) {
+    std::size_t fails = 0;
+    for (const FailureEvent& e : f->history()) fails += e.failed ? 1 : 0;
+    j["failures"] = {{"failed", fails}, {"recovered", f->history().size() - fails}};
+  }
+  j["simulator_events"] = run.events_executed();
+  j["wall_clock"] = {{"note", "not deterministic; excluded from comparisons"}, {"seconds", info.wall_seconds}};
+  return j;
+}
+
+std::string moves_csv(const TrafficRun& run) {
+  std::string out = "vehicle,t_depart_s,t_arrive_s,from_x,from_y,to_x,to_y\n";
+  const auto& names = run.scenario().vehicles;
+  auto cell = [](const std::optional<Position>& p) { return p ? fmt::format("{},{}", p->x, p->y) : std::string(","); };
+  for (const MoveRecord& m : run.moves()) {
+    out += fmt::format("{},{:.6f},{:.6f},{},{}\n", names[m.vehicle.value].name, m.t_depart_s, m.t_arrive_s,
+                       cell(m.from), cell(m.to));
+  }
+  return out;
+}
+
+std::string traffic_summary(const TrafficRun& run, const TrafficReportInfo& info) {
+  const Scenario& s = run.scenario();
+  const auto outcomes = run.outcomes();
+  const auto done = static_cast<std::size_t>(
+      std::count_if(outcomes.begin(), outcomes.end(), [](const VehicleOutcome& o) { return o.done; }));
+  std::uint64_t steps = 0;
+  double makespan = 0.0;
+  for (const auto& o : outcomes) {
+    steps += o.steps;
+    if (o.done) makespan = std::max(makespan, o.done_s.value_or(0.0));
+  }
+  const ReservationParams& r = s.network.reservation;
+  std::string out = fmt::format("afada run {}: {} on {} ({}x{}), seed {}\n", info.scenario_file, s.name,
+                                s.map_file.filename().string(), s.map.width(), s.map.height(), s.seed);
+  out +=
+      fmt::format("  {} vehicles, controller {}, reservation {} (horizon {}), backend {}\n", outcomes.size(),
+                  controller_name(s.controller), r.horizon == 1 ? "single-step" : "multi-step", r.horizon, s.backend);
+  out += fmt::format("  warm-up {:.1f} s ({}), then {:.1f} s simulated\n", run.warmup_s(),
+                     run.warmup_converged() ? "routing converged" : "routing NOT converged", run.end_s());
+  out += fmt::format("  done {}/{}{}, sum of steps {}\n", done, outcomes.size(),
+                     done == outcomes.size() ? fmt::format(", makespan {:.1f} s", makespan) : std::string(), steps);
+  const auto livelocked = std::count_if(outcomes.begin(), outcomes.end(), [](const auto& o) { return o.livelocked; });
+  out += fmt::format(
+      "  collisions {}, illegal moves {}, deadlocks {} ({} open at end), stalled vehicles {}, livelocked {}\n",
+      run.safety().collisions(), run.safety().illegal_moves(), run.deadlocks().deadlocks().size(),
+      run.deadlocks().open(), run.deadlocks().stalls().vehicles, livelocked);
+  return out;
+}
+
+}  // namespace afada

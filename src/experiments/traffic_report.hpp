@@ -1,0 +1,25 @@
+// What `afada run` writes: metrics.json (README, "afada run") and moves.csv, and a
+// few lines for the terminal.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "experiments/traffic_run.hpp"
+
+namespace afada {
+
+struct TrafficReportInfo {
+  std::string scenario_file;
+  double wall_seconds = 0.0;  // kept apart under "wall_clock"
+};
+
+nlohmann::ordered_json traffic_metrics(const TrafficRun& run, const TrafficReportInfo& info);
+
+// Header vehicle,t_depart_s,t_arrive_s,from_x,from_y,to_x,to_y; one row per move,
+// entry (empty from) and leave (empty to), in the order they ended.
+std::string moves_csv(const TrafficRun& run);
+
+std::string traffic_summary(const TrafficRun& run, const TrafficReportInfo& info);
+
+}  // namespace afada

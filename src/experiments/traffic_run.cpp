@@ -1,0 +1,219 @@
+#include "experiments/traffic_run.hpp"
+
+#include <algorithm>
+
+#include "monitors/convergence_tracker.hpp"
+
+namespace afada {
+
+namespace {
+
+FloorTruth floor_of(const CellNetwork& net) {
+  const GridMap& map = net.map();
+  return {[&net, &map](Position p) { return map.inside(p) && net.is_present(map.id_of(p)); },
+          [&net, &map](Position p) { return map.inside(p) && net.is_crashed(map.id_of(p)); }};
+}
+
+}  // namespace
+
+TrafficRun::TrafficRun(Scenario scenario)
+    : scenario_(std::move(scenario)),
+      network_(scenario_.map, scenario_.network, queue_),
+      world_(queue_, scenario_.world),
+      safety_(scenario_.map, queue_, floor_of(network_)),
+      deadlock_(queue_),
+      departed_at_(scenario_.vehicles.size(), 0.0),
+      finished_noted_(scenario_.vehicles.size(), false) {
+  // The monitors hear every event first, then the log, then the floor's sensors.
+  world_.add_observer(safety_);
+  world_.add_observer(deadlock_);
+  world_.add_observer(*this);
+  network_.attach_world(world_);
+}
+
+TrafficRun::~TrafficRun() = default;
+
+// Routing runs on its own until every table is correct (judged by the outside
+// checker, which the cells never see), or for the scenario's fixed warm-up.
+void TrafficRun::warm_up() {
+  network_.boot();
+  ConvergenceTracker tracker(network_);
+  tracker.topology_changed();
+  if (scenario_.warmup_s) {
+    queue_.run_until(from_seconds(*scenario_.warmup_s));
+    tracker.topology_changed();  // a full check of the tables as they stand
+    warmup_converged_ = tracker.converged();
+  } else {
+    network_.set_table_observer([&tracker](CellId c) { tracker.table_changed(c); });
+    const auto& p = scenario_.network;
+    const double cap = p.heartbeat_timeout_s + (4.0 * network_.max_diameter() + 20.0) * p.routing_period_s /
+                                                   (1.0 - std::min(p.channel.loss, 0.9));
+    const SimDuration slice = from_seconds(p.routing_period_s);
+    while (!tracker.converged() && to_seconds(queue_.now()) < cap) queue_.run_until(queue_.now() + slice);
+    warmup_converged_ = tracker.converged();
+    network_.set_table_observer({});
+  }
+  warmup_s_ = to_seconds(queue_.now());
+}
+
+void TrafficRun::start_vehicles() {
+  const GridMap& map = scenario_.map;
+  const SimTime t0 = queue_.now();
+  for (std::size_t i = 0; i < scenario_.vehicles.size(); ++i) {
+    const VehicleSpec& spec = scenario_.vehicles[i];
+    const VehicleId id{static_cast<std::uint32_t>(i)};
+    const SimTime at = t0 + from_seconds(spec.enter_s);
+    if (scenario_.controller == Controller::SelfNav) {
+      self_nav_.push_back(std::make_unique<SelfNavVehicle>(id, map, world_, queue_, floor_of(network_),
+                                                           spec.destinations, SelfNavParams{}));
+      SelfNavVehicle* v = self_nav_.back().get();
+      queue_.schedule_at(at, [v, spec] { v->start(spec.start); });
+      continue;
+    }
+    std::vector<CellId> goals;
+    for (Position p : spec.destinations) goals.push_back(map.id_of(p));
+    GuidedVehicleParams params = scenario_.vehicle;
+    params.any_order = spec.any_order;
+    params.leave_at_end = spec.leave_at_end;
+    params.dwell_s = spec.dwell_s;
+    auto sight = [this](VehicleId v, Direction d) {
+      const auto pose = world_.pose(v);
+      if (!pose) return false;
+      const Position q = step(pose->at, d);
+      return scenario_.map.inside(q) && network_.is_live(scenario_.map.id_of(q));
+    };
+    guided_.push_back(
+        std::make_unique<GuidedVehicle>(id, world_, network_, queue_, sight, goals, params, scenario_.seed));
+    GuidedVehicle* v = guided_.back().get();
+    v->set_wait_observer([this](VehicleId who, std::optional<Direction> d) {
+      const auto pose = world_.pose(who);
+      deadlock_.set_wanted(who, pose && d ? std::optional<Position>(step(pose->at, *d)) : std::nullopt);
+    });
+    if (spec.from_outside) {
+      queue_.schedule_at(at, [v, spec] { v->arrive_outside(spec.start); });
+    } else {
+      queue_.schedule_at(at, [v, spec] { v->place(spec.start); });
+    }
+  }
+}
+
+void TrafficRun::apply(const ScriptedEvent& e) {
+  switch (e.kind) {
+    case ScriptedEvent::Kind::Add: network_.add_cell(e.cell); break;
+    case ScriptedEvent::Kind::Remove: network_.remove_cell(e.cell); break;
+    case ScriptedEvent::Kind::Crash: network_.crash_cell(e.cell); break;
+    case ScriptedEvent::Kind::Recover: network_.recover_cell(e.cell); break;
+  }
+}
+
+void TrafficRun::run(const std::function<void(double, double)>& progress) {
+  warm_up();
+  start_vehicles();
+  const SimTime t0 = queue_.now();
+  for (const ScriptedEvent& e : scenario_.events) {
+    queue_.schedule_at(t0 + from_seconds(e.t_s), [this, e] { apply(e); });
+  }
+  if (scenario_.dynamics) {
+    const GridMap& map = scenario_.map;
+    failures_ = std::make_unique<FailureProcess>(
+        queue_, scenario_.may_fail, *scenario_.dynamics,
+        [this, &map](Position p) { return network_.floor_covered(map.id_of(p)); },
+        [this](Position p, bool failed) {
+          if (failed) {
+            network_.crash_cell(p);
+          } else {
+            network_.recover_cell(p);
+          }
+        });
+    failures_->start();
+  }
+  const SimTime end = t0 + from_seconds(scenario_.duration_s);
+  const SimDuration slice = from_seconds(1.0);
+  double next_progress = 0.0;
+  while (queue_.now() < end) {
+    queue_.run_until(std::min(end, queue_.now() + slice));
+    note_finished();
+    if (all_done()) break;
+    if (progress && scenario_time() >= next_progress) {
+      progress(scenario_time(), scenario_.duration_s);
+      next_progress += 10.0;
+    }
+  }
+}
+
+// Vehicles that reached their last destination have no work left (for stalls).
+void TrafficRun::note_finished() {
+  for (const auto& v : guided_) {
+    const std::uint32_t i = v->id().value;
+    if (v->done() != finished_noted_[i]) {  // finished, or (making way) busy again
+      finished_noted_[i] = v->done();
+      deadlock_.set_work_left(v->id(), !v->done());
+      if (v->done()) deadlock_.set_wanted(v->id(), std::nullopt);
+    }
+  }
+  for (std::size_t i = 0; i < self_nav_.size(); ++i) {
+    if (self_nav_[i]->done() && !finished_noted_[i]) {
+      finished_noted_[i] = true;
+      deadlock_.set_work_left(VehicleId{static_cast<std::uint32_t>(i)}, false);
+    }
+  }
+}
+
+bool TrafficRun::all_done() const {
+  return std::all_of(guided_.begin(), guided_.end(), [](const auto& v) { return v->done(); }) &&
+         std::all_of(self_nav_.begin(), self_nav_.end(), [](const auto& v) { return v->done(); }) &&
+         guided_.size() + self_nav_.size() == scenario_.vehicles.size();
+}
+
+double TrafficRun::end_s() const { return scenario_time(); }
+
+std::vector<VehicleOutcome> TrafficRun::outcomes() const {
+  std::vector<VehicleOutcome> out;
+  auto rel = [this](std::optional<SimTime> t) {
+    return t ? std::optional<double>(to_seconds(*t) - warmup_s_) : std::nullopt;
+  };
+  for (std::size_t i = 0; i < scenario_.vehicles.size(); ++i) {
+    VehicleOutcome o;
+    o.name = scenario_.vehicles[i].name;
+    if (i < guided_.size()) {
+      const GuidedVehicle& v = *guided_[i];
+      o.steps = v.steps();
+      o.done = v.done();
+      o.entered_s = rel(v.entered_at());
+      o.done_s = rel(v.done_at());
+      o.destinations_left = v.destinations_left();
+      o.protocol = v.stats();
+      const double stall_s = DeadlockParams{}.stall_s;
+      o.livelocked = !v.done() && v.progress_at() && to_seconds(queue_.now() - *v.progress_at()) >= stall_s;
+    } else if (i < self_nav_.size()) {
+      const SelfNavVehicle& v = *self_nav_[i];
+      o.steps = v.steps();
+      o.done = v.done();
+      if (v.done_at_s()) o.done_s = *v.done_at_s() - warmup_s_;
+      o.entered_s = scenario_.vehicles[i].enter_s;
+      o.destinations_left = v.destinations_left();
+    }
+    out.push_back(o);
+  }
+  return out;
+}
+
+void TrafficRun::on_enter(VehicleId v, Position at) {
+  const double t = scenario_time();
+  moves_.push_back({v, t, t, std::nullopt, at});
+}
+
+void TrafficRun::on_depart(VehicleId v, Position /*from*/, Position /*to*/) { departed_at_[v.value] = scenario_time(); }
+
+void TrafficRun::on_arrive(VehicleId v, Position from, Position at) {
+  moves_.push_back({v, departed_at_[v.value], scenario_time(), from, at});
+  if (v.value < guided_.size()) guided_[v.value]->arrived();
+  if (v.value < self_nav_.size()) self_nav_[v.value]->on_arrive(v, from, at);
+}
+
+void TrafficRun::on_leave(VehicleId v, Position at) {
+  const double t = scenario_time();
+  moves_.push_back({v, t, t, at, std::nullopt});
+}
+
+}  // namespace afada

@@ -1,0 +1,98 @@
+// One traffic run of a scenario: the cells boot and their routing warms up, then
+// vehicles enter, follow their cells (or, for the baseline, their own map), the
+// dynamic environment and scripted changes happen, and the monitors watch. Times
+// reported are scenario times: 0 is the end of the warm-up.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "cells/cell_network.hpp"
+#include "core/event_queue.hpp"
+#include "experiments/scenario.hpp"
+#include "monitors/deadlock_monitor.hpp"
+#include "monitors/safety_monitor.hpp"
+#include "vehicles/guided_vehicle.hpp"
+#include "vehicles/self_nav_vehicle.hpp"
+#include "worlds/failure_process.hpp"
+#include "worlds/grid_world.hpp"
+
+namespace afada {
+
+// One line of moves.csv: a move, or an entry (no `from`) or a leave (no `to`).
+struct MoveRecord {
+  VehicleId vehicle;
+  double t_depart_s = 0.0;
+  double t_arrive_s = 0.0;
+  std::optional<Position> from;
+  std::optional<Position> to;
+};
+
+struct VehicleOutcome {
+  std::string name;
+  std::uint64_t steps = 0;
+  bool done = false;
+  std::optional<double> entered_s;
+  std::optional<double> done_s;  // when its last destination was reached
+  std::size_t destinations_left = 0;
+  std::optional<GuidedVehicleStats> protocol;  // AFADA vehicles only
+  // Work left at the end, moving, but no destination reached (nor entry) for the
+  // last stall_s: going round in circles, which neither a cycle nor a stall shows.
+  bool livelocked = false;
+};
+
+class TrafficRun final : private WorldObserver {
+ public:
+  explicit TrafficRun(Scenario scenario);
+  TrafficRun(const TrafficRun&) = delete;
+  TrafficRun& operator=(const TrafficRun&) = delete;
+  ~TrafficRun();
+
+  // `progress(now_s, limit_s)` about every simulated 10 s, scenario time.
+  void run(const std::function<void(double, double)>& progress = {});
+
+  const Scenario& scenario() const { return scenario_; }
+  const CellNetwork& network() const { return network_; }
+  const SafetyMonitor& safety() const { return safety_; }
+  const DeadlockMonitor& deadlocks() const { return deadlock_; }
+  const std::vector<MoveRecord>& moves() const { return moves_; }
+  const FailureProcess* failures() const { return failures_.get(); }
+  std::vector<VehicleOutcome> outcomes() const;
+  bool all_done() const;
+  double warmup_s() const { return warmup_s_; }
+  bool warmup_converged() const { return warmup_converged_; }
+  double end_s() const;  // scenario time when the run stopped
+  std::uint64_t events_executed() const { return queue_.executed(); }
+
+ private:
+  void warm_up();
+  void start_vehicles();
+  void apply(const ScriptedEvent& e);
+  void note_finished();
+  double scenario_time() const { return to_seconds(queue_.now()) - warmup_s_; }
+
+  void on_enter(VehicleId v, Position at) override;
+  void on_depart(VehicleId v, Position from, Position to) override;
+  void on_arrive(VehicleId v, Position from, Position at) override;
+  void on_leave(VehicleId v, Position at) override;
+
+  Scenario scenario_;
+  EventQueue queue_;
+  CellNetwork network_;
+  GridWorld world_;
+  SafetyMonitor safety_;
+  DeadlockMonitor deadlock_;
+  std::unique_ptr<FailureProcess> failures_;
+  std::vector<std::unique_ptr<GuidedVehicle>> guided_;
+  std::vector<std::unique_ptr<SelfNavVehicle>> self_nav_;
+  std::vector<double> departed_at_;  // per vehicle, the start of its current move
+  std::vector<bool> finished_noted_;
+  std::vector<MoveRecord> moves_;
+  double warmup_s_ = 0.0;
+  bool warmup_converged_ = false;
+};
+
+}  // namespace afada

@@ -1,0 +1,203 @@
+#include "vehicles/guided_vehicle.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace afada {
+
+GuidedVehicle::GuidedVehicle(VehicleId id, World& world, CellNetwork& floor, EventQueue& queue, Sight sight,
+                             std::vector<CellId> destinations, const GuidedVehicleParams& params, std::uint64_t seed)
+    : id_(id),
+      world_(world),
+      floor_(floor),
+      queue_(queue),
+      sight_(std::move(sight)),
+      destinations_(std::move(destinations)),
+      params_(params),
+      rng_(seed, StreamPurpose::Vehicle, id.value) {
+  floor_.attach_vehicle(id_, *this);
+}
+
+void GuidedVehicle::place(Position at) {
+  if (phase_ != Phase::NotYet) throw std::logic_error("GuidedVehicle::place: already started");
+  world_.enter(id_, at);
+  entered_at_ = progress_at_ = queue_.now();
+  phase_ = Phase::Resting;
+  ask();
+}
+
+void GuidedVehicle::arrive_outside(Position entry) {
+  if (phase_ != Phase::NotYet) throw std::logic_error("GuidedVehicle::arrive_outside: already started");
+  entry_ = entry;
+  floor_.set_entry(id_, entry);
+  phase_ = Phase::Outside;
+  ask();
+}
+
+void GuidedVehicle::ask() {
+  ++seq_;
+  ++generation_;
+  asked_at_ = queue_.now();
+  awaiting_ = true;
+  VehicleAsk a;
+  a.vehicle = id_;
+  a.seq = seq_;
+  a.outside = phase_ == Phase::Outside;
+  a.chain = chain_;
+  a.make_way = make_way_;
+  if (params_.any_order) {
+    a.goals = destinations_;
+  } else if (!destinations_.empty()) {
+    a.goals = {destinations_.front()};
+  }
+  ++stats_.asks;
+  floor_.send_from_vehicle(id_, a);
+  queue_.schedule_at(queue_.now() + from_seconds(params_.ask_timeout_s), *this, AskTimeout, generation_);
+}
+
+void GuidedVehicle::retry_later(bool stepped_aside) {
+  ++generation_;
+  // A vehicle that stepped aside waits longer than any waiting one can (at most
+  // 1.5 x retry_wait), so the one it made way for passes first.
+  const double wait = params_.retry_wait_s * (stepped_aside ? rng_.uniform(1.6, 2.6) : rng_.uniform(0.5, 1.5));
+  queue_.schedule_at(queue_.now() + from_seconds(wait), *this, Retry, generation_);
+}
+
+void GuidedVehicle::on_event(std::uint64_t kind, std::uint64_t generation) {
+  if (generation != generation_) return;  // overtaken by a later answer or ask
+  if (kind == AskTimeout) {
+    if (!awaiting_) return;
+    ++stats_.ask_timeouts;
+  }
+  if (phase_ == Phase::Resting || phase_ == Phase::Outside) ask();
+}
+
+void GuidedVehicle::on_instruction(const Instruction& i) {
+  if (i.kind == Instruction::Kind::MakeWay) {
+    // Someone needs the cell it is parked on: leave it for a while, then return.
+    if (phase_ != Phase::Finished || !parked_at_) return;
+    ++stats_.made_way;
+    destinations_ = {*parked_at_};
+    phase_ = Phase::Resting;
+    make_way_ = i.blocked;
+    ask();
+    make_way_.reset();
+    return;
+  }
+  if (!awaiting_ || i.seq != seq_) {
+    ++stats_.stale_answers;
+    return;
+  }
+  awaiting_ = false;
+  ++generation_;  // the ask's timeout is void
+  switch (i.kind) {
+    case Instruction::Kind::Move:
+      if (phase_ == Phase::Resting) handle_move(i);
+      break;
+    case Instruction::Kind::Enter:
+      if (phase_ == Phase::Outside) handle_enter(i);
+      break;
+    case Instruction::Kind::Wait:
+      ++stats_.waits;
+      waiting_for(i.blocked);
+      retry_later();
+      break;
+    case Instruction::Kind::AtGoal: reached(i.goal); break;
+    case Instruction::Kind::MakeWay: break;  // handled above
+  }
+}
+
+void GuidedVehicle::handle_move(const Instruction& i) {
+  // The ask time the grant's deadline counts from: this ask's, or the chain's.
+  std::optional<SimTime> asked;
+  if (i.chain == seq_) asked = asked_at_;
+  if (chain_ != 0 && i.chain == chain_) asked = chain_asked_at_;
+  if (!asked || queue_.now() > *asked + params_.timing.use_deadline(i.depth)) {
+    ++stats_.missed_deadlines;  // the cell's promise may have lapsed: do not go
+    chain_ = 0;
+    ask();
+    return;
+  }
+  if (!sight_(id_, i.port)) {
+    ++stats_.seen_failed;
+    chain_ = 0;
+    waiting_for(i.port);
+    retry_later();
+    return;
+  }
+  chain_ = i.chain;
+  chain_asked_at_ = *asked;
+  detour_ = i.detour;
+  waiting_for(std::nullopt);
+  phase_ = Phase::Moving;
+  ++steps_;
+  world_.start_move(id_, i.port);
+}
+
+void GuidedVehicle::handle_enter(const Instruction& i) {
+  if (i.chain != seq_ || queue_.now() > asked_at_ + params_.timing.use_deadline(1)) {
+    ++stats_.missed_deadlines;
+    ask();
+    return;
+  }
+  world_.enter(id_, *entry_);
+  entered_at_ = progress_at_ = queue_.now();
+  phase_ = Phase::Resting;
+  chain_ = i.chain;
+  chain_asked_at_ = asked_at_;
+  ask();
+}
+
+void GuidedVehicle::arrived() {
+  if (phase_ != Phase::Moving) return;
+  phase_ = Phase::Resting;
+  if (detour_) {
+    // Stepped aside: say so (the cell left behind is released), then give the
+    // vehicle it made way for time to pass before asking.
+    detour_ = false;
+    chain_ = 0;
+    VehicleAsk notice;
+    notice.vehicle = id_;
+    notice.seq = seq_;
+    notice.notice_only = true;
+    floor_.send_from_vehicle(id_, notice);
+    retry_later(true);
+    return;
+  }
+  ask();
+}
+
+void GuidedVehicle::reached(CellId goal) {
+  chain_ = 0;
+  waiting_for(std::nullopt);
+  progress_at_ = queue_.now();
+  const auto it = std::find(destinations_.begin(), destinations_.end(), goal);
+  if (it != destinations_.end()) destinations_.erase(it);
+  if (!destinations_.empty()) {
+    if (params_.dwell_s > 0.0) {
+      ++generation_;
+      queue_.schedule_at(queue_.now() + from_seconds(params_.dwell_s), *this, Retry, generation_);
+    } else {
+      ask();
+    }
+    return;
+  }
+  phase_ = Phase::Finished;
+  done_at_ = queue_.now();
+  parked_at_ = goal;
+  if (params_.leave_at_end) {
+    VehicleAsk a;
+    a.vehicle = id_;
+    a.seq = ++seq_;
+    a.leaving = true;
+    floor_.send_from_vehicle(id_, a);
+    world_.leave(id_);
+    phase_ = Phase::Left;
+  }
+}
+
+void GuidedVehicle::waiting_for(std::optional<Direction> d) {
+  if (wait_observer_) wait_observer_(id_, d);
+}
+
+}  // namespace afada

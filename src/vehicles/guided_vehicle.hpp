@@ -1,0 +1,114 @@
+// The AFADA vehicle: it carries no map, knows no position and plans nothing. It
+// knows its destinations (cell ids, in order or in any order) and talks only to
+// the cell under it: "how do I get to g?", then "move to your neighbour at port
+// p", "wait", or "you are at g". On arriving it asks the new cell, which so learns
+// it is there (step 7 of the paper's protocol).
+//
+// Its part in the protocol's safety (cells/reservation.hpp, rules 2): it starts a
+// move only on an instruction answering its newest ask, only before the deadline
+// of the cell's place in the chain, counted on its own clock from when it asked,
+// and only into a cell it sees is not failed. Every other answer it drops. Any ask
+// left unanswered for ask_timeout is replaced by a new one (a new sequence number).
+#pragma once
+
+#include <functional>
+#include <optional>
+#include <vector>
+
+#include "cells/cell_network.hpp"
+#include "core/event_queue.hpp"
+#include "core/rng.hpp"
+#include "worlds/world.hpp"
+
+namespace afada {
+
+struct GuidedVehicleParams {
+  ReservationTiming timing;    // the same as the cells'
+  double ask_timeout_s = 0.5;  // an ask with no answer by then is replaced
+  double retry_wait_s = 1.0;  // after "wait": a random pause, uniform in [0.5, 1.5] x this; [1.6, 2.6] x after a detour
+  bool any_order = false;     // destinations may be visited in any order (the cells pick the nearest)
+  bool leave_at_end = false;  // leaves the system at its last destination
+  double dwell_s = 0.0;       // stays this long at each destination before going on
+};
+
+struct GuidedVehicleStats {
+  std::uint64_t asks = 0;
+  std::uint64_t ask_timeouts = 0;
+  std::uint64_t waits = 0;             // "wait" answers
+  std::uint64_t stale_answers = 0;     // answers to an older ask, dropped
+  std::uint64_t missed_deadlines = 0;  // grants that came too late to use
+  std::uint64_t seen_failed = 0;       // granted cells seen failed, not entered
+  std::uint64_t made_way = 0;          // times it left its parked destination to let another pass
+};
+
+class GuidedVehicle final : public VehicleEndpoint, private EventHandler {
+ public:
+  enum class Phase { NotYet, Outside, Resting, Moving, Finished, Left };
+  // Whether the neighbour at a port is there and not failed: what the vehicle sees.
+  using Sight = std::function<bool(VehicleId, Direction)>;
+  // Told when the vehicle starts or stops waiting for the neighbour at a port.
+  using WaitObserver = std::function<void(VehicleId, std::optional<Direction>)>;
+
+  GuidedVehicle(VehicleId id, World& world, CellNetwork& floor, EventQueue& queue, Sight sight,
+                std::vector<CellId> destinations, const GuidedVehicleParams& params, std::uint64_t seed);
+
+  // Stands on `at` from now (a vehicle placed at the start) and asks.
+  void place(Position at);
+  // Waits outside at `entry` and asks to be let in.
+  void arrive_outside(Position entry);
+  // The world says the vehicle's move ended (the run dispatches arrivals).
+  void arrived();
+
+  void on_instruction(const Instruction& instruction) override;
+  void set_wait_observer(WaitObserver o) { wait_observer_ = std::move(o); }
+
+  VehicleId id() const { return id_; }
+  Phase phase() const { return phase_; }
+  bool done() const { return phase_ == Phase::Finished || phase_ == Phase::Left; }
+  std::size_t destinations_left() const { return destinations_.size(); }
+  std::uint64_t steps() const { return steps_; }
+  std::optional<SimTime> entered_at() const { return entered_at_; }
+  std::optional<SimTime> done_at() const { return done_at_; }
+  // When it last made progress: entered, or reached a destination.
+  std::optional<SimTime> progress_at() const { return progress_at_; }
+  const GuidedVehicleStats& stats() const { return stats_; }
+
+ private:
+  enum TimerKind : std::uint64_t { AskTimeout = 0, Retry = 1 };
+  void on_event(std::uint64_t kind, std::uint64_t generation) override;
+  void ask();
+  void retry_later(bool stepped_aside = false);
+  void handle_move(const Instruction& i);
+  void handle_enter(const Instruction& i);
+  void reached(CellId goal);
+  void waiting_for(std::optional<Direction> d);
+
+  VehicleId id_;
+  World& world_;
+  CellNetwork& floor_;
+  EventQueue& queue_;
+  Sight sight_;
+  std::vector<CellId> destinations_;
+  GuidedVehicleParams params_;
+  Rng rng_;
+  WaitObserver wait_observer_;
+
+  Phase phase_ = Phase::NotYet;
+  std::optional<Position> entry_;
+  std::uint32_t seq_ = 0;  // the newest ask
+  SimTime asked_at_{0};
+  bool awaiting_ = false;
+  bool detour_ = false;      // the current move steps aside: pause on arrival to let the other pass
+  std::uint32_t chain_ = 0;  // the request under which it holds cells ahead
+  SimTime chain_asked_at_{0};
+  std::optional<CellId> parked_at_;    // its last destination, where it rests when done
+  std::optional<Direction> make_way_;  // asked to step aside, not towards this side
+  std::uint64_t generation_ = 0;       // voids timers set before the latest change
+  std::uint64_t steps_ = 0;
+  std::optional<SimTime> entered_at_;
+  std::optional<SimTime> done_at_;
+  std::optional<SimTime> progress_at_;
+  GuidedVehicleStats stats_;
+};
+
+}  // namespace afada

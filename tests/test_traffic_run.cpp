@@ -1,0 +1,313 @@
+// Vehicles guided by cells, end to end on the grid world: property tests over
+// random maps and faults, a protocol broken on purpose, a head-on deadlock, the
+// paper's reconfigurable-environment demo, and the shared failure process.
+#include <gtest/gtest.h>
+
+#include <map>
+#include <set>
+
+#include "core/topology.hpp"
+#include "experiments/traffic_report.hpp"
+#include "experiments/traffic_run.hpp"
+#include "random_maps.hpp"
+
+namespace afada {
+namespace {
+
+Scenario base_scenario(GridMap map, std::uint64_t seed) {
+  Scenario s;
+  s.source = "test";
+  s.name = "test";
+  s.map = std::move(map);
+  s.seed = seed;
+  s.duration_s = 600.0;
+  return s;
+}
+
+// An independent check of moves.csv's rows alone: rebuild who holds which cell
+// over time (a moving vehicle holds both ends) and count overlaps.
+std::size_t overlaps_from_moves(const std::vector<MoveRecord>& moves) {
+  struct Interval {
+    double from, to;
+    std::uint32_t vehicle;
+  };
+  std::map<Position, std::vector<Interval>> held;
+  std::map<std::uint32_t, std::pair<Position, double>> standing;  // since when
+  // Rows end in order; a row is a move that started at t_depart.
+  for (const MoveRecord& m : moves) {
+    const std::uint32_t v = m.vehicle.value;
+    if (!m.from) {  // entry
+      standing[v] = {*m.to, m.t_arrive_s};
+      continue;
+    }
+    const auto [at, since] = standing.at(v);
+    EXPECT_EQ(at, *m.from) << "a move starts where the vehicle is";
+    held[at].push_back({since, m.t_arrive_s, v});
+    if (!m.to) {
+      standing.erase(v);
+      continue;
+    }
+    held[*m.to].push_back({m.t_depart_s, m.t_arrive_s, v});
+    standing[v] = {*m.to, m.t_arrive_s};
+  }
+  for (const auto& [v, s] : standing) held[s.first].push_back({s.second, 1e18, v});
+  std::size_t overlaps = 0;
+  for (auto& [cell, list] : held) {
+    std::sort(list.begin(), list.end(), [](const Interval& a, const Interval& b) { return a.from < b.from; });
+    for (std::size_t i = 1; i < list.size(); ++i) {
+      // The same instant may end one hold and start the next.
+      if (list[i].from < list[i - 1].to && list[i].vehicle != list[i - 1].vehicle) ++overlaps;
+    }
+  }
+  return overlaps;
+}
+
+// `n` vehicles with distinct starts and distinct goals, all in one connected part.
+void add_random_vehicles(Scenario& s, std::size_t n, Rng& rng) {
+  const Topology topo(s.map);
+  std::vector<Position> cells;
+  for (std::uint32_t v = 0; v < s.map.slot_count(); ++v) {
+    if (s.map.has_cell(s.map.position_of(CellId{v}))) cells.push_back(s.map.position_of(CellId{v}));
+  }
+  ASSERT_FALSE(cells.empty());
+  // The part reachable from a random cell; retry until it is big enough.
+  std::vector<Position> part;
+  for (int tries = 0; tries < 50 && part.size() < 2 * n + 4; ++tries) {
+    const Position root = cells[rng.below(cells.size())];
+    const auto d = topo.distances_from(s.map.id_of(root));
+    part.clear();
+    for (Position p : cells) {
+      if (d[s.map.id_of(p).value] >= 0) part.push_back(p);
+    }
+  }
+  ASSERT_GE(part.size(), 2 * n + 4);
+  auto draw = [&](std::set<Position>& used) {
+    for (;;) {
+      const Position p = part[rng.below(part.size())];
+      if (used.insert(p).second) return p;
+    }
+  };
+  std::set<Position> starts, goals;
+  for (std::size_t i = 0; i < n; ++i) {
+    VehicleSpec v;
+    v.name = "v" + std::to_string(i);
+    v.start = draw(starts);
+    v.destinations = {draw(goals)};
+    s.vehicles.push_back(v);
+  }
+}
+
+struct FaultCase {
+  double loss;
+  double duplication;
+  double jitter_s;
+  int horizon;
+};
+
+// Zero collisions and illegal moves always, by both the safety monitor and the
+// rebuilt timeline; every vehicle done, or the monitors report why not (a
+// deadlock cycle, a stall, or a vehicle going round without progress).
+TEST(TrafficRun, PropertyRandomMapsAndFaults) {
+  const std::vector<FaultCase> cases{{0.0, 0.0, 0.0, 1},   {0.0, 0.0, 0.0, 4},  {0.1, 0.05, 0.02, 1},
+                                     {0.1, 0.05, 0.02, 4}, {0.3, 0.1, 0.05, 1}, {0.3, 0.1, 0.05, 4}};
+  int runs = 0, all_done = 0;
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    for (const FaultCase& f : cases) {
+      Rng rng(seed, StreamPurpose::Test);
+      // Two-way maps: every part is strongly connected, so every instance is solvable in principle.
+      Scenario s = base_scenario(testing::random_map(seed, 9, 9, 0.12, 0.0), seed);
+      s.network.channel = {0.005, f.jitter_s, f.loss, f.duplication};
+      s.network.vehicle_link = {0.005, f.jitter_s, f.loss, f.duplication};
+      s.network.reservation.horizon = f.horizon;
+      add_random_vehicles(s, 2 + seed % 7, rng);
+      if (HasFatalFailure()) return;
+      finalize_scenario(s);
+      TrafficRun run(s);
+      run.run();
+      const std::string what =
+          "seed " + std::to_string(seed) + " loss " + std::to_string(f.loss) + " horizon " + std::to_string(f.horizon);
+      EXPECT_EQ(run.safety().collisions(), 0U) << what;
+      EXPECT_EQ(run.safety().illegal_moves(), 0U) << what;
+      EXPECT_EQ(overlaps_from_moves(run.moves()), 0U) << what;
+      const auto outcomes = run.outcomes();
+      const bool explained = run.all_done() || !run.deadlocks().deadlocks().empty() ||
+                             run.deadlocks().stalls().vehicles > 0 ||
+                             std::any_of(outcomes.begin(), outcomes.end(), [](const auto& o) { return o.livelocked; });
+      EXPECT_TRUE(explained) << what << ": not done, and no deadlock or stall reported";
+      ++runs;
+      all_done += run.all_done() ? 1 : 0;
+    }
+  }
+  // Most instances finish: the reservation protocol is not merely safe by standing still.
+  EXPECT_GE(all_done * 10, runs * 7) << all_done << " of " << runs << " runs finished";
+}
+
+// A cell that grants every request (a broken protocol) lets vehicles collide, and
+// the safety monitor, which never reads the reservations, sees it.
+TEST(TrafficRun, BrokenReservationIsCaughtBySafetyMonitor) {
+  Scenario s = base_scenario(GridMap::open_grid(5, 5), 3);
+  s.network.reservation.grant_always = true;
+  // Four vehicles through the centre from all sides.
+  s.vehicles = {{"n", {2, 0}, {{2, 4}}, false, 0.0, false, false, 0.0, 0},
+                {"s", {2, 4}, {{2, 0}}, false, 0.0, false, false, 0.0, 0},
+                {"w", {0, 2}, {{4, 2}}, false, 0.0, false, false, 0.0, 0},
+                {"e", {4, 2}, {{0, 2}}, false, 0.0, false, false, 0.0, 0}};
+  s.duration_s = 60.0;
+  finalize_scenario(s);
+  TrafficRun run(s);
+  run.run();
+  EXPECT_GT(run.safety().collisions(), 0U);
+  EXPECT_GT(overlaps_from_moves(run.moves()), 0U);
+  // The same scenario with the real protocol: none.
+  s.network.reservation.grant_always = false;
+  TrafficRun ok(s);
+  ok.run();
+  EXPECT_EQ(ok.safety().collisions(), 0U);
+  EXPECT_TRUE(ok.all_done());
+}
+
+// Head-on in a corridor with no room to pass: each waits for the cell the other
+// holds, for ever. The deadlock monitor reports one cycle, open at the end.
+TEST(TrafficRun, HeadOnCorridorDeadlockIsReported) {
+  const GridMap corridor = GridMap::parse("type octile\nheight 1\nwidth 6\nmap\n......\n", "corridor");
+  Scenario s = base_scenario(corridor, 1);
+  s.vehicles = {{"east", {0, 0}, {{5, 0}}, false, 0.0, false, false, 0.0, 0},
+                {"west", {5, 0}, {{0, 0}}, false, 0.0, false, false, 0.0, 0}};
+  s.duration_s = 120.0;
+  finalize_scenario(s);
+  TrafficRun run(s);
+  run.run();
+  EXPECT_FALSE(run.all_done());
+  EXPECT_EQ(run.safety().collisions(), 0U);
+  ASSERT_EQ(run.deadlocks().deadlocks().size(), 1U);
+  EXPECT_EQ(run.deadlocks().open(), 1U);
+  EXPECT_EQ(run.deadlocks().deadlocks()[0].vehicles.size(), 2U);
+}
+
+// Loss on every link, duplicates and reordering: the vehicle still gets through,
+// and the timeouts, leases and stale answers show the protocol at work.
+TEST(TrafficRun, LossyLinksNeitherCollideNorStrand) {
+  Scenario s = base_scenario(GridMap::open_grid(6, 6), 5);
+  s.network.channel = {0.01, 0.05, 0.3, 0.2};
+  s.network.vehicle_link = {0.01, 0.05, 0.3, 0.2};
+  s.vehicles = {{"a", {0, 0}, {{5, 5}, {0, 0}}, false, 0.0, false, false, 0.0, 0},
+                {"b", {5, 5}, {{0, 0}, {5, 5}}, false, 0.0, false, false, 0.0, 0},
+                {"c", {0, 5}, {{5, 0}}, false, 0.0, false, false, 0.0, 0}};
+  s.network.reservation.horizon = 3;
+  finalize_scenario(s);
+  TrafficRun run(s);
+  run.run();
+  EXPECT_TRUE(run.all_done());
+  EXPECT_EQ(run.safety().collisions(), 0U);
+  const ReservationCounters& c = run.network().reservation_stats();
+  EXPECT_GT(c.reply_timeouts + c.lease_expiries, 0U);
+  std::uint64_t timeouts = 0;
+  for (const auto& o : run.outcomes()) timeouts += o.protocol->ask_timeouts;
+  EXPECT_GT(timeouts, 0U);
+}
+
+// Vehicles that come later wait outside their entry until the cell lets them in,
+// and leave at their last destination.
+TEST(TrafficRun, EntriesQueueOutsideAndVehiclesLeave) {
+  Scenario s = base_scenario(GridMap::open_grid(4, 4), 2);
+  for (int i = 0; i < 4; ++i) {
+    s.vehicles.push_back({"v" + std::to_string(i), {0, 3}, {{3, 0}}, false, 1.0 + 0.1 * i, true, true, 0.0, 0});
+  }
+  finalize_scenario(s);
+  TrafficRun run(s);
+  run.run();
+  EXPECT_TRUE(run.all_done());
+  EXPECT_EQ(run.safety().collisions(), 0U);
+  std::size_t enters = 0, leaves = 0;
+  for (const MoveRecord& m : run.moves()) {
+    enters += m.from ? 0 : 1;
+    leaves += m.to ? 0 : 1;
+  }
+  EXPECT_EQ(enters, 4U);
+  EXPECT_EQ(leaves, 4U);
+  const auto o = run.outcomes();
+  for (std::size_t i = 1; i < o.size(); ++i) EXPECT_GT(*o[i].entered_s, 1.0 + 0.1 * static_cast<double>(i) - 1e-9);
+}
+
+// The paper's §VI-A demo: g is cut off at first (the vehicle waits), then
+// connected (it goes); then a new path is added and a cell of the used one
+// removed, and the vehicle returns to s by the new path.
+TEST(TrafficRun, ReconfigurableEnvironmentDemo) {
+  Scenario s = read_scenario(AFADA_SOURCE_DIR "/scenarios/reconfigurable.yaml");
+  TrafficRun run(s);
+  run.run();
+  ASSERT_TRUE(run.all_done());
+  EXPECT_EQ(run.safety().collisions(), 0U);
+  EXPECT_EQ(run.safety().illegal_moves(), 0U);
+  const auto& moves = run.moves();
+  const double connect_s = s.events[0].t_s;
+  ASSERT_GE(moves.size(), 2U);
+  EXPECT_GT(moves[1].t_depart_s, connect_s) << "the vehicle waited while g was unreachable";
+  // The way back uses the added cell and never the removed one after its removal.
+  const Position added = s.events[1].cell, removed = s.events[2].cell;
+  bool used_added = false;
+  for (const MoveRecord& m : moves) {
+    if (m.to == added) used_added = true;
+    if (m.t_depart_s >= s.events[2].t_s) EXPECT_NE(m.to, removed);
+  }
+  EXPECT_TRUE(used_added);
+}
+
+// AFADA and self-nav on one dynamic scenario and seed see the same failures.
+TEST(TrafficRun, SelfNavAndAfadaShareTheFailureProcess) {
+  Scenario s = base_scenario(GridMap::open_grid(6, 6), 9);
+  s.dynamics = FailureParams{0.05, 0.2, 1.0, 9};
+  for (std::uint32_t v = 0; v < s.map.slot_count(); ++v) {
+    const Position p = s.map.position_of(CellId{v});
+    if (p.y == 2 || p.y == 3) s.may_fail.push_back(p);
+  }
+  s.vehicles = {{"r", {0, 0}, {{5, 5}, {0, 0}}, false, 0.0, false, false, 0.0, 0}};
+  s.duration_s = 200.0;
+  finalize_scenario(s);
+  TrafficRun afada(s);
+  afada.run();
+  s.controller = Controller::SelfNav;
+  TrafficRun self_nav(s);
+  self_nav.run();
+  ASSERT_NE(afada.failures(), nullptr);
+  const auto& a = afada.failures()->history();
+  const auto& b = self_nav.failures()->history();
+  // Vehicles only mask failures where they stand; over a common stretch the
+  // draws agree everywhere else. Compare events on cells neither robot ever held.
+  std::set<Position> touched;
+  for (const auto* run : {&afada, &self_nav}) {
+    for (const MoveRecord& m : run->moves()) {
+      if (m.from) touched.insert(*m.from);
+      if (m.to) touched.insert(*m.to);
+    }
+  }
+  const double common = std::min(afada.end_s(), self_nav.end_s()) + afada.warmup_s();
+  auto untouched = [&](const std::vector<FailureEvent>& h) {
+    std::vector<std::tuple<double, Position, bool>> out;
+    for (const FailureEvent& e : h) {
+      if (e.t_s <= common && touched.count(e.cell) == 0) out.emplace_back(e.t_s - afada.warmup_s(), e.cell, e.failed);
+    }
+    return out;
+  };
+  EXPECT_FALSE(untouched(a).empty());
+  EXPECT_EQ(untouched(a), untouched(b));
+  EXPECT_TRUE(afada.all_done());
+  EXPECT_EQ(afada.safety().illegal_moves(), 0U);
+}
+
+// One seed, one result: the same scenario twice gives byte-identical outputs.
+TEST(TrafficRun, DeterministicOutputs) {
+  Scenario s = base_scenario(testing::random_map(4, 10, 10, 0.1, 0.0), 4);
+  s.network.channel = {0.005, 0.02, 0.1, 0.05};
+  Rng rng(4, StreamPurpose::Test);
+  add_random_vehicles(s, 6, rng);
+  finalize_scenario(s);
+  TrafficRun a(s), b(s);
+  a.run();
+  b.run();
+  EXPECT_EQ(moves_csv(a), moves_csv(b));
+  EXPECT_EQ(traffic_metrics(a, {}).dump(), traffic_metrics(b, {}).dump());
+}
+
+}  // namespace
+}  // namespace afada
