@@ -1,6 +1,8 @@
-# Two vehicles swap ends of a corridor that has one side pocket.
+# Two vehicles swap the ends of a corridor with one passing bay at (4,0). When they
+# meet, the one of lower rank (the higher id, "west") steps aside into the bay and
+# waits a little longer than the other can; "east" passes; both arrive.
 name: corridor-swap
-map: ../tests/data/pocket-corridor.map
+map: ../networks/passing-bay.map
 seed: 1
 duration_s: 300
 vehicles:

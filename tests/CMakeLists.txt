@@ -28,6 +28,8 @@ afada_test(test_self_nav_vehicle)
 afada_test(test_safety_monitor)
 afada_test(test_deadlock_monitor)
 afada_test(test_traffic_run)
+afada_test(test_scenario)
+afada_test(test_run_cli)
 
 if(AFADA_WITH_SUMO)
   afada_test(test_sumo_session)

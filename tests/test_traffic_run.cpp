@@ -132,7 +132,7 @@ TEST(TrafficRun, PropertyRandomMapsAndFaults) {
       const auto outcomes = run.outcomes();
       const bool explained = run.all_done() || !run.deadlocks().deadlocks().empty() ||
                              run.deadlocks().stalls().vehicles > 0 ||
-                             std::any_of(outcomes.begin(), outcomes.end(), [](const auto& o) { return o.livelocked; });
+                             std::any_of(outcomes.begin(), outcomes.end(), [](const auto& o) { return o.no_progress; });
       EXPECT_TRUE(explained) << what << ": not done, and no deadlock or stall reported";
       ++runs;
       all_done += run.all_done() ? 1 : 0;

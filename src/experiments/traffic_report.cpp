@@ -112,8 +112,8 @@ ordered_json traffic_metrics(const TrafficRun& run, const TrafficReportInfo& inf
                   {"longest_s", st.longest_s},
                   {"threshold_s", DeadlockParams{}.stall_s}};
   const std::vector<VehicleOutcome> outcomes = run.outcomes();
-  j["livelocked"] =
-      std::count_if(outcomes.begin(), outcomes.end(), [](const VehicleOutcome& o) { return o.livelocked; });
+  j["no_progress"] =
+      std::count_if(outcomes.begin(), outcomes.end(), [](const VehicleOutcome& o) { return o.no_progress; });
 
   std::size_t done = 0;
   std::uint64_t steps = 0;
@@ -126,7 +126,7 @@ ordered_json traffic_metrics(const TrafficRun& run, const TrafficReportInfo& inf
                    {"entered_s", optional_json(o.entered_s)},
                    {"completion_s", optional_json(o.done_s)},
                    {"destinations_left", o.destinations_left},
-                   {"livelocked", o.livelocked}};
+                   {"no_progress", o.no_progress}};
     if (o.protocol) {
       v["asks"] = o.protocol->asks;
       v["ask_timeouts"] = o.protocol->ask_timeouts;
@@ -218,11 +218,11 @@ std::string traffic_summary(const TrafficRun& run, const TrafficReportInfo& info
                      run.warmup_converged() ? "routing converged" : "routing NOT converged", run.end_s());
   out += fmt::format("  done {}/{}{}, sum of steps {}\n", done, outcomes.size(),
                      done == outcomes.size() ? fmt::format(", makespan {:.1f} s", makespan) : std::string(), steps);
-  const auto livelocked = std::count_if(outcomes.begin(), outcomes.end(), [](const auto& o) { return o.livelocked; });
+  const auto no_progress = std::count_if(outcomes.begin(), outcomes.end(), [](const auto& o) { return o.no_progress; });
   out += fmt::format(
-      "  collisions {}, illegal moves {}, deadlocks {} ({} open at end), stalled vehicles {}, livelocked {}\n",
+      "  collisions {}, illegal moves {}, deadlocks {} ({} open at end), stalled vehicles {}, no_progress {}\n",
       run.safety().collisions(), run.safety().illegal_moves(), run.deadlocks().deadlocks().size(),
-      run.deadlocks().open(), run.deadlocks().stalls().vehicles, livelocked);
+      run.deadlocks().open(), run.deadlocks().stalls().vehicles, no_progress);
   return out;
 }
 

@@ -184,7 +184,7 @@ std::vector<VehicleOutcome> TrafficRun::outcomes() const {
       o.destinations_left = v.destinations_left();
       o.protocol = v.stats();
       const double stall_s = DeadlockParams{}.stall_s;
-      o.livelocked = !v.done() && v.progress_at() && to_seconds(queue_.now() - *v.progress_at()) >= stall_s;
+      o.no_progress = !v.done() && v.progress_at() && to_seconds(queue_.now() - *v.progress_at()) >= stall_s;
     } else if (i < self_nav_.size()) {
       const SelfNavVehicle& v = *self_nav_[i];
       o.steps = v.steps();

@@ -39,9 +39,10 @@ struct VehicleOutcome {
   std::optional<double> done_s;  // when its last destination was reached
   std::size_t destinations_left = 0;
   std::optional<GuidedVehicleStats> protocol;  // AFADA vehicles only
-  // Work left at the end, moving, but no destination reached (nor entry) for the
-  // last stall_s: going round in circles, which neither a cycle nor a stall shows.
-  bool livelocked = false;
+  // Work left at the end and no destination reached (nor entry) for the last
+  // stall_s: stuck, whether standing (a stall) or going round in circles, which
+  // neither a wait-for cycle nor a stall shows.
+  bool no_progress = false;
 };
 
 class TrafficRun final : private WorldObserver {
