@@ -47,8 +47,8 @@ void BM_Mapf100(benchmark::State& state) {
     state.counters["vehicle_moves"] = static_cast<double>(moves);
     state.counters["moves_per_wall_s"] = static_cast<double>(moves) / wall;
     state.counters["protocol_msgs_per_move"] = static_cast<double>(protocol) / static_cast<double>(moves);
-    state.counters["done"] = static_cast<double>(
-        std::count_if(outcomes.begin(), outcomes.end(), [](const auto& o) { return o.done; }));
+    state.counters["done"] =
+        static_cast<double>(std::count_if(outcomes.begin(), outcomes.end(), [](const auto& o) { return o.done; }));
     state.counters["sim_s"] = run.warmup_s() + run.end_s();
     state.counters["cost_vs_routing_only"] = wall / baseline;
   }

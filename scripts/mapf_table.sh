@@ -24,7 +24,7 @@ duration_s: 1800
 protocol: {reservation: $style}
 scen: {file: $PWD/networks/$map-random-1.scen, agents: $agents}
 YAML
-      build/release/bin/afada run "$f" --out "$tmp/$map-$agents-$style" -q
+      "${AFADA_BIN:-build/release/bin/afada}" run "$f" --out "$tmp/$map-$agents-$style" -q
       python3 - "$tmp/$map-$agents-$style/metrics.json" "$map" "$agents" "$style" <<'PY'
 import json, sys
 m = json.load(open(sys.argv[1]))

@@ -1,10 +1,12 @@
 // YAML scenarios: a minimal file and the defaults it gets, named cells, movingai
 // .scen vehicles, dynamics and events, and every mistake named by file and line.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "core/input_error.hpp"
 #include "core/movingai_scen.hpp"
@@ -86,25 +88,26 @@ TEST(Scenario, MinimalScenarioGetsTheDefaults) {
 }
 
 TEST(Scenario, ExplicitFieldsAreRead) {
-  const Scenario s = parse(kOpen +
-                           "name: demo\n"
-                           "cell_size_m: 0.16\n"
-                           "seed: 42\n"
-                           "backend: grid\n"
-                           "controller: self_nav\n"
-                           "duration_s: 120\n"
-                           "warmup_s: 15\n"
-                           "protocol:\n"
-                           "  random_choice: 0.25\n"
-                           "  use_window_s: 2\n"
-                           "  hop_s: 0.3\n"
-                           "  margin_s: 0.2\n"
-                           "  ask_timeout_s: 0.7\n"
-                           "routing: {period_s: 1.5, heartbeat_s: 2, timeout_s: 7, max_diameter: 5, recovery: corrupt}\n"
-                           "channel: {latency_s: 0.01, jitter_s: 0.02, loss: 0.1, duplication: 0.05}\n"
-                           "vehicle_link: {loss: 0.2}\n"
-                           "world: {move_time_s: 2, jitter_s: 0.5}\n" +
-                           kOneVehicle);
+  const Scenario s =
+      parse(kOpen +
+            "name: demo\n"
+            "cell_size_m: 0.16\n"
+            "seed: 42\n"
+            "backend: grid\n"
+            "controller: self_nav\n"
+            "duration_s: 120\n"
+            "warmup_s: 15\n"
+            "protocol:\n"
+            "  random_choice: 0.25\n"
+            "  use_window_s: 2\n"
+            "  hop_s: 0.3\n"
+            "  margin_s: 0.2\n"
+            "  ask_timeout_s: 0.7\n"
+            "routing: {period_s: 1.5, heartbeat_s: 2, timeout_s: 7, max_diameter: 5, recovery: corrupt}\n"
+            "channel: {latency_s: 0.01, jitter_s: 0.02, loss: 0.1, duplication: 0.05}\n"
+            "vehicle_link: {loss: 0.2}\n"
+            "world: {move_time_s: 2, jitter_s: 0.5}\n" +
+            kOneVehicle);
   EXPECT_EQ(s.name, "demo");
   EXPECT_DOUBLE_EQ(s.cell_size_m, 0.16);
   EXPECT_EQ(s.seed, 42U);
@@ -230,7 +233,7 @@ TEST(Scenario, VehiclesFromAMovingAiScen) {
   ASSERT_EQ(s.vehicles.size(), 5U);
   for (std::size_t i = 0; i < 5; ++i) {
     const VehicleSpec& v = s.vehicles[i];
-    EXPECT_EQ(v.name, "a" + std::to_string(i));
+    EXPECT_EQ(v.name, fmt::format("a{}", i));
     EXPECT_EQ(v.start, scen.tasks[i].start) << i;
     ASSERT_EQ(v.destinations.size(), 1U);
     EXPECT_EQ(v.destinations[0], scen.tasks[i].goal) << i;
@@ -240,7 +243,8 @@ TEST(Scenario, VehiclesFromAMovingAiScen) {
   EXPECT_EQ(s.vehicles[0].start, (Position{11, 6}));
   EXPECT_EQ(s.vehicles[0].destinations[0], (Position{7, 18}));
 
-  const Failure f = failure_of([&] { parse_scenario("map: random-32-32-10.map\nscen: {agents: 5}\n", "b.yaml", networks); });
+  const Failure f =
+      failure_of([&] { parse_scenario("map: random-32-32-10.map\nscen: {agents: 5}\n", "b.yaml", networks); });
   EXPECT_EQ(f.line, 2);
   EXPECT_TRUE(mentions(f, "scen: needs file and agents")) << f.what;
 }
@@ -400,7 +404,7 @@ TEST(Scenario, MistakesNameTheLine) {
     const Failure f = failure_of(c.text);
     EXPECT_EQ(f.line, c.line) << c.text << "-> " << f.what;
     EXPECT_TRUE(mentions(f, c.says)) << c.text << "-> " << f.what;
-    if (f.line > 0) EXPECT_TRUE(mentions(f, "t.yaml:" + std::to_string(c.line) + ": ")) << f.what;
+    EXPECT_TRUE(mentions(f, fmt::format("t.yaml:{}: ", c.line))) << f.what;
   }
 }
 

@@ -139,7 +139,7 @@ TEST(TrafficRun, PropertyRandomMapsAndFaults) {
     }
   }
   // Most instances finish: the reservation protocol is not merely safe by standing still.
-  EXPECT_GE(all_done * 10, runs * 7) << all_done << " of " << runs << " runs finished";
+  EXPECT_GE(all_done * 10, runs * 9) << all_done << " of " << runs << " runs finished";
 }
 
 // A cell that grants every request (a broken protocol) lets vehicles collide, and
@@ -248,7 +248,9 @@ TEST(TrafficRun, ReconfigurableEnvironmentDemo) {
   bool used_added = false;
   for (const MoveRecord& m : moves) {
     if (m.to == added) used_added = true;
-    if (m.t_depart_s >= s.events[2].t_s) EXPECT_NE(m.to, removed);
+    if (m.t_depart_s >= s.events[2].t_s) {
+      EXPECT_NE(m.to, removed);
+    }
   }
   EXPECT_TRUE(used_added);
 }

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 #include <memory>
 
 #include "core/input_error.hpp"
@@ -70,8 +71,10 @@ void add_run_command(CLI::App& app, int& exit_code) {
       ->required()
       ->check(CLI::ExistingFile);
   cmd->add_option("--out", o->out_dir, "folder for metrics.json and moves.csv (created if missing)")->required();
-  cmd->add_option_function<std::uint64_t>(
-      "--seed", [o](std::uint64_t s) { o->seed = s; }, "master seed; overrides the scenario's");
+  cmd->add_option_function<std::int64_t>(
+         "--seed", [o](std::int64_t s) { o->seed = static_cast<std::uint64_t>(s); },
+         "master seed; overrides the scenario's")
+      ->check(CLI::Range(std::int64_t{0}, std::numeric_limits<std::int64_t>::max()));
   cmd->add_option("--backend", o->backend, "world backend; overrides the scenario's")->check(CLI::IsMember({"grid"}));
   cmd->add_flag("-q,--quiet", o->quiet, "print nothing but errors");
   cmd->callback([o, &exit_code] { exit_code = run_scenario(*o); });

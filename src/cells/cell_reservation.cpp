@@ -188,15 +188,24 @@ std::optional<std::pair<Direction, bool>> Cell::choose_port(CellId goal) {
   return std::pair{others[env_.protocol_rng().below(n)], true};
 }
 
-// A parked vehicle steps aside onto a random neighbour that is not the side the
-// request came from, then comes back (its goal is this cell).
+// A vehicle asked to make way steps onto a random neighbour that is not the side
+// the request came from and still has a route to its goal (a parked vehicle's goal
+// is this cell), and comes back or goes on from there.
 void Cell::make_way(const VehicleAsk& ask) {
   ahead_.reset();
+  CellId goal = id();
+  std::uint16_t best = config_.max_diameter;
+  for (CellId g : ask.goals) {
+    if (table_.dist(g) < best) {
+      best = table_.dist(g);
+      goal = g;
+    }
+  }
   std::array<Direction, kPortCount> options{};
   std::size_t n = 0;
   for (Direction p : kDirections) {
     if (p != *ask.make_way && detector_.is_up(p) && config_.may_route_via[index(p)] && latest_[index(p)] &&
-        neighbour_dist(p, id()) < config_.max_diameter) {
+        neighbour_dist(p, goal) < config_.max_diameter) {
       options[n++] = p;
     }
   }
@@ -212,7 +221,7 @@ void Cell::make_way(const VehicleAsk& ask) {
   ReserveRequest r;
   r.vehicle = ask.vehicle;
   r.seq = ask.seq;
-  r.goal = id();
+  r.goal = goal;
   r.depth = 1;
   r.horizon = 1;
   r.budget = from_seconds(rp.reply_timeout_s);
@@ -267,7 +276,12 @@ void Cell::on_reserve_request(Direction from, const ReserveRequest& r) {
     if (granted == 0 && hold_ && hold_->vehicle != r.vehicle) {
       a.blocker = hold_->vehicle;
       a.blocker_parked = hold_->arrived && occupant_parked_;
-      if (a.blocker_parked) {  // a parked vehicle is in the way: ask it to step aside (again, if that was lost)
+      // A parked vehicle in the way, or (push) a waiting one of lower rank: ask it to
+      // step aside (again at every refusal, in case the last request was lost).
+      const bool waiting = hold_->arrived && occupant_refusals_ > 0 && !(ahead_ && ahead_->pending);
+      const bool push = rp.push && rp.tie_break == ReservationParams::TieBreak::Priority && waiting &&
+                        r.vehicle.value < hold_->vehicle.value;
+      if (a.blocker_parked || push) {
         Instruction i;
         i.kind = Instruction::Kind::MakeWay;
         i.blocked = from;

@@ -81,7 +81,7 @@ struct Instruction {
     Wait,     // ask again later (`blocked`: the neighbour that refused, if any)
     AtGoal,   // this cell is `goal`
     Enter,    // come in onto this cell (answer to an outside ask)
-    MakeWay,  // to a parked vehicle: someone needs this cell, step aside (not towards `blocked`)
+    MakeWay,  // to a parked or waiting vehicle: someone needs this cell, step aside (not towards `blocked`)
   };
   Kind kind = Kind::Wait;
   std::uint32_t seq = 0;  // the ask this answers
@@ -121,6 +121,9 @@ struct ReservationParams {
   // rule), or only the one of lower rank (priority: the higher vehicle id yields,
   // and everyone yields to a parked vehicle), so that two vehicles never both back off.
   enum class TieBreak { Random, Priority } tie_break = TieBreak::Priority;
+  // Under priority, a cell that refuses a higher-ranked vehicle asks its own vehicle,
+  // if that one is waiting too, to step aside (as a parked vehicle always is).
+  bool push = true;
   double release_fallback_s = 1.0;  // a cell left without a release frees itself after this
   // Test only: grant every request, as a broken protocol would (the safety monitor
   // must then catch the collisions).

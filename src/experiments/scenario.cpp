@@ -29,8 +29,10 @@ class Reader {
   // A mapping whose keys must all be among `allowed` (typos are errors, not defaults).
   void check_keys(const YAML::Node& n, const char* where, std::initializer_list<const char*> allowed) const {
     if (!n.IsMap()) fail(n, fmt::format("{}: expected a mapping (key: value lines)", where));
+    std::set<std::string> seen;
     for (const auto& kv : n) {
       const auto key = kv.first.as<std::string>();
+      if (!seen.insert(key).second) fail(kv.first, fmt::format("{}: '{}' is given twice", where, key));
       if (std::none_of(allowed.begin(), allowed.end(), [&](const char* a) { return key == a; })) {
         std::string list;
         for (const char* a : allowed) list += fmt::format("{}{}", list.empty() ? "" : ", ", a);
@@ -121,8 +123,8 @@ void read_channel(const Reader& r, const YAML::Node& n, const char* where, Chann
 
 void read_protocol(const Reader& r, const YAML::Node& n, Scenario& s) {
   r.check_keys(n, "protocol",
-               {"reservation", "horizon", "random_choice", "use_window_s", "hop_s", "margin_s", "reply_timeout_s",
-                "release_fallback_s", "ask_timeout_s", "retry_wait_s"});
+               {"reservation", "horizon", "random_choice", "tie_break", "push", "use_window_s", "hop_s", "margin_s",
+                "reply_timeout_s", "release_fallback_s", "ask_timeout_s", "retry_wait_s"});
   ReservationParams& rp = s.network.reservation;
   if (const YAML::Node m = n["reservation"]) {
     const int style = r.choice<int>(m, "reservation", {{"single", 1}, {"multi", 4}});
@@ -133,6 +135,12 @@ void read_protocol(const Reader& r, const YAML::Node& n, Scenario& s) {
     r.integer_into(n, "horizon", rp.horizon, 2, 64);
   }
   r.number_into(n, "random_choice", rp.random_choice, 0.0, 1.0);
+  if (const YAML::Node t = n["tie_break"]) {
+    rp.tie_break = r.choice<ReservationParams::TieBreak>(
+        t, "tie_break",
+        {{"priority", ReservationParams::TieBreak::Priority}, {"random", ReservationParams::TieBreak::Random}});
+  }
+  if (const YAML::Node p = n["push"]) rp.push = r.boolean(p, "push");
   r.number_into(n, "use_window_s", rp.timing.use_window_s, 0.01, 600.0);
   r.number_into(n, "hop_s", rp.timing.hop_s, 0.0, 600.0);
   r.number_into(n, "margin_s", rp.timing.margin_s, 0.0, 600.0);
@@ -220,6 +228,9 @@ void read_vehicles(const Reader& r, const YAML::Node& n, Scenario& s) {
     VehicleSpec spec;
     spec.line = v.Mark().line + 1;
     spec.name = v["name"] ? r.text(v["name"], "name") : fmt::format("v{}", s.vehicles.size());
+    if (spec.name.empty() || spec.name.find_first_of(",\"\n\r") != std::string::npos) {
+      r.fail(v["name"], "name: expected a non-empty name without commas, quotes or line breaks (it is a CSV field)");
+    }
     if (!v["start"]) r.fail(v, "vehicles: each vehicle needs a start");
     spec.start = r.cell(v["start"], "start", s.map);
     const YAML::Node d = v["destinations"];
@@ -243,9 +254,10 @@ void read_scen(const Reader& r, const YAML::Node& n, Scenario& s, const std::fil
   std::size_t agents = 0;
   r.integer_into(n, "agents", agents, 1, 100000);
   const MovingAiScen scen = MovingAiScen::read(file);
+  std::size_t task = 0;
   for (const ScenTask& t : scen.first(agents, s.map)) {
     VehicleSpec v;
-    v.name = fmt::format("a{}", s.vehicles.size());
+    v.name = fmt::format("a{}", task++);  // agent i of the instance takes task i
     v.start = t.start;
     v.destinations = {t.goal};
     v.line = n.Mark().line + 1;
@@ -326,7 +338,20 @@ void finalize_scenario(Scenario& s) {
     if (e.kind == ScriptedEvent::Kind::Add) added.insert(e.cell);
   }
   std::map<Position, std::string> placed;
+  std::map<Position, std::string> resting;  // where vehicles that stay end up
+  std::set<std::string> names;
   for (const VehicleSpec& v : s.vehicles) {
+    if (!names.insert(v.name).second) {
+      throw InputError(s.source, v.line, fmt::format("two vehicles are named '{}'", v.name));
+    }
+    if (!v.leave_at_end && !v.destinations.empty()) {
+      const auto [it, fresh] = resting.emplace(v.destinations.back(), v.name);
+      if (!fresh) {
+        throw InputError(s.source, v.line,
+                         fmt::format("vehicles {} and {} both end, and stay, on {}: one of them could never finish",
+                                     it->second, v.name, to_string(v.destinations.back())));
+      }
+    }
     if (!s.map.has_cell(v.start)) {
       throw InputError(s.source, v.line,
                        fmt::format("vehicle {}: start {} is not a cell of the map", v.name, to_string(v.start)));

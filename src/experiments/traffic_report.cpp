@@ -34,6 +34,8 @@ ordered_json parameters_json(const TrafficRun& run) {
   p["protocol"] = {{"reservation", r.horizon == 1 ? "single" : "multi"},
                    {"horizon", r.horizon},
                    {"random_choice", r.random_choice},
+                   {"tie_break", r.tie_break == ReservationParams::TieBreak::Priority ? "priority" : "random"},
+                   {"push", r.push},
                    {"use_window_s", r.timing.use_window_s},
                    {"move_time_max_s", r.timing.move_time_max_s},
                    {"hop_s", r.timing.hop_s},

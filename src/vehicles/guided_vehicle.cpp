@@ -74,11 +74,16 @@ void GuidedVehicle::on_event(std::uint64_t kind, std::uint64_t generation) {
 
 void GuidedVehicle::on_instruction(const Instruction& i) {
   if (i.kind == Instruction::Kind::MakeWay) {
-    // Someone needs the cell it is parked on: leave it for a while, then return.
-    if (phase_ != Phase::Finished || !parked_at_) return;
+    // Someone needs its cell: step aside. A parked vehicle comes back later; one
+    // that was waiting (between asks, not while one is open) goes on from there.
+    if (phase_ == Phase::Finished && parked_at_) {
+      destinations_ = {*parked_at_};
+      phase_ = Phase::Resting;
+      done_at_.reset();  // done again when it is back
+    } else if (phase_ != Phase::Resting || awaiting_) {
+      return;
+    }
     ++stats_.made_way;
-    destinations_ = {*parked_at_};
-    phase_ = Phase::Resting;
     make_way_ = i.blocked;
     ask();
     make_way_.reset();
@@ -99,7 +104,9 @@ void GuidedVehicle::on_instruction(const Instruction& i) {
       break;
     case Instruction::Kind::Wait:
       ++stats_.waits;
-      waiting_for(i.blocked);
+      // A wait that names no blocker (a failed attempt to step aside, say) leaves
+      // what the vehicle waits for as it was.
+      if (i.blocked || i.unreachable) waiting_for(i.blocked);
       retry_later();
       break;
     case Instruction::Kind::AtGoal: reached(i.goal); break;

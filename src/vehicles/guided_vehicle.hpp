@@ -38,7 +38,7 @@ struct GuidedVehicleStats {
   std::uint64_t stale_answers = 0;     // answers to an older ask, dropped
   std::uint64_t missed_deadlines = 0;  // grants that came too late to use
   std::uint64_t seen_failed = 0;       // granted cells seen failed, not entered
-  std::uint64_t made_way = 0;          // times it left its parked destination to let another pass
+  std::uint64_t made_way = 0;          // times it was asked to step aside (parked, or waiting) and tried
 };
 
 class GuidedVehicle final : public VehicleEndpoint, private EventHandler {

@@ -1,0 +1,222 @@
+// `afada run` as a user runs it: both outputs and their shape, one seed one run,
+// --seed, help, and bad scenarios refused by file and line with nothing written.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace afada {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int exit_code = -1;
+  std::string out;  // stdout
+  std::string err;  // stderr
+};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+class RunCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("afada-run-cli-" + std::to_string(::getpid()) + "-" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  std::string write(const std::string& name, const std::string& text) {
+    std::ofstream(dir_ / name) << text;
+    return (dir_ / name).string();
+  }
+
+  Result afada(const std::string& args) {
+    const fs::path err = dir_ / "stderr.txt";
+    const std::string cmd = std::string(AFADA_BINARY) + " " + args + " 2>" + err.string();
+    Result r;
+    FILE* pipe = popen(cmd.c_str(), "r");
+    if (pipe == nullptr) return r;
+    std::array<char, 4096> buf{};
+    std::size_t n = 0;
+    while ((n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0) r.out.append(buf.data(), n);
+    const int status = pclose(pipe);
+    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.err = slurp(err);
+    fs::remove(err);
+    return r;
+  }
+
+  // Two vehicles swap corners of an open 4x4 grid, with message loss and move
+  // jitter so that the seed matters.
+  std::string busy_scenario() {
+    return write("busy.yaml",
+                 "name: busy\n"
+                 "map: " +
+                     std::string(AFADA_TEST_DATA_DIR) +
+                     "/open-4x4.map\n"
+                     "seed: 3\n"
+                     "duration_s: 300\n"
+                     "channel: {loss: 0.05, jitter_s: 0.01}\n"
+                     "world: {move_time_s: 1, jitter_s: 0.3}\n"
+                     "vehicles:\n"
+                     "  - {name: a, start: [0, 0], destinations: [[3, 3]]}\n"
+                     "  - {name: b, start: [3, 3], destinations: [[0, 0]]}\n");
+  }
+
+  fs::path dir_;
+  const std::string reconfigurable_ = std::string(AFADA_SOURCE_DIR) + "/scenarios/reconfigurable.yaml";
+};
+
+TEST_F(RunCli, HelpMentionsTheOptions) {
+  const Result r = afada("run --help");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  for (const char* opt : {"SCENARIO", "--out", "--seed", "--backend", "--quiet"}) {
+    EXPECT_NE(r.out.find(opt), std::string::npos) << opt << "\n" << r.out;
+  }
+}
+
+TEST_F(RunCli, MissingOutOrScenarioIsAUsageError) {
+  const Result no_out = afada("run " + reconfigurable_);
+  EXPECT_EQ(no_out.exit_code, 2);
+  EXPECT_NE(no_out.err.find("--out"), std::string::npos) << no_out.err;
+  const Result no_file = afada("run " + (dir_ / "none.yaml").string() + " --out " + (dir_ / "o").string());
+  EXPECT_EQ(no_file.exit_code, 2);
+  EXPECT_NE(no_file.err.find("none.yaml"), std::string::npos) << no_file.err;
+  EXPECT_FALSE(fs::exists(dir_ / "o"));
+  EXPECT_EQ(afada("run --out " + (dir_ / "o").string()).exit_code, 2);
+}
+
+TEST_F(RunCli, WritesMetricsAndMoves) {
+  const fs::path out = dir_ / "new" / "folder";  // created if missing
+  const Result r = afada("run " + reconfigurable_ + " --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  ASSERT_TRUE(fs::exists(out / "metrics.json"));
+  ASSERT_TRUE(fs::exists(out / "moves.csv"));
+  EXPECT_NE(r.out.find("reconfigurable"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("metrics.json"), std::string::npos) << r.out;
+
+  std::istringstream rows(slurp(out / "moves.csv"));
+  std::string header;
+  std::getline(rows, header);
+  EXPECT_EQ(header, "vehicle,t_depart_s,t_arrive_s,from_x,from_y,to_x,to_y");
+  std::size_t n = 0;
+  for (std::string line; std::getline(rows, line);) {
+    EXPECT_EQ(line.rfind("robot,", 0), 0U) << line;
+    EXPECT_EQ(std::count(line.begin(), line.end(), ','), 6) << line;
+    ++n;
+  }
+  EXPECT_GE(n, 2U);  // the entry and at least one move
+
+  const auto j = nlohmann::json::parse(slurp(out / "metrics.json"));
+  for (const char* key : {"seed", "parameters", "collisions", "illegal_moves", "deadlocks", "stalled", "vehicles",
+                          "all_done", "messages", "wall_clock"}) {
+    EXPECT_TRUE(j.contains(key)) << key;
+  }
+  EXPECT_EQ(j["seed"], 1);
+  EXPECT_EQ(j["parameters"]["protocol"]["reservation"], "single");
+  EXPECT_EQ(j["parameters"]["events"].size(), 3U);
+  EXPECT_EQ(j["collisions"], 0);
+  EXPECT_EQ(j["illegal_moves"], 0);
+  for (const char* key : {"detected", "open_at_end", "total_s"}) EXPECT_TRUE(j["deadlocks"].contains(key)) << key;
+  EXPECT_TRUE(j["stalled"].is_object());
+  ASSERT_EQ(j["vehicles"].size(), 1U);
+  const auto& v = j["vehicles"][0];
+  EXPECT_EQ(v["name"], "robot");
+  EXPECT_TRUE(v["steps"].is_number_integer());
+  EXPECT_GT(v["steps"].get<int>(), 0);
+  EXPECT_TRUE(v["done"].is_boolean());
+  EXPECT_TRUE(v.contains("completion_s"));
+  EXPECT_EQ(j["all_done"], v["done"]);
+  // The robot makes the round trip of the paper's demo.
+  EXPECT_EQ(j["all_done"], true);
+  EXPECT_TRUE(v["completion_s"].is_number());
+  for (const char* kind :
+       {"heartbeat", "routing_table", "reserve_request", "reserve_reply", "release", "vehicle_ask", "instruction"}) {
+    ASSERT_TRUE(j["messages"].contains(kind)) << kind;
+    EXPECT_GT(j["messages"][kind]["sent"].get<double>(), 0.0) << kind;
+  }
+  EXPECT_TRUE(j["wall_clock"].contains("seconds"));
+}
+
+TEST_F(RunCli, OneSeedOneRun) {
+  const std::string scenario = busy_scenario();
+  auto run = [&](const std::string& name, const std::string& extra) {
+    const fs::path out = dir_ / name;
+    const Result r = afada("run " + scenario + " -q --out " + out.string() + extra);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;  // -q
+    auto j = nlohmann::json::parse(slurp(out / "metrics.json"));
+    j.erase("wall_clock");
+    return std::make_pair(slurp(out / "moves.csv"), j);
+  };
+  const auto [moves_a, metrics_a] = run("a", "");
+  const auto [moves_b, metrics_b] = run("b", "");
+  EXPECT_GT(moves_a.size(), 100U);
+  EXPECT_EQ(moves_a, moves_b);
+  EXPECT_EQ(metrics_a.dump(), metrics_b.dump());
+  EXPECT_EQ(metrics_a["seed"], 3);
+
+  const auto [moves_7, metrics_7] = run("seven", " --seed 7");
+  EXPECT_EQ(metrics_7["seed"], 7);
+  EXPECT_NE(moves_7, moves_a);  // the jitter and the losses are drawn anew
+  EXPECT_NE(metrics_7.dump(), metrics_a.dump());
+}
+
+TEST_F(RunCli, BadScenarioIsRefusedByLineAndWritesNothing) {
+  struct Case {
+    std::string text;
+    std::string says;
+  };
+  const std::string map = "map: " + std::string(AFADA_TEST_DATA_DIR) + "/open-4x4.map\n";
+  const std::string vehicles = "vehicles:\n  - {start: [0, 0], destinations: [[3, 3]]}\n";
+  for (const Case& c : std::vector<Case>{
+           {map + "channel:\n  los: 0.1\n" + vehicles, "bad.yaml:3: channel: unknown key 'los'"},
+           {map + vehicles + "  - {start: [0, 0], destinations: [[2, 2]]}\n", "bad.yaml:4: vehicles v0 and v1"},
+           {map + "seed: 2\nname: a: b\n" + vehicles, "bad.yaml:3: not valid YAML"},
+           {map + "vehicles:\n  - {start: [0, 4], destinations: [[3, 3]]}\n", "bad.yaml:3: start: (0,4) is outside"},
+       }) {
+    const std::string file = write("bad.yaml", c.text);
+    const fs::path out = dir_ / "out";
+    const Result r = afada("run " + file + " --out " + out.string());
+    EXPECT_EQ(r.exit_code, 2) << c.text;
+    EXPECT_NE(r.err.find(c.says), std::string::npos) << c.text << " -> " << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+    EXPECT_FALSE(fs::exists(out / "metrics.json")) << c.text;
+    EXPECT_FALSE(fs::exists(out / "moves.csv")) << c.text;
+  }
+  // Nor when the folder already exists.
+  const fs::path out = dir_ / "existing";
+  fs::create_directories(out);
+  const Result r = afada("run " + write("bad.yaml", map + "seed: abc\n" + vehicles) + " --out " + out.string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("bad.yaml:2: seed: expected a whole number"), std::string::npos) << r.err;
+  EXPECT_TRUE(fs::is_empty(out));
+}
+
+TEST_F(RunCli, OutMustBeAFolder) {
+  const std::string file = write("file", "x");
+  const Result r = afada("run " + reconfigurable_ + " --out " + file);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--out"), std::string::npos) << r.err;
+  EXPECT_EQ(slurp(file), "x");
+}
+
+}  // namespace
+}  // namespace afada
