@@ -2,66 +2,29 @@
 // nothing written when a run cannot start.
 #include <gtest/gtest.h>
 
-#include <array>
-#include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+
+#include "cli_fixture.hpp"
 
 namespace afada {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::CliResult;
+using testing::slurp;
 
-struct Result {
-  int exit_code = -1;
-  std::string output;  // stdout and stderr together
-};
-
-Result afada(const std::string& args) {
-  const std::string cmd = std::string(AFADA_BINARY) + " " + args + " 2>&1";
-  Result r;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (pipe == nullptr) return r;
-  std::array<char, 4096> buf{};
-  std::size_t n = 0;
-  while ((n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0) r.output.append(buf.data(), n);
-  const int status = pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-class RoutingCli : public ::testing::Test {
+class RoutingCli : public testing::CliTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("afada-cli-" + std::to_string(::getpid()) + "-" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string write(const std::string& name, const std::string& text) {
-    std::ofstream(dir_ / name) << text;
-    return (dir_ / name).string();
-  }
-  fs::path dir_;
   const std::string map_ = std::string(AFADA_SOURCE_DIR) + "/networks/room-32-32-4.map";
 };
 
 TEST_F(RoutingCli, HelpListsTheOptions) {
-  const Result r = afada("routing --help");
+  const CliResult r = afada("routing --help");
   EXPECT_EQ(r.exit_code, 0);
   for (const char* opt : {"--seed", "--until", "--remove", "--add", "--crash", "--recover", "--loss", "--latency",
                           "--max-diameter", "--corrupt", "--dump-tables", "--json"}) {
-    EXPECT_NE(r.output.find(opt), std::string::npos) << opt;
+    EXPECT_NE(r.output().find(opt), std::string::npos) << opt;
   }
   EXPECT_EQ(afada("--help").exit_code, 0);
 }
@@ -69,10 +32,10 @@ TEST_F(RoutingCli, HelpListsTheOptions) {
 TEST_F(RoutingCli, WritesTheReportAndTheTables) {
   const auto json = dir_ / "r.json";
   const auto csv = dir_ / "t.csv";
-  const Result r = afada("routing " + map_ + " --seed 9 --crash 3,1@400 --loss 0.05 --json " + json.string() +
-                         " --dump-tables " + csv.string());
-  ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_NE(r.output.find("converged after"), std::string::npos) << r.output;
+  const CliResult r = afada("routing " + map_ + " --seed 9 --crash 3,1@400 --loss 0.05 --json " + json.string() +
+                            " --dump-tables " + csv.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output();
+  EXPECT_NE(r.output().find("converged after"), std::string::npos) << r.output();
   const auto j = nlohmann::json::parse(slurp(json));
   for (const char* key : {"cells", "links", "diameter", "seed", "parameters", "events", "messages", "wall_clock"}) {
     EXPECT_TRUE(j.contains(key)) << key;
@@ -108,26 +71,26 @@ TEST_F(RoutingCli, SameSeedGivesIdenticalJsonApartFromWallClock) {
 TEST_F(RoutingCli, EventsAtOneInstantApplyInCommandLineOrder) {
   // Replacing a cell: remove it, then plug a new one into the same place.
   const auto json = dir_ / "r.json";
-  const Result r = afada("routing " + map_ + " -q --remove 3,1@200 --add 3,1@200 --json " + json.string());
-  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const CliResult r = afada("routing " + map_ + " -q --remove 3,1@200 --add 3,1@200 --json " + json.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output();
   const auto j = nlohmann::json::parse(slurp(json));
   ASSERT_EQ(j["events"].size(), 3U);
   EXPECT_EQ(j["events"][1]["kind"], "remove");
   EXPECT_EQ(j["events"][2]["kind"], "add");
   EXPECT_EQ(j["events"][2]["live_cells"], 682);
   // The other order is refused: there is a cell at (3,1) to add to.
-  const Result refused = afada("routing " + map_ + " -q --add 3,1@200 --remove 3,1@200");
+  const CliResult refused = afada("routing " + map_ + " -q --add 3,1@200 --remove 3,1@200");
   EXPECT_EQ(refused.exit_code, 2);
-  EXPECT_NE(refused.output.find("expected no cell at (3,1)"), std::string::npos) << refused.output;
+  EXPECT_NE(refused.output().find("expected no cell at (3,1)"), std::string::npos) << refused.output();
 }
 
 TEST_F(RoutingCli, MalformedMapNamesFileAndLine) {
   const std::string bad = write("bad.map", "type octile\nheight 2\nwidth 3\nmap\n...\n.x.\n");
   const auto json = dir_ / "r.json";
-  const Result r = afada("routing " + bad + " --json " + json.string());
+  const CliResult r = afada("routing " + bad + " --json " + json.string());
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.output.find("bad.map:6:"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("expected one of"), std::string::npos) << r.output;
+  EXPECT_NE(r.output().find("bad.map:6:"), std::string::npos) << r.output();
+  EXPECT_NE(r.output().find("expected one of"), std::string::npos) << r.output();
   EXPECT_FALSE(fs::exists(json));
 }
 
@@ -156,14 +119,14 @@ TEST_F(RoutingCli, BadOptionsAreRefusedBeforeAnythingIsWritten) {
            {"--json " + dir_.string(), "is a folder"},
            {"--json " + json.string() + " --dump-tables " + json.string(), "already the target of another output"},
        }) {
-    const Result r = afada("routing " + map_ + " " + c.args + (c.args.find("--json") == 0 ? "" : out));
-    EXPECT_EQ(r.exit_code, 2) << c.args << " -> " << r.output;
-    EXPECT_NE(r.output.find(c.says), std::string::npos) << c.args << " -> " << r.output;
+    const CliResult r = afada("routing " + map_ + " " + c.args + (c.args.find("--json") == 0 ? "" : out));
+    EXPECT_EQ(r.exit_code, 2) << c.args << " -> " << r.output();
+    EXPECT_NE(r.output().find(c.says), std::string::npos) << c.args << " -> " << r.output();
     EXPECT_FALSE(fs::exists(json)) << c.args;
   }
-  const Result missing = afada("routing " + (dir_ / "none.map").string());
+  const CliResult missing = afada("routing " + (dir_ / "none.map").string());
   EXPECT_EQ(missing.exit_code, 2);
-  EXPECT_NE(missing.output.find("none.map"), std::string::npos);
+  EXPECT_NE(missing.output().find("none.map"), std::string::npos);
 }
 
 }  // namespace

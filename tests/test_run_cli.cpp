@@ -1,68 +1,24 @@
 // `afada run` as a user runs it: both outputs and their shape, one seed one run,
 // --seed, help, and bad scenarios refused by file and line with nothing written.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <algorithm>
-#include <array>
-#include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "cli_fixture.hpp"
+
 namespace afada {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::CliResult;
+using testing::slurp;
 
-struct Result {
-  int exit_code = -1;
-  std::string out;  // stdout
-  std::string err;  // stderr
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-class RunCli : public ::testing::Test {
+class RunCli : public testing::CliTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("afada-run-cli-" + std::to_string(::getpid()) + "-" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  std::string write(const std::string& name, const std::string& text) {
-    std::ofstream(dir_ / name) << text;
-    return (dir_ / name).string();
-  }
-
-  Result afada(const std::string& args) {
-    const fs::path err = dir_ / "stderr.txt";
-    const std::string cmd = std::string(AFADA_BINARY) + " " + args + " 2>" + err.string();
-    Result r;
-    FILE* pipe = popen(cmd.c_str(), "r");
-    if (pipe == nullptr) return r;
-    std::array<char, 4096> buf{};
-    std::size_t n = 0;
-    while ((n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0) r.out.append(buf.data(), n);
-    const int status = pclose(pipe);
-    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.err = slurp(err);
-    fs::remove(err);
-    return r;
-  }
-
   // Two vehicles swap corners of an open 4x4 grid, with message loss and move
   // jitter so that the seed matters.
   std::string busy_scenario() {
@@ -80,12 +36,11 @@ class RunCli : public ::testing::Test {
                      "  - {name: b, start: [3, 3], destinations: [[0, 0]]}\n");
   }
 
-  fs::path dir_;
   const std::string reconfigurable_ = std::string(AFADA_SOURCE_DIR) + "/scenarios/reconfigurable.yaml";
 };
 
 TEST_F(RunCli, HelpMentionsTheOptions) {
-  const Result r = afada("run --help");
+  const CliResult r = afada("run --help");
   EXPECT_EQ(r.exit_code, 0) << r.err;
   for (const char* opt : {"SCENARIO", "--out", "--seed", "--backend", "--quiet"}) {
     EXPECT_NE(r.out.find(opt), std::string::npos) << opt << "\n" << r.out;
@@ -93,10 +48,10 @@ TEST_F(RunCli, HelpMentionsTheOptions) {
 }
 
 TEST_F(RunCli, MissingOutOrScenarioIsAUsageError) {
-  const Result no_out = afada("run " + reconfigurable_);
+  const CliResult no_out = afada("run " + reconfigurable_);
   EXPECT_EQ(no_out.exit_code, 2);
   EXPECT_NE(no_out.err.find("--out"), std::string::npos) << no_out.err;
-  const Result no_file = afada("run " + (dir_ / "none.yaml").string() + " --out " + (dir_ / "o").string());
+  const CliResult no_file = afada("run " + (dir_ / "none.yaml").string() + " --out " + (dir_ / "o").string());
   EXPECT_EQ(no_file.exit_code, 2);
   EXPECT_NE(no_file.err.find("none.yaml"), std::string::npos) << no_file.err;
   EXPECT_FALSE(fs::exists(dir_ / "o"));
@@ -105,7 +60,7 @@ TEST_F(RunCli, MissingOutOrScenarioIsAUsageError) {
 
 TEST_F(RunCli, WritesMetricsAndMoves) {
   const fs::path out = dir_ / "new" / "folder";  // created if missing
-  const Result r = afada("run " + reconfigurable_ + " --out " + out.string());
+  const CliResult r = afada("run " + reconfigurable_ + " --out " + out.string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   ASSERT_TRUE(fs::exists(out / "metrics.json"));
   ASSERT_TRUE(fs::exists(out / "moves.csv"));
@@ -159,7 +114,7 @@ TEST_F(RunCli, OneSeedOneRun) {
   const std::string scenario = busy_scenario();
   auto run = [&](const std::string& name, const std::string& extra) {
     const fs::path out = dir_ / name;
-    const Result r = afada("run " + scenario + " -q --out " + out.string() + extra);
+    const CliResult r = afada("run " + scenario + " -q --out " + out.string() + extra);
     EXPECT_EQ(r.exit_code, 0) << r.err;
     EXPECT_TRUE(r.out.empty()) << r.out;  // -q
     auto j = nlohmann::json::parse(slurp(out / "metrics.json"));
@@ -194,7 +149,7 @@ TEST_F(RunCli, BadScenarioIsRefusedByLineAndWritesNothing) {
        }) {
     const std::string file = write("bad.yaml", c.text);
     const fs::path out = dir_ / "out";
-    const Result r = afada("run " + file + " --out " + out.string());
+    const CliResult r = afada("run " + file + " --out " + out.string());
     EXPECT_EQ(r.exit_code, 2) << c.text;
     EXPECT_NE(r.err.find(c.says), std::string::npos) << c.text << " -> " << r.err;
     EXPECT_TRUE(r.out.empty()) << r.out;
@@ -204,7 +159,7 @@ TEST_F(RunCli, BadScenarioIsRefusedByLineAndWritesNothing) {
   // Nor when the folder already exists.
   const fs::path out = dir_ / "existing";
   fs::create_directories(out);
-  const Result r = afada("run " + write("bad.yaml", map + "seed: abc\n" + vehicles) + " --out " + out.string());
+  const CliResult r = afada("run " + write("bad.yaml", map + "seed: abc\n" + vehicles) + " --out " + out.string());
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("bad.yaml:2: seed: expected a whole number"), std::string::npos) << r.err;
   EXPECT_TRUE(fs::is_empty(out));
@@ -212,7 +167,7 @@ TEST_F(RunCli, BadScenarioIsRefusedByLineAndWritesNothing) {
 
 TEST_F(RunCli, OutMustBeAFolder) {
   const std::string file = write("file", "x");
-  const Result r = afada("run " + reconfigurable_ + " --out " + file);
+  const CliResult r = afada("run " + reconfigurable_ + " --out " + file);
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--out"), std::string::npos) << r.err;
   EXPECT_EQ(slurp(file), "x");

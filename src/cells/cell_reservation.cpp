@@ -30,13 +30,8 @@ bool Cell::free_for(VehicleId v, std::uint32_t seq) const {
 
 void Cell::take_hold(const Hold& h) {
   if (hold_) ++env_.reservation_counters().superseded;
+  free_hold();
   hold_ = h;
-  ahead_.reset();
-  occupant_seq_ = 0;
-  occupant_refusals_ = 0;
-  occupant_yields_ = true;
-  occupant_parked_ = false;
-  clear_since_.reset();
 }
 
 void Cell::free_hold() {

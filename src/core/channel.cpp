@@ -55,16 +55,19 @@ void Channel::send(MessageKind kind, std::size_t wire_bytes, Deliver deliver) {
   }
 }
 
+MessageCounts& MessageCounts::operator+=(const MessageCounts& o) {
+  sent += o.sent;
+  lost += o.lost;
+  duplicated += o.duplicated;
+  delivered += o.delivered;
+  undeliverable += o.undeliverable;
+  bytes_sent += o.bytes_sent;
+  return *this;
+}
+
 MessageCounts Channel::total() const {
   MessageCounts t;
-  for (const MessageCounts& c : counts_) {
-    t.sent += c.sent;
-    t.lost += c.lost;
-    t.duplicated += c.duplicated;
-    t.delivered += c.delivered;
-    t.undeliverable += c.undeliverable;
-    t.bytes_sent += c.bytes_sent;
-  }
+  for (const MessageCounts& c : counts_) t += c;
   return t;
 }
 

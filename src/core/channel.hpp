@@ -42,6 +42,7 @@ struct MessageCounts {
   std::uint64_t delivered = 0;      // handed to a live receiver
   std::uint64_t undeliverable = 0;  // arrived at a removed or crashed cell
   std::uint64_t bytes_sent = 0;     // wire bytes of `sent` (the sender's model, e.g. wire_bytes() in cells/cell.hpp)
+  MessageCounts& operator+=(const MessageCounts& o);
 };
 
 // What happens to one message: how many copies arrive (0 = lost, 2 = duplicated)

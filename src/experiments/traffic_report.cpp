@@ -159,12 +159,7 @@ ordered_json traffic_metrics(const TrafficRun& run, const TrafficReportInfo& inf
     const auto kind = static_cast<MessageKind>(k);
     const MessageCounts& c = net.counts(kind);
     msgs[std::string(message_kind_name(kind))] = counts_json(c);
-    total.sent += c.sent;
-    total.delivered += c.delivered;
-    total.lost += c.lost;
-    total.duplicated += c.duplicated;
-    total.undeliverable += c.undeliverable;
-    total.bytes_sent += c.bytes_sent;
+    total += c;
   }
   msgs["total"] = counts_json(total);
   j["messages"] = msgs;
