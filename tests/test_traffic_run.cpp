@@ -6,6 +6,7 @@
 #include <map>
 #include <set>
 
+#include "core/input_error.hpp"
 #include "core/topology.hpp"
 #include "experiments/traffic_report.hpp"
 #include "experiments/traffic_run.hpp"
@@ -121,6 +122,7 @@ TEST(TrafficRun, PropertyRandomMapsAndFaults) {
       s.network.reservation.horizon = f.horizon;
       add_random_vehicles(s, 2 + seed % 7, rng);
       if (HasFatalFailure()) return;
+      s.duration_s = 1800.0;  // at 30% loss a crowded instance takes a while
       finalize_scenario(s);
       TrafficRun run(s);
       run.run();
@@ -309,6 +311,75 @@ TEST(TrafficRun, DeterministicOutputs) {
   b.run();
   EXPECT_EQ(moves_csv(a), moves_csv(b));
   EXPECT_EQ(traffic_metrics(a, {}).dump(), traffic_metrics(b, {}).dump());
+}
+
+}  // namespace
+}  // namespace afada
+
+namespace afada {
+namespace {
+
+Scenario scenario_from(const std::string& yaml) {
+  return parse_scenario(yaml, "regression.yaml", AFADA_SOURCE_DIR "/networks");
+}
+
+// Regressions found by review: each used to break a rule of the protocol.
+// A cell removed and plugged in again had forgotten its promise to A and promised
+// itself to B as well (rule 4 now covers re-added cells).
+TEST(TrafficRunRegression, ReaddedCellIsQuietFirst) {
+  for (double remove_at : {0.70, 0.72, 0.74, 0.76}) {
+    Scenario s = scenario_from(
+        "map: corridor-6.map\nseed: 1\nduration_s: 60\n"
+        "vehicle_link: {latency_s: 0.2}\nprotocol: {ask_timeout_s: 1.2, use_window_s: 1.2}\n"
+        "events:\n  - {t_s: " +
+        std::to_string(remove_at) + ", remove: [1, 0]}\n  - {t_s: " + std::to_string(remove_at + 0.01) +
+        ", add: [1, 0]}\n"
+        "vehicles:\n"
+        "  - {name: A, start: [0, 0], destinations: [[0, 0], [1, 0], [0, 0]], dwell_s: 0.1}\n"
+        "  - {name: B, start: [2, 0], destinations: [[2, 0], [1, 0], [2, 0]], dwell_s: 0.2}\n");
+    TrafficRun run(s);
+    run.run();
+    EXPECT_EQ(run.safety().collisions(), 0U) << remove_at;
+    EXPECT_EQ(run.safety().illegal_moves(), 0U) << remove_at;
+  }
+}
+
+// The entry cell said "come in" and then failed before the answer arrived: the
+// vehicle now looks before it enters, and enters once the cell is back.
+TEST(TrafficRunRegression, VehicleLooksBeforeEntering) {
+  Scenario s = scenario_from(
+      "map: corridor-6.map\nseed: 1\nduration_s: 60\n"
+      "vehicle_link: {latency_s: 0.2}\nprotocol: {ask_timeout_s: 1.2, use_window_s: 1.2}\n"
+      "events:\n  - {t_s: 1.3, crash: [0, 0]}\n  - {t_s: 5.0, recover: [0, 0]}\n"
+      "vehicles:\n  - {name: A, start: [0, 0], destinations: [[2, 0]], enter_s: 1.0}\n");
+  TrafficRun run(s);
+  run.run();
+  EXPECT_EQ(run.safety().illegal_moves(), 0U);
+  EXPECT_TRUE(run.all_done());
+  EXPECT_GT(run.moves().front().t_arrive_s, 5.0);
+}
+
+// A vehicle parked on an entry cell is asked to make way for one waiting outside.
+TEST(TrafficRunRegression, ParkedVehicleMakesWayAtTheEntry) {
+  Scenario s = scenario_from(
+      "map: open-8x8.map\nseed: 1\nduration_s: 600\n"
+      "vehicles:\n  - {name: A, start: [2, 2], destinations: [[0, 0]]}\n"
+      "  - {name: B, start: [0, 0], destinations: [[2, 2]], enter_s: 10}\n");
+  TrafficRun run(s);
+  run.run();
+  EXPECT_TRUE(run.all_done());
+  EXPECT_EQ(run.safety().collisions(), 0U);
+}
+
+// Timeouts that the links' delays make hopeless are refused before the run.
+TEST(TrafficRunRegression, HopelessTimeoutsAreRefused) {
+  EXPECT_THROW(scenario_from("map: open-8x8.map\nvehicle_link: {latency_s: 0.3}\n"
+                             "vehicles:\n  - {start: [0, 0], destinations: [[1, 1]]}\n"),
+               InputError);
+  EXPECT_THROW(scenario_from("map: open-8x8.map\nchannel: {latency_s: 0.05, jitter_s: 0.05}\n"
+                             "protocol: {reservation: multi, horizon: 8}\n"
+                             "vehicles:\n  - {start: [0, 0], destinations: [[1, 1]]}\n"),
+               InputError);
 }
 
 }  // namespace

@@ -150,7 +150,7 @@ void Cell::recover(RecoveryState what, Rng& rng) {
   // The detector reboots in every mode: ports are down until heard (a garbage
   // belief in live ports would need a timeout check of its own).
   detector_.restart();
-  reset_reservations();
+  forget_promises();
   switch (what) {
     case RecoveryState::Keep:  // its own dist and next survive; the neighbours' are stale
       latest_ = {};

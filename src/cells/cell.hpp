@@ -81,6 +81,9 @@ class Cell {
   void on_vehicle(const VehicleAsk& ask);
   // The floor sensor changed (a vehicle body came onto the floor or left it).
   void on_floor_changed();
+  // A cell that comes back (recovers, or is plugged in again at run time) may have
+  // promised its floor in an earlier life: it grants nothing for the longest lease.
+  void forget_promises();
 
   // Memory corruption: garbage tables, garbage copies of the neighbours' tables, and
   // a detector that believes every plugged-in neighbour is up.
@@ -134,7 +137,6 @@ class Cell {
   void free_hold();
   void reservation_check();
   void arm(SimTime at);
-  void reset_reservations();
   void instruct(const Instruction& i) { env_.send_to_vehicle(id(), hold_->vehicle, i); }
   std::uint16_t neighbour_dist(Direction port, CellId goal) const;
 

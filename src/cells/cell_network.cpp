@@ -86,6 +86,8 @@ void CellNetwork::boot() {
 
 void CellNetwork::add_cell(Position p) {
   plug_in(p);
+  // The slot may have held a cell that promised its floor before it was removed.
+  cells_[map_.id_of(p).value]->forget_promises();
   cells_[map_.id_of(p).value]->start();
 }
 

@@ -44,10 +44,10 @@ void Cell::free_hold() {
   clear_since_.reset();
 }
 
-void Cell::reset_reservations() {
+void Cell::forget_promises() {
   free_hold();
   armed_at_ = SimTime::max();
-  // Rule 4: every promise made before the crash lapses before a new one is made.
+  // Rule 4: every promise made in an earlier life lapses before a new one is made.
   quiet_until_ = env_.now() + config_.reservation.timing.lease(config_.reservation.horizon);
 }
 
@@ -70,9 +70,19 @@ void Cell::on_vehicle(const VehicleAsk& ask) {
     return;
   }
   if (!env_.floor_covered(id())) return;  // nobody stands here: a stray copy
+  if (hold_ && hold_->vehicle != ask.vehicle) {
+    // The floor is covered by the vehicle the cell holds for: an ask from another
+    // one is a late copy from a vehicle that has moved on. Only a hold the cell
+    // merely learnt from an ask (after a reboot) may have been learnt from such a
+    // copy, and gives way to the vehicle that speaks now.
+    const bool learnt = hold_->seq == 0 && !hold_->from;
+    if (!learnt && !config_.reservation.grant_always) {
+      ++env_.reservation_counters().stale_asks;
+      return;
+    }
+  }
   if (!hold_ || hold_->vehicle != ask.vehicle) {
-    // A vehicle the cell promised to no one (after a reboot, or placed at the start).
-    if (hold_ && !config_.reservation.grant_always) ++env_.reservation_counters().anomalies;
+    // A vehicle the cell promised to no one: placed at the start, or after a reboot.
     take_hold(Hold{ask.vehicle, 0, 0, SimTime{0}, std::nullopt, true, false});
   }
   if (!hold_->arrived) {
@@ -147,6 +157,7 @@ void Cell::enquire(const VehicleAsk& ask) {
   r.depth = 1;
   r.horizon = static_cast<std::uint8_t>(std::clamp(rp.horizon, 1, 255));
   r.budget = from_seconds(rp.reply_timeout_s);
+  r.hop_allowance = r.budget / (2 * r.horizon);
   ahead_ = Ahead{ask.seq, choice->first, 1, true, 0, env_.now() + r.budget, true, choice->second};
   ++env_.reservation_counters().requests;
   env_.broadcast(id(), DirectionSet::only(choice->first), r);
@@ -199,7 +210,7 @@ void Cell::make_way(const VehicleAsk& ask) {
   std::array<Direction, kPortCount> options{};
   std::size_t n = 0;
   for (Direction p : kDirections) {
-    if (p != *ask.make_way && detector_.is_up(p) && config_.may_route_via[index(p)] && latest_[index(p)] &&
+    if (p != ask.make_way_avoid && detector_.is_up(p) && config_.may_route_via[index(p)] && latest_[index(p)] &&
         neighbour_dist(p, goal) < config_.max_diameter) {
       options[n++] = p;
     }
@@ -220,6 +231,7 @@ void Cell::make_way(const VehicleAsk& ask) {
   r.depth = 1;
   r.horizon = 1;
   r.budget = from_seconds(rp.reply_timeout_s);
+  r.hop_allowance = r.budget / 2;
   ahead_ = Ahead{ask.seq, port, 1, true, 0, env_.now() + r.budget, true, true};
   ++env_.reservation_counters().requests;
   env_.broadcast(id(), DirectionSet::only(port), r);
@@ -306,7 +318,11 @@ void Cell::on_reserve_request(Direction from, const ReserveRequest& r) {
     return;
   }
   ++counters.grants;
-  take_hold(Hold{r.vehicle, r.seq, r.depth, env_.now() + rp.timing.lease(r.depth), from, false, false});
+  SimTime lease_until = env_.now() + rp.timing.lease(r.depth);
+  // A newer request of the same vehicle replaces its older promise here, but never
+  // ends it sooner (the vehicle might still use the older one).
+  if (hold_ && hold_->vehicle == r.vehicle) lease_until = std::max(lease_until, hold_->lease_until);
+  take_hold(Hold{r.vehicle, r.seq, r.depth, lease_until, from, false, false});
   arm(hold_->lease_until);
   if (r.depth < r.horizon && r.goal != id()) {
     const std::uint8_t next = table_.next(r.goal);
@@ -315,7 +331,9 @@ void Cell::on_reserve_request(Direction from, const ReserveRequest& r) {
       if (port != from && detector_.is_up(port)) {
         ReserveRequest fwd = r;
         fwd.depth = static_cast<std::uint8_t>(r.depth + 1);
-        fwd.budget = r.budget / 2;  // half to wait for the cell ahead, half for the way back
+        // One hop's allowance for the way here and one for the way back; the rest
+        // is what this cell may wait for the cell ahead.
+        fwd.budget = std::max(SimDuration{0}, r.budget - 2 * r.hop_allowance);
         ahead_ = Ahead{r.seq, port, fwd.depth, true, 0, env_.now() + fwd.budget, false};
         env_.broadcast(id(), DirectionSet::only(port), fwd);
         arm(ahead_->reply_by);
@@ -352,6 +370,11 @@ void Cell::admit(const VehicleAsk& ask) {
     ++env_.reservation_counters().refusals;
     i.kind = Instruction::Kind::Wait;
     env_.send_to_vehicle(id(), ask.vehicle, i);
+    if (hold_ && hold_->vehicle != ask.vehicle && hold_->arrived && occupant_parked_) {
+      Instruction m;  // a parked vehicle on the entry: let the newcomer in
+      m.kind = Instruction::Kind::MakeWay;
+      instruct(m);
+    }
     return;
   }
   ++env_.reservation_counters().grants;

@@ -42,9 +42,10 @@ struct ReserveRequest {
   VehicleId vehicle;
   std::uint32_t seq = 0;
   CellId goal;
-  std::uint8_t depth = 1;    // the receiver's place in the chain: 1 = next to the vehicle
-  std::uint8_t horizon = 1;  // the most cells one request may reserve
-  SimDuration budget{0};     // the receiver must answer within this (it halves it for the next)
+  std::uint8_t depth = 1;        // the receiver's place in the chain: 1 = next to the vehicle
+  std::uint8_t horizon = 1;      // the most cells one request may reserve
+  SimDuration budget{0};         // the receiver must answer within this
+  SimDuration hop_allowance{0};  // one hop's share: a forwarder passes on budget - 2 x this
 };
 // The answer: how many cells, from the receiver of the request on, are now held for
 // the request (0 = refused).
@@ -66,12 +67,13 @@ struct ReleaseMessage {
 struct VehicleAsk {
   VehicleId vehicle;
   std::uint32_t seq = 0;
-  std::vector<CellId> goals;          // the next destination, or every one left when their order is free
-  std::uint32_t chain = 0;            // the request under which the vehicle holds cells ahead (0 = none)
-  bool outside = false;               // asks to enter the system onto this cell
-  bool leaving = false;               // leaves the system from this cell now: no answer expected
-  bool notice_only = false;           // "I am here" (step 7) without asking anything yet
-  std::optional<Direction> make_way;  // a parked vehicle asks to step aside, not to this side
+  std::vector<CellId> goals;                // the next destination, or every one left when their order is free
+  std::uint32_t chain = 0;                  // the request under which the vehicle holds cells ahead (0 = none)
+  bool outside = false;                     // asks to enter the system onto this cell
+  bool leaving = false;                     // leaves the system from this cell now: no answer expected
+  bool notice_only = false;                 // "I am here" (step 7) without asking anything yet
+  bool make_way = false;                    // asked to step aside (parked, or waiting)
+  std::optional<Direction> make_way_avoid;  // ...but not to this side (where the asker is)
 };
 
 // Cell to vehicle.
@@ -112,7 +114,9 @@ struct ReservationTiming {
 struct ReservationParams {
   int horizon = 1;  // 1 = single-step reservation (the paper's steps 1-8); > 1 = multi-step
   ReservationTiming timing;
-  double reply_timeout_s = 0.4;  // how long the vehicle's cell waits for an answer
+  // How long the vehicle's cell waits for an answer; a chain of h cells shares it,
+  // 1/(2h) of it per hop each way, so it must exceed 2 h x the link's delay.
+  double reply_timeout_s = 0.5;
   // After a refusal, the next request goes with this probability to a random other
   // neighbour that has a route to the goal (the paper's random choice), else to
   // next_i[g] again.
@@ -140,7 +144,7 @@ struct ReservationCounters {
   std::uint64_t superseded = 0;         // promises replaced by a newer request of the same vehicle
   std::uint64_t release_fallbacks = 0;  // cells freed without the release message
   std::uint64_t quiet_refusals = 0;     // refusals during the quiet period after a reboot
-  std::uint64_t anomalies = 0;          // a vehicle on the floor that the cell had promised to no one
+  std::uint64_t stale_asks = 0;         // asks from a vehicle that had moved on, ignored
 };
 
 }  // namespace afada

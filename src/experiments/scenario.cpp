@@ -325,7 +325,33 @@ Scenario read_scenario(const std::filesystem::path& file) {
   return parse_scenario(read_input_file(file, "scenario"), file.string(), file.parent_path());
 }
 
+namespace {
+
+// Timeouts that the links' delays make hopeless would stop every vehicle (never
+// unsafe, but never moving either): refuse them with what to change.
+void check_timing(const Scenario& s) {
+  const ReservationParams& r = s.network.reservation;
+  const double cell_hop = s.network.channel.latency_s + s.network.channel.latency_jitter_s;
+  const double vehicle_hop = s.network.vehicle_link.latency_s + s.network.vehicle_link.latency_jitter_s;
+  auto fail = [&](const std::string& what) { throw InputError(s.source, 0, "protocol timing: " + what); };
+  if (r.reply_timeout_s <= 2.0 * r.horizon * cell_hop) {
+    fail(fmt::format("reply_timeout_s {} must exceed 2 x horizon {} x the cell link's latency + jitter {} s",
+                     r.reply_timeout_s, r.horizon, cell_hop));
+  }
+  if (s.vehicle.ask_timeout_s <= r.reply_timeout_s + 2.0 * vehicle_hop) {
+    fail(fmt::format("ask_timeout_s {} must exceed reply_timeout_s {} + 2 x the vehicle link's latency + jitter {} s",
+                     s.vehicle.ask_timeout_s, r.reply_timeout_s, vehicle_hop));
+  }
+  if (r.timing.use_window_s < s.vehicle.ask_timeout_s) {
+    fail(fmt::format("use_window_s {} must be at least ask_timeout_s {} (else grants in time are dropped)",
+                     r.timing.use_window_s, s.vehicle.ask_timeout_s));
+  }
+}
+
+}  // namespace
+
 void finalize_scenario(Scenario& s) {
+  check_timing(s);
   s.network.seed = s.seed;
   s.world.seed = s.seed;
   if (s.dynamics) s.dynamics->seed = s.seed;
@@ -345,11 +371,17 @@ void finalize_scenario(Scenario& s) {
       throw InputError(s.source, v.line, fmt::format("two vehicles are named '{}'", v.name));
     }
     if (!v.leave_at_end && !v.destinations.empty()) {
-      const auto [it, fresh] = resting.emplace(v.destinations.back(), v.name);
-      if (!fresh) {
-        throw InputError(s.source, v.line,
-                         fmt::format("vehicles {} and {} both end, and stay, on {}: one of them could never finish",
-                                     it->second, v.name, to_string(v.destinations.back())));
+      // Where it may end and stay: its last destination, or any, in any order.
+      std::set<Position> finals{v.destinations.back()};
+      if (v.any_order) finals.insert(v.destinations.begin(), v.destinations.end());
+      for (Position f : finals) {
+        const auto [it, fresh] = resting.emplace(f, v.name);
+        if (!fresh) {
+          throw InputError(s.source, v.line,
+                           fmt::format("vehicles {} and {} may both end, and stay, on {}: one of them could never "
+                                       "finish",
+                                       it->second, v.name, to_string(f)));
+        }
       }
     }
     if (!s.map.has_cell(v.start)) {

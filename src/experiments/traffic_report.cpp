@@ -172,7 +172,7 @@ ordered_json traffic_metrics(const TrafficRun& run, const TrafficReportInfo& inf
                       {"superseded", rc.superseded},
                       {"release_fallbacks", rc.release_fallbacks},
                       {"quiet_refusals", rc.quiet_refusals},
-                      {"anomalies", rc.anomalies}};
+                      {"stale_asks", rc.stale_asks}};
   if (const FailureProcess* f = run.failures()) {
     std::size_t fails = 0;
     for (const FailureEvent& e : f->history()) fails += e.failed ? 1 : 0;

@@ -76,10 +76,10 @@ void TrafficRun::start_vehicles() {
     params.any_order = spec.any_order;
     params.leave_at_end = spec.leave_at_end;
     params.dwell_s = spec.dwell_s;
-    auto sight = [this](VehicleId v, Direction d) {
+    auto sight = [this, entry = spec.start](VehicleId v, std::optional<Direction> d) {
       const auto pose = world_.pose(v);
-      if (!pose) return false;
-      const Position q = step(pose->at, d);
+      if (!pose && d) return false;
+      const Position q = d ? step(pose->at, *d) : entry;
       return scenario_.map.inside(q) && network_.is_live(scenario_.map.id_of(q));
     };
     guided_.push_back(

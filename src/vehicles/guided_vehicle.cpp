@@ -31,6 +31,7 @@ void GuidedVehicle::arrive_outside(Position entry) {
   entry_ = entry;
   floor_.set_entry(id_, entry);
   phase_ = Phase::Outside;
+  progress_at_ = queue_.now();  // arriving counts: a vehicle never let in shows as making no progress
   ask();
 }
 
@@ -45,6 +46,7 @@ void GuidedVehicle::ask() {
   a.outside = phase_ == Phase::Outside;
   a.chain = chain_;
   a.make_way = make_way_;
+  a.make_way_avoid = make_way_avoid_;
   if (params_.any_order) {
     a.goals = destinations_;
   } else if (!destinations_.empty()) {
@@ -84,9 +86,11 @@ void GuidedVehicle::on_instruction(const Instruction& i) {
       return;
     }
     ++stats_.made_way;
-    make_way_ = i.blocked;
+    make_way_ = true;
+    make_way_avoid_ = i.blocked;
     ask();
-    make_way_.reset();
+    make_way_ = false;
+    make_way_avoid_.reset();
     return;
   }
   if (!awaiting_ || i.seq != seq_) {
@@ -125,7 +129,7 @@ void GuidedVehicle::handle_move(const Instruction& i) {
     ask();
     return;
   }
-  if (!sight_(id_, i.port)) {
+  if (!sight_(id_, std::optional<Direction>(i.port))) {
     ++stats_.seen_failed;
     chain_ = 0;
     waiting_for(i.port);
@@ -145,6 +149,11 @@ void GuidedVehicle::handle_enter(const Instruction& i) {
   if (i.chain != seq_ || queue_.now() > asked_at_ + params_.timing.use_deadline(1)) {
     ++stats_.missed_deadlines;
     ask();
+    return;
+  }
+  if (!sight_(id_, std::nullopt)) {  // the entry cell failed since it said yes
+    ++stats_.seen_failed;
+    retry_later();
     return;
   }
   world_.enter(id_, *entry_);

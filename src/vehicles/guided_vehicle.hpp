@@ -7,7 +7,7 @@
 // Its part in the protocol's safety (cells/reservation.hpp, rules 2): it starts a
 // move only on an instruction answering its newest ask, only before the deadline
 // of the cell's place in the chain, counted on its own clock from when it asked,
-// and only into a cell it sees is not failed. Every other answer it drops. Any ask
+// and only into a cell it sees is not failed (entering from outside too). Every other answer it drops. Any ask
 // left unanswered for ask_timeout is replaced by a new one (a new sequence number).
 #pragma once
 
@@ -24,7 +24,7 @@ namespace afada {
 
 struct GuidedVehicleParams {
   ReservationTiming timing;    // the same as the cells'
-  double ask_timeout_s = 0.5;  // an ask with no answer by then is replaced
+  double ask_timeout_s = 0.8;  // an ask with no answer by then is replaced
   double retry_wait_s = 1.0;  // after "wait": a random pause, uniform in [0.5, 1.5] x this; [1.6, 2.6] x after a detour
   bool any_order = false;     // destinations may be visited in any order (the cells pick the nearest)
   bool leave_at_end = false;  // leaves the system at its last destination
@@ -44,8 +44,9 @@ struct GuidedVehicleStats {
 class GuidedVehicle final : public VehicleEndpoint, private EventHandler {
  public:
   enum class Phase { NotYet, Outside, Resting, Moving, Finished, Left };
-  // Whether the neighbour at a port is there and not failed: what the vehicle sees.
-  using Sight = std::function<bool(VehicleId, Direction)>;
+  // Whether the neighbour at a port (none: the entry cell it waits at, outside) is
+  // there and not failed: what the vehicle sees.
+  using Sight = std::function<bool(VehicleId, std::optional<Direction>)>;
   // Told when the vehicle starts or stops waiting for the neighbour at a port.
   using WaitObserver = std::function<void(VehicleId, std::optional<Direction>)>;
 
@@ -101,9 +102,10 @@ class GuidedVehicle final : public VehicleEndpoint, private EventHandler {
   bool detour_ = false;      // the current move steps aside: pause on arrival to let the other pass
   std::uint32_t chain_ = 0;  // the request under which it holds cells ahead
   SimTime chain_asked_at_{0};
-  std::optional<CellId> parked_at_;    // its last destination, where it rests when done
-  std::optional<Direction> make_way_;  // asked to step aside, not towards this side
-  std::uint64_t generation_ = 0;       // voids timers set before the latest change
+  std::optional<CellId> parked_at_;          // its last destination, where it rests when done
+  bool make_way_ = false;                    // asked to step aside...
+  std::optional<Direction> make_way_avoid_;  // ...not towards this side
+  std::uint64_t generation_ = 0;             // voids timers set before the latest change
   std::uint64_t steps_ = 0;
   std::optional<SimTime> entered_at_;
   std::optional<SimTime> done_at_;
