@@ -384,3 +384,30 @@ TEST(TrafficRunRegression, HopelessTimeoutsAreRefused) {
 
 }  // namespace
 }  // namespace afada
+
+namespace afada {
+namespace {
+
+// Per-cell move times: a move takes the mean of its two cells' times, and the
+// protocol's longest move follows the slowest cell.
+TEST(TrafficRun, SlowCellsTakeLonger) {
+  Scenario s = parse_scenario(
+      "map: corridor-6.map\nworld: {move_time_s: 1, cells: [{cell: [1, 0], move_time_s: 3}]}\n"
+      "vehicles:\n  - {start: [0, 0], destinations: [[3, 0]]}\n",
+      "slow.yaml", AFADA_SOURCE_DIR "/networks");
+  EXPECT_DOUBLE_EQ(s.network.reservation.timing.move_time_max_s, 3.0);
+  TrafficRun run(s);
+  run.run();
+  ASSERT_TRUE(run.all_done());
+  std::vector<double> durations;
+  for (const MoveRecord& m : run.moves()) {
+    if (m.from && m.to) durations.push_back(m.t_arrive_s - m.t_depart_s);
+  }
+  ASSERT_EQ(durations.size(), 3U);
+  EXPECT_NEAR(durations[0], 2.0, 1e-6);
+  EXPECT_NEAR(durations[1], 2.0, 1e-6);
+  EXPECT_NEAR(durations[2], 1.0, 1e-6);
+}
+
+}  // namespace
+}  // namespace afada

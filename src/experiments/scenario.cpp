@@ -307,9 +307,20 @@ Scenario parse_scenario(const std::string& text, const std::string& source, cons
   if (const YAML::Node n = root["channel"]) read_channel(r, n, "channel", s.network.channel);
   if (const YAML::Node n = root["vehicle_link"]) read_channel(r, n, "vehicle_link", s.network.vehicle_link);
   if (const YAML::Node n = root["world"]) {
-    r.check_keys(n, "world", {"move_time_s", "jitter_s"});
+    r.check_keys(n, "world", {"move_time_s", "jitter_s", "cells"});
     r.number_into(n, "move_time_s", s.world.move_duration_s, 0.001, 3600.0);
     r.number_into(n, "jitter_s", s.world.move_jitter_s, 0.0, 3600.0);
+    if (const YAML::Node cells = n["cells"]) {
+      if (!cells.IsSequence()) r.fail(cells, "world.cells: expected a list of {cell: [x, y], move_time_s: T}");
+      for (const YAML::Node& c : cells) {
+        r.check_keys(c, "world.cells", {"cell", "move_time_s"});
+        if (!c["cell"] || !c["move_time_s"]) r.fail(c, "world.cells: each entry needs cell and move_time_s");
+        const Position p = r.cell(c["cell"], "world.cells", s.map);
+        if (!s.cell_move_time_s.emplace(p, r.number(c["move_time_s"], "move_time_s", 0.001, 3600.0)).second) {
+          r.fail(c, fmt::format("world.cells: {} is listed twice", to_string(p)));
+        }
+      }
+    }
   }
   if (const YAML::Node n = root["dynamics"]) read_dynamics(r, n, s);
   if (const YAML::Node n = root["events"]) read_events(r, n, s);
@@ -356,7 +367,19 @@ void finalize_scenario(Scenario& s) {
   s.world.seed = s.seed;
   if (s.dynamics) s.dynamics->seed = s.seed;
   // The vehicles and the cells agree on one timing; the longest move is the world's.
-  s.network.reservation.timing.move_time_max_s = s.world.move_duration_s + s.world.move_jitter_s;
+  double slowest = s.world.move_duration_s;
+  if (!s.cell_move_time_s.empty()) {
+    const double base = s.world.move_duration_s;
+    s.world.duration_of = [times = s.cell_move_time_s, base](Position from, Position to) {
+      auto time_of = [&](Position p) {
+        const auto it = times.find(p);
+        return it == times.end() ? base : it->second;
+      };
+      return 0.5 * (time_of(from) + time_of(to));
+    };
+    for (const auto& [p, t] : s.cell_move_time_s) slowest = std::max(slowest, t);
+  }
+  s.network.reservation.timing.move_time_max_s = slowest + s.world.move_jitter_s;
   s.vehicle.timing = s.network.reservation.timing;
   // A cell that is there at the start, or is added by an event.
   std::set<Position> added;

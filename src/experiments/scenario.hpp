@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -49,6 +50,9 @@ struct Scenario {
   std::optional<double> warmup_s;
   CellNetworkParams network;
   GridWorldParams world;
+  // Cells slower (or faster) than world.move_duration_s: a move takes the mean of
+  // its two cells' times (half a cell on each side).
+  std::map<Position, double> cell_move_time_s;
   GuidedVehicleParams vehicle;
   std::optional<FailureParams> dynamics;  // the paper's p/q process, if any
   std::vector<Position> may_fail;         // cells the process draws for (map order)

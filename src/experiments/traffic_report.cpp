@@ -51,7 +51,9 @@ ordered_json parameters_json(const TrafficRun& run) {
                   {"recovery", recovery_name(n.recovery)}};
   p["channel"] = channel_json(n.channel);
   p["vehicle_link"] = channel_json(n.vehicle_link);
-  p["world"] = {{"move_time_s", s.world.move_duration_s}, {"jitter_s", s.world.move_jitter_s}};
+  ordered_json slow = ordered_json::array();
+  for (const auto& [cell, t] : s.cell_move_time_s) slow.push_back({{"cell", position_json(cell)}, {"move_time_s", t}});
+  p["world"] = {{"move_time_s", s.world.move_duration_s}, {"jitter_s", s.world.move_jitter_s}, {"cells", slow}};
   if (s.dynamics) {
     ordered_json cells = ordered_json::array();
     for (Position c : s.may_fail) cells.push_back(position_json(c));
@@ -84,6 +86,10 @@ ordered_json traffic_metrics(const TrafficRun& run, const TrafficReportInfo& inf
   const SafetyMonitor& safety = run.safety();
   j["collisions"] = safety.collisions();
   j["illegal_moves"] = safety.illegal_moves();
+  // Of those: moves the floor does not allow, and moves onto a cell that was failed
+  // (or failed under the vehicle during the move, as a scripted crash can make it).
+  j["illegal_moves_by_kind"] = {{"not_allowed", safety.count(SafetyViolation::Kind::IllegalMove)},
+                                {"into_failed_cell", safety.count(SafetyViolation::Kind::IntoFailedCell)}};
   ordered_json violations = ordered_json::array();
   for (const SafetyViolation& v : safety.violations()) {
     if (violations.size() >= 100) break;  // the first 100 tell the story
