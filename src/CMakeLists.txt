@@ -30,6 +30,7 @@ add_library(afada_core
   experiments/scenario.cpp
   experiments/traffic_run.cpp
   experiments/traffic_report.cpp
+  sumo/sumo_network.cpp  # writes XML and runs netconvert; no libsumo
 )
 target_include_directories(afada_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(afada_core
@@ -43,6 +44,6 @@ if(AFADA_WITH_SUMO)
   target_link_libraries(afada_sumo PUBLIC afada_core SUMO::libsumocpp PRIVATE afada_options)
 endif()
 
-add_executable(afada app/main.cpp app/routing_command.cpp app/run_command.cpp)
+add_executable(afada app/main.cpp app/routing_command.cpp app/run_command.cpp app/net_command.cpp)
 target_link_libraries(afada PRIVATE afada_core CLI11::CLI11 afada_options)
 target_compile_definitions(afada PRIVATE AFADA_VERSION="${PROJECT_VERSION}")

@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
+#include "app/net_command.hpp"
 #include "app/routing_command.hpp"
 #include "app/run_command.hpp"
 #include "core/input_error.hpp"
@@ -15,6 +16,7 @@ int main(int argc, char** argv) {
   int exit_code = 0;
   afada::add_routing_command(app, exit_code);
   afada::add_run_command(app, exit_code);
+  afada::add_net_command(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

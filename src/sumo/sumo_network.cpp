@@ -1,0 +1,124 @@
+#include "sumo/sumo_network.hpp"
+
+#include <fmt/format.h>
+
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <system_error>
+
+namespace afada::sumo {
+
+std::string junction_id(Position p) { return fmt::format("c{}_{}", p.x, p.y); }
+
+std::string edge_id(Position from, Position to) { return junction_id(from) + "-" + junction_id(to); }
+
+std::string nodes_xml(const GridMap& map, const NetworkOptions& o) {
+  std::string out = fmt::format("<!-- afada: the cells of {} as junctions, {} m apart -->\n<nodes>\n",
+                                map.name().empty() ? "a map" : map.name(), o.cell_size_m);
+  for (int y = 0; y < map.height(); ++y) {
+    for (int x = 0; x < map.width(); ++x) {
+      const Position p{x, y};
+      if (!map.has_cell(p)) continue;
+      out += fmt::format(R"(  <node id="{}" x="{:.3f}" y="{:.3f}" type="unregulated"/>)", junction_id(p),
+                         x * o.cell_size_m, (map.height() - 1 - y) * o.cell_size_m);
+      out += '\n';
+    }
+  }
+  out += "</nodes>\n";
+  return out;
+}
+
+std::string edges_xml(const GridMap& map, const NetworkOptions& o) {
+  std::string out = "<!-- afada: one edge per allowed move between neighbouring cells -->\n<edges>\n";
+  for (int y = 0; y < map.height(); ++y) {
+    for (int x = 0; x < map.width(); ++x) {
+      const Position p{x, y};
+      if (!map.has_cell(p)) continue;
+      for (Direction d : kDirections) {
+        const Position q = step(p, d);
+        if (!map.has_cell(q) || !map.can_move(p, d)) continue;
+        out += fmt::format(R"(  <edge id="{}" from="{}" to="{}" numLanes="1" width="{:.2f}" speed="{:.2f}"/>)",
+                           edge_id(p, q), junction_id(p), junction_id(q), o.lane_width_m, o.speed_mps);
+        out += '\n';
+      }
+    }
+  }
+  out += "</edges>\n";
+  return out;
+}
+
+std::string netconvert_command(const NetworkFiles& f) {
+  return fmt::format(
+      "netconvert -n {} -e {} -o {} --offset.disable-normalization --default.junctions.radius 0 "
+      "--no-internal-links",
+      f.nodes.filename().string(), f.edges.filename().string(), f.net.filename().string());
+}
+
+namespace {
+
+void write_text(const std::filesystem::path& p, const std::string& text) {
+  std::ofstream out(p, std::ios::binary);
+  out << text;
+  if (!out.flush()) throw std::runtime_error(fmt::format("cannot write {}", p.string()));
+}
+
+// Runs a shell command; returns its exit status and everything it printed.
+std::pair<int, std::string> run(const std::string& command) {
+  std::string output;
+  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+  if (pipe == nullptr) throw std::runtime_error("cannot run: " + command);
+  std::array<char, 4096> buf{};
+  std::size_t n = 0;
+  while ((n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0) output.append(buf.data(), n);
+  return {pclose(pipe), output};
+}
+
+}  // namespace
+
+NetworkFiles write_network(const GridMap& map, const NetworkOptions& o, const std::filesystem::path& dir,
+                           const std::string& stem) {
+  if (!(o.cell_size_m > 0.0)) throw std::invalid_argument("cell size must be positive");
+  const NetworkFiles f{dir / (stem + ".nod.xml"), dir / (stem + ".edg.xml"), dir / (stem + ".net.xml")};
+  // Built in a folder of its own with the final names (netconvert records them in
+  // the net), then moved into place: nothing of a failed build is left behind.
+  const std::filesystem::path work = dir / (".afada-net-" + stem);
+  const NetworkFiles tmp{work / f.nodes.filename(), work / f.edges.filename(), work / f.net.filename()};
+  std::error_code ec;
+  std::filesystem::remove_all(work, ec);
+  try {
+    std::filesystem::create_directories(work);
+    write_text(tmp.nodes, nodes_xml(map, o));
+    write_text(tmp.edges, edges_xml(map, o));
+    // SUMO wants SUMO_HOME for its XML schemas; Debian puts them in /usr/share/sumo.
+    const char* home = std::getenv("SUMO_HOME");
+    const auto [status, output] = run(fmt::format("cd '{}' && SUMO_HOME='{}' {}", work.string(),
+                                                  home != nullptr ? home : "/usr/share/sumo", netconvert_command(tmp)));
+    if (status != 0 || output.find("Warning") != std::string::npos || output.find("Error") != std::string::npos) {
+      throw std::runtime_error(fmt::format("netconvert failed or warned (exit {}):\n{}", status, output));
+    }
+    // netconvert stamps the build time into its header comment; drop it so one map
+    // gives one file.
+    std::ostringstream text;
+    text << std::ifstream(tmp.net, std::ios::binary).rdbuf();
+    std::string net = text.str();
+    const std::string mark = "<!-- generated on ";
+    const auto at = net.find(mark);
+    const auto by = at == std::string::npos ? std::string::npos : net.find(" by ", at);
+    if (by != std::string::npos) net.replace(at, by - at, "<!-- generated");
+    write_text(tmp.net, net);
+    for (const auto& [from, to] : {std::pair{tmp.nodes, f.nodes}, {tmp.edges, f.edges}, {tmp.net, f.net}}) {
+      std::filesystem::rename(from, to);
+    }
+    std::filesystem::remove_all(work, ec);
+  } catch (...) {
+    std::filesystem::remove_all(work, ec);
+    throw;
+  }
+  return f;
+}
+
+}  // namespace afada::sumo

@@ -1,0 +1,45 @@
+// SUMO networks from afada and movingai maps (issue 4, §1): every cell is a
+// junction at its centre, every allowed move between neighbours a one-lane edge
+// whose length is the cell size, one-way cells give one-way edges and bays are
+// dead ends that can be left again. Written as plain XML (.nod.xml, .edg.xml) and
+// built into a .net.xml by SUMO's own netconvert (DESIGN.md §3). This part needs
+// the netconvert program, not libsumo.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include "core/grid_map.hpp"
+
+namespace afada::sumo {
+
+struct NetworkOptions {
+  double cell_size_m = 8.0;   // a car-sized cell; the paper's robots used 0.16 m
+  double lane_width_m = 1.0;  // narrow, so lanes of a two-way pair do not overlap visibly
+  double speed_mps = 13.89;   // the edges' speed limit; the vehicle type sets the real speed
+};
+
+// SUMO ids: the junction of cell (x,y) is "c<x>_<y>", the edge of the move from a
+// to b is "<junction a>-<junction b>". Net coordinates: x * s, (height - 1 - y) * s,
+// so north is up as in the map.
+std::string junction_id(Position p);
+std::string edge_id(Position from, Position to);
+
+// Plain XML for netconvert.
+std::string nodes_xml(const GridMap& map, const NetworkOptions& options);
+std::string edges_xml(const GridMap& map, const NetworkOptions& options);
+
+struct NetworkFiles {
+  std::filesystem::path nodes, edges, net;
+};
+
+// Writes DIR/<stem>.nod.xml, .edg.xml and .net.xml (netconvert run with the
+// options of DESIGN.md §3). Throws std::runtime_error with netconvert's output if
+// it fails or warns; nothing of a failed build is left behind.
+NetworkFiles write_network(const GridMap& map, const NetworkOptions& options, const std::filesystem::path& dir,
+                           const std::string& stem);
+
+// The netconvert command line used (for the README and reproducibility).
+std::string netconvert_command(const NetworkFiles& files);
+
+}  // namespace afada::sumo
