@@ -55,7 +55,7 @@ TEST(Scenario, MinimalScenarioGetsTheDefaults) {
   EXPECT_EQ(s.map.width(), 4);
   EXPECT_EQ(s.map.height(), 4);
   EXPECT_EQ(s.map.cell_count(), 16U);
-  EXPECT_DOUBLE_EQ(s.cell_size_m, 1.0);
+  EXPECT_DOUBLE_EQ(s.cell_size_m, 8.0);
   EXPECT_EQ(s.seed, 1U);
   EXPECT_EQ(s.backend, "grid");
   EXPECT_EQ(s.controller, Controller::Afada);

@@ -40,7 +40,7 @@ struct Scenario {
   std::string name;
   std::filesystem::path map_file;
   GridMap map;
-  double cell_size_m = 1.0;
+  double cell_size_m = 8.0;  // as `afada net` (a car-sized cell)
   std::uint64_t seed = 1;
   std::string backend = "grid";  // the only world until the SUMO backend lands
   Controller controller = Controller::Afada;
