@@ -40,10 +40,13 @@ target_link_libraries(afada_core
 
 # afada_sumo: the SUMO adapter, the only code that links libsumo.
 if(AFADA_WITH_SUMO)
-  add_library(afada_sumo sumo/sumo_session.cpp)
+  add_library(afada_sumo sumo/sumo_session.cpp sumo/sumo_world.cpp sumo/sumo_backend.cpp)
   target_link_libraries(afada_sumo PUBLIC afada_core SUMO::libsumocpp PRIVATE afada_options)
 endif()
 
 add_executable(afada app/main.cpp app/routing_command.cpp app/run_command.cpp app/net_command.cpp)
 target_link_libraries(afada PRIVATE afada_core CLI11::CLI11 afada_options)
+if(AFADA_WITH_SUMO)
+  target_link_libraries(afada PRIVATE afada_sumo)
+endif()
 target_compile_definitions(afada PRIVATE AFADA_VERSION="${PROJECT_VERSION}")

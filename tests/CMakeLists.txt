@@ -36,3 +36,8 @@ if(AFADA_WITH_SUMO)
   afada_test(test_sumo_session)
   target_link_libraries(test_sumo_session PRIVATE afada_sumo)
 endif()
+
+if(AFADA_WITH_SUMO)
+  afada_test(test_sumo_world)
+  target_link_libraries(test_sumo_world PRIVATE afada_sumo)
+endif()

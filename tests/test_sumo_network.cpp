@@ -70,6 +70,28 @@ TEST_F(SumoNetwork, OneEdgePerAllowedMoveEachACellLong) {
   EXPECT_FALSE(got.count("c0_1-c0_2"));  // bays never lead into bays
 }
 
+// A vehicle may arrive from any side and leave to any side (U-turns included):
+// every edge into a junction connects to every edge out of it.
+TEST_F(SumoNetwork, EveryArrivalConnectsToEveryDeparture) {
+  const GridMap map = GridMap::read(AFADA_SOURCE_DIR "/networks/passing-bay.map");
+  const std::string net = slurp(sumo::write_network(map, {}, dir_, "bay").net);
+  std::set<std::pair<std::string, std::string>> connections;
+  const std::regex connection(R"re(<connection from="([^"]+)" to="([^"]+)")re");
+  for (auto it = std::sregex_iterator(net.begin(), net.end(), connection); it != std::sregex_iterator(); ++it) {
+    connections.insert({(*it)[1].str(), (*it)[2].str()});
+  }
+  std::size_t pairs = 0;
+  for (const Lane& in : lanes_of(net)) {
+    for (const Lane& out : lanes_of(net)) {
+      const std::string junction = in.edge.substr(in.edge.find('-') + 1);
+      if (out.edge.rfind(junction + "-", 0) != 0) continue;
+      ++pairs;
+      EXPECT_TRUE(connections.count({in.edge, out.edge})) << in.edge << " -> " << out.edge;
+    }
+  }
+  EXPECT_GT(pairs, 20U);
+}
+
 TEST_F(SumoNetwork, JunctionsSitAtCellCentresNorthUp) {
   const GridMap map = GridMap::parse(kParkingDemo, "parking-demo");
   const std::string nodes = sumo::nodes_xml(map, {});

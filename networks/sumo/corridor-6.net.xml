@@ -22,6 +22,7 @@
 
     <junctions>
         <no-internal-links value="true"/>
+        <no-turnarounds.geometry value="false"/>
     </junctions>
 
 </configuration>
@@ -70,14 +71,22 @@
     <junction id="c5_0" type="unregulated" x="40.00" y="0.00" incLanes="c4_0-c5_0_0" intLanes="" shape="40.00,0.00 40.00,-1.00 40.00,0.00"/>
 
     <connection from="c0_0-c1_0" to="c1_0-c2_0" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c0_0-c1_0" to="c1_0-c0_0" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_0-c0_0" to="c0_0-c1_0" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_0-c2_0" to="c2_0-c3_0" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c1_0-c2_0" to="c2_0-c1_0" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_0-c1_0" to="c1_0-c0_0" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c2_0-c1_0" to="c1_0-c2_0" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_0-c3_0" to="c3_0-c4_0" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c2_0-c3_0" to="c3_0-c2_0" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c3_0-c2_0" to="c2_0-c1_0" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c3_0-c2_0" to="c2_0-c3_0" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c3_0-c4_0" to="c4_0-c5_0" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c3_0-c4_0" to="c4_0-c3_0" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c4_0-c3_0" to="c3_0-c2_0" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c4_0-c3_0" to="c3_0-c4_0" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c4_0-c5_0" to="c5_0-c4_0" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_0-c4_0" to="c4_0-c3_0" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c5_0-c4_0" to="c4_0-c5_0" fromLane="0" toLane="0" dir="t" state="M"/>
 
 </net>

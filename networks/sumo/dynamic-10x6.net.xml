@@ -22,6 +22,7 @@
 
     <junctions>
         <no-internal-links value="true"/>
+        <no-turnarounds.geometry value="false"/>
     </junctions>
 
 </configuration>
@@ -604,6 +605,7 @@
     <connection from="c0_0-c1_0" to="c1_0-c2_0" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c0_0-c1_0" to="c1_0-c0_0" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c0_1-c0_0" to="c0_0-c1_0" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c0_1-c0_0" to="c0_0-c0_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c0_1-c0_2" to="c0_2-c0_3" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c0_1-c0_2" to="c0_2-c1_2" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c0_1-c0_2" to="c0_2-c0_1" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -634,6 +636,7 @@
     <connection from="c0_4-c0_3" to="c0_3-c0_2" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c0_4-c0_3" to="c0_3-c0_4" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c0_4-c0_5" to="c0_5-c1_5" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c0_4-c0_5" to="c0_5-c0_4" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c0_4-c1_4" to="c1_4-c1_5" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c0_4-c1_4" to="c1_4-c2_4" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c0_4-c1_4" to="c1_4-c1_3" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -645,6 +648,7 @@
     <connection from="c0_5-c1_5" to="c1_5-c1_4" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c0_5-c1_5" to="c1_5-c0_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_0-c0_0" to="c0_0-c0_1" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c1_0-c0_0" to="c0_0-c1_0" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_0-c1_1" to="c1_1-c0_1" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c1_0-c1_1" to="c1_1-c1_2" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c1_0-c1_1" to="c1_1-c2_1" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -703,6 +707,7 @@
     <connection from="c1_4-c2_4" to="c2_4-c2_3" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c1_4-c2_4" to="c2_4-c1_4" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_5-c0_5" to="c0_5-c0_4" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c1_5-c0_5" to="c0_5-c1_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_5-c1_4" to="c1_4-c2_4" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c1_5-c1_4" to="c1_4-c1_3" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c1_5-c1_4" to="c1_4-c0_4" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -1034,6 +1039,7 @@
     <connection from="c8_0-c8_1" to="c8_1-c9_1" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c8_0-c8_1" to="c8_1-c8_0" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c8_0-c9_0" to="c9_0-c9_1" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c8_0-c9_0" to="c9_0-c8_0" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c8_1-c7_1" to="c7_1-c7_0" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c8_1-c7_1" to="c7_1-c6_1" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c8_1-c7_1" to="c7_1-c8_1" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -1092,6 +1098,7 @@
     <connection from="c8_5-c8_4" to="c8_4-c7_4" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c8_5-c8_4" to="c8_4-c8_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c8_5-c9_5" to="c9_5-c9_4" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c8_5-c9_5" to="c9_5-c8_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c9_0-c8_0" to="c8_0-c7_0" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c9_0-c8_0" to="c8_0-c8_1" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c9_0-c8_0" to="c8_0-c9_0" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -1103,6 +1110,7 @@
     <connection from="c9_1-c8_1" to="c8_1-c8_2" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c9_1-c8_1" to="c8_1-c9_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c9_1-c9_0" to="c9_0-c8_0" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c9_1-c9_0" to="c9_0-c9_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c9_1-c9_2" to="c9_2-c8_2" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c9_1-c9_2" to="c9_2-c9_3" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c9_1-c9_2" to="c9_2-c9_1" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -1133,6 +1141,7 @@
     <connection from="c9_4-c9_3" to="c9_3-c8_3" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c9_4-c9_3" to="c9_3-c9_4" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c9_4-c9_5" to="c9_5-c8_5" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c9_4-c9_5" to="c9_5-c9_4" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c9_5-c8_5" to="c8_5-c8_4" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c9_5-c8_5" to="c8_5-c7_5" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c9_5-c8_5" to="c8_5-c9_5" fromLane="0" toLane="0" dir="t" state="M"/>

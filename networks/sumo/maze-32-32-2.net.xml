@@ -22,6 +22,7 @@
 
     <junctions>
         <no-internal-links value="true"/>
+        <no-turnarounds.geometry value="false"/>
     </junctions>
 
 </configuration>
@@ -6673,6 +6674,7 @@
     <connection from="c10_20-c10_19" to="c10_19-c9_19" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c10_20-c10_19" to="c10_19-c10_20" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c10_20-c11_20" to="c11_20-c11_19" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c10_20-c11_20" to="c11_20-c10_20" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c10_20-c9_20" to="c9_20-c9_19" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c10_20-c9_20" to="c9_20-c8_20" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c10_20-c9_20" to="c9_20-c10_20" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -6680,6 +6682,7 @@
     <connection from="c10_22-c10_23" to="c10_23-c11_23" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c10_22-c10_23" to="c10_23-c10_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c10_22-c11_22" to="c11_22-c11_23" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c10_22-c11_22" to="c11_22-c10_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c10_22-c9_22" to="c9_22-c8_22" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c10_22-c9_22" to="c9_22-c9_23" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c10_22-c9_22" to="c9_22-c10_22" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -6687,6 +6690,7 @@
     <connection from="c10_23-c10_22" to="c10_22-c9_22" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c10_23-c10_22" to="c10_22-c10_23" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c10_23-c11_23" to="c11_23-c11_22" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c10_23-c11_23" to="c11_23-c10_23" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c10_23-c9_23" to="c9_23-c9_22" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c10_23-c9_23" to="c9_23-c8_23" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c10_23-c9_23" to="c9_23-c10_23" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -6745,7 +6749,9 @@
     <connection from="c10_31-c10_30" to="c10_30-c10_29" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c10_31-c10_30" to="c10_30-c10_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c10_31-c11_31" to="c11_31-c11_30" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c10_31-c11_31" to="c11_31-c10_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c10_31-c9_31" to="c9_31-c8_31" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c10_31-c9_31" to="c9_31-c10_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c10_4-c10_5" to="c10_5-c9_5" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c10_4-c10_5" to="c10_5-c10_6" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c10_4-c10_5" to="c10_5-c11_5" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -6797,6 +6803,7 @@
     <connection from="c10_8-c10_7" to="c10_7-c9_7" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c10_8-c10_7" to="c10_7-c10_8" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c10_8-c11_8" to="c11_8-c11_7" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c10_8-c11_8" to="c11_8-c10_8" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c10_8-c9_8" to="c9_8-c9_7" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c10_8-c9_8" to="c9_8-c8_8" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c10_8-c9_8" to="c9_8-c10_8" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -6897,6 +6904,7 @@
     <connection from="c11_19-c11_18" to="c11_18-c10_18" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c11_19-c11_18" to="c11_18-c11_19" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c11_19-c11_20" to="c11_20-c10_20" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c11_19-c11_20" to="c11_20-c11_19" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c11_2-c10_2" to="c10_2-c10_1" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c11_2-c10_2" to="c10_2-c9_2" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c11_2-c10_2" to="c10_2-c11_2" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -6916,10 +6924,12 @@
     <connection from="c11_22-c10_22" to="c10_22-c10_23" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c11_22-c10_22" to="c10_22-c11_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c11_22-c11_23" to="c11_23-c10_23" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c11_22-c11_23" to="c11_23-c11_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c11_23-c10_23" to="c10_23-c10_22" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c11_23-c10_23" to="c10_23-c9_23" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c11_23-c10_23" to="c10_23-c11_23" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c11_23-c11_22" to="c11_22-c10_22" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c11_23-c11_22" to="c11_22-c11_23" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c11_25-c10_25" to="c10_25-c9_25" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c11_25-c10_25" to="c10_25-c10_26" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c11_25-c10_25" to="c10_25-c11_25" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -6969,6 +6979,7 @@
     <connection from="c11_30-c11_29" to="c11_29-c10_29" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c11_30-c11_29" to="c11_29-c11_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c11_30-c11_31" to="c11_31-c10_31" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c11_30-c11_31" to="c11_31-c11_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c11_31-c10_31" to="c10_31-c10_30" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c11_31-c10_31" to="c10_31-c9_31" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c11_31-c10_31" to="c10_31-c11_31" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -7016,6 +7027,7 @@
     <connection from="c11_7-c11_6" to="c11_6-c10_6" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c11_7-c11_6" to="c11_6-c11_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c11_7-c11_8" to="c11_8-c10_8" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c11_7-c11_8" to="c11_8-c11_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c11_8-c10_8" to="c10_8-c10_7" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c11_8-c10_8" to="c10_8-c9_8" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c11_8-c10_8" to="c10_8-c11_8" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -7165,6 +7177,7 @@
     <connection from="c13_11-c13_10" to="c13_10-c12_10" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c13_11-c13_10" to="c13_10-c13_11" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c13_11-c14_11" to="c14_11-c14_10" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c13_11-c14_11" to="c14_11-c13_11" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c13_13-c12_13" to="c12_13-c11_13" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c13_13-c12_13" to="c12_13-c12_14" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c13_13-c12_13" to="c12_13-c13_13" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -7172,6 +7185,7 @@
     <connection from="c13_13-c13_14" to="c13_14-c14_14" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c13_13-c13_14" to="c13_14-c13_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c13_13-c14_13" to="c14_13-c14_14" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c13_13-c14_13" to="c14_13-c13_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c13_14-c12_14" to="c12_14-c12_13" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c13_14-c12_14" to="c12_14-c11_14" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c13_14-c12_14" to="c12_14-c13_14" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -7179,6 +7193,7 @@
     <connection from="c13_14-c13_13" to="c13_13-c12_13" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c13_14-c13_13" to="c13_13-c13_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c13_14-c14_14" to="c14_14-c14_13" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c13_14-c14_14" to="c14_14-c13_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c13_16-c13_17" to="c13_17-c13_18" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c13_16-c13_17" to="c13_17-c14_17" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c13_16-c13_17" to="c13_17-c13_16" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -7186,6 +7201,7 @@
     <connection from="c13_16-c14_16" to="c14_16-c15_16" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c13_16-c14_16" to="c14_16-c13_16" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c13_17-c13_16" to="c13_16-c14_16" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c13_17-c13_16" to="c13_16-c13_17" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c13_17-c13_18" to="c13_18-c13_19" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c13_17-c13_18" to="c13_18-c14_18" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c13_17-c13_18" to="c13_18-c13_17" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -7297,6 +7313,7 @@
     <connection from="c13_28-c13_29" to="c13_29-c14_29" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c13_28-c13_29" to="c13_29-c13_28" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c13_28-c14_28" to="c14_28-c14_29" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c13_28-c14_28" to="c14_28-c13_28" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c13_29-c12_29" to="c12_29-c12_28" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c13_29-c12_29" to="c12_29-c11_29" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c13_29-c12_29" to="c12_29-c13_29" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -7314,6 +7331,7 @@
     <connection from="c13_30-c13_29" to="c13_29-c12_29" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c13_30-c13_29" to="c13_29-c13_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c13_30-c13_31" to="c13_31-c14_31" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c13_30-c13_31" to="c13_31-c13_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c13_30-c14_30" to="c14_30-c14_31" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c13_30-c14_30" to="c14_30-c14_29" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c13_30-c14_30" to="c14_30-c13_30" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -7348,6 +7366,7 @@
     <connection from="c13_7-c14_7" to="c14_7-c15_7" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c13_7-c14_7" to="c14_7-c13_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c13_8-c13_7" to="c13_7-c14_7" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c13_8-c13_7" to="c13_7-c13_8" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c13_8-c13_9" to="c13_9-c13_10" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c13_8-c13_9" to="c13_9-c14_9" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c13_8-c13_9" to="c13_9-c13_8" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -7379,6 +7398,7 @@
     <connection from="c14_10-c13_10" to="c13_10-c13_11" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c14_10-c13_10" to="c13_10-c14_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_10-c14_11" to="c14_11-c13_11" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c14_10-c14_11" to="c14_11-c14_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_10-c14_9" to="c14_9-c14_8" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c14_10-c14_9" to="c14_9-c13_9" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c14_10-c14_9" to="c14_9-c14_10" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -7392,11 +7412,14 @@
     <connection from="c14_13-c13_13" to="c13_13-c13_14" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c14_13-c13_13" to="c13_13-c14_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_13-c14_14" to="c14_14-c13_14" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c14_13-c14_14" to="c14_14-c14_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_14-c13_14" to="c13_14-c13_13" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c14_14-c13_14" to="c13_14-c12_14" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c14_14-c13_14" to="c13_14-c14_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_14-c14_13" to="c14_13-c13_13" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c14_14-c14_13" to="c14_13-c14_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_16-c13_16" to="c13_16-c13_17" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c14_16-c13_16" to="c13_16-c14_16" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_16-c14_17" to="c14_17-c13_17" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c14_16-c14_17" to="c14_17-c14_18" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c14_16-c14_17" to="c14_17-c15_17" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -7524,6 +7547,7 @@
     <connection from="c14_29-c13_29" to="c13_29-c13_30" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c14_29-c13_29" to="c13_29-c14_29" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_29-c14_28" to="c14_28-c13_28" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c14_29-c14_28" to="c14_28-c14_29" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_29-c14_30" to="c14_30-c13_30" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c14_29-c14_30" to="c14_30-c14_31" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c14_29-c14_30" to="c14_30-c14_29" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -7537,10 +7561,12 @@
     <connection from="c14_30-c14_31" to="c14_31-c15_31" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c14_30-c14_31" to="c14_31-c14_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_31-c13_31" to="c13_31-c13_30" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c14_31-c13_31" to="c13_31-c14_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_31-c14_30" to="c14_30-c14_29" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c14_31-c14_30" to="c14_30-c13_30" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c14_31-c14_30" to="c14_30-c14_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_31-c15_31" to="c15_31-c16_31" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c14_31-c15_31" to="c15_31-c14_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_4-c13_4" to="c13_4-c12_4" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c14_4-c13_4" to="c13_4-c13_5" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c14_4-c13_4" to="c13_4-c14_4" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -7560,6 +7586,7 @@
     <connection from="c14_5-c15_5" to="c15_5-c15_4" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c14_5-c15_5" to="c15_5-c14_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_7-c13_7" to="c13_7-c13_8" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c14_7-c13_7" to="c13_7-c14_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_7-c14_8" to="c14_8-c13_8" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c14_7-c14_8" to="c14_8-c14_9" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c14_7-c14_8" to="c14_8-c15_8" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -7700,10 +7727,12 @@
     <connection from="c16_1-c17_1" to="c17_1-c18_1" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c16_1-c17_1" to="c17_1-c16_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c16_10-c16_11" to="c16_11-c17_11" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c16_10-c16_11" to="c16_11-c16_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c16_10-c17_10" to="c17_10-c17_11" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c16_10-c17_10" to="c17_10-c18_10" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c16_10-c17_10" to="c17_10-c16_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c16_11-c16_10" to="c16_10-c17_10" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c16_11-c16_10" to="c16_10-c16_11" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c16_11-c17_11" to="c17_11-c18_11" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c16_11-c17_11" to="c17_11-c17_10" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c16_11-c17_11" to="c17_11-c16_11" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -7714,6 +7743,7 @@
     <connection from="c16_13-c17_13" to="c17_13-c18_13" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c16_13-c17_13" to="c17_13-c16_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c16_14-c16_13" to="c16_13-c17_13" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c16_14-c16_13" to="c16_13-c16_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c16_14-c16_15" to="c16_15-c16_16" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c16_14-c16_15" to="c16_15-c17_15" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c16_14-c16_15" to="c16_15-c16_14" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -7751,6 +7781,7 @@
     <connection from="c16_17-c16_16" to="c16_16-c15_16" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c16_17-c16_16" to="c16_16-c16_17" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c16_17-c17_17" to="c17_17-c17_16" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c16_17-c17_17" to="c17_17-c16_17" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c16_19-c16_20" to="c16_20-c16_21" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c16_19-c16_20" to="c16_20-c17_20" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c16_19-c16_20" to="c16_20-c16_19" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -7767,6 +7798,7 @@
     <connection from="c16_2-c17_2" to="c17_2-c17_1" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c16_2-c17_2" to="c17_2-c16_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c16_20-c16_19" to="c16_19-c17_19" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c16_20-c16_19" to="c16_19-c16_20" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c16_20-c16_21" to="c16_21-c16_22" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c16_20-c16_21" to="c16_21-c17_21" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c16_20-c16_21" to="c16_21-c16_20" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -7787,6 +7819,7 @@
     <connection from="c16_22-c16_21" to="c16_21-c16_20" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c16_22-c16_21" to="c16_21-c16_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c16_22-c16_23" to="c16_23-c17_23" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c16_22-c16_23" to="c16_23-c16_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c16_22-c17_22" to="c17_22-c17_23" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c16_22-c17_22" to="c17_22-c17_21" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c16_22-c17_22" to="c17_22-c16_22" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -7794,6 +7827,7 @@
     <connection from="c16_23-c16_22" to="c16_22-c16_21" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c16_23-c16_22" to="c16_22-c16_23" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c16_23-c17_23" to="c17_23-c17_22" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c16_23-c17_23" to="c17_23-c16_23" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c16_25-c15_25" to="c15_25-c14_25" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c16_25-c15_25" to="c15_25-c15_26" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c16_25-c15_25" to="c15_25-c16_25" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -7855,6 +7889,7 @@
     <connection from="c16_30-c17_30" to="c17_30-c17_29" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c16_30-c17_30" to="c17_30-c16_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c16_31-c15_31" to="c15_31-c14_31" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c16_31-c15_31" to="c15_31-c16_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c16_31-c16_30" to="c16_30-c17_30" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c16_31-c16_30" to="c16_30-c16_29" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c16_31-c16_30" to="c16_30-c16_31" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -7907,6 +7942,7 @@
     <connection from="c17_1-c18_1" to="c18_1-c19_1" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c17_1-c18_1" to="c18_1-c17_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c17_10-c16_10" to="c16_10-c16_11" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c17_10-c16_10" to="c16_10-c17_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c17_10-c17_11" to="c17_11-c16_11" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c17_10-c17_11" to="c17_11-c18_11" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c17_10-c17_11" to="c17_11-c17_10" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -7914,6 +7950,7 @@
     <connection from="c17_10-c18_10" to="c18_10-c19_10" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c17_10-c18_10" to="c18_10-c17_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c17_11-c16_11" to="c16_11-c16_10" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c17_11-c16_11" to="c16_11-c17_11" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c17_11-c17_10" to="c17_10-c18_10" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c17_11-c17_10" to="c17_10-c16_10" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c17_11-c17_10" to="c17_10-c17_11" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -7921,6 +7958,7 @@
     <connection from="c17_11-c18_11" to="c18_11-c18_10" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c17_11-c18_11" to="c18_11-c17_11" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c17_13-c16_13" to="c16_13-c16_14" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c17_13-c16_13" to="c16_13-c17_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c17_13-c17_14" to="c17_14-c16_14" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c17_13-c17_14" to="c17_14-c17_15" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c17_13-c17_14" to="c17_14-c18_14" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -7958,6 +7996,7 @@
     <connection from="c17_16-c17_15" to="c17_15-c16_15" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c17_16-c17_15" to="c17_15-c17_16" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c17_16-c17_17" to="c17_17-c16_17" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c17_16-c17_17" to="c17_17-c17_16" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c17_17-c16_17" to="c16_17-c16_16" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c17_17-c16_17" to="c16_17-c15_17" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c17_17-c16_17" to="c16_17-c17_17" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -7965,6 +8004,7 @@
     <connection from="c17_17-c17_16" to="c17_16-c16_16" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c17_17-c17_16" to="c17_16-c17_17" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c17_19-c16_19" to="c16_19-c16_20" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c17_19-c16_19" to="c16_19-c17_19" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c17_19-c17_20" to="c17_20-c16_20" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c17_19-c17_20" to="c17_20-c17_21" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c17_19-c17_20" to="c17_20-c18_20" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -8010,7 +8050,9 @@
     <connection from="c17_22-c17_21" to="c17_21-c16_21" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c17_22-c17_21" to="c17_21-c17_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c17_22-c17_23" to="c17_23-c16_23" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c17_22-c17_23" to="c17_23-c17_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c17_23-c16_23" to="c16_23-c16_22" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c17_23-c16_23" to="c16_23-c17_23" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c17_23-c17_22" to="c17_22-c17_21" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c17_23-c17_22" to="c17_22-c16_22" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c17_23-c17_22" to="c17_22-c17_23" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -8081,6 +8123,7 @@
     <connection from="c17_31-c17_30" to="c17_30-c16_30" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c17_31-c17_30" to="c17_30-c17_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c17_31-c18_31" to="c18_31-c19_31" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c17_31-c18_31" to="c18_31-c17_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c17_4-c16_4" to="c16_4-c15_4" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c17_4-c16_4" to="c16_4-c16_5" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c17_4-c16_4" to="c16_4-c17_4" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -8218,6 +8261,7 @@
     <connection from="c18_31-c17_31" to="c17_31-c16_31" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c18_31-c17_31" to="c17_31-c18_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c18_31-c19_31" to="c19_31-c20_31" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c18_31-c19_31" to="c19_31-c18_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c18_4-c17_4" to="c17_4-c16_4" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c18_4-c17_4" to="c17_4-c17_5" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c18_4-c17_4" to="c17_4-c18_4" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -8284,6 +8328,7 @@
     <connection from="c19_11-c19_10" to="c19_10-c18_10" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c19_11-c19_10" to="c19_10-c19_11" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c19_11-c20_11" to="c20_11-c20_10" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c19_11-c20_11" to="c20_11-c19_11" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c19_13-c18_13" to="c18_13-c17_13" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c19_13-c18_13" to="c18_13-c18_14" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c19_13-c18_13" to="c18_13-c19_13" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -8292,6 +8337,7 @@
     <connection from="c19_13-c19_14" to="c19_14-c20_14" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c19_13-c19_14" to="c19_14-c19_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c19_13-c20_13" to="c20_13-c20_14" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c19_13-c20_13" to="c20_13-c19_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c19_14-c18_14" to="c18_14-c18_13" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c19_14-c18_14" to="c18_14-c17_14" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c19_14-c18_14" to="c18_14-c19_14" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -8373,11 +8419,14 @@
     <connection from="c19_20-c19_19" to="c19_19-c18_19" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c19_20-c19_19" to="c19_19-c19_20" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c19_20-c20_20" to="c20_20-c20_19" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c19_20-c20_20" to="c20_20-c19_20" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c19_22-c19_23" to="c19_23-c19_24" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c19_22-c19_23" to="c19_23-c20_23" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c19_22-c19_23" to="c19_23-c19_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c19_22-c20_22" to="c20_22-c20_23" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c19_22-c20_22" to="c20_22-c19_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c19_23-c19_22" to="c19_22-c20_22" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c19_23-c19_22" to="c19_22-c19_23" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c19_23-c19_24" to="c19_24-c19_25" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c19_23-c19_24" to="c19_24-c20_24" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c19_23-c19_24" to="c19_24-c19_23" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -8418,15 +8467,19 @@
     <connection from="c19_26-c20_26" to="c20_26-c20_25" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c19_26-c20_26" to="c20_26-c19_26" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c19_28-c19_29" to="c19_29-c20_29" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c19_28-c19_29" to="c19_29-c19_28" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c19_28-c20_28" to="c20_28-c20_29" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c19_28-c20_28" to="c20_28-c21_28" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c19_28-c20_28" to="c20_28-c19_28" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c19_29-c19_28" to="c19_28-c20_28" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c19_29-c19_28" to="c19_28-c19_29" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c19_29-c20_29" to="c20_29-c21_29" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c19_29-c20_29" to="c20_29-c20_28" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c19_29-c20_29" to="c20_29-c19_29" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c19_31-c18_31" to="c18_31-c17_31" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c19_31-c18_31" to="c18_31-c19_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c19_31-c20_31" to="c20_31-c21_31" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c19_31-c20_31" to="c20_31-c19_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c19_4-c18_4" to="c18_4-c17_4" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c19_4-c18_4" to="c18_4-c18_5" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c19_4-c18_4" to="c18_4-c19_4" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -8434,6 +8487,7 @@
     <connection from="c19_4-c19_5" to="c19_5-c20_5" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c19_4-c19_5" to="c19_5-c19_4" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c19_4-c20_4" to="c20_4-c20_5" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c19_4-c20_4" to="c20_4-c19_4" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c19_5-c18_5" to="c18_5-c18_4" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c19_5-c18_5" to="c18_5-c17_5" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c19_5-c18_5" to="c18_5-c19_5" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -8441,6 +8495,7 @@
     <connection from="c19_5-c19_4" to="c19_4-c18_4" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c19_5-c19_4" to="c19_4-c19_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c19_5-c20_5" to="c20_5-c20_4" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c19_5-c20_5" to="c20_5-c19_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c19_7-c18_7" to="c18_7-c17_7" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c19_7-c18_7" to="c18_7-c18_8" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c19_7-c18_7" to="c18_7-c19_7" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -8479,6 +8534,7 @@
     <connection from="c1_1-c1_2" to="c1_2-c2_2" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c1_1-c1_2" to="c1_2-c1_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_1-c2_1" to="c2_1-c2_2" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c1_1-c2_1" to="c2_1-c1_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_10-c1_11" to="c1_11-c1_12" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c1_10-c1_11" to="c1_11-c2_11" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c1_10-c1_11" to="c1_11-c1_10" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -8486,6 +8542,7 @@
     <connection from="c1_10-c2_10" to="c2_10-c3_10" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c1_10-c2_10" to="c2_10-c1_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_11-c1_10" to="c1_10-c2_10" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c1_11-c1_10" to="c1_10-c1_11" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_11-c1_12" to="c1_12-c1_13" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c1_11-c1_12" to="c1_12-c2_12" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c1_11-c1_12" to="c1_12-c1_11" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -8535,6 +8592,7 @@
     <connection from="c1_16-c1_15" to="c1_15-c1_14" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c1_16-c1_15" to="c1_15-c1_16" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_16-c1_17" to="c1_17-c2_17" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c1_16-c1_17" to="c1_17-c1_16" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_16-c2_16" to="c2_16-c2_17" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c1_16-c2_16" to="c2_16-c2_15" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c1_16-c2_16" to="c2_16-c1_16" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -8542,6 +8600,7 @@
     <connection from="c1_17-c1_16" to="c1_16-c1_15" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c1_17-c1_16" to="c1_16-c1_17" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_17-c2_17" to="c2_17-c2_16" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c1_17-c2_17" to="c2_17-c1_17" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_19-c1_20" to="c1_20-c1_21" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c1_19-c1_20" to="c1_20-c2_20" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c1_19-c1_20" to="c1_20-c1_19" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -8549,6 +8608,7 @@
     <connection from="c1_19-c2_19" to="c2_19-c3_19" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c1_19-c2_19" to="c2_19-c1_19" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_2-c1_1" to="c1_1-c2_1" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c1_2-c1_1" to="c1_1-c1_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_2-c1_3" to="c1_3-c1_4" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c1_2-c1_3" to="c1_3-c2_3" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c1_2-c1_3" to="c1_3-c1_2" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -8556,6 +8616,7 @@
     <connection from="c1_2-c2_2" to="c2_2-c2_1" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c1_2-c2_2" to="c2_2-c1_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_20-c1_19" to="c1_19-c2_19" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c1_20-c1_19" to="c1_19-c1_20" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_20-c1_21" to="c1_21-c1_22" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c1_20-c1_21" to="c1_21-c2_21" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c1_20-c1_21" to="c1_21-c1_20" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -8657,6 +8718,7 @@
     <connection from="c1_30-c1_29" to="c1_29-c1_28" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c1_30-c1_29" to="c1_29-c1_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_30-c1_31" to="c1_31-c2_31" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c1_30-c1_31" to="c1_31-c1_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_30-c2_30" to="c2_30-c2_31" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c1_30-c2_30" to="c2_30-c2_29" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c1_30-c2_30" to="c2_30-c1_30" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -8699,6 +8761,7 @@
     <connection from="c1_7-c1_6" to="c1_6-c1_5" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c1_7-c1_6" to="c1_6-c1_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_7-c1_8" to="c1_8-c2_8" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c1_7-c1_8" to="c1_8-c1_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_7-c2_7" to="c2_7-c2_8" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c1_7-c2_7" to="c2_7-c3_7" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c1_7-c2_7" to="c2_7-c2_6" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -8723,6 +8786,7 @@
     <connection from="c20_10-c19_10" to="c19_10-c19_11" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c20_10-c19_10" to="c19_10-c20_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c20_10-c20_11" to="c20_11-c19_11" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c20_10-c20_11" to="c20_11-c20_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c20_10-c20_9" to="c20_9-c20_8" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c20_10-c20_9" to="c20_9-c19_9" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c20_10-c20_9" to="c20_9-c20_10" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -8743,6 +8807,7 @@
     <connection from="c20_14-c19_14" to="c19_14-c19_15" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c20_14-c19_14" to="c19_14-c20_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c20_14-c20_13" to="c20_13-c19_13" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c20_14-c20_13" to="c20_13-c20_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c20_14-c20_15" to="c20_15-c19_15" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c20_14-c20_15" to="c20_15-c20_16" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c20_14-c20_15" to="c20_15-c20_14" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -8800,6 +8865,7 @@
     <connection from="c20_19-c20_18" to="c20_18-c19_18" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c20_19-c20_18" to="c20_18-c20_19" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c20_19-c20_20" to="c20_20-c19_20" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c20_19-c20_20" to="c20_20-c20_19" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c20_2-c19_2" to="c19_2-c19_1" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c20_2-c19_2" to="c19_2-c18_2" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c20_2-c19_2" to="c19_2-c20_2" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -8816,6 +8882,7 @@
     <connection from="c20_20-c20_19" to="c20_19-c19_19" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c20_20-c20_19" to="c20_19-c20_20" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c20_22-c19_22" to="c19_22-c19_23" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c20_22-c19_22" to="c19_22-c20_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c20_22-c20_23" to="c20_23-c19_23" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c20_22-c20_23" to="c20_23-c20_24" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c20_22-c20_23" to="c20_23-c20_22" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -8823,6 +8890,7 @@
     <connection from="c20_23-c19_23" to="c19_23-c19_24" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c20_23-c19_23" to="c19_23-c20_23" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c20_23-c20_22" to="c20_22-c19_22" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c20_23-c20_22" to="c20_22-c20_23" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c20_23-c20_24" to="c20_24-c19_24" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c20_23-c20_24" to="c20_24-c20_25" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c20_23-c20_24" to="c20_24-c20_23" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -8860,6 +8928,7 @@
     <connection from="c20_26-c21_26" to="c21_26-c21_25" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c20_26-c21_26" to="c21_26-c20_26" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c20_28-c19_28" to="c19_28-c19_29" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c20_28-c19_28" to="c19_28-c20_28" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c20_28-c20_29" to="c20_29-c19_29" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c20_28-c20_29" to="c20_29-c21_29" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c20_28-c20_29" to="c20_29-c20_28" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -8867,6 +8936,7 @@
     <connection from="c20_28-c21_28" to="c21_28-c22_28" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c20_28-c21_28" to="c21_28-c20_28" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c20_29-c19_29" to="c19_29-c19_28" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c20_29-c19_29" to="c19_29-c20_29" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c20_29-c20_28" to="c20_28-c21_28" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c20_29-c20_28" to="c20_28-c19_28" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c20_29-c20_28" to="c20_28-c20_29" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -8874,15 +8944,19 @@
     <connection from="c20_29-c21_29" to="c21_29-c21_28" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c20_29-c21_29" to="c21_29-c20_29" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c20_31-c19_31" to="c19_31-c18_31" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c20_31-c19_31" to="c19_31-c20_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c20_31-c21_31" to="c21_31-c22_31" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c20_31-c21_31" to="c21_31-c20_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c20_4-c19_4" to="c19_4-c18_4" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c20_4-c19_4" to="c19_4-c19_5" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c20_4-c19_4" to="c19_4-c20_4" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c20_4-c20_5" to="c20_5-c19_5" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c20_4-c20_5" to="c20_5-c20_4" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c20_5-c19_5" to="c19_5-c19_4" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c20_5-c19_5" to="c19_5-c18_5" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c20_5-c19_5" to="c19_5-c20_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c20_5-c20_4" to="c20_4-c19_4" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c20_5-c20_4" to="c20_4-c20_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c20_7-c19_7" to="c19_7-c18_7" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c20_7-c19_7" to="c19_7-c19_8" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c20_7-c19_7" to="c19_7-c20_7" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -8995,6 +9069,7 @@
     <connection from="c21_29-c22_29" to="c22_29-c22_28" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c21_29-c22_29" to="c22_29-c21_29" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c21_31-c20_31" to="c20_31-c19_31" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c21_31-c20_31" to="c20_31-c21_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c21_31-c22_31" to="c22_31-c23_31" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c21_31-c22_31" to="c22_31-c22_30" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c21_31-c22_31" to="c22_31-c21_31" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -9032,7 +9107,9 @@
     <connection from="c22_10-c22_11" to="c22_11-c23_11" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c22_10-c22_11" to="c22_11-c22_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_10-c23_10" to="c23_10-c23_11" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c22_10-c23_10" to="c23_10-c22_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_11-c22_10" to="c22_10-c23_10" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c22_11-c22_10" to="c22_10-c22_11" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_11-c22_12" to="c22_12-c22_13" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c22_11-c22_12" to="c22_12-c23_12" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c22_11-c22_12" to="c22_12-c22_11" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -9052,6 +9129,7 @@
     <connection from="c22_13-c22_12" to="c22_12-c22_11" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c22_13-c22_12" to="c22_12-c22_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_13-c22_14" to="c22_14-c23_14" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c22_13-c22_14" to="c22_14-c22_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_13-c23_13" to="c23_13-c23_14" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c22_13-c23_13" to="c23_13-c24_13" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c22_13-c23_13" to="c23_13-c23_12" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -9100,6 +9178,7 @@
     <connection from="c22_2-c23_2" to="c23_2-c23_1" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c22_2-c23_2" to="c23_2-c22_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_20-c22_19" to="c22_19-c23_19" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c22_20-c22_19" to="c22_19-c22_20" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_20-c22_21" to="c22_21-c22_22" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c22_20-c22_21" to="c22_21-c23_21" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c22_20-c22_21" to="c22_21-c22_20" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -9164,6 +9243,7 @@
     <connection from="c22_26-c22_25" to="c22_25-c21_25" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c22_26-c22_25" to="c22_25-c22_26" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_26-c23_26" to="c23_26-c23_25" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c22_26-c23_26" to="c23_26-c22_26" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_28-c21_28" to="c21_28-c20_28" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c22_28-c21_28" to="c21_28-c21_29" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c22_28-c21_28" to="c21_28-c22_28" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -9208,10 +9288,12 @@
     <connection from="c22_30-c23_30" to="c23_30-c23_29" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c22_30-c23_30" to="c23_30-c22_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_31-c21_31" to="c21_31-c20_31" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c22_31-c21_31" to="c21_31-c22_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_31-c22_30" to="c22_30-c23_30" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c22_31-c22_30" to="c22_30-c22_29" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c22_31-c22_30" to="c22_30-c22_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_31-c23_31" to="c23_31-c23_30" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c22_31-c23_31" to="c23_31-c22_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_4-c22_3" to="c22_3-c23_3" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c22_4-c22_3" to="c22_3-c22_2" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c22_4-c22_3" to="c22_3-c22_4" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -9260,6 +9342,7 @@
     <connection from="c22_8-c22_7" to="c22_7-c21_7" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c22_8-c22_7" to="c22_7-c22_8" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_8-c23_8" to="c23_8-c23_7" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c22_8-c23_8" to="c23_8-c22_8" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c23_1-c22_1" to="c22_1-c21_1" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c23_1-c22_1" to="c22_1-c22_2" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c23_1-c22_1" to="c22_1-c23_1" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -9271,6 +9354,7 @@
     <connection from="c23_1-c24_1" to="c24_1-c25_1" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c23_1-c24_1" to="c24_1-c23_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c23_10-c22_10" to="c22_10-c22_11" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c23_10-c22_10" to="c22_10-c23_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c23_10-c23_11" to="c23_11-c22_11" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c23_10-c23_11" to="c23_11-c23_12" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c23_10-c23_11" to="c23_11-c23_10" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -9278,6 +9362,7 @@
     <connection from="c23_11-c22_11" to="c22_11-c22_12" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c23_11-c22_11" to="c22_11-c23_11" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c23_11-c23_10" to="c23_10-c22_10" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c23_11-c23_10" to="c23_10-c23_11" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c23_11-c23_12" to="c23_12-c22_12" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c23_11-c23_12" to="c23_12-c23_13" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c23_11-c23_12" to="c23_12-c23_11" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -9304,6 +9389,7 @@
     <connection from="c23_13-c24_13" to="c24_13-c25_13" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c23_13-c24_13" to="c24_13-c23_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c23_14-c22_14" to="c22_14-c22_13" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c23_14-c22_14" to="c22_14-c23_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c23_14-c23_13" to="c23_13-c24_13" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c23_14-c23_13" to="c23_13-c23_12" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c23_14-c23_13" to="c23_13-c22_13" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -9330,6 +9416,7 @@
     <connection from="c23_17-c24_17" to="c24_17-c24_16" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c23_17-c24_17" to="c24_17-c23_17" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c23_19-c22_19" to="c22_19-c22_20" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c23_19-c22_19" to="c22_19-c23_19" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c23_19-c23_20" to="c23_20-c22_20" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c23_19-c23_20" to="c23_20-c23_21" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c23_19-c23_20" to="c23_20-c24_20" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -9407,6 +9494,7 @@
     <connection from="c23_25-c23_24" to="c23_24-c22_24" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c23_25-c23_24" to="c23_24-c23_25" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c23_25-c23_26" to="c23_26-c22_26" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c23_25-c23_26" to="c23_26-c23_25" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c23_26-c22_26" to="c22_26-c22_25" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c23_26-c22_26" to="c22_26-c21_26" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c23_26-c22_26" to="c22_26-c23_26" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -9454,6 +9542,7 @@
     <connection from="c23_30-c23_29" to="c23_29-c22_29" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c23_30-c23_29" to="c23_29-c23_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c23_30-c23_31" to="c23_31-c22_31" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c23_30-c23_31" to="c23_31-c23_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c23_31-c22_31" to="c22_31-c22_30" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c23_31-c22_31" to="c22_31-c21_31" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c23_31-c22_31" to="c22_31-c23_31" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -9495,6 +9584,7 @@
     <connection from="c23_7-c23_6" to="c23_6-c22_6" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c23_7-c23_6" to="c23_6-c23_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c23_7-c23_8" to="c23_8-c22_8" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c23_7-c23_8" to="c23_8-c23_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c23_8-c22_8" to="c22_8-c22_7" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c23_8-c22_8" to="c22_8-c21_8" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c23_8-c22_8" to="c22_8-c23_8" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -9693,6 +9783,7 @@
     <connection from="c25_17-c25_16" to="c25_16-c24_16" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c25_17-c25_16" to="c25_16-c25_17" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c25_17-c26_17" to="c26_17-c26_16" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c25_17-c26_17" to="c26_17-c25_17" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c25_19-c24_19" to="c24_19-c23_19" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c25_19-c24_19" to="c24_19-c24_20" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c25_19-c24_19" to="c24_19-c25_19" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -9721,10 +9812,12 @@
     <connection from="c25_20-c26_20" to="c26_20-c26_19" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c25_20-c26_20" to="c26_20-c25_20" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c25_22-c25_23" to="c25_23-c26_23" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c25_22-c25_23" to="c25_23-c25_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c25_22-c26_22" to="c26_22-c26_23" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c25_22-c26_22" to="c26_22-c27_22" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c25_22-c26_22" to="c26_22-c25_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c25_23-c25_22" to="c25_22-c26_22" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c25_23-c25_22" to="c25_22-c25_23" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c25_23-c26_23" to="c26_23-c27_23" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c25_23-c26_23" to="c26_23-c26_22" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c25_23-c26_23" to="c26_23-c25_23" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -9735,6 +9828,7 @@
     <connection from="c25_25-c26_25" to="c26_25-c27_25" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c25_25-c26_25" to="c26_25-c25_25" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c25_26-c25_25" to="c25_25-c26_25" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c25_26-c25_25" to="c25_25-c25_26" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c25_26-c25_27" to="c25_27-c25_28" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c25_26-c25_27" to="c25_27-c26_27" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c25_26-c25_27" to="c25_27-c25_26" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -9772,12 +9866,16 @@
     <connection from="c25_29-c25_28" to="c25_28-c24_28" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c25_29-c25_28" to="c25_28-c25_29" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c25_29-c26_29" to="c26_29-c26_28" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c25_29-c26_29" to="c26_29-c25_29" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c25_31-c26_31" to="c26_31-c27_31" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c25_31-c26_31" to="c26_31-c25_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c25_4-c25_5" to="c25_5-c25_6" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c25_4-c25_5" to="c25_5-c26_5" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c25_4-c25_5" to="c25_5-c25_4" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c25_4-c26_4" to="c26_4-c26_5" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c25_4-c26_4" to="c26_4-c25_4" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c25_5-c25_4" to="c25_4-c26_4" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c25_5-c25_4" to="c25_4-c25_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c25_5-c25_6" to="c25_6-c25_7" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c25_5-c25_6" to="c25_6-c26_6" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c25_5-c25_6" to="c25_6-c25_5" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -9895,6 +9993,7 @@
     <connection from="c26_16-c26_15" to="c26_15-c25_15" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c26_16-c26_15" to="c26_15-c26_16" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c26_16-c26_17" to="c26_17-c25_17" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c26_16-c26_17" to="c26_17-c26_16" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c26_17-c25_17" to="c25_17-c25_16" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c26_17-c25_17" to="c25_17-c24_17" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c26_17-c25_17" to="c25_17-c26_17" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -9929,6 +10028,7 @@
     <connection from="c26_20-c27_20" to="c27_20-c27_19" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c26_20-c27_20" to="c27_20-c26_20" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c26_22-c25_22" to="c25_22-c25_23" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c26_22-c25_22" to="c25_22-c26_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c26_22-c26_23" to="c26_23-c25_23" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c26_22-c26_23" to="c26_23-c27_23" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c26_22-c26_23" to="c26_23-c26_22" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -9936,6 +10036,7 @@
     <connection from="c26_22-c27_22" to="c27_22-c28_22" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c26_22-c27_22" to="c27_22-c26_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c26_23-c25_23" to="c25_23-c25_22" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c26_23-c25_23" to="c25_23-c26_23" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c26_23-c26_22" to="c26_22-c27_22" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c26_23-c26_22" to="c26_22-c25_22" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c26_23-c26_22" to="c26_22-c26_23" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -9943,6 +10044,7 @@
     <connection from="c26_23-c27_23" to="c27_23-c27_22" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c26_23-c27_23" to="c27_23-c26_23" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c26_25-c25_25" to="c25_25-c25_26" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c26_25-c25_25" to="c25_25-c26_25" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c26_25-c26_26" to="c26_26-c25_26" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c26_25-c26_26" to="c26_26-c26_27" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c26_25-c26_26" to="c26_26-c27_26" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -9980,6 +10082,7 @@
     <connection from="c26_28-c26_27" to="c26_27-c25_27" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c26_28-c26_27" to="c26_27-c26_28" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c26_28-c26_29" to="c26_29-c25_29" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c26_28-c26_29" to="c26_29-c26_28" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c26_29-c25_29" to="c25_29-c25_28" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c26_29-c25_29" to="c25_29-c24_29" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c26_29-c25_29" to="c25_29-c26_29" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -9988,7 +10091,9 @@
     <connection from="c26_29-c26_28" to="c26_28-c26_29" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c26_31-c25_31" to="c25_31-c26_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c26_31-c27_31" to="c27_31-c28_31" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c26_31-c27_31" to="c27_31-c26_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c26_4-c25_4" to="c25_4-c25_5" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c26_4-c25_4" to="c25_4-c26_4" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c26_4-c26_5" to="c26_5-c25_5" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c26_4-c26_5" to="c26_5-c26_6" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c26_4-c26_5" to="c26_5-c26_4" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -9996,6 +10101,7 @@
     <connection from="c26_5-c25_5" to="c25_5-c25_6" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c26_5-c25_5" to="c25_5-c26_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c26_5-c26_4" to="c26_4-c25_4" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c26_5-c26_4" to="c26_4-c26_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c26_5-c26_6" to="c26_6-c25_6" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c26_5-c26_6" to="c26_6-c26_7" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c26_5-c26_6" to="c26_6-c26_5" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10121,6 +10227,7 @@
     <connection from="c27_26-c28_26" to="c28_26-c28_25" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c27_26-c28_26" to="c28_26-c27_26" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c27_31-c26_31" to="c26_31-c25_31" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c27_31-c26_31" to="c26_31-c27_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c27_31-c28_31" to="c28_31-c29_31" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c27_31-c28_31" to="c28_31-c28_30" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c27_31-c28_31" to="c28_31-c27_31" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10155,10 +10262,12 @@
     <connection from="c28_1-c29_1" to="c29_1-c30_1" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c28_1-c29_1" to="c29_1-c28_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c28_10-c28_11" to="c28_11-c29_11" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c28_10-c28_11" to="c28_11-c28_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c28_10-c29_10" to="c29_10-c29_11" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c28_10-c29_10" to="c29_10-c30_10" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c28_10-c29_10" to="c29_10-c28_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c28_11-c28_10" to="c28_10-c29_10" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c28_11-c28_10" to="c28_10-c28_11" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c28_11-c29_11" to="c29_11-c30_11" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c28_11-c29_11" to="c29_11-c29_10" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c28_11-c29_11" to="c29_11-c28_11" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10169,6 +10278,7 @@
     <connection from="c28_13-c29_13" to="c29_13-c30_13" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c28_13-c29_13" to="c29_13-c28_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c28_14-c28_13" to="c28_13-c29_13" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c28_14-c28_13" to="c28_13-c28_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c28_14-c28_15" to="c28_15-c28_16" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c28_14-c28_15" to="c28_15-c29_15" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c28_14-c28_15" to="c28_15-c28_14" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10246,6 +10356,7 @@
     <connection from="c28_20-c28_19" to="c28_19-c27_19" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c28_20-c28_19" to="c28_19-c28_20" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c28_20-c29_20" to="c29_20-c29_19" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c28_20-c29_20" to="c29_20-c28_20" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c28_22-c27_22" to="c27_22-c26_22" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c28_22-c27_22" to="c27_22-c27_23" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c28_22-c27_22" to="c27_22-c28_22" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10286,7 +10397,9 @@
     <connection from="c28_28-c28_29" to="c28_29-c29_29" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c28_28-c28_29" to="c28_29-c28_28" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c28_28-c29_28" to="c29_28-c29_29" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c28_28-c29_28" to="c29_28-c28_28" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c28_29-c28_28" to="c28_28-c29_28" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c28_29-c28_28" to="c28_28-c28_29" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c28_29-c28_30" to="c28_30-c28_31" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c28_29-c28_30" to="c28_30-c29_30" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c28_29-c28_30" to="c28_30-c28_29" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10313,6 +10426,7 @@
     <connection from="c28_30-c29_30" to="c29_30-c29_29" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c28_30-c29_30" to="c29_30-c28_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c28_31-c27_31" to="c27_31-c26_31" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c28_31-c27_31" to="c27_31-c28_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c28_31-c28_30" to="c28_30-c29_30" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c28_31-c28_30" to="c28_30-c28_29" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c28_31-c28_30" to="c28_30-c28_31" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10323,6 +10437,7 @@
     <connection from="c28_4-c28_3" to="c28_3-c28_2" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c28_4-c28_3" to="c28_3-c28_4" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c28_4-c28_5" to="c28_5-c29_5" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c28_4-c28_5" to="c28_5-c28_4" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c28_4-c29_4" to="c29_4-c29_5" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c28_4-c29_4" to="c29_4-c29_3" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c28_4-c29_4" to="c29_4-c28_4" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10330,6 +10445,7 @@
     <connection from="c28_5-c28_4" to="c28_4-c28_3" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c28_5-c28_4" to="c28_4-c28_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c28_5-c29_5" to="c29_5-c29_4" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c28_5-c29_5" to="c29_5-c28_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c28_7-c27_7" to="c27_7-c26_7" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c28_7-c27_7" to="c27_7-c27_8" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c28_7-c27_7" to="c27_7-c28_7" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10337,6 +10453,7 @@
     <connection from="c28_7-c28_8" to="c28_8-c29_8" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c28_7-c28_8" to="c28_8-c28_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c28_7-c29_7" to="c29_7-c29_8" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c28_7-c29_7" to="c29_7-c28_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c28_8-c27_8" to="c27_8-c27_7" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c28_8-c27_8" to="c27_8-c26_8" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c28_8-c27_8" to="c27_8-c28_8" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10344,6 +10461,7 @@
     <connection from="c28_8-c28_7" to="c28_7-c27_7" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c28_8-c28_7" to="c28_7-c28_8" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c28_8-c29_8" to="c29_8-c29_7" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c28_8-c29_8" to="c29_8-c28_8" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c29_1-c28_1" to="c28_1-c27_1" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c29_1-c28_1" to="c28_1-c28_2" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c29_1-c28_1" to="c28_1-c29_1" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10355,6 +10473,7 @@
     <connection from="c29_1-c30_1" to="c30_1-c31_1" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c29_1-c30_1" to="c30_1-c29_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c29_10-c28_10" to="c28_10-c28_11" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c29_10-c28_10" to="c28_10-c29_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c29_10-c29_11" to="c29_11-c28_11" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c29_10-c29_11" to="c29_11-c30_11" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c29_10-c29_11" to="c29_11-c29_10" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10362,6 +10481,7 @@
     <connection from="c29_10-c30_10" to="c30_10-c31_10" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c29_10-c30_10" to="c30_10-c29_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c29_11-c28_11" to="c28_11-c28_10" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c29_11-c28_11" to="c28_11-c29_11" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c29_11-c29_10" to="c29_10-c30_10" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c29_11-c29_10" to="c29_10-c28_10" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c29_11-c29_10" to="c29_10-c29_11" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10369,6 +10489,7 @@
     <connection from="c29_11-c30_11" to="c30_11-c30_10" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c29_11-c30_11" to="c30_11-c29_11" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c29_13-c28_13" to="c28_13-c28_14" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c29_13-c28_13" to="c28_13-c29_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c29_13-c29_14" to="c29_14-c28_14" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c29_13-c29_14" to="c29_14-c29_15" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c29_13-c29_14" to="c29_14-c30_14" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -10433,6 +10554,7 @@
     <connection from="c29_19-c29_18" to="c29_18-c28_18" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c29_19-c29_18" to="c29_18-c29_19" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c29_19-c29_20" to="c29_20-c28_20" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c29_19-c29_20" to="c29_20-c29_19" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c29_2-c28_2" to="c28_2-c28_1" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c29_2-c28_2" to="c28_2-c27_2" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c29_2-c28_2" to="c28_2-c28_3" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -10489,6 +10611,7 @@
     <connection from="c29_26-c30_26" to="c30_26-c30_25" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c29_26-c30_26" to="c30_26-c29_26" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c29_28-c28_28" to="c28_28-c28_29" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c29_28-c28_28" to="c28_28-c29_28" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c29_28-c29_29" to="c29_29-c28_29" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c29_28-c29_29" to="c29_29-c29_30" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c29_28-c29_29" to="c29_29-c29_28" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10496,6 +10619,7 @@
     <connection from="c29_29-c28_29" to="c28_29-c28_30" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c29_29-c28_29" to="c28_29-c29_29" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c29_29-c29_28" to="c29_28-c28_28" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c29_29-c29_28" to="c29_28-c29_29" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c29_29-c29_30" to="c29_30-c28_30" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c29_29-c29_30" to="c29_30-c29_31" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c29_29-c29_30" to="c29_30-c29_29" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10525,6 +10649,7 @@
     <connection from="c29_31-c29_30" to="c29_30-c28_30" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c29_31-c29_30" to="c29_30-c29_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c29_31-c30_31" to="c30_31-c31_31" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c29_31-c30_31" to="c30_31-c29_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c29_4-c28_4" to="c28_4-c28_3" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c29_4-c28_4" to="c28_4-c28_5" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c29_4-c28_4" to="c28_4-c29_4" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10532,7 +10657,9 @@
     <connection from="c29_4-c29_3" to="c29_3-c28_3" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c29_4-c29_3" to="c29_3-c29_4" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c29_4-c29_5" to="c29_5-c28_5" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c29_4-c29_5" to="c29_5-c29_4" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c29_5-c28_5" to="c28_5-c28_4" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c29_5-c28_5" to="c28_5-c29_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c29_5-c29_4" to="c29_4-c29_3" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c29_5-c29_4" to="c29_4-c28_4" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c29_5-c29_4" to="c29_4-c29_5" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10540,15 +10667,19 @@
     <connection from="c29_7-c28_7" to="c28_7-c28_8" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c29_7-c28_7" to="c28_7-c29_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c29_7-c29_8" to="c29_8-c28_8" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c29_7-c29_8" to="c29_8-c29_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c29_8-c28_8" to="c28_8-c28_7" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c29_8-c28_8" to="c28_8-c27_8" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c29_8-c28_8" to="c28_8-c29_8" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c29_8-c29_7" to="c29_7-c28_7" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c29_8-c29_7" to="c29_7-c29_8" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_1-c1_1" to="c1_1-c1_2" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c2_1-c1_1" to="c1_1-c2_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_1-c2_2" to="c2_2-c1_2" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c2_1-c2_2" to="c2_2-c2_3" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c2_1-c2_2" to="c2_2-c2_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_10-c1_10" to="c1_10-c1_11" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c2_10-c1_10" to="c1_10-c2_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_10-c2_11" to="c2_11-c1_11" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c2_10-c2_11" to="c2_11-c2_12" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c2_10-c2_11" to="c2_11-c3_11" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -10622,11 +10753,14 @@
     <connection from="c2_16-c2_15" to="c2_15-c1_15" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c2_16-c2_15" to="c2_15-c2_16" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_16-c2_17" to="c2_17-c1_17" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c2_16-c2_17" to="c2_17-c2_16" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_17-c1_17" to="c1_17-c1_16" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c2_17-c1_17" to="c1_17-c2_17" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_17-c2_16" to="c2_16-c2_15" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c2_17-c2_16" to="c2_16-c1_16" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c2_17-c2_16" to="c2_16-c2_17" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_19-c1_19" to="c1_19-c1_20" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c2_19-c1_19" to="c1_19-c2_19" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_19-c2_20" to="c2_20-c1_20" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c2_19-c2_20" to="c2_20-c2_21" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c2_19-c2_20" to="c2_20-c3_20" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -10638,6 +10772,7 @@
     <connection from="c2_2-c1_2" to="c1_2-c1_3" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c2_2-c1_2" to="c1_2-c2_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_2-c2_1" to="c2_1-c1_1" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c2_2-c2_1" to="c2_1-c2_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_2-c2_3" to="c2_3-c1_3" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c2_2-c2_3" to="c2_3-c2_4" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c2_2-c2_3" to="c2_3-c2_2" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10755,10 +10890,12 @@
     <connection from="c2_30-c2_31" to="c2_31-c3_31" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c2_30-c2_31" to="c2_31-c2_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_31-c1_31" to="c1_31-c1_30" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c2_31-c1_31" to="c1_31-c2_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_31-c2_30" to="c2_30-c2_29" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c2_31-c2_30" to="c2_30-c1_30" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c2_31-c2_30" to="c2_30-c2_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_31-c3_31" to="c3_31-c4_31" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c2_31-c3_31" to="c3_31-c2_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_4-c1_4" to="c1_4-c1_3" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c2_4-c1_4" to="c1_4-c1_5" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c2_4-c1_4" to="c1_4-c2_4" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10809,6 +10946,7 @@
     <connection from="c2_7-c3_7" to="c3_7-c4_7" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c2_7-c3_7" to="c3_7-c2_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_8-c1_8" to="c1_8-c1_7" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c2_8-c1_8" to="c1_8-c2_8" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_8-c2_7" to="c2_7-c3_7" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c2_8-c2_7" to="c2_7-c2_6" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c2_8-c2_7" to="c2_7-c1_7" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -10823,6 +10961,7 @@
     <connection from="c30_1-c30_2" to="c30_2-c31_2" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c30_1-c30_2" to="c30_2-c30_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_1-c31_1" to="c31_1-c31_2" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c30_1-c31_1" to="c31_1-c30_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_10-c29_10" to="c29_10-c28_10" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c30_10-c29_10" to="c29_10-c29_11" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c30_10-c29_10" to="c29_10-c30_10" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10830,6 +10969,7 @@
     <connection from="c30_10-c30_11" to="c30_11-c31_11" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c30_10-c30_11" to="c30_11-c30_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_10-c31_10" to="c31_10-c31_11" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c30_10-c31_10" to="c31_10-c30_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_11-c29_11" to="c29_11-c29_10" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c30_11-c29_11" to="c29_11-c28_11" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c30_11-c29_11" to="c29_11-c30_11" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10856,6 +10996,7 @@
     <connection from="c30_14-c30_13" to="c30_13-c29_13" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c30_14-c30_13" to="c30_13-c30_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_14-c31_14" to="c31_14-c31_13" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c30_14-c31_14" to="c31_14-c30_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_2-c29_2" to="c29_2-c29_1" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c30_2-c29_2" to="c29_2-c28_2" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c30_2-c29_2" to="c29_2-c29_3" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -10906,6 +11047,7 @@
     <connection from="c30_31-c29_31" to="c29_31-c28_31" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c30_31-c29_31" to="c29_31-c30_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_31-c31_31" to="c31_31-c31_30" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c30_31-c31_31" to="c31_31-c30_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_1-c30_1" to="c30_1-c29_1" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c31_1-c30_1" to="c30_1-c30_2" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c31_1-c30_1" to="c30_1-c31_1" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10922,7 +11064,9 @@
     <connection from="c31_11-c30_11" to="c30_11-c29_11" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c31_11-c30_11" to="c30_11-c31_11" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_11-c31_10" to="c31_10-c30_10" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c31_11-c31_10" to="c31_10-c31_11" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_11-c31_12" to="c31_12-c31_13" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c31_11-c31_12" to="c31_12-c31_11" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_12-c31_11" to="c31_11-c31_10" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c31_12-c31_11" to="c31_11-c30_11" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c31_12-c31_11" to="c31_11-c31_12" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10933,7 +11077,9 @@
     <connection from="c31_13-c30_13" to="c30_13-c30_14" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c31_13-c30_13" to="c30_13-c31_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_13-c31_12" to="c31_12-c31_11" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c31_13-c31_12" to="c31_12-c31_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_13-c31_14" to="c31_14-c30_14" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c31_13-c31_14" to="c31_14-c31_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_14-c30_14" to="c30_14-c30_13" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c31_14-c30_14" to="c30_14-c29_14" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c31_14-c30_14" to="c30_14-c31_14" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10941,20 +11087,31 @@
     <connection from="c31_14-c31_13" to="c31_13-c30_13" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c31_14-c31_13" to="c31_13-c31_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_16-c31_17" to="c31_17-c31_18" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c31_16-c31_17" to="c31_17-c31_16" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_17-c31_16" to="c31_16-c31_17" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_17-c31_18" to="c31_18-c31_19" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c31_17-c31_18" to="c31_18-c31_17" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_18-c31_17" to="c31_17-c31_16" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c31_18-c31_17" to="c31_17-c31_18" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_18-c31_19" to="c31_19-c31_20" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c31_18-c31_19" to="c31_19-c31_18" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_19-c31_18" to="c31_18-c31_17" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c31_19-c31_18" to="c31_18-c31_19" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_19-c31_20" to="c31_20-c31_21" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c31_19-c31_20" to="c31_20-c31_19" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_2-c30_2" to="c30_2-c30_1" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c31_2-c30_2" to="c30_2-c29_2" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c31_2-c30_2" to="c30_2-c31_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_2-c31_1" to="c31_1-c30_1" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c31_2-c31_1" to="c31_1-c31_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_2-c31_3" to="c31_3-c31_4" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c31_2-c31_3" to="c31_3-c31_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_20-c31_19" to="c31_19-c31_18" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c31_20-c31_19" to="c31_19-c31_20" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_20-c31_21" to="c31_21-c31_22" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c31_20-c31_21" to="c31_21-c31_20" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_21-c31_20" to="c31_20-c31_19" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c31_21-c31_20" to="c31_20-c31_21" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_21-c31_22" to="c31_22-c30_22" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c31_21-c31_22" to="c31_22-c31_23" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c31_21-c31_22" to="c31_22-c31_21" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10962,6 +11119,7 @@
     <connection from="c31_22-c30_22" to="c30_22-c30_23" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c31_22-c30_22" to="c30_22-c31_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_22-c31_21" to="c31_21-c31_20" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c31_22-c31_21" to="c31_21-c31_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_22-c31_23" to="c31_23-c30_23" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c31_22-c31_23" to="c31_23-c31_24" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c31_22-c31_23" to="c31_23-c31_22" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10972,6 +11130,7 @@
     <connection from="c31_23-c31_22" to="c31_22-c30_22" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c31_23-c31_22" to="c31_22-c31_23" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_23-c31_24" to="c31_24-c31_25" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c31_23-c31_24" to="c31_24-c31_23" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_24-c31_23" to="c31_23-c31_22" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c31_24-c31_23" to="c31_23-c30_23" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c31_24-c31_23" to="c31_23-c31_24" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10982,6 +11141,7 @@
     <connection from="c31_25-c30_25" to="c30_25-c30_26" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c31_25-c30_25" to="c30_25-c31_25" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_25-c31_24" to="c31_24-c31_23" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c31_25-c31_24" to="c31_24-c31_25" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_25-c31_26" to="c31_26-c30_26" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c31_25-c31_26" to="c31_26-c31_27" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c31_25-c31_26" to="c31_26-c31_25" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10992,31 +11152,50 @@
     <connection from="c31_26-c31_25" to="c31_25-c30_25" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c31_26-c31_25" to="c31_25-c31_26" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_26-c31_27" to="c31_27-c31_28" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c31_26-c31_27" to="c31_27-c31_26" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_27-c31_26" to="c31_26-c31_25" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c31_27-c31_26" to="c31_26-c30_26" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c31_27-c31_26" to="c31_26-c31_27" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_27-c31_28" to="c31_28-c31_29" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c31_27-c31_28" to="c31_28-c31_27" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_28-c31_27" to="c31_27-c31_26" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c31_28-c31_27" to="c31_27-c31_28" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_28-c31_29" to="c31_29-c31_30" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c31_28-c31_29" to="c31_29-c31_28" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_29-c31_28" to="c31_28-c31_27" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c31_29-c31_28" to="c31_28-c31_29" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_29-c31_30" to="c31_30-c31_31" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c31_29-c31_30" to="c31_30-c31_29" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_3-c31_2" to="c31_2-c31_1" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c31_3-c31_2" to="c31_2-c30_2" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c31_3-c31_2" to="c31_2-c31_3" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_3-c31_4" to="c31_4-c31_5" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c31_3-c31_4" to="c31_4-c31_3" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_30-c31_29" to="c31_29-c31_28" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c31_30-c31_29" to="c31_29-c31_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_30-c31_31" to="c31_31-c30_31" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c31_30-c31_31" to="c31_31-c31_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_31-c30_31" to="c30_31-c29_31" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c31_31-c30_31" to="c30_31-c31_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_31-c31_30" to="c31_30-c31_29" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c31_31-c31_30" to="c31_30-c31_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_4-c31_3" to="c31_3-c31_2" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c31_4-c31_3" to="c31_3-c31_4" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_4-c31_5" to="c31_5-c31_6" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c31_4-c31_5" to="c31_5-c31_4" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_5-c31_4" to="c31_4-c31_3" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c31_5-c31_4" to="c31_4-c31_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_5-c31_6" to="c31_6-c31_7" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c31_5-c31_6" to="c31_6-c31_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_6-c31_5" to="c31_5-c31_4" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c31_6-c31_5" to="c31_5-c31_6" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_6-c31_7" to="c31_7-c31_8" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c31_6-c31_7" to="c31_7-c31_6" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_7-c31_6" to="c31_6-c31_5" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c31_7-c31_6" to="c31_6-c31_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_7-c31_8" to="c31_8-c31_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_8-c31_7" to="c31_7-c31_6" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c31_8-c31_7" to="c31_7-c31_8" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c3_10-c2_10" to="c2_10-c1_10" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c3_10-c2_10" to="c2_10-c2_11" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c3_10-c2_10" to="c2_10-c3_10" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -11127,6 +11306,7 @@
     <connection from="c4_1-c4_2" to="c4_2-c5_2" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c4_1-c4_2" to="c4_2-c4_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c4_1-c5_1" to="c5_1-c5_2" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c4_1-c5_1" to="c5_1-c4_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c4_10-c3_10" to="c3_10-c2_10" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c4_10-c3_10" to="c3_10-c3_11" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c4_10-c3_10" to="c3_10-c4_10" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -11170,6 +11350,7 @@
     <connection from="c4_16-c5_16" to="c5_16-c6_16" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c4_16-c5_16" to="c5_16-c4_16" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c4_17-c4_16" to="c4_16-c5_16" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c4_17-c4_16" to="c4_16-c4_17" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c4_17-c4_18" to="c4_18-c4_19" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c4_17-c4_18" to="c4_18-c5_18" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c4_17-c4_18" to="c4_18-c4_17" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -11201,6 +11382,7 @@
     <connection from="c4_19-c5_19" to="c5_19-c5_18" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c4_19-c5_19" to="c5_19-c4_19" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c4_2-c4_1" to="c4_1-c5_1" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c4_2-c4_1" to="c4_1-c4_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c4_2-c4_3" to="c4_3-c4_4" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c4_2-c4_3" to="c4_3-c5_3" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c4_2-c4_3" to="c4_3-c4_2" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -11234,6 +11416,7 @@
     <connection from="c4_22-c4_21" to="c4_21-c4_20" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c4_22-c4_21" to="c4_21-c4_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c4_22-c4_23" to="c4_23-c5_23" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c4_22-c4_23" to="c4_23-c4_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c4_22-c5_22" to="c5_22-c5_23" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c4_22-c5_22" to="c5_22-c6_22" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c4_22-c5_22" to="c5_22-c5_21" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -11248,7 +11431,9 @@
     <connection from="c4_25-c4_26" to="c4_26-c5_26" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c4_25-c4_26" to="c4_26-c4_25" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c4_25-c5_25" to="c5_25-c5_26" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c4_25-c5_25" to="c5_25-c4_25" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c4_26-c4_25" to="c4_25-c5_25" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c4_26-c4_25" to="c4_25-c4_26" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c4_26-c4_27" to="c4_27-c4_28" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c4_26-c4_27" to="c4_27-c5_27" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c4_26-c4_27" to="c4_27-c4_26" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -11302,10 +11487,12 @@
     <connection from="c4_30-c5_30" to="c5_30-c5_29" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c4_30-c5_30" to="c5_30-c4_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c4_31-c3_31" to="c3_31-c2_31" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c4_31-c3_31" to="c3_31-c4_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c4_31-c4_30" to="c4_30-c5_30" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c4_31-c4_30" to="c4_30-c4_29" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c4_31-c4_30" to="c4_30-c4_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c4_31-c5_31" to="c5_31-c5_30" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c4_31-c5_31" to="c5_31-c4_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c4_4-c3_4" to="c3_4-c2_4" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c4_4-c3_4" to="c3_4-c3_5" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c4_4-c3_4" to="c3_4-c4_4" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -11326,6 +11513,7 @@
     <connection from="c4_5-c4_4" to="c4_4-c3_4" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c4_5-c4_4" to="c4_4-c4_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c4_5-c5_5" to="c5_5-c5_4" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c4_5-c5_5" to="c5_5-c4_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c4_7-c3_7" to="c3_7-c2_7" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c4_7-c3_7" to="c3_7-c3_8" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c4_7-c3_7" to="c3_7-c4_7" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -11345,6 +11533,7 @@
     <connection from="c4_8-c5_8" to="c5_8-c5_7" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c4_8-c5_8" to="c5_8-c4_8" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_1-c4_1" to="c4_1-c4_2" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c5_1-c4_1" to="c4_1-c5_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_1-c5_2" to="c5_2-c4_2" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c5_1-c5_2" to="c5_2-c5_3" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c5_1-c5_2" to="c5_2-c5_1" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -11385,6 +11574,7 @@
     <connection from="c5_14-c6_14" to="c6_14-c6_13" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c5_14-c6_14" to="c6_14-c5_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_16-c4_16" to="c4_16-c4_17" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c5_16-c4_16" to="c4_16-c5_16" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_16-c5_17" to="c5_17-c4_17" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c5_16-c5_17" to="c5_17-c5_18" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c5_16-c5_17" to="c5_17-c6_17" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -11428,6 +11618,7 @@
     <connection from="c5_2-c4_2" to="c4_2-c4_3" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c5_2-c4_2" to="c4_2-c5_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_2-c5_1" to="c5_1-c4_1" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c5_2-c5_1" to="c5_1-c5_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_2-c5_3" to="c5_3-c4_3" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c5_2-c5_3" to="c5_3-c5_4" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c5_2-c5_3" to="c5_3-c5_2" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -11464,6 +11655,7 @@
     <connection from="c5_22-c6_22" to="c6_22-c7_22" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c5_22-c6_22" to="c6_22-c5_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_23-c4_23" to="c4_23-c4_22" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c5_23-c4_23" to="c4_23-c5_23" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_23-c5_22" to="c5_22-c6_22" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c5_23-c5_22" to="c5_22-c5_21" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c5_23-c5_22" to="c5_22-c4_22" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -11472,6 +11664,7 @@
     <connection from="c5_23-c6_23" to="c6_23-c6_22" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c5_23-c6_23" to="c6_23-c5_23" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_25-c4_25" to="c4_25-c4_26" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c5_25-c4_25" to="c4_25-c5_25" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_25-c5_26" to="c5_26-c4_26" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c5_25-c5_26" to="c5_26-c5_27" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c5_25-c5_26" to="c5_26-c5_25" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -11479,6 +11672,7 @@
     <connection from="c5_26-c4_26" to="c4_26-c4_27" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c5_26-c4_26" to="c4_26-c5_26" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_26-c5_25" to="c5_25-c4_25" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c5_26-c5_25" to="c5_25-c5_26" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_26-c5_27" to="c5_27-c4_27" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c5_26-c5_27" to="c5_27-c5_28" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c5_26-c5_27" to="c5_27-c5_26" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -11525,6 +11719,7 @@
     <connection from="c5_30-c5_29" to="c5_29-c4_29" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c5_30-c5_29" to="c5_29-c5_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_30-c5_31" to="c5_31-c4_31" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c5_30-c5_31" to="c5_31-c5_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_31-c4_31" to="c4_31-c4_30" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c5_31-c4_31" to="c4_31-c3_31" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c5_31-c4_31" to="c4_31-c5_31" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -11539,6 +11734,7 @@
     <connection from="c5_4-c5_3" to="c5_3-c4_3" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c5_4-c5_3" to="c5_3-c5_4" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_4-c5_5" to="c5_5-c4_5" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c5_4-c5_5" to="c5_5-c5_4" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_5-c4_5" to="c4_5-c4_4" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c5_5-c4_5" to="c4_5-c3_5" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c5_5-c4_5" to="c4_5-c5_5" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -11717,10 +11913,12 @@
     <connection from="c7_17-c8_17" to="c8_17-c8_16" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c7_17-c8_17" to="c8_17-c7_17" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_19-c7_20" to="c7_20-c8_20" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c7_19-c7_20" to="c7_20-c7_19" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_19-c8_19" to="c8_19-c8_20" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c7_19-c8_19" to="c8_19-c9_19" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c7_19-c8_19" to="c8_19-c7_19" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_2-c7_1" to="c7_1-c8_1" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c7_2-c7_1" to="c7_1-c7_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_2-c7_3" to="c7_3-c7_4" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c7_2-c7_3" to="c7_3-c8_3" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c7_2-c7_3" to="c7_3-c7_2" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -11729,6 +11927,7 @@
     <connection from="c7_2-c8_2" to="c8_2-c8_1" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c7_2-c8_2" to="c8_2-c7_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_20-c7_19" to="c7_19-c8_19" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c7_20-c7_19" to="c7_19-c7_20" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_20-c8_20" to="c8_20-c9_20" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c7_20-c8_20" to="c8_20-c8_19" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c7_20-c8_20" to="c8_20-c7_20" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -11769,6 +11968,7 @@
     <connection from="c7_25-c7_24" to="c7_24-c7_23" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c7_25-c7_24" to="c7_24-c7_25" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_25-c7_26" to="c7_26-c8_26" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c7_25-c7_26" to="c7_26-c7_25" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_25-c8_25" to="c8_25-c8_26" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c7_25-c8_25" to="c8_25-c9_25" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c7_25-c8_25" to="c8_25-c8_24" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -11780,10 +11980,12 @@
     <connection from="c7_26-c8_26" to="c8_26-c8_25" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c7_26-c8_26" to="c8_26-c7_26" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_28-c7_29" to="c7_29-c8_29" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c7_28-c7_29" to="c7_29-c7_28" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_28-c8_28" to="c8_28-c8_29" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c7_28-c8_28" to="c8_28-c9_28" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c7_28-c8_28" to="c8_28-c7_28" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_29-c7_28" to="c7_28-c8_28" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c7_29-c7_28" to="c7_28-c7_29" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_29-c8_29" to="c8_29-c9_29" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c7_29-c8_29" to="c8_29-c8_28" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c7_29-c8_29" to="c8_29-c7_29" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -11797,10 +11999,12 @@
     <connection from="c7_3-c8_3" to="c8_3-c8_2" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c7_3-c8_3" to="c8_3-c7_3" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_31-c8_31" to="c8_31-c9_31" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c7_31-c8_31" to="c8_31-c7_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_4-c7_3" to="c7_3-c8_3" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c7_4-c7_3" to="c7_3-c7_2" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c7_4-c7_3" to="c7_3-c7_4" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_4-c7_5" to="c7_5-c8_5" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c7_4-c7_5" to="c7_5-c7_4" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_4-c8_4" to="c8_4-c8_5" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c7_4-c8_4" to="c8_4-c9_4" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c7_4-c8_4" to="c8_4-c8_3" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -11830,6 +12034,7 @@
     <connection from="c7_8-c8_8" to="c8_8-c8_7" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c7_8-c8_8" to="c8_8-c7_8" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c8_1-c7_1" to="c7_1-c7_2" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c8_1-c7_1" to="c7_1-c8_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c8_1-c8_2" to="c8_2-c7_2" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c8_1-c8_2" to="c8_2-c8_3" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c8_1-c8_2" to="c8_2-c9_2" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -11892,6 +12097,7 @@
     <connection from="c8_17-c9_17" to="c9_17-c9_16" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c8_17-c9_17" to="c9_17-c8_17" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c8_19-c7_19" to="c7_19-c7_20" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c8_19-c7_19" to="c7_19-c8_19" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c8_19-c8_20" to="c8_20-c7_20" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c8_19-c8_20" to="c8_20-c9_20" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c8_19-c8_20" to="c8_20-c8_19" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -11911,6 +12117,7 @@
     <connection from="c8_2-c9_2" to="c9_2-c9_1" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c8_2-c9_2" to="c9_2-c8_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c8_20-c7_20" to="c7_20-c7_19" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c8_20-c7_20" to="c7_20-c8_20" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c8_20-c8_19" to="c8_19-c9_19" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c8_20-c8_19" to="c8_19-c7_19" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c8_20-c8_19" to="c8_19-c8_20" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -11964,6 +12171,7 @@
     <connection from="c8_25-c9_25" to="c9_25-c10_25" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c8_25-c9_25" to="c9_25-c8_25" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c8_26-c7_26" to="c7_26-c7_25" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c8_26-c7_26" to="c7_26-c8_26" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c8_26-c8_25" to="c8_25-c9_25" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c8_26-c8_25" to="c8_25-c8_24" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c8_26-c8_25" to="c8_25-c7_25" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -11972,6 +12180,7 @@
     <connection from="c8_26-c9_26" to="c9_26-c9_25" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c8_26-c9_26" to="c9_26-c8_26" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c8_28-c7_28" to="c7_28-c7_29" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c8_28-c7_28" to="c7_28-c8_28" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c8_28-c8_29" to="c8_29-c7_29" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c8_28-c8_29" to="c8_29-c9_29" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c8_28-c8_29" to="c8_29-c8_28" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -11979,6 +12188,7 @@
     <connection from="c8_28-c9_28" to="c9_28-c10_28" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c8_28-c9_28" to="c9_28-c8_28" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c8_29-c7_29" to="c7_29-c7_28" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c8_29-c7_29" to="c7_29-c8_29" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c8_29-c8_28" to="c8_28-c9_28" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c8_29-c8_28" to="c8_28-c7_28" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c8_29-c8_28" to="c8_28-c8_29" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -11998,6 +12208,7 @@
     <connection from="c8_3-c8_4" to="c8_4-c8_3" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c8_31-c7_31" to="c7_31-c8_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c8_31-c9_31" to="c9_31-c10_31" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c8_31-c9_31" to="c9_31-c8_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c8_4-c7_4" to="c7_4-c7_3" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c8_4-c7_4" to="c7_4-c7_5" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c8_4-c7_4" to="c7_4-c8_4" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -12011,6 +12222,7 @@
     <connection from="c8_4-c9_4" to="c9_4-c10_4" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c8_4-c9_4" to="c9_4-c8_4" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c8_5-c7_5" to="c7_5-c7_4" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c8_5-c7_5" to="c7_5-c8_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c8_5-c8_4" to="c8_4-c9_4" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c8_5-c8_4" to="c8_4-c8_3" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c8_5-c8_4" to="c8_4-c7_4" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -12192,6 +12404,7 @@
     <connection from="c9_31-c10_31" to="c10_31-c10_30" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c9_31-c10_31" to="c10_31-c9_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c9_31-c8_31" to="c8_31-c7_31" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c9_31-c8_31" to="c8_31-c9_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c9_4-c10_4" to="c10_4-c10_5" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c9_4-c10_4" to="c10_4-c11_4" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c9_4-c10_4" to="c10_4-c9_4" fromLane="0" toLane="0" dir="t" state="M"/>

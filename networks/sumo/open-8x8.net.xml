@@ -22,6 +22,7 @@
 
     <junctions>
         <no-internal-links value="true"/>
+        <no-turnarounds.geometry value="false"/>
     </junctions>
 
 </configuration>
@@ -776,6 +777,7 @@
     <connection from="c0_0-c1_0" to="c1_0-c2_0" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c0_0-c1_0" to="c1_0-c0_0" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c0_1-c0_0" to="c0_0-c1_0" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c0_1-c0_0" to="c0_0-c0_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c0_1-c0_2" to="c0_2-c0_3" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c0_1-c0_2" to="c0_2-c1_2" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c0_1-c0_2" to="c0_2-c0_1" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -827,6 +829,7 @@
     <connection from="c0_6-c0_5" to="c0_5-c0_4" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c0_6-c0_5" to="c0_5-c0_6" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c0_6-c0_7" to="c0_7-c1_7" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c0_6-c0_7" to="c0_7-c0_6" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c0_6-c1_6" to="c1_6-c1_7" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c0_6-c1_6" to="c1_6-c2_6" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c0_6-c1_6" to="c1_6-c1_5" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -838,6 +841,7 @@
     <connection from="c0_7-c1_7" to="c1_7-c1_6" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c0_7-c1_7" to="c1_7-c0_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_0-c0_0" to="c0_0-c0_1" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c1_0-c0_0" to="c0_0-c1_0" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_0-c1_1" to="c1_1-c0_1" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c1_0-c1_1" to="c1_1-c1_2" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c1_0-c1_1" to="c1_1-c2_1" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -934,6 +938,7 @@
     <connection from="c1_6-c2_6" to="c2_6-c2_5" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c1_6-c2_6" to="c2_6-c1_6" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_7-c0_7" to="c0_7-c0_6" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c1_7-c0_7" to="c0_7-c1_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_7-c1_6" to="c1_6-c2_6" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c1_7-c1_6" to="c1_6-c1_5" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c1_7-c1_6" to="c1_6-c0_6" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -1405,6 +1410,7 @@
     <connection from="c6_0-c6_1" to="c6_1-c7_1" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c6_0-c6_1" to="c6_1-c6_0" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_0-c7_0" to="c7_0-c7_1" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c6_0-c7_0" to="c7_0-c6_0" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_1-c5_1" to="c5_1-c5_0" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c6_1-c5_1" to="c5_1-c4_1" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c6_1-c5_1" to="c5_1-c5_2" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -1501,6 +1507,7 @@
     <connection from="c6_7-c6_6" to="c6_6-c5_6" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c6_7-c6_6" to="c6_6-c6_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_7-c7_7" to="c7_7-c7_6" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c6_7-c7_7" to="c7_7-c6_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_0-c6_0" to="c6_0-c5_0" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c7_0-c6_0" to="c6_0-c6_1" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c7_0-c6_0" to="c6_0-c7_0" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -1512,6 +1519,7 @@
     <connection from="c7_1-c6_1" to="c6_1-c6_2" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c7_1-c6_1" to="c6_1-c7_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_1-c7_0" to="c7_0-c6_0" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c7_1-c7_0" to="c7_0-c7_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_1-c7_2" to="c7_2-c6_2" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c7_1-c7_2" to="c7_2-c7_3" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c7_1-c7_2" to="c7_2-c7_1" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -1563,6 +1571,7 @@
     <connection from="c7_6-c7_5" to="c7_5-c6_5" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c7_6-c7_5" to="c7_5-c7_6" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_6-c7_7" to="c7_7-c6_7" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c7_6-c7_7" to="c7_7-c7_6" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_7-c6_7" to="c6_7-c6_6" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c7_7-c6_7" to="c6_7-c5_7" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c7_7-c6_7" to="c6_7-c7_7" fromLane="0" toLane="0" dir="t" state="M"/>

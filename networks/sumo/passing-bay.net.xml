@@ -22,6 +22,7 @@
 
     <junctions>
         <no-internal-links value="true"/>
+        <no-turnarounds.geometry value="false"/>
     </junctions>
 
 </configuration>
@@ -84,11 +85,16 @@
     <junction id="c6_1" type="unregulated" x="48.00" y="8.00" incLanes="c5_1-c6_1_0" intLanes="" shape="48.00,8.00 48.00,7.00 48.00,8.00"/>
 
     <connection from="c0_1-c1_1" to="c1_1-c2_1" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c0_1-c1_1" to="c1_1-c0_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_1-c0_1" to="c0_1-c1_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_1-c2_1" to="c2_1-c3_1" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c1_1-c2_1" to="c2_1-c1_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_1-c1_1" to="c1_1-c0_1" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c2_1-c1_1" to="c1_1-c2_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_1-c3_1" to="c3_1-c4_1" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c2_1-c3_1" to="c3_1-c2_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c3_1-c2_1" to="c2_1-c1_1" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c3_1-c2_1" to="c2_1-c3_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c3_1-c4_1" to="c4_1-c5_1" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c3_1-c4_1" to="c4_1-c4_0" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c3_1-c4_1" to="c4_1-c3_1" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -96,12 +102,15 @@
     <connection from="c4_0-c4_1" to="c4_1-c5_1" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c4_0-c4_1" to="c4_1-c4_0" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c4_1-c3_1" to="c3_1-c2_1" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c4_1-c3_1" to="c3_1-c4_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c4_1-c4_0" to="c4_0-c4_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c4_1-c5_1" to="c5_1-c6_1" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c4_1-c5_1" to="c5_1-c4_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_1-c4_1" to="c4_1-c4_0" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c5_1-c4_1" to="c4_1-c3_1" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c5_1-c4_1" to="c4_1-c5_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_1-c6_1" to="c6_1-c5_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_1-c5_1" to="c5_1-c4_1" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c6_1-c5_1" to="c5_1-c6_1" fromLane="0" toLane="0" dir="t" state="M"/>
 
 </net>

@@ -22,6 +22,7 @@
 
     <junctions>
         <no-internal-links value="true"/>
+        <no-turnarounds.geometry value="false"/>
     </junctions>
 
 </configuration>
@@ -10676,6 +10677,7 @@
     <connection from="c0_0-c1_0" to="c1_0-c2_0" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c0_0-c1_0" to="c1_0-c0_0" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c0_1-c0_0" to="c0_0-c1_0" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c0_1-c0_0" to="c0_0-c0_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c0_1-c0_2" to="c0_2-c0_3" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c0_1-c0_2" to="c0_2-c1_2" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c0_1-c0_2" to="c0_2-c0_1" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10684,6 +10686,7 @@
     <connection from="c0_1-c1_1" to="c1_1-c1_0" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c0_1-c1_1" to="c1_1-c0_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c0_10-c0_11" to="c0_11-c1_11" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c0_10-c0_11" to="c0_11-c0_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c0_10-c0_9" to="c0_9-c1_9" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c0_10-c0_9" to="c0_9-c0_8" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c0_10-c0_9" to="c0_9-c0_10" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10699,11 +10702,13 @@
     <connection from="c0_11-c1_11" to="c1_11-c1_10" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c0_11-c1_11" to="c1_11-c0_11" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c0_14-c0_15" to="c0_15-c1_15" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c0_14-c0_15" to="c0_15-c0_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c0_14-c1_14" to="c1_14-c1_15" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c0_14-c1_14" to="c1_14-c2_14" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c0_14-c1_14" to="c1_14-c1_13" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c0_14-c1_14" to="c1_14-c0_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c0_15-c0_14" to="c0_14-c1_14" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c0_15-c0_14" to="c0_14-c0_15" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c0_15-c1_15" to="c1_15-c1_16" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c0_15-c1_15" to="c1_15-c2_15" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c0_15-c1_15" to="c1_15-c1_14" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -10721,12 +10726,15 @@
     <connection from="c0_2-c0_1" to="c0_1-c0_0" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c0_2-c0_1" to="c0_1-c0_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c0_2-c0_3" to="c0_3-c1_3" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c0_2-c0_3" to="c0_3-c0_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c0_2-c1_2" to="c1_2-c1_3" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c0_2-c1_2" to="c1_2-c2_2" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c0_2-c1_2" to="c1_2-c1_1" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c0_2-c1_2" to="c1_2-c0_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c0_20-c0_19" to="c0_19-c1_19" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c0_20-c0_19" to="c0_19-c0_20" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c0_20-c0_21" to="c0_21-c1_21" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c0_20-c0_21" to="c0_21-c0_20" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c0_20-c1_20" to="c1_20-c1_21" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c0_20-c1_20" to="c1_20-c2_20" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c0_20-c1_20" to="c1_20-c1_19" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -10746,6 +10754,7 @@
     <connection from="c0_23-c1_23" to="c1_23-c1_22" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c0_23-c1_23" to="c1_23-c0_23" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c0_24-c0_23" to="c0_23-c1_23" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c0_24-c0_23" to="c0_23-c0_24" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c0_24-c0_25" to="c0_25-c0_26" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c0_24-c0_25" to="c0_25-c1_25" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c0_24-c0_25" to="c0_25-c0_24" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10757,6 +10766,7 @@
     <connection from="c0_25-c0_24" to="c0_24-c0_23" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c0_25-c0_24" to="c0_24-c0_25" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c0_25-c0_26" to="c0_26-c0_27" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c0_25-c0_26" to="c0_26-c0_25" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c0_25-c1_25" to="c1_25-c2_25" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c0_25-c1_25" to="c1_25-c1_24" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c0_25-c1_25" to="c1_25-c0_25" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10767,6 +10777,7 @@
     <connection from="c0_26-c0_27" to="c0_27-c1_27" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c0_26-c0_27" to="c0_27-c0_26" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c0_27-c0_26" to="c0_26-c0_25" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c0_27-c0_26" to="c0_26-c0_27" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c0_27-c0_28" to="c0_28-c0_29" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c0_27-c0_28" to="c0_28-c1_28" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c0_27-c0_28" to="c0_28-c0_27" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10804,6 +10815,7 @@
     <connection from="c0_30-c0_29" to="c0_29-c0_28" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c0_30-c0_29" to="c0_29-c0_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c0_30-c0_31" to="c0_31-c1_31" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c0_30-c0_31" to="c0_31-c0_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c0_30-c1_30" to="c1_30-c1_31" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c0_30-c1_30" to="c1_30-c2_30" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c0_30-c1_30" to="c1_30-c1_29" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -10826,6 +10838,7 @@
     <connection from="c0_7-c1_7" to="c1_7-c1_6" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c0_7-c1_7" to="c1_7-c0_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c0_8-c0_7" to="c0_7-c1_7" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c0_8-c0_7" to="c0_7-c0_8" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c0_8-c0_9" to="c0_9-c0_10" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c0_8-c0_9" to="c0_9-c1_9" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c0_8-c0_9" to="c0_9-c0_8" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10901,6 +10914,7 @@
     <connection from="c10_12-c10_11" to="c10_11-c9_11" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c10_12-c10_11" to="c10_11-c10_12" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c10_12-c10_13" to="c10_13-c10_14" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c10_12-c10_13" to="c10_13-c10_12" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c10_12-c9_12" to="c9_12-c9_11" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c10_12-c9_12" to="c9_12-c8_12" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c10_12-c9_12" to="c9_12-c10_12" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10912,6 +10926,7 @@
     <connection from="c10_13-c10_14" to="c10_14-c11_14" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c10_13-c10_14" to="c10_14-c10_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c10_14-c10_13" to="c10_13-c10_12" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c10_14-c10_13" to="c10_13-c10_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c10_14-c10_15" to="c10_15-c9_15" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c10_14-c10_15" to="c10_15-c10_16" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c10_14-c10_15" to="c10_15-c11_15" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -10920,6 +10935,7 @@
     <connection from="c10_14-c11_14" to="c11_14-c12_14" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c10_14-c11_14" to="c11_14-c10_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c10_14-c9_14" to="c9_14-c9_15" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c10_14-c9_14" to="c9_14-c10_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c10_15-c10_14" to="c10_14-c11_14" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c10_15-c10_14" to="c10_14-c10_13" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c10_15-c10_14" to="c10_14-c9_14" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -11772,6 +11788,7 @@
     <connection from="c12_11-c12_10" to="c12_10-c11_10" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c12_11-c12_10" to="c12_10-c12_11" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c12_11-c12_12" to="c12_12-c12_13" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c12_11-c12_12" to="c12_12-c12_11" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c12_12-c12_11" to="c12_11-c12_10" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c12_12-c12_11" to="c12_11-c11_11" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c12_12-c12_11" to="c12_11-c12_12" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -11779,6 +11796,7 @@
     <connection from="c12_12-c12_13" to="c12_13-c13_13" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c12_12-c12_13" to="c12_13-c12_12" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c12_13-c12_12" to="c12_12-c12_11" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c12_13-c12_12" to="c12_12-c12_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c12_13-c12_14" to="c12_14-c11_14" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c12_13-c12_14" to="c12_14-c12_15" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c12_13-c12_14" to="c12_14-c13_14" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -12546,6 +12564,7 @@
     <connection from="c13_7-c13_6" to="c13_6-c12_6" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c13_7-c13_6" to="c13_6-c13_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c13_7-c13_8" to="c13_8-c13_9" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c13_7-c13_8" to="c13_8-c13_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c13_7-c14_7" to="c14_7-c15_7" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c13_7-c14_7" to="c14_7-c14_6" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c13_7-c14_7" to="c14_7-c13_7" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -12560,6 +12579,7 @@
     <connection from="c13_9-c13_10" to="c13_10-c14_10" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c13_9-c13_10" to="c13_10-c13_9" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c13_9-c13_8" to="c13_8-c13_7" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c13_9-c13_8" to="c13_8-c13_9" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c13_9-c14_9" to="c14_9-c14_10" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c13_9-c14_9" to="c14_9-c15_9" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c13_9-c14_9" to="c14_9-c13_9" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -12860,6 +12880,7 @@
     <connection from="c14_31-c14_30" to="c14_30-c13_30" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c14_31-c14_30" to="c14_30-c14_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_31-c15_31" to="c15_31-c16_31" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c14_31-c15_31" to="c15_31-c14_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_4-c13_4" to="c13_4-c13_3" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c14_4-c13_4" to="c13_4-c12_4" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c14_4-c13_4" to="c13_4-c13_5" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -12928,6 +12949,7 @@
     <connection from="c15_0-c15_1" to="c15_1-c16_1" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c15_0-c15_1" to="c15_1-c15_0" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c15_0-c16_0" to="c16_0-c16_1" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c15_0-c16_0" to="c16_0-c15_0" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c15_1-c14_1" to="c14_1-c14_0" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c15_1-c14_1" to="c14_1-c13_1" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c15_1-c14_1" to="c14_1-c14_2" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -13247,6 +13269,7 @@
     <connection from="c16_1-c15_1" to="c15_1-c14_1" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c16_1-c15_1" to="c15_1-c16_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c16_1-c16_0" to="c16_0-c15_0" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c16_1-c16_0" to="c16_0-c16_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c16_1-c16_2" to="c16_2-c16_3" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c16_1-c16_2" to="c16_2-c17_2" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c16_1-c16_2" to="c16_2-c16_1" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -13358,6 +13381,7 @@
     <connection from="c16_17-c16_16" to="c16_16-c15_16" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c16_17-c16_16" to="c16_16-c16_17" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c16_17-c16_18" to="c16_18-c16_19" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c16_17-c16_18" to="c16_18-c16_17" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c16_17-c17_17" to="c17_17-c18_17" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c16_17-c17_17" to="c17_17-c17_16" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c16_17-c17_17" to="c17_17-c16_17" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -13373,6 +13397,7 @@
     <connection from="c16_19-c15_19" to="c15_19-c15_20" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c16_19-c15_19" to="c15_19-c16_19" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c16_19-c16_18" to="c16_18-c16_17" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c16_19-c16_18" to="c16_18-c16_19" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c16_19-c16_20" to="c16_20-c15_20" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c16_19-c16_20" to="c16_20-c16_21" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c16_19-c16_20" to="c16_20-c17_20" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -13568,6 +13593,7 @@
     <connection from="c16_30-c17_30" to="c17_30-c17_29" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c16_30-c17_30" to="c17_30-c16_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c16_31-c15_31" to="c15_31-c14_31" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c16_31-c15_31" to="c15_31-c16_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c16_31-c16_30" to="c16_30-c17_30" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c16_31-c16_30" to="c16_30-c16_29" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c16_31-c16_30" to="c16_30-c16_31" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -13661,6 +13687,7 @@
     <connection from="c17_1-c17_2" to="c17_2-c17_3" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c17_1-c17_2" to="c17_2-c17_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c17_1-c18_1" to="c18_1-c19_1" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c17_1-c18_1" to="c18_1-c17_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c17_11-c16_11" to="c16_11-c16_10" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c17_11-c16_11" to="c16_11-c15_11" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c17_11-c16_11" to="c16_11-c16_12" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -14470,7 +14497,9 @@
     <connection from="c19_0-c20_0" to="c20_0-c21_0" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c19_0-c20_0" to="c20_0-c19_0" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c19_1-c18_1" to="c18_1-c17_1" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c19_1-c18_1" to="c18_1-c19_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c19_1-c19_0" to="c19_0-c20_0" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c19_1-c19_0" to="c19_0-c19_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c19_1-c20_1" to="c20_1-c20_2" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c19_1-c20_1" to="c20_1-c20_0" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c19_1-c20_1" to="c20_1-c19_1" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -14677,6 +14706,7 @@
     <connection from="c19_24-c19_25" to="c19_25-c20_25" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c19_24-c19_25" to="c19_25-c19_24" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c19_24-c20_24" to="c20_24-c20_25" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c19_24-c20_24" to="c20_24-c19_24" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c19_25-c18_25" to="c18_25-c18_24" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c19_25-c18_25" to="c18_25-c17_25" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c19_25-c18_25" to="c18_25-c18_26" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -14854,6 +14884,7 @@
     <connection from="c19_9-c20_9" to="c20_9-c20_8" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c19_9-c20_9" to="c20_9-c19_9" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_0-c0_0" to="c0_0-c0_1" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c1_0-c0_0" to="c0_0-c1_0" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_0-c1_1" to="c1_1-c0_1" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c1_0-c1_1" to="c1_1-c1_2" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c1_0-c1_1" to="c1_1-c2_1" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -14891,6 +14922,7 @@
     <connection from="c1_10-c2_10" to="c2_10-c2_9" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c1_10-c2_10" to="c2_10-c1_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_11-c0_11" to="c0_11-c0_10" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c1_11-c0_11" to="c0_11-c1_11" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_11-c1_10" to="c1_10-c2_10" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c1_11-c1_10" to="c1_10-c1_9" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c1_11-c1_10" to="c1_10-c0_10" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -14925,6 +14957,7 @@
     <connection from="c1_13-c2_13" to="c2_13-c2_12" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c1_13-c2_13" to="c2_13-c1_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_14-c0_14" to="c0_14-c0_15" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c1_14-c0_14" to="c0_14-c1_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_14-c1_13" to="c1_13-c2_13" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c1_14-c1_13" to="c1_13-c1_12" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c1_14-c1_13" to="c1_13-c1_14" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -14937,6 +14970,7 @@
     <connection from="c1_14-c2_14" to="c2_14-c2_13" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c1_14-c2_14" to="c2_14-c1_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_15-c0_15" to="c0_15-c0_14" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c1_15-c0_15" to="c0_15-c1_15" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_15-c1_14" to="c1_14-c2_14" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c1_15-c1_14" to="c1_14-c1_13" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c1_15-c1_14" to="c1_14-c0_14" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -14968,6 +15002,7 @@
     <connection from="c1_17-c2_17" to="c2_17-c2_16" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c1_17-c2_17" to="c2_17-c1_17" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_19-c0_19" to="c0_19-c0_20" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c1_19-c0_19" to="c0_19-c1_19" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_19-c1_20" to="c1_20-c0_20" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c1_19-c1_20" to="c1_20-c1_21" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c1_19-c1_20" to="c1_20-c2_20" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -15005,6 +15040,7 @@
     <connection from="c1_20-c2_20" to="c2_20-c2_19" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c1_20-c2_20" to="c2_20-c1_20" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_21-c0_21" to="c0_21-c0_20" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c1_21-c0_21" to="c0_21-c1_21" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_21-c1_20" to="c1_20-c2_20" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c1_21-c1_20" to="c1_20-c1_19" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c1_21-c1_20" to="c1_20-c0_20" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -15029,6 +15065,7 @@
     <connection from="c1_22-c2_22" to="c2_22-c2_21" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c1_22-c2_22" to="c2_22-c1_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_23-c0_23" to="c0_23-c0_24" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c1_23-c0_23" to="c0_23-c1_23" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_23-c1_22" to="c1_22-c2_22" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c1_23-c1_22" to="c1_22-c1_21" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c1_23-c1_22" to="c1_22-c1_23" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -15105,6 +15142,7 @@
     <connection from="c1_29-c2_29" to="c2_29-c2_28" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c1_29-c2_29" to="c2_29-c1_29" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_3-c0_3" to="c0_3-c0_2" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c1_3-c0_3" to="c0_3-c1_3" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_3-c1_2" to="c1_2-c2_2" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c1_3-c1_2" to="c1_2-c1_1" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c1_3-c1_2" to="c1_2-c0_2" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -15131,11 +15169,13 @@
     <connection from="c1_30-c2_30" to="c2_30-c2_29" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c1_30-c2_30" to="c2_30-c1_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_31-c0_31" to="c0_31-c0_30" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c1_31-c0_31" to="c0_31-c1_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_31-c1_30" to="c1_30-c2_30" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c1_31-c1_30" to="c1_30-c1_29" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c1_31-c1_30" to="c1_30-c0_30" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c1_31-c1_30" to="c1_30-c1_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_31-c2_31" to="c2_31-c2_30" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c1_31-c2_31" to="c2_31-c1_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_4-c1_3" to="c1_3-c2_3" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c1_4-c1_3" to="c1_3-c1_2" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c1_4-c1_3" to="c1_3-c0_3" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -15172,6 +15212,7 @@
     <connection from="c1_6-c2_6" to="c2_6-c2_5" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c1_6-c2_6" to="c2_6-c1_6" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_7-c0_7" to="c0_7-c0_8" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c1_7-c0_7" to="c0_7-c1_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_7-c1_6" to="c1_6-c2_6" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c1_7-c1_6" to="c1_6-c1_5" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c1_7-c1_6" to="c1_6-c1_7" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -15206,10 +15247,12 @@
     <connection from="c1_9-c2_9" to="c2_9-c3_9" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c1_9-c2_9" to="c2_9-c1_9" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c20_0-c19_0" to="c19_0-c19_1" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c20_0-c19_0" to="c19_0-c20_0" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c20_0-c20_1" to="c20_1-c19_1" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c20_0-c20_1" to="c20_1-c20_2" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c20_0-c20_1" to="c20_1-c20_0" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c20_0-c21_0" to="c21_0-c22_0" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c20_0-c21_0" to="c21_0-c20_0" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c20_1-c19_1" to="c19_1-c19_0" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c20_1-c19_1" to="c19_1-c18_1" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c20_1-c19_1" to="c19_1-c20_1" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -15392,10 +15435,12 @@
     <connection from="c20_25-c19_25" to="c19_25-c19_26" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c20_25-c19_25" to="c19_25-c20_25" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c20_25-c20_24" to="c20_24-c19_24" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c20_25-c20_24" to="c20_24-c20_25" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c20_25-c20_26" to="c20_26-c19_26" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c20_25-c20_26" to="c20_26-c20_27" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c20_25-c20_26" to="c20_26-c20_25" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c20_25-c21_25" to="c21_25-c22_25" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c20_25-c21_25" to="c21_25-c20_25" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c20_26-c19_26" to="c19_26-c19_25" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c20_26-c19_26" to="c19_26-c18_26" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c20_26-c19_26" to="c19_26-c19_27" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -15419,6 +15464,7 @@
     <connection from="c20_27-c20_28" to="c20_28-c20_29" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c20_27-c20_28" to="c20_28-c20_27" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c20_27-c21_27" to="c21_27-c22_27" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c20_27-c21_27" to="c21_27-c20_27" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c20_28-c19_28" to="c19_28-c19_27" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c20_28-c19_28" to="c19_28-c18_28" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c20_28-c19_28" to="c19_28-c19_29" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -15443,6 +15489,7 @@
     <connection from="c20_29-c20_30" to="c20_30-c21_30" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c20_29-c20_30" to="c20_30-c20_29" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c20_29-c21_29" to="c21_29-c21_30" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c20_29-c21_29" to="c21_29-c20_29" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c20_3-c19_3" to="c19_3-c18_3" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c20_3-c19_3" to="c19_3-c19_4" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c20_3-c19_3" to="c19_3-c20_3" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -15742,10 +15789,12 @@
     <connection from="c21_22-c21_21" to="c21_21-c20_21" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c21_22-c21_21" to="c21_21-c21_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c21_22-c21_23" to="c21_23-c22_23" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c21_22-c21_23" to="c21_23-c21_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c21_23-c21_22" to="c21_22-c21_21" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c21_23-c21_22" to="c21_22-c20_22" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c21_23-c21_22" to="c21_22-c21_23" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c21_23-c22_23" to="c22_23-c22_24" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c21_23-c22_23" to="c22_23-c21_23" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c21_25-c20_25" to="c20_25-c20_24" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c21_25-c20_25" to="c20_25-c19_25" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c21_25-c20_25" to="c20_25-c20_26" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -15789,6 +15838,7 @@
     <connection from="c21_30-c20_30" to="c20_30-c20_31" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c21_30-c20_30" to="c20_30-c21_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c21_30-c21_29" to="c21_29-c20_29" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c21_30-c21_29" to="c21_29-c21_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c21_30-c21_31" to="c21_31-c20_31" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c21_30-c21_31" to="c21_31-c22_31" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c21_30-c21_31" to="c21_31-c21_30" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -15803,6 +15853,7 @@
     <connection from="c21_31-c21_30" to="c21_30-c20_30" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c21_31-c21_30" to="c21_30-c21_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c21_31-c22_31" to="c22_31-c22_30" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c21_31-c22_31" to="c22_31-c21_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c21_4-c20_4" to="c20_4-c20_3" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c21_4-c20_4" to="c20_4-c19_4" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c21_4-c20_4" to="c20_4-c21_4" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -15811,6 +15862,7 @@
     <connection from="c21_4-c21_3" to="c21_3-c20_3" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c21_4-c21_3" to="c21_3-c21_4" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c21_4-c21_5" to="c21_5-c21_6" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c21_4-c21_5" to="c21_5-c21_4" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c21_4-c22_4" to="c22_4-c23_4" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c21_4-c22_4" to="c22_4-c22_3" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c21_4-c22_4" to="c22_4-c21_4" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -15826,6 +15878,7 @@
     <connection from="c21_6-c20_6" to="c20_6-c20_7" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c21_6-c20_6" to="c20_6-c21_6" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c21_6-c21_5" to="c21_5-c21_4" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c21_6-c21_5" to="c21_5-c21_6" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c21_6-c21_7" to="c21_7-c20_7" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c21_6-c21_7" to="c21_7-c21_8" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c21_6-c21_7" to="c21_7-c22_7" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -15880,6 +15933,7 @@
     <connection from="c21_9-c22_9" to="c22_9-c22_8" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c21_9-c22_9" to="c22_9-c21_9" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_0-c21_0" to="c21_0-c20_0" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c22_0-c21_0" to="c21_0-c22_0" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_0-c22_1" to="c22_1-c22_2" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c22_0-c22_1" to="c22_1-c23_1" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c22_0-c22_1" to="c22_1-c22_0" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -16097,10 +16151,12 @@
     <connection from="c22_21-c23_21" to="c23_21-c23_20" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c22_21-c23_21" to="c23_21-c22_21" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_23-c21_23" to="c21_23-c21_22" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c22_23-c21_23" to="c21_23-c22_23" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_23-c22_24" to="c22_24-c22_25" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c22_23-c22_24" to="c22_24-c23_24" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c22_23-c22_24" to="c22_24-c22_23" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_24-c22_23" to="c22_23-c21_23" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c22_24-c22_23" to="c22_23-c22_24" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_24-c22_25" to="c22_25-c21_25" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c22_24-c22_25" to="c22_25-c22_26" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c22_24-c22_25" to="c22_25-c23_25" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -16109,6 +16165,7 @@
     <connection from="c22_24-c23_24" to="c23_24-c24_24" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c22_24-c23_24" to="c23_24-c22_24" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_25-c21_25" to="c21_25-c20_25" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c22_25-c21_25" to="c21_25-c22_25" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_25-c22_24" to="c22_24-c23_24" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c22_25-c22_24" to="c22_24-c22_23" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c22_25-c22_24" to="c22_24-c22_25" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -16131,6 +16188,7 @@
     <connection from="c22_26-c23_26" to="c23_26-c23_25" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c22_26-c23_26" to="c23_26-c22_26" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_27-c21_27" to="c21_27-c20_27" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c22_27-c21_27" to="c21_27-c22_27" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_27-c22_26" to="c22_26-c23_26" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c22_27-c22_26" to="c22_26-c22_25" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c22_27-c22_26" to="c22_26-c22_27" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -16158,6 +16216,7 @@
     <connection from="c22_30-c21_30" to="c21_30-c21_31" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c22_30-c21_30" to="c21_30-c22_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_30-c22_31" to="c22_31-c21_31" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c22_30-c22_31" to="c22_31-c22_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_30-c23_30" to="c23_30-c24_30" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c22_30-c23_30" to="c23_30-c23_29" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c22_30-c23_30" to="c23_30-c22_30" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -16452,6 +16511,7 @@
     <connection from="c23_21-c23_20" to="c23_20-c22_20" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c23_21-c23_20" to="c23_20-c23_21" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c23_21-c23_22" to="c23_22-c24_22" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c23_21-c23_22" to="c23_22-c23_21" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c23_21-c24_21" to="c24_21-c24_22" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c23_21-c24_21" to="c24_21-c25_21" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c23_21-c24_21" to="c24_21-c24_20" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -16805,6 +16865,7 @@
     <connection from="c24_2-c24_3" to="c24_3-c25_3" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c24_2-c24_3" to="c24_3-c24_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c24_2-c25_2" to="c25_2-c25_3" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c24_2-c25_2" to="c25_2-c24_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c24_20-c23_20" to="c23_20-c23_19" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c24_20-c23_20" to="c23_20-c22_20" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c24_20-c23_20" to="c23_20-c23_21" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -16836,11 +16897,13 @@
     <connection from="c24_21-c25_21" to="c25_21-c25_20" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c24_21-c25_21" to="c25_21-c24_21" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c24_22-c23_22" to="c23_22-c23_21" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c24_22-c23_22" to="c23_22-c24_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c24_22-c24_21" to="c24_21-c25_21" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c24_22-c24_21" to="c24_21-c24_20" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c24_22-c24_21" to="c24_21-c23_21" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c24_22-c24_21" to="c24_21-c24_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c24_22-c24_23" to="c24_23-c24_24" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c24_22-c24_23" to="c24_23-c24_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c24_23-c24_22" to="c24_22-c24_21" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c24_23-c24_22" to="c24_22-c23_22" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c24_23-c24_22" to="c24_22-c24_23" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -16852,6 +16915,7 @@
     <connection from="c24_24-c23_24" to="c23_24-c23_25" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c24_24-c23_24" to="c23_24-c24_24" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c24_24-c24_23" to="c24_23-c24_22" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c24_24-c24_23" to="c24_23-c24_24" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c24_24-c24_25" to="c24_25-c23_25" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c24_24-c24_25" to="c24_25-c24_26" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c24_24-c24_25" to="c24_25-c25_25" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -16957,6 +17021,7 @@
     <connection from="c24_30-c24_29" to="c24_29-c23_29" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c24_30-c24_29" to="c24_29-c24_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c24_30-c24_31" to="c24_31-c25_31" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c24_30-c24_31" to="c24_31-c24_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c24_30-c25_30" to="c25_30-c25_31" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c24_30-c25_30" to="c25_30-c26_30" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c24_30-c25_30" to="c25_30-c25_29" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -17294,6 +17359,7 @@
     <connection from="c25_3-c24_3" to="c24_3-c23_3" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c25_3-c24_3" to="c24_3-c25_3" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c25_3-c25_2" to="c25_2-c24_2" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c25_3-c25_2" to="c25_2-c25_3" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c25_3-c25_4" to="c25_4-c25_5" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c25_3-c25_4" to="c25_4-c26_4" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c25_3-c25_4" to="c25_4-c25_3" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -17316,6 +17382,7 @@
     <connection from="c25_30-c26_30" to="c26_30-c26_29" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c25_30-c26_30" to="c26_30-c25_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c25_31-c24_31" to="c24_31-c24_30" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c25_31-c24_31" to="c24_31-c25_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c25_31-c25_30" to="c25_30-c26_30" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c25_31-c25_30" to="c25_30-c25_29" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c25_31-c25_30" to="c25_30-c24_30" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -17763,6 +17830,7 @@
     <connection from="c27_0-c28_0" to="c28_0-c27_0" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c27_1-c26_1" to="c26_1-c27_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c27_1-c27_0" to="c27_0-c28_0" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c27_1-c27_0" to="c27_0-c27_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c27_1-c27_2" to="c27_2-c27_3" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c27_1-c27_2" to="c27_2-c28_2" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c27_1-c27_2" to="c27_2-c27_1" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -17871,7 +17939,9 @@
     <connection from="c27_18-c27_17" to="c27_17-c26_17" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c27_18-c27_17" to="c27_17-c27_18" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c27_18-c27_19" to="c27_19-c27_20" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c27_18-c27_19" to="c27_19-c27_18" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c27_18-c28_18" to="c28_18-c29_18" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c27_18-c28_18" to="c28_18-c27_18" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c27_19-c27_18" to="c27_18-c28_18" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c27_19-c27_18" to="c27_18-c27_17" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c27_19-c27_18" to="c27_18-c26_18" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -17896,6 +17966,7 @@
     <connection from="c27_20-c26_20" to="c26_20-c26_21" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c27_20-c26_20" to="c26_20-c27_20" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c27_20-c27_19" to="c27_19-c27_18" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c27_20-c27_19" to="c27_19-c27_20" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c27_20-c27_21" to="c27_21-c26_21" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c27_20-c27_21" to="c27_21-c27_22" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c27_20-c27_21" to="c27_21-c28_21" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -18152,6 +18223,7 @@
     <connection from="c27_9-c28_9" to="c28_9-c28_8" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c27_9-c28_9" to="c28_9-c27_9" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c28_0-c27_0" to="c27_0-c27_1" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c28_0-c27_0" to="c27_0-c28_0" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c28_0-c28_1" to="c28_1-c27_1" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c28_0-c28_1" to="c28_1-c28_2" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c28_0-c28_1" to="c28_1-c29_1" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -18589,6 +18661,7 @@
     <connection from="c29_12-c29_13" to="c29_13-c29_14" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c29_12-c29_13" to="c29_13-c29_12" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c29_12-c30_12" to="c30_12-c30_11" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c29_12-c30_12" to="c30_12-c29_12" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c29_13-c28_13" to="c28_13-c28_12" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c29_13-c28_13" to="c28_13-c27_13" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c29_13-c28_13" to="c28_13-c28_14" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -18657,6 +18730,7 @@
     <connection from="c29_17-c30_17" to="c30_17-c30_16" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c29_17-c30_17" to="c30_17-c29_17" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c29_18-c28_18" to="c28_18-c27_18" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c29_18-c28_18" to="c28_18-c29_18" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c29_18-c29_17" to="c29_17-c30_17" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c29_18-c29_17" to="c29_17-c29_16" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c29_18-c29_17" to="c29_17-c29_18" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -19134,6 +19208,7 @@
     <connection from="c2_20-c2_21" to="c2_21-c3_21" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c2_20-c2_21" to="c2_21-c2_20" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_20-c3_20" to="c3_20-c3_21" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c2_20-c3_20" to="c3_20-c2_20" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_21-c1_21" to="c1_21-c1_20" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c2_21-c1_21" to="c1_21-c0_21" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c2_21-c1_21" to="c1_21-c1_22" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -19285,7 +19360,9 @@
     <connection from="c2_30-c2_29" to="c2_29-c1_29" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c2_30-c2_29" to="c2_29-c2_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_30-c2_31" to="c2_31-c1_31" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c2_30-c2_31" to="c2_31-c2_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_30-c3_30" to="c3_30-c3_29" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c2_30-c3_30" to="c3_30-c2_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_31-c1_31" to="c1_31-c1_30" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c2_31-c1_31" to="c1_31-c0_31" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c2_31-c1_31" to="c1_31-c2_31" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -19391,6 +19468,7 @@
     <connection from="c30_10-c30_9" to="c30_9-c29_9" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c30_10-c30_9" to="c30_9-c30_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_10-c31_10" to="c31_10-c31_9" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c30_10-c31_10" to="c31_10-c30_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_11-c29_11" to="c29_11-c29_10" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c30_11-c29_11" to="c29_11-c28_11" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c30_11-c29_11" to="c29_11-c29_12" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -19400,6 +19478,7 @@
     <connection from="c30_11-c30_10" to="c30_10-c29_10" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c30_11-c30_10" to="c30_10-c30_11" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_11-c30_12" to="c30_12-c29_12" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c30_11-c30_12" to="c30_12-c30_11" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_12-c29_12" to="c29_12-c29_11" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c30_12-c29_12" to="c29_12-c28_12" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c30_12-c29_12" to="c29_12-c29_13" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -19429,6 +19508,7 @@
     <connection from="c30_15-c30_16" to="c30_16-c30_17" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c30_15-c30_16" to="c30_16-c30_15" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_15-c31_15" to="c31_15-c31_14" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c30_15-c31_15" to="c31_15-c30_15" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_16-c29_16" to="c29_16-c29_15" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c30_16-c29_16" to="c29_16-c28_16" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c30_16-c29_16" to="c29_16-c29_17" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -19452,6 +19532,7 @@
     <connection from="c30_17-c30_18" to="c30_18-c31_18" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c30_17-c30_18" to="c30_18-c30_17" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_17-c31_17" to="c31_17-c31_18" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c30_17-c31_17" to="c31_17-c30_17" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_18-c29_18" to="c29_18-c29_17" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c30_18-c29_18" to="c29_18-c28_18" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c30_18-c29_18" to="c29_18-c29_19" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -19490,6 +19571,7 @@
     <connection from="c30_2-c30_3" to="c30_3-c31_3" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c30_2-c30_3" to="c30_3-c30_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_2-c31_2" to="c31_2-c31_3" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c30_2-c31_2" to="c31_2-c30_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_20-c29_20" to="c29_20-c29_19" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c30_20-c29_20" to="c29_20-c28_20" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c30_20-c29_20" to="c29_20-c29_21" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -19499,6 +19581,7 @@
     <connection from="c30_20-c30_19" to="c30_19-c29_19" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c30_20-c30_19" to="c30_19-c30_20" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_20-c31_20" to="c31_20-c31_19" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c30_20-c31_20" to="c31_20-c30_20" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_22-c29_22" to="c29_22-c29_21" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c30_22-c29_22" to="c29_22-c28_22" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c30_22-c29_22" to="c29_22-c29_23" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -19508,6 +19591,7 @@
     <connection from="c30_22-c30_23" to="c30_23-c31_23" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c30_22-c30_23" to="c30_23-c30_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_22-c31_22" to="c31_22-c31_23" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c30_22-c31_22" to="c31_22-c30_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_23-c29_23" to="c29_23-c29_22" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c30_23-c29_23" to="c29_23-c29_24" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c30_23-c29_23" to="c29_23-c30_23" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -19548,6 +19632,7 @@
     <connection from="c30_25-c30_26" to="c30_26-c30_27" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c30_25-c30_26" to="c30_26-c30_25" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_25-c31_25" to="c31_25-c31_24" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c30_25-c31_25" to="c31_25-c30_25" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_26-c29_26" to="c29_26-c29_25" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c30_26-c29_26" to="c29_26-c29_27" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c30_26-c29_26" to="c29_26-c30_26" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -19571,6 +19656,7 @@
     <connection from="c30_27-c30_28" to="c30_28-c31_28" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c30_27-c30_28" to="c30_28-c30_27" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_27-c31_27" to="c31_27-c31_28" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c30_27-c31_27" to="c31_27-c30_27" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_28-c29_28" to="c29_28-c29_27" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c30_28-c29_28" to="c29_28-c28_28" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c30_28-c29_28" to="c29_28-c29_29" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -19634,6 +19720,7 @@
     <connection from="c30_31-c30_30" to="c30_30-c29_30" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c30_31-c30_30" to="c30_30-c30_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_31-c31_31" to="c31_31-c31_30" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c30_31-c31_31" to="c31_31-c30_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_4-c29_4" to="c29_4-c28_4" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c30_4-c29_4" to="c29_4-c29_5" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c30_4-c29_4" to="c29_4-c30_4" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -19740,6 +19827,7 @@
     <connection from="c31_14-c30_14" to="c30_14-c31_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_14-c31_13" to="c31_13-c31_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_14-c31_15" to="c31_15-c30_15" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c31_14-c31_15" to="c31_15-c31_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_15-c30_15" to="c30_15-c30_14" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c31_15-c30_15" to="c30_15-c29_15" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c31_15-c30_15" to="c30_15-c30_16" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -19759,6 +19847,7 @@
     <connection from="c31_18-c30_18" to="c30_18-c30_19" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c31_18-c30_18" to="c30_18-c31_18" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_18-c31_17" to="c31_17-c30_17" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c31_18-c31_17" to="c31_17-c31_18" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_18-c31_19" to="c31_19-c30_19" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c31_18-c31_19" to="c31_19-c31_20" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c31_18-c31_19" to="c31_19-c31_18" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -19770,6 +19859,7 @@
     <connection from="c31_19-c31_18" to="c31_18-c30_18" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c31_19-c31_18" to="c31_18-c31_19" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_19-c31_20" to="c31_20-c30_20" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c31_19-c31_20" to="c31_20-c31_19" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_2-c30_2" to="c30_2-c30_1" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c31_2-c30_2" to="c30_2-c29_2" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c31_2-c30_2" to="c30_2-c30_3" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -19794,6 +19884,7 @@
     <connection from="c31_23-c30_23" to="c30_23-c30_24" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c31_23-c30_23" to="c30_23-c31_23" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_23-c31_22" to="c31_22-c30_22" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c31_23-c31_22" to="c31_22-c31_23" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_23-c31_24" to="c31_24-c30_24" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c31_23-c31_24" to="c31_24-c31_25" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c31_23-c31_24" to="c31_24-c31_23" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -19805,6 +19896,7 @@
     <connection from="c31_24-c31_23" to="c31_23-c30_23" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c31_24-c31_23" to="c31_23-c31_24" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_24-c31_25" to="c31_25-c30_25" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c31_24-c31_25" to="c31_25-c31_24" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_25-c30_25" to="c30_25-c30_24" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c31_25-c30_25" to="c30_25-c29_25" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c31_25-c30_25" to="c30_25-c30_26" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -19824,6 +19916,7 @@
     <connection from="c31_28-c30_28" to="c30_28-c30_29" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c31_28-c30_28" to="c30_28-c31_28" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_28-c31_27" to="c31_27-c30_27" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c31_28-c31_27" to="c31_27-c31_28" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_28-c31_29" to="c31_29-c30_29" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c31_28-c31_29" to="c31_29-c31_30" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c31_28-c31_29" to="c31_29-c31_28" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -19841,6 +19934,7 @@
     <connection from="c31_3-c30_3" to="c30_3-c30_4" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c31_3-c30_3" to="c30_3-c31_3" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_3-c31_2" to="c31_2-c30_2" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c31_3-c31_2" to="c31_2-c31_3" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_3-c31_4" to="c31_4-c30_4" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c31_3-c31_4" to="c31_4-c31_5" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c31_3-c31_4" to="c31_4-c31_3" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -19852,6 +19946,7 @@
     <connection from="c31_30-c31_29" to="c31_29-c30_29" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c31_30-c31_29" to="c31_29-c31_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_30-c31_31" to="c31_31-c30_31" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c31_30-c31_31" to="c31_31-c31_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_31-c30_31" to="c30_31-c30_30" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c31_31-c30_31" to="c30_31-c29_31" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c31_31-c30_31" to="c30_31-c31_31" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -19913,6 +20008,7 @@
     <connection from="c31_9-c30_9" to="c30_9-c30_10" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c31_9-c30_9" to="c30_9-c31_9" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_9-c31_10" to="c31_10-c30_10" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c31_9-c31_10" to="c31_10-c31_9" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_9-c31_8" to="c31_8-c31_7" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c31_9-c31_8" to="c31_8-c30_8" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c31_9-c31_8" to="c31_8-c31_9" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -20098,6 +20194,7 @@
     <connection from="c3_21-c2_21" to="c2_21-c2_22" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c3_21-c2_21" to="c2_21-c3_21" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c3_21-c3_20" to="c3_20-c2_20" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c3_21-c3_20" to="c3_20-c3_21" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c3_21-c3_22" to="c3_22-c2_22" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c3_21-c3_22" to="c3_22-c3_23" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c3_21-c3_22" to="c3_22-c4_22" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -20194,6 +20291,7 @@
     <connection from="c3_29-c2_29" to="c2_29-c2_30" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c3_29-c2_29" to="c2_29-c3_29" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c3_29-c3_30" to="c3_30-c2_30" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c3_29-c3_30" to="c3_30-c3_29" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c3_29-c4_29" to="c4_29-c5_29" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c3_29-c4_29" to="c4_29-c4_28" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c3_29-c4_29" to="c4_29-c3_29" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -20427,6 +20525,7 @@
     <connection from="c4_18-c4_17" to="c4_17-c3_17" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c4_18-c4_17" to="c4_17-c4_18" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c4_18-c4_19" to="c4_19-c5_19" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c4_18-c4_19" to="c4_19-c4_18" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c4_18-c5_18" to="c5_18-c5_19" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c4_18-c5_18" to="c5_18-c5_17" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c4_18-c5_18" to="c5_18-c4_18" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -20651,6 +20750,7 @@
     <connection from="c5_0-c5_1" to="c5_1-c6_1" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c5_0-c5_1" to="c5_1-c5_0" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_0-c6_0" to="c6_0-c6_1" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c5_0-c6_0" to="c6_0-c5_0" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_1-c4_1" to="c4_1-c4_0" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c5_1-c4_1" to="c4_1-c3_1" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c5_1-c4_1" to="c4_1-c4_2" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -20769,6 +20869,7 @@
     <connection from="c5_18-c5_19" to="c5_19-c6_19" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c5_18-c5_19" to="c5_19-c5_18" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_19-c4_19" to="c4_19-c4_18" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c5_19-c4_19" to="c4_19-c5_19" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_19-c5_18" to="c5_18-c5_17" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c5_19-c5_18" to="c5_18-c4_18" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c5_19-c5_18" to="c5_18-c5_19" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -20967,6 +21068,7 @@
     <connection from="c5_5-c5_4" to="c5_4-c4_4" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c5_5-c5_4" to="c5_4-c5_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_5-c5_6" to="c5_6-c5_7" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c5_5-c5_6" to="c5_6-c5_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_5-c6_5" to="c6_5-c7_5" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c5_5-c6_5" to="c6_5-c6_4" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c5_5-c6_5" to="c6_5-c5_5" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -20982,10 +21084,12 @@
     <connection from="c5_7-c4_7" to="c4_7-c4_8" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c5_7-c4_7" to="c4_7-c5_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_7-c5_6" to="c5_6-c5_5" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c5_7-c5_6" to="c5_6-c5_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_7-c5_8" to="c5_8-c4_8" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c5_7-c5_8" to="c5_8-c5_9" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c5_7-c5_8" to="c5_8-c5_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_7-c6_7" to="c6_7-c7_7" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c5_7-c6_7" to="c6_7-c5_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_8-c4_8" to="c4_8-c4_7" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c5_8-c4_8" to="c4_8-c3_8" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c5_8-c4_8" to="c4_8-c4_9" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -21024,10 +21128,12 @@
     <connection from="c6_1-c5_1" to="c5_1-c5_2" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c6_1-c5_1" to="c5_1-c6_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_1-c6_0" to="c6_0-c5_0" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c6_1-c6_0" to="c6_0-c6_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_1-c6_2" to="c6_2-c5_2" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c6_1-c6_2" to="c6_2-c6_3" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c6_1-c6_2" to="c6_2-c6_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_1-c7_1" to="c7_1-c8_1" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c6_1-c7_1" to="c7_1-c6_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_10-c5_10" to="c5_10-c5_9" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c6_10-c5_10" to="c5_10-c4_10" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c6_10-c5_10" to="c5_10-c5_11" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -21049,6 +21155,7 @@
     <connection from="c6_11-c6_10" to="c6_10-c5_10" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c6_11-c6_10" to="c6_10-c6_11" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_11-c6_12" to="c6_12-c6_13" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c6_11-c6_12" to="c6_12-c6_11" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_12-c6_11" to="c6_11-c6_10" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c6_12-c6_11" to="c6_11-c5_11" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c6_12-c6_11" to="c6_11-c6_12" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -21060,10 +21167,12 @@
     <connection from="c6_13-c5_13" to="c5_13-c5_14" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c6_13-c5_13" to="c5_13-c6_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_13-c6_12" to="c6_12-c6_11" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c6_13-c6_12" to="c6_12-c6_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_13-c6_14" to="c6_14-c5_14" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c6_13-c6_14" to="c6_14-c6_15" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c6_13-c6_14" to="c6_14-c6_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_13-c7_13" to="c7_13-c8_13" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c6_13-c7_13" to="c7_13-c6_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_14-c5_14" to="c5_14-c5_13" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c6_14-c5_14" to="c5_14-c5_15" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c6_14-c5_14" to="c5_14-c6_14" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -21087,6 +21196,7 @@
     <connection from="c6_15-c6_16" to="c6_16-c7_16" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c6_15-c6_16" to="c6_16-c6_15" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_15-c7_15" to="c7_15-c7_16" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c6_15-c7_15" to="c7_15-c6_15" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_16-c5_16" to="c5_16-c5_15" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c6_16-c5_16" to="c5_16-c4_16" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c6_16-c5_16" to="c5_16-c5_17" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -21357,11 +21467,13 @@
     <connection from="c7_10-c7_9" to="c7_9-c6_9" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c7_10-c7_9" to="c7_9-c7_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_10-c8_10" to="c8_10-c9_10" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c7_10-c8_10" to="c8_10-c7_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_13-c6_13" to="c6_13-c6_12" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c7_13-c6_13" to="c6_13-c5_13" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c7_13-c6_13" to="c6_13-c6_14" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c7_13-c6_13" to="c6_13-c7_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_13-c8_13" to="c8_13-c8_12" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c7_13-c8_13" to="c8_13-c7_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_15-c6_15" to="c6_15-c6_14" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c7_15-c6_15" to="c6_15-c5_15" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c7_15-c6_15" to="c6_15-c6_16" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -21375,6 +21487,7 @@
     <connection from="c7_16-c6_16" to="c6_16-c6_17" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c7_16-c6_16" to="c6_16-c7_16" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_16-c7_15" to="c7_15-c6_15" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c7_16-c7_15" to="c7_15-c7_16" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_16-c7_17" to="c7_17-c6_17" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c7_16-c7_17" to="c7_17-c7_18" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c7_16-c7_17" to="c7_17-c8_17" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -21622,6 +21735,7 @@
     <connection from="c7_6-c8_6" to="c8_6-c8_5" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c7_6-c8_6" to="c8_6-c7_6" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_7-c6_7" to="c6_7-c5_7" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c7_7-c6_7" to="c6_7-c7_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_7-c7_6" to="c7_6-c8_6" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c7_7-c7_6" to="c7_6-c7_5" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c7_7-c7_6" to="c7_6-c7_7" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -21635,6 +21749,7 @@
     <connection from="c7_8-c7_9" to="c7_9-c7_10" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c7_8-c7_9" to="c7_9-c7_8" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_8-c8_8" to="c8_8-c9_8" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c7_8-c8_8" to="c8_8-c7_8" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_9-c6_9" to="c6_9-c5_9" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c7_9-c6_9" to="c6_9-c6_10" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c7_9-c6_9" to="c6_9-c7_9" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -21651,7 +21766,9 @@
     <connection from="c8_0-c9_0" to="c9_0-c10_0" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c8_0-c9_0" to="c9_0-c8_0" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c8_1-c7_1" to="c7_1-c6_1" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c8_1-c7_1" to="c7_1-c8_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c8_1-c8_0" to="c8_0-c9_0" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c8_1-c8_0" to="c8_0-c8_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c8_1-c9_1" to="c9_1-c9_2" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c8_1-c9_1" to="c9_1-c10_1" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c8_1-c9_1" to="c9_1-c9_0" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -21664,11 +21781,14 @@
     <connection from="c8_10-c9_10" to="c9_10-c9_9" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c8_10-c9_10" to="c9_10-c8_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c8_12-c8_13" to="c8_13-c7_13" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c8_12-c8_13" to="c8_13-c8_12" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c8_12-c9_12" to="c9_12-c10_12" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c8_12-c9_12" to="c9_12-c9_11" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c8_12-c9_12" to="c9_12-c8_12" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c8_13-c7_13" to="c7_13-c6_13" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c8_13-c7_13" to="c7_13-c8_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c8_13-c8_12" to="c8_12-c9_12" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c8_13-c8_12" to="c8_12-c8_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c8_16-c7_16" to="c7_16-c7_15" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c8_16-c7_16" to="c7_16-c6_16" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c8_16-c7_16" to="c7_16-c7_17" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -21950,6 +22070,7 @@
     <connection from="c9_0-c10_0" to="c10_0-c11_0" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c9_0-c10_0" to="c10_0-c9_0" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c9_0-c8_0" to="c8_0-c8_1" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c9_0-c8_0" to="c8_0-c9_0" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c9_0-c9_1" to="c9_1-c8_1" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c9_0-c9_1" to="c9_1-c9_2" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c9_0-c9_1" to="c9_1-c10_1" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -21972,6 +22093,7 @@
     <connection from="c9_10-c10_10" to="c10_10-c10_9" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c9_10-c10_10" to="c10_10-c9_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c9_10-c8_10" to="c8_10-c7_10" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c9_10-c8_10" to="c8_10-c9_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c9_10-c9_11" to="c9_11-c9_12" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c9_10-c9_11" to="c9_11-c10_11" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c9_10-c9_11" to="c9_11-c9_10" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -21993,6 +22115,7 @@
     <connection from="c9_12-c10_12" to="c10_12-c10_11" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c9_12-c10_12" to="c10_12-c9_12" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c9_12-c8_12" to="c8_12-c8_13" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c9_12-c8_12" to="c8_12-c9_12" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c9_12-c9_11" to="c9_11-c10_11" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c9_12-c9_11" to="c9_11-c9_10" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c9_12-c9_11" to="c9_11-c9_12" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -22008,6 +22131,7 @@
     <connection from="c9_15-c10_15" to="c10_15-c10_14" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c9_15-c10_15" to="c10_15-c9_15" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c9_15-c9_14" to="c9_14-c10_14" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c9_15-c9_14" to="c9_14-c9_15" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c9_15-c9_16" to="c9_16-c8_16" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c9_15-c9_16" to="c9_16-c9_17" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c9_15-c9_16" to="c9_16-c10_16" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -22295,6 +22419,7 @@
     <connection from="c9_8-c10_8" to="c10_8-c10_7" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c9_8-c10_8" to="c10_8-c9_8" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c9_8-c8_8" to="c8_8-c7_8" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c9_8-c8_8" to="c8_8-c9_8" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c9_8-c9_7" to="c9_7-c10_7" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c9_8-c9_7" to="c9_7-c9_6" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c9_8-c9_7" to="c9_7-c9_8" fromLane="0" toLane="0" dir="t" state="M"/>

@@ -22,6 +22,7 @@
 
     <junctions>
         <no-internal-links value="true"/>
+        <no-turnarounds.geometry value="false"/>
     </junctions>
 
 </configuration>
@@ -84,24 +85,32 @@
     <junction id="c4_1" type="unregulated" x="32.00" y="8.00" incLanes="c4_0-c4_1_0" intLanes="" shape="32.00,8.00 31.00,8.00 32.00,8.00"/>
 
     <connection from="c0_0-c0_1" to="c0_1-c1_1" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c0_0-c0_1" to="c0_1-c0_0" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c0_0-c1_0" to="c1_0-c1_1" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c0_0-c1_0" to="c1_0-c0_0" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c0_1-c0_0" to="c0_0-c1_0" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c0_1-c0_0" to="c0_0-c0_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c0_1-c1_1" to="c1_1-c2_1" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c0_1-c1_1" to="c1_1-c1_0" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c0_1-c1_1" to="c1_1-c0_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_0-c0_0" to="c0_0-c0_1" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c1_0-c0_0" to="c0_0-c1_0" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_0-c1_1" to="c1_1-c0_1" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c1_0-c1_1" to="c1_1-c2_1" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c1_0-c1_1" to="c1_1-c1_0" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_1-c0_1" to="c0_1-c0_0" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c1_1-c0_1" to="c0_1-c1_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_1-c1_0" to="c1_0-c0_0" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c1_1-c1_0" to="c1_0-c1_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_1-c2_1" to="c2_1-c1_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_1-c1_1" to="c1_1-c1_0" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c2_1-c1_1" to="c1_1-c0_1" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c2_1-c1_1" to="c1_1-c2_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c3_0-c4_0" to="c4_0-c4_1" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c3_0-c4_0" to="c4_0-c3_0" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c4_0-c3_0" to="c3_0-c4_0" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c4_0-c4_1" to="c4_1-c4_0" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c4_1-c4_0" to="c4_0-c3_0" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c4_1-c4_0" to="c4_0-c4_1" fromLane="0" toLane="0" dir="t" state="M"/>
 
 </net>

@@ -22,6 +22,7 @@
 
     <junctions>
         <no-internal-links value="true"/>
+        <no-turnarounds.geometry value="false"/>
     </junctions>
 
 </configuration>
@@ -6531,6 +6532,7 @@
     <connection from="c10_1-c10_2" to="c10_2-c11_2" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c10_1-c10_2" to="c10_2-c10_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c10_1-c11_1" to="c11_1-c11_2" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c10_1-c11_1" to="c11_1-c10_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c10_1-c9_1" to="c9_1-c9_0" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c10_1-c9_1" to="c9_1-c8_1" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c10_1-c9_1" to="c9_1-c9_2" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -6562,6 +6564,7 @@
     <connection from="c10_13-c10_14" to="c10_14-c11_14" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c10_13-c10_14" to="c10_14-c10_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c10_13-c11_13" to="c11_13-c11_14" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c10_13-c11_13" to="c11_13-c10_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c10_13-c9_13" to="c9_13-c9_12" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c10_13-c9_13" to="c9_13-c8_13" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c10_13-c9_13" to="c9_13-c9_14" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -6587,6 +6590,7 @@
     <connection from="c10_15-c11_15" to="c11_15-c11_14" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c10_15-c11_15" to="c11_15-c10_15" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c10_15-c9_15" to="c9_15-c9_14" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c10_15-c9_15" to="c9_15-c10_15" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c10_17-c10_18" to="c10_18-c9_18" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c10_17-c10_18" to="c10_18-c10_19" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c10_17-c10_18" to="c10_18-c11_18" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -6595,6 +6599,7 @@
     <connection from="c10_17-c11_17" to="c11_17-c11_16" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c10_17-c11_17" to="c11_17-c10_17" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c10_17-c9_17" to="c9_17-c9_18" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c10_17-c9_17" to="c9_17-c10_17" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c10_18-c10_17" to="c10_17-c11_17" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c10_18-c10_17" to="c10_17-c9_17" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c10_18-c10_17" to="c10_17-c10_18" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -6613,6 +6618,7 @@
     <connection from="c10_19-c10_18" to="c10_18-c9_18" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c10_19-c10_18" to="c10_18-c10_19" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c10_19-c11_19" to="c11_19-c11_18" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c10_19-c11_19" to="c11_19-c10_19" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c10_19-c9_19" to="c9_19-c9_18" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c10_19-c9_19" to="c9_19-c9_20" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c10_19-c9_19" to="c9_19-c10_19" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -6633,6 +6639,7 @@
     <connection from="c10_21-c10_22" to="c10_22-c11_22" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c10_21-c10_22" to="c10_22-c10_21" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c10_21-c11_21" to="c11_21-c11_22" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c10_21-c11_21" to="c11_21-c10_21" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c10_21-c9_21" to="c9_21-c9_20" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c10_21-c9_21" to="c9_21-c8_21" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c10_21-c9_21" to="c9_21-c9_22" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -6658,6 +6665,7 @@
     <connection from="c10_23-c11_23" to="c11_23-c11_22" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c10_23-c11_23" to="c11_23-c10_23" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c10_23-c9_23" to="c9_23-c9_22" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c10_23-c9_23" to="c9_23-c10_23" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c10_25-c10_26" to="c10_26-c9_26" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c10_25-c10_26" to="c10_26-c10_27" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c10_25-c10_26" to="c10_26-c11_26" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -6666,6 +6674,7 @@
     <connection from="c10_25-c11_25" to="c11_25-c11_24" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c10_25-c11_25" to="c11_25-c10_25" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c10_25-c9_25" to="c9_25-c9_26" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c10_25-c9_25" to="c9_25-c10_25" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c10_26-c10_25" to="c10_25-c11_25" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c10_26-c10_25" to="c10_25-c9_25" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c10_26-c10_25" to="c10_25-c10_26" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -6684,10 +6693,12 @@
     <connection from="c10_27-c10_26" to="c10_26-c9_26" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c10_27-c10_26" to="c10_26-c10_27" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c10_27-c10_28" to="c10_28-c10_29" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c10_27-c10_28" to="c10_28-c10_27" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c10_27-c11_27" to="c11_27-c12_27" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c10_27-c11_27" to="c11_27-c11_26" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c10_27-c11_27" to="c11_27-c10_27" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c10_27-c9_27" to="c9_27-c9_26" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c10_27-c9_27" to="c9_27-c10_27" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c10_28-c10_27" to="c10_27-c11_27" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c10_28-c10_27" to="c10_27-c10_26" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c10_28-c10_27" to="c10_27-c9_27" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -6697,12 +6708,15 @@
     <connection from="c10_28-c10_29" to="c10_29-c11_29" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c10_28-c10_29" to="c10_29-c10_28" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c10_29-c10_28" to="c10_28-c10_27" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c10_29-c10_28" to="c10_28-c10_29" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c10_29-c10_30" to="c10_30-c9_30" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c10_29-c10_30" to="c10_30-c10_31" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c10_29-c10_30" to="c10_30-c11_30" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c10_29-c10_30" to="c10_30-c10_29" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c10_29-c11_29" to="c11_29-c11_30" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c10_29-c11_29" to="c11_29-c10_29" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c10_29-c9_29" to="c9_29-c9_30" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c10_29-c9_29" to="c9_29-c10_29" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c10_3-c10_2" to="c10_2-c11_2" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c10_3-c10_2" to="c10_2-c10_1" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c10_3-c10_2" to="c10_2-c9_2" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -6712,6 +6726,7 @@
     <connection from="c10_3-c11_3" to="c11_3-c11_2" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c10_3-c11_3" to="c11_3-c10_3" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c10_3-c9_3" to="c9_3-c9_2" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c10_3-c9_3" to="c9_3-c10_3" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c10_30-c10_29" to="c10_29-c11_29" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c10_30-c10_29" to="c10_29-c10_28" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c10_30-c10_29" to="c10_29-c9_29" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -6731,7 +6746,9 @@
     <connection from="c10_31-c10_30" to="c10_30-c9_30" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c10_31-c10_30" to="c10_30-c10_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c10_31-c11_31" to="c11_31-c11_30" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c10_31-c11_31" to="c11_31-c10_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c10_31-c9_31" to="c9_31-c9_30" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c10_31-c9_31" to="c9_31-c10_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c10_5-c10_6" to="c10_6-c9_6" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c10_5-c10_6" to="c10_6-c10_7" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c10_5-c10_6" to="c10_6-c11_6" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -6741,6 +6758,7 @@
     <connection from="c10_5-c11_5" to="c11_5-c11_4" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c10_5-c11_5" to="c11_5-c10_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c10_5-c9_5" to="c9_5-c9_6" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c10_5-c9_5" to="c9_5-c10_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c10_6-c10_5" to="c10_5-c11_5" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c10_6-c10_5" to="c10_5-c9_5" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c10_6-c10_5" to="c10_5-c10_6" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -6759,12 +6777,15 @@
     <connection from="c10_7-c10_6" to="c10_6-c9_6" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c10_7-c10_6" to="c10_6-c10_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c10_7-c11_7" to="c11_7-c11_6" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c10_7-c11_7" to="c11_7-c10_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c10_7-c9_7" to="c9_7-c9_6" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c10_7-c9_7" to="c9_7-c10_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c10_9-c10_10" to="c10_10-c9_10" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c10_9-c10_10" to="c10_10-c10_11" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c10_9-c10_10" to="c10_10-c11_10" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c10_9-c10_10" to="c10_10-c10_9" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c10_9-c11_9" to="c11_9-c11_10" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c10_9-c11_9" to="c11_9-c10_9" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c10_9-c9_9" to="c9_9-c8_9" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c10_9-c9_9" to="c9_9-c9_10" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c10_9-c9_9" to="c9_9-c10_9" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -6782,6 +6803,7 @@
     <connection from="c11_10-c11_11" to="c11_11-c12_11" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c11_10-c11_11" to="c11_11-c11_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c11_10-c11_9" to="c11_9-c10_9" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c11_10-c11_9" to="c11_9-c11_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c11_11-c10_11" to="c10_11-c10_10" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c11_11-c10_11" to="c10_11-c9_11" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c11_11-c10_11" to="c10_11-c11_11" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -6789,6 +6811,7 @@
     <connection from="c11_11-c11_10" to="c11_10-c10_10" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c11_11-c11_10" to="c11_10-c11_11" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c11_11-c12_11" to="c12_11-c13_11" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c11_11-c12_11" to="c12_11-c11_11" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c11_13-c10_13" to="c10_13-c9_13" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c11_13-c10_13" to="c10_13-c10_14" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c11_13-c10_13" to="c10_13-c11_13" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -6801,10 +6824,12 @@
     <connection from="c11_14-c10_14" to="c10_14-c10_15" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c11_14-c10_14" to="c10_14-c11_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c11_14-c11_13" to="c11_13-c10_13" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c11_14-c11_13" to="c11_13-c11_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c11_14-c11_15" to="c11_15-c10_15" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c11_14-c11_15" to="c11_15-c11_16" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c11_14-c11_15" to="c11_15-c11_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c11_14-c12_14" to="c12_14-c13_14" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c11_14-c12_14" to="c12_14-c11_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c11_15-c10_15" to="c10_15-c10_14" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c11_15-c10_15" to="c10_15-c9_15" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c11_15-c10_15" to="c10_15-c11_15" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -6813,6 +6838,7 @@
     <connection from="c11_15-c11_14" to="c11_14-c10_14" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c11_15-c11_14" to="c11_14-c11_15" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c11_15-c11_16" to="c11_16-c11_17" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c11_15-c11_16" to="c11_16-c11_15" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c11_16-c11_15" to="c11_15-c11_14" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c11_16-c11_15" to="c11_15-c10_15" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c11_16-c11_15" to="c11_15-c11_16" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -6823,6 +6849,7 @@
     <connection from="c11_17-c10_17" to="c10_17-c10_18" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c11_17-c10_17" to="c10_17-c11_17" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c11_17-c11_16" to="c11_16-c11_15" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c11_17-c11_16" to="c11_16-c11_17" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c11_17-c11_18" to="c11_18-c10_18" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c11_17-c11_18" to="c11_18-c11_19" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c11_17-c11_18" to="c11_18-c11_17" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -6834,6 +6861,7 @@
     <connection from="c11_18-c11_17" to="c11_17-c10_17" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c11_18-c11_17" to="c11_17-c11_18" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c11_18-c11_19" to="c11_19-c10_19" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c11_18-c11_19" to="c11_19-c11_18" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c11_19-c10_19" to="c10_19-c10_18" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c11_19-c10_19" to="c10_19-c9_19" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c11_19-c10_19" to="c10_19-c11_19" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -6845,6 +6873,7 @@
     <connection from="c11_2-c10_2" to="c10_2-c10_3" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c11_2-c10_2" to="c10_2-c11_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c11_2-c11_1" to="c11_1-c10_1" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c11_2-c11_1" to="c11_1-c11_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c11_2-c11_3" to="c11_3-c10_3" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c11_2-c11_3" to="c11_3-c11_4" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c11_2-c11_3" to="c11_3-c12_3" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -6860,6 +6889,7 @@
     <connection from="c11_22-c10_22" to="c10_22-c10_23" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c11_22-c10_22" to="c10_22-c11_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c11_22-c11_21" to="c11_21-c10_21" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c11_22-c11_21" to="c11_21-c11_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c11_22-c11_23" to="c11_23-c10_23" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c11_22-c11_23" to="c11_23-c11_24" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c11_22-c11_23" to="c11_23-c12_23" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -6871,7 +6901,9 @@
     <connection from="c11_23-c11_22" to="c11_22-c10_22" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c11_23-c11_22" to="c11_22-c11_23" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c11_23-c11_24" to="c11_24-c11_25" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c11_23-c11_24" to="c11_24-c11_23" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c11_23-c12_23" to="c12_23-c13_23" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c11_23-c12_23" to="c12_23-c11_23" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c11_24-c11_23" to="c11_23-c12_23" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c11_24-c11_23" to="c11_23-c11_22" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c11_24-c11_23" to="c11_23-c10_23" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -6883,6 +6915,7 @@
     <connection from="c11_25-c10_25" to="c10_25-c10_26" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c11_25-c10_25" to="c10_25-c11_25" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c11_25-c11_24" to="c11_24-c11_23" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c11_25-c11_24" to="c11_24-c11_25" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c11_25-c11_26" to="c11_26-c10_26" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c11_25-c11_26" to="c11_26-c11_27" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c11_25-c11_26" to="c11_26-c11_25" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -6904,6 +6937,7 @@
     <connection from="c11_27-c11_26" to="c11_26-c10_26" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c11_27-c11_26" to="c11_26-c11_27" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c11_27-c12_27" to="c12_27-c13_27" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c11_27-c12_27" to="c12_27-c11_27" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c11_29-c10_29" to="c10_29-c10_28" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c11_29-c10_29" to="c10_29-c9_29" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c11_29-c10_29" to="c10_29-c10_30" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -6918,13 +6952,17 @@
     <connection from="c11_3-c11_2" to="c11_2-c10_2" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c11_3-c11_2" to="c11_2-c11_3" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c11_3-c11_4" to="c11_4-c11_5" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c11_3-c11_4" to="c11_4-c11_3" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c11_3-c12_3" to="c12_3-c13_3" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c11_3-c12_3" to="c12_3-c11_3" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c11_30-c10_30" to="c10_30-c10_29" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c11_30-c10_30" to="c10_30-c9_30" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c11_30-c10_30" to="c10_30-c10_31" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c11_30-c10_30" to="c10_30-c11_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c11_30-c11_29" to="c11_29-c10_29" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c11_30-c11_29" to="c11_29-c11_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c11_30-c11_31" to="c11_31-c10_31" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c11_30-c11_31" to="c11_31-c11_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c11_31-c10_31" to="c10_31-c10_30" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c11_31-c10_31" to="c10_31-c9_31" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c11_31-c10_31" to="c10_31-c11_31" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -6943,10 +6981,12 @@
     <connection from="c11_5-c10_5" to="c10_5-c10_6" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c11_5-c10_5" to="c10_5-c11_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c11_5-c11_4" to="c11_4-c11_3" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c11_5-c11_4" to="c11_4-c11_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c11_5-c11_6" to="c11_6-c10_6" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c11_5-c11_6" to="c11_6-c11_7" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c11_5-c11_6" to="c11_6-c11_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c11_5-c12_5" to="c12_5-c13_5" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c11_5-c12_5" to="c12_5-c11_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c11_6-c10_6" to="c10_6-c10_5" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c11_6-c10_6" to="c10_6-c9_6" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c11_6-c10_6" to="c10_6-c10_7" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -6956,6 +6996,7 @@
     <connection from="c11_6-c11_5" to="c11_5-c10_5" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c11_6-c11_5" to="c11_5-c11_6" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c11_6-c11_7" to="c11_7-c10_7" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c11_6-c11_7" to="c11_7-c11_6" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c11_7-c10_7" to="c10_7-c10_6" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c11_7-c10_7" to="c10_7-c9_7" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c11_7-c10_7" to="c10_7-c11_7" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -7023,11 +7064,13 @@
     <connection from="c13_10-c13_11" to="c13_11-c14_11" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c13_10-c13_11" to="c13_11-c13_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c13_10-c13_9" to="c13_9-c14_9" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c13_10-c13_9" to="c13_9-c13_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c13_10-c14_10" to="c14_10-c14_11" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c13_10-c14_10" to="c14_10-c15_10" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c13_10-c14_10" to="c14_10-c14_9" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c13_10-c14_10" to="c14_10-c13_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c13_11-c12_11" to="c12_11-c11_11" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c13_11-c12_11" to="c12_11-c13_11" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c13_11-c13_10" to="c13_10-c14_10" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c13_11-c13_10" to="c13_10-c13_9" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c13_11-c13_10" to="c13_10-c13_11" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -7042,8 +7085,11 @@
     <connection from="c13_13-c14_13" to="c14_13-c15_13" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c13_13-c14_13" to="c14_13-c13_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c13_14-c12_14" to="c12_14-c11_14" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c13_14-c12_14" to="c12_14-c13_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c13_14-c13_13" to="c13_13-c14_13" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c13_14-c13_13" to="c13_13-c13_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c13_14-c13_15" to="c13_15-c14_15" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c13_14-c13_15" to="c13_15-c13_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c13_14-c14_14" to="c14_14-c14_15" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c13_14-c14_14" to="c14_14-c15_14" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c13_14-c14_14" to="c14_14-c14_13" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -7062,7 +7108,9 @@
     <connection from="c13_17-c14_17" to="c14_17-c15_17" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c13_17-c14_17" to="c14_17-c13_17" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c13_18-c13_17" to="c13_17-c14_17" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c13_18-c13_17" to="c13_17-c13_18" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c13_18-c13_19" to="c13_19-c14_19" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c13_18-c13_19" to="c13_19-c13_18" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c13_18-c14_18" to="c14_18-c14_19" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c13_18-c14_18" to="c14_18-c15_18" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c13_18-c14_18" to="c14_18-c14_17" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -7090,6 +7138,7 @@
     <connection from="c13_21-c14_21" to="c14_21-c15_21" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c13_21-c14_21" to="c14_21-c13_21" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c13_22-c13_21" to="c13_21-c14_21" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c13_22-c13_21" to="c13_21-c13_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c13_22-c13_23" to="c13_23-c12_23" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c13_22-c13_23" to="c13_23-c14_23" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c13_22-c13_23" to="c13_23-c13_22" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -7098,6 +7147,7 @@
     <connection from="c13_22-c14_22" to="c14_22-c14_21" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c13_22-c14_22" to="c14_22-c13_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c13_23-c12_23" to="c12_23-c11_23" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c13_23-c12_23" to="c12_23-c13_23" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c13_23-c13_22" to="c13_22-c14_22" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c13_23-c13_22" to="c13_22-c13_21" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c13_23-c13_22" to="c13_22-c13_23" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -7111,6 +7161,7 @@
     <connection from="c13_25-c14_25" to="c14_25-c15_25" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c13_25-c14_25" to="c14_25-c13_25" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c13_26-c13_25" to="c13_25-c14_25" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c13_26-c13_25" to="c13_25-c13_26" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c13_26-c13_27" to="c13_27-c12_27" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c13_26-c13_27" to="c13_27-c14_27" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c13_26-c13_27" to="c13_27-c13_26" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -7119,6 +7170,7 @@
     <connection from="c13_26-c14_26" to="c14_26-c14_25" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c13_26-c14_26" to="c14_26-c13_26" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c13_27-c12_27" to="c12_27-c11_27" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c13_27-c12_27" to="c12_27-c13_27" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c13_27-c13_26" to="c13_26-c14_26" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c13_27-c13_26" to="c13_26-c13_25" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c13_27-c13_26" to="c13_26-c13_27" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -7132,6 +7184,7 @@
     <connection from="c13_29-c14_29" to="c14_29-c15_29" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c13_29-c14_29" to="c14_29-c13_29" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c13_3-c12_3" to="c12_3-c11_3" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c13_3-c12_3" to="c12_3-c13_3" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c13_3-c13_2" to="c13_2-c14_2" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c13_3-c13_2" to="c13_2-c13_1" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c13_3-c13_2" to="c13_2-c13_3" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -7140,7 +7193,9 @@
     <connection from="c13_3-c14_3" to="c14_3-c14_2" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c13_3-c14_3" to="c14_3-c13_3" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c13_30-c13_29" to="c13_29-c14_29" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c13_30-c13_29" to="c13_29-c13_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c13_30-c13_31" to="c13_31-c14_31" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c13_30-c13_31" to="c13_31-c13_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c13_30-c14_30" to="c14_30-c14_31" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c13_30-c14_30" to="c14_30-c15_30" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c13_30-c14_30" to="c14_30-c14_29" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -7152,6 +7207,7 @@
     <connection from="c13_31-c14_31" to="c14_31-c14_30" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c13_31-c14_31" to="c14_31-c13_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c13_5-c12_5" to="c12_5-c11_5" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c13_5-c12_5" to="c12_5-c13_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c13_5-c13_6" to="c13_6-c13_7" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c13_5-c13_6" to="c13_6-c14_6" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c13_5-c13_6" to="c13_6-c13_5" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -7163,6 +7219,7 @@
     <connection from="c13_6-c13_5" to="c13_5-c12_5" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c13_6-c13_5" to="c13_5-c13_6" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c13_6-c13_7" to="c13_7-c14_7" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c13_6-c13_7" to="c13_7-c13_6" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c13_6-c14_6" to="c14_6-c14_7" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c13_6-c14_6" to="c14_6-c15_6" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c13_6-c14_6" to="c14_6-c14_5" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -7189,6 +7246,7 @@
     <connection from="c14_1-c14_2" to="c14_2-c15_2" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c14_1-c14_2" to="c14_2-c14_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_1-c15_1" to="c15_1-c15_2" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c14_1-c15_1" to="c15_1-c14_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_10-c13_10" to="c13_10-c13_9" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c14_10-c13_10" to="c13_10-c13_11" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c14_10-c13_10" to="c13_10-c14_10" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -7210,12 +7268,15 @@
     <connection from="c14_11-c14_10" to="c14_10-c13_10" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c14_11-c14_10" to="c14_10-c14_11" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_11-c15_11" to="c15_11-c15_10" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c14_11-c15_11" to="c15_11-c14_11" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_13-c13_13" to="c13_13-c13_14" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c14_13-c13_13" to="c13_13-c14_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_13-c14_14" to="c14_14-c13_14" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c14_13-c14_14" to="c14_14-c14_15" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c14_13-c14_14" to="c14_14-c15_14" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c14_13-c14_14" to="c14_14-c14_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_13-c15_13" to="c15_13-c15_14" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c14_13-c15_13" to="c15_13-c14_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_14-c13_14" to="c13_14-c13_13" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c14_14-c13_14" to="c13_14-c12_14" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c14_14-c13_14" to="c13_14-c13_15" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -7231,17 +7292,21 @@
     <connection from="c14_14-c15_14" to="c15_14-c15_13" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c14_14-c15_14" to="c15_14-c14_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_15-c13_15" to="c13_15-c13_14" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c14_15-c13_15" to="c13_15-c14_15" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_15-c14_14" to="c14_14-c15_14" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c14_15-c14_14" to="c14_14-c14_13" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c14_15-c14_14" to="c14_14-c13_14" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c14_15-c14_14" to="c14_14-c14_15" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_15-c15_15" to="c15_15-c15_14" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c14_15-c15_15" to="c15_15-c14_15" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_17-c13_17" to="c13_17-c13_18" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c14_17-c13_17" to="c13_17-c14_17" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_17-c14_18" to="c14_18-c13_18" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c14_17-c14_18" to="c14_18-c14_19" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c14_17-c14_18" to="c14_18-c15_18" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c14_17-c14_18" to="c14_18-c14_17" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_17-c15_17" to="c15_17-c15_18" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c14_17-c15_17" to="c15_17-c14_17" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_18-c13_18" to="c13_18-c13_17" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c14_18-c13_18" to="c13_18-c13_19" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c14_18-c13_18" to="c13_18-c14_18" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -7256,11 +7321,13 @@
     <connection from="c14_18-c15_18" to="c15_18-c15_17" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c14_18-c15_18" to="c15_18-c14_18" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_19-c13_19" to="c13_19-c13_18" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c14_19-c13_19" to="c13_19-c14_19" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_19-c14_18" to="c14_18-c15_18" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c14_19-c14_18" to="c14_18-c14_17" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c14_19-c14_18" to="c14_18-c13_18" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c14_19-c14_18" to="c14_18-c14_19" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_19-c15_19" to="c15_19-c15_18" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c14_19-c15_19" to="c15_19-c14_19" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_2-c13_2" to="c13_2-c13_1" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c14_2-c13_2" to="c13_2-c13_3" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c14_2-c13_2" to="c13_2-c14_2" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -7276,11 +7343,13 @@
     <connection from="c14_2-c15_2" to="c15_2-c15_1" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c14_2-c15_2" to="c15_2-c14_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_21-c13_21" to="c13_21-c13_22" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c14_21-c13_21" to="c13_21-c14_21" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_21-c14_22" to="c14_22-c13_22" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c14_21-c14_22" to="c14_22-c14_23" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c14_21-c14_22" to="c14_22-c15_22" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c14_21-c14_22" to="c14_22-c14_21" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_21-c15_21" to="c15_21-c15_22" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c14_21-c15_21" to="c15_21-c14_21" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_22-c13_22" to="c13_22-c13_21" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c14_22-c13_22" to="c13_22-c13_23" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c14_22-c13_22" to="c13_22-c14_22" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -7305,6 +7374,7 @@
     <connection from="c14_23-c15_23" to="c15_23-c15_22" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c14_23-c15_23" to="c15_23-c14_23" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_25-c13_25" to="c13_25-c13_26" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c14_25-c13_25" to="c13_25-c14_25" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_25-c14_26" to="c14_26-c13_26" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c14_25-c14_26" to="c14_26-c14_27" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c14_25-c14_26" to="c14_26-c15_26" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -7335,11 +7405,13 @@
     <connection from="c14_27-c15_27" to="c15_27-c15_26" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c14_27-c15_27" to="c15_27-c14_27" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_29-c13_29" to="c13_29-c13_30" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c14_29-c13_29" to="c13_29-c14_29" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_29-c14_30" to="c14_30-c13_30" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c14_29-c14_30" to="c14_30-c14_31" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c14_29-c14_30" to="c14_30-c15_30" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c14_29-c14_30" to="c14_30-c14_29" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_29-c15_29" to="c15_29-c15_30" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c14_29-c15_29" to="c15_29-c14_29" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_3-c13_3" to="c13_3-c13_2" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c14_3-c13_3" to="c13_3-c12_3" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c14_3-c13_3" to="c13_3-c14_3" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -7348,7 +7420,9 @@
     <connection from="c14_3-c14_2" to="c14_2-c13_2" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c14_3-c14_2" to="c14_2-c14_3" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_3-c14_4" to="c14_4-c14_5" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c14_3-c14_4" to="c14_4-c14_3" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_3-c15_3" to="c15_3-c15_2" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c14_3-c15_3" to="c15_3-c14_3" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_30-c13_30" to="c13_30-c13_29" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c14_30-c13_30" to="c13_30-c13_31" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c14_30-c13_30" to="c13_30-c14_30" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -7362,6 +7436,7 @@
     <connection from="c14_30-c15_30" to="c15_30-c15_29" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c14_30-c15_30" to="c15_30-c14_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_31-c13_31" to="c13_31-c13_30" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c14_31-c13_31" to="c13_31-c14_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_31-c14_30" to="c14_30-c15_30" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c14_31-c14_30" to="c14_30-c14_29" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c14_31-c14_30" to="c14_30-c13_30" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -7381,6 +7456,7 @@
     <connection from="c14_5-c13_5" to="c13_5-c13_6" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c14_5-c13_5" to="c13_5-c14_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_5-c14_4" to="c14_4-c14_3" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c14_5-c14_4" to="c14_4-c14_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_5-c14_6" to="c14_6-c13_6" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c14_5-c14_6" to="c14_6-c14_7" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c14_5-c14_6" to="c14_6-c15_6" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -7403,12 +7479,15 @@
     <connection from="c14_6-c15_6" to="c15_6-c15_5" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c14_6-c15_6" to="c15_6-c14_6" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_7-c13_7" to="c13_7-c13_6" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c14_7-c13_7" to="c13_7-c14_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_7-c14_6" to="c14_6-c15_6" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c14_7-c14_6" to="c14_6-c14_5" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c14_7-c14_6" to="c14_6-c13_6" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c14_7-c14_6" to="c14_6-c14_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_7-c14_8" to="c14_8-c14_9" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c14_7-c14_8" to="c14_8-c14_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_7-c15_7" to="c15_7-c15_6" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c14_7-c15_7" to="c15_7-c14_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_8-c14_7" to="c14_7-c15_7" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c14_8-c14_7" to="c14_7-c14_6" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c14_8-c14_7" to="c14_7-c13_7" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -7418,11 +7497,13 @@
     <connection from="c14_8-c14_9" to="c14_9-c15_9" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c14_8-c14_9" to="c14_9-c14_8" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_9-c13_9" to="c13_9-c13_10" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c14_9-c13_9" to="c13_9-c14_9" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_9-c14_10" to="c14_10-c13_10" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c14_9-c14_10" to="c14_10-c14_11" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c14_9-c14_10" to="c14_10-c15_10" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c14_9-c14_10" to="c14_10-c14_9" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_9-c14_8" to="c14_8-c14_7" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c14_9-c14_8" to="c14_8-c14_9" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c14_9-c15_9" to="c15_9-c15_10" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c14_9-c15_9" to="c15_9-c16_9" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c14_9-c15_9" to="c15_9-c14_9" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -7438,6 +7519,7 @@
     <connection from="c15_10-c14_10" to="c14_10-c14_11" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c15_10-c14_10" to="c14_10-c15_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c15_10-c15_11" to="c15_11-c14_11" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c15_10-c15_11" to="c15_11-c15_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c15_10-c15_9" to="c15_9-c16_9" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c15_10-c15_9" to="c15_9-c14_9" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c15_10-c15_9" to="c15_9-c15_10" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -7459,8 +7541,11 @@
     <connection from="c15_14-c14_14" to="c14_14-c14_15" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c15_14-c14_14" to="c14_14-c15_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c15_14-c15_13" to="c15_13-c14_13" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c15_14-c15_13" to="c15_13-c15_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c15_14-c15_15" to="c15_15-c14_15" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c15_14-c15_15" to="c15_15-c15_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c15_14-c16_14" to="c16_14-c17_14" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c15_14-c16_14" to="c16_14-c15_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c15_15-c14_15" to="c14_15-c14_14" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c15_15-c14_15" to="c14_15-c13_15" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c15_15-c14_15" to="c14_15-c15_15" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -7480,8 +7565,11 @@
     <connection from="c15_18-c14_18" to="c14_18-c14_19" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c15_18-c14_18" to="c14_18-c15_18" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c15_18-c15_17" to="c15_17-c14_17" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c15_18-c15_17" to="c15_17-c15_18" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c15_18-c15_19" to="c15_19-c14_19" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c15_18-c15_19" to="c15_19-c15_18" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c15_18-c16_18" to="c16_18-c17_18" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c15_18-c16_18" to="c16_18-c15_18" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c15_19-c14_19" to="c14_19-c14_18" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c15_19-c14_19" to="c14_19-c13_19" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c15_19-c14_19" to="c14_19-c15_19" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -7494,8 +7582,11 @@
     <connection from="c15_2-c14_2" to="c14_2-c14_3" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c15_2-c14_2" to="c14_2-c15_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c15_2-c15_1" to="c15_1-c14_1" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c15_2-c15_1" to="c15_1-c15_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c15_2-c15_3" to="c15_3-c14_3" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c15_2-c15_3" to="c15_3-c15_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c15_2-c16_2" to="c16_2-c17_2" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c15_2-c16_2" to="c16_2-c15_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c15_21-c14_21" to="c14_21-c13_21" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c15_21-c14_21" to="c14_21-c14_22" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c15_21-c14_21" to="c14_21-c15_21" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -7508,10 +7599,12 @@
     <connection from="c15_22-c14_22" to="c14_22-c14_23" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c15_22-c14_22" to="c14_22-c15_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c15_22-c15_21" to="c15_21-c14_21" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c15_22-c15_21" to="c15_21-c15_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c15_22-c15_23" to="c15_23-c14_23" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c15_22-c15_23" to="c15_23-c15_24" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c15_22-c15_23" to="c15_23-c15_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c15_22-c16_22" to="c16_22-c17_22" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c15_22-c16_22" to="c16_22-c15_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c15_23-c14_23" to="c14_23-c14_22" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c15_23-c14_23" to="c14_23-c13_23" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c15_23-c14_23" to="c14_23-c15_23" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -7520,6 +7613,7 @@
     <connection from="c15_23-c15_22" to="c15_22-c14_22" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c15_23-c15_22" to="c15_22-c15_23" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c15_23-c15_24" to="c15_24-c15_25" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c15_23-c15_24" to="c15_24-c15_23" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c15_24-c15_23" to="c15_23-c15_22" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c15_24-c15_23" to="c15_23-c14_23" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c15_24-c15_23" to="c15_23-c15_24" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -7530,6 +7624,7 @@
     <connection from="c15_25-c14_25" to="c14_25-c14_26" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c15_25-c14_25" to="c14_25-c15_25" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c15_25-c15_24" to="c15_24-c15_23" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c15_25-c15_24" to="c15_24-c15_25" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c15_25-c15_26" to="c15_26-c14_26" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c15_25-c15_26" to="c15_26-c15_27" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c15_25-c15_26" to="c15_26-c15_25" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -7550,6 +7645,7 @@
     <connection from="c15_27-c15_26" to="c15_26-c14_26" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c15_27-c15_26" to="c15_26-c15_27" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c15_27-c16_27" to="c16_27-c17_27" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c15_27-c16_27" to="c16_27-c15_27" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c15_29-c14_29" to="c14_29-c13_29" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c15_29-c14_29" to="c14_29-c14_30" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c15_29-c14_29" to="c14_29-c15_29" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -7569,6 +7665,7 @@
     <connection from="c15_30-c14_30" to="c14_30-c14_31" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c15_30-c14_30" to="c14_30-c15_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c15_30-c15_29" to="c15_29-c14_29" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c15_30-c15_29" to="c15_29-c15_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c15_30-c15_31" to="c15_31-c14_31" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c15_30-c15_31" to="c15_31-c16_31" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c15_30-c15_31" to="c15_31-c15_30" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -7579,6 +7676,7 @@
     <connection from="c15_31-c15_30" to="c15_30-c14_30" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c15_31-c15_30" to="c15_30-c15_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c15_31-c16_31" to="c16_31-c17_31" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c15_31-c16_31" to="c16_31-c15_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c15_5-c14_5" to="c14_5-c14_4" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c15_5-c14_5" to="c14_5-c13_5" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c15_5-c14_5" to="c14_5-c14_6" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -7587,6 +7685,7 @@
     <connection from="c15_5-c15_6" to="c15_6-c15_7" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c15_5-c15_6" to="c15_6-c15_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c15_5-c16_5" to="c16_5-c17_5" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c15_5-c16_5" to="c16_5-c15_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c15_6-c14_6" to="c14_6-c14_5" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c15_6-c14_6" to="c14_6-c13_6" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c15_6-c14_6" to="c14_6-c14_7" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -7595,6 +7694,7 @@
     <connection from="c15_6-c15_5" to="c15_5-c14_5" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c15_6-c15_5" to="c15_5-c15_6" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c15_6-c15_7" to="c15_7-c14_7" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c15_6-c15_7" to="c15_7-c15_6" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c15_7-c14_7" to="c14_7-c14_6" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c15_7-c14_7" to="c14_7-c13_7" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c15_7-c14_7" to="c14_7-c14_8" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -7610,6 +7710,7 @@
     <connection from="c15_9-c15_10" to="c15_10-c15_11" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c15_9-c15_10" to="c15_10-c15_9" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c15_9-c16_9" to="c16_9-c17_9" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c15_9-c16_9" to="c16_9-c15_9" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c16_14-c15_14" to="c15_14-c15_13" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c16_14-c15_14" to="c15_14-c14_14" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c16_14-c15_14" to="c15_14-c15_15" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -7678,6 +7779,7 @@
     <connection from="c17_1-c18_1" to="c18_1-c19_1" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c17_1-c18_1" to="c18_1-c17_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c17_10-c17_11" to="c17_11-c18_11" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c17_10-c17_11" to="c17_11-c17_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c17_10-c17_9" to="c17_9-c18_9" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c17_10-c17_9" to="c17_9-c16_9" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c17_10-c17_9" to="c17_9-c17_10" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -7701,8 +7803,11 @@
     <connection from="c17_13-c18_13" to="c18_13-c18_12" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c17_13-c18_13" to="c18_13-c17_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c17_14-c16_14" to="c16_14-c15_14" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c17_14-c16_14" to="c16_14-c17_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c17_14-c17_13" to="c17_13-c18_13" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c17_14-c17_13" to="c17_13-c17_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c17_14-c17_15" to="c17_15-c18_15" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c17_14-c17_15" to="c17_15-c17_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c17_14-c18_14" to="c18_14-c18_15" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c17_14-c18_14" to="c18_14-c19_14" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c17_14-c18_14" to="c18_14-c18_13" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -7724,8 +7829,11 @@
     <connection from="c17_17-c18_17" to="c18_17-c18_16" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c17_17-c18_17" to="c18_17-c17_17" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c17_18-c16_18" to="c16_18-c15_18" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c17_18-c16_18" to="c16_18-c17_18" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c17_18-c17_17" to="c17_17-c18_17" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c17_18-c17_17" to="c17_17-c17_18" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c17_18-c17_19" to="c17_19-c18_19" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c17_18-c17_19" to="c17_19-c17_18" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c17_18-c18_18" to="c18_18-c18_19" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c17_18-c18_18" to="c18_18-c19_18" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c17_18-c18_18" to="c18_18-c18_17" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -7738,10 +7846,12 @@
     <connection from="c17_19-c18_19" to="c18_19-c18_18" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c17_19-c18_19" to="c18_19-c17_19" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c17_2-c16_2" to="c16_2-c15_2" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c17_2-c16_2" to="c16_2-c17_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c17_2-c17_1" to="c17_1-c18_1" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c17_2-c17_1" to="c17_1-c17_0" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c17_2-c17_1" to="c17_1-c17_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c17_2-c17_3" to="c17_3-c18_3" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c17_2-c17_3" to="c17_3-c17_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c17_2-c18_2" to="c18_2-c18_3" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c17_2-c18_2" to="c18_2-c19_2" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c17_2-c18_2" to="c18_2-c18_1" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -7754,7 +7864,9 @@
     <connection from="c17_21-c18_21" to="c18_21-c19_21" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c17_21-c18_21" to="c18_21-c17_21" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c17_22-c16_22" to="c16_22-c15_22" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c17_22-c16_22" to="c16_22-c17_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c17_22-c17_21" to="c17_21-c18_21" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c17_22-c17_21" to="c17_21-c17_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c17_22-c17_23" to="c17_23-c17_24" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c17_22-c17_23" to="c17_23-c18_23" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c17_22-c17_23" to="c17_23-c17_22" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -7767,6 +7879,7 @@
     <connection from="c17_23-c17_22" to="c17_22-c16_22" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c17_23-c17_22" to="c17_22-c17_23" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c17_23-c17_24" to="c17_24-c17_25" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c17_23-c17_24" to="c17_24-c17_23" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c17_23-c18_23" to="c18_23-c19_23" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c17_23-c18_23" to="c18_23-c18_22" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c17_23-c18_23" to="c18_23-c17_23" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -7777,6 +7890,7 @@
     <connection from="c17_24-c17_25" to="c17_25-c18_25" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c17_24-c17_25" to="c17_25-c17_24" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c17_25-c17_24" to="c17_24-c17_23" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c17_25-c17_24" to="c17_24-c17_25" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c17_25-c17_26" to="c17_26-c17_27" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c17_25-c17_26" to="c17_26-c18_26" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c17_25-c17_26" to="c17_26-c17_25" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -7794,6 +7908,7 @@
     <connection from="c17_26-c18_26" to="c18_26-c18_25" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c17_26-c18_26" to="c18_26-c17_26" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c17_27-c16_27" to="c16_27-c15_27" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c17_27-c16_27" to="c16_27-c17_27" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c17_27-c17_26" to="c17_26-c18_26" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c17_27-c17_26" to="c17_26-c17_25" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c17_27-c17_26" to="c17_26-c17_27" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -7816,6 +7931,7 @@
     <connection from="c17_3-c18_3" to="c18_3-c18_2" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c17_3-c18_3" to="c18_3-c17_3" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c17_30-c17_29" to="c17_29-c18_29" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c17_30-c17_29" to="c17_29-c17_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c17_30-c17_31" to="c17_31-c16_31" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c17_30-c17_31" to="c17_31-c18_31" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c17_30-c17_31" to="c17_31-c17_30" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -7824,6 +7940,7 @@
     <connection from="c17_30-c18_30" to="c18_30-c18_29" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c17_30-c18_30" to="c18_30-c17_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c17_31-c16_31" to="c16_31-c15_31" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c17_31-c16_31" to="c16_31-c17_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c17_31-c17_30" to="c17_30-c18_30" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c17_31-c17_30" to="c17_30-c17_29" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c17_31-c17_30" to="c17_30-c17_31" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -7831,6 +7948,7 @@
     <connection from="c17_31-c18_31" to="c18_31-c18_30" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c17_31-c18_31" to="c18_31-c17_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c17_5-c16_5" to="c16_5-c15_5" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c17_5-c16_5" to="c16_5-c17_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c17_5-c17_6" to="c17_6-c17_7" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c17_5-c17_6" to="c17_6-c18_6" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c17_5-c17_6" to="c17_6-c17_5" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -7841,6 +7959,7 @@
     <connection from="c17_6-c17_5" to="c17_5-c16_5" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c17_6-c17_5" to="c17_5-c17_6" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c17_6-c17_7" to="c17_7-c18_7" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c17_6-c17_7" to="c17_7-c17_6" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c17_6-c18_6" to="c18_6-c18_7" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c17_6-c18_6" to="c18_6-c19_6" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c17_6-c18_6" to="c18_6-c18_5" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -7853,6 +7972,7 @@
     <connection from="c17_7-c18_7" to="c18_7-c18_6" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c17_7-c18_7" to="c18_7-c17_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c17_9-c16_9" to="c16_9-c15_9" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c17_9-c16_9" to="c16_9-c17_9" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c17_9-c17_10" to="c17_10-c17_11" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c17_9-c17_10" to="c17_10-c18_10" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c17_9-c17_10" to="c17_10-c17_9" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -7885,11 +8005,13 @@
     <connection from="c18_10-c19_10" to="c19_10-c19_9" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c18_10-c19_10" to="c19_10-c18_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c18_11-c17_11" to="c17_11-c17_10" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c18_11-c17_11" to="c17_11-c18_11" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c18_11-c18_10" to="c18_10-c19_10" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c18_11-c18_10" to="c18_10-c18_9" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c18_11-c18_10" to="c18_10-c17_10" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c18_11-c18_10" to="c18_10-c18_11" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c18_11-c18_12" to="c18_12-c18_13" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c18_11-c18_12" to="c18_12-c18_11" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c18_11-c19_11" to="c19_11-c20_11" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c18_11-c19_11" to="c19_11-c19_10" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c18_11-c19_11" to="c19_11-c18_11" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -7902,7 +8024,9 @@
     <connection from="c18_12-c18_13" to="c18_13-c19_13" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c18_12-c18_13" to="c18_13-c18_12" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c18_13-c17_13" to="c17_13-c17_14" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c18_13-c17_13" to="c17_13-c18_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c18_13-c18_12" to="c18_12-c18_11" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c18_13-c18_12" to="c18_12-c18_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c18_13-c18_14" to="c18_14-c17_14" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c18_13-c18_14" to="c18_14-c18_15" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c18_13-c18_14" to="c18_14-c19_14" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -7926,12 +8050,15 @@
     <connection from="c18_14-c19_14" to="c19_14-c19_13" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c18_14-c19_14" to="c19_14-c18_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c18_15-c17_15" to="c17_15-c17_14" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c18_15-c17_15" to="c17_15-c18_15" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c18_15-c18_14" to="c18_14-c19_14" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c18_15-c18_14" to="c18_14-c18_13" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c18_15-c18_14" to="c18_14-c17_14" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c18_15-c18_14" to="c18_14-c18_15" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c18_15-c18_16" to="c18_16-c18_17" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c18_15-c18_16" to="c18_16-c18_15" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c18_15-c19_15" to="c19_15-c19_14" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c18_15-c19_15" to="c19_15-c18_15" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c18_16-c18_15" to="c18_15-c19_15" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c18_16-c18_15" to="c18_15-c18_14" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c18_16-c18_15" to="c18_15-c17_15" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -7941,7 +8068,9 @@
     <connection from="c18_16-c18_17" to="c18_17-c19_17" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c18_16-c18_17" to="c18_17-c18_16" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c18_17-c17_17" to="c17_17-c17_18" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c18_17-c17_17" to="c17_17-c18_17" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c18_17-c18_16" to="c18_16-c18_15" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c18_17-c18_16" to="c18_16-c18_17" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c18_17-c18_18" to="c18_18-c17_18" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c18_17-c18_18" to="c18_18-c18_19" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c18_17-c18_18" to="c18_18-c19_18" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -7964,11 +8093,13 @@
     <connection from="c18_18-c19_18" to="c19_18-c19_17" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c18_18-c19_18" to="c19_18-c18_18" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c18_19-c17_19" to="c17_19-c17_18" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c18_19-c17_19" to="c17_19-c18_19" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c18_19-c18_18" to="c18_18-c19_18" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c18_19-c18_18" to="c18_18-c18_17" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c18_19-c18_18" to="c18_18-c17_18" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c18_19-c18_18" to="c18_18-c18_19" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c18_19-c19_19" to="c19_19-c19_18" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c18_19-c19_19" to="c19_19-c18_19" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c18_2-c17_2" to="c17_2-c17_1" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c18_2-c17_2" to="c17_2-c16_2" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c18_2-c17_2" to="c17_2-c17_3" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -7983,6 +8114,7 @@
     <connection from="c18_2-c19_2" to="c19_2-c19_1" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c18_2-c19_2" to="c19_2-c18_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c18_21-c17_21" to="c17_21-c17_22" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c18_21-c17_21" to="c17_21-c18_21" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c18_21-c18_22" to="c18_22-c17_22" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c18_21-c18_22" to="c18_22-c18_23" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c18_21-c18_22" to="c18_22-c19_22" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -8011,6 +8143,7 @@
     <connection from="c18_23-c18_22" to="c18_22-c17_22" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c18_23-c18_22" to="c18_22-c18_23" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c18_23-c19_23" to="c19_23-c19_22" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c18_23-c19_23" to="c19_23-c18_23" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c18_25-c17_25" to="c17_25-c17_24" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c18_25-c17_25" to="c17_25-c17_26" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c18_25-c17_25" to="c17_25-c18_25" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -8019,6 +8152,7 @@
     <connection from="c18_25-c18_26" to="c18_26-c19_26" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c18_25-c18_26" to="c18_26-c18_25" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c18_25-c19_25" to="c19_25-c19_26" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c18_25-c19_25" to="c19_25-c18_25" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c18_26-c17_26" to="c17_26-c17_25" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c18_26-c17_26" to="c17_26-c17_27" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c18_26-c17_26" to="c17_26-c18_26" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -8041,7 +8175,9 @@
     <connection from="c18_27-c18_26" to="c18_26-c17_26" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c18_27-c18_26" to="c18_26-c18_27" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c18_27-c18_28" to="c18_28-c18_29" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c18_27-c18_28" to="c18_28-c18_27" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c18_27-c19_27" to="c19_27-c19_26" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c18_27-c19_27" to="c19_27-c18_27" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c18_28-c18_27" to="c18_27-c19_27" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c18_28-c18_27" to="c18_27-c18_26" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c18_28-c18_27" to="c18_27-c17_27" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -8051,18 +8187,23 @@
     <connection from="c18_28-c18_29" to="c18_29-c19_29" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c18_28-c18_29" to="c18_29-c18_28" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c18_29-c17_29" to="c17_29-c17_30" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c18_29-c17_29" to="c17_29-c18_29" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c18_29-c18_28" to="c18_28-c18_27" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c18_29-c18_28" to="c18_28-c18_29" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c18_29-c18_30" to="c18_30-c17_30" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c18_29-c18_30" to="c18_30-c18_31" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c18_29-c18_30" to="c18_30-c19_30" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c18_29-c18_30" to="c18_30-c18_29" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c18_29-c19_29" to="c19_29-c19_30" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c18_29-c19_29" to="c19_29-c18_29" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c18_3-c17_3" to="c17_3-c17_2" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c18_3-c17_3" to="c17_3-c18_3" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c18_3-c18_2" to="c18_2-c19_2" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c18_3-c18_2" to="c18_2-c18_1" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c18_3-c18_2" to="c18_2-c17_2" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c18_3-c18_2" to="c18_2-c18_3" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c18_3-c19_3" to="c19_3-c19_2" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c18_3-c19_3" to="c19_3-c18_3" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c18_30-c17_30" to="c17_30-c17_29" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c18_30-c17_30" to="c17_30-c17_31" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c18_30-c17_30" to="c17_30-c18_30" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -8094,6 +8235,7 @@
     <connection from="c18_5-c18_6" to="c18_6-c19_6" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c18_5-c18_6" to="c18_6-c18_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c18_5-c19_5" to="c19_5-c19_6" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c18_5-c19_5" to="c19_5-c18_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c18_6-c17_6" to="c17_6-c17_5" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c18_6-c17_6" to="c17_6-c17_7" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c18_6-c17_6" to="c17_6-c18_6" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -8108,11 +8250,13 @@
     <connection from="c18_6-c19_6" to="c19_6-c19_5" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c18_6-c19_6" to="c19_6-c18_6" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c18_7-c17_7" to="c17_7-c17_6" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c18_7-c17_7" to="c17_7-c18_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c18_7-c18_6" to="c18_6-c19_6" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c18_7-c18_6" to="c18_6-c18_5" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c18_7-c18_6" to="c18_6-c17_6" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c18_7-c18_6" to="c18_6-c18_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c18_7-c18_8" to="c18_8-c18_9" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c18_7-c18_8" to="c18_8-c18_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c18_7-c19_7" to="c19_7-c20_7" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c18_7-c19_7" to="c19_7-c19_6" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c18_7-c19_7" to="c19_7-c18_7" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -8132,7 +8276,9 @@
     <connection from="c18_9-c18_10" to="c18_10-c19_10" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c18_9-c18_10" to="c18_10-c18_9" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c18_9-c18_8" to="c18_8-c18_7" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c18_9-c18_8" to="c18_8-c18_9" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c18_9-c19_9" to="c19_9-c19_10" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c18_9-c19_9" to="c19_9-c18_9" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c19_1-c18_1" to="c18_1-c17_1" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c19_1-c18_1" to="c18_1-c18_2" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c19_1-c18_1" to="c18_1-c19_1" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -8140,6 +8286,7 @@
     <connection from="c19_1-c19_2" to="c19_2-c19_3" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c19_1-c19_2" to="c19_2-c19_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c19_1-c20_1" to="c20_1-c21_1" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c19_1-c20_1" to="c20_1-c19_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c19_10-c18_10" to="c18_10-c18_9" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c19_10-c18_10" to="c18_10-c17_10" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c19_10-c18_10" to="c18_10-c18_11" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -8148,6 +8295,7 @@
     <connection from="c19_10-c19_11" to="c19_11-c20_11" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c19_10-c19_11" to="c19_11-c19_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c19_10-c19_9" to="c19_9-c18_9" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c19_10-c19_9" to="c19_9-c19_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c19_11-c18_11" to="c18_11-c18_10" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c19_11-c18_11" to="c18_11-c17_11" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c19_11-c18_11" to="c18_11-c18_12" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -8156,6 +8304,7 @@
     <connection from="c19_11-c19_10" to="c19_10-c18_10" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c19_11-c19_10" to="c19_10-c19_11" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c19_11-c20_11" to="c20_11-c21_11" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c19_11-c20_11" to="c20_11-c19_11" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c19_13-c18_13" to="c18_13-c18_12" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c19_13-c18_13" to="c18_13-c17_13" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c19_13-c18_13" to="c18_13-c18_14" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -8164,6 +8313,7 @@
     <connection from="c19_13-c19_14" to="c19_14-c19_15" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c19_13-c19_14" to="c19_14-c19_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c19_13-c20_13" to="c20_13-c21_13" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c19_13-c20_13" to="c20_13-c19_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c19_14-c18_14" to="c18_14-c18_13" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c19_14-c18_14" to="c18_14-c17_14" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c19_14-c18_14" to="c18_14-c18_15" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -8172,6 +8322,7 @@
     <connection from="c19_14-c19_13" to="c19_13-c18_13" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c19_14-c19_13" to="c19_13-c19_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c19_14-c19_15" to="c19_15-c18_15" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c19_14-c19_15" to="c19_15-c19_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c19_15-c18_15" to="c18_15-c18_14" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c19_15-c18_15" to="c18_15-c17_15" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c19_15-c18_15" to="c18_15-c18_16" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -8187,6 +8338,7 @@
     <connection from="c19_17-c19_18" to="c19_18-c19_19" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c19_17-c19_18" to="c19_18-c19_17" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c19_17-c20_17" to="c20_17-c21_17" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c19_17-c20_17" to="c20_17-c19_17" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c19_18-c18_18" to="c18_18-c18_17" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c19_18-c18_18" to="c18_18-c17_18" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c19_18-c18_18" to="c18_18-c18_19" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -8195,6 +8347,7 @@
     <connection from="c19_18-c19_17" to="c19_17-c18_17" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c19_18-c19_17" to="c19_17-c19_18" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c19_18-c19_19" to="c19_19-c18_19" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c19_18-c19_19" to="c19_19-c19_18" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c19_19-c18_19" to="c18_19-c18_18" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c19_19-c18_19" to="c18_19-c17_19" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c19_19-c18_19" to="c18_19-c19_19" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -8209,6 +8362,7 @@
     <connection from="c19_2-c19_1" to="c19_1-c18_1" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c19_2-c19_1" to="c19_1-c19_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c19_2-c19_3" to="c19_3-c18_3" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c19_2-c19_3" to="c19_3-c19_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c19_21-c18_21" to="c18_21-c17_21" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c19_21-c18_21" to="c18_21-c18_22" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c19_21-c18_21" to="c18_21-c19_21" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -8216,6 +8370,7 @@
     <connection from="c19_21-c19_22" to="c19_22-c19_23" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c19_21-c19_22" to="c19_22-c19_21" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c19_21-c20_21" to="c20_21-c21_21" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c19_21-c20_21" to="c20_21-c19_21" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c19_22-c18_22" to="c18_22-c18_21" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c19_22-c18_22" to="c18_22-c17_22" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c19_22-c18_22" to="c18_22-c18_23" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -8224,6 +8379,7 @@
     <connection from="c19_22-c19_21" to="c19_21-c18_21" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c19_22-c19_21" to="c19_21-c19_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c19_22-c19_23" to="c19_23-c18_23" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c19_22-c19_23" to="c19_23-c19_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c19_23-c18_23" to="c18_23-c18_22" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c19_23-c18_23" to="c18_23-c17_23" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c19_23-c18_23" to="c18_23-c19_23" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -8242,8 +8398,11 @@
     <connection from="c19_26-c18_26" to="c18_26-c18_27" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c19_26-c18_26" to="c18_26-c19_26" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c19_26-c19_25" to="c19_25-c18_25" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c19_26-c19_25" to="c19_25-c19_26" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c19_26-c19_27" to="c19_27-c18_27" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c19_26-c19_27" to="c19_27-c19_26" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c19_26-c20_26" to="c20_26-c21_26" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c19_26-c20_26" to="c20_26-c19_26" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c19_27-c18_27" to="c18_27-c18_26" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c19_27-c18_27" to="c18_27-c17_27" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c19_27-c18_27" to="c18_27-c18_28" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -8270,6 +8429,7 @@
     <connection from="c19_30-c18_30" to="c18_30-c18_31" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c19_30-c18_30" to="c18_30-c19_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c19_30-c19_29" to="c19_29-c18_29" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c19_30-c19_29" to="c19_29-c19_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c19_30-c19_31" to="c19_31-c18_31" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c19_30-c19_31" to="c19_31-c20_31" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c19_30-c19_31" to="c19_31-c19_30" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -8280,6 +8440,7 @@
     <connection from="c19_31-c19_30" to="c19_30-c18_30" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c19_31-c19_30" to="c19_30-c19_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c19_31-c20_31" to="c20_31-c21_31" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c19_31-c20_31" to="c20_31-c19_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c19_5-c18_5" to="c18_5-c17_5" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c19_5-c18_5" to="c18_5-c18_6" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c19_5-c18_5" to="c18_5-c19_5" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -8291,6 +8452,7 @@
     <connection from="c19_6-c18_6" to="c18_6-c18_7" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c19_6-c18_6" to="c18_6-c19_6" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c19_6-c19_5" to="c19_5-c18_5" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c19_6-c19_5" to="c19_5-c19_6" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c19_6-c19_7" to="c19_7-c18_7" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c19_6-c19_7" to="c19_7-c20_7" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c19_6-c19_7" to="c19_7-c19_6" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -8302,6 +8464,7 @@
     <connection from="c19_7-c19_6" to="c19_6-c18_6" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c19_7-c19_6" to="c19_6-c19_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c19_7-c20_7" to="c20_7-c21_7" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c19_7-c20_7" to="c20_7-c19_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c19_9-c18_9" to="c18_9-c18_8" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c19_9-c18_9" to="c18_9-c17_9" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c19_9-c18_9" to="c18_9-c18_10" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -8316,6 +8479,7 @@
     <connection from="c1_1-c2_1" to="c2_1-c3_1" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c1_1-c2_1" to="c2_1-c1_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_10-c1_11" to="c1_11-c2_11" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c1_10-c1_11" to="c1_11-c1_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_10-c1_9" to="c1_9-c2_9" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c1_10-c1_9" to="c1_9-c0_9" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c1_10-c1_9" to="c1_9-c1_10" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -8336,6 +8500,7 @@
     <connection from="c1_13-c2_13" to="c2_13-c3_13" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c1_13-c2_13" to="c2_13-c1_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_14-c1_13" to="c1_13-c2_13" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c1_14-c1_13" to="c1_13-c1_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_14-c1_15" to="c1_15-c0_15" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c1_14-c1_15" to="c1_15-c2_15" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c1_14-c1_15" to="c1_15-c1_14" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -8363,6 +8528,7 @@
     <connection from="c1_18-c1_17" to="c1_17-c0_17" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c1_18-c1_17" to="c1_17-c1_18" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_18-c1_19" to="c1_19-c2_19" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c1_18-c1_19" to="c1_19-c1_18" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_18-c2_18" to="c2_18-c2_19" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c1_18-c2_18" to="c2_18-c3_18" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c1_18-c2_18" to="c2_18-c2_17" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -8375,6 +8541,7 @@
     <connection from="c1_19-c2_19" to="c2_19-c2_18" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c1_19-c2_19" to="c2_19-c1_19" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_2-c1_1" to="c1_1-c2_1" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c1_2-c1_1" to="c1_1-c1_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_2-c1_3" to="c1_3-c0_3" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c1_2-c1_3" to="c1_3-c2_3" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c1_2-c1_3" to="c1_3-c1_2" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -8390,6 +8557,7 @@
     <connection from="c1_21-c2_21" to="c2_21-c2_20" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c1_21-c2_21" to="c2_21-c1_21" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_22-c1_21" to="c1_21-c2_21" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c1_22-c1_21" to="c1_21-c1_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_22-c1_23" to="c1_23-c0_23" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c1_22-c1_23" to="c1_23-c1_24" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c1_22-c1_23" to="c1_23-c2_23" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -8403,6 +8571,7 @@
     <connection from="c1_23-c1_22" to="c1_22-c1_21" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c1_23-c1_22" to="c1_22-c1_23" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_23-c1_24" to="c1_24-c1_25" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c1_23-c1_24" to="c1_24-c1_23" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_23-c2_23" to="c2_23-c3_23" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c1_23-c2_23" to="c2_23-c2_22" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c1_23-c2_23" to="c2_23-c1_23" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -8414,6 +8583,7 @@
     <connection from="c1_24-c1_25" to="c1_25-c2_25" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c1_24-c1_25" to="c1_25-c1_24" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_25-c1_24" to="c1_24-c1_23" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c1_25-c1_24" to="c1_24-c1_25" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_25-c1_26" to="c1_26-c0_26" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c1_25-c1_26" to="c1_26-c1_27" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c1_25-c1_26" to="c1_26-c2_26" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -8426,6 +8596,7 @@
     <connection from="c1_26-c1_25" to="c1_25-c1_24" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c1_26-c1_25" to="c1_25-c1_26" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_26-c1_27" to="c1_27-c2_27" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c1_26-c1_27" to="c1_27-c1_26" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_26-c2_26" to="c2_26-c2_27" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c1_26-c2_26" to="c2_26-c3_26" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c1_26-c2_26" to="c2_26-c2_25" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -8455,6 +8626,7 @@
     <connection from="c1_30-c1_29" to="c1_29-c0_29" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c1_30-c1_29" to="c1_29-c1_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_30-c1_31" to="c1_31-c2_31" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c1_30-c1_31" to="c1_31-c1_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_30-c2_30" to="c2_30-c2_31" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c1_30-c2_30" to="c2_30-c3_30" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c1_30-c2_30" to="c2_30-c2_29" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -8474,7 +8646,9 @@
     <connection from="c1_5-c2_5" to="c2_5-c1_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_6-c0_6" to="c0_6-c1_6" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_6-c1_5" to="c1_5-c2_5" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c1_6-c1_5" to="c1_5-c1_6" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_6-c1_7" to="c1_7-c2_7" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c1_6-c1_7" to="c1_7-c1_6" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c1_6-c2_6" to="c2_6-c2_7" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c1_6-c2_6" to="c2_6-c3_6" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c1_6-c2_6" to="c2_6-c2_5" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -8549,6 +8723,7 @@
     <connection from="c21_0-c21_1" to="c21_1-c22_1" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c21_0-c21_1" to="c21_1-c21_0" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c21_1-c20_1" to="c20_1-c19_1" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c21_1-c20_1" to="c20_1-c21_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c21_1-c21_0" to="c21_0-c21_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c21_1-c21_2" to="c21_2-c21_3" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c21_1-c21_2" to="c21_2-c22_2" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -8560,11 +8735,13 @@
     <connection from="c21_10-c21_11" to="c21_11-c22_11" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c21_10-c21_11" to="c21_11-c21_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c21_10-c21_9" to="c21_9-c22_9" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c21_10-c21_9" to="c21_9-c21_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c21_10-c22_10" to="c22_10-c22_11" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c21_10-c22_10" to="c22_10-c23_10" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c21_10-c22_10" to="c22_10-c22_9" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c21_10-c22_10" to="c22_10-c21_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c21_11-c20_11" to="c20_11-c19_11" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c21_11-c20_11" to="c20_11-c21_11" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c21_11-c21_10" to="c21_10-c22_10" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c21_11-c21_10" to="c21_10-c21_9" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c21_11-c21_10" to="c21_10-c21_11" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -8573,6 +8750,7 @@
     <connection from="c21_11-c22_11" to="c22_11-c22_10" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c21_11-c22_11" to="c22_11-c21_11" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c21_13-c20_13" to="c20_13-c19_13" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c21_13-c20_13" to="c20_13-c21_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c21_13-c21_14" to="c21_14-c21_15" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c21_13-c21_14" to="c21_14-c22_14" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c21_13-c21_14" to="c21_14-c21_13" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -8584,6 +8762,7 @@
     <connection from="c21_14-c21_13" to="c21_13-c20_13" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c21_14-c21_13" to="c21_13-c21_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c21_14-c21_15" to="c21_15-c22_15" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c21_14-c21_15" to="c21_15-c21_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c21_14-c22_14" to="c22_14-c22_15" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c21_14-c22_14" to="c22_14-c23_14" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c21_14-c22_14" to="c22_14-c22_13" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -8596,6 +8775,7 @@
     <connection from="c21_15-c22_15" to="c22_15-c22_14" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c21_15-c22_15" to="c22_15-c21_15" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c21_17-c20_17" to="c20_17-c19_17" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c21_17-c20_17" to="c20_17-c21_17" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c21_17-c21_18" to="c21_18-c21_19" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c21_17-c21_18" to="c21_18-c22_18" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c21_17-c21_18" to="c21_18-c21_17" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -8607,6 +8787,7 @@
     <connection from="c21_18-c21_17" to="c21_17-c20_17" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c21_18-c21_17" to="c21_17-c21_18" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c21_18-c21_19" to="c21_19-c22_19" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c21_18-c21_19" to="c21_19-c21_18" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c21_18-c22_18" to="c22_18-c22_19" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c21_18-c22_18" to="c22_18-c23_18" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c21_18-c22_18" to="c22_18-c22_17" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -8623,11 +8804,13 @@
     <connection from="c21_2-c21_1" to="c21_1-c20_1" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c21_2-c21_1" to="c21_1-c21_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c21_2-c21_3" to="c21_3-c22_3" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c21_2-c21_3" to="c21_3-c21_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c21_2-c22_2" to="c22_2-c22_3" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c21_2-c22_2" to="c22_2-c23_2" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c21_2-c22_2" to="c22_2-c22_1" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c21_2-c22_2" to="c22_2-c21_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c21_21-c20_21" to="c20_21-c19_21" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c21_21-c20_21" to="c20_21-c21_21" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c21_21-c21_22" to="c21_22-c21_23" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c21_21-c21_22" to="c21_22-c22_22" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c21_21-c21_22" to="c21_22-c21_21" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -8639,6 +8822,7 @@
     <connection from="c21_22-c21_21" to="c21_21-c20_21" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c21_22-c21_21" to="c21_21-c21_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c21_22-c21_23" to="c21_23-c22_23" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c21_22-c21_23" to="c21_23-c21_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c21_22-c22_22" to="c22_22-c22_23" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c21_22-c22_22" to="c22_22-c23_22" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c21_22-c22_22" to="c22_22-c22_21" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -8657,8 +8841,11 @@
     <connection from="c21_25-c22_25" to="c22_25-c23_25" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c21_25-c22_25" to="c22_25-c21_25" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c21_26-c20_26" to="c20_26-c19_26" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c21_26-c20_26" to="c20_26-c21_26" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c21_26-c21_25" to="c21_25-c22_25" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c21_26-c21_25" to="c21_25-c21_26" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c21_26-c21_27" to="c21_27-c22_27" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c21_26-c21_27" to="c21_27-c21_26" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c21_26-c22_26" to="c22_26-c22_27" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c21_26-c22_26" to="c22_26-c23_26" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c21_26-c22_26" to="c22_26-c22_25" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -8683,6 +8870,7 @@
     <connection from="c21_3-c22_3" to="c22_3-c22_2" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c21_3-c22_3" to="c22_3-c21_3" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c21_30-c21_29" to="c21_29-c22_29" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c21_30-c21_29" to="c21_29-c21_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c21_30-c21_31" to="c21_31-c20_31" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c21_30-c21_31" to="c21_31-c22_31" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c21_30-c21_31" to="c21_31-c21_30" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -8691,6 +8879,7 @@
     <connection from="c21_30-c22_30" to="c22_30-c22_29" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c21_30-c22_30" to="c22_30-c21_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c21_31-c20_31" to="c20_31-c19_31" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c21_31-c20_31" to="c20_31-c21_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c21_31-c21_30" to="c21_30-c22_30" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c21_31-c21_30" to="c21_30-c21_29" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c21_31-c21_30" to="c21_30-c21_31" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -8704,6 +8893,7 @@
     <connection from="c21_5-c22_5" to="c22_5-c23_5" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c21_5-c22_5" to="c22_5-c21_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c21_6-c21_5" to="c21_5-c22_5" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c21_6-c21_5" to="c21_5-c21_6" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c21_6-c21_7" to="c21_7-c20_7" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c21_6-c21_7" to="c21_7-c22_7" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c21_6-c21_7" to="c21_7-c21_6" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -8712,6 +8902,7 @@
     <connection from="c21_6-c22_6" to="c22_6-c22_5" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c21_6-c22_6" to="c22_6-c21_6" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c21_7-c20_7" to="c20_7-c19_7" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c21_7-c20_7" to="c20_7-c21_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c21_7-c21_6" to="c21_6-c22_6" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c21_7-c21_6" to="c21_6-c21_5" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c21_7-c21_6" to="c21_6-c21_7" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -8733,6 +8924,7 @@
     <connection from="c22_1-c22_2" to="c22_2-c23_2" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c22_1-c22_2" to="c22_2-c22_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_1-c23_1" to="c23_1-c23_2" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c22_1-c23_1" to="c23_1-c22_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_10-c21_10" to="c21_10-c21_9" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c22_10-c21_10" to="c21_10-c21_11" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c22_10-c21_10" to="c21_10-c22_10" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -8754,7 +8946,9 @@
     <connection from="c22_11-c22_10" to="c22_10-c21_10" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c22_11-c22_10" to="c22_10-c22_11" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_11-c22_12" to="c22_12-c22_13" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c22_11-c22_12" to="c22_12-c22_11" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_11-c23_11" to="c23_11-c23_10" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c22_11-c23_11" to="c23_11-c22_11" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_12-c22_11" to="c22_11-c23_11" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c22_12-c22_11" to="c22_11-c22_10" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c22_12-c22_11" to="c22_11-c21_11" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -8767,11 +8961,13 @@
     <connection from="c22_13-c21_13" to="c21_13-c21_14" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c22_13-c21_13" to="c21_13-c22_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_13-c22_12" to="c22_12-c22_11" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c22_13-c22_12" to="c22_12-c22_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_13-c22_14" to="c22_14-c21_14" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c22_13-c22_14" to="c22_14-c22_15" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c22_13-c22_14" to="c22_14-c23_14" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c22_13-c22_14" to="c22_14-c22_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_13-c23_13" to="c23_13-c23_14" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c22_13-c23_13" to="c23_13-c22_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_14-c21_14" to="c21_14-c21_13" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c22_14-c21_14" to="c21_14-c21_15" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c22_14-c21_14" to="c21_14-c22_14" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -8787,12 +8983,15 @@
     <connection from="c22_14-c23_14" to="c23_14-c23_13" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c22_14-c23_14" to="c23_14-c22_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_15-c21_15" to="c21_15-c21_14" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c22_15-c21_15" to="c21_15-c22_15" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_15-c22_14" to="c22_14-c23_14" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c22_15-c22_14" to="c22_14-c22_13" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c22_15-c22_14" to="c22_14-c21_14" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c22_15-c22_14" to="c22_14-c22_15" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_15-c22_16" to="c22_16-c22_17" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c22_15-c22_16" to="c22_16-c22_15" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_15-c23_15" to="c23_15-c23_14" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c22_15-c23_15" to="c23_15-c22_15" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_16-c22_15" to="c22_15-c23_15" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c22_16-c22_15" to="c22_15-c22_14" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c22_16-c22_15" to="c22_15-c21_15" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -8805,11 +9004,13 @@
     <connection from="c22_17-c21_17" to="c21_17-c21_18" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c22_17-c21_17" to="c21_17-c22_17" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_17-c22_16" to="c22_16-c22_15" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c22_17-c22_16" to="c22_16-c22_17" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_17-c22_18" to="c22_18-c21_18" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c22_17-c22_18" to="c22_18-c22_19" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c22_17-c22_18" to="c22_18-c23_18" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c22_17-c22_18" to="c22_18-c22_17" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_17-c23_17" to="c23_17-c23_18" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c22_17-c23_17" to="c23_17-c22_17" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_18-c21_18" to="c21_18-c21_17" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c22_18-c21_18" to="c21_18-c21_19" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c22_18-c21_18" to="c21_18-c22_18" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -8826,12 +9027,15 @@
     <connection from="c22_18-c23_18" to="c23_18-c23_17" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c22_18-c23_18" to="c23_18-c22_18" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_19-c21_19" to="c21_19-c21_18" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c22_19-c21_19" to="c21_19-c22_19" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_19-c22_18" to="c22_18-c23_18" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c22_19-c22_18" to="c22_18-c22_17" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c22_19-c22_18" to="c22_18-c21_18" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c22_19-c22_18" to="c22_18-c22_19" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_19-c22_20" to="c22_20-c22_21" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c22_19-c22_20" to="c22_20-c22_19" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_19-c23_19" to="c23_19-c23_18" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c22_19-c23_19" to="c23_19-c22_19" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_2-c21_2" to="c21_2-c21_1" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c22_2-c21_2" to="c21_2-c21_3" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c22_2-c21_2" to="c21_2-c22_2" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -8856,11 +9060,13 @@
     <connection from="c22_21-c21_21" to="c21_21-c21_22" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c22_21-c21_21" to="c21_21-c22_21" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_21-c22_20" to="c22_20-c22_19" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c22_21-c22_20" to="c22_20-c22_21" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_21-c22_22" to="c22_22-c21_22" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c22_21-c22_22" to="c22_22-c22_23" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c22_21-c22_22" to="c22_22-c23_22" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c22_21-c22_22" to="c22_22-c22_21" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_21-c23_21" to="c23_21-c23_22" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c22_21-c23_21" to="c23_21-c22_21" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_22-c21_22" to="c21_22-c21_21" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c22_22-c21_22" to="c21_22-c21_23" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c22_22-c21_22" to="c21_22-c22_22" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -8875,6 +9081,7 @@
     <connection from="c22_22-c23_22" to="c23_22-c23_21" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c22_22-c23_22" to="c23_22-c22_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_23-c21_23" to="c21_23-c21_22" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c22_23-c21_23" to="c21_23-c22_23" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_23-c22_22" to="c22_22-c23_22" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c22_23-c22_22" to="c22_22-c22_21" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c22_23-c22_22" to="c22_22-c21_22" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -8883,6 +9090,7 @@
     <connection from="c22_23-c23_23" to="c23_23-c23_22" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c22_23-c23_23" to="c23_23-c22_23" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_25-c21_25" to="c21_25-c21_26" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c22_25-c21_25" to="c21_25-c22_25" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_25-c22_26" to="c22_26-c21_26" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c22_25-c22_26" to="c22_26-c22_27" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c22_25-c22_26" to="c22_26-c23_26" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -8905,6 +9113,7 @@
     <connection from="c22_26-c23_26" to="c23_26-c23_25" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c22_26-c23_26" to="c23_26-c22_26" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_27-c21_27" to="c21_27-c21_26" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c22_27-c21_27" to="c21_27-c22_27" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_27-c22_26" to="c22_26-c23_26" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c22_27-c22_26" to="c22_26-c22_25" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c22_27-c22_26" to="c22_26-c21_26" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -8913,6 +9122,7 @@
     <connection from="c22_27-c23_27" to="c23_27-c23_26" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c22_27-c23_27" to="c23_27-c22_27" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_29-c21_29" to="c21_29-c21_30" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c22_29-c21_29" to="c21_29-c22_29" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_29-c22_30" to="c22_30-c21_30" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c22_29-c22_30" to="c22_30-c22_31" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c22_29-c22_30" to="c22_30-c23_30" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -8921,6 +9131,7 @@
     <connection from="c22_29-c23_29" to="c23_29-c23_28" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c22_29-c23_29" to="c23_29-c22_29" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_3-c21_3" to="c21_3-c21_2" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c22_3-c21_3" to="c21_3-c22_3" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_3-c22_2" to="c22_2-c23_2" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c22_3-c22_2" to="c22_2-c22_1" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c22_3-c22_2" to="c22_2-c21_2" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -8951,11 +9162,13 @@
     <connection from="c22_31-c23_31" to="c23_31-c23_30" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c22_31-c23_31" to="c23_31-c22_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_5-c21_5" to="c21_5-c21_6" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c22_5-c21_5" to="c21_5-c22_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_5-c22_6" to="c22_6-c21_6" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c22_5-c22_6" to="c22_6-c22_7" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c22_5-c22_6" to="c22_6-c23_6" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c22_5-c22_6" to="c22_6-c22_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_5-c23_5" to="c23_5-c23_6" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c22_5-c23_5" to="c23_5-c22_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_6-c21_6" to="c21_6-c21_5" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c22_6-c21_6" to="c21_6-c21_7" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c22_6-c21_6" to="c21_6-c22_6" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -8979,6 +9192,7 @@
     <connection from="c22_7-c23_7" to="c23_7-c23_6" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c22_7-c23_7" to="c23_7-c22_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_9-c21_9" to="c21_9-c21_10" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c22_9-c21_9" to="c21_9-c22_9" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c22_9-c22_10" to="c22_10-c21_10" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c22_9-c22_10" to="c22_10-c22_11" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c22_9-c22_10" to="c22_10-c23_10" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -8998,6 +9212,7 @@
     <connection from="c23_10-c22_10" to="c22_10-c22_11" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c23_10-c22_10" to="c22_10-c23_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c23_10-c23_11" to="c23_11-c22_11" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c23_10-c23_11" to="c23_11-c23_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c23_10-c23_9" to="c23_9-c24_9" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c23_10-c23_9" to="c23_9-c23_8" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c23_10-c23_9" to="c23_9-c22_9" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -9021,7 +9236,9 @@
     <connection from="c23_14-c22_14" to="c22_14-c22_15" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c23_14-c22_14" to="c22_14-c23_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c23_14-c23_13" to="c23_13-c22_13" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c23_14-c23_13" to="c23_13-c23_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c23_14-c23_15" to="c23_15-c22_15" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c23_14-c23_15" to="c23_15-c23_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c23_15-c22_15" to="c22_15-c22_14" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c23_15-c22_15" to="c22_15-c21_15" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c23_15-c22_15" to="c22_15-c22_16" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -9042,8 +9259,11 @@
     <connection from="c23_18-c22_18" to="c22_18-c22_19" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c23_18-c22_18" to="c22_18-c23_18" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c23_18-c23_17" to="c23_17-c22_17" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c23_18-c23_17" to="c23_17-c23_18" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c23_18-c23_19" to="c23_19-c22_19" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c23_18-c23_19" to="c23_19-c23_18" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c23_18-c24_18" to="c24_18-c25_18" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c23_18-c24_18" to="c24_18-c23_18" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c23_19-c22_19" to="c22_19-c22_18" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c23_19-c22_19" to="c22_19-c21_19" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c23_19-c22_19" to="c22_19-c22_20" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -9057,6 +9277,7 @@
     <connection from="c23_2-c22_2" to="c22_2-c22_3" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c23_2-c22_2" to="c22_2-c23_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c23_2-c23_1" to="c23_1-c22_1" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c23_2-c23_1" to="c23_1-c23_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c23_2-c23_3" to="c23_3-c22_3" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c23_2-c23_3" to="c23_3-c24_3" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c23_2-c23_3" to="c23_3-c23_2" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -9072,6 +9293,7 @@
     <connection from="c23_22-c22_22" to="c22_22-c22_23" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c23_22-c22_22" to="c22_22-c23_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c23_22-c23_21" to="c23_21-c22_21" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c23_22-c23_21" to="c23_21-c23_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c23_22-c23_23" to="c23_23-c22_23" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c23_22-c23_23" to="c23_23-c23_24" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c23_22-c23_23" to="c23_23-c23_22" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -9082,6 +9304,7 @@
     <connection from="c23_23-c23_22" to="c23_22-c22_22" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c23_23-c23_22" to="c23_22-c23_23" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c23_23-c23_24" to="c23_24-c23_25" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c23_23-c23_24" to="c23_24-c23_23" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c23_24-c23_23" to="c23_23-c23_22" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c23_24-c23_23" to="c23_23-c22_23" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c23_24-c23_23" to="c23_23-c23_24" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -9093,10 +9316,12 @@
     <connection from="c23_25-c22_25" to="c22_25-c22_26" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c23_25-c22_25" to="c22_25-c23_25" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c23_25-c23_24" to="c23_24-c23_23" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c23_25-c23_24" to="c23_24-c23_25" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c23_25-c23_26" to="c23_26-c22_26" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c23_25-c23_26" to="c23_26-c23_27" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c23_25-c23_26" to="c23_26-c23_25" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c23_25-c24_25" to="c24_25-c25_25" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c23_25-c24_25" to="c24_25-c23_25" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c23_26-c22_26" to="c22_26-c22_25" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c23_26-c22_26" to="c22_26-c21_26" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c23_26-c22_26" to="c22_26-c22_27" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -9115,6 +9340,7 @@
     <connection from="c23_27-c23_26" to="c23_26-c22_26" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c23_27-c23_26" to="c23_26-c23_27" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c23_27-c23_28" to="c23_28-c23_29" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c23_27-c23_28" to="c23_28-c23_27" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c23_28-c23_27" to="c23_27-c23_26" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c23_28-c23_27" to="c23_27-c22_27" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c23_28-c23_27" to="c23_27-c23_28" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -9125,6 +9351,7 @@
     <connection from="c23_29-c22_29" to="c22_29-c22_30" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c23_29-c22_29" to="c22_29-c23_29" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c23_29-c23_28" to="c23_28-c23_27" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c23_29-c23_28" to="c23_28-c23_29" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c23_29-c23_30" to="c23_30-c22_30" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c23_29-c23_30" to="c23_30-c23_31" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c23_29-c23_30" to="c23_30-c23_29" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -9135,6 +9362,7 @@
     <connection from="c23_3-c23_2" to="c23_2-c22_2" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c23_3-c23_2" to="c23_2-c23_3" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c23_3-c24_3" to="c24_3-c25_3" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c23_3-c24_3" to="c24_3-c23_3" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c23_30-c22_30" to="c22_30-c22_29" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c23_30-c22_30" to="c22_30-c21_30" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c23_30-c22_30" to="c22_30-c22_31" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -9152,6 +9380,7 @@
     <connection from="c23_31-c23_30" to="c23_30-c22_30" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c23_31-c23_30" to="c23_30-c23_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c23_31-c24_31" to="c24_31-c25_31" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c23_31-c24_31" to="c24_31-c23_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c23_5-c22_5" to="c22_5-c21_5" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c23_5-c22_5" to="c22_5-c22_6" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c23_5-c22_5" to="c22_5-c23_5" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -9163,6 +9392,7 @@
     <connection from="c23_6-c22_6" to="c22_6-c22_7" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c23_6-c22_6" to="c22_6-c23_6" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c23_6-c23_5" to="c23_5-c22_5" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c23_6-c23_5" to="c23_5-c23_6" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c23_6-c23_7" to="c23_7-c22_7" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c23_6-c23_7" to="c23_7-c23_8" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c23_6-c23_7" to="c23_7-c23_6" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -9173,6 +9403,7 @@
     <connection from="c23_7-c23_6" to="c23_6-c22_6" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c23_7-c23_6" to="c23_6-c23_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c23_7-c23_8" to="c23_8-c23_9" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c23_7-c23_8" to="c23_8-c23_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c23_8-c23_7" to="c23_7-c23_6" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c23_8-c23_7" to="c23_7-c22_7" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c23_8-c23_7" to="c23_7-c23_8" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -9187,7 +9418,9 @@
     <connection from="c23_9-c23_10" to="c23_10-c23_11" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c23_9-c23_10" to="c23_10-c23_9" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c23_9-c23_8" to="c23_8-c23_7" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c23_9-c23_8" to="c23_8-c23_9" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c23_9-c24_9" to="c24_9-c25_9" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c23_9-c24_9" to="c24_9-c23_9" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c24_18-c23_18" to="c23_18-c23_17" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c24_18-c23_18" to="c23_18-c22_18" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c24_18-c23_18" to="c23_18-c23_19" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -9234,6 +9467,7 @@
     <connection from="c25_1-c26_1" to="c26_1-c27_1" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c25_1-c26_1" to="c26_1-c25_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c25_10-c25_11" to="c25_11-c26_11" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c25_10-c25_11" to="c25_11-c25_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c25_10-c25_9" to="c25_9-c26_9" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c25_10-c25_9" to="c25_9-c25_8" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c25_10-c25_9" to="c25_9-c24_9" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -9255,7 +9489,9 @@
     <connection from="c25_13-c26_13" to="c26_13-c27_13" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c25_13-c26_13" to="c26_13-c25_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c25_14-c25_13" to="c25_13-c26_13" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c25_14-c25_13" to="c25_13-c25_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c25_14-c25_15" to="c25_15-c26_15" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c25_14-c25_15" to="c25_15-c25_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c25_14-c26_14" to="c26_14-c26_15" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c25_14-c26_14" to="c26_14-c27_14" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c25_14-c26_14" to="c26_14-c26_13" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -9274,8 +9510,11 @@
     <connection from="c25_17-c26_17" to="c26_17-c27_17" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c25_17-c26_17" to="c26_17-c25_17" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c25_18-c24_18" to="c24_18-c23_18" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c25_18-c24_18" to="c24_18-c25_18" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c25_18-c25_17" to="c25_17-c26_17" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c25_18-c25_17" to="c25_17-c25_18" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c25_18-c25_19" to="c25_19-c26_19" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c25_18-c25_19" to="c25_19-c25_18" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c25_18-c26_18" to="c26_18-c26_19" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c25_18-c26_18" to="c26_18-c27_18" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c25_18-c26_18" to="c26_18-c26_17" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -9304,7 +9543,9 @@
     <connection from="c25_21-c26_21" to="c26_21-c27_21" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c25_21-c26_21" to="c26_21-c25_21" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c25_22-c25_21" to="c25_21-c26_21" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c25_22-c25_21" to="c25_21-c25_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c25_22-c25_23" to="c25_23-c26_23" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c25_22-c25_23" to="c25_23-c25_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c25_22-c26_22" to="c26_22-c26_23" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c25_22-c26_22" to="c26_22-c27_22" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c25_22-c26_22" to="c26_22-c26_21" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -9316,6 +9557,7 @@
     <connection from="c25_23-c26_23" to="c26_23-c26_22" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c25_23-c26_23" to="c26_23-c25_23" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c25_25-c24_25" to="c24_25-c23_25" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c25_25-c24_25" to="c24_25-c25_25" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c25_25-c25_26" to="c25_26-c25_27" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c25_25-c25_26" to="c25_26-c26_26" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c25_25-c25_26" to="c25_26-c25_25" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -9326,6 +9568,7 @@
     <connection from="c25_26-c25_25" to="c25_25-c24_25" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c25_26-c25_25" to="c25_25-c25_26" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c25_26-c25_27" to="c25_27-c26_27" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c25_26-c25_27" to="c25_27-c25_26" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c25_26-c26_26" to="c26_26-c26_27" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c25_26-c26_26" to="c26_26-c27_26" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c25_26-c26_26" to="c26_26-c26_25" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -9343,6 +9586,7 @@
     <connection from="c25_29-c26_29" to="c26_29-c27_29" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c25_29-c26_29" to="c26_29-c25_29" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c25_3-c24_3" to="c24_3-c23_3" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c25_3-c24_3" to="c24_3-c25_3" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c25_3-c25_2" to="c25_2-c26_2" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c25_3-c25_2" to="c25_2-c25_1" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c25_3-c25_2" to="c25_2-c25_3" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -9350,6 +9594,7 @@
     <connection from="c25_3-c26_3" to="c26_3-c26_2" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c25_3-c26_3" to="c26_3-c25_3" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c25_30-c25_29" to="c25_29-c26_29" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c25_30-c25_29" to="c25_29-c25_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c25_30-c25_31" to="c25_31-c24_31" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c25_30-c25_31" to="c25_31-c26_31" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c25_30-c25_31" to="c25_31-c25_30" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -9358,6 +9603,7 @@
     <connection from="c25_30-c26_30" to="c26_30-c26_29" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c25_30-c26_30" to="c26_30-c25_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c25_31-c24_31" to="c24_31-c23_31" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c25_31-c24_31" to="c24_31-c25_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c25_31-c25_30" to="c25_30-c26_30" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c25_31-c25_30" to="c25_30-c25_29" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c25_31-c25_30" to="c25_30-c25_31" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -9371,6 +9617,7 @@
     <connection from="c25_5-c26_5" to="c26_5-c27_5" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c25_5-c26_5" to="c26_5-c25_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c25_6-c25_5" to="c25_5-c26_5" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c25_6-c25_5" to="c25_5-c25_6" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c25_6-c25_7" to="c25_7-c25_8" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c25_6-c25_7" to="c25_7-c26_7" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c25_6-c25_7" to="c25_7-c25_6" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -9382,6 +9629,7 @@
     <connection from="c25_7-c25_6" to="c25_6-c25_5" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c25_7-c25_6" to="c25_6-c25_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c25_7-c25_8" to="c25_8-c25_9" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c25_7-c25_8" to="c25_8-c25_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c25_7-c26_7" to="c26_7-c27_7" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c25_7-c26_7" to="c26_7-c26_6" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c25_7-c26_7" to="c26_7-c25_7" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -9393,10 +9641,12 @@
     <connection from="c25_8-c25_9" to="c25_9-c26_9" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c25_8-c25_9" to="c25_9-c25_8" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c25_9-c24_9" to="c24_9-c23_9" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c25_9-c24_9" to="c24_9-c25_9" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c25_9-c25_10" to="c25_10-c25_11" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c25_9-c25_10" to="c25_10-c26_10" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c25_9-c25_10" to="c25_10-c25_9" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c25_9-c25_8" to="c25_8-c25_7" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c25_9-c25_8" to="c25_8-c25_9" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c25_9-c26_9" to="c26_9-c26_10" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c25_9-c26_9" to="c26_9-c27_9" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c25_9-c26_9" to="c26_9-c25_9" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -9408,6 +9658,7 @@
     <connection from="c26_1-c26_2" to="c26_2-c27_2" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c26_1-c26_2" to="c26_2-c26_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c26_1-c27_1" to="c27_1-c27_2" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c26_1-c27_1" to="c27_1-c26_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c26_10-c25_10" to="c25_10-c25_9" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c26_10-c25_10" to="c25_10-c25_11" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c26_10-c25_10" to="c25_10-c26_10" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -9422,6 +9673,7 @@
     <connection from="c26_10-c27_10" to="c27_10-c27_9" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c26_10-c27_10" to="c27_10-c26_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c26_11-c25_11" to="c25_11-c25_10" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c26_11-c25_11" to="c25_11-c26_11" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c26_11-c26_10" to="c26_10-c27_10" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c26_11-c26_10" to="c26_10-c26_9" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c26_11-c26_10" to="c26_10-c25_10" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -9430,6 +9682,7 @@
     <connection from="c26_11-c27_11" to="c27_11-c27_10" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c26_11-c27_11" to="c27_11-c26_11" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c26_13-c25_13" to="c25_13-c25_14" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c26_13-c25_13" to="c25_13-c26_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c26_13-c26_14" to="c26_14-c25_14" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c26_13-c26_14" to="c26_14-c26_15" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c26_13-c26_14" to="c26_14-c27_14" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -9451,6 +9704,7 @@
     <connection from="c26_14-c27_14" to="c27_14-c27_13" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c26_14-c27_14" to="c27_14-c26_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c26_15-c25_15" to="c25_15-c25_14" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c26_15-c25_15" to="c25_15-c26_15" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c26_15-c26_14" to="c26_14-c27_14" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c26_15-c26_14" to="c26_14-c26_13" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c26_15-c26_14" to="c26_14-c25_14" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -9459,6 +9713,7 @@
     <connection from="c26_15-c27_15" to="c27_15-c27_14" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c26_15-c27_15" to="c27_15-c26_15" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c26_17-c25_17" to="c25_17-c25_18" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c26_17-c25_17" to="c25_17-c26_17" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c26_17-c26_18" to="c26_18-c25_18" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c26_17-c26_18" to="c26_18-c26_19" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c26_17-c26_18" to="c26_18-c27_18" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -9481,6 +9736,7 @@
     <connection from="c26_18-c27_18" to="c27_18-c27_17" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c26_18-c27_18" to="c27_18-c26_18" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c26_19-c25_19" to="c25_19-c25_18" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c26_19-c25_19" to="c25_19-c26_19" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c26_19-c26_18" to="c26_18-c27_18" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c26_19-c26_18" to="c26_18-c26_17" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c26_19-c26_18" to="c26_18-c25_18" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -9502,6 +9758,7 @@
     <connection from="c26_2-c27_2" to="c27_2-c27_1" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c26_2-c27_2" to="c27_2-c26_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c26_21-c25_21" to="c25_21-c25_22" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c26_21-c25_21" to="c25_21-c26_21" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c26_21-c26_22" to="c26_22-c25_22" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c26_21-c26_22" to="c26_22-c26_23" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c26_21-c26_22" to="c26_22-c27_22" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -9522,6 +9779,7 @@
     <connection from="c26_22-c27_22" to="c27_22-c27_21" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c26_22-c27_22" to="c27_22-c26_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c26_23-c25_23" to="c25_23-c25_22" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c26_23-c25_23" to="c25_23-c26_23" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c26_23-c26_22" to="c26_22-c27_22" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c26_23-c26_22" to="c26_22-c26_21" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c26_23-c26_22" to="c26_22-c25_22" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -9553,6 +9811,7 @@
     <connection from="c26_26-c27_26" to="c27_26-c27_25" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c26_26-c27_26" to="c27_26-c26_26" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c26_27-c25_27" to="c25_27-c25_26" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c26_27-c25_27" to="c25_27-c26_27" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c26_27-c26_26" to="c26_26-c27_26" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c26_27-c26_26" to="c26_26-c26_25" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c26_27-c26_26" to="c26_26-c25_26" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -9561,6 +9820,7 @@
     <connection from="c26_27-c27_27" to="c27_27-c27_26" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c26_27-c27_27" to="c27_27-c26_27" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c26_29-c25_29" to="c25_29-c25_30" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c26_29-c25_29" to="c25_29-c26_29" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c26_29-c26_30" to="c26_30-c25_30" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c26_29-c26_30" to="c26_30-c26_31" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c26_29-c26_30" to="c26_30-c27_30" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -9601,6 +9861,7 @@
     <connection from="c26_31-c27_31" to="c27_31-c27_30" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c26_31-c27_31" to="c27_31-c26_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c26_5-c25_5" to="c25_5-c25_6" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c26_5-c25_5" to="c25_5-c26_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c26_5-c26_6" to="c26_6-c25_6" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c26_5-c26_6" to="c26_6-c26_7" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c26_5-c26_6" to="c26_6-c27_6" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -9629,6 +9890,7 @@
     <connection from="c26_7-c26_6" to="c26_6-c25_6" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c26_7-c26_6" to="c26_6-c26_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c26_7-c27_7" to="c27_7-c27_6" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c26_7-c27_7" to="c27_7-c26_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c26_9-c25_9" to="c25_9-c25_8" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c26_9-c25_9" to="c25_9-c24_9" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c26_9-c25_9" to="c25_9-c25_10" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -9638,6 +9900,7 @@
     <connection from="c26_9-c26_10" to="c26_10-c27_10" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c26_9-c26_10" to="c26_10-c26_9" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c26_9-c27_9" to="c27_9-c27_10" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c26_9-c27_9" to="c27_9-c26_9" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c27_1-c26_1" to="c26_1-c25_1" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c27_1-c26_1" to="c26_1-c26_2" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c27_1-c26_1" to="c26_1-c27_1" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -9653,7 +9916,9 @@
     <connection from="c27_10-c27_11" to="c27_11-c27_12" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c27_10-c27_11" to="c27_11-c27_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c27_10-c27_9" to="c27_9-c26_9" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c27_10-c27_9" to="c27_9-c27_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c27_10-c28_10" to="c28_10-c29_10" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c27_10-c28_10" to="c28_10-c27_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c27_11-c26_11" to="c26_11-c26_10" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c27_11-c26_11" to="c26_11-c25_11" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c27_11-c26_11" to="c26_11-c27_11" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -9662,6 +9927,7 @@
     <connection from="c27_11-c27_10" to="c27_10-c26_10" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c27_11-c27_10" to="c27_10-c27_11" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c27_11-c27_12" to="c27_12-c27_13" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c27_11-c27_12" to="c27_12-c27_11" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c27_12-c27_11" to="c27_11-c27_10" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c27_12-c27_11" to="c27_11-c26_11" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c27_12-c27_11" to="c27_11-c27_12" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -9672,6 +9938,7 @@
     <connection from="c27_13-c26_13" to="c26_13-c26_14" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c27_13-c26_13" to="c26_13-c27_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c27_13-c27_12" to="c27_12-c27_11" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c27_13-c27_12" to="c27_12-c27_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c27_13-c27_14" to="c27_14-c26_14" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c27_13-c27_14" to="c27_14-c27_15" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c27_13-c27_14" to="c27_14-c28_14" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -9687,6 +9954,7 @@
     <connection from="c27_14-c27_15" to="c27_15-c27_16" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c27_14-c27_15" to="c27_15-c27_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c27_14-c28_14" to="c28_14-c29_14" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c27_14-c28_14" to="c28_14-c27_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c27_15-c26_15" to="c26_15-c26_14" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c27_15-c26_15" to="c26_15-c25_15" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c27_15-c26_15" to="c26_15-c27_15" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -9695,6 +9963,7 @@
     <connection from="c27_15-c27_14" to="c27_14-c26_14" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c27_15-c27_14" to="c27_14-c27_15" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c27_15-c27_16" to="c27_16-c27_17" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c27_15-c27_16" to="c27_16-c27_15" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c27_16-c27_15" to="c27_15-c27_14" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c27_16-c27_15" to="c27_15-c26_15" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c27_16-c27_15" to="c27_15-c27_16" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -9705,6 +9974,7 @@
     <connection from="c27_17-c26_17" to="c26_17-c26_18" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c27_17-c26_17" to="c26_17-c27_17" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c27_17-c27_16" to="c27_16-c27_15" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c27_17-c27_16" to="c27_16-c27_17" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c27_17-c27_18" to="c27_18-c26_18" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c27_17-c27_18" to="c27_18-c27_19" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c27_17-c27_18" to="c27_18-c28_18" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -9720,6 +9990,7 @@
     <connection from="c27_18-c27_19" to="c27_19-c27_20" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c27_18-c27_19" to="c27_19-c27_18" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c27_18-c28_18" to="c28_18-c29_18" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c27_18-c28_18" to="c28_18-c27_18" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c27_19-c26_19" to="c26_19-c26_18" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c27_19-c26_19" to="c26_19-c25_19" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c27_19-c26_19" to="c26_19-c27_19" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -9728,15 +9999,18 @@
     <connection from="c27_19-c27_18" to="c27_18-c26_18" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c27_19-c27_18" to="c27_18-c27_19" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c27_19-c27_20" to="c27_20-c27_21" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c27_19-c27_20" to="c27_20-c27_19" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c27_2-c26_2" to="c26_2-c26_1" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c27_2-c26_2" to="c26_2-c25_2" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c27_2-c26_2" to="c26_2-c26_3" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c27_2-c26_2" to="c26_2-c27_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c27_2-c27_1" to="c27_1-c26_1" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c27_2-c27_1" to="c27_1-c27_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c27_2-c27_3" to="c27_3-c26_3" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c27_2-c27_3" to="c27_3-c27_4" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c27_2-c27_3" to="c27_3-c27_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c27_2-c28_2" to="c28_2-c29_2" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c27_2-c28_2" to="c28_2-c27_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c27_20-c27_19" to="c27_19-c27_18" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c27_20-c27_19" to="c27_19-c26_19" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c27_20-c27_19" to="c27_19-c27_20" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -9747,6 +10021,7 @@
     <connection from="c27_21-c26_21" to="c26_21-c26_22" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c27_21-c26_21" to="c26_21-c27_21" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c27_21-c27_20" to="c27_20-c27_19" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c27_21-c27_20" to="c27_20-c27_21" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c27_21-c27_22" to="c27_22-c26_22" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c27_21-c27_22" to="c27_22-c27_23" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c27_21-c27_22" to="c27_22-c27_21" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -9768,7 +10043,9 @@
     <connection from="c27_23-c27_22" to="c27_22-c26_22" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c27_23-c27_22" to="c27_22-c27_23" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c27_23-c27_24" to="c27_24-c27_25" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c27_23-c27_24" to="c27_24-c27_23" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c27_23-c28_23" to="c28_23-c29_23" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c27_23-c28_23" to="c28_23-c27_23" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c27_24-c27_23" to="c27_23-c28_23" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c27_24-c27_23" to="c27_23-c27_22" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c27_24-c27_23" to="c27_23-c26_23" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -9780,6 +10057,7 @@
     <connection from="c27_25-c26_25" to="c26_25-c26_26" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c27_25-c26_25" to="c26_25-c27_25" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c27_25-c27_24" to="c27_24-c27_23" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c27_25-c27_24" to="c27_24-c27_25" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c27_25-c27_26" to="c27_26-c26_26" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c27_25-c27_26" to="c27_26-c27_27" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c27_25-c27_26" to="c27_26-c27_25" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -9800,6 +10078,7 @@
     <connection from="c27_27-c27_26" to="c27_26-c26_26" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c27_27-c27_26" to="c27_26-c27_27" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c27_27-c27_28" to="c27_28-c27_29" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c27_27-c27_28" to="c27_28-c27_27" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c27_28-c27_27" to="c27_27-c27_26" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c27_28-c27_27" to="c27_27-c26_27" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c27_28-c27_27" to="c27_27-c27_28" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -9810,6 +10089,7 @@
     <connection from="c27_29-c26_29" to="c26_29-c26_30" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c27_29-c26_29" to="c26_29-c27_29" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c27_29-c27_28" to="c27_28-c27_27" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c27_29-c27_28" to="c27_28-c27_29" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c27_29-c27_30" to="c27_30-c26_30" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c27_29-c27_30" to="c27_30-c27_31" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c27_29-c27_30" to="c27_30-c27_29" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -9821,6 +10101,7 @@
     <connection from="c27_3-c27_2" to="c27_2-c26_2" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c27_3-c27_2" to="c27_2-c27_3" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c27_3-c27_4" to="c27_4-c27_5" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c27_3-c27_4" to="c27_4-c27_3" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c27_30-c26_30" to="c26_30-c26_29" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c27_30-c26_30" to="c26_30-c25_30" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c27_30-c26_30" to="c26_30-c26_31" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -9838,6 +10119,7 @@
     <connection from="c27_31-c27_30" to="c27_30-c26_30" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c27_31-c27_30" to="c27_30-c27_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c27_31-c28_31" to="c28_31-c29_31" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c27_31-c28_31" to="c28_31-c27_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c27_4-c27_3" to="c27_3-c27_2" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c27_4-c27_3" to="c27_3-c26_3" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c27_4-c27_3" to="c27_3-c27_4" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -9848,6 +10130,7 @@
     <connection from="c27_5-c26_5" to="c26_5-c26_6" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c27_5-c26_5" to="c26_5-c27_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c27_5-c27_4" to="c27_4-c27_3" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c27_5-c27_4" to="c27_4-c27_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c27_5-c27_6" to="c27_6-c26_6" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c27_5-c27_6" to="c27_6-c27_7" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c27_5-c27_6" to="c27_6-c28_6" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -9860,7 +10143,9 @@
     <connection from="c27_6-c27_5" to="c27_5-c26_5" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c27_6-c27_5" to="c27_5-c27_6" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c27_6-c27_7" to="c27_7-c26_7" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c27_6-c27_7" to="c27_7-c27_6" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c27_6-c28_6" to="c28_6-c29_6" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c27_6-c28_6" to="c28_6-c27_6" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c27_7-c26_7" to="c26_7-c26_6" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c27_7-c26_7" to="c26_7-c25_7" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c27_7-c26_7" to="c26_7-c27_7" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -9940,8 +10225,11 @@
     <connection from="c29_1-c30_1" to="c30_1-c31_1" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c29_1-c30_1" to="c30_1-c29_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c29_10-c28_10" to="c28_10-c27_10" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c29_10-c28_10" to="c28_10-c29_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c29_10-c29_11" to="c29_11-c30_11" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c29_10-c29_11" to="c29_11-c29_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c29_10-c29_9" to="c29_9-c30_9" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c29_10-c29_9" to="c29_9-c29_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c29_10-c30_10" to="c30_10-c30_11" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c29_10-c30_10" to="c30_10-c31_10" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c29_10-c30_10" to="c30_10-c30_9" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -9961,8 +10249,11 @@
     <connection from="c29_13-c30_13" to="c30_13-c31_13" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c29_13-c30_13" to="c30_13-c29_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c29_14-c28_14" to="c28_14-c27_14" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c29_14-c28_14" to="c28_14-c29_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c29_14-c29_13" to="c29_13-c30_13" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c29_14-c29_13" to="c29_13-c29_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c29_14-c29_15" to="c29_15-c30_15" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c29_14-c29_15" to="c29_15-c29_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c29_14-c30_14" to="c30_14-c30_15" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c29_14-c30_14" to="c30_14-c31_14" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c29_14-c30_14" to="c30_14-c30_13" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -9982,8 +10273,11 @@
     <connection from="c29_17-c30_17" to="c30_17-c31_17" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c29_17-c30_17" to="c30_17-c29_17" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c29_18-c28_18" to="c28_18-c27_18" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c29_18-c28_18" to="c28_18-c29_18" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c29_18-c29_17" to="c29_17-c30_17" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c29_18-c29_17" to="c29_17-c29_18" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c29_18-c29_19" to="c29_19-c30_19" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c29_18-c29_19" to="c29_19-c29_18" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c29_18-c30_18" to="c30_18-c30_19" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c29_18-c30_18" to="c30_18-c31_18" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c29_18-c30_18" to="c30_18-c30_17" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -9996,10 +10290,12 @@
     <connection from="c29_19-c30_19" to="c30_19-c30_18" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c29_19-c30_19" to="c30_19-c29_19" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c29_2-c28_2" to="c28_2-c27_2" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c29_2-c28_2" to="c28_2-c29_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c29_2-c29_1" to="c29_1-c30_1" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c29_2-c29_1" to="c29_1-c29_0" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c29_2-c29_1" to="c29_1-c29_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c29_2-c29_3" to="c29_3-c30_3" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c29_2-c29_3" to="c29_3-c29_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c29_2-c30_2" to="c30_2-c30_3" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c29_2-c30_2" to="c30_2-c31_2" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c29_2-c30_2" to="c30_2-c30_1" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -10011,6 +10307,7 @@
     <connection from="c29_21-c30_21" to="c30_21-c31_21" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c29_21-c30_21" to="c30_21-c29_21" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c29_22-c29_21" to="c29_21-c30_21" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c29_22-c29_21" to="c29_21-c29_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c29_22-c29_23" to="c29_23-c28_23" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c29_22-c29_23" to="c29_23-c30_23" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c29_22-c29_23" to="c29_23-c29_22" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10019,6 +10316,7 @@
     <connection from="c29_22-c30_22" to="c30_22-c30_21" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c29_22-c30_22" to="c30_22-c29_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c29_23-c28_23" to="c28_23-c27_23" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c29_23-c28_23" to="c28_23-c29_23" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c29_23-c29_22" to="c29_22-c30_22" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c29_23-c29_22" to="c29_22-c29_21" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c29_23-c29_22" to="c29_22-c29_23" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10034,7 +10332,9 @@
     <connection from="c29_25-c30_25" to="c30_25-c30_24" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c29_25-c30_25" to="c30_25-c29_25" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c29_26-c29_25" to="c29_25-c30_25" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c29_26-c29_25" to="c29_25-c29_26" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c29_26-c29_27" to="c29_27-c30_27" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c29_26-c29_27" to="c29_27-c29_26" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c29_26-c30_26" to="c30_26-c30_27" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c29_26-c30_26" to="c30_26-c31_26" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c29_26-c30_26" to="c30_26-c30_25" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -10060,6 +10360,7 @@
     <connection from="c29_3-c30_3" to="c30_3-c30_2" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c29_3-c30_3" to="c30_3-c29_3" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c29_30-c29_29" to="c29_29-c30_29" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c29_30-c29_29" to="c29_29-c29_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c29_30-c29_31" to="c29_31-c28_31" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c29_30-c29_31" to="c29_31-c30_31" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c29_30-c29_31" to="c29_31-c29_30" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10068,6 +10369,7 @@
     <connection from="c29_30-c30_30" to="c30_30-c30_29" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c29_30-c30_30" to="c30_30-c29_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c29_31-c28_31" to="c28_31-c27_31" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c29_31-c28_31" to="c28_31-c29_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c29_31-c29_30" to="c29_30-c30_30" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c29_31-c29_30" to="c29_30-c29_29" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c29_31-c29_30" to="c29_30-c29_31" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10083,8 +10385,11 @@
     <connection from="c29_5-c30_5" to="c30_5-c30_4" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c29_5-c30_5" to="c30_5-c29_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c29_6-c28_6" to="c28_6-c27_6" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c29_6-c28_6" to="c28_6-c29_6" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c29_6-c29_5" to="c29_5-c30_5" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c29_6-c29_5" to="c29_5-c29_6" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c29_6-c29_7" to="c29_7-c30_7" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c29_6-c29_7" to="c29_7-c29_6" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c29_6-c30_6" to="c30_6-c30_7" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c29_6-c30_6" to="c30_6-c31_6" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c29_6-c30_6" to="c30_6-c30_5" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -10104,6 +10409,7 @@
     <connection from="c29_9-c30_9" to="c30_9-c31_9" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c29_9-c30_9" to="c30_9-c29_9" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_1-c1_1" to="c1_1-c1_2" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c2_1-c1_1" to="c1_1-c2_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_1-c2_2" to="c2_2-c1_2" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c2_1-c2_2" to="c2_2-c2_3" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c2_1-c2_2" to="c2_2-c3_2" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -10125,17 +10431,21 @@
     <connection from="c2_10-c3_10" to="c3_10-c3_9" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c2_10-c3_10" to="c3_10-c2_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_11-c1_11" to="c1_11-c1_10" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c2_11-c1_11" to="c1_11-c2_11" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_11-c2_10" to="c2_10-c3_10" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c2_11-c2_10" to="c2_10-c2_9" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c2_11-c2_10" to="c2_10-c1_10" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c2_11-c2_10" to="c2_10-c2_11" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_11-c3_11" to="c3_11-c3_10" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c2_11-c3_11" to="c3_11-c2_11" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_13-c1_13" to="c1_13-c1_14" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c2_13-c1_13" to="c1_13-c2_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_13-c2_14" to="c2_14-c1_14" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c2_13-c2_14" to="c2_14-c2_15" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c2_13-c2_14" to="c2_14-c3_14" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c2_13-c2_14" to="c2_14-c2_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_13-c3_13" to="c3_13-c3_14" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c2_13-c3_13" to="c3_13-c2_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_14-c1_14" to="c1_14-c1_13" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c2_14-c1_14" to="c1_14-c1_15" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c2_14-c1_14" to="c1_14-c2_14" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10157,7 +10467,9 @@
     <connection from="c2_15-c2_14" to="c2_14-c1_14" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c2_15-c2_14" to="c2_14-c2_15" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_15-c2_16" to="c2_16-c2_17" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c2_15-c2_16" to="c2_16-c2_15" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_15-c3_15" to="c3_15-c3_14" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c2_15-c3_15" to="c3_15-c2_15" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_16-c2_15" to="c2_15-c3_15" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c2_16-c2_15" to="c2_15-c2_14" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c2_16-c2_15" to="c2_15-c1_15" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -10170,11 +10482,13 @@
     <connection from="c2_17-c1_17" to="c1_17-c1_18" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c2_17-c1_17" to="c1_17-c2_17" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_17-c2_16" to="c2_16-c2_15" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c2_17-c2_16" to="c2_16-c2_17" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_17-c2_18" to="c2_18-c1_18" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c2_17-c2_18" to="c2_18-c2_19" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c2_17-c2_18" to="c2_18-c3_18" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c2_17-c2_18" to="c2_18-c2_17" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_17-c3_17" to="c3_17-c3_18" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c2_17-c3_17" to="c3_17-c2_17" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_18-c1_18" to="c1_18-c1_17" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c2_18-c1_18" to="c1_18-c1_19" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c2_18-c1_18" to="c1_18-c2_18" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10190,11 +10504,13 @@
     <connection from="c2_18-c3_18" to="c3_18-c3_17" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c2_18-c3_18" to="c3_18-c2_18" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_19-c1_19" to="c1_19-c1_18" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c2_19-c1_19" to="c1_19-c2_19" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_19-c2_18" to="c2_18-c3_18" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c2_19-c2_18" to="c2_18-c2_17" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c2_19-c2_18" to="c2_18-c1_18" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c2_19-c2_18" to="c2_18-c2_19" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_19-c2_20" to="c2_20-c2_21" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c2_19-c2_20" to="c2_20-c2_19" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_19-c3_19" to="c3_19-c4_19" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c2_19-c3_19" to="c3_19-c3_18" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c2_19-c3_19" to="c3_19-c2_19" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10219,12 +10535,15 @@
     <connection from="c2_20-c2_21" to="c2_21-c3_21" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c2_20-c2_21" to="c2_21-c2_20" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_21-c1_21" to="c1_21-c1_22" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c2_21-c1_21" to="c1_21-c2_21" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_21-c2_20" to="c2_20-c2_19" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c2_21-c2_20" to="c2_20-c2_21" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_21-c2_22" to="c2_22-c1_22" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c2_21-c2_22" to="c2_22-c2_23" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c2_21-c2_22" to="c2_22-c3_22" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c2_21-c2_22" to="c2_22-c2_21" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_21-c3_21" to="c3_21-c3_22" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c2_21-c3_21" to="c3_21-c2_21" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_22-c1_22" to="c1_22-c1_21" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c2_22-c1_22" to="c1_22-c1_23" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c2_22-c1_22" to="c1_22-c2_22" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10248,6 +10567,7 @@
     <connection from="c2_23-c2_22" to="c2_22-c1_22" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c2_23-c2_22" to="c2_22-c2_23" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_23-c3_23" to="c3_23-c3_22" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c2_23-c3_23" to="c3_23-c2_23" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_25-c1_25" to="c1_25-c1_24" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c2_25-c1_25" to="c1_25-c1_26" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c2_25-c1_25" to="c1_25-c2_25" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10256,6 +10576,7 @@
     <connection from="c2_25-c2_26" to="c2_26-c3_26" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c2_25-c2_26" to="c2_26-c2_25" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_25-c3_25" to="c3_25-c3_26" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c2_25-c3_25" to="c3_25-c2_25" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_26-c1_26" to="c1_26-c1_25" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c2_26-c1_26" to="c1_26-c0_26" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c2_26-c1_26" to="c1_26-c1_27" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -10271,6 +10592,7 @@
     <connection from="c2_26-c3_26" to="c3_26-c3_25" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c2_26-c3_26" to="c3_26-c2_26" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_27-c1_27" to="c1_27-c1_26" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c2_27-c1_27" to="c1_27-c2_27" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_27-c2_26" to="c2_26-c3_26" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c2_27-c2_26" to="c2_26-c2_25" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c2_27-c2_26" to="c2_26-c1_26" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -10312,12 +10634,15 @@
     <connection from="c2_30-c3_30" to="c3_30-c3_29" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c2_30-c3_30" to="c3_30-c2_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_31-c1_31" to="c1_31-c1_30" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c2_31-c1_31" to="c1_31-c2_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_31-c2_30" to="c2_30-c3_30" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c2_31-c2_30" to="c2_30-c2_29" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c2_31-c2_30" to="c2_30-c1_30" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c2_31-c2_30" to="c2_30-c2_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_31-c3_31" to="c3_31-c3_30" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c2_31-c3_31" to="c3_31-c2_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_5-c1_5" to="c1_5-c1_6" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c2_5-c1_5" to="c1_5-c2_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_5-c2_6" to="c2_6-c1_6" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c2_5-c2_6" to="c2_6-c2_7" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c2_5-c2_6" to="c2_6-c3_6" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -10340,11 +10665,13 @@
     <connection from="c2_6-c3_6" to="c3_6-c3_5" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c2_6-c3_6" to="c3_6-c2_6" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_7-c1_7" to="c1_7-c1_6" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c2_7-c1_7" to="c1_7-c2_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_7-c2_6" to="c2_6-c3_6" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c2_7-c2_6" to="c2_6-c2_5" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c2_7-c2_6" to="c2_6-c1_6" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c2_7-c2_6" to="c2_6-c2_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_7-c3_7" to="c3_7-c3_6" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c2_7-c3_7" to="c3_7-c2_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_9-c1_9" to="c1_9-c0_9" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c2_9-c1_9" to="c1_9-c1_10" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c2_9-c1_9" to="c1_9-c2_9" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10353,6 +10680,7 @@
     <connection from="c2_9-c2_10" to="c2_10-c3_10" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c2_9-c2_10" to="c2_10-c2_9" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c2_9-c3_9" to="c3_9-c3_10" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c2_9-c3_9" to="c3_9-c2_9" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_1-c29_1" to="c29_1-c29_0" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c30_1-c29_1" to="c29_1-c29_2" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c30_1-c29_1" to="c29_1-c30_1" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10361,6 +10689,7 @@
     <connection from="c30_1-c30_2" to="c30_2-c31_2" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c30_1-c30_2" to="c30_2-c30_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_1-c31_1" to="c31_1-c31_2" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c30_1-c31_1" to="c31_1-c30_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_10-c29_10" to="c29_10-c29_9" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c30_10-c29_10" to="c29_10-c28_10" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c30_10-c29_10" to="c29_10-c29_11" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -10375,6 +10704,7 @@
     <connection from="c30_10-c31_10" to="c31_10-c31_9" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c30_10-c31_10" to="c31_10-c30_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_11-c29_11" to="c29_11-c29_10" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c30_11-c29_11" to="c29_11-c30_11" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_11-c30_10" to="c30_10-c31_10" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c30_11-c30_10" to="c30_10-c30_9" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c30_11-c30_10" to="c30_10-c29_10" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -10383,6 +10713,7 @@
     <connection from="c30_11-c31_11" to="c31_11-c31_10" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c30_11-c31_11" to="c31_11-c30_11" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_13-c29_13" to="c29_13-c29_14" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c30_13-c29_13" to="c29_13-c30_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_13-c30_14" to="c30_14-c29_14" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c30_13-c30_14" to="c30_14-c30_15" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c30_13-c30_14" to="c30_14-c31_14" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -10404,6 +10735,7 @@
     <connection from="c30_14-c31_14" to="c31_14-c31_13" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c30_14-c31_14" to="c31_14-c30_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_15-c29_15" to="c29_15-c29_14" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c30_15-c29_15" to="c29_15-c30_15" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_15-c30_14" to="c30_14-c31_14" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c30_15-c30_14" to="c30_14-c30_13" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c30_15-c30_14" to="c30_14-c29_14" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -10412,6 +10744,7 @@
     <connection from="c30_15-c31_15" to="c31_15-c31_14" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c30_15-c31_15" to="c31_15-c30_15" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_17-c29_17" to="c29_17-c29_18" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c30_17-c29_17" to="c29_17-c30_17" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_17-c30_18" to="c30_18-c29_18" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c30_17-c30_18" to="c30_18-c30_19" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c30_17-c30_18" to="c30_18-c31_18" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -10433,6 +10766,7 @@
     <connection from="c30_18-c31_18" to="c31_18-c31_17" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c30_18-c31_18" to="c31_18-c30_18" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_19-c29_19" to="c29_19-c29_18" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c30_19-c29_19" to="c29_19-c30_19" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_19-c30_18" to="c30_18-c31_18" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c30_19-c30_18" to="c30_18-c30_17" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c30_19-c30_18" to="c30_18-c29_18" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -10455,6 +10789,7 @@
     <connection from="c30_2-c31_2" to="c31_2-c31_1" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c30_2-c31_2" to="c31_2-c30_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_21-c29_21" to="c29_21-c29_22" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c30_21-c29_21" to="c29_21-c30_21" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_21-c30_22" to="c30_22-c29_22" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c30_21-c30_22" to="c30_22-c30_23" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c30_21-c30_22" to="c30_22-c31_22" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -10483,7 +10818,9 @@
     <connection from="c30_23-c30_22" to="c30_22-c29_22" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c30_23-c30_22" to="c30_22-c30_23" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_23-c30_24" to="c30_24-c30_25" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c30_23-c30_24" to="c30_24-c30_23" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_23-c31_23" to="c31_23-c31_22" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c30_23-c31_23" to="c31_23-c30_23" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_24-c30_23" to="c30_23-c31_23" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c30_24-c30_23" to="c30_23-c30_22" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c30_24-c30_23" to="c30_23-c29_23" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -10493,12 +10830,15 @@
     <connection from="c30_24-c30_25" to="c30_25-c31_25" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c30_24-c30_25" to="c30_25-c30_24" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_25-c29_25" to="c29_25-c29_26" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c30_25-c29_25" to="c29_25-c30_25" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_25-c30_24" to="c30_24-c30_23" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c30_25-c30_24" to="c30_24-c30_25" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_25-c30_26" to="c30_26-c29_26" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c30_25-c30_26" to="c30_26-c30_27" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c30_25-c30_26" to="c30_26-c31_26" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c30_25-c30_26" to="c30_26-c30_25" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_25-c31_25" to="c31_25-c31_26" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c30_25-c31_25" to="c31_25-c30_25" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_26-c29_26" to="c29_26-c29_25" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c30_26-c29_26" to="c29_26-c29_27" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c30_26-c29_26" to="c29_26-c30_26" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10513,6 +10853,7 @@
     <connection from="c30_26-c31_26" to="c31_26-c31_25" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c30_26-c31_26" to="c31_26-c30_26" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_27-c29_27" to="c29_27-c29_26" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c30_27-c29_27" to="c29_27-c30_27" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_27-c30_26" to="c30_26-c31_26" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c30_27-c30_26" to="c30_26-c30_25" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c30_27-c30_26" to="c30_26-c29_26" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -10521,6 +10862,7 @@
     <connection from="c30_27-c31_27" to="c31_27-c31_26" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c30_27-c31_27" to="c31_27-c30_27" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_29-c29_29" to="c29_29-c29_30" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c30_29-c29_29" to="c29_29-c30_29" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_29-c30_30" to="c30_30-c29_30" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c30_29-c30_30" to="c30_30-c30_31" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c30_29-c30_30" to="c30_30-c31_30" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -10529,12 +10871,15 @@
     <connection from="c30_29-c31_29" to="c31_29-c31_28" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c30_29-c31_29" to="c31_29-c30_29" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_3-c29_3" to="c29_3-c29_2" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c30_3-c29_3" to="c29_3-c30_3" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_3-c30_2" to="c30_2-c31_2" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c30_3-c30_2" to="c30_2-c30_1" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c30_3-c30_2" to="c30_2-c29_2" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c30_3-c30_2" to="c30_2-c30_3" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_3-c30_4" to="c30_4-c30_5" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c30_3-c30_4" to="c30_4-c30_3" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_3-c31_3" to="c31_3-c31_2" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c30_3-c31_3" to="c31_3-c30_3" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_30-c29_30" to="c29_30-c29_29" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c30_30-c29_30" to="c29_30-c29_31" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c30_30-c29_30" to="c29_30-c30_30" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10555,6 +10900,7 @@
     <connection from="c30_31-c30_30" to="c30_30-c29_30" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c30_31-c30_30" to="c30_30-c30_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_31-c31_31" to="c31_31-c31_30" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c30_31-c31_31" to="c31_31-c30_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_4-c30_3" to="c30_3-c31_3" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c30_4-c30_3" to="c30_3-c30_2" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c30_4-c30_3" to="c30_3-c29_3" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -10564,12 +10910,15 @@
     <connection from="c30_4-c30_5" to="c30_5-c31_5" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c30_4-c30_5" to="c30_5-c30_4" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_5-c29_5" to="c29_5-c29_6" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c30_5-c29_5" to="c29_5-c30_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_5-c30_4" to="c30_4-c30_3" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c30_5-c30_4" to="c30_4-c30_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_5-c30_6" to="c30_6-c29_6" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c30_5-c30_6" to="c30_6-c30_7" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c30_5-c30_6" to="c30_6-c31_6" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c30_5-c30_6" to="c30_6-c30_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_5-c31_5" to="c31_5-c31_6" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c30_5-c31_5" to="c31_5-c30_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_6-c29_6" to="c29_6-c29_5" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c30_6-c29_6" to="c29_6-c28_6" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c30_6-c29_6" to="c29_6-c29_7" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -10585,6 +10934,7 @@
     <connection from="c30_6-c31_6" to="c31_6-c31_5" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c30_6-c31_6" to="c31_6-c30_6" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_7-c29_7" to="c29_7-c29_6" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c30_7-c29_7" to="c29_7-c30_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_7-c30_6" to="c30_6-c31_6" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c30_7-c30_6" to="c30_6-c30_5" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c30_7-c30_6" to="c30_6-c29_6" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -10593,6 +10943,7 @@
     <connection from="c30_7-c31_7" to="c31_7-c31_6" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c30_7-c31_7" to="c31_7-c30_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_9-c29_9" to="c29_9-c29_10" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c30_9-c29_9" to="c29_9-c30_9" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c30_9-c30_10" to="c30_10-c29_10" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c30_9-c30_10" to="c30_10-c30_11" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c30_9-c30_10" to="c30_10-c31_10" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -10623,6 +10974,7 @@
     <connection from="c31_11-c31_10" to="c31_10-c30_10" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c31_11-c31_10" to="c31_10-c31_11" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_11-c31_12" to="c31_12-c31_13" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c31_11-c31_12" to="c31_12-c31_11" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_12-c31_11" to="c31_11-c31_10" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c31_12-c31_11" to="c31_11-c30_11" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c31_12-c31_11" to="c31_11-c31_12" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10633,6 +10985,7 @@
     <connection from="c31_13-c30_13" to="c30_13-c30_14" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c31_13-c30_13" to="c30_13-c31_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_13-c31_12" to="c31_12-c31_11" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c31_13-c31_12" to="c31_12-c31_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_13-c31_14" to="c31_14-c30_14" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c31_13-c31_14" to="c31_14-c31_15" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c31_13-c31_14" to="c31_14-c31_13" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10653,6 +11006,7 @@
     <connection from="c31_15-c31_14" to="c31_14-c30_14" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c31_15-c31_14" to="c31_14-c31_15" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_15-c31_16" to="c31_16-c31_17" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c31_15-c31_16" to="c31_16-c31_15" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_16-c31_15" to="c31_15-c31_14" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c31_16-c31_15" to="c31_15-c30_15" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c31_16-c31_15" to="c31_15-c31_16" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10663,6 +11017,7 @@
     <connection from="c31_17-c30_17" to="c30_17-c30_18" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c31_17-c30_17" to="c30_17-c31_17" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_17-c31_16" to="c31_16-c31_15" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c31_17-c31_16" to="c31_16-c31_17" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_17-c31_18" to="c31_18-c30_18" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c31_17-c31_18" to="c31_18-c31_19" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c31_17-c31_18" to="c31_18-c31_17" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10683,12 +11038,15 @@
     <connection from="c31_19-c31_18" to="c31_18-c30_18" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c31_19-c31_18" to="c31_18-c31_19" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_19-c31_20" to="c31_20-c31_21" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c31_19-c31_20" to="c31_20-c31_19" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_2-c30_2" to="c30_2-c30_1" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c31_2-c30_2" to="c30_2-c29_2" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c31_2-c30_2" to="c30_2-c30_3" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c31_2-c30_2" to="c30_2-c31_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_2-c31_1" to="c31_1-c30_1" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c31_2-c31_1" to="c31_1-c31_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_2-c31_3" to="c31_3-c30_3" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c31_2-c31_3" to="c31_3-c31_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_20-c31_19" to="c31_19-c31_18" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c31_20-c31_19" to="c31_19-c30_19" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c31_20-c31_19" to="c31_19-c31_20" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10699,6 +11057,7 @@
     <connection from="c31_21-c30_21" to="c30_21-c30_22" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c31_21-c30_21" to="c30_21-c31_21" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_21-c31_20" to="c31_20-c31_19" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c31_21-c31_20" to="c31_20-c31_21" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_21-c31_22" to="c31_22-c30_22" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c31_21-c31_22" to="c31_22-c31_23" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c31_21-c31_22" to="c31_22-c31_21" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10710,6 +11069,7 @@
     <connection from="c31_22-c31_21" to="c31_21-c30_21" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c31_22-c31_21" to="c31_21-c31_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_22-c31_23" to="c31_23-c30_23" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c31_22-c31_23" to="c31_23-c31_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_23-c30_23" to="c30_23-c30_22" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c31_23-c30_23" to="c30_23-c29_23" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c31_23-c30_23" to="c30_23-c30_24" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -10729,6 +11089,7 @@
     <connection from="c31_26-c30_26" to="c30_26-c30_27" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c31_26-c30_26" to="c30_26-c31_26" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_26-c31_25" to="c31_25-c30_25" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c31_26-c31_25" to="c31_25-c31_26" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_26-c31_27" to="c31_27-c30_27" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c31_26-c31_27" to="c31_27-c31_28" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c31_26-c31_27" to="c31_27-c31_26" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10739,6 +11100,7 @@
     <connection from="c31_27-c31_26" to="c31_26-c30_26" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c31_27-c31_26" to="c31_26-c31_27" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_27-c31_28" to="c31_28-c31_29" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c31_27-c31_28" to="c31_28-c31_27" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_28-c31_27" to="c31_27-c31_26" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c31_28-c31_27" to="c31_27-c30_27" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c31_28-c31_27" to="c31_27-c31_28" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10749,6 +11111,7 @@
     <connection from="c31_29-c30_29" to="c30_29-c30_30" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c31_29-c30_29" to="c30_29-c31_29" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_29-c31_28" to="c31_28-c31_27" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c31_29-c31_28" to="c31_28-c31_29" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_29-c31_30" to="c31_30-c30_30" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c31_29-c31_30" to="c31_30-c31_31" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c31_29-c31_30" to="c31_30-c31_29" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10767,6 +11130,7 @@
     <connection from="c31_30-c31_29" to="c31_29-c30_29" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c31_30-c31_29" to="c31_29-c31_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_30-c31_31" to="c31_31-c30_31" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c31_30-c31_31" to="c31_31-c31_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_31-c30_31" to="c30_31-c30_30" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c31_31-c30_31" to="c30_31-c29_31" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c31_31-c30_31" to="c30_31-c31_31" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10785,6 +11149,7 @@
     <connection from="c31_6-c30_6" to="c30_6-c30_7" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c31_6-c30_6" to="c30_6-c31_6" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_6-c31_5" to="c31_5-c30_5" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c31_6-c31_5" to="c31_5-c31_6" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_6-c31_7" to="c31_7-c30_7" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c31_6-c31_7" to="c31_7-c31_8" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c31_6-c31_7" to="c31_7-c31_6" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10795,6 +11160,7 @@
     <connection from="c31_7-c31_6" to="c31_6-c30_6" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c31_7-c31_6" to="c31_6-c31_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_7-c31_8" to="c31_8-c31_9" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c31_7-c31_8" to="c31_8-c31_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_8-c31_7" to="c31_7-c31_6" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c31_8-c31_7" to="c31_7-c30_7" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c31_8-c31_7" to="c31_7-c31_8" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10808,6 +11174,7 @@
     <connection from="c31_9-c31_10" to="c31_10-c31_11" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c31_9-c31_10" to="c31_10-c31_9" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c31_9-c31_8" to="c31_8-c31_7" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c31_9-c31_8" to="c31_8-c31_9" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c3_0-c3_1" to="c3_1-c2_1" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c3_0-c3_1" to="c3_1-c3_2" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c3_0-c3_1" to="c3_1-c3_0" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10823,8 +11190,11 @@
     <connection from="c3_10-c2_10" to="c2_10-c2_11" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c3_10-c2_10" to="c2_10-c3_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c3_10-c3_11" to="c3_11-c2_11" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c3_10-c3_11" to="c3_11-c3_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c3_10-c3_9" to="c3_9-c2_9" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c3_10-c3_9" to="c3_9-c3_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c3_10-c4_10" to="c4_10-c5_10" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c3_10-c4_10" to="c4_10-c3_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c3_11-c2_11" to="c2_11-c2_10" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c3_11-c2_11" to="c2_11-c1_11" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c3_11-c2_11" to="c2_11-c3_11" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10843,7 +11213,9 @@
     <connection from="c3_14-c2_14" to="c2_14-c2_15" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c3_14-c2_14" to="c2_14-c3_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c3_14-c3_13" to="c3_13-c2_13" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c3_14-c3_13" to="c3_13-c3_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c3_14-c3_15" to="c3_15-c2_15" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c3_14-c3_15" to="c3_15-c3_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c3_15-c2_15" to="c2_15-c2_14" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c3_15-c2_15" to="c2_15-c1_15" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c3_15-c2_15" to="c2_15-c2_16" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -10863,6 +11235,7 @@
     <connection from="c3_18-c2_18" to="c2_18-c2_19" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c3_18-c2_18" to="c2_18-c3_18" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c3_18-c3_17" to="c3_17-c2_17" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c3_18-c3_17" to="c3_17-c3_18" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c3_18-c3_19" to="c3_19-c2_19" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c3_18-c3_19" to="c3_19-c4_19" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c3_18-c3_19" to="c3_19-c3_18" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10874,6 +11247,7 @@
     <connection from="c3_19-c3_18" to="c3_18-c2_18" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c3_19-c3_18" to="c3_18-c3_19" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c3_19-c4_19" to="c4_19-c5_19" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c3_19-c4_19" to="c4_19-c3_19" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c3_2-c2_2" to="c2_2-c2_1" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c3_2-c2_2" to="c2_2-c1_2" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c3_2-c2_2" to="c2_2-c2_3" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -10897,8 +11271,11 @@
     <connection from="c3_22-c2_22" to="c2_22-c2_23" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c3_22-c2_22" to="c2_22-c3_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c3_22-c3_21" to="c3_21-c2_21" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c3_22-c3_21" to="c3_21-c3_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c3_22-c3_23" to="c3_23-c2_23" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c3_22-c3_23" to="c3_23-c3_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c3_22-c4_22" to="c4_22-c5_22" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c3_22-c4_22" to="c4_22-c3_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c3_23-c2_23" to="c2_23-c2_22" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c3_23-c2_23" to="c2_23-c1_23" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c3_23-c2_23" to="c2_23-c3_23" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10918,10 +11295,12 @@
     <connection from="c3_26-c2_26" to="c2_26-c2_27" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c3_26-c2_26" to="c2_26-c3_26" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c3_26-c3_25" to="c3_25-c2_25" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c3_26-c3_25" to="c3_25-c3_26" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c3_26-c3_27" to="c3_27-c2_27" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c3_26-c3_27" to="c3_27-c3_28" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c3_26-c3_27" to="c3_27-c3_26" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c3_26-c4_26" to="c4_26-c5_26" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c3_26-c4_26" to="c4_26-c3_26" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c3_27-c2_27" to="c2_27-c2_26" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c3_27-c2_27" to="c2_27-c1_27" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c3_27-c2_27" to="c2_27-c3_27" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10930,6 +11309,7 @@
     <connection from="c3_27-c3_26" to="c3_26-c2_26" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c3_27-c3_26" to="c3_26-c3_27" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c3_27-c3_28" to="c3_28-c3_29" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c3_27-c3_28" to="c3_28-c3_27" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c3_28-c3_27" to="c3_27-c3_26" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c3_28-c3_27" to="c3_27-c2_27" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c3_28-c3_27" to="c3_27-c3_28" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10940,6 +11320,7 @@
     <connection from="c3_29-c2_29" to="c2_29-c2_30" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c3_29-c2_29" to="c2_29-c3_29" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c3_29-c3_28" to="c3_28-c3_27" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c3_29-c3_28" to="c3_28-c3_29" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c3_29-c3_30" to="c3_30-c2_30" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c3_29-c3_30" to="c3_30-c3_31" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c3_29-c3_30" to="c3_30-c4_30" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -10951,6 +11332,7 @@
     <connection from="c3_3-c3_2" to="c3_2-c2_2" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c3_3-c3_2" to="c3_2-c3_3" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c3_3-c3_4" to="c3_4-c3_5" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c3_3-c3_4" to="c3_4-c3_3" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c3_30-c2_30" to="c2_30-c2_29" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c3_30-c2_30" to="c2_30-c1_30" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c3_30-c2_30" to="c2_30-c2_31" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -10959,7 +11341,9 @@
     <connection from="c3_30-c3_29" to="c3_29-c2_29" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c3_30-c3_29" to="c3_29-c3_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c3_30-c3_31" to="c3_31-c2_31" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c3_30-c3_31" to="c3_31-c3_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c3_30-c4_30" to="c4_30-c5_30" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c3_30-c4_30" to="c4_30-c3_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c3_31-c2_31" to="c2_31-c2_30" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c3_31-c2_31" to="c2_31-c1_31" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c3_31-c2_31" to="c2_31-c3_31" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -10978,10 +11362,12 @@
     <connection from="c3_5-c2_5" to="c2_5-c2_6" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c3_5-c2_5" to="c2_5-c3_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c3_5-c3_4" to="c3_4-c3_3" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c3_5-c3_4" to="c3_4-c3_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c3_5-c3_6" to="c3_6-c2_6" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c3_5-c3_6" to="c3_6-c3_7" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c3_5-c3_6" to="c3_6-c3_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c3_5-c4_5" to="c4_5-c5_5" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c3_5-c4_5" to="c4_5-c3_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c3_6-c2_6" to="c2_6-c2_5" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c3_6-c2_6" to="c2_6-c1_6" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c3_6-c2_6" to="c2_6-c2_7" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -10991,6 +11377,7 @@
     <connection from="c3_6-c3_5" to="c3_5-c2_5" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c3_6-c3_5" to="c3_5-c3_6" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c3_6-c3_7" to="c3_7-c2_7" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c3_6-c3_7" to="c3_7-c3_6" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c3_7-c2_7" to="c2_7-c2_6" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c3_7-c2_7" to="c2_7-c1_7" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c3_7-c2_7" to="c2_7-c3_7" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -11060,10 +11447,12 @@
     <connection from="c5_1-c6_1" to="c6_1-c7_1" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c5_1-c6_1" to="c6_1-c5_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_10-c4_10" to="c4_10-c3_10" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c5_10-c4_10" to="c4_10-c5_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_10-c5_11" to="c5_11-c5_12" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c5_10-c5_11" to="c5_11-c6_11" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c5_10-c5_11" to="c5_11-c5_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_10-c5_9" to="c5_9-c6_9" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c5_10-c5_9" to="c5_9-c5_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_10-c6_10" to="c6_10-c6_11" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c5_10-c6_10" to="c6_10-c7_10" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c5_10-c6_10" to="c6_10-c6_9" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -11073,6 +11462,7 @@
     <connection from="c5_11-c5_10" to="c5_10-c4_10" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c5_11-c5_10" to="c5_10-c5_11" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_11-c5_12" to="c5_12-c5_13" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c5_11-c5_12" to="c5_12-c5_11" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_11-c6_11" to="c6_11-c7_11" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c5_11-c6_11" to="c6_11-c6_10" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c5_11-c6_11" to="c6_11-c5_11" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -11083,6 +11473,7 @@
     <connection from="c5_12-c5_13" to="c5_13-c6_13" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c5_12-c5_13" to="c5_13-c5_12" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_13-c5_12" to="c5_12-c5_11" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c5_13-c5_12" to="c5_12-c5_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_13-c5_14" to="c5_14-c5_15" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c5_13-c5_14" to="c5_14-c6_14" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c5_13-c5_14" to="c5_14-c5_13" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -11093,6 +11484,7 @@
     <connection from="c5_14-c5_13" to="c5_13-c5_12" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c5_14-c5_13" to="c5_13-c5_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_14-c5_15" to="c5_15-c6_15" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c5_14-c5_15" to="c5_15-c5_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_14-c6_14" to="c6_14-c6_15" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c5_14-c6_14" to="c6_14-c7_14" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c5_14-c6_14" to="c6_14-c6_13" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -11112,6 +11504,7 @@
     <connection from="c5_17-c6_17" to="c6_17-c6_16" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c5_17-c6_17" to="c6_17-c5_17" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_18-c5_17" to="c5_17-c6_17" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c5_18-c5_17" to="c5_17-c5_18" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_18-c5_19" to="c5_19-c4_19" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c5_18-c5_19" to="c5_19-c6_19" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c5_18-c5_19" to="c5_19-c5_18" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -11120,6 +11513,7 @@
     <connection from="c5_18-c6_18" to="c6_18-c6_17" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c5_18-c6_18" to="c6_18-c5_18" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_19-c4_19" to="c4_19-c3_19" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c5_19-c4_19" to="c4_19-c5_19" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_19-c5_18" to="c5_18-c6_18" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c5_19-c5_18" to="c5_18-c5_17" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c5_19-c5_18" to="c5_18-c5_19" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -11130,6 +11524,7 @@
     <connection from="c5_2-c5_1" to="c5_1-c5_0" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c5_2-c5_1" to="c5_1-c5_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_2-c5_3" to="c5_3-c6_3" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c5_2-c5_3" to="c5_3-c5_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_2-c6_2" to="c6_2-c6_3" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c5_2-c6_2" to="c6_2-c7_2" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c5_2-c6_2" to="c6_2-c6_1" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -11142,8 +11537,11 @@
     <connection from="c5_21-c6_21" to="c6_21-c7_21" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c5_21-c6_21" to="c6_21-c5_21" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_22-c4_22" to="c4_22-c3_22" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c5_22-c4_22" to="c4_22-c5_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_22-c5_21" to="c5_21-c6_21" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c5_22-c5_21" to="c5_21-c5_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_22-c5_23" to="c5_23-c6_23" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c5_22-c5_23" to="c5_23-c5_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_22-c6_22" to="c6_22-c6_23" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c5_22-c6_22" to="c6_22-c7_22" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c5_22-c6_22" to="c6_22-c6_21" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -11163,8 +11561,11 @@
     <connection from="c5_25-c6_25" to="c6_25-c7_25" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c5_25-c6_25" to="c6_25-c5_25" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_26-c4_26" to="c4_26-c3_26" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c5_26-c4_26" to="c4_26-c5_26" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_26-c5_25" to="c5_25-c6_25" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c5_26-c5_25" to="c5_25-c5_26" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_26-c5_27" to="c5_27-c6_27" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c5_26-c5_27" to="c5_27-c5_26" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_26-c6_26" to="c6_26-c6_27" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c5_26-c6_26" to="c6_26-c7_26" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c5_26-c6_26" to="c6_26-c6_25" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -11191,8 +11592,11 @@
     <connection from="c5_3-c6_3" to="c6_3-c6_2" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c5_3-c6_3" to="c6_3-c5_3" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_30-c4_30" to="c4_30-c3_30" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c5_30-c4_30" to="c4_30-c5_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_30-c5_29" to="c5_29-c6_29" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c5_30-c5_29" to="c5_29-c5_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_30-c5_31" to="c5_31-c6_31" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c5_30-c5_31" to="c5_31-c5_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_30-c6_30" to="c6_30-c6_31" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c5_30-c6_30" to="c6_30-c7_30" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c5_30-c6_30" to="c6_30-c6_29" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -11205,6 +11609,7 @@
     <connection from="c5_31-c6_31" to="c6_31-c6_30" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c5_31-c6_31" to="c6_31-c5_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_5-c4_5" to="c4_5-c3_5" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c5_5-c4_5" to="c4_5-c5_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_5-c5_6" to="c5_6-c5_7" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c5_5-c5_6" to="c5_6-c6_6" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c5_5-c5_6" to="c5_6-c5_5" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -11216,6 +11621,7 @@
     <connection from="c5_6-c5_5" to="c5_5-c4_5" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c5_6-c5_5" to="c5_5-c5_6" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_6-c5_7" to="c5_7-c6_7" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c5_6-c5_7" to="c5_7-c5_6" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c5_6-c6_6" to="c6_6-c6_7" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c5_6-c6_6" to="c6_6-c7_6" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c5_6-c6_6" to="c6_6-c6_5" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -11267,6 +11673,7 @@
     <connection from="c6_11-c6_10" to="c6_10-c5_10" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c6_11-c6_10" to="c6_10-c6_11" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_11-c7_11" to="c7_11-c7_10" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c6_11-c7_11" to="c7_11-c6_11" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_13-c5_13" to="c5_13-c5_12" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c6_13-c5_13" to="c5_13-c5_14" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c6_13-c5_13" to="c5_13-c6_13" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -11291,12 +11698,15 @@
     <connection from="c6_14-c7_14" to="c7_14-c7_13" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c6_14-c7_14" to="c7_14-c6_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_15-c5_15" to="c5_15-c5_14" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c6_15-c5_15" to="c5_15-c6_15" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_15-c6_14" to="c6_14-c7_14" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c6_15-c6_14" to="c6_14-c6_13" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c6_15-c6_14" to="c6_14-c5_14" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c6_15-c6_14" to="c6_14-c6_15" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_15-c6_16" to="c6_16-c6_17" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c6_15-c6_16" to="c6_16-c6_15" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_15-c7_15" to="c7_15-c7_14" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c6_15-c7_15" to="c7_15-c6_15" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_16-c6_15" to="c6_15-c7_15" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c6_16-c6_15" to="c6_15-c6_14" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c6_16-c6_15" to="c6_15-c5_15" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -11306,12 +11716,15 @@
     <connection from="c6_16-c6_17" to="c6_17-c7_17" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c6_16-c6_17" to="c6_17-c6_16" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_17-c5_17" to="c5_17-c5_18" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c6_17-c5_17" to="c5_17-c6_17" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_17-c6_16" to="c6_16-c6_15" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c6_17-c6_16" to="c6_16-c6_17" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_17-c6_18" to="c6_18-c5_18" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c6_17-c6_18" to="c6_18-c6_19" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c6_17-c6_18" to="c6_18-c7_18" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c6_17-c6_18" to="c6_18-c6_17" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_17-c7_17" to="c7_17-c7_18" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c6_17-c7_17" to="c7_17-c6_17" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_18-c5_18" to="c5_18-c5_17" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c6_18-c5_18" to="c5_18-c5_19" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c6_18-c5_18" to="c5_18-c6_18" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -11334,6 +11747,7 @@
     <connection from="c6_19-c6_18" to="c6_18-c5_18" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c6_19-c6_18" to="c6_18-c6_19" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_19-c7_19" to="c7_19-c7_18" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c6_19-c7_19" to="c7_19-c6_19" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_2-c5_2" to="c5_2-c5_1" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c6_2-c5_2" to="c5_2-c5_3" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c6_2-c5_2" to="c5_2-c6_2" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -11348,6 +11762,7 @@
     <connection from="c6_2-c7_2" to="c7_2-c7_1" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c6_2-c7_2" to="c7_2-c6_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_21-c5_21" to="c5_21-c5_22" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c6_21-c5_21" to="c5_21-c6_21" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_21-c6_22" to="c6_22-c5_22" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c6_21-c6_22" to="c6_22-c6_23" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c6_21-c6_22" to="c6_22-c7_22" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -11369,17 +11784,21 @@
     <connection from="c6_22-c7_22" to="c7_22-c7_21" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c6_22-c7_22" to="c7_22-c6_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_23-c5_23" to="c5_23-c5_22" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c6_23-c5_23" to="c5_23-c6_23" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_23-c6_22" to="c6_22-c7_22" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c6_23-c6_22" to="c6_22-c6_21" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c6_23-c6_22" to="c6_22-c5_22" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c6_23-c6_22" to="c6_22-c6_23" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_23-c7_23" to="c7_23-c7_22" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c6_23-c7_23" to="c7_23-c6_23" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_25-c5_25" to="c5_25-c5_26" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c6_25-c5_25" to="c5_25-c6_25" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_25-c6_26" to="c6_26-c5_26" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c6_25-c6_26" to="c6_26-c6_27" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c6_25-c6_26" to="c6_26-c7_26" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c6_25-c6_26" to="c6_26-c6_25" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_25-c7_25" to="c7_25-c7_26" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c6_25-c7_25" to="c7_25-c6_25" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_26-c5_26" to="c5_26-c5_25" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c6_26-c5_26" to="c5_26-c4_26" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c6_26-c5_26" to="c5_26-c5_27" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -11394,24 +11813,31 @@
     <connection from="c6_26-c7_26" to="c7_26-c7_25" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c6_26-c7_26" to="c7_26-c6_26" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_27-c5_27" to="c5_27-c5_26" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c6_27-c5_27" to="c5_27-c6_27" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_27-c6_26" to="c6_26-c7_26" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c6_27-c6_26" to="c6_26-c6_25" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c6_27-c6_26" to="c6_26-c5_26" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c6_27-c6_26" to="c6_26-c6_27" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_27-c7_27" to="c7_27-c7_26" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c6_27-c7_27" to="c7_27-c6_27" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_29-c5_29" to="c5_29-c5_30" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c6_29-c5_29" to="c5_29-c6_29" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_29-c6_30" to="c6_30-c5_30" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c6_29-c6_30" to="c6_30-c6_31" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c6_29-c6_30" to="c6_30-c7_30" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c6_29-c6_30" to="c6_30-c6_29" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_29-c7_29" to="c7_29-c7_30" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c6_29-c7_29" to="c7_29-c6_29" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_3-c5_3" to="c5_3-c5_2" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c6_3-c5_3" to="c5_3-c6_3" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_3-c6_2" to="c6_2-c7_2" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c6_3-c6_2" to="c6_2-c6_1" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c6_3-c6_2" to="c6_2-c5_2" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c6_3-c6_2" to="c6_2-c6_3" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_3-c6_4" to="c6_4-c6_5" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c6_3-c6_4" to="c6_4-c6_3" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_3-c7_3" to="c7_3-c7_2" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c6_3-c7_3" to="c7_3-c6_3" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_30-c5_30" to="c5_30-c5_29" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c6_30-c5_30" to="c5_30-c4_30" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c6_30-c5_30" to="c5_30-c5_31" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -11427,11 +11853,13 @@
     <connection from="c6_30-c7_30" to="c7_30-c7_29" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c6_30-c7_30" to="c7_30-c6_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_31-c5_31" to="c5_31-c5_30" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c6_31-c5_31" to="c5_31-c6_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_31-c6_30" to="c6_30-c7_30" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c6_31-c6_30" to="c6_30-c6_29" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c6_31-c6_30" to="c6_30-c5_30" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c6_31-c6_30" to="c6_30-c6_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_31-c7_31" to="c7_31-c7_30" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c6_31-c7_31" to="c7_31-c6_31" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_4-c6_3" to="c6_3-c7_3" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c6_4-c6_3" to="c6_3-c6_2" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c6_4-c6_3" to="c6_3-c5_3" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -11444,11 +11872,13 @@
     <connection from="c6_5-c5_5" to="c5_5-c5_6" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c6_5-c5_5" to="c5_5-c6_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_5-c6_4" to="c6_4-c6_3" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c6_5-c6_4" to="c6_4-c6_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_5-c6_6" to="c6_6-c5_6" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c6_5-c6_6" to="c6_6-c6_7" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c6_5-c6_6" to="c6_6-c7_6" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c6_5-c6_6" to="c6_6-c6_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_5-c7_5" to="c7_5-c7_6" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c6_5-c7_5" to="c7_5-c6_5" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_6-c5_6" to="c5_6-c5_5" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c6_6-c5_6" to="c5_6-c5_7" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c6_6-c5_6" to="c5_6-c6_6" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -11465,12 +11895,15 @@
     <connection from="c6_6-c7_6" to="c7_6-c7_5" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c6_6-c7_6" to="c7_6-c6_6" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_7-c5_7" to="c5_7-c5_6" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c6_7-c5_7" to="c5_7-c6_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_7-c6_6" to="c6_6-c7_6" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c6_7-c6_6" to="c6_6-c6_5" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c6_7-c6_6" to="c6_6-c5_6" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c6_7-c6_6" to="c6_6-c6_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_7-c6_8" to="c6_8-c6_9" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c6_7-c6_8" to="c6_8-c6_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_7-c7_7" to="c7_7-c7_6" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c6_7-c7_7" to="c7_7-c6_7" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_8-c6_7" to="c6_7-c7_7" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c6_8-c6_7" to="c6_7-c6_6" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c6_8-c6_7" to="c6_7-c5_7" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -11480,11 +11913,13 @@
     <connection from="c6_8-c6_9" to="c6_9-c7_9" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c6_8-c6_9" to="c6_9-c6_8" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_9-c5_9" to="c5_9-c5_10" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c6_9-c5_9" to="c5_9-c6_9" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_9-c6_10" to="c6_10-c5_10" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c6_9-c6_10" to="c6_10-c6_11" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c6_9-c6_10" to="c6_10-c7_10" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c6_9-c6_10" to="c6_10-c6_9" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_9-c6_8" to="c6_8-c6_7" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c6_9-c6_8" to="c6_8-c6_9" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c6_9-c7_9" to="c7_9-c7_10" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c6_9-c7_9" to="c7_9-c8_9" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c6_9-c7_9" to="c7_9-c6_9" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -11495,11 +11930,13 @@
     <connection from="c7_1-c7_2" to="c7_2-c7_3" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c7_1-c7_2" to="c7_2-c7_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_1-c8_1" to="c8_1-c9_1" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c7_1-c8_1" to="c8_1-c7_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_10-c6_10" to="c6_10-c6_9" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c7_10-c6_10" to="c6_10-c5_10" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c7_10-c6_10" to="c6_10-c6_11" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c7_10-c6_10" to="c6_10-c7_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_10-c7_11" to="c7_11-c6_11" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c7_10-c7_11" to="c7_11-c7_10" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_10-c7_9" to="c7_9-c8_9" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c7_10-c7_9" to="c7_9-c6_9" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c7_10-c7_9" to="c7_9-c7_10" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -11516,6 +11953,7 @@
     <connection from="c7_13-c7_14" to="c7_14-c7_15" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c7_13-c7_14" to="c7_14-c7_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_13-c8_13" to="c8_13-c9_13" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c7_13-c8_13" to="c8_13-c7_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_14-c6_14" to="c6_14-c6_13" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c7_14-c6_14" to="c6_14-c5_14" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c7_14-c6_14" to="c6_14-c6_15" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -11524,6 +11962,7 @@
     <connection from="c7_14-c7_13" to="c7_13-c6_13" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c7_14-c7_13" to="c7_13-c7_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_14-c7_15" to="c7_15-c6_15" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c7_14-c7_15" to="c7_15-c7_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_15-c6_15" to="c6_15-c6_14" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c7_15-c6_15" to="c6_15-c5_15" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c7_15-c6_15" to="c6_15-c6_16" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -11544,8 +11983,11 @@
     <connection from="c7_18-c6_18" to="c6_18-c6_19" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c7_18-c6_18" to="c6_18-c7_18" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_18-c7_17" to="c7_17-c6_17" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c7_18-c7_17" to="c7_17-c7_18" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_18-c7_19" to="c7_19-c6_19" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c7_18-c7_19" to="c7_19-c7_18" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_18-c8_18" to="c8_18-c9_18" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c7_18-c8_18" to="c8_18-c7_18" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_19-c6_19" to="c6_19-c6_18" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c7_19-c6_19" to="c6_19-c5_19" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c7_19-c6_19" to="c6_19-c7_19" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -11561,6 +12003,7 @@
     <connection from="c7_2-c7_1" to="c7_1-c6_1" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c7_2-c7_1" to="c7_1-c7_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_2-c7_3" to="c7_3-c6_3" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c7_2-c7_3" to="c7_3-c7_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_21-c6_21" to="c6_21-c5_21" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c7_21-c6_21" to="c6_21-c6_22" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c7_21-c6_21" to="c6_21-c7_21" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -11568,6 +12011,7 @@
     <connection from="c7_21-c7_22" to="c7_22-c7_23" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c7_21-c7_22" to="c7_22-c7_21" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_21-c8_21" to="c8_21-c9_21" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c7_21-c8_21" to="c8_21-c7_21" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_22-c6_22" to="c6_22-c6_21" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c7_22-c6_22" to="c6_22-c5_22" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c7_22-c6_22" to="c6_22-c6_23" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -11576,6 +12020,7 @@
     <connection from="c7_22-c7_21" to="c7_21-c6_21" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c7_22-c7_21" to="c7_21-c7_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_22-c7_23" to="c7_23-c6_23" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c7_22-c7_23" to="c7_23-c7_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_23-c6_23" to="c6_23-c6_22" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c7_23-c6_23" to="c6_23-c5_23" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c7_23-c6_23" to="c6_23-c7_23" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -11593,7 +12038,9 @@
     <connection from="c7_26-c6_26" to="c6_26-c6_27" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c7_26-c6_26" to="c6_26-c7_26" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_26-c7_25" to="c7_25-c6_25" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c7_26-c7_25" to="c7_25-c7_26" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_26-c7_27" to="c7_27-c6_27" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c7_26-c7_27" to="c7_27-c7_26" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_27-c6_27" to="c6_27-c6_26" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c7_27-c6_27" to="c6_27-c5_27" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c7_27-c6_27" to="c6_27-c7_27" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -11619,8 +12066,11 @@
     <connection from="c7_30-c6_30" to="c6_30-c6_31" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c7_30-c6_30" to="c6_30-c7_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_30-c7_29" to="c7_29-c6_29" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c7_30-c7_29" to="c7_29-c7_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_30-c7_31" to="c7_31-c6_31" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c7_30-c7_31" to="c7_31-c7_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_30-c8_30" to="c8_30-c9_30" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c7_30-c8_30" to="c8_30-c7_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_31-c6_31" to="c6_31-c6_30" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c7_31-c6_31" to="c6_31-c5_31" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c7_31-c6_31" to="c6_31-c7_31" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -11641,8 +12091,11 @@
     <connection from="c7_6-c6_6" to="c6_6-c6_7" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c7_6-c6_6" to="c6_6-c7_6" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_6-c7_5" to="c7_5-c6_5" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c7_6-c7_5" to="c7_5-c7_6" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_6-c7_7" to="c7_7-c6_7" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c7_6-c7_7" to="c7_7-c7_6" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_6-c8_6" to="c8_6-c9_6" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c7_6-c8_6" to="c8_6-c7_6" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_7-c6_7" to="c6_7-c6_6" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c7_7-c6_7" to="c6_7-c5_7" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c7_7-c6_7" to="c6_7-c6_8" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -11659,6 +12112,7 @@
     <connection from="c7_9-c7_10" to="c7_10-c7_11" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c7_9-c7_10" to="c7_10-c7_9" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c7_9-c8_9" to="c8_9-c9_9" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c7_9-c8_9" to="c8_9-c7_9" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c8_1-c7_1" to="c7_1-c6_1" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c8_1-c7_1" to="c7_1-c7_2" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c8_1-c7_1" to="c7_1-c8_1" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -11718,6 +12172,7 @@
     <connection from="c9_1-c10_1" to="c10_1-c11_1" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c9_1-c10_1" to="c10_1-c9_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c9_1-c8_1" to="c8_1-c7_1" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c9_1-c8_1" to="c8_1-c9_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c9_1-c9_0" to="c9_0-c9_1" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c9_1-c9_2" to="c9_2-c9_3" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c9_1-c9_2" to="c9_2-c10_2" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -11739,6 +12194,7 @@
     <connection from="c9_11-c9_10" to="c9_10-c9_9" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c9_11-c9_10" to="c9_10-c9_11" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c9_11-c9_12" to="c9_12-c9_13" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c9_11-c9_12" to="c9_12-c9_11" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c9_12-c9_11" to="c9_11-c10_11" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c9_12-c9_11" to="c9_11-c9_10" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c9_12-c9_11" to="c9_11-c9_12" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -11750,7 +12206,9 @@
     <connection from="c9_13-c10_13" to="c10_13-c11_13" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c9_13-c10_13" to="c10_13-c9_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c9_13-c8_13" to="c8_13-c7_13" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c9_13-c8_13" to="c8_13-c9_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c9_13-c9_12" to="c9_12-c9_11" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c9_13-c9_12" to="c9_12-c9_13" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c9_13-c9_14" to="c9_14-c9_15" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c9_13-c9_14" to="c9_14-c10_14" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c9_13-c9_14" to="c9_14-c9_13" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -11763,6 +12221,7 @@
     <connection from="c9_14-c9_13" to="c9_13-c8_13" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c9_14-c9_13" to="c9_13-c9_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c9_14-c9_15" to="c9_15-c10_15" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c9_14-c9_15" to="c9_15-c9_14" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c9_15-c10_15" to="c10_15-c11_15" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c9_15-c10_15" to="c10_15-c10_14" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c9_15-c10_15" to="c10_15-c9_15" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -11781,7 +12240,9 @@
     <connection from="c9_18-c10_18" to="c10_18-c10_17" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c9_18-c10_18" to="c10_18-c9_18" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c9_18-c8_18" to="c8_18-c7_18" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c9_18-c8_18" to="c8_18-c9_18" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c9_18-c9_17" to="c9_17-c10_17" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c9_18-c9_17" to="c9_17-c9_18" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c9_18-c9_19" to="c9_19-c9_20" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c9_18-c9_19" to="c9_19-c10_19" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c9_18-c9_19" to="c9_19-c9_18" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -11793,6 +12254,7 @@
     <connection from="c9_19-c9_18" to="c9_18-c8_18" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c9_19-c9_18" to="c9_18-c9_19" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c9_19-c9_20" to="c9_20-c9_21" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c9_19-c9_20" to="c9_20-c9_19" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c9_2-c10_2" to="c10_2-c10_3" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c9_2-c10_2" to="c10_2-c11_2" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c9_2-c10_2" to="c10_2-c10_1" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -11802,6 +12264,7 @@
     <connection from="c9_2-c9_1" to="c9_1-c8_1" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c9_2-c9_1" to="c9_1-c9_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c9_2-c9_3" to="c9_3-c10_3" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c9_2-c9_3" to="c9_3-c9_2" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c9_20-c9_19" to="c9_19-c10_19" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c9_20-c9_19" to="c9_19-c9_18" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c9_20-c9_19" to="c9_19-c9_20" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -11813,7 +12276,9 @@
     <connection from="c9_21-c10_21" to="c10_21-c11_21" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c9_21-c10_21" to="c10_21-c9_21" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c9_21-c8_21" to="c8_21-c7_21" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c9_21-c8_21" to="c8_21-c9_21" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c9_21-c9_20" to="c9_20-c9_19" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c9_21-c9_20" to="c9_20-c9_21" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c9_21-c9_22" to="c9_22-c9_23" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c9_21-c9_22" to="c9_22-c10_22" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c9_21-c9_22" to="c9_22-c9_21" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -11826,6 +12291,7 @@
     <connection from="c9_22-c9_21" to="c9_21-c8_21" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c9_22-c9_21" to="c9_21-c9_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c9_22-c9_23" to="c9_23-c10_23" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c9_22-c9_23" to="c9_23-c9_22" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c9_23-c10_23" to="c10_23-c11_23" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c9_23-c10_23" to="c10_23-c10_22" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c9_23-c10_23" to="c10_23-c9_23" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -11843,7 +12309,9 @@
     <connection from="c9_26-c10_26" to="c10_26-c10_25" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c9_26-c10_26" to="c10_26-c9_26" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c9_26-c9_25" to="c9_25-c10_25" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c9_26-c9_25" to="c9_25-c9_26" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c9_26-c9_27" to="c9_27-c10_27" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c9_26-c9_27" to="c9_27-c9_26" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c9_27-c10_27" to="c10_27-c10_28" fromLane="0" toLane="0" dir="r" state="M"/>
     <connection from="c9_27-c10_27" to="c10_27-c11_27" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c9_27-c10_27" to="c10_27-c10_26" fromLane="0" toLane="0" dir="l" state="M"/>
@@ -11870,8 +12338,11 @@
     <connection from="c9_30-c10_30" to="c10_30-c10_29" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c9_30-c10_30" to="c10_30-c9_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c9_30-c8_30" to="c8_30-c7_30" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c9_30-c8_30" to="c8_30-c9_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c9_30-c9_29" to="c9_29-c10_29" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c9_30-c9_29" to="c9_29-c9_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c9_30-c9_31" to="c9_31-c10_31" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c9_30-c9_31" to="c9_31-c9_30" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c9_31-c10_31" to="c10_31-c11_31" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c9_31-c10_31" to="c10_31-c10_30" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c9_31-c10_31" to="c10_31-c9_31" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -11891,8 +12362,11 @@
     <connection from="c9_6-c10_6" to="c10_6-c10_5" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c9_6-c10_6" to="c10_6-c9_6" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c9_6-c8_6" to="c8_6-c7_6" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c9_6-c8_6" to="c8_6-c9_6" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c9_6-c9_5" to="c9_5-c10_5" fromLane="0" toLane="0" dir="r" state="M"/>
+    <connection from="c9_6-c9_5" to="c9_5-c9_6" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c9_6-c9_7" to="c9_7-c10_7" fromLane="0" toLane="0" dir="l" state="M"/>
+    <connection from="c9_6-c9_7" to="c9_7-c9_6" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c9_7-c10_7" to="c10_7-c11_7" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c9_7-c10_7" to="c10_7-c10_6" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c9_7-c10_7" to="c10_7-c9_7" fromLane="0" toLane="0" dir="t" state="M"/>
@@ -11904,6 +12378,7 @@
     <connection from="c9_9-c10_9" to="c10_9-c11_9" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c9_9-c10_9" to="c10_9-c9_9" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c9_9-c8_9" to="c8_9-c7_9" fromLane="0" toLane="0" dir="s" state="M"/>
+    <connection from="c9_9-c8_9" to="c8_9-c9_9" fromLane="0" toLane="0" dir="t" state="M"/>
     <connection from="c9_9-c9_10" to="c9_10-c9_11" fromLane="0" toLane="0" dir="s" state="M"/>
     <connection from="c9_9-c9_10" to="c9_10-c10_10" fromLane="0" toLane="0" dir="l" state="M"/>
     <connection from="c9_9-c9_10" to="c9_10-c9_9" fromLane="0" toLane="0" dir="t" state="M"/>

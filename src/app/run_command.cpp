@@ -13,6 +13,7 @@
 #include "core/input_error.hpp"
 #include "core/output_files.hpp"
 #include "experiments/traffic_report.hpp"
+#include "sumo/sumo_backend.hpp"
 
 namespace afada {
 
@@ -41,7 +42,12 @@ int run_scenario(const RunOptions& o) {
   out.reserve(dir / "metrics.json", "--out");
   out.reserve(dir / "moves.csv", "--out");
 
-  TrafficRun run(std::move(scenario));
+  // The SUMO backend writes its network and SUMO's own outputs into DIR as it runs.
+  auto sumo_backend = std::make_shared<sumo::SumoBackend>();
+  TrafficRun::WorldFactory factory;
+  if (scenario.backend == "sumo") factory = sumo::prepare_sumo(scenario, dir, true, sumo_backend);
+  auto run_ptr = std::make_unique<TrafficRun>(std::move(scenario), factory);
+  TrafficRun& run = *run_ptr;
   const bool show_progress = !o.quiet && isatty(STDERR_FILENO) != 0;
   run.run([&](double now, double limit) {
     if (show_progress) std::fprintf(stderr, "\r  simulated %.0f s of at most %.0f s ", now, limit);
@@ -50,12 +56,39 @@ int run_scenario(const RunOptions& o) {
 
   TrafficReportInfo info;
   info.scenario_file = o.scenario_file;
+  if (const sumo::SumoWorld* w = sumo_backend->world) {
+    nlohmann::ordered_json overlaps = nlohmann::ordered_json::array();
+    for (const auto& e : w->overlaps()) {
+      if (overlaps.size() >= 100) break;
+      overlaps.push_back(
+          {{"t_s", e.t_s - run.warmup_s()}, {"cell", {e.cell.x, e.cell.y}}, {"vehicles", {e.first, e.second}}});
+    }
+    info.backend = {{"name", "sumo"},
+                    {"step_s", sumo_backend->params.step_s},
+                    {"vehicle_length_m", sumo_backend->params.length_m},
+                    {"max_speed_mps", sumo_backend->params.max_speed_mps},
+                    {"move_time_bound_s", sumo::move_time_bound_s(sumo_backend->params)},
+                    {"steps", w->steps()},
+                    {"collisions_our_oracle", w->overlaps().size()},
+                    {"collisions_sumo", w->sumo_collisions()},
+                    {"overlaps", overlaps},
+                    {"sumo_errors", w->error_messages()},
+                    {"vanished", w->vanished()}};
+  }
   info.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   out.add(dir / "metrics.json", traffic_metrics(run, info).dump(2) + "\n");
   out.add(dir / "moves.csv", moves_csv(run));
   out.commit();
+  const std::string backend_line =
+      sumo_backend->world
+          ? fmt::format("  SUMO: our footprint oracle {} collisions, SUMO's {}; {} SUMO errors, {} vanished\n",
+                        sumo_backend->world->overlaps().size(), sumo_backend->world->sumo_collisions(),
+                        sumo_backend->world->sumo_errors(), sumo_backend->world->vanished())
+          : std::string();
+  const std::string summary = traffic_summary(run, info);
+  run_ptr.reset();  // closes SUMO, which finishes its own files
   if (!o.quiet) {
-    std::cout << traffic_summary(run, info);
+    std::cout << summary << backend_line;
     std::cout << fmt::format("  wrote {} and {}\n", (dir / "metrics.json").string(), (dir / "moves.csv").string());
   }
   return 0;
@@ -70,12 +103,15 @@ void add_run_command(CLI::App& app, int& exit_code) {
   cmd->add_option("SCENARIO", o->scenario_file, "YAML scenario file (docs/scenario-format.md)")
       ->required()
       ->check(CLI::ExistingFile);
-  cmd->add_option("--out", o->out_dir, "folder for metrics.json and moves.csv (created if missing)")->required();
+  cmd->add_option("--out", o->out_dir,
+                  "folder for metrics.json and moves.csv (created if missing); with the SUMO backend also the "
+                  "network, fcd.xml, tripinfo.xml, summary.xml, statistics.xml and collisions.xml")
+      ->required();
   cmd->add_option_function<std::int64_t>(
          "--seed", [o](std::int64_t s) { o->seed = static_cast<std::uint64_t>(s); },
          "master seed; overrides the scenario's")
       ->check(CLI::Range(std::int64_t{0}, std::numeric_limits<std::int64_t>::max()));
-  cmd->add_option("--backend", o->backend, "world backend; overrides the scenario's")->check(CLI::IsMember({"grid"}));
+  cmd->add_option("--backend", o->backend, "world backend; overrides the scenario's")->check(CLI::IsMember({"grid", "sumo"}));
   cmd->add_flag("-q,--quiet", o->quiet, "print nothing but errors");
   cmd->callback([o, &exit_code] { exit_code = run_scenario(*o); });
 }

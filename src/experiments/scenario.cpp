@@ -288,7 +288,7 @@ Scenario parse_scenario(const std::string& text, const std::string& source, cons
   r.number_into(root, "cell_size_m", s.cell_size_m, 0.01, 1000.0);
   r.integer_into(root, "seed", s.seed, 0, std::numeric_limits<long long>::max());
   if (const YAML::Node b = root["backend"]) {
-    s.backend = r.choice<std::string>(b, "backend", {{"grid", "grid"}});
+    s.backend = r.choice<std::string>(b, "backend", {{"grid", "grid"}, {"sumo", "sumo"}});
   }
   if (const YAML::Node c = root["controller"]) {
     s.controller =

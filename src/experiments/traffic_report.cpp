@@ -184,6 +184,7 @@ ordered_json traffic_metrics(const TrafficRun& run, const TrafficReportInfo& inf
     for (const FailureEvent& e : f->history()) fails += e.failed ? 1 : 0;
     j["failures"] = {{"failed", fails}, {"recovered", f->history().size() - fails}};
   }
+  if (!info.backend.is_null()) j["backend"] = info.backend;
   j["simulator_events"] = run.events_executed();
   j["wall_clock"] = {{"note", "not deterministic; excluded from comparisons"}, {"seconds", info.wall_seconds}};
   return j;

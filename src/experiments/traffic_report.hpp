@@ -12,6 +12,7 @@ namespace afada {
 struct TrafficReportInfo {
   std::string scenario_file;
   double wall_seconds = 0.0;  // kept apart under "wall_clock"
+  nlohmann::ordered_json backend;  // what the world backend reports of itself (SUMO: its oracle, errors)
 };
 
 nlohmann::ordered_json traffic_metrics(const TrafficRun& run, const TrafficReportInfo& info);

@@ -16,19 +16,19 @@ FloorTruth floor_of(const CellNetwork& net) {
 
 }  // namespace
 
-TrafficRun::TrafficRun(Scenario scenario)
+TrafficRun::TrafficRun(Scenario scenario, const WorldFactory& make_world)
     : scenario_(std::move(scenario)),
       network_(scenario_.map, scenario_.network, queue_),
-      world_(queue_, scenario_.world),
+      world_(make_world ? make_world(queue_, scenario_) : std::make_unique<GridWorld>(queue_, scenario_.world)),
       safety_(scenario_.map, queue_, floor_of(network_)),
       deadlock_(queue_),
       departed_at_(scenario_.vehicles.size(), 0.0),
       finished_noted_(scenario_.vehicles.size(), false) {
   // The monitors hear every event first, then the log, then the floor's sensors.
-  world_.add_observer(safety_);
-  world_.add_observer(deadlock_);
-  world_.add_observer(*this);
-  network_.attach_world(world_);
+  world_->add_observer(safety_);
+  world_->add_observer(deadlock_);
+  world_->add_observer(*this);
+  network_.attach_world(*world_);
 }
 
 TrafficRun::~TrafficRun() = default;
@@ -40,7 +40,7 @@ void TrafficRun::warm_up() {
   ConvergenceTracker tracker(network_);
   tracker.topology_changed();
   if (scenario_.warmup_s) {
-    queue_.run_until(from_seconds(*scenario_.warmup_s));
+    world_->run_until(queue_, from_seconds(*scenario_.warmup_s));
     tracker.topology_changed();  // a full check of the tables as they stand
     warmup_converged_ = tracker.converged();
   } else {
@@ -49,7 +49,7 @@ void TrafficRun::warm_up() {
     const double cap = p.heartbeat_timeout_s + (4.0 * network_.max_diameter() + 20.0) * p.routing_period_s /
                                                    (1.0 - std::min(p.channel.loss, 0.9));
     const SimDuration slice = from_seconds(p.routing_period_s);
-    while (!tracker.converged() && to_seconds(queue_.now()) < cap) queue_.run_until(queue_.now() + slice);
+    while (!tracker.converged() && to_seconds(queue_.now()) < cap) world_->run_until(queue_, queue_.now() + slice);
     warmup_converged_ = tracker.converged();
     network_.set_table_observer({});
   }
@@ -64,7 +64,7 @@ void TrafficRun::start_vehicles() {
     const VehicleId id{static_cast<std::uint32_t>(i)};
     const SimTime at = t0 + from_seconds(spec.enter_s);
     if (scenario_.controller == Controller::SelfNav) {
-      self_nav_.push_back(std::make_unique<SelfNavVehicle>(id, map, world_, queue_, floor_of(network_),
+      self_nav_.push_back(std::make_unique<SelfNavVehicle>(id, map, *world_, queue_, floor_of(network_),
                                                            spec.destinations, SelfNavParams{}));
       SelfNavVehicle* v = self_nav_.back().get();
       queue_.schedule_at(at, [v, spec] { v->start(spec.start); });
@@ -77,16 +77,16 @@ void TrafficRun::start_vehicles() {
     params.leave_at_end = spec.leave_at_end;
     params.dwell_s = spec.dwell_s;
     auto sight = [this, entry = spec.start](VehicleId v, std::optional<Direction> d) {
-      const auto pose = world_.pose(v);
+      const auto pose = world_->pose(v);
       if (!pose && d) return false;
       const Position q = d ? step(pose->at, *d) : entry;
       return scenario_.map.inside(q) && network_.is_live(scenario_.map.id_of(q));
     };
     guided_.push_back(
-        std::make_unique<GuidedVehicle>(id, world_, network_, queue_, sight, goals, params, scenario_.seed));
+        std::make_unique<GuidedVehicle>(id, *world_, network_, queue_, sight, goals, params, scenario_.seed));
     GuidedVehicle* v = guided_.back().get();
     v->set_wait_observer([this](VehicleId who, std::optional<Direction> d) {
-      const auto pose = world_.pose(who);
+      const auto pose = world_->pose(who);
       deadlock_.set_wanted(who, pose && d ? std::optional<Position>(step(pose->at, *d)) : std::nullopt);
     });
     if (spec.from_outside) {
@@ -131,7 +131,7 @@ void TrafficRun::run(const std::function<void(double, double)>& progress) {
   const SimDuration slice = from_seconds(1.0);
   double next_progress = 0.0;
   while (queue_.now() < end) {
-    queue_.run_until(std::min(end, queue_.now() + slice));
+    world_->run_until(queue_, std::min(end, queue_.now() + slice));
     note_finished();
     if (all_done()) break;
     if (progress && scenario_time() >= next_progress) {

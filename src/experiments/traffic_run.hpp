@@ -47,7 +47,10 @@ struct VehicleOutcome {
 
 class TrafficRun final : private WorldObserver {
  public:
-  explicit TrafficRun(Scenario scenario);
+  // The world is the scenario's backend: the built-in grid when `world` is null, or
+  // one the caller made (the SUMO backend, see sumo/sumo_world.hpp) on `queue()`.
+  using WorldFactory = std::function<std::unique_ptr<World>(EventQueue&, const Scenario&)>;
+  explicit TrafficRun(Scenario scenario, const WorldFactory& make_world = {});
   TrafficRun(const TrafficRun&) = delete;
   TrafficRun& operator=(const TrafficRun&) = delete;
   ~TrafficRun();
@@ -56,6 +59,7 @@ class TrafficRun final : private WorldObserver {
   void run(const std::function<void(double, double)>& progress = {});
 
   const Scenario& scenario() const { return scenario_; }
+  const World& world() const { return *world_; }
   const CellNetwork& network() const { return network_; }
   const SafetyMonitor& safety() const { return safety_; }
   const DeadlockMonitor& deadlocks() const { return deadlock_; }
@@ -83,7 +87,7 @@ class TrafficRun final : private WorldObserver {
   Scenario scenario_;
   EventQueue queue_;
   CellNetwork network_;
-  GridWorld world_;
+  std::unique_ptr<World> world_;
   SafetyMonitor safety_;
   DeadlockMonitor deadlock_;
   std::unique_ptr<FailureProcess> failures_;

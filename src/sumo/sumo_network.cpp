@@ -16,13 +16,20 @@ std::string junction_id(Position p) { return fmt::format("c{}_{}", p.x, p.y); }
 
 std::string edge_id(Position from, Position to) { return junction_id(from) + "-" + junction_id(to); }
 
-std::string nodes_xml(const GridMap& map, const NetworkOptions& o) {
+bool NetworkCells::can_move(Position p, Direction d) const {
+  const Position q = step(p, d);
+  if (!has(p) || !has(q)) return false;
+  return GridMap::move_allowed(map_.spec_for_added_cell(p), map_.spec_for_added_cell(q), d);
+}
+
+std::string nodes_xml(const NetworkCells& cells, const NetworkOptions& o) {
+  const GridMap& map = cells.map();
   std::string out = fmt::format("<!-- afada: the cells of {} as junctions, {} m apart -->\n<nodes>\n",
                                 map.name().empty() ? "a map" : map.name(), o.cell_size_m);
   for (int y = 0; y < map.height(); ++y) {
     for (int x = 0; x < map.width(); ++x) {
       const Position p{x, y};
-      if (!map.has_cell(p)) continue;
+      if (!cells.has(p)) continue;
       out += fmt::format(R"(  <node id="{}" x="{:.3f}" y="{:.3f}" type="unregulated"/>)", junction_id(p),
                          x * o.cell_size_m, (map.height() - 1 - y) * o.cell_size_m);
       out += '\n';
@@ -32,15 +39,16 @@ std::string nodes_xml(const GridMap& map, const NetworkOptions& o) {
   return out;
 }
 
-std::string edges_xml(const GridMap& map, const NetworkOptions& o) {
+std::string edges_xml(const NetworkCells& cells, const NetworkOptions& o) {
+  const GridMap& map = cells.map();
   std::string out = "<!-- afada: one edge per allowed move between neighbouring cells -->\n<edges>\n";
   for (int y = 0; y < map.height(); ++y) {
     for (int x = 0; x < map.width(); ++x) {
       const Position p{x, y};
-      if (!map.has_cell(p)) continue;
+      if (!cells.has(p)) continue;
       for (Direction d : kDirections) {
         const Position q = step(p, d);
-        if (!map.has_cell(q) || !map.can_move(p, d)) continue;
+        if (!cells.can_move(p, d)) continue;
         out += fmt::format(R"(  <edge id="{}" from="{}" to="{}" numLanes="1" width="{:.2f}" speed="{:.2f}"/>)",
                            edge_id(p, q), junction_id(p), junction_id(q), o.lane_width_m, o.speed_mps);
         out += '\n';
@@ -54,7 +62,7 @@ std::string edges_xml(const GridMap& map, const NetworkOptions& o) {
 std::string netconvert_command(const NetworkFiles& f) {
   return fmt::format(
       "netconvert -n {} -e {} -o {} --offset.disable-normalization --default.junctions.radius 0 "
-      "--no-internal-links",
+      "--no-internal-links --no-turnarounds.geometry false",
       f.nodes.filename().string(), f.edges.filename().string(), f.net.filename().string());
 }
 
@@ -79,7 +87,7 @@ std::pair<int, std::string> run(const std::string& command) {
 
 }  // namespace
 
-NetworkFiles write_network(const GridMap& map, const NetworkOptions& o, const std::filesystem::path& dir,
+NetworkFiles write_network(const NetworkCells& cells, const NetworkOptions& o, const std::filesystem::path& dir,
                            const std::string& stem) {
   if (!(o.cell_size_m > 0.0)) throw std::invalid_argument("cell size must be positive");
   const NetworkFiles f{dir / (stem + ".nod.xml"), dir / (stem + ".edg.xml"), dir / (stem + ".net.xml")};
@@ -91,8 +99,8 @@ NetworkFiles write_network(const GridMap& map, const NetworkOptions& o, const st
   std::filesystem::remove_all(work, ec);
   try {
     std::filesystem::create_directories(work);
-    write_text(tmp.nodes, nodes_xml(map, o));
-    write_text(tmp.edges, edges_xml(map, o));
+    write_text(tmp.nodes, nodes_xml(cells, o));
+    write_text(tmp.edges, edges_xml(cells, o));
     // SUMO wants SUMO_HOME for its XML schemas; Debian puts them in /usr/share/sumo.
     const char* home = std::getenv("SUMO_HOME");
     const auto [status, output] = run(fmt::format("cd '{}' && SUMO_HOME='{}' {}", work.string(),

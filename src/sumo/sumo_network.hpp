@@ -2,11 +2,15 @@
 // junction at its centre, every allowed move between neighbours a one-lane edge
 // whose length is the cell size, one-way cells give one-way edges and bays are
 // dead ends that can be left again. Written as plain XML (.nod.xml, .edg.xml) and
-// built into a .net.xml by SUMO's own netconvert (DESIGN.md §3). This part needs
-// the netconvert program, not libsumo.
+// built into a .net.xml by SUMO's own netconvert (DESIGN.md §3), with turnarounds
+// everywhere (by default netconvert leaves them out at "geometry-like" junctions,
+// where a robot or a car leaving a bay must turn round too): every edge into a
+// junction connects to every edge out of it. This part needs the netconvert
+// program, not libsumo.
 #pragma once
 
 #include <filesystem>
+#include <set>
 #include <string>
 
 #include "core/grid_map.hpp"
@@ -25,9 +29,27 @@ struct NetworkOptions {
 std::string junction_id(Position p);
 std::string edge_id(Position from, Position to);
 
+// The cells a network is built for: the map's, plus cells that scripted events
+// add at run time (SUMO's network is fixed, so they must be in it from the start;
+// they take GridMap::spec_for_added_cell).
+class NetworkCells {
+ public:
+  // Implicit from a map: a network of just the map's cells.
+  NetworkCells(const GridMap& map, std::set<Position> added = {})  // NOLINT(google-explicit-constructor)
+      : map_(map), added_(std::move(added)) {}
+  const GridMap& map() const { return map_; }
+  bool has(Position p) const { return map_.has_cell(p) || added_.count(p) > 0; }
+  // Whether the move from `p` in direction `d` is allowed (both cells there).
+  bool can_move(Position p, Direction d) const;
+
+ private:
+  const GridMap& map_;
+  std::set<Position> added_;
+};
+
 // Plain XML for netconvert.
-std::string nodes_xml(const GridMap& map, const NetworkOptions& options);
-std::string edges_xml(const GridMap& map, const NetworkOptions& options);
+std::string nodes_xml(const NetworkCells& cells, const NetworkOptions& options);
+std::string edges_xml(const NetworkCells& cells, const NetworkOptions& options);
 
 struct NetworkFiles {
   std::filesystem::path nodes, edges, net;
@@ -36,7 +58,7 @@ struct NetworkFiles {
 // Writes DIR/<stem>.nod.xml, .edg.xml and .net.xml (netconvert run with the
 // options of DESIGN.md §3). Throws std::runtime_error with netconvert's output if
 // it fails or warns; nothing of a failed build is left behind.
-NetworkFiles write_network(const GridMap& map, const NetworkOptions& options, const std::filesystem::path& dir,
+NetworkFiles write_network(const NetworkCells& cells, const NetworkOptions& options, const std::filesystem::path& dir,
                            const std::string& stem);
 
 // The netconvert command line used (for the README and reproducibility).

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "core/event_queue.hpp"
 #include "core/ids.hpp"
 
 namespace afada {
@@ -55,6 +56,11 @@ class World {
   // std::logic_error if it is not in the world or still moving.
   virtual void leave(VehicleId v) = 0;
   virtual std::optional<VehiclePose> pose(VehicleId v) const = 0;
+
+  // Advances the run to `until`: the event queue and the world together. A world
+  // that only schedules events (the grid) just runs the queue; one with a clock of
+  // its own (SUMO) steps it and runs the queue up to its time before each step.
+  virtual void run_until(EventQueue& queue, SimTime until) { queue.run_until(until); }
 
   // Observers are called in the order they were added, and every observer hears an
   // event before any hears the next: an observer that acts (enters, moves, leaves)

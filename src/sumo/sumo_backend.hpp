@@ -1,0 +1,26 @@
+// Running a traffic scenario on SUMO: the network of the scenario's map is written
+// into the run's folder, the reservation timing learns the longest SUMO move, and
+// TrafficRun gets a SumoWorld in place of the grid.
+#pragma once
+
+#include <filesystem>
+#include <memory>
+
+#include "experiments/traffic_run.hpp"
+#include "sumo/sumo_world.hpp"
+
+namespace afada::sumo {
+
+struct SumoBackend {
+  SumoWorldParams params;
+  SumoWorld* world = nullptr;  // set when the run creates it; owned by the run
+};
+
+// Writes DIR/network.{nod,edg,net}.xml for the scenario's map and cell size, sets
+// the scenario's protocol timing to SUMO's longest move, and returns the factory
+// for TrafficRun. With `outputs`, SUMO writes fcd.xml, tripinfo.xml, summary.xml,
+// statistics.xml and collisions.xml into DIR as well.
+TrafficRun::WorldFactory prepare_sumo(Scenario& scenario, const std::filesystem::path& dir, bool outputs,
+                                      const std::shared_ptr<SumoBackend>& backend);
+
+}  // namespace afada::sumo

@@ -1,0 +1,226 @@
+#include "sumo/sumo_world.hpp"
+
+#include <fmt/format.h>
+#include <libsumo/libsumo.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "sumo/sumo_network.hpp"
+
+namespace afada::sumo {
+
+namespace {
+constexpr const char* kType = "afada";
+}  // namespace
+
+double move_time_bound_s(const SumoWorldParams& p) {
+  const double s = p.cell_size_m, v = p.max_speed_mps, a = p.accel, b = p.decel;
+  // Rest to rest over s: triangular if v is never reached, else trapezoidal.
+  const double ramps = v * v / (2 * a) + v * v / (2 * b);
+  const double t = s < ramps ? std::sqrt(2 * s * (a + b) / (a * b)) : s / v + v / (2 * a) + v / (2 * b);
+  return 1.25 * t + 2 * p.step_s;
+}
+
+std::string SumoWorld::sumo_id(VehicleId v) { return fmt::format("v{}", v.value); }
+
+SumoWorld::SumoWorld(const GridMap& map, const SumoWorldParams& params)
+    : params_(params), cells_(map, params.added_cells) {
+  std::vector<std::string> args{"-n",
+                                params.net_file.string(),
+                                "--step-length",
+                                fmt::format("{}", params.step_s),
+                                "--collision.action",
+                                "warn",
+                                "--collision.check-junctions",
+                                "true",
+                                "--no-warnings",
+                                "false"};
+  if (params.output_dir) {
+    const auto out = [&](const char* name) { return (*params.output_dir / name).string(); };
+    args.insert(args.end(), {"--fcd-output", out("fcd.xml"), "--tripinfo-output", out("tripinfo.xml"),
+                             "--tripinfo-output.write-unfinished", "true", "--summary-output", out("summary.xml"),
+                             "--statistic-output", out("statistics.xml"), "--collision-output", out("collisions.xml")});
+  }
+  session_ = std::make_unique<SumoSession>(args);
+  libsumo::VehicleType::copy("DEFAULT_VEHTYPE", kType);
+  libsumo::VehicleType::setLength(kType, params.length_m);
+  libsumo::VehicleType::setMinGap(kType, 0.0);
+  libsumo::VehicleType::setMaxSpeed(kType, params.max_speed_mps);
+  libsumo::VehicleType::setAccel(kType, params.accel);
+  libsumo::VehicleType::setDecel(kType, params.decel);
+  libsumo::VehicleType::setSpeedDeviation(kType, 0.0);
+  for (int y = 0; y < map.height(); ++y) {
+    for (int x = 0; x < map.width(); ++x) {
+      const Position p{x, y};
+      for (Direction d : kDirections) {
+        if (cells_.can_move(p, d)) edges_[edge_id(p, step(p, d))] = {p, step(p, d)};
+      }
+    }
+  }
+}
+
+SumoWorld::~SumoWorld() = default;
+
+double SumoWorld::sumo_time_s() const { return session_->time_s(); }
+
+SumoWorld::Car& SumoWorld::car(VehicleId v, const char* what) {
+  if (v.value >= cars_.size() || !cars_[v.value].present) {
+    throw std::logic_error(fmt::format("SumoWorld::{}: {} is not in the world", what, to_string(v)));
+  }
+  return cars_[v.value];
+}
+
+void SumoWorld::note_error(const std::string& what) {
+  errors_.push_back(fmt::format("t={:.1f} s: {}", sumo_time_s(), what));
+}
+
+// A vehicle at rest on a cell stands at the end of an edge into its junction.
+std::optional<std::string> SumoWorld::edge_into(Position cell) const {
+  for (Direction d : kDirections) {
+    const Position from = step(cell, d);
+    if (cells_.can_move(from, opposite(d))) return edge_id(from, cell);
+  }
+  return std::nullopt;
+}
+
+void SumoWorld::enter(VehicleId v, Position at) {
+  if (v.value < cars_.size() && cars_[v.value].present) {
+    throw std::logic_error(fmt::format("SumoWorld::enter: {} is already in the world", to_string(v)));
+  }
+  if (cars_.size() <= v.value) cars_.resize(v.value + 1);
+  const auto edge = edge_into(at);
+  if (!edge) throw std::logic_error(fmt::format("SumoWorld::enter: no edge leads into {}", to_string(at)));
+  Car& c = cars_[v.value];
+  c = Car{true, at, std::nullopt, *edge, false};
+  const std::string id = sumo_id(v);
+  const std::string route = fmt::format("r{}", routes_++);
+  const std::string end = fmt::format("{:.2f}", params_.cell_size_m);
+  try {
+    libsumo::Route::add(route, {*edge});
+    libsumo::Vehicle::add(id, route, kType, "now", "0", end, "0");
+    libsumo::Vehicle::setStop(id, *edge, params_.cell_size_m);
+  } catch (const std::exception& e) {
+    note_error(fmt::format("{} cannot enter at {}: {}", id, to_string(at), e.what()));
+  }
+  notify_enter(v, at);
+}
+
+// Sends the move to SUMO once the vehicle is stopped: the route grows by exactly
+// the granted edge, a stop at its end, and the stop it stands at is resumed.
+bool SumoWorld::try_command(VehicleId v, Car& c) {
+  const std::string id = sumo_id(v);
+  const std::string next = edge_id(c.at, *c.to);
+  try {
+    if ((libsumo::Vehicle::getStopState(id) & 1) == 0) return false;  // not stopped yet (just inserted)
+    libsumo::Vehicle::setRoute(id, std::vector<std::string>{c.edge, next});
+    libsumo::Vehicle::setStop(id, next, params_.cell_size_m);
+    libsumo::Vehicle::resume(id);
+  } catch (const std::exception& e) {
+    note_error(fmt::format("{} cannot move {} -> {}: {}", id, to_string(c.at), to_string(*c.to), e.what()));
+    return true;  // given up: the world's events still report the move, so the monitors judge it
+  }
+  c.edge = next;
+  return true;
+}
+
+void SumoWorld::start_move(VehicleId v, Direction d) {
+  Car& c = car(v, "start_move");
+  if (c.to) throw std::logic_error(fmt::format("SumoWorld::start_move: {} is already moving", to_string(v)));
+  const Position from = c.at;
+  c.to = step(from, d);
+  if (edges_.count(edge_id(from, *c.to)) == 0) {
+    note_error(fmt::format("{}: no edge for the move {} -> {}", sumo_id(v), to_string(from), to_string(*c.to)));
+  }
+  c.command_pending = !try_command(v, c);
+  notify_depart(v, from, *c.to);
+}
+
+void SumoWorld::leave(VehicleId v) {
+  Car& c = car(v, "leave");
+  if (c.to) throw std::logic_error(fmt::format("SumoWorld::leave: {} is moving", to_string(v)));
+  try {
+    libsumo::Vehicle::remove(sumo_id(v));
+  } catch (const std::exception& e) {
+    note_error(fmt::format("{} cannot leave: {}", sumo_id(v), e.what()));
+  }
+  const Position at = c.at;
+  c.present = false;
+  removed_.insert(sumo_id(v));
+  notify_leave(v, at);
+}
+
+std::optional<VehiclePose> SumoWorld::pose(VehicleId v) const {
+  if (v.value >= cars_.size() || !cars_[v.value].present) return std::nullopt;
+  const Car& c = cars_[v.value];
+  return VehiclePose{c.at, c.to};
+}
+
+// The cells each vehicle's body covers, from SUMO alone: on edge a->b with its front
+// at p, the body [p - length, p] covers a while it reaches below the middle of the
+// edge (the cells' border) and b once the front is past it.
+void SumoWorld::check_footprints(double t_s) {
+  std::map<Position, std::vector<std::string>> covering;
+  const double half = params_.cell_size_m / 2.0;
+  for (const std::string& id : libsumo::Vehicle::getIDList()) {
+    const auto e = edges_.find(libsumo::Vehicle::getRoadID(id));
+    if (e == edges_.end()) continue;  // not on a cell edge (cannot happen without internal links)
+    const double front = libsumo::Vehicle::getLanePosition(id);
+    if (front - params_.length_m < half) covering[e->second.first].push_back(id);
+    if (front > half) covering[e->second.second].push_back(id);
+  }
+  std::set<std::pair<std::pair<std::string, std::string>, Position>> now;
+  for (const auto& [cell, ids] : covering) {
+    for (std::size_t i = 0; i < ids.size(); ++i) {
+      for (std::size_t j = i + 1; j < ids.size(); ++j) {
+        const auto key = std::pair{std::minmax(ids[i], ids[j]), cell};
+        now.insert(key);
+        if (overlapping_.count(key) == 0) overlaps_.push_back({t_s, cell, key.first.first, key.first.second});
+      }
+    }
+  }
+  overlapping_ = std::move(now);
+}
+
+void SumoWorld::run_until(EventQueue& queue, SimTime until) {
+  const SimDuration dt = from_seconds(params_.step_s);
+  for (;;) {
+    const SimTime sumo_now = from_seconds(session_->time_s());
+    if (sumo_now + dt > until) break;
+    queue.run_until(sumo_now);
+    for (std::size_t i = 0; i < cars_.size(); ++i) {
+      Car& c = cars_[i];
+      if (c.present && c.command_pending) c.command_pending = !try_command(VehicleId{static_cast<std::uint32_t>(i)}, c);
+    }
+    session_->step();
+    ++steps_;
+    const double t = session_->time_s();
+    check_footprints(t);
+    sumo_collisions_ += libsumo::Simulation::getCollidingVehiclesIDList().size() / 2;
+    for (const std::string& id : libsumo::Simulation::getArrivedIDList()) {
+      if (removed_.erase(id) > 0) continue;  // it left the system
+      ++vanished_;  // our vehicles never reach a route's end: they stop at the end of every move
+      note_error(fmt::format("{} left SUMO on its own", id));
+    }
+    queue.run_until(from_seconds(t));
+    for (std::size_t i = 0; i < cars_.size(); ++i) {
+      Car& c = cars_[i];
+      if (!c.present || !c.to || c.command_pending) continue;
+      const std::string id = sumo_id(VehicleId{static_cast<std::uint32_t>(i)});
+      try {
+        if (libsumo::Vehicle::getRoadID(id) != c.edge || (libsumo::Vehicle::getStopState(id) & 1) == 0) continue;
+      } catch (const std::exception& e) {
+        note_error(fmt::format("{} is lost: {}", id, e.what()));
+        continue;
+      }
+      const Position from = c.at;
+      c.at = *c.to;
+      c.to.reset();
+      notify_arrive(VehicleId{static_cast<std::uint32_t>(i)}, from, c.at);
+    }
+  }
+  queue.run_until(until);
+}
+
+}  // namespace afada::sumo

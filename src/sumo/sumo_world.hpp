@@ -1,0 +1,108 @@
+// The SUMO world backend (issue 4, §2): the World interface carried out by SUMO
+// vehicles through libsumo, in process. A vehicle at rest on a cell is held by a
+// stop at the end of an edge into that cell's junction; a move to a neighbour
+// extends its route by exactly that edge, sets a stop at its end and resumes; it
+// has arrived when SUMO says it stopped there (DESIGN.md §3). Teleporting is off.
+//
+// It also watches SUMO's own state for safety, apart from the world's events:
+// after every step, each vehicle's body (edge, lane position, length) gives the
+// cells it covers, and two vehicles covering one cell are a collision (our oracle),
+// next to SUMO's own collision detection (--collision.action warn). Anything SUMO
+// throws, and any vehicle that vanishes, is counted, never ignored.
+#pragma once
+
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "core/grid_map.hpp"
+#include "sumo/sumo_network.hpp"
+#include "sumo/sumo_session.hpp"
+#include "worlds/world.hpp"
+
+namespace afada::sumo {
+
+struct SumoWorldParams {
+  std::filesystem::path net_file;  // built by write_network for the same cells and cell size
+  std::set<Position> added_cells;  // cells scripted events add (in the network from the start)
+  double cell_size_m = 8.0;
+  double step_s = 0.1;
+  // The vehicle type, "afada": shorter than half a cell, so that at rest (front at
+  // the junction) its body lies wholly in that cell; no speed deviation.
+  double length_m = 3.2;
+  double max_speed_mps = 8.0;
+  double accel = 2.6;  // SUMO's defaults for a passenger car
+  double decel = 4.5;
+  // Where SUMO writes fcd, tripinfo, summary, statistics and collisions; none: no files.
+  std::optional<std::filesystem::path> output_dir;
+};
+
+// The longest a move from one cell centre to the next can take with these
+// parameters: the rest-to-rest profile, plus a quarter and two steps for SUMO's
+// discrete stopping (what the reservation timing must assume).
+double move_time_bound_s(const SumoWorldParams& p);
+
+struct SumoSafetyEvent {
+  double t_s;
+  Position cell;
+  std::string first, second;  // SUMO vehicle ids
+};
+
+class SumoWorld final : public World {
+ public:
+  SumoWorld(const GridMap& map, const SumoWorldParams& params);
+  ~SumoWorld() override;
+
+  void enter(VehicleId v, Position at) override;
+  void start_move(VehicleId v, Direction d) override;
+  void leave(VehicleId v) override;
+  std::optional<VehiclePose> pose(VehicleId v) const override;
+  void run_until(EventQueue& queue, SimTime until) override;
+
+  static std::string sumo_id(VehicleId v);  // "v3"
+
+  // Our oracle: cell overlaps seen in SUMO's state (each pair and cell counted once
+  // per episode), and SUMO's own collision count.
+  const std::vector<SumoSafetyEvent>& overlaps() const { return overlaps_; }
+  std::size_t sumo_collisions() const { return sumo_collisions_; }
+  // Commands SUMO refused, and vehicles that vanished from SUMO without leaving.
+  std::size_t sumo_errors() const { return errors_.size(); }
+  const std::vector<std::string>& error_messages() const { return errors_; }
+  std::size_t vanished() const { return vanished_; }
+  double sumo_time_s() const;
+  std::uint64_t steps() const { return steps_; }
+
+ private:
+  struct Car {
+    bool present = false;
+    Position at;
+    std::optional<Position> to;
+    std::string edge;              // the edge it stands at the end of, or drives on
+    bool command_pending = false;  // the move waits until SUMO has it stopped
+  };
+  Car& car(VehicleId v, const char* what);
+  std::optional<std::string> edge_into(Position cell) const;
+  bool try_command(VehicleId v, Car& c);
+  void check_footprints(double t_s);
+  void note_error(const std::string& what);
+
+  SumoWorldParams params_;
+  NetworkCells cells_;
+  std::unique_ptr<SumoSession> session_;
+  std::vector<Car> cars_;
+  std::map<std::string, std::pair<Position, Position>> edges_;  // edge id -> (from, to)
+  std::uint64_t routes_ = 0;
+  std::uint64_t steps_ = 0;
+  std::vector<SumoSafetyEvent> overlaps_;
+  std::set<std::pair<std::pair<std::string, std::string>, Position>> overlapping_;  // standing episodes
+  std::size_t sumo_collisions_ = 0;
+  std::size_t vanished_ = 0;
+  std::set<std::string> removed_;  // left the system; SUMO reports them on the next step
+  std::vector<std::string> errors_;
+};
+
+}  // namespace afada::sumo

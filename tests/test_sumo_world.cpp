@@ -1,0 +1,153 @@
+// The cells driving SUMO vehicles through libsumo: the same protocol code as on the
+// grid, with SUMO's state watched by our footprint oracle and SUMO's own collision
+// detection.
+#include <gtest/gtest.h>
+
+#include "cli_fixture.hpp"
+#include "experiments/traffic_run.hpp"
+#include "sumo/sumo_backend.hpp"
+
+namespace afada {
+namespace {
+
+struct SumoRun {
+  std::unique_ptr<TrafficRun> run;
+  std::shared_ptr<sumo::SumoBackend> backend = std::make_shared<sumo::SumoBackend>();
+};
+
+class SumoWorldTest : public testing::CliTest {
+ protected:
+  Scenario scenario(const std::string& yaml) {
+    return parse_scenario(yaml, "sumo-test.yaml", AFADA_SOURCE_DIR "/networks");
+  }
+  // Runs `s` on SUMO (outputs in the test's folder) and checks both oracles agree
+  // there was no collision, and that SUMO refused nothing.
+  SumoRun on_sumo(Scenario s, bool outputs = false) {
+    SumoRun r;
+    auto factory = sumo::prepare_sumo(s, dir_, outputs, r.backend);
+    r.run = std::make_unique<TrafficRun>(s, factory);
+    r.run->run();
+    return r;
+  }
+  static std::vector<Position> visits(const TrafficRun& run, std::uint32_t vehicle) {
+    std::vector<Position> out;
+    for (const MoveRecord& m : run.moves()) {
+      if (m.vehicle.value == vehicle && m.to) out.push_back(*m.to);
+    }
+    return out;
+  }
+};
+
+TEST_F(SumoWorldTest, OneVehicleRoundTripVisitsTheSameCellsAsOnTheGrid) {
+  const Scenario s =
+      scenario("map: open-8x8.map\nduration_s: 600\nvehicles:\n  - {start: [0, 0], destinations: [[5, 3], [0, 0]]}\n");
+  TrafficRun grid(s);
+  grid.run();
+  SumoRun sumo = on_sumo(s);
+  ASSERT_TRUE(sumo.run->all_done());
+  EXPECT_EQ(visits(*sumo.run, 0), visits(grid, 0));
+  EXPECT_EQ(sumo.run->safety().collisions(), 0U);
+  EXPECT_TRUE(sumo.backend->world->overlaps().empty());
+  EXPECT_EQ(sumo.backend->world->sumo_collisions(), 0U);
+  EXPECT_EQ(sumo.backend->world->sumo_errors(), 0U) << sumo.backend->world->error_messages().front();
+  EXPECT_EQ(sumo.backend->world->vanished(), 0U);
+  // A SUMO move takes its physics' time, not the grid's second.
+  const auto& m = sumo.run->moves();
+  EXPECT_GT(m[1].t_arrive_s - m[1].t_depart_s, 2.0);
+}
+
+TEST_F(SumoWorldTest, TwoVehiclesCrossAJunctionOneAfterTheOther) {
+  SumoRun r =
+      on_sumo(scenario("map: open-8x8.map\nduration_s: 600\nvehicles:\n"
+                       "  - {name: we, start: [0, 3], destinations: [[6, 3]]}\n"
+                       "  - {name: ns, start: [3, 0], destinations: [[3, 6]]}\n"));
+  EXPECT_TRUE(r.run->all_done());
+  EXPECT_EQ(r.run->safety().collisions(), 0U);
+  EXPECT_TRUE(r.backend->world->overlaps().empty());
+  EXPECT_EQ(r.backend->world->sumo_collisions(), 0U);
+  EXPECT_EQ(r.backend->world->sumo_errors(), 0U);
+}
+
+TEST_F(SumoWorldTest, TwoWayTrafficInACorridorWithAPassingBay) {
+  SumoRun r =
+      on_sumo(scenario("map: passing-bay.map\nduration_s: 900\nvehicles:\n"
+                       "  - {name: east, start: [0, 1], destinations: [[6, 1]]}\n"
+                       "  - {name: west, start: [6, 1], destinations: [[0, 1]]}\n"));
+  EXPECT_TRUE(r.run->all_done());
+  EXPECT_EQ(r.run->safety().collisions(), 0U);
+  EXPECT_TRUE(r.backend->world->overlaps().empty());
+  EXPECT_EQ(r.backend->world->sumo_errors(), 0U);
+}
+
+TEST_F(SumoWorldTest, ABayIsVisitedAndLeftOnTheParkingDemo) {
+  const std::string map = write("demo.map",
+                                "type afada\nheight 4\nwidth 4\nmap\nP>vP\nP^vP\nP^vP\nP^vP\n"
+                                "entry 1 3\nexit 2 3\n");
+  Scenario s = parse_scenario(
+      "map: demo.map\nduration_s: 600\nvehicles:\n"
+      "  - {start: [1, 3], destinations: [[0, 1], [2, 3]]}\n",
+      "demo.yaml", dir_);
+  SumoRun r = on_sumo(s);
+  ASSERT_TRUE(r.run->all_done());
+  const auto v = visits(*r.run, 0);
+  EXPECT_NE(std::find(v.begin(), v.end(), Position{0, 1}), v.end());
+  EXPECT_EQ(v.back(), (Position{2, 3}));
+  EXPECT_EQ(r.backend->world->sumo_errors(), 0U);
+  EXPECT_EQ(r.run->safety().illegal_moves(), 0U);
+}
+
+TEST_F(SumoWorldTest, BrokenReservationMakesOurOracleFireOnSumo) {
+  Scenario s = scenario(
+      "map: open-8x8.map\nduration_s: 60\nvehicles:\n"
+      "  - {start: [3, 0], destinations: [[3, 6]]}\n  - {start: [3, 6], destinations: [[3, 0]]}\n"
+      "  - {start: [0, 3], destinations: [[6, 3]]}\n  - {start: [6, 3], destinations: [[0, 3]]}\n");
+  s.network.reservation.grant_always = true;
+  SumoRun r = on_sumo(s);
+  EXPECT_GT(r.run->safety().collisions(), 0U);
+  EXPECT_FALSE(r.backend->world->overlaps().empty()) << "the footprint oracle must see it in SUMO's state";
+}
+
+TEST_F(SumoWorldTest, SumoWritesItsOutputs) {
+  SumoRun r = on_sumo(scenario("map: corridor-6.map\nduration_s: 120\nvehicles:\n"
+                               "  - {start: [0, 0], destinations: [[5, 0]]}\n"),
+                      true);
+  r.run.reset();  // closes SUMO, which finishes its files
+  for (const char* f :
+       {"fcd.xml", "tripinfo.xml", "summary.xml", "statistics.xml", "collisions.xml", "network.net.xml"}) {
+    EXPECT_GT(std::filesystem::file_size(dir_ / f), 0U) << f;
+  }
+  EXPECT_NE(testing::slurp(dir_ / "fcd.xml").find("<vehicle id=\"v0\""), std::string::npos);
+}
+
+}  // namespace
+}  // namespace afada
+
+namespace afada {
+namespace {
+
+// Every shipped scenario but the 100-agent one (12 s) on SUMO: neither oracle sees
+// a collision, and SUMO refuses nothing (cells added at run time are in the
+// network from the start).
+TEST(SumoScenarios, ShippedScenariosAreCollisionFreeOnBothOracles) {
+  for (const char* name : {"reconfigurable", "corridor-swap", "head-on-deadlock", "lossy-multistep",
+                           "dynamic-round-trips", "mapf-room-32-32-4"}) {
+    const auto dir = std::filesystem::temp_directory_path() / ("afada-sumo-scenario-" + std::string(name));
+    std::filesystem::create_directories(dir);
+    Scenario s = read_scenario(std::string(AFADA_SOURCE_DIR) + "/scenarios/" + name + ".yaml");
+    auto backend = std::make_shared<sumo::SumoBackend>();
+    auto factory = sumo::prepare_sumo(s, dir, false, backend);
+    TrafficRun run(s, factory);
+    run.run();
+    EXPECT_EQ(run.safety().collisions(), 0U) << name;
+    EXPECT_EQ(run.safety().illegal_moves(), 0U) << name;
+    EXPECT_TRUE(backend->world->overlaps().empty()) << name;
+    EXPECT_EQ(backend->world->sumo_collisions(), 0U) << name;
+    EXPECT_EQ(backend->world->sumo_errors(), 0U)
+        << name << ": " << (backend->world->error_messages().empty() ? "" : backend->world->error_messages()[0]);
+    EXPECT_EQ(backend->world->vanished(), 0U) << name;
+    std::filesystem::remove_all(dir);
+  }
+}
+
+}  // namespace
+}  // namespace afada
