@@ -3,6 +3,11 @@
 // detection.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <map>
+#include <regex>
+#include <sstream>
+
 #include "cli_fixture.hpp"
 #include "experiments/traffic_run.hpp"
 #include "sumo/sumo_backend.hpp"
@@ -147,6 +152,74 @@ TEST(SumoScenarios, ShippedScenariosAreCollisionFreeOnBothOracles) {
     EXPECT_EQ(backend->world->vanished(), 0U) << name;
     std::filesystem::remove_all(dir);
   }
+}
+
+}  // namespace
+}  // namespace afada
+
+namespace afada {
+namespace {
+
+// FCD positions by (time, vehicle), read with a regex (the files are SUMO's own).
+std::map<std::pair<std::string, std::string>, std::pair<double, double>> fcd_positions(const std::string& xml) {
+  std::map<std::pair<std::string, std::string>, std::pair<double, double>> out;
+  const std::regex step(R"re(<timestep time="([0-9.]+)")re");
+  const std::regex vehicle(R"re(<vehicle id="([^"]+)" x="([-0-9.]+)" y="([-0-9.]+)")re");
+  std::string time;
+  std::istringstream lines(xml);
+  for (std::string line; std::getline(lines, line);) {
+    std::smatch m;
+    if (std::regex_search(line, m, step)) {
+      time = m[1].str();
+    } else if (std::regex_search(line, m, vehicle)) {
+      out[{time, m[1].str()}] = {std::stod(m[2].str()), std::stod(m[3].str())};
+    }
+  }
+  return out;
+}
+
+// Stock sumo, given only replay.sumocfg, reproduces the run's FCD: every vehicle at
+// every step, to within 0.01 m, vehicles entering from outside and leaving included.
+TEST(SumoReplay, StockSumoReproducesTheRunsFcd) {
+  const auto dir = std::filesystem::temp_directory_path() / "afada-sumo-replay";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  Scenario s = parse_scenario(
+      "map: open-8x8.map\nseed: 4\nduration_s: 600\nchannel: {loss: 0.1}\nvehicles:\n"
+      "  - {start: [0, 0], destinations: [[7, 7], [0, 0]]}\n"
+      "  - {start: [7, 7], destinations: [[0, 7]]}\n"
+      "  - {start: [0, 7], destinations: [[7, 0]], enter_s: 5, leave: true}\n"
+      "  - {start: [0, 7], destinations: [[4, 4]], enter_s: 6}\n",
+      "replay.yaml", AFADA_SOURCE_DIR "/networks");
+  auto backend = std::make_shared<sumo::SumoBackend>();
+  {
+    TrafficRun run(s, sumo::prepare_sumo(s, dir, true, backend));
+    run.run();
+    ASSERT_TRUE(run.all_done());
+    backend->world->write_replay(dir, "network.net.xml");
+  }  // SUMO closes and finishes fcd.xml
+  const std::string cmd = "cd " + dir.string() +
+                          " && SUMO_HOME=/usr/share/sumo sumo -c replay.sumocfg --fcd-output replay-fcd.xml "
+                          "--no-step-log 2>&1";
+  FILE* pipe = popen(cmd.c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  std::string said;
+  char buf[512];
+  while (std::fgets(buf, sizeof buf, pipe) != nullptr) said += buf;
+  ASSERT_EQ(pclose(pipe), 0) << said;
+  EXPECT_EQ(said, "") << "stock sumo warned replaying";
+  const auto run = fcd_positions(testing::slurp(dir / "fcd.xml"));
+  const auto replay = fcd_positions(testing::slurp(dir / "replay-fcd.xml"));
+  ASSERT_GT(run.size(), 1000U);
+  EXPECT_EQ(run.size(), replay.size());
+  double worst = 0.0;
+  for (const auto& [key, p] : run) {
+    const auto it = replay.find(key);
+    ASSERT_NE(it, replay.end()) << "t=" << key.first << " " << key.second << " missing in the replay";
+    worst = std::max(worst, std::hypot(p.first - it->second.first, p.second - it->second.second));
+  }
+  EXPECT_LT(worst, 0.01);
+  if (worst < 0.01) std::filesystem::remove_all(dir);  // kept for a look otherwise
 }
 
 }  // namespace

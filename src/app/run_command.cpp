@@ -85,6 +85,7 @@ int run_scenario(const RunOptions& o) {
                         sumo_backend->world->overlaps().size(), sumo_backend->world->sumo_collisions(),
                         sumo_backend->world->sumo_errors(), sumo_backend->world->vanished())
           : std::string();
+  if (sumo_backend->world) sumo_backend->world->write_replay(dir, "network.net.xml");
   const std::string summary = traffic_summary(run, info);
   run_ptr.reset();  // closes SUMO, which finishes its own files
   if (!o.quiet) {

@@ -1,10 +1,12 @@
 #include "sumo/sumo_world.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <libsumo/libsumo.h>
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <stdexcept>
 
 #include "sumo/sumo_network.hpp"
@@ -93,7 +95,9 @@ void SumoWorld::enter(VehicleId v, Position at) {
   const auto edge = edge_into(at);
   if (!edge) throw std::logic_error(fmt::format("SumoWorld::enter: no edge leads into {}", to_string(at)));
   Car& c = cars_[v.value];
-  c = Car{true, at, std::nullopt, *edge, false};
+  c = Car{true, at, std::nullopt, *edge, false, std::nullopt};
+  if (traces_.size() <= v.value) traces_.resize(v.value + 1);
+  traces_[v.value] = Trace{session_->time_s(), {*edge}, {}, std::nullopt};
   const std::string id = sumo_id(v);
   const std::string route = fmt::format("r{}", routes_++);
   const std::string end = fmt::format("{:.2f}", params_.cell_size_m);
@@ -114,14 +118,20 @@ bool SumoWorld::try_command(VehicleId v, Car& c) {
   const std::string next = edge_id(c.at, *c.to);
   try {
     if ((libsumo::Vehicle::getStopState(id) & 1) == 0) return false;  // not stopped yet (just inserted)
+    const double now = session_->time_s();
+    if (!c.stopped_since) c.stopped_since = now;
+    if (now <= *c.stopped_since + 1e-9) return false;  // stopped this very step: held one step
     libsumo::Vehicle::setRoute(id, std::vector<std::string>{c.edge, next});
     libsumo::Vehicle::setStop(id, next, params_.cell_size_m);
     libsumo::Vehicle::resume(id);
+    traces_[v.value].released_s.push_back(session_->time_s());
+    traces_[v.value].edges.push_back(next);
   } catch (const std::exception& e) {
     note_error(fmt::format("{} cannot move {} -> {}: {}", id, to_string(c.at), to_string(*c.to), e.what()));
     return true;  // given up: the world's events still report the move, so the monitors judge it
   }
   c.edge = next;
+  c.stopped_since.reset();
   return true;
 }
 
@@ -148,6 +158,7 @@ void SumoWorld::leave(VehicleId v) {
   const Position at = c.at;
   c.present = false;
   removed_.insert(sumo_id(v));
+  traces_[v.value].left_s = session_->time_s();
   notify_leave(v, at);
 }
 
@@ -217,10 +228,79 @@ void SumoWorld::run_until(EventQueue& queue, SimTime until) {
       const Position from = c.at;
       c.at = *c.to;
       c.to.reset();
+      c.stopped_since = t;
       notify_arrive(VehicleId{static_cast<std::uint32_t>(i)}, from, c.at);
     }
   }
   queue.run_until(until);
+}
+
+void SumoWorld::write_replay(const std::filesystem::path& dir, const std::string& net_file_name) const {
+  const double s = params_.cell_size_m;
+  const double step = params_.step_s;
+  std::vector<std::size_t> order;
+  for (std::size_t i = 0; i < traces_.size(); ++i) {
+    if (!traces_[i].edges.empty()) order.push_back(i);
+  }
+  // SUMO wants vehicles sorted by departure.
+  std::stable_sort(order.begin(), order.end(),
+                   [this](std::size_t a, std::size_t b) { return traces_[a].depart_s < traces_[b].depart_s; });
+  std::string routes = "<!-- afada replay: each vehicle's cells as stops, released when the run released them -->\n";
+  routes += "<routes>\n";
+  routes += fmt::format(
+      R"(    <vType id="{}" length="{:.2f}" minGap="0" maxSpeed="{:.2f}" accel="{:.2f}" decel="{:.2f}" speedDev="0"/>)",
+      kType, params_.length_m, params_.max_speed_mps, params_.accel, params_.decel);
+  routes += "\n";
+  for (std::size_t i : order) {
+    const Trace& t = traces_[i];
+    routes += fmt::format(
+        R"(    <vehicle id="{}" type="{}" depart="{:.2f}" departLane="0" departPos="{:.2f}" departSpeed="0">)",
+        sumo_id(VehicleId{static_cast<std::uint32_t>(i)}), kType, t.depart_s, s);
+    routes += fmt::format("\n        <route edges=\"{}\"/>\n", fmt::join(t.edges, " "));
+    for (std::size_t k = 0; k < t.edges.size(); ++k) {
+      // A stop released by a resume sent at SUMO time T ends in the step from T
+      // on; in a route file that is `until` one step earlier.
+      std::optional<double> until;
+      if (k < t.released_s.size()) until = t.released_s[k] - step;
+      if (k + 1 == t.edges.size() && t.left_s) until = t.left_s;
+      routes += fmt::format(R"(        <stop lane="{}_0" endPos="{:.2f}")", t.edges[k], s);
+      routes +=
+          until ? fmt::format(R"( until="{:.2f}"/>)", std::max(0.0, *until)) : std::string(R"( duration="1e9"/>)");
+      routes += "\n";
+    }
+    routes += "    </vehicle>\n";
+  }
+  routes += "</routes>\n";
+  const std::string config = fmt::format(
+      "<!-- afada replay: sumo-gui -c replay.sumocfg (no afada code needed) -->\n"
+      "<configuration>\n"
+      "    <input>\n"
+      "        <net-file value=\"{}\"/>\n"
+      "        <route-files value=\"replay.rou.xml\"/>\n"
+      "        <gui-settings-file value=\"replay.gui.xml\"/>\n"
+      "    </input>\n"
+      "    <time>\n"
+      "        <step-length value=\"{}\"/>\n"
+      "        <end value=\"{:.2f}\"/>\n"
+      "    </time>\n"
+      "    <processing>\n"
+      "        <time-to-teleport value=\"-1\"/>\n"
+      "        <collision.action value=\"warn\"/>\n"
+      "    </processing>\n"
+      "</configuration>\n",
+      net_file_name, step, session_->time_s());
+  const std::string gui =
+      "<viewsettings>\n"
+      "    <scheme name=\"real world\"/>\n"
+      "    <delay value=\"100\"/>\n"
+      "</viewsettings>\n";
+  for (const auto& [name, text] : {std::pair<const char*, const std::string&>{"replay.rou.xml", routes},
+                                   {"replay.sumocfg", config},
+                                   {"replay.gui.xml", gui}}) {
+    std::ofstream out(dir / name, std::ios::binary);
+    out << text;
+    if (!out.flush()) throw std::runtime_error(fmt::format("cannot write {}", (dir / name).string()));
+  }
 }
 
 }  // namespace afada::sumo

@@ -65,6 +65,13 @@ class SumoWorld final : public World {
 
   static std::string sumo_id(VehicleId v);  // "v3"
 
+  // Writes DIR/replay.sumocfg, replay.rou.xml and replay.gui.xml, next to the
+  // network (DIR/network.net.xml): each vehicle's route with a stop at every cell
+  // it rested on, released at the times this run released it, so that stock
+  // `sumo-gui -c DIR/replay.sumocfg` replays the run vehicle for vehicle without
+  // afada. Call after the run, before the world closes.
+  void write_replay(const std::filesystem::path& dir, const std::string& net_file_name) const;
+
   // Our oracle: cell overlaps seen in SUMO's state (each pair and cell counted once
   // per episode), and SUMO's own collision count.
   const std::vector<SumoSafetyEvent>& overlaps() const { return overlaps_; }
@@ -77,12 +84,23 @@ class SumoWorld final : public World {
   std::uint64_t steps() const { return steps_; }
 
  private:
+  // What a replay needs of one vehicle: when SUMO got it, where, and when each
+  // stop was released (the SUMO time at which the resume was sent).
+  struct Trace {
+    double depart_s = 0.0;
+    std::vector<std::string> edges;
+    std::vector<double> released_s;  // one per stop but the last
+    std::optional<double> left_s;
+  };
   struct Car {
     bool present = false;
     Position at;
     std::optional<Position> to;
     std::string edge;              // the edge it stands at the end of, or drives on
     bool command_pending = false;  // the move waits until SUMO has it stopped
+    // The SUMO time it was first seen stopped at its cell. A stop lasts at least one
+    // step (as it does in a route file, so the replay is exact).
+    std::optional<double> stopped_since;
   };
   Car& car(VehicleId v, const char* what);
   std::optional<std::string> edge_into(Position cell) const;
@@ -94,6 +112,7 @@ class SumoWorld final : public World {
   NetworkCells cells_;
   std::unique_ptr<SumoSession> session_;
   std::vector<Car> cars_;
+  std::vector<Trace> traces_;
   std::map<std::string, std::pair<Position, Position>> edges_;  // edge id -> (from, to)
   std::uint64_t routes_ = 0;
   std::uint64_t steps_ = 0;
