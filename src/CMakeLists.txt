@@ -31,6 +31,7 @@ add_library(afada_core
   experiments/traffic_run.cpp
   experiments/traffic_report.cpp
   sumo/sumo_network.cpp  # writes XML and runs netconvert; no libsumo
+  sumo/sumo_pictures.cpp  # runs sumo-gui and convert; no libsumo
 )
 target_include_directories(afada_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(afada_core

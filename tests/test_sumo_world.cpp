@@ -11,6 +11,7 @@
 #include "cli_fixture.hpp"
 #include "experiments/traffic_run.hpp"
 #include "sumo/sumo_backend.hpp"
+#include "sumo/sumo_pictures.hpp"
 
 namespace afada {
 namespace {
@@ -220,6 +221,51 @@ TEST(SumoReplay, StockSumoReproducesTheRunsFcd) {
   }
   EXPECT_LT(worst, 0.01);
   if (worst < 0.01) std::filesystem::remove_all(dir);  // kept for a look otherwise
+}
+
+}  // namespace
+}  // namespace afada
+
+namespace afada {
+namespace {
+
+// Headless pictures, as in CI: sumo-gui under xvfb-run replays the run and takes
+// PNGs; they are real, non-empty images with more than the background in them,
+// and they become an animated GIF.
+TEST(SumoPictures, HeadlessScreenshotsAndAGif) {
+  const auto dir = std::filesystem::temp_directory_path() / "afada-sumo-pictures";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  Scenario s = read_scenario(AFADA_SOURCE_DIR "/scenarios/corridor-swap.yaml");
+  auto backend = std::make_shared<sumo::SumoBackend>();
+  double from = 0.0, to = 0.0;
+  {
+    TrafficRun run(s, sumo::prepare_sumo(s, dir, true, backend));
+    run.run();
+    backend->world->write_replay(dir, "network.net.xml");
+    from = run.warmup_s();
+    to = run.warmup_s() + run.end_s();
+  }
+  sumo::ScreenshotOptions o;
+  o.every_s = 10.0;
+  o.from_s = from;
+  o.to_s = to;
+  const sumo::Pictures p = sumo::make_pictures(dir, o);
+  EXPECT_GE(p.frames, 3U);
+  const std::string png = testing::slurp(dir / "frames" / "frame_00000.png");
+  ASSERT_GT(png.size(), 1000U);
+  EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+  // More than a blank background: the grid's lanes, markings and vehicles.
+  FILE* pipe = popen(("identify -format '%w %h %k' " + (dir / "frames" / "frame_00000.png").string()).c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  int w = 0, h = 0, colours = 0;
+  EXPECT_EQ(std::fscanf(pipe, "%d %d %d", &w, &h, &colours), 3);
+  pclose(pipe);
+  EXPECT_GE(w, 400);
+  EXPECT_GE(h, 400);
+  EXPECT_GT(colours, 4);
+  EXPECT_EQ(testing::slurp(p.gif).substr(0, 6), "GIF89a");
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

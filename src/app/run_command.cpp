@@ -14,6 +14,7 @@
 #include "core/output_files.hpp"
 #include "experiments/traffic_report.hpp"
 #include "sumo/sumo_backend.hpp"
+#include "sumo/sumo_pictures.hpp"
 
 namespace afada {
 
@@ -25,6 +26,7 @@ struct RunOptions {
   std::optional<std::uint64_t> seed;
   std::string backend;
   bool quiet = false;
+  double screenshots_s = 0.0;  // > 0: a frame every so many simulated seconds, and a GIF
 };
 
 int run_scenario(const RunOptions& o) {
@@ -33,6 +35,9 @@ int run_scenario(const RunOptions& o) {
   if (o.seed) scenario.seed = *o.seed;
   if (!o.backend.empty()) scenario.backend = o.backend;
   finalize_scenario(scenario);
+  if (o.screenshots_s > 0.0 && scenario.backend != "sumo") {
+    throw InputError("--screenshots", 0, "pictures come from sumo-gui: use --backend sumo (or backend: sumo)");
+  }
 
   const std::filesystem::path dir(o.out_dir);
   std::error_code ec;
@@ -87,10 +92,26 @@ int run_scenario(const RunOptions& o) {
           : std::string();
   if (sumo_backend->world) sumo_backend->world->write_replay(dir, "network.net.xml");
   const std::string summary = traffic_summary(run, info);
+  const double from_s = run.warmup_s(), to_s = run.warmup_s() + run.end_s();
   run_ptr.reset();  // closes SUMO, which finishes its own files
   if (!o.quiet) {
     std::cout << summary << backend_line;
     std::cout << fmt::format("  wrote {} and {}\n", (dir / "metrics.json").string(), (dir / "moves.csv").string());
+    if (sumo_backend->world != nullptr) {
+      std::cout << fmt::format("  SUMO outputs, network and replay in {} (sumo-gui -c {})\n", dir.string(),
+                               (dir / "replay.sumocfg").string());
+    }
+  }
+  if (o.screenshots_s > 0.0) {
+    sumo::ScreenshotOptions shots;
+    shots.every_s = o.screenshots_s;
+    shots.from_s = from_s;
+    shots.to_s = to_s;
+    const sumo::Pictures p = sumo::make_pictures(dir, shots);
+    if (!o.quiet) {
+      std::cout << fmt::format("  pictures: {} frames in {}, animation {}\n", p.frames, (dir / "frames").string(),
+                               p.gif.string());
+    }
   }
   return 0;
 }
@@ -112,7 +133,12 @@ void add_run_command(CLI::App& app, int& exit_code) {
          "--seed", [o](std::int64_t s) { o->seed = static_cast<std::uint64_t>(s); },
          "master seed; overrides the scenario's")
       ->check(CLI::Range(std::int64_t{0}, std::numeric_limits<std::int64_t>::max()));
-  cmd->add_option("--backend", o->backend, "world backend; overrides the scenario's")->check(CLI::IsMember({"grid", "sumo"}));
+  cmd->add_option("--backend", o->backend, "world backend; overrides the scenario's")
+      ->check(CLI::IsMember({"grid", "sumo"}));
+  cmd->add_option("--screenshots", o->screenshots_s,
+                  "with --backend sumo: a PNG every EVERY_S simulated seconds (sumo-gui under xvfb-run) in "
+                  "DIR/frames, and DIR/run.gif")
+      ->check(CLI::Range(0.1, 3600.0));
   cmd->add_flag("-q,--quiet", o->quiet, "print nothing but errors");
   cmd->callback([o, &exit_code] { exit_code = run_scenario(*o); });
 }
