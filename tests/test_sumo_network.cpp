@@ -5,12 +5,12 @@
 #include <gtest/gtest.h>
 
 #include <map>
-#include <regex>
 #include <set>
 
 #include "cli_fixture.hpp"
 #include "core/topology.hpp"
 #include "sumo/sumo_network.hpp"
+#include "xml_lines.hpp"
 
 namespace afada {
 namespace {
@@ -27,9 +27,9 @@ struct Lane {
 
 std::vector<Lane> lanes_of(const std::string& net) {
   std::vector<Lane> out;
-  const std::regex lane(R"re(<lane id="([^"]+)_0" index="0"[^>]*length="([0-9.]+)")re");
-  for (auto it = std::sregex_iterator(net.begin(), net.end(), lane); it != std::sregex_iterator(); ++it) {
-    out.push_back({(*it)[1].str(), std::stod((*it)[2].str())});
+  for (const std::string& line : testing::elements(net, "lane")) {
+    const std::string id = *testing::attribute(line, "id");
+    out.push_back({id.substr(0, id.size() - 2), std::stod(*testing::attribute(line, "length"))});  // "<edge>_0"
   }
   return out;
 }
@@ -76,9 +76,8 @@ TEST_F(SumoNetwork, EveryArrivalConnectsToEveryDeparture) {
   const GridMap map = GridMap::read(AFADA_SOURCE_DIR "/networks/passing-bay.map");
   const std::string net = slurp(sumo::write_network(map, {}, dir_, "bay").net);
   std::set<std::pair<std::string, std::string>> connections;
-  const std::regex connection(R"re(<connection from="([^"]+)" to="([^"]+)")re");
-  for (auto it = std::sregex_iterator(net.begin(), net.end(), connection); it != std::sregex_iterator(); ++it) {
-    connections.insert({(*it)[1].str(), (*it)[2].str()});
+  for (const std::string& line : testing::elements(net, "connection")) {
+    connections.insert({*testing::attribute(line, "from"), *testing::attribute(line, "to")});
   }
   std::size_t pairs = 0;
   for (const Lane& in : lanes_of(net)) {

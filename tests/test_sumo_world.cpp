@@ -5,13 +5,13 @@
 
 #include <cmath>
 #include <map>
-#include <regex>
 #include <sstream>
 
 #include "cli_fixture.hpp"
 #include "experiments/traffic_run.hpp"
 #include "sumo/sumo_backend.hpp"
 #include "sumo/sumo_pictures.hpp"
+#include "xml_lines.hpp"
 
 namespace afada {
 namespace {
@@ -161,19 +161,17 @@ TEST(SumoScenarios, ShippedScenariosAreCollisionFreeOnBothOracles) {
 namespace afada {
 namespace {
 
-// FCD positions by (time, vehicle), read with a regex (the files are SUMO's own).
+// FCD positions by (time, vehicle), from SUMO's own file.
 std::map<std::pair<std::string, std::string>, std::pair<double, double>> fcd_positions(const std::string& xml) {
   std::map<std::pair<std::string, std::string>, std::pair<double, double>> out;
-  const std::regex step(R"re(<timestep time="([0-9.]+)")re");
-  const std::regex vehicle(R"re(<vehicle id="([^"]+)" x="([-0-9.]+)" y="([-0-9.]+)")re");
   std::string time;
   std::istringstream lines(xml);
   for (std::string line; std::getline(lines, line);) {
-    std::smatch m;
-    if (std::regex_search(line, m, step)) {
-      time = m[1].str();
-    } else if (std::regex_search(line, m, vehicle)) {
-      out[{time, m[1].str()}] = {std::stod(m[2].str()), std::stod(m[3].str())};
+    if (line.find("<timestep ") != std::string::npos) {
+      time = *testing::attribute(line, "time");
+    } else if (line.find("<vehicle ") != std::string::npos) {
+      out[{time, *testing::attribute(line, "id")}] = {std::stod(*testing::attribute(line, "x")),
+                                                      std::stod(*testing::attribute(line, "y"))};
     }
   }
   return out;

@@ -78,9 +78,15 @@ int run_scenario(const RunOptions& o) {
                     {"collisions_sumo", w->sumo_collisions()},
                     {"overlaps", overlaps},
                     {"sumo_errors", w->error_messages()},
-                    {"vanished", w->vanished()}};
+                    {"vanished", w->vanished()},
+                    {"vehicle_steps", w->vehicle_steps()}};
   }
   info.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  if (const sumo::SumoWorld* w = sumo_backend->world) {
+    info.wall_extra = {{"in_sumo_step_s", w->wall_in_step_s()},
+                       {"vehicle_steps_per_s", static_cast<double>(w->vehicle_steps()) / info.wall_seconds},
+                       {"share_outside_sumo_step", 1.0 - w->wall_in_step_s() / info.wall_seconds}};
+  }
   out.add(dir / "metrics.json", traffic_metrics(run, info).dump(2) + "\n");
   out.add(dir / "moves.csv", moves_csv(run));
   out.commit();

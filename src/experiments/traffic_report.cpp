@@ -187,6 +187,9 @@ ordered_json traffic_metrics(const TrafficRun& run, const TrafficReportInfo& inf
   if (!info.backend.is_null()) j["backend"] = info.backend;
   j["simulator_events"] = run.events_executed();
   j["wall_clock"] = {{"note", "not deterministic; excluded from comparisons"}, {"seconds", info.wall_seconds}};
+  if (!info.wall_extra.is_null()) {
+    for (const auto& [k, v] : info.wall_extra.items()) j["wall_clock"][k] = v;
+  }
   return j;
 }
 

@@ -11,8 +11,9 @@ namespace afada {
 
 struct TrafficReportInfo {
   std::string scenario_file;
-  double wall_seconds = 0.0;  // kept apart under "wall_clock"
-  nlohmann::ordered_json backend;  // what the world backend reports of itself (SUMO: its oracle, errors)
+  double wall_seconds = 0.0;          // kept apart under "wall_clock"
+  nlohmann::ordered_json backend;     // what the world backend reports of itself (SUMO: its oracle, errors)
+  nlohmann::ordered_json wall_extra;  // backend wall-clock figures, kept under "wall_clock" too
 };
 
 nlohmann::ordered_json traffic_metrics(const TrafficRun& run, const TrafficReportInfo& info);

@@ -5,6 +5,7 @@
 #include <libsumo/libsumo.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <fstream>
 #include <stdexcept>
@@ -204,8 +205,11 @@ void SumoWorld::run_until(EventQueue& queue, SimTime until) {
       Car& c = cars_[i];
       if (c.present && c.command_pending) c.command_pending = !try_command(VehicleId{static_cast<std::uint32_t>(i)}, c);
     }
+    const auto wall0 = std::chrono::steady_clock::now();
     session_->step();
+    wall_in_step_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
     ++steps_;
+    vehicle_steps_ += static_cast<std::uint64_t>(libsumo::Vehicle::getIDCount());
     const double t = session_->time_s();
     check_footprints(t);
     sumo_collisions_ += libsumo::Simulation::getCollidingVehiclesIDList().size() / 2;

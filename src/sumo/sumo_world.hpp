@@ -82,6 +82,10 @@ class SumoWorld final : public World {
   std::size_t vanished() const { return vanished_; }
   double sumo_time_s() const;
   std::uint64_t steps() const { return steps_; }
+  // Vehicles in SUMO summed over steps, and the wall time spent inside
+  // Simulation::step() (wall clock: not deterministic, reported apart).
+  std::uint64_t vehicle_steps() const { return vehicle_steps_; }
+  double wall_in_step_s() const { return wall_in_step_s_; }
 
  private:
   // What a replay needs of one vehicle: when SUMO got it, where, and when each
@@ -116,6 +120,8 @@ class SumoWorld final : public World {
   std::map<std::string, std::pair<Position, Position>> edges_;  // edge id -> (from, to)
   std::uint64_t routes_ = 0;
   std::uint64_t steps_ = 0;
+  std::uint64_t vehicle_steps_ = 0;
+  double wall_in_step_s_ = 0.0;
   std::vector<SumoSafetyEvent> overlaps_;
   std::set<std::pair<std::pair<std::string, std::string>, Position>> overlapping_;  // standing episodes
   std::size_t sumo_collisions_ = 0;
