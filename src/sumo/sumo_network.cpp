@@ -10,6 +10,8 @@
 #include <stdexcept>
 #include <system_error>
 
+#include "sumo/programs.hpp"
+
 namespace afada::sumo {
 
 std::string junction_id(Position p) { return fmt::format("c{}_{}", p.x, p.y); }
@@ -74,17 +76,6 @@ void write_text(const std::filesystem::path& p, const std::string& text) {
   if (!out.flush()) throw std::runtime_error(fmt::format("cannot write {}", p.string()));
 }
 
-// Runs a shell command; returns its exit status and everything it printed.
-std::pair<int, std::string> run(const std::string& command) {
-  std::string output;
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  if (pipe == nullptr) throw std::runtime_error("cannot run: " + command);
-  std::array<char, 4096> buf{};
-  std::size_t n = 0;
-  while ((n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0) output.append(buf.data(), n);
-  return {pclose(pipe), output};
-}
-
 }  // namespace
 
 NetworkFiles write_network(const NetworkCells& cells, const NetworkOptions& o, const std::filesystem::path& dir,
@@ -102,9 +93,8 @@ NetworkFiles write_network(const NetworkCells& cells, const NetworkOptions& o, c
     write_text(tmp.nodes, nodes_xml(cells, o));
     write_text(tmp.edges, edges_xml(cells, o));
     // SUMO wants SUMO_HOME for its XML schemas; Debian puts them in /usr/share/sumo.
-    const char* home = std::getenv("SUMO_HOME");
-    const auto [status, output] = run(fmt::format("cd '{}' && SUMO_HOME='{}' {}", work.string(),
-                                                  home != nullptr ? home : "/usr/share/sumo", netconvert_command(tmp)));
+    const auto [status, output] =
+        run_program(fmt::format("cd '{}' && SUMO_HOME='{}' {}", work.string(), sumo_home(), netconvert_command(tmp)));
     if (status != 0 || output.find("Warning") != std::string::npos || output.find("Error") != std::string::npos) {
       throw std::runtime_error(fmt::format("netconvert failed or warned (exit {}):\n{}", status, output));
     }

@@ -9,22 +9,14 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "sumo/programs.hpp"
+
 namespace afada::sumo {
 
 namespace {
 
-std::pair<int, std::string> run(const std::string& command) {
-  std::string output;
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  if (pipe == nullptr) throw std::runtime_error("cannot run: " + command);
-  std::array<char, 4096> buf{};
-  std::size_t n = 0;
-  while ((n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0) output.append(buf.data(), n);
-  return {pclose(pipe), output};
-}
-
 void require(const char* program, const char* package) {
-  if (run(fmt::format("command -v {}", program)).first != 0) {
+  if (run_program(fmt::format("command -v {}", program)).first != 0) {
     throw std::runtime_error(
         fmt::format("pictures need {} (Debian package {}): apt-get install -y {}", program, package, package));
   }
@@ -55,12 +47,10 @@ Pictures make_pictures(const std::filesystem::path& dir, const ScreenshotOptions
     std::ofstream out(dir / "screenshots.gui.xml");
     out << settings;
   }
-  const char* home = std::getenv("SUMO_HOME");
-  const auto [gui_status, gui_output] =
-      run(fmt::format("cd '{}' && SUMO_HOME='{}' xvfb-run -a -s '-screen 0 {}x{}x24' sumo-gui -c replay.sumocfg "
-                      "--gui-settings-file screenshots.gui.xml --window-size {},{} --quit-on-end --start --end {:.2f}",
-                      dir.string(), home != nullptr ? home : "/usr/share/sumo", o.width + 200, o.height + 200, o.width,
-                      o.height, o.to_s + 1.0));
+  const auto [gui_status, gui_output] = run_program(
+      fmt::format("cd '{}' && SUMO_HOME='{}' xvfb-run -a -s '-screen 0 {}x{}x24' sumo-gui -c replay.sumocfg "
+                  "--gui-settings-file screenshots.gui.xml --window-size {},{} --quit-on-end --start --end {:.2f}",
+                  dir.string(), sumo_home(), o.width + 200, o.height + 200, o.width, o.height, o.to_s + 1.0));
   std::size_t made = 0;
   while (made < count && std::filesystem::exists(frames / fmt::format("frame_{:05d}.png", made))) ++made;
   if (gui_status != 0 || made == 0) {
@@ -68,9 +58,9 @@ Pictures make_pictures(const std::filesystem::path& dir, const ScreenshotOptions
         fmt::format("sumo-gui made {} of {} frames (exit {}):\n{}", made, count, gui_status, gui_output));
   }
   const std::filesystem::path gif = dir / "run.gif";
-  const auto [convert_status, convert_output] =
-      run(fmt::format("cd '{}' && convert -delay {} -loop 0 frames/frame_*.png -resize {}x{} -layers Optimize run.gif",
-                      dir.string(), o.frame_delay_cs, o.gif_width, o.gif_width));
+  const auto [convert_status, convert_output] = run_program(
+      fmt::format("cd '{}' && convert -delay {} -loop 0 frames/frame_*.png -resize {}x{} -layers Optimize run.gif",
+                  dir.string(), o.frame_delay_cs, o.gif_width, o.gif_width));
   if (convert_status != 0) throw std::runtime_error("convert failed:\n" + convert_output);
   std::filesystem::remove(dir / "screenshots.gui.xml");
   return {made, gif};
