@@ -71,19 +71,27 @@ void DeadlockMonitor::on_leave(VehicleId v, Position at) {
 // Every waiting vehicle has at most one out-edge (the first holder of the cell it
 // wants), so the cycles are found by walking each chain once.
 DeadlockMonitor::Cycles DeadlockMonitor::cycles() const {
-  std::map<VehicleId, VehicleId> edge;
+  // The wait-for graph has out-degree at most one: dense arrays by vehicle id
+  // (judged once per instant with changes, so this is the monitor's hot loop).
+  constexpr std::uint32_t kNone = 0xFFFFFFFFU;
+  const std::uint32_t n = vehicles_.empty() ? 0 : vehicles_.rbegin()->first.value + 1;
+  std::vector<std::uint32_t> edge(n, kNone);
+  std::vector<std::uint32_t> starts;
   for (const auto& [v, s] : vehicles_) {
     if (!s.present || !s.wanted) continue;
     const auto h = holders_.find(*s.wanted);
     if (h == holders_.end()) continue;
     const auto other = std::find_if(h->second.begin(), h->second.end(), [v = v](VehicleId w) { return w != v; });
-    if (other != h->second.end()) edge[v] = *other;
+    if (other == h->second.end()) continue;
+    edge[v.value] = other->value;
+    starts.push_back(v.value);
   }
   Cycles found;
-  std::map<VehicleId, int> state;  // 1 = on the current walk, 2 = done
-  for (const auto& [start, unused] : edge) {
-    std::vector<VehicleId> walk;
-    VehicleId v = start;
+  std::vector<std::uint8_t> state(n, 0);  // 1 = on the current walk, 2 = done
+  std::vector<std::uint32_t> walk;
+  for (const std::uint32_t start : starts) {
+    walk.clear();
+    std::uint32_t v = start;
     bool closed = false;  // the walk came back to a vehicle on it
     while (true) {
       if (state[v] == 1) {
@@ -93,16 +101,16 @@ DeadlockMonitor::Cycles DeadlockMonitor::cycles() const {
       if (state[v] == 2) break;  // joins a walk already done
       state[v] = 1;
       walk.push_back(v);
-      const auto it = edge.find(v);
-      if (it == edge.end()) break;  // ends at a vehicle that waits for nobody
-      v = it->second;
+      if (edge[v] == kNone) break;  // ends at a vehicle that waits for nobody
+      v = edge[v];
     }
     if (closed) {  // the cycle: from v to the walk's end
-      std::vector<VehicleId> cycle(std::find(walk.begin(), walk.end(), v), walk.end());
+      std::vector<VehicleId> cycle;
+      for (auto it = std::find(walk.begin(), walk.end(), v); it != walk.end(); ++it) cycle.push_back(VehicleId{*it});
       std::sort(cycle.begin(), cycle.end());
       found.insert(cycle);
     }
-    for (VehicleId w : walk) state[w] = 2;
+    for (const std::uint32_t w : walk) state[w] = 2;
   }
   return found;
 }
