@@ -3,8 +3,8 @@
 # build their routing tables from nothing, then a cell crashes, recovers, and one is
 # removed; afada reports how long the tables took to equal BFS distances each time.
 # Then the same cells guide 100 map-less robots of the benchmark's .scen to their
-# goals with multi-step reservation. Outputs: out/main/routing.json, tables.csv,
-# and out/main/mapf/ (metrics.json, moves.csv).
+# goals with multi-step reservation, on SUMO (libsumo). Outputs: out/main/routing.json, tables.csv,
+# and out/main/mapf/ (metrics.json, moves.csv, SUMO outputs and a replay.sumocfg).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh release

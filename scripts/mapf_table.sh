@@ -20,6 +20,7 @@ for map in random-32-32-10 room-32-32-4; do
 name: $map-$agents-$style
 map: $PWD/networks/$map.map
 seed: $seed
+backend: grid
 duration_s: 1800
 protocol: {reservation: $style}
 scen: {file: $PWD/networks/$map-random-1.scen, agents: $agents}

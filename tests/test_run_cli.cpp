@@ -175,3 +175,34 @@ TEST_F(RunCli, OutMustBeAFolder) {
 
 }  // namespace
 }  // namespace afada
+
+namespace afada {
+namespace {
+
+// SUMO is the default backend; `--backend grid` (or `backend: grid`) picks the grid.
+class RunBackend : public testing::CliTest {};
+
+TEST_F(RunBackend, SumoByDefaultGridOnRequest) {
+  const std::string scenario = std::string(AFADA_SOURCE_DIR) + "/scenarios/corridor-swap.yaml";
+  const auto sumo_dir = dir_ / "sumo";
+  ASSERT_EQ(afada("run " + scenario + " -q --out " + sumo_dir.string()).exit_code, 0);
+  const auto m = nlohmann::json::parse(testing::slurp(sumo_dir / "metrics.json"));
+  EXPECT_EQ(m["parameters"]["backend"], "sumo");
+  EXPECT_EQ(m["backend"]["name"], "sumo");
+  EXPECT_EQ(m["backend"]["collisions_our_oracle"], 0);
+  for (const char* f : {"fcd.xml", "tripinfo.xml", "replay.sumocfg", "network.net.xml"}) {
+    EXPECT_TRUE(std::filesystem::exists(sumo_dir / f)) << f;
+  }
+  const auto grid_dir = dir_ / "grid";
+  ASSERT_EQ(afada("run " + scenario + " -q --backend grid --out " + grid_dir.string()).exit_code, 0);
+  const auto g = nlohmann::json::parse(testing::slurp(grid_dir / "metrics.json"));
+  EXPECT_EQ(g["parameters"]["backend"], "grid");
+  EXPECT_FALSE(g.contains("backend"));
+  EXPECT_FALSE(std::filesystem::exists(grid_dir / "fcd.xml"));
+  // Pictures need SUMO.
+  EXPECT_EQ(afada("run " + scenario + " -q --backend grid --screenshots 5 --out " + (dir_ / "x").string()).exit_code,
+            2);
+}
+
+}  // namespace
+}  // namespace afada

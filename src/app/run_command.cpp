@@ -33,7 +33,12 @@ int run_scenario(const RunOptions& o) {
   const auto wall_start = std::chrono::steady_clock::now();
   Scenario scenario = read_scenario(o.scenario_file);
   if (o.seed) scenario.seed = *o.seed;
-  if (!o.backend.empty()) scenario.backend = o.backend;
+  // SUMO is the default backend (this build has it); the grid when asked for.
+  if (!o.backend.empty()) {
+    scenario.backend = o.backend;
+  } else if (!scenario.backend_given) {
+    scenario.backend = "sumo";
+  }
   finalize_scenario(scenario);
   if (o.screenshots_s > 0.0 && scenario.backend != "sumo") {
     throw InputError("--screenshots", 0, "pictures come from sumo-gui: use --backend sumo (or backend: sumo)");
@@ -139,7 +144,7 @@ void add_run_command(CLI::App& app, int& exit_code) {
          "--seed", [o](std::int64_t s) { o->seed = static_cast<std::uint64_t>(s); },
          "master seed; overrides the scenario's")
       ->check(CLI::Range(std::int64_t{0}, std::numeric_limits<std::int64_t>::max()));
-  cmd->add_option("--backend", o->backend, "world backend; overrides the scenario's")
+  cmd->add_option("--backend", o->backend, "world backend: sumo (libsumo, the default) or grid (built in, fast); overrides the scenario's")
       ->check(CLI::IsMember({"grid", "sumo"}));
   cmd->add_option("--screenshots", o->screenshots_s,
                   "with --backend sumo: a PNG every EVERY_S simulated seconds (sumo-gui under xvfb-run) in "

@@ -289,6 +289,7 @@ Scenario parse_scenario(const std::string& text, const std::string& source, cons
   r.integer_into(root, "seed", s.seed, 0, std::numeric_limits<long long>::max());
   if (const YAML::Node b = root["backend"]) {
     s.backend = r.choice<std::string>(b, "backend", {{"grid", "grid"}, {"sumo", "sumo"}});
+    s.backend_given = true;
   }
   if (const YAML::Node c = root["controller"]) {
     s.controller =

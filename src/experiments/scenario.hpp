@@ -43,6 +43,7 @@ struct Scenario {
   double cell_size_m = 8.0;  // as `afada net` (a car-sized cell)
   std::uint64_t seed = 1;
   std::string backend = "grid";  // grid (built in) or sumo (libsumo)
+  bool backend_given = false;    // the file named one (else `afada run` picks SUMO)
   Controller controller = Controller::Afada;
   double duration_s = 3600.0;  // time limit after warm-up
   // Before the vehicles start: routing runs until every table is correct (none),
