@@ -268,3 +268,54 @@ TEST(SumoPictures, HeadlessScreenshotsAndAGif) {
 
 }  // namespace
 }  // namespace afada
+
+namespace afada {
+namespace {
+
+std::pair<int, std::string> shell(const std::string& command) {
+  std::string output;
+  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+  if (pipe == nullptr) return {-1, ""};
+  char buf[512];
+  while (std::fgets(buf, sizeof buf, pipe) != nullptr) output += buf;
+  const int status = pclose(pipe);
+  return {status, output};
+}
+
+// SUMO's own Python tools (Debian's python3, sumo-tools, python3-matplotlib) read
+// what a run writes: sumolib the network and the FCD, plot_trajectories.py the FCD,
+// tripStatistics.py the tripinfo.
+TEST(SumoTools, SumosOwnToolsReadOurOutputs) {
+  const auto dir = std::filesystem::temp_directory_path() / "afada-sumo-tools";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  Scenario s = read_scenario(AFADA_SOURCE_DIR "/scenarios/corridor-swap.yaml");
+  auto backend = std::make_shared<sumo::SumoBackend>();
+  {
+    TrafficRun run(s, sumo::prepare_sumo(s, dir, true, backend));
+    run.run();
+  }
+  const std::string env = "cd " + dir.string() + " && SUMO_HOME=/usr/share/sumo PYTHONPATH=/usr/share/sumo/tools ";
+  const auto lib = shell(env +
+                         "/usr/bin/python3 -c \"import sumolib; n = sumolib.net.readNet('network.net.xml'); "
+                         "print(len(n.getNodes()), len(n.getEdges()), "
+                         "sum(1 for _ in sumolib.xml.parse('fcd.xml', 'timestep')))\"");
+  ASSERT_EQ(lib.first, 0) << lib.second;
+  int nodes = 0, edges = 0, steps = 0;
+  ASSERT_EQ(std::sscanf(lib.second.c_str(), "%d %d %d", &nodes, &edges, &steps), 3) << lib.second;
+  EXPECT_EQ(nodes, 8);   // the passing-bay map's cells
+  EXPECT_EQ(edges, 14);  // its moves
+  EXPECT_GT(steps, 100);
+  const auto plot =
+      shell(env + "/usr/bin/python3 /usr/share/sumo/tools/plot_trajectories.py -t xy -o trajectories.png fcd.xml");
+  ASSERT_EQ(plot.first, 0) << plot.second;
+  EXPECT_EQ(testing::slurp(dir / "trajectories.png").substr(0, 4), "\x89PNG");
+  const auto trips =
+      shell(env + "/usr/bin/python3 /usr/share/sumo/tools/output/tripStatistics.py -t tripinfo.xml -o trips.txt");
+  ASSERT_EQ(trips.first, 0) << trips.second;
+  EXPECT_NE(testing::slurp(dir / "trips.txt").find("average vehicular travel time"), std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace afada
