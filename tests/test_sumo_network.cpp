@@ -110,13 +110,9 @@ TEST_F(SumoNetwork, SameMapSameBytesAndStockSumoLoadsItQuietly) {
   // The shipped network is this one.
   EXPECT_TRUE(slurp(a.net) == slurp(AFADA_SOURCE_DIR "/networks/sumo/room-32-32-4.net.xml"))
       << "networks/sumo is stale: run scripts/make_networks.sh";
-  const std::string cmd = "SUMO_HOME=/usr/share/sumo sumo -n " + a.net.string() + " --end 1 --no-step-log 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  ASSERT_NE(pipe, nullptr);
-  std::string output;
-  char buf[512];
-  while (std::fgets(buf, sizeof buf, pipe) != nullptr) output += buf;
-  EXPECT_EQ(pclose(pipe), 0);
+  const auto [status, output] =
+      testing::shell("SUMO_HOME=/usr/share/sumo sumo -n " + a.net.string() + " --end 1 --no-step-log");
+  EXPECT_EQ(status, 0);
   EXPECT_EQ(output, "") << "sumo said something loading the network";
 }
 

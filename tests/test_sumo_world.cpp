@@ -197,15 +197,10 @@ TEST(SumoReplay, StockSumoReproducesTheRunsFcd) {
     ASSERT_TRUE(run.all_done());
     backend->world->write_replay(dir, "network.net.xml");
   }  // SUMO closes and finishes fcd.xml
-  const std::string cmd = "cd " + dir.string() +
-                          " && SUMO_HOME=/usr/share/sumo sumo -c replay.sumocfg --fcd-output replay-fcd.xml "
-                          "--no-step-log 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  ASSERT_NE(pipe, nullptr);
-  std::string said;
-  char buf[512];
-  while (std::fgets(buf, sizeof buf, pipe) != nullptr) said += buf;
-  ASSERT_EQ(pclose(pipe), 0) << said;
+  const auto [status, said] = testing::shell("cd " + dir.string() +
+                                             " && SUMO_HOME=/usr/share/sumo sumo -c replay.sumocfg "
+                                             "--fcd-output replay-fcd.xml --no-step-log");
+  ASSERT_EQ(status, 0) << said;
   EXPECT_EQ(said, "") << "stock sumo warned replaying";
   const auto run = fcd_positions(testing::slurp(dir / "fcd.xml"));
   const auto replay = fcd_positions(testing::slurp(dir / "replay-fcd.xml"));
@@ -254,11 +249,11 @@ TEST(SumoPictures, HeadlessScreenshotsAndAGif) {
   ASSERT_GT(png.size(), 1000U);
   EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
   // More than a blank background: the grid's lanes, markings and vehicles.
-  FILE* pipe = popen(("identify -format '%w %h %k' " + (dir / "frames" / "frame_00000.png").string()).c_str(), "r");
-  ASSERT_NE(pipe, nullptr);
+  const auto [status, size] =
+      testing::shell("identify -format '%w %h %k' " + (dir / "frames" / "frame_00000.png").string());
+  ASSERT_EQ(status, 0) << size;
   int w = 0, h = 0, colours = 0;
-  EXPECT_EQ(std::fscanf(pipe, "%d %d %d", &w, &h, &colours), 3);
-  pclose(pipe);
+  EXPECT_EQ(std::sscanf(size.c_str(), "%d %d %d", &w, &h, &colours), 3) << size;
   EXPECT_GE(w, 400);
   EXPECT_GE(h, 400);
   EXPECT_GT(colours, 4);
@@ -271,16 +266,6 @@ TEST(SumoPictures, HeadlessScreenshotsAndAGif) {
 
 namespace afada {
 namespace {
-
-std::pair<int, std::string> shell(const std::string& command) {
-  std::string output;
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  if (pipe == nullptr) return {-1, ""};
-  char buf[512];
-  while (std::fgets(buf, sizeof buf, pipe) != nullptr) output += buf;
-  const int status = pclose(pipe);
-  return {status, output};
-}
 
 // SUMO's own Python tools (Debian's python3, sumo-tools, python3-matplotlib) read
 // what a run writes: sumolib the network and the FCD, plot_trajectories.py the FCD,
@@ -296,22 +281,22 @@ TEST(SumoTools, SumosOwnToolsReadOurOutputs) {
     run.run();
   }
   const std::string env = "cd " + dir.string() + " && SUMO_HOME=/usr/share/sumo PYTHONPATH=/usr/share/sumo/tools ";
-  const auto lib = shell(env +
-                         "/usr/bin/python3 -c \"import sumolib; n = sumolib.net.readNet('network.net.xml'); "
-                         "print(len(n.getNodes()), len(n.getEdges()), "
-                         "sum(1 for _ in sumolib.xml.parse('fcd.xml', 'timestep')))\"");
+  const auto lib = testing::shell(env +
+                                  "/usr/bin/python3 -c \"import sumolib; n = sumolib.net.readNet('network.net.xml'); "
+                                  "print(len(n.getNodes()), len(n.getEdges()), "
+                                  "sum(1 for _ in sumolib.xml.parse('fcd.xml', 'timestep')))\"");
   ASSERT_EQ(lib.first, 0) << lib.second;
   int nodes = 0, edges = 0, steps = 0;
   ASSERT_EQ(std::sscanf(lib.second.c_str(), "%d %d %d", &nodes, &edges, &steps), 3) << lib.second;
   EXPECT_EQ(nodes, 8);   // the passing-bay map's cells
   EXPECT_EQ(edges, 14);  // its moves
   EXPECT_GT(steps, 100);
-  const auto plot =
-      shell(env + "/usr/bin/python3 /usr/share/sumo/tools/plot_trajectories.py -t xy -o trajectories.png fcd.xml");
+  const auto plot = testing::shell(
+      env + "/usr/bin/python3 /usr/share/sumo/tools/plot_trajectories.py -t xy -o trajectories.png fcd.xml");
   ASSERT_EQ(plot.first, 0) << plot.second;
   EXPECT_EQ(testing::slurp(dir / "trajectories.png").substr(0, 4), "\x89PNG");
-  const auto trips =
-      shell(env + "/usr/bin/python3 /usr/share/sumo/tools/output/tripStatistics.py -t tripinfo.xml -o trips.txt");
+  const auto trips = testing::shell(
+      env + "/usr/bin/python3 /usr/share/sumo/tools/output/tripStatistics.py -t tripinfo.xml -o trips.txt");
   ASSERT_EQ(trips.first, 0) << trips.second;
   EXPECT_NE(testing::slurp(dir / "trips.txt").find("average vehicular travel time"), std::string::npos);
   std::filesystem::remove_all(dir);

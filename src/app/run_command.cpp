@@ -66,49 +66,23 @@ int run_scenario(const RunOptions& o) {
 
   TrafficReportInfo info;
   info.scenario_file = o.scenario_file;
-  if (const sumo::SumoWorld* w = sumo_backend->world) {
-    nlohmann::ordered_json overlaps = nlohmann::ordered_json::array();
-    for (const auto& e : w->overlaps()) {
-      if (overlaps.size() >= 100) break;
-      overlaps.push_back(
-          {{"t_s", e.t_s - run.warmup_s()}, {"cell", {e.cell.x, e.cell.y}}, {"vehicles", {e.first, e.second}}});
-    }
-    info.backend = {{"name", "sumo"},
-                    {"step_s", sumo_backend->params.step_s},
-                    {"vehicle_length_m", sumo_backend->params.length_m},
-                    {"max_speed_mps", sumo_backend->params.max_speed_mps},
-                    {"move_time_bound_s", sumo::move_time_bound_s(sumo_backend->params)},
-                    {"steps", w->steps()},
-                    {"collisions_our_oracle", w->overlaps().size()},
-                    {"collisions_sumo", w->sumo_collisions()},
-                    {"overlaps", overlaps},
-                    {"sumo_errors", w->error_messages()},
-                    {"vanished", w->vanished()},
-                    {"vehicle_steps", w->vehicle_steps()}};
-  }
+  const bool on_sumo = sumo_backend->world != nullptr;
+  if (on_sumo) info.backend = sumo::backend_report(*sumo_backend, run.warmup_s());
   info.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  if (const sumo::SumoWorld* w = sumo_backend->world) {
-    info.wall_extra = {{"in_sumo_step_s", w->wall_in_step_s()},
-                       {"vehicle_steps_per_s", static_cast<double>(w->vehicle_steps()) / info.wall_seconds},
-                       {"share_outside_sumo_step", 1.0 - w->wall_in_step_s() / info.wall_seconds}};
-  }
+  if (on_sumo) info.wall_extra = sumo::backend_wall_report(*sumo_backend, info.wall_seconds);
   out.add(dir / "metrics.json", traffic_metrics(run, info).dump(2) + "\n");
   out.add(dir / "moves.csv", moves_csv(run));
   out.commit();
-  const std::string backend_line =
-      sumo_backend->world
-          ? fmt::format("  SUMO: our footprint oracle {} collisions, SUMO's {}; {} SUMO errors, {} vanished\n",
-                        sumo_backend->world->overlaps().size(), sumo_backend->world->sumo_collisions(),
-                        sumo_backend->world->sumo_errors(), sumo_backend->world->vanished())
-          : std::string();
-  if (sumo_backend->world) sumo_backend->world->write_replay(dir, "network.net.xml");
+  const std::string backend_line = on_sumo ? sumo::backend_summary(*sumo_backend) : std::string();
+  if (on_sumo) sumo_backend->world->write_replay(dir, "network.net.xml");
   const std::string summary = traffic_summary(run, info);
   const double from_s = run.warmup_s(), to_s = run.warmup_s() + run.end_s();
   run_ptr.reset();  // closes SUMO, which finishes its own files
+  sumo_backend->world = nullptr;
   if (!o.quiet) {
     std::cout << summary << backend_line;
     std::cout << fmt::format("  wrote {} and {}\n", (dir / "metrics.json").string(), (dir / "moves.csv").string());
-    if (sumo_backend->world != nullptr) {
+    if (on_sumo) {
       std::cout << fmt::format("  SUMO outputs, network and replay in {} (sumo-gui -c {})\n", dir.string(),
                                (dir / "replay.sumocfg").string());
     }
@@ -144,7 +118,8 @@ void add_run_command(CLI::App& app, int& exit_code) {
          "--seed", [o](std::int64_t s) { o->seed = static_cast<std::uint64_t>(s); },
          "master seed; overrides the scenario's")
       ->check(CLI::Range(std::int64_t{0}, std::numeric_limits<std::int64_t>::max()));
-  cmd->add_option("--backend", o->backend, "world backend: sumo (libsumo, the default) or grid (built in, fast); overrides the scenario's")
+  cmd->add_option("--backend", o->backend,
+                  "world backend: sumo (libsumo, the default) or grid (built in, fast); overrides the scenario's")
       ->check(CLI::IsMember({"grid", "sumo"}));
   cmd->add_option("--screenshots", o->screenshots_s,
                   "with --backend sumo: a PNG every EVERY_S simulated seconds (sumo-gui under xvfb-run) in "

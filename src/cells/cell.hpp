@@ -126,6 +126,8 @@ class Cell {
   void on_reserve_reply(Direction from, const ReserveReply& r);
   void on_release(const ReleaseMessage& r);
   void admit(const VehicleAsk& ask);
+  std::optional<CellId> nearest_goal(const std::vector<CellId>& goals) const;
+  void send_request(const VehicleAsk& ask, CellId goal, Direction port, int horizon, bool detour);
   void enquire(const VehicleAsk& ask);
   void make_way(const VehicleAsk& ask);
   void resolve_ahead(const ReserveReply& reply);

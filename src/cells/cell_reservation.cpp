@@ -128,18 +128,41 @@ void Cell::on_vehicle(const VehicleAsk& ask) {
   enquire(ask);
 }
 
-// Steps 2-3: ask a neighbour to reserve itself (and cells after it) for the vehicle.
-void Cell::enquire(const VehicleAsk& ask) {
-  ahead_.reset();  // an older enquiry's promises lapse, or the new request replaces them
+// The goal with the shortest route from here, if any has a route.
+std::optional<CellId> Cell::nearest_goal(const std::vector<CellId>& goals) const {
   std::optional<CellId> goal;
   std::uint16_t best = config_.max_diameter;
-  for (CellId g : ask.goals) {
+  for (CellId g : goals) {
     const std::uint16_t d = table_.dist(g);
     if (d < best) {
       best = d;
       goal = g;
     }
   }
+  return goal;
+}
+
+// Step 2: asks the neighbour at `port` to reserve itself (and, up to `horizon`, the
+// cells after it) for the vehicle on this cell, and waits for the answer.
+void Cell::send_request(const VehicleAsk& ask, CellId goal, Direction port, int horizon, bool detour) {
+  ReserveRequest r;
+  r.vehicle = ask.vehicle;
+  r.seq = ask.seq;
+  r.goal = goal;
+  r.depth = 1;
+  r.horizon = static_cast<std::uint8_t>(std::clamp(horizon, 1, 255));
+  r.budget = from_seconds(config_.reservation.reply_timeout_s);
+  r.hop_allowance = r.budget / (2 * r.horizon);
+  ahead_ = Ahead{ask.seq, port, 1, true, 0, env_.now() + r.budget, true, detour};
+  ++env_.reservation_counters().requests;
+  env_.broadcast(id(), DirectionSet::only(port), r);
+  arm(ahead_->reply_by);
+}
+
+// Steps 2-3: ask a neighbour to reserve itself (and cells after it) for the vehicle.
+void Cell::enquire(const VehicleAsk& ask) {
+  ahead_.reset();  // an older enquiry's promises lapse, or the new request replaces them
+  const std::optional<CellId> goal = nearest_goal(ask.goals);
   const auto choice = goal ? choose_port(*goal) : std::nullopt;
   if (!choice) {
     Instruction i;
@@ -149,19 +172,7 @@ void Cell::enquire(const VehicleAsk& ask) {
     instruct(i);
     return;
   }
-  const ReservationParams& rp = config_.reservation;
-  ReserveRequest r;
-  r.vehicle = ask.vehicle;
-  r.seq = ask.seq;
-  r.goal = *goal;
-  r.depth = 1;
-  r.horizon = static_cast<std::uint8_t>(std::clamp(rp.horizon, 1, 255));
-  r.budget = from_seconds(rp.reply_timeout_s);
-  r.hop_allowance = r.budget / (2 * r.horizon);
-  ahead_ = Ahead{ask.seq, choice->first, 1, true, 0, env_.now() + r.budget, true, choice->second};
-  ++env_.reservation_counters().requests;
-  env_.broadcast(id(), DirectionSet::only(choice->first), r);
-  arm(ahead_->reply_by);
+  send_request(ask, *goal, choice->first, config_.reservation.horizon, choice->second);
 }
 
 // next_i[g]; after a refusal, with probability random_choice, a random other
@@ -199,14 +210,7 @@ std::optional<std::pair<Direction, bool>> Cell::choose_port(CellId goal) {
 // is this cell), and comes back or goes on from there.
 void Cell::make_way(const VehicleAsk& ask) {
   ahead_.reset();
-  CellId goal = id();
-  std::uint16_t best = config_.max_diameter;
-  for (CellId g : ask.goals) {
-    if (table_.dist(g) < best) {
-      best = table_.dist(g);
-      goal = g;
-    }
-  }
+  const CellId goal = nearest_goal(ask.goals).value_or(id());
   std::array<Direction, kPortCount> options{};
   std::size_t n = 0;
   for (Direction p : kDirections) {
@@ -222,20 +226,7 @@ void Cell::make_way(const VehicleAsk& ask) {
     instruct(i);
     return;
   }
-  const Direction port = options[env_.protocol_rng().below(n)];
-  const ReservationParams& rp = config_.reservation;
-  ReserveRequest r;
-  r.vehicle = ask.vehicle;
-  r.seq = ask.seq;
-  r.goal = goal;
-  r.depth = 1;
-  r.horizon = 1;
-  r.budget = from_seconds(rp.reply_timeout_s);
-  r.hop_allowance = r.budget / 2;
-  ahead_ = Ahead{ask.seq, port, 1, true, 0, env_.now() + r.budget, true, true};
-  ++env_.reservation_counters().requests;
-  env_.broadcast(id(), DirectionSet::only(port), r);
-  arm(ahead_->reply_by);
+  send_request(ask, goal, options[env_.protocol_rng().below(n)], 1, true);
 }
 
 void Cell::answer_occupant() {

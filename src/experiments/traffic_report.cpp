@@ -21,6 +21,27 @@ ordered_json optional_json(const std::optional<double>& v) { return v ? ordered_
 
 ordered_json position_json(Position p) { return ordered_json::array({p.x, p.y}); }
 
+// What the report and the summary both say about the vehicles.
+struct Totals {
+  std::size_t done = 0;
+  std::uint64_t steps = 0;
+  double makespan_s = 0.0;  // the last completion of a vehicle that is done
+  std::size_t no_progress = 0;
+};
+
+Totals totals_of(const std::vector<VehicleOutcome>& outcomes) {
+  Totals t;
+  for (const VehicleOutcome& o : outcomes) {
+    t.steps += o.steps;
+    t.no_progress += o.no_progress ? 1 : 0;
+    if (o.done) {
+      ++t.done;
+      t.makespan_s = std::max(t.makespan_s, o.done_s.value_or(0.0));
+    }
+  }
+  return t;
+}
+
 ordered_json parameters_json(const TrafficRun& run) {
   const Scenario& s = run.scenario();
   const CellNetworkParams& n = s.network;
@@ -120,12 +141,9 @@ ordered_json traffic_metrics(const TrafficRun& run, const TrafficReportInfo& inf
                   {"longest_s", st.longest_s},
                   {"threshold_s", DeadlockParams{}.stall_s}};
   const std::vector<VehicleOutcome> outcomes = run.outcomes();
-  j["no_progress"] =
-      std::count_if(outcomes.begin(), outcomes.end(), [](const VehicleOutcome& o) { return o.no_progress; });
+  const Totals totals = totals_of(outcomes);
+  j["no_progress"] = totals.no_progress;
 
-  std::size_t done = 0;
-  std::uint64_t steps = 0;
-  double makespan = 0.0;
   ordered_json vehicles = ordered_json::array();
   for (const VehicleOutcome& o : outcomes) {
     ordered_json v{{"name", o.name},
@@ -145,17 +163,13 @@ ordered_json traffic_metrics(const TrafficRun& run, const TrafficReportInfo& inf
       v["made_way"] = o.protocol->made_way;
     }
     vehicles.push_back(v);
-    steps += o.steps;
-    if (o.done) {
-      ++done;
-      makespan = std::max(makespan, o.done_s.value_or(0.0));
-    }
   }
-  j["all_done"] = done == outcomes.size();
-  j["done"] = done;
+  const bool all_done = totals.done == outcomes.size();
+  j["all_done"] = all_done;
+  j["done"] = totals.done;
   j["vehicle_count"] = outcomes.size();
-  j["makespan_s"] = done == outcomes.size() ? ordered_json(makespan) : ordered_json(nullptr);
-  j["sum_of_steps"] = steps;
+  j["makespan_s"] = all_done ? ordered_json(totals.makespan_s) : ordered_json(nullptr);
+  j["sum_of_steps"] = totals.steps;
   j["vehicles"] = vehicles;
 
   const CellNetwork& net = run.network();
@@ -207,14 +221,7 @@ std::string moves_csv(const TrafficRun& run) {
 std::string traffic_summary(const TrafficRun& run, const TrafficReportInfo& info) {
   const Scenario& s = run.scenario();
   const auto outcomes = run.outcomes();
-  const auto done = static_cast<std::size_t>(
-      std::count_if(outcomes.begin(), outcomes.end(), [](const VehicleOutcome& o) { return o.done; }));
-  std::uint64_t steps = 0;
-  double makespan = 0.0;
-  for (const auto& o : outcomes) {
-    steps += o.steps;
-    if (o.done) makespan = std::max(makespan, o.done_s.value_or(0.0));
-  }
+  const Totals t = totals_of(outcomes);
   const ReservationParams& r = s.network.reservation;
   std::string out = fmt::format("afada run {}: {} on {} ({}x{}), seed {}\n", info.scenario_file, s.name,
                                 s.map_file.filename().string(), s.map.width(), s.map.height(), s.seed);
@@ -223,13 +230,13 @@ std::string traffic_summary(const TrafficRun& run, const TrafficReportInfo& info
                   controller_name(s.controller), r.horizon == 1 ? "single-step" : "multi-step", r.horizon, s.backend);
   out += fmt::format("  warm-up {:.1f} s ({}), then {:.1f} s simulated\n", run.warmup_s(),
                      run.warmup_converged() ? "routing converged" : "routing NOT converged", run.end_s());
-  out += fmt::format("  done {}/{}{}, sum of steps {}\n", done, outcomes.size(),
-                     done == outcomes.size() ? fmt::format(", makespan {:.1f} s", makespan) : std::string(), steps);
-  const auto no_progress = std::count_if(outcomes.begin(), outcomes.end(), [](const auto& o) { return o.no_progress; });
+  out += fmt::format("  done {}/{}{}, sum of steps {}\n", t.done, outcomes.size(),
+                     t.done == outcomes.size() ? fmt::format(", makespan {:.1f} s", t.makespan_s) : std::string(),
+                     t.steps);
   out += fmt::format(
       "  collisions {}, illegal moves {}, deadlocks {} ({} open at end), stalled vehicles {}, no_progress {}\n",
       run.safety().collisions(), run.safety().illegal_moves(), run.deadlocks().deadlocks().size(),
-      run.deadlocks().open(), run.deadlocks().stalls().vehicles, no_progress);
+      run.deadlocks().open(), run.deadlocks().stalls().vehicles, t.no_progress);
   return out;
 }
 

@@ -1,5 +1,7 @@
 #include "sumo/sumo_backend.hpp"
 
+#include <fmt/format.h>
+
 #include "sumo/sumo_network.hpp"
 
 namespace afada::sumo {
@@ -26,6 +28,40 @@ TrafficRun::WorldFactory prepare_sumo(Scenario& scenario, const std::filesystem:
     backend->world = world.get();
     return world;
   };
+}
+
+nlohmann::ordered_json backend_report(const SumoBackend& backend, double warmup_s) {
+  const SumoWorld& w = *backend.world;
+  nlohmann::ordered_json overlaps = nlohmann::ordered_json::array();
+  for (const auto& e : w.overlaps()) {
+    if (overlaps.size() >= 100) break;  // the first 100 tell the story
+    overlaps.push_back({{"t_s", e.t_s - warmup_s}, {"cell", {e.cell.x, e.cell.y}}, {"vehicles", {e.first, e.second}}});
+  }
+  return {{"name", "sumo"},
+          {"step_s", backend.params.step_s},
+          {"vehicle_length_m", backend.params.length_m},
+          {"max_speed_mps", backend.params.max_speed_mps},
+          {"move_time_bound_s", move_time_bound_s(backend.params)},
+          {"steps", w.steps()},
+          {"collisions_our_oracle", w.overlaps().size()},
+          {"collisions_sumo", w.sumo_collisions()},
+          {"overlaps", overlaps},
+          {"sumo_errors", w.error_messages()},
+          {"vanished", w.vanished()},
+          {"vehicle_steps", w.vehicle_steps()}};
+}
+
+nlohmann::ordered_json backend_wall_report(const SumoBackend& backend, double wall_s) {
+  const SumoWorld& w = *backend.world;
+  return {{"in_sumo_step_s", w.wall_in_step_s()},
+          {"vehicle_steps_per_s", static_cast<double>(w.vehicle_steps()) / wall_s},
+          {"share_outside_sumo_step", 1.0 - w.wall_in_step_s() / wall_s}};
+}
+
+std::string backend_summary(const SumoBackend& backend) {
+  const SumoWorld& w = *backend.world;
+  return fmt::format("  SUMO: our footprint oracle {} collisions, SUMO's {}; {} SUMO errors, {} vanished\n",
+                     w.overlaps().size(), w.sumo_collisions(), w.sumo_errors(), w.vanished());
 }
 
 }  // namespace afada::sumo

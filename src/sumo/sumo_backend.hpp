@@ -5,6 +5,8 @@
 
 #include <filesystem>
 #include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
 
 #include "experiments/traffic_run.hpp"
 #include "sumo/sumo_world.hpp"
@@ -22,5 +24,12 @@ struct SumoBackend {
 // statistics.xml and collisions.xml into DIR as well.
 TrafficRun::WorldFactory prepare_sumo(Scenario& scenario, const std::filesystem::path& dir, bool outputs,
                                       const std::shared_ptr<SumoBackend>& backend);
+
+// What metrics.json says of the SUMO world (the vehicle type, both oracles, SUMO's
+// errors; times in scenario time, after `warmup_s`), its wall-clock figures (kept
+// under "wall_clock"), and one line for the terminal. The world must be open.
+nlohmann::ordered_json backend_report(const SumoBackend& backend, double warmup_s);
+nlohmann::ordered_json backend_wall_report(const SumoBackend& backend, double wall_s);
+std::string backend_summary(const SumoBackend& backend);
 
 }  // namespace afada::sumo

@@ -35,7 +35,7 @@ void GuidedVehicle::arrive_outside(Position entry) {
   ask();
 }
 
-void GuidedVehicle::ask() {
+void GuidedVehicle::ask(bool make_way, std::optional<Direction> avoid) {
   ++seq_;
   ++generation_;
   asked_at_ = queue_.now();
@@ -45,8 +45,8 @@ void GuidedVehicle::ask() {
   a.seq = seq_;
   a.outside = phase_ == Phase::Outside;
   a.chain = chain_;
-  a.make_way = make_way_;
-  a.make_way_avoid = make_way_avoid_;
+  a.make_way = make_way;
+  a.make_way_avoid = avoid;
   if (params_.any_order) {
     a.goals = destinations_;
   } else if (!destinations_.empty()) {
@@ -58,11 +58,14 @@ void GuidedVehicle::ask() {
 }
 
 void GuidedVehicle::retry_later(bool stepped_aside) {
-  ++generation_;
   // A vehicle that stepped aside waits longer than any waiting one can (at most
   // 1.5 x retry_wait), so the one it made way for passes first.
-  const double wait = params_.retry_wait_s * (stepped_aside ? rng_.uniform(1.6, 2.6) : rng_.uniform(0.5, 1.5));
-  queue_.schedule_at(queue_.now() + from_seconds(wait), *this, Retry, generation_);
+  pause(params_.retry_wait_s * (stepped_aside ? rng_.uniform(1.6, 2.6) : rng_.uniform(0.5, 1.5)));
+}
+
+void GuidedVehicle::pause(double seconds) {
+  ++generation_;
+  queue_.schedule_at(queue_.now() + from_seconds(seconds), *this, Retry, generation_);
 }
 
 void GuidedVehicle::on_event(std::uint64_t kind, std::uint64_t generation) {
@@ -86,11 +89,7 @@ void GuidedVehicle::on_instruction(const Instruction& i) {
       return;
     }
     ++stats_.made_way;
-    make_way_ = true;
-    make_way_avoid_ = i.blocked;
-    ask();
-    make_way_ = false;
-    make_way_avoid_.reset();
+    ask(true, i.blocked);
     return;
   }
   if (!awaiting_ || i.seq != seq_) {
@@ -191,8 +190,7 @@ void GuidedVehicle::reached(CellId goal) {
   if (it != destinations_.end()) destinations_.erase(it);
   if (!destinations_.empty()) {
     if (params_.dwell_s > 0.0) {
-      ++generation_;
-      queue_.schedule_at(queue_.now() + from_seconds(params_.dwell_s), *this, Retry, generation_);
+      pause(params_.dwell_s);
     } else {
       ask();
     }

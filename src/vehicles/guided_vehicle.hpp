@@ -77,8 +77,10 @@ class GuidedVehicle final : public VehicleEndpoint, private EventHandler {
  private:
   enum TimerKind : std::uint64_t { AskTimeout = 0, Retry = 1 };
   void on_event(std::uint64_t kind, std::uint64_t generation) override;
-  void ask();
+  // A new ask (new sequence number); `make_way`: to step aside, not towards `avoid`.
+  void ask(bool make_way = false, std::optional<Direction> avoid = std::nullopt);
   void retry_later(bool stepped_aside = false);
+  void pause(double seconds);  // then asks again (a Retry timer)
   void handle_move(const Instruction& i);
   void handle_enter(const Instruction& i);
   void reached(CellId goal);
@@ -102,10 +104,8 @@ class GuidedVehicle final : public VehicleEndpoint, private EventHandler {
   bool detour_ = false;      // the current move steps aside: pause on arrival to let the other pass
   std::uint32_t chain_ = 0;  // the request under which it holds cells ahead
   SimTime chain_asked_at_{0};
-  std::optional<CellId> parked_at_;          // its last destination, where it rests when done
-  bool make_way_ = false;                    // asked to step aside...
-  std::optional<Direction> make_way_avoid_;  // ...not towards this side
-  std::uint64_t generation_ = 0;             // voids timers set before the latest change
+  std::optional<CellId> parked_at_;  // its last destination, where it rests when done
+  std::uint64_t generation_ = 0;     // voids timers set before the latest change
   std::uint64_t steps_ = 0;
   std::optional<SimTime> entered_at_;
   std::optional<SimTime> done_at_;
