@@ -1,13 +1,12 @@
 #include "app/routing_command.hpp"
 
 #include <fmt/format.h>
-#include <unistd.h>
 
 #include <chrono>
-#include <cstdio>
 #include <iostream>
 #include <memory>
 
+#include "app/progress.hpp"
 #include "core/input_error.hpp"
 #include "core/output_files.hpp"
 #include "core/topology.hpp"
@@ -88,11 +87,10 @@ int run_routing(const RoutingOptions& o) {
 
   const MapStats stats = Topology(map).stats();
   RoutingRun run(map, stats, std::move(config));
-  const bool show_progress = !o.quiet && isatty(STDERR_FILENO) != 0;
-  run.run([&](double now, double horizon) {
-    if (show_progress) std::fprintf(stderr, "\r  simulated %.0f s of at most %.0f s ", now, horizon);
-  });
-  if (show_progress) std::fprintf(stderr, "\r%60s\r", "");
+  {
+    const ProgressLine progress(o.quiet);
+    run.run([&progress](double now, double horizon) { progress(now, horizon); });
+  }
 
   RoutingReportInfo info;
   info.map_file = o.map_file;

@@ -1,15 +1,14 @@
 #include "app/run_command.hpp"
 
 #include <fmt/format.h>
-#include <unistd.h>
 
 #include <chrono>
-#include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <limits>
 #include <memory>
 
+#include "app/progress.hpp"
 #include "core/input_error.hpp"
 #include "core/output_files.hpp"
 #include "experiments/traffic_report.hpp"
@@ -58,11 +57,10 @@ int run_scenario(const RunOptions& o) {
   if (scenario.backend == "sumo") factory = sumo::prepare_sumo(scenario, dir, true, sumo_backend);
   auto run_ptr = std::make_unique<TrafficRun>(std::move(scenario), factory);
   TrafficRun& run = *run_ptr;
-  const bool show_progress = !o.quiet && isatty(STDERR_FILENO) != 0;
-  run.run([&](double now, double limit) {
-    if (show_progress) std::fprintf(stderr, "\r  simulated %.0f s of at most %.0f s ", now, limit);
-  });
-  if (show_progress) std::fprintf(stderr, "\r%60s\r", "");
+  {
+    const ProgressLine progress(o.quiet);
+    run.run([&progress](double now, double limit) { progress(now, limit); });
+  }
 
   TrafficReportInfo info;
   info.scenario_file = o.scenario_file;

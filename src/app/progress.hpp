@@ -1,0 +1,27 @@
+// The progress line long runs print on a terminal (stderr, only if it is one).
+#pragma once
+
+#include <unistd.h>
+
+#include <cstdio>
+
+namespace afada {
+
+class ProgressLine {
+ public:
+  explicit ProgressLine(bool quiet) : show_(!quiet && isatty(STDERR_FILENO) != 0) {}
+  ~ProgressLine() {
+    if (show_) std::fprintf(stderr, "\r%60s\r", "");  // leaves the terminal as it was
+  }
+  ProgressLine(const ProgressLine&) = delete;
+  ProgressLine& operator=(const ProgressLine&) = delete;
+
+  void operator()(double now_s, double limit_s) const {
+    if (show_) std::fprintf(stderr, "\r  simulated %.0f s of at most %.0f s ", now_s, limit_s);
+  }
+
+ private:
+  bool show_;
+};
+
+}  // namespace afada
