@@ -40,10 +40,16 @@ target_link_libraries(afada_core
   PRIVATE yaml-cpp
   PRIVATE afada_options)
 
-# afada_sumo: the SUMO adapter, the only code that links libsumo.
+# afada_sumo: the SUMO adapter, the only code that links libsumo and libtraci.
 if(AFADA_WITH_SUMO)
-  add_library(afada_sumo sumo/sumo_session.cpp sumo/sumo_world.cpp sumo/sumo_backend.cpp)
-  target_link_libraries(afada_sumo PUBLIC afada_core SUMO::libsumocpp PRIVATE afada_options)
+  add_library(afada_sumo
+    sumo/sumo_api.cpp
+    sumo/sumo_api_libsumo.cpp  # libsumo's namespace
+    sumo/sumo_api_traci.cpp  # libtraci's (the same headers with LIBTRACI defined)
+    sumo/sumo_session.cpp
+    sumo/sumo_world.cpp
+    sumo/sumo_backend.cpp)
+  target_link_libraries(afada_sumo PUBLIC afada_core SUMO::libsumocpp SUMO::libtracicpp PRIVATE afada_options)
 endif()
 
 add_executable(afada app/main.cpp app/routing_command.cpp app/run_command.cpp app/net_command.cpp)

@@ -204,5 +204,43 @@ TEST_F(RunBackend, SumoByDefaultGridOnRequest) {
             2);
 }
 
+// The same run through libtraci: `sumo` as a child process (--traci), and a live
+// sumo-gui (--gui, here on xvfb-run's display), paced at real time after the
+// warm-up. The cells drive the same moves; without a display --gui says so.
+TEST_F(RunBackend, TraciAndGuiDriveTheSameRunAsLibsumo) {
+  const std::string scenario = write("tiny.yaml", "map: " AFADA_SOURCE_DIR
+                                                  "/networks/open-8x8.map\nduration_s: 120\n"
+                                                  "vehicles:\n  - {start: [0, 0], destinations: [[2, 1]]}\n");
+  const auto run = [&](const std::string& name, const std::string& flags, const std::string& prefix = "") {
+    const auto out = dir_ / name;
+    const auto [status, output] = testing::shell(prefix + AFADA_BINARY + " run " + scenario + " -q " + flags +
+                                                 " --out " + out.string() + " 2>&1");
+    EXPECT_EQ(status, 0) << output;
+    return out;
+  };
+  const auto in_process = run("libsumo", "");
+  const auto traci = run("traci", "--traci");
+  const auto gui = run("gui", "--gui", "xvfb-run -a ");
+  const auto m = nlohmann::json::parse(testing::slurp(in_process / "metrics.json"));
+  EXPECT_EQ(m["backend"]["client"], "libsumo");
+  EXPECT_EQ(m["done"], 1);
+  for (const auto& [dir, program] : {std::pair{traci, "sumo"}, std::pair{gui, "sumo-gui"}}) {
+    const auto t = nlohmann::json::parse(testing::slurp(dir / "metrics.json"));
+    EXPECT_EQ(t["backend"]["client"], "libtraci");
+    EXPECT_EQ(t["backend"]["program"], program);
+    EXPECT_EQ(testing::slurp(dir / "moves.csv"), testing::slurp(in_process / "moves.csv"));
+    EXPECT_EQ(t["backend"]["collisions_our_oracle"], 0);
+  }
+  // Real time after the warm-up: the wall clock saw at least the scenario's time.
+  const auto g = nlohmann::json::parse(testing::slurp(gui / "metrics.json"));
+  EXPECT_GE(g["wall_clock"]["seconds"].get<double>(), g["end_s"].get<double>() - 0.5);
+
+  const auto [status, output] = testing::shell("env -u DISPLAY " + std::string(AFADA_BINARY) + " run " + scenario +
+                                               " -q --gui --out " + (dir_ / "x").string() + " 2>&1");
+  EXPECT_EQ(status, 1 << 8) << output;
+  EXPECT_NE(output.find("--gui needs a display"), std::string::npos) << output;
+  EXPECT_EQ(afada("run " + scenario + " -q --backend grid --traci --out " + (dir_ / "y").string()).exit_code, 2);
+}
+
 }  // namespace
 }  // namespace afada

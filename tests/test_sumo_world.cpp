@@ -1,6 +1,7 @@
 // The cells driving SUMO vehicles through libsumo: the same protocol code as on the
 // grid, with SUMO's state watched by our footprint oracle and SUMO's own collision
 // detection.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -8,6 +9,7 @@
 #include <sstream>
 
 #include "cli_fixture.hpp"
+#include "experiments/traffic_report.hpp"
 #include "experiments/traffic_run.hpp"
 #include "sumo/sumo_backend.hpp"
 #include "sumo/sumo_pictures.hpp"
@@ -222,41 +224,76 @@ TEST(SumoReplay, StockSumoReproducesTheRunsFcd) {
 namespace afada {
 namespace {
 
-// Headless pictures, as in CI: sumo-gui under xvfb-run replays the run and takes
-// PNGs; they are real, non-empty images with more than the background in them,
-// and they become an animated GIF.
-TEST(SumoPictures, HeadlessScreenshotsAndAGif) {
+// libtraci drives the same run as libsumo: a separate `sumo` over a TraCI socket
+// gives the same moves, to the event, and the same FCD.
+TEST_F(SumoWorldTest, LibtraciDrivesTheSameRunAsLibsumo) {
+  Scenario s = read_scenario(AFADA_SOURCE_DIR "/scenarios/corridor-swap.yaml");
+  std::string moves[2], fcd[2];
+  for (int traci = 0; traci < 2; ++traci) {
+    SumoRun r;
+    if (traci == 1) r.backend->params.session = sumo::SessionOptions{sumo::Client::Traci, "sumo", {}, {}};
+    auto factory = sumo::prepare_sumo(s, dir_, true, r.backend);
+    r.run = std::make_unique<TrafficRun>(s, factory);
+    r.run->run();
+    ASSERT_TRUE(r.run->all_done());
+    EXPECT_EQ(r.backend->world->sumo_errors(), 0U);
+    moves[traci] = moves_csv(*r.run);
+    r.run.reset();  // closes SUMO, which finishes fcd.xml
+    fcd[traci] = testing::slurp(dir_ / "fcd.xml");
+  }
+  EXPECT_GT(moves[0].size(), 100U);
+  EXPECT_EQ(moves[1], moves[0]);
+  // The FCD's header comment names the options (the TraCI port among them).
+  const auto body = [](const std::string& x) { return x.substr(x.find("<fcd-export")); };
+  EXPECT_EQ(body(fcd[1]), body(fcd[0]));
+}
+
+// Headless pictures, as in CI: the run drives sumo-gui under xvfb-run through
+// libtraci, every cell drawn coloured by its state; the frames are real PNGs of
+// the view with the cells' colours in them, and they become an animated GIF.
+TEST(SumoPictures, HeadlessFramesWithCellsColouredByState) {
   const auto dir = std::filesystem::temp_directory_path() / "afada-sumo-pictures";
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   Scenario s = read_scenario(AFADA_SOURCE_DIR "/scenarios/corridor-swap.yaml");
   auto backend = std::make_shared<sumo::SumoBackend>();
-  double from = 0.0, to = 0.0;
-  {
-    TrafficRun run(s, sumo::prepare_sumo(s, dir, true, backend));
-    run.run();
-    backend->world->write_replay(dir, "network.net.xml");
-    from = run.warmup_s();
-    to = run.warmup_s() + run.end_s();
-  }
-  sumo::ScreenshotOptions o;
+  sumo::PictureOptions o;
   o.every_s = 10.0;
-  o.from_s = from;
-  o.to_s = to;
-  const sumo::Pictures p = sumo::make_pictures(dir, o);
-  EXPECT_GE(p.frames, 3U);
-  const std::string png = testing::slurp(dir / "frames" / "frame_00000.png");
+  backend->params.session = sumo::gui_session(true, o);
+  std::size_t frames = 0;
+  {
+    TrafficRun run(s, sumo::prepare_sumo(s, dir, false, backend));
+    sumo::show_cells(*backend, run.network());
+    backend->world->take_frames({o.every_s, dir / "frames", o.width, o.height});
+    run.run();
+    ASSERT_TRUE(run.all_done());
+    EXPECT_EQ(backend->world->sumo_errors(), 0U) << backend->world->error_messages().front();
+    frames = backend->world->frames_taken();
+  }
+  EXPECT_GE(frames, 3U);
+  const sumo::Pictures p = sumo::make_animation(dir, o);
+  EXPECT_GE(p.frames + 1, frames);  // the last one may be asked for as SUMO closes
+  const std::filesystem::path first = dir / "frames" / "frame_00000.png";
+  const std::string png = testing::slurp(first);
   ASSERT_GT(png.size(), 1000U);
   EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
-  // More than a blank background: the grid's lanes, markings and vehicles.
-  const auto [status, size] =
-      testing::shell("identify -format '%w %h %k' " + (dir / "frames" / "frame_00000.png").string());
+  const auto [status, size] = testing::shell("identify -format '%w %h' " + first.string());
   ASSERT_EQ(status, 0) << size;
-  int w = 0, h = 0, colours = 0;
-  EXPECT_EQ(std::sscanf(size.c_str(), "%d %d %d", &w, &h, &colours), 3) << size;
-  EXPECT_GE(w, 400);
-  EXPECT_GE(h, 400);
-  EXPECT_GT(colours, 4);
+  int w = 0, h = 0;
+  EXPECT_EQ(std::sscanf(size.c_str(), "%d %d", &w, &h), 2) << size;
+  EXPECT_EQ(w, o.width);
+  EXPECT_EQ(h, o.height);
+  // The cells' colours, read back from the picture: free cells everywhere, and the
+  // vehicles' cells occupied, at the start.
+  const auto [hs, histogram] = testing::shell("convert " + first.string() + " -format %c histogram:info:-");
+  ASSERT_EQ(hs, 0) << histogram;
+  const auto has = [&histogram](sumo::CellState st) {
+    const sumo::Rgba c = sumo::cell_colour(st);
+    return histogram.find(fmt::format("({},{},{}", c[0], c[1], c[2])) != std::string::npos;
+  };
+  EXPECT_TRUE(has(sumo::CellState::Free)) << histogram.substr(0, 2000);
+  EXPECT_TRUE(has(sumo::CellState::Occupied)) << histogram.substr(0, 2000);
+  EXPECT_FALSE(has(sumo::CellState::Failed));  // nothing fails in this scenario
   EXPECT_EQ(testing::slurp(p.gif).substr(0, 6), "GIF89a");
   std::filesystem::remove_all(dir);
 }

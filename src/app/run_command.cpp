@@ -26,6 +26,8 @@ struct RunOptions {
   std::string backend;
   bool quiet = false;
   double screenshots_s = 0.0;  // > 0: a frame every so many simulated seconds, and a GIF
+  bool gui = false;            // a live sumo-gui through libtraci
+  bool traci = false;          // `sumo` through libtraci rather than libsumo
 };
 
 int run_scenario(const RunOptions& o) {
@@ -39,8 +41,12 @@ int run_scenario(const RunOptions& o) {
     scenario.backend = "sumo";
   }
   finalize_scenario(scenario);
-  if (o.screenshots_s > 0.0 && scenario.backend != "sumo") {
-    throw InputError("--screenshots", 0, "pictures come from sumo-gui: use --backend sumo (or backend: sumo)");
+  const bool pictures = o.screenshots_s > 0.0;
+  if ((pictures || o.gui || o.traci) && scenario.backend != "sumo") {
+    throw InputError(pictures ? "--screenshots"
+                     : o.gui  ? "--gui"
+                              : "--traci",
+                     0, "this needs SUMO: use --backend sumo (or backend: sumo)");
   }
 
   const std::filesystem::path dir(o.out_dir);
@@ -54,9 +60,23 @@ int run_scenario(const RunOptions& o) {
   // The SUMO backend writes its network and SUMO's own outputs into DIR as it runs.
   auto sumo_backend = std::make_shared<sumo::SumoBackend>();
   TrafficRun::WorldFactory factory;
+  // Pictures and --gui: the same run drives sumo-gui through libtraci.
+  sumo::PictureOptions shots;
+  shots.every_s = o.screenshots_s;
+  if (pictures || o.gui) {
+    sumo_backend->params.session = sumo::gui_session(!o.gui, shots);
+    if (o.gui) sumo_backend->params.realtime = 1.0;
+  } else if (o.traci) {
+    sumo_backend->params.session.client = sumo::Client::Traci;
+  }
   if (scenario.backend == "sumo") factory = sumo::prepare_sumo(scenario, dir, true, sumo_backend);
   auto run_ptr = std::make_unique<TrafficRun>(std::move(scenario), factory);
   TrafficRun& run = *run_ptr;
+  if (pictures || o.gui) sumo::show_cells(*sumo_backend, run.network());
+  if (pictures) {
+    std::filesystem::remove_all(dir / "frames");
+    sumo_backend->world->take_frames({shots.every_s, dir / "frames", shots.width, shots.height});
+  }
   {
     const ProgressLine progress(o.quiet);
     run.run([&progress](double now, double limit) { progress(now, limit); });
@@ -74,7 +94,6 @@ int run_scenario(const RunOptions& o) {
   const std::string backend_line = on_sumo ? sumo::backend_summary(*sumo_backend) : std::string();
   if (on_sumo) sumo_backend->world->write_replay(dir, "network.net.xml");
   const std::string summary = traffic_summary(run, info);
-  const double from_s = run.warmup_s(), to_s = run.warmup_s() + run.end_s();
   run_ptr.reset();  // closes SUMO, which finishes its own files
   sumo_backend->world = nullptr;
   if (!o.quiet) {
@@ -85,12 +104,8 @@ int run_scenario(const RunOptions& o) {
                                (dir / "replay.sumocfg").string());
     }
   }
-  if (o.screenshots_s > 0.0) {
-    sumo::ScreenshotOptions shots;
-    shots.every_s = o.screenshots_s;
-    shots.from_s = from_s;
-    shots.to_s = to_s;
-    const sumo::Pictures p = sumo::make_pictures(dir, shots);
+  if (pictures) {
+    const sumo::Pictures p = sumo::make_animation(dir, shots);
     if (!o.quiet) {
       std::cout << fmt::format("  pictures: {} frames in {}, animation {}\n", p.frames, (dir / "frames").string(),
                                p.gif.string());
@@ -120,9 +135,16 @@ void add_run_command(CLI::App& app, int& exit_code) {
                   "world backend: sumo (libsumo, the default) or grid (built in, fast); overrides the scenario's")
       ->check(CLI::IsMember({"grid", "sumo"}));
   cmd->add_option("--screenshots", o->screenshots_s,
-                  "with --backend sumo: a PNG every EVERY_S simulated seconds (sumo-gui under xvfb-run) in "
-                  "DIR/frames, and DIR/run.gif")
+                  "with --backend sumo: a PNG every EVERY_S simulated seconds (sumo-gui under xvfb-run, through "
+                  "libtraci, cells coloured by state) in DIR/frames, and DIR/run.gif")
       ->check(CLI::Range(0.1, 3600.0));
+  cmd->add_flag("--gui", o->gui,
+                "with --backend sumo: drive a live sumo-gui on your display through libtraci (TraCI), cells "
+                "coloured by state, at real time after the warm-up; it closes at the end (replay with sumo-gui -c "
+                "DIR/replay.sumocfg)");
+  cmd->add_flag("--traci", o->traci,
+                "with --backend sumo: run `sumo` as a separate process driven through libtraci (TraCI socket) "
+                "instead of libsumo in process; the same run, slower (--gui and --screenshots always use it)");
   cmd->add_flag("-q,--quiet", o->quiet, "print nothing but errors");
   cmd->callback([o, &exit_code] { exit_code = run_scenario(*o); });
 }

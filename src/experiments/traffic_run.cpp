@@ -108,6 +108,7 @@ void TrafficRun::apply(const ScriptedEvent& e) {
 
 void TrafficRun::run(const std::function<void(double, double)>& progress) {
   warm_up();
+  world_->begin_scenario();
   start_vehicles();
   const SimTime t0 = queue_.now();
   for (const ScriptedEvent& e : scenario_.events) {

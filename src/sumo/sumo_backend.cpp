@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include "sumo/sumo_network.hpp"
+#include "sumo/sumo_pictures.hpp"
 
 namespace afada::sumo {
 
@@ -30,6 +31,23 @@ TrafficRun::WorldFactory prepare_sumo(Scenario& scenario, const std::filesystem:
   };
 }
 
+void show_cells(const SumoBackend& backend, const CellNetwork& network) {
+  backend.world->paint_cells([&network](Position p) {
+    const CellId id = network.map().id_of(p);
+    CellState state = CellState::Free;
+    if (!network.is_present(id)) {
+      state = CellState::Absent;
+    } else if (network.is_crashed(id)) {
+      state = CellState::Failed;
+    } else if (network.floor_covered(id)) {
+      state = CellState::Occupied;
+    } else if (network.cell(id)->reserved_for()) {
+      state = CellState::Reserved;
+    }
+    return cell_colour(state);
+  });
+}
+
 nlohmann::ordered_json backend_report(const SumoBackend& backend, double warmup_s) {
   const SumoWorld& w = *backend.world;
   nlohmann::ordered_json overlaps = nlohmann::ordered_json::array();
@@ -38,6 +56,8 @@ nlohmann::ordered_json backend_report(const SumoBackend& backend, double warmup_
     overlaps.push_back({{"t_s", e.t_s - warmup_s}, {"cell", {e.cell.x, e.cell.y}}, {"vehicles", {e.first, e.second}}});
   }
   return {{"name", "sumo"},
+          {"client", to_string(backend.params.session.client)},
+          {"program", backend.params.session.client == Client::Libsumo ? "sumo" : backend.params.session.program},
           {"step_s", backend.params.step_s},
           {"vehicle_length_m", backend.params.length_m},
           {"max_speed_mps", backend.params.max_speed_mps},

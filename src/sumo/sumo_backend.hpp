@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "cells/cell_network.hpp"
 #include "experiments/traffic_run.hpp"
 #include "sumo/sumo_world.hpp"
 
@@ -28,6 +29,11 @@ TrafficRun::WorldFactory prepare_sumo(Scenario& scenario, const std::filesystem:
 // What metrics.json says of the SUMO world (the vehicle type, both oracles, SUMO's
 // errors; times in scenario time, after `warmup_s`), its wall-clock figures (kept
 // under "wall_clock"), and one line for the terminal. The world must be open.
+// Draws the network's cells in sumo-gui, coloured by state after every step:
+// failed (crashed), occupied (a vehicle's body on it, by the floor sensor),
+// reserved (promised to a vehicle), free; see cell_colour. The world must be open.
+void show_cells(const SumoBackend& backend, const CellNetwork& network);
+
 nlohmann::ordered_json backend_report(const SumoBackend& backend, double warmup_s);
 nlohmann::ordered_json backend_wall_report(const SumoBackend& backend, double wall_s);
 std::string backend_summary(const SumoBackend& backend);

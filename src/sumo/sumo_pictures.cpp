@@ -2,8 +2,7 @@
 
 #include <fmt/format.h>
 
-#include <cmath>
-#include <fstream>
+#include <cstdlib>
 #include <stdexcept>
 
 #include "sumo/programs.hpp"
@@ -21,46 +20,47 @@ void require(const char* program, const char* package) {
 
 }  // namespace
 
-Pictures make_pictures(const std::filesystem::path& dir, const ScreenshotOptions& o) {
-  if (!(o.every_s > 0.0) || o.to_s < o.from_s) throw std::invalid_argument("make_pictures: bad frame times");
+Rgba cell_colour(CellState s) {
+  switch (s) {
+    case CellState::Absent: return {0, 0, 0, 0};
+    case CellState::Free: return {200, 200, 200, 255};     // light grey
+    case CellState::Reserved: return {250, 190, 40, 255};  // amber
+    case CellState::Occupied: return {60, 130, 230, 255};  // blue
+    case CellState::Failed: return {220, 40, 40, 255};     // red
+  }
+  return {0, 0, 0, 0};
+}
+
+SessionOptions gui_session(bool headless, const PictureOptions& o) {
   require("sumo-gui", "sumo");
-  require("xvfb-run", "xvfb");
+  SessionOptions s;
+  s.client = Client::Traci;
+  s.program = "sumo-gui";
+  s.extra_args = {"--start", "--quit-on-end", "--delay",
+                  "0",       "--window-size", fmt::format("{},{}", o.width + 40, o.height + 120)};
+  if (headless) {
+    require("xvfb-run", "xvfb");
+    s.launcher = {"xvfb-run", "-a", "-s", fmt::format("-screen 0 {}x{}x24", o.width + 240, o.height + 320)};
+  } else {
+    const char* display = std::getenv("DISPLAY");
+    if (display == nullptr || *display == '\0') {
+      throw std::runtime_error("--gui needs a display (DISPLAY is not set); --screenshots takes pictures without one");
+    }
+  }
+  return s;
+}
+
+Pictures make_animation(const std::filesystem::path& dir, const PictureOptions& o) {
   require("convert", "imagemagick");
-  const std::filesystem::path frames = dir / "frames";
-  std::filesystem::remove_all(frames);
-  std::filesystem::create_directories(frames);
-  // The replay's own view settings, plus one snapshot per frame time.
-  std::string settings =
-      "<viewsettings>\n"
-      "    <scheme name=\"real world\"/>\n"
-      "    <delay value=\"0\"/>\n";
-  std::size_t count = 0;
-  for (double t = o.from_s; t <= o.to_s + 1e-9; t = o.from_s + o.every_s * static_cast<double>(count)) {
-    settings += fmt::format("    <snapshot file=\"frames/frame_{:05d}.png\" time=\"{:.2f}\"/>\n", count, t);
-    ++count;
-  }
-  settings += "</viewsettings>\n";
-  {
-    std::ofstream out(dir / "screenshots.gui.xml");
-    out << settings;
-  }
-  const auto [gui_status, gui_output] = run_program(
-      fmt::format("cd '{}' && SUMO_HOME='{}' xvfb-run -a -s '-screen 0 {}x{}x24' sumo-gui -c replay.sumocfg "
-                  "--gui-settings-file screenshots.gui.xml --window-size {},{} --quit-on-end --start --end {:.2f}",
-                  dir.string(), sumo_home(), o.width + 200, o.height + 200, o.width, o.height, o.to_s + 1.0));
-  std::size_t made = 0;
-  while (made < count && std::filesystem::exists(frames / fmt::format("frame_{:05d}.png", made))) ++made;
-  if (gui_status != 0 || made == 0) {
-    throw std::runtime_error(
-        fmt::format("sumo-gui made {} of {} frames (exit {}):\n{}", made, count, gui_status, gui_output));
-  }
+  std::size_t frames = 0;
+  while (std::filesystem::exists(dir / "frames" / fmt::format("frame_{:05d}.png", frames))) ++frames;
+  if (frames == 0) throw std::runtime_error(fmt::format("no frames in {}", (dir / "frames").string()));
   const std::filesystem::path gif = dir / "run.gif";
-  const auto [convert_status, convert_output] = run_program(
+  const auto [status, output] = run_program(
       fmt::format("cd '{}' && convert -delay {} -loop 0 frames/frame_*.png -resize {}x{} -layers Optimize run.gif",
                   dir.string(), o.frame_delay_cs, o.gif_width, o.gif_width));
-  if (convert_status != 0) throw std::runtime_error("convert failed:\n" + convert_output);
-  std::filesystem::remove(dir / "screenshots.gui.xml");
-  return {made, gif};
+  if (status != 0) throw std::runtime_error("convert failed:\n" + output);
+  return {frames, gif};
 }
 
 }  // namespace afada::sumo

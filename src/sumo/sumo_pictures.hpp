@@ -1,32 +1,43 @@
-// Pictures of a SUMO run (issue 4, §5): stock sumo-gui replays the run folder's
-// replay.sumocfg headless (under xvfb-run) and takes a PNG every few seconds; the
-// frames become an animated GIF with ImageMagick's convert. No libsumo here: only
-// Debian's programs (sumo-gui, xvfb-run, convert).
+// Pictures of a SUMO run (issue 4, §5). The run itself drives a sumo-gui through
+// libtraci (headless under xvfb-run for frames, or on the user's display for
+// --gui), with every cell drawn as a square coloured by its state; sumo-gui saves a
+// PNG every few simulated seconds and ImageMagick's convert makes the frames an
+// animated GIF. Only Debian's programs (sumo-gui, xvfb-run, convert) are needed.
 #pragma once
 
 #include <filesystem>
 #include <string>
+#include <vector>
+
+#include "sumo/sumo_api.hpp"
+#include "sumo/sumo_session.hpp"
 
 namespace afada::sumo {
 
-struct ScreenshotOptions {
+// The cell colours of the pictures (README, "Pictures").
+enum class CellState { Absent, Free, Reserved, Occupied, Failed };
+Rgba cell_colour(CellState s);
+
+struct PictureOptions {
   double every_s = 5.0;  // simulated seconds between frames
-  double from_s = 0.0;   // SUMO time of the first frame
-  double to_s = 0.0;     // and the last
-  int width = 800;       // window size in pixels
+  int width = 800;       // view size in pixels
   int height = 800;
   int frame_delay_cs = 10;  // GIF: hundredths of a second per frame
-  int gif_width = 480;      // GIF frames are scaled down to this (the PNGs keep the window size)
+  int gif_width = 480;      // GIF frames are scaled down to this (the PNGs keep the view size)
 };
+
+// How to start sumo-gui through libtraci: headless (xvfb-run, for frames) or on the
+// display (--gui; pace it with SumoWorldParams::realtime). Throws std::runtime_error naming a
+// missing program and its Debian package, or a missing display.
+SessionOptions gui_session(bool headless, const PictureOptions& options);
 
 struct Pictures {
   std::size_t frames = 0;
   std::filesystem::path gif;
 };
 
-// Writes DIR/frames/frame_NNNNN.png and DIR/run.gif from DIR/replay.sumocfg.
-// Throws std::runtime_error naming the missing program (and its Debian package)
-// or quoting the tool's output if a step fails.
-Pictures make_pictures(const std::filesystem::path& dir, const ScreenshotOptions& options);
+// DIR/frames/frame_NNNNN.png -> DIR/run.gif. Throws std::runtime_error quoting
+// convert's output if it fails, or if there is no frame.
+Pictures make_animation(const std::filesystem::path& dir, const PictureOptions& options);
 
 }  // namespace afada::sumo

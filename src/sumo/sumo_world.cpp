@@ -2,13 +2,13 @@
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
-#include <libsumo/libsumo.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <fstream>
 #include <stdexcept>
+#include <thread>
 
 #include "sumo/sumo_network.hpp"
 
@@ -46,14 +46,9 @@ SumoWorld::SumoWorld(const GridMap& map, const SumoWorldParams& params)
                              "--tripinfo-output.write-unfinished", "true", "--summary-output", out("summary.xml"),
                              "--statistic-output", out("statistics.xml"), "--collision-output", out("collisions.xml")});
   }
-  session_ = std::make_unique<SumoSession>(args);
-  libsumo::VehicleType::copy("DEFAULT_VEHTYPE", kType);
-  libsumo::VehicleType::setLength(kType, params.length_m);
-  libsumo::VehicleType::setMinGap(kType, 0.0);
-  libsumo::VehicleType::setMaxSpeed(kType, params.max_speed_mps);
-  libsumo::VehicleType::setAccel(kType, params.accel);
-  libsumo::VehicleType::setDecel(kType, params.decel);
-  libsumo::VehicleType::setSpeedDeviation(kType, 0.0);
+  session_ = std::make_unique<SumoSession>(args, params.session);
+  api_ = &session_->api();
+  api_->add_type({kType, params.length_m, 0.0, params.max_speed_mps, params.accel, params.decel, 0.0});
   for (int y = 0; y < map.height(); ++y) {
     for (int x = 0; x < map.width(); ++x) {
       const Position p{x, y};
@@ -101,11 +96,10 @@ void SumoWorld::enter(VehicleId v, Position at) {
   traces_[v.value] = Trace{session_->time_s(), {*edge}, {}, std::nullopt};
   const std::string id = sumo_id(v);
   const std::string route = fmt::format("r{}", routes_++);
-  const std::string end = fmt::format("{:.2f}", params_.cell_size_m);
   try {
-    libsumo::Route::add(route, {*edge});
-    libsumo::Vehicle::add(id, route, kType, "now", "0", end, "0");
-    libsumo::Vehicle::setStop(id, *edge, params_.cell_size_m);
+    api_->add_route(route, {*edge});
+    api_->add_vehicle(id, route, kType, params_.cell_size_m);
+    api_->set_stop(id, *edge, params_.cell_size_m);
   } catch (const std::exception& e) {
     note_error(fmt::format("{} cannot enter at {}: {}", id, to_string(at), e.what()));
   }
@@ -118,13 +112,13 @@ bool SumoWorld::try_command(VehicleId v, Car& c) {
   const std::string id = sumo_id(v);
   const std::string next = edge_id(c.at, *c.to);
   try {
-    if ((libsumo::Vehicle::getStopState(id) & 1) == 0) return false;  // not stopped yet (just inserted)
+    if ((api_->stop_state(id) & 1) == 0) return false;  // not stopped yet (just inserted)
     const double now = session_->time_s();
     if (!c.stopped_since) c.stopped_since = now;
     if (now <= *c.stopped_since + 1e-9) return false;  // stopped this very step: held one step
-    libsumo::Vehicle::setRoute(id, std::vector<std::string>{c.edge, next});
-    libsumo::Vehicle::setStop(id, next, params_.cell_size_m);
-    libsumo::Vehicle::resume(id);
+    api_->set_route(id, {c.edge, next});
+    api_->set_stop(id, next, params_.cell_size_m);
+    api_->resume(id);
     traces_[v.value].released_s.push_back(session_->time_s());
     traces_[v.value].edges.push_back(next);
   } catch (const std::exception& e) {
@@ -152,7 +146,7 @@ void SumoWorld::leave(VehicleId v) {
   Car& c = car(v, "leave");
   if (c.to) throw std::logic_error(fmt::format("SumoWorld::leave: {} is moving", to_string(v)));
   try {
-    libsumo::Vehicle::remove(sumo_id(v));
+    api_->remove(sumo_id(v));
   } catch (const std::exception& e) {
     note_error(fmt::format("{} cannot leave: {}", sumo_id(v), e.what()));
   }
@@ -175,10 +169,10 @@ std::optional<VehiclePose> SumoWorld::pose(VehicleId v) const {
 void SumoWorld::check_footprints(double t_s) {
   std::map<Position, std::vector<std::string>> covering;
   const double half = params_.cell_size_m / 2.0;
-  for (const std::string& id : libsumo::Vehicle::getIDList()) {
-    const auto e = edges_.find(libsumo::Vehicle::getRoadID(id));
+  for (const std::string& id : api_->vehicles()) {
+    const auto e = edges_.find(api_->road(id));
     if (e == edges_.end()) continue;  // not on a cell edge (cannot happen without internal links)
-    const double front = libsumo::Vehicle::getLanePosition(id);
+    const double front = api_->lane_position(id);
     if (front - params_.length_m < half) covering[e->second.first].push_back(id);
     if (front > half) covering[e->second.second].push_back(id);
   }
@@ -209,11 +203,11 @@ void SumoWorld::run_until(EventQueue& queue, SimTime until) {
     session_->step();
     wall_in_step_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
     ++steps_;
-    vehicle_steps_ += static_cast<std::uint64_t>(libsumo::Vehicle::getIDCount());
+    vehicle_steps_ += static_cast<std::uint64_t>(api_->vehicle_count());
     const double t = session_->time_s();
     check_footprints(t);
-    sumo_collisions_ += libsumo::Simulation::getCollidingVehiclesIDList().size() / 2;
-    for (const std::string& id : libsumo::Simulation::getArrivedIDList()) {
+    sumo_collisions_ += api_->colliding().size() / 2;
+    for (const std::string& id : api_->arrived()) {
       if (removed_.erase(id) > 0) continue;  // it left the system
       ++vanished_;  // our vehicles never reach a route's end: they stop at the end of every move
       note_error(fmt::format("{} left SUMO on its own", id));
@@ -224,7 +218,7 @@ void SumoWorld::run_until(EventQueue& queue, SimTime until) {
       if (!c.present || !c.to || c.command_pending) continue;
       const std::string id = sumo_id(VehicleId{static_cast<std::uint32_t>(i)});
       try {
-        if (libsumo::Vehicle::getRoadID(id) != c.edge || (libsumo::Vehicle::getStopState(id) & 1) == 0) continue;
+        if (api_->road(id) != c.edge || (api_->stop_state(id) & 1) == 0) continue;
       } catch (const std::exception& e) {
         note_error(fmt::format("{} is lost: {}", id, e.what()));
         continue;
@@ -235,8 +229,83 @@ void SumoWorld::run_until(EventQueue& queue, SimTime until) {
       c.stopped_since = t;
       notify_arrive(VehicleId{static_cast<std::uint32_t>(i)}, from, c.at);
     }
+    after_step(t);
   }
   queue.run_until(until);
+}
+
+void SumoWorld::begin_scenario() {
+  scenario_begun_ = true;
+  begun_sumo_s_ = session_->time_s();
+  begun_wall_ = std::chrono::steady_clock::now();
+  if (frames_.every_s > 0.0) next_frame_s_ = session_->time_s();
+}
+
+void SumoWorld::paint_cells(std::function<Rgba(Position)> colour_of) {
+  colour_of_ = std::move(colour_of);
+  const GridMap& map = cells_.map();
+  const double s = params_.cell_size_m, half = 0.4 * s;  // the roads show between neighbours
+  for (int y = 0; y < map.height(); ++y) {
+    for (int x = 0; x < map.width(); ++x) {
+      const Position p{x, y};
+      if (!cells_.has(p)) continue;
+      const double cx = x * s, cy = (map.height() - 1 - y) * s;  // the junction (sumo_network.cpp)
+      PaintedCell cell{p, fmt::format("cell_{}_{}", x, y), colour_of_(p)};
+      try {
+        api_->add_polygon(
+            cell.polygon,
+            {{cx - half, cy - half}, {cx + half, cy - half}, {cx + half, cy + half}, {cx - half, cy + half}},
+            cell.colour, 50);  // over the roads, under the vehicles
+      } catch (const std::exception& e) {
+        note_error(fmt::format("cannot draw {}: {}", to_string(p), e.what()));
+        continue;
+      }
+      painted_.push_back(std::move(cell));
+    }
+  }
+}
+
+void SumoWorld::take_frames(const FrameOptions& frames) {
+  if (!(frames.every_s > 0.0)) throw std::invalid_argument("SumoWorld::take_frames: every_s must be > 0");
+  frames_ = frames;
+  std::filesystem::create_directories(frames_.dir);
+  try {
+    api_->set_scheme("real world");
+  } catch (const std::exception& e) {
+    note_error(fmt::format("no sumo-gui view for frames: {}", e.what()));
+  }
+  if (scenario_begun_) next_frame_s_ = session_->time_s();
+}
+
+void SumoWorld::after_step(double t_s) {
+  for (PaintedCell& cell : painted_) {
+    const Rgba now = colour_of_(cell.cell);
+    if (now == cell.colour) continue;
+    cell.colour = now;
+    try {
+      api_->set_polygon_colour(cell.polygon, now);
+    } catch (const std::exception& e) {
+      note_error(fmt::format("cannot colour {}: {}", to_string(cell.cell), e.what()));
+    }
+  }
+  if (next_frame_s_ && t_s + 1e-9 >= *next_frame_s_) {
+    try {
+      // sumo-gui saves it when it next draws the view, at the end of the next step.
+      api_->screenshot((frames_.dir / fmt::format("frame_{:05d}.png", frames_taken_)).string(), frames_.width,
+                       frames_.height);
+      ++frames_taken_;
+    } catch (const std::exception& e) {
+      note_error(fmt::format("no screenshot: {}", e.what()));
+      next_frame_s_.reset();  // one message, not one per frame
+      return;
+    }
+    *next_frame_s_ += frames_.every_s;
+  }
+  if (params_.realtime > 0.0 && scenario_begun_) {
+    std::this_thread::sleep_until(begun_wall_ +
+                                  std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                      std::chrono::duration<double>((t_s - begun_sumo_s_) / params_.realtime)));
+  }
 }
 
 void SumoWorld::write_replay(const std::filesystem::path& dir, const std::string& net_file_name) const {

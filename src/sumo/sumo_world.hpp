@@ -11,7 +11,9 @@
 // throws, and any vehicle that vanishes, is counted, never ignored.
 #pragma once
 
+#include <chrono>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -20,6 +22,7 @@
 #include <vector>
 
 #include "core/grid_map.hpp"
+#include "sumo/sumo_api.hpp"
 #include "sumo/sumo_network.hpp"
 #include "sumo/sumo_session.hpp"
 #include "worlds/world.hpp"
@@ -39,6 +42,20 @@ struct SumoWorldParams {
   double decel = 4.5;
   // Where SUMO writes fcd, tripinfo, summary, statistics and collisions; none: no files.
   std::optional<std::filesystem::path> output_dir;
+  // libsumo in process by default; libtraci with `sumo` or `sumo-gui` (pictures).
+  SessionOptions session;
+  // > 0: from the scenario's start, SUMO's time runs at most this many times as
+  // fast as the wall clock (1: real time, to watch in sumo-gui); 0: flat out.
+  double realtime = 0.0;
+};
+
+// Screenshots of sumo-gui's view (libtraci with sumo-gui only): frame_00000.png,
+// frame_00001.png, ... into `dir`, one every `every_s` from the scenario's start.
+struct FrameOptions {
+  double every_s = 0.0;
+  std::filesystem::path dir;
+  int width = 800;
+  int height = 800;
 };
 
 // The longest a move from one cell centre to the next can take with these
@@ -62,6 +79,15 @@ class SumoWorld final : public World {
   void leave(VehicleId v) override;
   std::optional<VehiclePose> pose(VehicleId v) const override;
   void run_until(EventQueue& queue, SimTime until) override;
+  void begin_scenario() override;
+
+  // Draws every cell as a filled square under the roads, coloured by `colour_of`
+  // (asked again after every step; only changes are sent to SUMO). For sumo-gui.
+  void paint_cells(std::function<Rgba(Position)> colour_of);
+  // Takes frames from the scenario's start on (begin_scenario), or from now if it
+  // has begun.
+  void take_frames(const FrameOptions& frames);
+  std::size_t frames_taken() const { return frames_taken_; }
 
   static std::string sumo_id(VehicleId v);  // "v3"
 
@@ -111,10 +137,25 @@ class SumoWorld final : public World {
   bool try_command(VehicleId v, Car& c);
   void check_footprints(double t_s);
   void note_error(const std::string& what);
+  void after_step(double t_s);
 
   SumoWorldParams params_;
   NetworkCells cells_;
   std::unique_ptr<SumoSession> session_;
+  SumoApi* api_ = nullptr;  // the session's
+  struct PaintedCell {
+    Position cell;
+    std::string polygon;
+    Rgba colour;
+  };
+  std::function<Rgba(Position)> colour_of_;
+  std::vector<PaintedCell> painted_;
+  FrameOptions frames_;
+  std::optional<double> next_frame_s_;
+  std::size_t frames_taken_ = 0;
+  bool scenario_begun_ = false;
+  double begun_sumo_s_ = 0.0;
+  std::chrono::steady_clock::time_point begun_wall_;
   std::vector<Car> cars_;
   std::vector<Trace> traces_;
   std::map<std::string, std::pair<Position, Position>> edges_;  // edge id -> (from, to)

@@ -61,6 +61,8 @@ class World {
   // that only schedules events (the grid) just runs the queue; one with a clock of
   // its own (SUMO) steps it and runs the queue up to its time before each step.
   virtual void run_until(EventQueue& queue, SimTime until) { queue.run_until(until); }
+  // The scenario's time starts now (the cells' warm-up is over, vehicles come next).
+  virtual void begin_scenario() {}
 
   // Observers are called in the order they were added, and every observer hears an
   // event before any hears the next: an observer that acts (enters, moves, leaves)
