@@ -30,6 +30,7 @@ add_library(afada_core
   experiments/scenario.cpp
   experiments/traffic_run.cpp
   experiments/traffic_report.cpp
+  stats/mann_whitney.cpp
   sumo/programs.cpp
   sumo/sumo_network.cpp  # writes XML and runs netconvert; no libsumo
   sumo/sumo_pictures.cpp  # runs sumo-gui and convert; no libsumo
