@@ -32,6 +32,7 @@ afada_test(test_scenario)
 afada_test(test_run_cli)
 afada_test(test_sumo_network)
 afada_test(test_mann_whitney)
+afada_test(test_paper_fields)
 
 if(AFADA_WITH_SUMO)
   afada_test(test_sumo_session)
