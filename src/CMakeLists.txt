@@ -30,6 +30,7 @@ add_library(afada_core
   experiments/scenario.cpp
   experiments/traffic_run.cpp
   experiments/traffic_report.cpp
+  parking/lot_generator.cpp
   stats/mann_whitney.cpp
   sumo/programs.cpp
   sumo/sumo_network.cpp  # writes XML and runs netconvert; no libsumo
@@ -53,7 +54,7 @@ if(AFADA_WITH_SUMO)
   target_link_libraries(afada_sumo PUBLIC afada_core SUMO::libsumocpp SUMO::libtracicpp PRIVATE afada_options)
 endif()
 
-add_executable(afada app/main.cpp app/routing_command.cpp app/run_command.cpp app/net_command.cpp)
+add_executable(afada app/main.cpp app/routing_command.cpp app/run_command.cpp app/net_command.cpp app/parking_command.cpp)
 target_link_libraries(afada PRIVATE afada_core CLI11::CLI11 afada_options)
 if(AFADA_WITH_SUMO)
   target_link_libraries(afada PRIVATE afada_sumo)

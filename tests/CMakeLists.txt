@@ -31,6 +31,7 @@ afada_test(test_traffic_run)
 afada_test(test_scenario)
 afada_test(test_run_cli)
 afada_test(test_sumo_network)
+afada_test(test_parking_lot)
 afada_test(test_mann_whitney)
 afada_test(test_paper_fields)
 

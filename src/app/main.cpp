@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "app/net_command.hpp"
+#include "app/parking_command.hpp"
 #include "app/routing_command.hpp"
 #include "app/run_command.hpp"
 #include "core/input_error.hpp"
@@ -17,6 +18,7 @@ int main(int argc, char** argv) {
   afada::add_routing_command(app, exit_code);
   afada::add_run_command(app, exit_code);
   afada::add_net_command(app, exit_code);
+  afada::add_parking_command(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,11 @@
+// `afada parking generate --bays N ... --out FILE`: parking lots as afada maps
+// (and, with --sumo DIR, SUMO networks) from parking/lot_generator.hpp (issue 6).
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace afada {
+
+void add_parking_command(CLI::App& app, int& exit_code);
+
+}  // namespace afada

@@ -1,0 +1,91 @@
+// Parking lots of any size for the automated-parking application (paper §VI-B-2,
+// issue 6): rows of bays on both sides of one-way aisles, cross-aisles that make
+// the traffic circulate one way, entries and exits on the bottom edge; written in
+// the afada map format (docs/map-format.md). The paper's own 4x4 demo is the
+// hand-written parking/demo-4x4.map.
+//
+// The layout (4 aisles, 3 bays per side, 2 entries, 2 exits; parking/README.md):
+//
+//   @PPPPPPPPPP@   row 0: bays along the top cross-aisle
+//   P>>>>>>>>>vP   row 1: top cross-aisle, flowing east
+//   P^PPvPP^PPvP   aisles alternate up (^) and down (v), a bay on each side,
+//   P^PPvPP^PPvP   bays back to back between neighbouring aisles
+//   P^PPvPP^PPvP
+//   P^<<<<<<<<<P   bottom cross-aisle, flowing west
+//   @^PPvPP^PPv@   bottom edge: entries (^) below up aisles, exits (v) below
+//                  down aisles, bays elsewhere
+//
+// Every cell outside the bays is one-way; where a cross-aisle meets an aisle the
+// cell has two exits (an `exits` directive; the grid shows the cross-aisle's
+// arrow): up aisles take traffic from the bottom cross-aisle to the top one, down
+// aisles take it back, so a vehicle circles until it finds a free bay. Aisles
+// longer than `block` bays are cut into blocks by intermediate cross-aisles,
+// alternately flowing west and east (the first below the top one flows west),
+// which shorten the circuits. Entries and exits are named entry1.. and exit1..;
+// an exit cell points off the grid: that is the way out of the lot.
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "core/grid_map.hpp"
+
+namespace afada::parking {
+
+// A lot's layout; check_lot_def says which values are allowed.
+struct LotDef {
+  int aisles = 2;         // one-way aisles, even (up, down, up, ...), at least 2
+  int bays_per_side = 4;  // bays along each side of every aisle (rows of bays), at least 1
+  int block = 10;         // at most this many bays in a row between two cross-aisles
+  int entries = 1;        // entries on the bottom edge below up aisles, 1 .. aisles / 2
+  int exits = 1;          // exits on the bottom edge below down aisles, 1 .. aisles / 2
+};
+
+// What a user asks for: a minimum bay count, or the aisles and bays per side, or
+// a mix (the free one is chosen to reach the bay count).
+struct LotRequest {
+  std::optional<int> bays;           // at least this many bays in the lot
+  std::optional<int> aisles;         // given: kept; else chosen
+  std::optional<int> bays_per_side;  // given: kept; else chosen
+  int block = LotDef{}.block;
+  int entries = LotDef{}.entries;
+  int exits = LotDef{}.exits;
+};
+
+struct LotSize {
+  int width = 0;   // grid columns: 3 per aisle
+  int height = 0;  // grid rows: bays per side + cross-aisles + top and bottom rows
+  int blocks = 0;  // blocks of bays between cross-aisles
+  int cells = 0;   // all cells (the grid less its four corners)
+  int bays = 0;    // parking bays
+};
+
+// Throws InputError ("command line: --aisles 3: ...") for a layout that cannot be
+// built, or whose grid exceeds the map format's 4096 rows or columns.
+void check_lot_def(const LotDef& def);
+
+LotSize lot_size(const LotDef& def);
+
+// The layout for a request. With a bay count and a free dimension, the smallest
+// lot that has at least that many bays: a free aisle count is the least even one,
+// a free bays-per-side the least one; with both free, the lot whose longer side is
+// shortest (closest to square), then the one with fewest cells. Throws InputError
+// for a request that names no size, asks for what no layout has, or for bad values.
+LotDef choose_layout(const LotRequest& request);
+
+// The lot as afada map text: the grid, a comment with its size and the command
+// that rebuilds it, the `exits` directives of the junctions, entries, exits and
+// their names. The same definition gives the same bytes.
+std::string lot_map_text(const LotDef& def);
+
+// The same, read back by the map reader (so it is known to load).
+GridMap generate_lot(const LotDef& def);
+
+// "4 one-way aisles, 3 bays per side in 1 block of at most 10, 2 entries, 2 exits".
+std::string lot_summary(const LotDef& def);
+
+// "--aisles K --bays-per-side M --block B --entries E --exits X": the options of
+// `afada parking generate` that build exactly this lot.
+std::string lot_options(const LotDef& def);
+
+}  // namespace afada::parking
