@@ -7,24 +7,45 @@ namespace afada {
 DeadlockMonitor::DeadlockMonitor(const EventQueue& clock, const DeadlockParams& params)
     : clock_(clock), params_(params) {}
 
+void DeadlockMonitor::hold(VehicleId v, Position p) {
+  holders_[p].insert(v);
+  if (wanted_by_.count(p) != 0) graph_changed_ = true;
+}
+
 void DeadlockMonitor::release(VehicleId v, Position p) {
   auto it = holders_.find(p);
   if (it == holders_.end()) return;
   it->second.erase(v);
   if (it->second.empty()) holders_.erase(it);
+  if (wanted_by_.count(p) != 0) graph_changed_ = true;
+}
+
+void DeadlockMonitor::want(VehicleId v, std::optional<Position> cell) {
+  VehicleState& s = vehicles_[v];
+  if (s.wanted == cell) return;
+  if (s.wanted) {
+    auto it = wanted_by_.find(*s.wanted);
+    if (--it->second == 0) wanted_by_.erase(it);
+  }
+  if (cell) ++wanted_by_[*cell];
+  s.wanted = cell;
+  graph_changed_ = true;
 }
 
 // Changes at one instant are judged together: when a change comes at a later
 // instant, the graph as the earlier instant left it is judged first, at that time.
 void DeadlockMonitor::settle_before_change() {
   const SimTime now = clock_.now();
-  if (unjudged_since_ && *unjudged_since_ < now) judge(cycles(), *unjudged_since_);
+  if (unjudged_since_ && *unjudged_since_ < now && graph_changed_) {
+    judge(cycles(), *unjudged_since_);
+    graph_changed_ = false;
+  }
   unjudged_since_ = now;
 }
 
 void DeadlockMonitor::set_wanted(VehicleId v, std::optional<Position> cell) {
   settle_before_change();
-  vehicles_[v].wanted = cell;
+  want(v, cell);
 }
 
 void DeadlockMonitor::set_work_left(VehicleId v, bool work_left) {
@@ -41,6 +62,7 @@ void DeadlockMonitor::on_enter(VehicleId v, Position at) {
   settle_before_change();
   VehicleState& s = vehicles_[v];  // keeps what the vehicle side said before
   s.present = true;
+  if (s.wanted) graph_changed_ = true;
   s.last_move = clock_.now();
   s.stalled_now = false;
   hold(v, at);
@@ -52,7 +74,7 @@ void DeadlockMonitor::on_depart(VehicleId v, Position /*from*/, Position to) {
   VehicleState& s = vehicles_[v];
   s.last_move = clock_.now();
   s.stalled_now = false;
-  if (s.wanted == to) s.wanted.reset();  // it got the cell it waited for
+  if (s.wanted == to) want(v, std::nullopt);  // it got the cell it waited for
   hold(v, to);
 }
 
@@ -65,6 +87,7 @@ void DeadlockMonitor::on_leave(VehicleId v, Position at) {
   settle_before_change();
   account_stalls();
   release(v, at);
+  want(v, std::nullopt);
   vehicles_.erase(v);
 }
 

@@ -76,14 +76,21 @@ class DeadlockMonitor final : public WorldObserver {
   Cycles cycles() const;
   void judge(const Cycles& now_standing, SimTime at);
   void account_stalls();
-  void hold(VehicleId v, Position p) { holders_[p].insert(v); }
+  void hold(VehicleId v, Position p);
   void release(VehicleId v, Position p);
+  // Every change of a wanted cell goes through here (it counts who wants what).
+  void want(VehicleId v, std::optional<Position> cell);
 
   const EventQueue& clock_;
   DeadlockParams params_;
   std::map<VehicleId, VehicleState> vehicles_;
   std::map<Position, std::set<VehicleId>> holders_;
-  std::optional<SimTime> unjudged_since_;               // an instant whose changes are not judged yet
+  std::optional<SimTime> unjudged_since_;  // an instant whose changes are not judged yet
+  // Whether the wait-for graph changed since it was last judged: a cell changes
+  // holders while someone wants it, or a vehicle's wish or presence changes. An
+  // unchanged graph has the same cycles, and judging them again changes nothing.
+  bool graph_changed_ = false;
+  std::map<Position, std::size_t> wanted_by_;           // how many vehicles want each cell
   std::map<std::vector<VehicleId>, SimTime> standing_;  // cycles as last judged, and since when
   std::vector<DeadlockRecord> ended_;                   // cycles that lasted >= T_dl and ended
   std::map<VehicleId, std::size_t> stall_episodes_;

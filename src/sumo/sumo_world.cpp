@@ -167,24 +167,34 @@ std::optional<VehiclePose> SumoWorld::pose(VehicleId v) const {
 // at p, the body [p - length, p] covers a while it reaches below the middle of the
 // edge (the cells' border) and b once the front is past it.
 void SumoWorld::check_footprints(double t_s) {
-  std::map<Position, std::vector<std::string>> covering;
   const double half = params_.cell_size_m / 2.0;
-  for (const std::string& id : api_->vehicles()) {
-    const auto e = edges_.find(api_->road(id));
+  const int width = cells_.map().width();
+  const std::vector<std::string> ids = api_->vehicles();
+  // (cell, vehicle) for every cell a body covers, sorted so that sharers are adjacent.
+  std::vector<std::pair<int, std::uint32_t>> covers;
+  covers.reserve(2 * ids.size());
+  for (std::uint32_t i = 0; i < ids.size(); ++i) {
+    const auto e = edges_.find(api_->road(ids[i]));
     if (e == edges_.end()) continue;  // not on a cell edge (cannot happen without internal links)
-    const double front = api_->lane_position(id);
-    if (front - params_.length_m < half) covering[e->second.first].push_back(id);
-    if (front > half) covering[e->second.second].push_back(id);
+    const double front = api_->lane_position(ids[i]);
+    const auto [from, to] = e->second;
+    if (front - params_.length_m < half) covers.emplace_back(from.y * width + from.x, i);
+    if (front > half) covers.emplace_back(to.y * width + to.x, i);
   }
+  std::sort(covers.begin(), covers.end());
   std::set<std::pair<std::pair<std::string, std::string>, Position>> now;
-  for (const auto& [cell, ids] : covering) {
-    for (std::size_t i = 0; i < ids.size(); ++i) {
-      for (std::size_t j = i + 1; j < ids.size(); ++j) {
-        const auto key = std::pair{std::minmax(ids[i], ids[j]), cell};
+  for (std::size_t a = 0; a < covers.size();) {
+    std::size_t b = a + 1;
+    while (b < covers.size() && covers[b].first == covers[a].first) ++b;
+    const Position cell{covers[a].first % width, covers[a].first / width};
+    for (std::size_t i = a; i < b; ++i) {
+      for (std::size_t j = i + 1; j < b; ++j) {
+        const auto key = std::pair{std::minmax(ids[covers[i].second], ids[covers[j].second]), cell};
         now.insert(key);
         if (overlapping_.count(key) == 0) overlaps_.push_back({t_s, cell, key.first.first, key.first.second});
       }
     }
+    a = b;
   }
   overlapping_ = std::move(now);
 }

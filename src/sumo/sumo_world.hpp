@@ -19,6 +19,7 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "core/grid_map.hpp"
@@ -158,7 +159,7 @@ class SumoWorld final : public World {
   std::chrono::steady_clock::time_point begun_wall_;
   std::vector<Car> cars_;
   std::vector<Trace> traces_;
-  std::map<std::string, std::pair<Position, Position>> edges_;  // edge id -> (from, to)
+  std::unordered_map<std::string, std::pair<Position, Position>> edges_;  // edge id -> (from, to)
   std::uint64_t routes_ = 0;
   std::uint64_t steps_ = 0;
   std::uint64_t vehicle_steps_ = 0;
