@@ -36,7 +36,10 @@ Cell::Cell(const CellConfig& config, CellEnvironment& env, TableWorkspace& works
       env_(env),
       workspace_(workspace),
       table_(config.id, config.key_count, config.max_diameter, workspace),
-      detector_(config.heartbeat_timeout) {}
+      detector_(config.heartbeat_timeout),
+      bay_dist_(config.max_diameter) {
+  latest_bay_.fill(config.max_diameter);
+}
 
 SimTime Cell::next_aligned(SimDuration phase, SimDuration period) const {
   const SimTime now = env_.now();
@@ -75,12 +78,33 @@ void Cell::on_timer(TimerKind kind) {
 // the current neighbours (lines 3-8).
 void Cell::routing_round() {
   const DirectionSet up = ports_where(&ConnectionDetector::is_up);
-  if (!up.empty()) env_.broadcast(id(), up, RoutingMessage{table_.published()});
+  if (!up.empty()) env_.broadcast(id(), up, RoutingMessage{table_.published(), bay_dist_});
   PortInputs inputs{};
   for (Direction p : kDirections) {
     if (detector_.is_up(p) && config_.may_route_via[index(p)]) inputs[index(p)] = latest_[index(p)];
   }
   if (table_.recompute(std::move(inputs))) env_.table_changed(id());
+  recompute_bay_dist();
+}
+
+bool Cell::vacant_bay() const { return config_.is_bay && !hold_ && !env_.floor_covered(id()); }
+
+// The same Bellman-Ford step as Algorithm 1 for one key, "a vacant bay": 0 at a
+// vacant bay, else one more than the best neighbour it may drive to, capped at D
+// (so stale values die out in at most D rounds, as the tables' do).
+void Cell::recompute_bay_dist() {
+  const std::uint16_t none = config_.max_diameter;
+  if (config_.is_bay) {
+    bay_dist_ = vacant_bay() ? 0 : none;
+    return;
+  }
+  std::uint16_t best = none;
+  for (Direction p : kDirections) {
+    if (!detector_.is_up(p) || !config_.may_route_via[index(p)]) continue;
+    const std::uint16_t d = latest_bay_[index(p)];
+    if (d + 1 < best) best = static_cast<std::uint16_t>(d + 1);
+  }
+  bay_dist_ = best;
 }
 
 void Cell::heartbeat_round() {
@@ -101,7 +125,10 @@ void Cell::timeout_check() {
   // A neighbour that is no longer current contributes nothing until it is heard
   // again and sends a fresh table.
   for (Direction d : kDirections) {
-    if (c.went_down.contains(d)) latest_[index(d)] = nullptr;
+    if (c.went_down.contains(d)) {
+      latest_[index(d)] = nullptr;
+      latest_bay_[index(d)] = config_.max_diameter;
+    }
   }
   if (c.check_at) env_.set_timer(id(), *c.check_at, TimerKind::HeartbeatTimeout);
 }
@@ -110,7 +137,10 @@ void Cell::on_message(Direction from, const CellMessage& message) {
   const ConnectionDetector::Heard h = detector_.heard(from, env_.now());
   if (h.check_at) env_.set_timer(id(), *h.check_at, TimerKind::HeartbeatTimeout);
   if (const auto* r = std::get_if<RoutingMessage>(&message)) {
-    if (detector_.is_up(from)) latest_[index(from)] = r->table;
+    if (detector_.is_up(from)) {
+      latest_[index(from)] = r->table;
+      latest_bay_[index(from)] = std::min(r->bay_dist, config_.max_diameter);
+    }
   } else if (const auto* q = std::get_if<ReserveRequest>(&message)) {
     on_reserve_request(from, *q);
   } else if (const auto* a = std::get_if<ReserveReply>(&message)) {
@@ -151,6 +181,7 @@ void Cell::recover(RecoveryState what, Rng& rng) {
   // belief in live ports would need a timeout check of its own).
   detector_.restart();
   forget_promises();
+  latest_bay_.fill(config_.max_diameter);
   switch (what) {
     case RecoveryState::Keep:  // its own dist and next survive; the neighbours' are stale
       latest_ = {};
@@ -158,6 +189,7 @@ void Cell::recover(RecoveryState what, Rng& rng) {
     case RecoveryState::Empty:
       table_.reset_empty();
       latest_ = {};
+      bay_dist_ = config_.max_diameter;
       break;
     case RecoveryState::Corrupt:
       table_.corrupt(rng);

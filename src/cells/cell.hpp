@@ -18,6 +18,9 @@ namespace afada {
 struct HeartbeatMessage {};
 struct RoutingMessage {
   SnapshotPtr table;  // dist_j at the time of the broadcast
+  // The sender's distance to the nearest vacant parking bay (>= D: none known): a
+  // second, one-key distance vector over the same rounds (parking search).
+  std::uint16_t bay_dist = 0xFFFF;
 };
 using CellMessage = std::variant<HeartbeatMessage, RoutingMessage, ReserveRequest, ReserveReply, ReleaseMessage>;
 MessageKind message_kind(const CellMessage& m);
@@ -56,7 +59,9 @@ struct CellConfig {
   // so that neighbour's table is an input of Algorithm 1 (one-way cells, bays).
   std::array<bool, kPortCount> may_route_via{};
   std::uint32_t key_count = 0;
-  std::uint16_t max_diameter = 0;  // D of Algorithm 1
+  std::uint16_t max_diameter = 0;         // D of Algorithm 1
+  bool is_bay = false;                    // this cell is a parking bay
+  std::array<bool, kPortCount> bay_at{};  // the neighbour at port p is one
   SimDuration routing_period{2'000'000};
   SimDuration routing_phase{0};  // offset of this cell's rounds in [0, period)
   SimDuration heartbeat_period{3'000'000};
@@ -95,6 +100,10 @@ class Cell {
   CellId id() const { return config_.id; }
   const RoutingTable& routing() const { return table_; }
   const ConnectionDetector& connections() const { return detector_; }
+  // Its distance to the nearest vacant bay, as it will next tell its neighbours
+  // (>= D: none known). A bay says 0 while vacant and unpromised, else D: bays never
+  // lead to bays, so the distance only runs through aisles.
+  std::uint16_t bay_distance() const { return bay_dist_; }
   // The vehicle this cell is promised to or holds, if any (for tests and pictures).
   std::optional<VehicleId> reserved_for() const {
     return hold_ ? std::optional<VehicleId>(hold_->vehicle) : std::nullopt;
@@ -143,6 +152,9 @@ class Cell {
   std::uint16_t neighbour_dist(Direction port, CellId goal) const;
 
   void routing_round();
+  bool vacant_bay() const;
+  void recompute_bay_dist();
+  void seek_bay(const VehicleAsk& ask);
   void heartbeat_round();
   void timeout_check();
   void corrupt_neighbour_copies(Rng& rng);
@@ -154,7 +166,9 @@ class Cell {
   TableWorkspace& workspace_;
   RoutingTable table_;
   ConnectionDetector detector_;
-  PortInputs latest_{};  // the latest table received on each port
+  PortInputs latest_{};                                 // the latest table received on each port
+  std::array<std::uint16_t, kPortCount> latest_bay_{};  // and the latest bay distance (D until heard)
+  std::uint16_t bay_dist_ = 0;
 
   std::optional<Hold> hold_;
   std::optional<Ahead> ahead_;

@@ -36,7 +36,9 @@ CellConfig CellNetwork::config_for(Position p) const {
   for (Direction d : kDirections) {
     const Position q = step(p, d);
     c.may_route_via[index(d)] = map_.inside(q) && GridMap::move_allowed(spec, map_.spec_for_added_cell(q), d);
+    c.bay_at[index(d)] = map_.inside(q) && map_.spec_for_added_cell(q).kind == CellKind::Bay;
   }
+  c.is_bay = spec.kind == CellKind::Bay;
   c.key_count = static_cast<std::uint32_t>(map_.slot_count());
   c.max_diameter = max_diameter_;
   c.routing_period = from_seconds(params_.routing_period_s);

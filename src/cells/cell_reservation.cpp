@@ -101,6 +101,10 @@ void Cell::on_vehicle(const VehicleAsk& ask) {
     make_way(ask);
     return;
   }
+  if (ask.seek != BaySearch::None) {
+    seek_bay(ask);
+    return;
+  }
   for (CellId g : ask.goals) {
     if (g == id()) {
       ahead_.reset();
@@ -203,6 +207,58 @@ std::optional<std::pair<Direction, bool>> Cell::choose_port(CellId goal) {
   if (n == 0 && back) others[n++] = *hold_->from;
   if (n == 0) return std::pair{best, false};
   return std::pair{others[env_.protocol_rng().below(n)], true};
+}
+
+// Parking search, one cell at a time. A bay the vehicle stands on was promised to
+// it (or it was placed there): its bay. Elsewhere the next cell is an adjacent bay
+// that says it is vacant (greedy), or the neighbour with the shortest distance to
+// a vacant bay (gradient); with none known, the vehicle keeps to the one-way
+// aisles, a random way at forks, so that it passes bays that free up.
+void Cell::seek_bay(const VehicleAsk& ask) {
+  if (config_.is_bay) {
+    ahead_.reset();
+    Instruction i;
+    i.kind = Instruction::Kind::AtGoal;
+    i.seq = ask.seq;
+    i.goal = id();
+    occupant_parked_ = true;
+    instruct(i);
+    return;
+  }
+  const std::uint16_t none = config_.max_diameter;
+  std::array<Direction, kPortCount> options{};
+  std::size_t n = 0;
+  const auto usable = [this](Direction p) { return detector_.is_up(p) && config_.may_route_via[index(p)]; };
+  if (ask.seek == BaySearch::Greedy) {
+    for (Direction p : kDirections) {
+      if (usable(p) && config_.bay_at[index(p)] && latest_bay_[index(p)] == 0) options[n++] = p;
+    }
+  } else {
+    std::uint16_t best = none;
+    for (Direction p : kDirections) {
+      if (!usable(p) || latest_bay_[index(p)] >= none) continue;
+      if (latest_bay_[index(p)] < best) {
+        best = latest_bay_[index(p)];
+        n = 0;
+      }
+      if (latest_bay_[index(p)] == best) options[n++] = p;
+    }
+  }
+  if (n == 0) {  // no vacant bay in sight: on along the aisle
+    for (Direction p : kDirections) {
+      if (usable(p) && !config_.bay_at[index(p)]) options[n++] = p;
+    }
+  }
+  if (n == 0) {
+    Instruction i;
+    i.kind = Instruction::Kind::Wait;
+    i.seq = ask.seq;
+    i.unreachable = true;
+    instruct(i);
+    return;
+  }
+  const Direction port = n == 1 ? options[0] : options[env_.protocol_rng().below(n)];
+  send_request(ask, id(), port, 1, false);  // one step: no goal to forward the request to
 }
 
 // A vehicle asked to make way steps onto a random neighbour that is not the side
@@ -357,7 +413,10 @@ void Cell::admit(const VehicleAsk& ask) {
     env_.send_to_vehicle(id(), ask.vehicle, i);
     return;
   }
-  if ((env_.now() < quiet_until_ && !rp.grant_always) || !free_for(ask.vehicle, ask.seq)) {
+  // A vehicle looking for a bay comes in only while the cells know of a vacant one
+  // (else it waits outside: the entry queue).
+  const bool no_bay = ask.seek != BaySearch::None && bay_dist_ >= config_.max_diameter;
+  if ((env_.now() < quiet_until_ && !rp.grant_always) || no_bay || !free_for(ask.vehicle, ask.seq)) {
     ++env_.reservation_counters().refusals;
     i.kind = Instruction::Kind::Wait;
     env_.send_to_vehicle(id(), ask.vehicle, i);

@@ -64,6 +64,8 @@ struct ReleaseMessage {
 };
 
 // Vehicle to the cell it stands on (or, from outside, to the entry cell it waits at).
+enum class BaySearch : std::uint8_t { None, Greedy, Gradient };
+
 struct VehicleAsk {
   VehicleId vehicle;
   std::uint32_t seq = 0;
@@ -74,6 +76,10 @@ struct VehicleAsk {
   bool notice_only = false;                 // "I am here" (step 7) without asking anything yet
   bool make_way = false;                    // asked to step aside (parked, or waiting)
   std::optional<Direction> make_way_avoid;  // ...but not to this side (where the asker is)
+  // Parking: instead of `goals`, any vacant bay. Greedy (the paper's §VI-B-2): take
+  // an adjacent vacant bay, else follow the aisle; gradient: go down the cells'
+  // distance to the nearest vacant bay (Cell::bay_distance).
+  BaySearch seek = BaySearch::None;
 };
 
 // Cell to vehicle.

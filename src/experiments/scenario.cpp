@@ -224,7 +224,8 @@ void read_events(const Reader& r, const YAML::Node& n, Scenario& s) {
 void read_vehicles(const Reader& r, const YAML::Node& n, Scenario& s) {
   if (!n.IsSequence()) r.fail(n, "vehicles: expected a list of vehicles");
   for (const YAML::Node& v : n) {
-    r.check_keys(v, "vehicles", {"name", "start", "destinations", "order", "enter_s", "outside", "leave", "dwell_s"});
+    r.check_keys(v, "vehicles",
+                 {"name", "start", "destinations", "order", "enter_s", "outside", "leave", "dwell_s", "park"});
     VehicleSpec spec;
     spec.line = v.Mark().line + 1;
     spec.name = v["name"] ? r.text(v["name"], "name") : fmt::format("v{}", s.vehicles.size());
@@ -236,8 +237,15 @@ void read_vehicles(const Reader& r, const YAML::Node& n, Scenario& s) {
     const YAML::Node d = v["destinations"];
     if (!d || !d.IsSequence() || d.size() == 0) r.fail(v, "vehicles: each vehicle needs a list of destinations");
     for (const YAML::Node& c : d) spec.destinations.push_back(r.cell(c, "destinations", s.map));
-    if (const YAML::Node o = v["order"])
-      spec.any_order = r.choice<bool>(o, "order", {{"ordered", false}, {"any", true}});
+    if (const YAML::Node o = v["order"]) {
+      const int order = r.choice<int>(o, "order", {{"ordered", 0}, {"any", 1}, {"one", 2}});
+      spec.any_order = order == 1;
+      spec.any_one = order == 2;
+    }
+    if (const YAML::Node k = v["park"]) {
+      spec.park = r.choice<BaySearch>(
+          k, "park", {{"none", BaySearch::None}, {"greedy", BaySearch::Greedy}, {"gradient", BaySearch::Gradient}});
+    }
     r.number_into(v, "enter_s", spec.enter_s, 0.0, 1e9);
     r.number_into(v, "dwell_s", spec.dwell_s, 0.0, 1e9);
     if (const YAML::Node o = v["outside"]) spec.from_outside = r.boolean(o, "outside");
@@ -394,10 +402,14 @@ void finalize_scenario(Scenario& s) {
     if (!names.insert(v.name).second) {
       throw InputError(s.source, v.line, fmt::format("two vehicles are named '{}'", v.name));
     }
+    if (v.park != BaySearch::None && s.controller != Controller::Afada) {
+      throw InputError(s.source, v.line,
+                       fmt::format("vehicle {}: park needs controller afada (the cells find bays)", v.name));
+    }
     if (!v.leave_at_end && !v.destinations.empty()) {
       // Where it may end and stay: its last destination, or any, in any order.
       std::set<Position> finals{v.destinations.back()};
-      if (v.any_order) finals.insert(v.destinations.begin(), v.destinations.end());
+      if (v.any_order || v.any_one) finals.insert(v.destinations.begin(), v.destinations.end());
       for (Position f : finals) {
         const auto [it, fresh] = resting.emplace(f, v.name);
         if (!fresh) {

@@ -26,10 +26,12 @@ struct VehicleSpec {
   std::vector<Position> destinations;
   bool any_order = false;
   double enter_s = 0.0;
-  bool from_outside = false;  // waits outside `start` until the cell lets it in (always when enter_s > 0)
-  bool leave_at_end = false;  // leaves the system at its last destination
-  double dwell_s = 0.0;       // stays this long at each destination but the last
-  int line = 0;               // where the scenario file gave it
+  bool from_outside = false;         // waits outside `start` until the cell lets it in (always when enter_s > 0)
+  bool leave_at_end = false;         // leaves the system at its last destination
+  double dwell_s = 0.0;              // stays this long at each destination but the last
+  int line = 0;                      // where the scenario file gave it
+  bool any_one = false;              // order `one`: reaching any one destination ends the trip (a lot's exits)
+  BaySearch park = BaySearch::None;  // parks in a vacant bay it finds with the cells, before its destinations
 };
 
 enum class Controller { Afada, SelfNav };

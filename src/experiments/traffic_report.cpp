@@ -161,6 +161,12 @@ ordered_json traffic_metrics(const TrafficRun& run, const TrafficReportInfo& inf
       v["missed_deadlines"] = o.protocol->missed_deadlines;
       v["seen_failed"] = o.protocol->seen_failed;
       v["made_way"] = o.protocol->made_way;
+      if (o.protocol->gave_up > 0) v["gave_up"] = o.protocol->gave_up;
+    }
+    if (o.bay) {
+      v["bay"] = {o.bay->x, o.bay->y};
+      v["parked_s"] = optional_json(o.parked_s);
+      v["unparked_s"] = optional_json(o.unparked_s);
     }
     vehicles.push_back(v);
   }

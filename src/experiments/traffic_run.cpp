@@ -76,6 +76,8 @@ void TrafficRun::start_vehicles() {
     params.any_order = spec.any_order;
     params.leave_at_end = spec.leave_at_end;
     params.dwell_s = spec.dwell_s;
+    params.any_one = spec.any_one;
+    params.seek = spec.park;
     auto sight = [this, entry = spec.start](VehicleId v, std::optional<Direction> d) {
       const auto pose = world_->pose(v);
       if (!pose && d) return false;
@@ -184,6 +186,9 @@ std::vector<VehicleOutcome> TrafficRun::outcomes() const {
       o.done_s = rel(v.done_at());
       o.destinations_left = v.destinations_left();
       o.protocol = v.stats();
+      if (v.bay()) o.bay = scenario_.map.position_of(*v.bay());
+      o.parked_s = rel(v.parked_at());
+      o.unparked_s = rel(v.unparked_at());
       const double stall_s = DeadlockParams{}.stall_s;
       o.no_progress = !v.done() && v.progress_at() && to_seconds(queue_.now() - *v.progress_at()) >= stall_s;
     } else if (i < self_nav_.size()) {

@@ -39,6 +39,10 @@ struct VehicleOutcome {
   std::optional<double> done_s;  // when its last destination was reached
   std::size_t destinations_left = 0;
   std::optional<GuidedVehicleStats> protocol;  // AFADA vehicles only
+  // Parking (VehicleSpec::park): the bay it found, when it parked and set off again.
+  std::optional<Position> bay;
+  std::optional<double> parked_s;
+  std::optional<double> unparked_s;
   // Work left at the end and no destination reached (nor entry) for the last
   // stall_s: stuck, whether standing (a stall) or going round in circles, which
   // neither a wait-for cycle nor a stall shows.

@@ -14,7 +14,8 @@ GuidedVehicle::GuidedVehicle(VehicleId id, World& world, CellNetwork& floor, Eve
       sight_(std::move(sight)),
       destinations_(std::move(destinations)),
       params_(params),
-      rng_(seed, StreamPurpose::Vehicle, id.value) {
+      rng_(seed, StreamPurpose::Vehicle, id.value),
+      seeking_(params.seek != BaySearch::None) {
   floor_.attach_vehicle(id_, *this);
 }
 
@@ -47,7 +48,9 @@ void GuidedVehicle::ask(bool make_way, std::optional<Direction> avoid) {
   a.chain = chain_;
   a.make_way = make_way;
   a.make_way_avoid = avoid;
-  if (params_.any_order) {
+  if (seeking_ && !make_way) {
+    a.seek = params_.seek;
+  } else if (params_.any_order || params_.any_one) {
     a.goals = destinations_;
   } else if (!destinations_.empty()) {
     a.goals = {destinations_.front()};
@@ -110,6 +113,14 @@ void GuidedVehicle::on_instruction(const Instruction& i) {
       // A wait that names no blocker (a failed attempt to step aside, say) leaves
       // what the vehicle waits for as it was.
       if (i.blocked || i.unreachable) waiting_for(i.blocked);
+      if (i.unreachable && seeking_ && phase_ == Phase::Resting) {
+        // No bay and no way on (the end of a dead-end aisle, say): it gives up the
+        // search and heads for its destinations (a lot's exits) unserved.
+        seeking_ = false;
+        ++stats_.gave_up;
+        ask();
+        return;
+      }
       retry_later();
       break;
     case Instruction::Kind::AtGoal: reached(i.goal); break;
@@ -141,6 +152,7 @@ void GuidedVehicle::handle_move(const Instruction& i) {
   waiting_for(std::nullopt);
   phase_ = Phase::Moving;
   ++steps_;
+  if (bay_ && !unparked_time_) unparked_time_ = queue_.now();
   world_.start_move(id_, i.port);
 }
 
@@ -186,8 +198,16 @@ void GuidedVehicle::reached(CellId goal) {
   chain_ = 0;
   waiting_for(std::nullopt);
   progress_at_ = queue_.now();
-  const auto it = std::find(destinations_.begin(), destinations_.end(), goal);
-  if (it != destinations_.end()) destinations_.erase(it);
+  if (seeking_) {  // parked in a bay: stays dwell_s, then on to its destinations
+    seeking_ = false;
+    bay_ = goal;
+    parked_time_ = queue_.now();
+  } else if (params_.any_one) {
+    destinations_.clear();
+  } else {
+    const auto it = std::find(destinations_.begin(), destinations_.end(), goal);
+    if (it != destinations_.end()) destinations_.erase(it);
+  }
   if (!destinations_.empty()) {
     if (params_.dwell_s > 0.0) {
       pause(params_.dwell_s);

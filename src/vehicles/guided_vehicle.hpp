@@ -29,6 +29,10 @@ struct GuidedVehicleParams {
   bool any_order = false;     // destinations may be visited in any order (the cells pick the nearest)
   bool leave_at_end = false;  // leaves the system at its last destination
   double dwell_s = 0.0;       // stays this long at each destination before going on
+  // Parking: before its destinations, the vehicle looks for any vacant bay with the
+  // cells' help (cells/reservation.hpp, BaySearch), and parks there for dwell_s.
+  BaySearch seek = BaySearch::None;
+  bool any_one = false;  // reaching any one of the destinations (the lot's exits, say) is enough
 };
 
 struct GuidedVehicleStats {
@@ -39,6 +43,7 @@ struct GuidedVehicleStats {
   std::uint64_t missed_deadlines = 0;  // grants that came too late to use
   std::uint64_t seen_failed = 0;       // granted cells seen failed, not entered
   std::uint64_t made_way = 0;          // times it was asked to step aside (parked, or waiting) and tried
+  std::uint64_t gave_up = 0;           // parking: searches given up (no bay, no way on)
 };
 
 class GuidedVehicle final : public VehicleEndpoint, private EventHandler {
@@ -73,6 +78,10 @@ class GuidedVehicle final : public VehicleEndpoint, private EventHandler {
   // When it last made progress: entered, or reached a destination.
   std::optional<SimTime> progress_at() const { return progress_at_; }
   const GuidedVehicleStats& stats() const { return stats_; }
+  // Parking: the bay it found, when it parked there, and when it set off again.
+  std::optional<CellId> bay() const { return bay_; }
+  std::optional<SimTime> parked_at() const { return parked_time_; }
+  std::optional<SimTime> unparked_at() const { return unparked_time_; }
 
  private:
   enum TimerKind : std::uint64_t { AskTimeout = 0, Retry = 1 };
@@ -105,7 +114,11 @@ class GuidedVehicle final : public VehicleEndpoint, private EventHandler {
   std::uint32_t chain_ = 0;  // the request under which it holds cells ahead
   SimTime chain_asked_at_{0};
   std::optional<CellId> parked_at_;  // its last destination, where it rests when done
-  std::uint64_t generation_ = 0;     // voids timers set before the latest change
+  bool seeking_ = false;             // looking for a bay (params_.seek)
+  std::optional<CellId> bay_;
+  std::optional<SimTime> parked_time_;
+  std::optional<SimTime> unparked_time_;
+  std::uint64_t generation_ = 0;  // voids timers set before the latest change
   std::uint64_t steps_ = 0;
   std::optional<SimTime> entered_at_;
   std::optional<SimTime> done_at_;
