@@ -8,7 +8,7 @@ preset="${1:-release}"
 
 packages=(g++ cmake ninja-build pkg-config
           sumo sumo-tools xvfb xauth imagemagick python3 python3-matplotlib
-          libboost-graph-dev libfmt-dev nlohmann-json3-dev libcli11-dev libyaml-cpp-dev
+          libboost-graph-dev libfmt-dev nlohmann-json3-dev libcli11-dev libyaml-cpp-dev libexpat1-dev
           libgtest-dev libgmock-dev libbenchmark-dev)
 missing=()
 for p in "${packages[@]}"; do

@@ -31,6 +31,8 @@ add_library(afada_core
   experiments/traffic_run.cpp
   experiments/traffic_report.cpp
   parking/lot_generator.cpp
+  parking/demand.cpp  # reads SUMO route files with expat
+  parking/sumo_native.cpp  # writes SUMO files and runs the sumo program; no libsumo
   stats/mann_whitney.cpp
   sumo/programs.cpp
   sumo/sumo_network.cpp  # writes XML and runs netconvert; no libsumo
@@ -39,7 +41,7 @@ add_library(afada_core
 target_include_directories(afada_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(afada_core
   PUBLIC Boost::graph fmt::fmt nlohmann_json::nlohmann_json
-  PRIVATE yaml-cpp
+  PRIVATE yaml-cpp EXPAT::EXPAT
   PRIVATE afada_options)
 
 # afada_sumo: the SUMO adapter, the only code that links libsumo and libtraci.

@@ -33,6 +33,8 @@ afada_test(test_scenario)
 afada_test(test_run_cli)
 afada_test(test_sumo_network)
 afada_test(test_parking_lot)
+afada_test(test_parking_demand)
+afada_test(test_parking_native)
 afada_test(test_mann_whitney)
 afada_test(test_paper_fields)
 

@@ -8,7 +8,9 @@
 
 #include "core/input_error.hpp"
 #include "core/output_files.hpp"
+#include "parking/demand.hpp"
 #include "parking/lot_generator.hpp"
+#include "parking/sumo_native.hpp"
 #include "sumo/sumo_network.hpp"
 
 namespace afada {
@@ -87,12 +89,185 @@ void add_generate_command(CLI::App& parking, int& exit_code) {
   cmd->callback([o, &exit_code] { exit_code = run_generate(*o); });
 }
 
+// ---- demand: shared by `demand` and `native` --------------------------------------
+
+struct DemandOptions {
+  std::string lot_file;
+  double rate_per_h = 0.0;
+  double hours = 1.0;
+  std::string dwell = parking::dwell_text(parking::DwellSpec{});
+  std::uint64_t seed = 1;
+  std::string routes_file;
+  std::string entry_choice = "uniform";
+  std::string exit_choice = "uniform";
+  CLI::Option* rate_opt = nullptr;
+};
+
+void add_demand_options(CLI::App* cmd, DemandOptions& o) {
+  cmd->add_option("LOT", o.lot_file, "the lot: an afada map with bays, entries and exits")
+      ->required()
+      ->check(CLI::ExistingFile);
+  o.rate_opt = cmd->add_option("--rate", o.rate_per_h, "Poisson arrivals per hour over the whole lot");
+  auto* hours = cmd->add_option("--hours", o.hours, "arrivals during this many hours")->capture_default_str();
+  cmd->add_option("--dwell", o.dwell,
+                  "dwell in a bay, s: fixed:S, exp:MEAN, uniform:MIN:MAX or lognormal:MEAN:SIGMA (also for route-file "
+                  "vehicles without a stop duration)")
+      ->capture_default_str();
+  cmd->add_option("--seed", o.seed, "master seed of every random choice")->capture_default_str();
+  cmd->add_option("--routes", o.routes_file, "arrivals from a SUMO route file (<vehicle>, <trip>, <flow>) instead")
+      ->check(CLI::ExistingFile)
+      ->excludes(o.rate_opt)
+      ->excludes(hours);
+  cmd->add_option("--entry-choice", o.entry_choice, "entry of a vehicle that names none: uniform or round-robin")
+      ->capture_default_str();
+  cmd->add_option("--exit-choice", o.exit_choice,
+                  "exit of a vehicle that names none: uniform or nearest (to its entry)")
+      ->capture_default_str();
+}
+
+struct Demand {
+  std::vector<parking::Arrival> arrivals;
+  parking::LotPorts ports;
+  std::string description;  // how it was made, all parameters
+  double end_s = 0.0;       // the demand window [0, end_s)
+};
+
+Demand make_demand(const DemandOptions& o, const GridMap& map) {
+  parking::DemandDef def;
+  def.rate_per_h = o.rate_per_h;
+  def.duration_s = o.hours * 3600.0;
+  def.dwell = parking::parse_dwell(o.dwell, "command line: --dwell");
+  def.entry_choice = parking::parse_entry_choice(o.entry_choice, "command line: --entry-choice");
+  def.exit_choice = parking::parse_exit_choice(o.exit_choice, "command line: --exit-choice");
+  def.seed = o.seed;
+  Demand d;
+  d.ports = parking::lot_ports(map, o.lot_file);
+  const std::string common =
+      fmt::format("dwell {}, entries {}, exits {}, seed {}", parking::dwell_text(def.dwell),
+                  parking::to_string(def.entry_choice), parking::to_string(def.exit_choice), def.seed);
+  if (!o.routes_file.empty()) {
+    d.arrivals = parking::read_route_file(o.routes_file, def, d.ports);
+    d.end_s = d.arrivals.back().t_s;
+    d.description = fmt::format("route file {} ({} where it says nothing)", o.routes_file, common);
+    return d;
+  }
+  if (o.rate_opt->count() == 0) throw InputError("command line", 0, "--rate: required (or give --routes FILE)");
+  parking::check_demand_def(def);
+  d.arrivals = parking::poisson_arrivals(def, d.ports);
+  d.end_s = def.duration_s;
+  d.description = fmt::format("Poisson {}/h for {} h, {}", def.rate_per_h, o.hours, common);
+  return d;
+}
+
+struct DemandCommandOptions {
+  DemandOptions demand;
+  std::string out_file;
+  bool quiet = false;
+};
+
+int run_demand(const DemandCommandOptions& o) {
+  const GridMap map = GridMap::read(o.demand.lot_file);
+  OutputFiles out;
+  out.reserve(o.out_file, "--out");
+  const Demand d = make_demand(o.demand, map);
+  out.add(o.out_file, parking::arrivals_csv(d.arrivals, d.ports));
+  out.commit();
+  if (!o.quiet) {
+    std::cout << fmt::format("afada parking demand {}: {} arrivals, {}\n  wrote {}\n", o.demand.lot_file,
+                             d.arrivals.size(), d.description, o.out_file);
+  }
+  return 0;
+}
+
+void add_demand_command(CLI::App& parking, int& exit_code) {
+  auto o = std::make_shared<DemandCommandOptions>();
+  CLI::App* cmd = parking.add_subcommand(
+      "demand", "Write the arrivals at a lot as CSV: Poisson arrivals with dwell times, or a SUMO route file's");
+  add_demand_options(cmd, o->demand);
+  cmd->add_option("--out", o->out_file, "CSV file: id,t_s,entry,exit,dwell_s,entry_cell,exit_cell")->required();
+  cmd->add_flag("-q,--quiet", o->quiet, "print nothing but errors");
+  cmd->callback([o, &exit_code] { exit_code = run_demand(*o); });
+}
+
+// ---- native: SUMO's own parking ------------------------------------------------------
+
+struct NativeOptions {
+  DemandOptions demand;
+  parking::NativeParams params;
+  std::string target = "random";
+  bool invisible = false;
+  std::string out_dir;
+  bool quiet = false;
+};
+
+std::string native_summary(const parking::NativeMetrics& m, const std::string& dir) {
+  return fmt::format(
+      "  served {} of {} ({} in the lot, {} waiting to enter at the end), {:.1f} per hour\n"
+      "  time to find a bay: mean {:.1f} s, p95 {:.1f} s; to the exit: mean {:.1f} s\n"
+      "  insertion delay: mean {:.1f} s, max {:.1f} s; up to {} waiting to enter\n"
+      "  bays occupied: mean {:.1f} of {} ({:.1f} in the second half), max {}; teleports {}, collisions {}, wall "
+      "{:.1f} s\n"
+      "  wrote {}/metrics.json, timeline.csv and SUMO's files (replay: sumo-gui -c {}/native.sumocfg)\n",
+      m.served, m.arrivals, m.inside_at_end, m.queued_at_end, m.throughput_per_h, m.search_s.mean, m.search_s.p95,
+      m.exit_s.mean, m.depart_delay_s.mean, m.depart_delay_s.max, m.max_waiting_to_enter, m.mean_parked, m.bays,
+      m.mean_parked_second_half, m.max_parked, m.teleports, m.collisions, m.wall_s, dir, dir);
+}
+
+int run_native_command(NativeOptions o) {
+  const GridMap map = GridMap::read(o.demand.lot_file);
+  o.params.target = parking::parse_initial_target(o.target, "command line: --target");
+  o.params.visible = !o.invisible;
+  o.params.seed = o.demand.seed;
+  parking::check_native_params(o.params);
+  const Demand d = make_demand(o.demand, map);
+  const parking::NativeRun run{o.out_dir, std::filesystem::path(o.demand.lot_file).stem().string(), d.description,
+                               d.end_s};
+  const parking::NativeMetrics m = parking::run_native(map, o.demand.lot_file, d.arrivals, o.params, run);
+  if (!o.quiet) {
+    std::cout << fmt::format("afada parking native {}: {} arrivals, {}\n", o.demand.lot_file, d.arrivals.size(),
+                             d.description)
+              << native_summary(m, o.out_dir);
+  }
+  if (!m.problem.empty()) {
+    std::cerr << "afada parking native: " << m.problem << '\n';
+    return 1;
+  }
+  return 0;
+}
+
+void add_native_command(CLI::App& parking, int& exit_code) {
+  auto o = std::make_shared<NativeOptions>();
+  CLI::App* cmd = parking.add_subcommand(
+      "native",
+      "Simulate a lot and its arrivals with SUMO's own parking only (parkingArea per bay, parking search by "
+      "rerouters, SUMO's right of way): the baseline of docs/parking-native.md");
+  add_demand_options(cmd, o->demand);
+  cmd->add_option("--out", o->out_dir, "folder for SUMO's files and outputs, metrics.json, timeline.csv")->required();
+  cmd->add_option("--target", o->target, "first target bay: random or nearest (to the entry)")->capture_default_str();
+  cmd->add_option("--alternatives", o->params.alternatives, "bays each rerouter offers, nearest first")
+      ->capture_default_str();
+  cmd->add_flag("--invisible", o->invisible, "rerouters do not know their bays' occupancy (visible=\"false\")");
+  cmd->add_flag("--through-bays", o->params.through_bays,
+                "keep every move of the afada network: SUMO may then drive through bays as short cuts");
+  cmd->add_option("--junctions", o->params.junction_type,
+                  "junction type: priority, unregulated (afada's), right_before_left, allway_stop")
+      ->capture_default_str();
+  cmd->add_option("--step", o->params.step_s, "SUMO's step length, s")->capture_default_str();
+  cmd->add_option("--time-to-teleport", o->params.time_to_teleport_s, "SUMO's, s; -1: never")->capture_default_str();
+  cmd->add_option("--drain", o->params.drain_s, "simulated time after the last planned departure from a bay, s")
+      ->capture_default_str();
+  cmd->add_flag("-q,--quiet", o->quiet, "print nothing but errors");
+  cmd->callback([o, &exit_code] { exit_code = run_native_command(*o); });
+}
+
 }  // namespace
 
 void add_parking_command(CLI::App& app, int& exit_code) {
   CLI::App* parking = app.add_subcommand("parking", "Parking lots for the automated-parking application (issue 6)");
   parking->require_subcommand(1);
   add_generate_command(*parking, exit_code);
+  add_demand_command(*parking, exit_code);
+  add_native_command(*parking, exit_code);
 }
 
 }  // namespace afada
