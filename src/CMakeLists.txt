@@ -34,6 +34,8 @@ add_library(afada_core
   parking/demand.cpp  # reads SUMO route files with expat
   parking/sumo_native.cpp  # writes SUMO files and runs the sumo program; no libsumo
   stats/mann_whitney.cpp
+  experiments/box_plot.cpp
+  experiments/paper_experiment.cpp
   sumo/programs.cpp
   sumo/sumo_network.cpp  # writes XML and runs netconvert; no libsumo
   sumo/sumo_pictures.cpp  # runs sumo-gui and convert; no libsumo
@@ -56,7 +58,8 @@ if(AFADA_WITH_SUMO)
   target_link_libraries(afada_sumo PUBLIC afada_core SUMO::libsumocpp SUMO::libtracicpp PRIVATE afada_options)
 endif()
 
-add_executable(afada app/main.cpp app/routing_command.cpp app/run_command.cpp app/net_command.cpp app/parking_command.cpp)
+add_executable(afada app/main.cpp app/routing_command.cpp app/run_command.cpp app/net_command.cpp app/parking_command.cpp
+  app/experiment_command.cpp)
 target_link_libraries(afada PRIVATE afada_core CLI11::CLI11 afada_options)
 if(AFADA_WITH_SUMO)
   target_link_libraries(afada PRIVATE afada_sumo)

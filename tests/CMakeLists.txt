@@ -37,6 +37,7 @@ afada_test(test_parking_demand)
 afada_test(test_parking_native)
 afada_test(test_mann_whitney)
 afada_test(test_paper_fields)
+afada_test(test_paper_experiment)
 
 if(AFADA_WITH_SUMO)
   afada_test(test_sumo_session)

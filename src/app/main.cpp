@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
+#include "app/experiment_command.hpp"
 #include "app/net_command.hpp"
 #include "app/parking_command.hpp"
 #include "app/routing_command.hpp"
@@ -19,6 +20,7 @@ int main(int argc, char** argv) {
   afada::add_run_command(app, exit_code);
   afada::add_net_command(app, exit_code);
   afada::add_parking_command(app, exit_code);
+  afada::add_experiment_command(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,836 @@
+#include "experiments/paper_experiment.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <atomic>
+#include <charconv>
+#include <cmath>
+#include <map>
+#include <mutex>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "core/input_error.hpp"
+#include "core/rng.hpp"
+#include "core/topology.hpp"
+#include "experiments/box_plot.hpp"
+#include "experiments/routing_report.hpp"
+#include "stats/mann_whitney.hpp"
+
+namespace afada {
+
+namespace {
+
+using nlohmann::ordered_json;
+
+constexpr std::uint64_t kSeedMask = (std::uint64_t{1} << 48U) - 1U;
+constexpr const char* kCsvHeader =
+    "index,field,q,method,rep,seed,backend,loss,move_time_s,done,steps,sim_time_s,warmup_s,failures,violations";
+
+std::uint64_t fnv1a64(std::string_view text) {
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  for (unsigned char c : text) {
+    h ^= c;
+    h *= 0x100000001b3ULL;
+  }
+  return h;
+}
+
+// The shortest decimal that reads back as the same double ("0.05", "1", "50.3").
+std::string num(double v) { return fmt::format("{}", v); }
+
+std::vector<std::string> split(const std::string& s, char sep) {
+  std::vector<std::string> parts;
+  std::string cur;
+  for (char c : s) {
+    if (c == sep) {
+      parts.push_back(cur);
+      cur.clear();
+    } else {
+      cur += c;
+    }
+  }
+  parts.push_back(cur);
+  return parts;
+}
+
+ordered_json position_json(Position p) { return ordered_json::array({p.x, p.y}); }
+
+}  // namespace
+
+Shard parse_shard(const std::string& text, const std::string& option) {
+  const auto fail = [&] {
+    throw InputError(option, 0,
+                     fmt::format("'{}' is not a shard: expected I/N with 1 <= I <= N (e.g. 1/4, 1-based)", text));
+  };
+  const auto slash = text.find('/');
+  if (slash == std::string::npos) fail();
+  Shard s;
+  const char* b = text.data();
+  const auto r1 = std::from_chars(b, b + slash, s.index);
+  const auto r2 = std::from_chars(b + slash + 1, b + text.size(), s.count);
+  if (r1.ec != std::errc() || r1.ptr != b + slash || r2.ec != std::errc() || r2.ptr != b + text.size()) fail();
+  if (s.index < 1 || s.count < 1 || s.index > s.count) fail();
+  return s;
+}
+
+bool in_shard(std::size_t trial_index, const Shard& shard) { return trial_index % shard.count == shard.index - 1; }
+
+std::uint64_t trial_seed(std::uint64_t master, std::string_view field, double q, std::size_t rep) {
+  const std::string key = fmt::format("{}/{}/{}", field, num(q), rep);
+  return derive_seed(master, StreamPurpose::Scenario, fnv1a64(key)) & kSeedMask;
+}
+
+std::vector<TrialSpec> plan_trials(const ExperimentParams& p) {
+  std::vector<std::optional<double>> moves;
+  for (double m : p.move_times_s) moves.emplace_back(m);
+  if (moves.empty()) moves.emplace_back(std::nullopt);
+  std::vector<TrialSpec> plan;
+  for (const std::string& field : p.fields) {
+    for (double q : p.qs) {
+      for (double loss : p.losses) {
+        for (const auto& move : moves) {
+          for (Controller method : {Controller::Afada, Controller::SelfNav}) {
+            for (std::size_t rep = 1; rep <= p.reps; ++rep) {
+              plan.push_back(
+                  {plan.size(), field, q, loss, move, method, rep, trial_seed(p.master_seed, field, q, rep)});
+            }
+          }
+        }
+      }
+    }
+  }
+  return plan;
+}
+
+std::vector<FieldScenario> load_fields(const ExperimentParams& p) {
+  std::vector<FieldScenario> out;
+  for (const std::string& name : p.fields) {
+    const std::filesystem::path file = p.scenario_dir / ("paper-" + name + ".yaml");
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(file, ec)) {
+      std::set<std::string> known;
+      for (const auto& e : std::filesystem::directory_iterator(p.scenario_dir, ec)) {
+        const std::string f = e.path().filename().string();
+        if (f.rfind("paper-", 0) == 0 && e.path().extension() == ".yaml") known.insert(f.substr(6, f.size() - 11));
+      }
+      std::string list;
+      for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
+      throw InputError(
+          "--fields", 0,
+          fmt::format("unknown field '{}': there is no {} (fields in {}: {}; --scenarios names the folder)", name,
+                      file.string(), p.scenario_dir.string(), list.empty() ? "none" : list));
+    }
+    const std::string text = read_input_file(file, "scenario");
+    FieldScenario f{name, file, fmt::format("{:016x}", fnv1a64(text)),
+                    parse_scenario(text, file.string(), file.parent_path())};
+    if (!f.scenario.dynamics) {
+      throw InputError(file.string(), 0, "the paper's experiment needs `dynamics` (the cells that fail and recover)");
+    }
+    if (f.scenario.vehicles.empty()) throw InputError(file.string(), 0, "the scenario has no vehicle");
+    out.push_back(std::move(f));
+  }
+  return out;
+}
+
+Scenario trial_scenario(const Scenario& field, const TrialSpec& t, const ExperimentParams& p) {
+  Scenario s = field;
+  s.seed = t.seed;
+  s.backend = p.backend;
+  s.controller = t.method;
+  s.duration_s = p.time_limit_s;
+  s.dynamics->q = t.q;
+  s.network.channel.loss = t.loss;
+  s.network.vehicle_link.loss = t.loss;
+  if (t.move_time_s) s.world.move_duration_s = *t.move_time_s;
+  if (p.random_choice) s.network.reservation.random_choice = *p.random_choice;
+  finalize_scenario(s);  // the seeds and the timing that follow from the above
+  return s;
+}
+
+TrialResult trial_result(const TrafficRun& run, const TrialSpec& t) {
+  TrialResult r;
+  r.spec = t;
+  r.done = run.all_done();
+  double last_s = 0.0;
+  for (const VehicleOutcome& o : run.outcomes()) {
+    r.steps += o.steps;
+    last_s = std::max(last_s, o.done_s.value_or(0.0));
+  }
+  // Microseconds are plenty and keep the table readable (30.2561, not 30.256099999999996).
+  const auto micro = [](double s) { return std::round(s * 1e6) / 1e6; };
+  r.sim_time_s = micro(r.done ? last_s : run.end_s());
+  r.warmup_s = micro(run.warmup_s());
+  if (const FailureProcess* f = run.failures()) {
+    r.failures = static_cast<std::size_t>(
+        std::count_if(f->history().begin(), f->history().end(), [](const FailureEvent& e) { return e.failed; }));
+  }
+  r.violations = run.safety().collisions() + run.safety().illegal_moves();
+  return r;
+}
+
+TrialResult run_trial(const Scenario& field, const TrialSpec& t, const ExperimentParams& p,
+                      const WorldMaker& make_world) {
+  Scenario s = trial_scenario(field, t, p);
+  TrafficRun::WorldFactory factory;
+  if (make_world) factory = make_world(s);
+  TrafficRun run(std::move(s), factory);
+  run.run();
+  return trial_result(run, t);
+}
+
+std::vector<TrialResult> run_trials(const std::vector<FieldScenario>& fields, const std::vector<TrialSpec>& trials,
+                                    const ExperimentParams& p, unsigned jobs, const WorldMaker& make_world,
+                                    const std::function<void(const TrialResult&)>& on_done) {
+  std::map<std::string, const Scenario*> by_name;
+  for (const FieldScenario& f : fields) by_name[f.name] = &f.scenario;
+  std::vector<TrialResult> results(trials.size());
+  std::atomic<std::size_t> next{0};
+  std::mutex mutex;  // guards `error` and the calls of on_done
+  std::exception_ptr error;
+  const auto worker = [&] {
+    for (std::size_t i = next++; i < trials.size(); i = next++) {
+      {
+        const std::lock_guard lock(mutex);
+        if (error) return;
+      }
+      try {
+        results[i] = run_trial(*by_name.at(trials[i].field), trials[i], p, make_world);
+      } catch (...) {
+        const std::lock_guard lock(mutex);
+        if (!error) error = std::current_exception();
+        return;
+      }
+      const std::lock_guard lock(mutex);
+      if (on_done) on_done(results[i]);
+    }
+  };
+  const std::size_t n = std::clamp<std::size_t>(jobs, 1, std::max<std::size_t>(trials.size(), 1));
+  if (n == 1) {
+    worker();
+  } else {
+    std::vector<std::thread> threads;
+    for (std::size_t k = 0; k < n; ++k) threads.emplace_back(worker);
+    for (std::thread& t : threads) t.join();
+  }
+  if (error) std::rethrow_exception(error);
+  return results;
+}
+
+// ---- trials.csv -------------------------------------------------------------------
+
+std::string trials_csv(const std::vector<TrialResult>& rows, const std::string& backend) {
+  std::string out = std::string(kCsvHeader) + "\n";
+  for (const TrialResult& r : rows) {
+    const TrialSpec& t = r.spec;
+    out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", t.index, t.field, num(t.q),
+                       controller_name(t.method), t.rep, t.seed, backend, num(t.loss),
+                       t.move_time_s ? num(*t.move_time_s) : std::string(), r.done ? "true" : "false", r.steps,
+                       num(r.sim_time_s), num(r.warmup_s), r.failures, r.violations);
+  }
+  return out;
+}
+
+namespace {
+
+class CsvRow {
+ public:
+  CsvRow(const std::string& source, int line, std::vector<std::string> cells)
+      : source_(source), line_(line), cells_(std::move(cells)) {}
+
+  const std::string& text(std::size_t i) const { return cells_[i]; }
+  template <typename T>
+  T integer(std::size_t i, const char* what) const {
+    T v{};
+    const std::string& s = cells_[i];
+    const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
+    if (s.empty() || r.ec != std::errc() || r.ptr != s.data() + s.size()) fail(what, "a whole number", s);
+    return v;
+  }
+  double real(std::size_t i, const char* what) const {
+    double v = 0;
+    const std::string& s = cells_[i];
+    const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
+    if (s.empty() || r.ec != std::errc() || r.ptr != s.data() + s.size()) fail(what, "a number", s);
+    return v;
+  }
+  [[noreturn]] void fail(const char* what, const char* expected, const std::string& got) const {
+    throw InputError(source_, line_, fmt::format("{}: expected {}, got '{}'", what, expected, got));
+  }
+
+ private:
+  const std::string& source_;
+  int line_;
+  std::vector<std::string> cells_;
+};
+
+}  // namespace
+
+std::vector<TrialResult> parse_trials_csv(const std::string& text, const std::string& source) {
+  std::istringstream in(text);
+  std::string line;
+  if (!std::getline(in, line) || line != kCsvHeader) {
+    throw InputError(source, 1, fmt::format("expected the header {}", kCsvHeader));
+  }
+  std::vector<TrialResult> rows;
+  for (int n = 2; std::getline(in, line); ++n) {
+    std::vector<std::string> cells = split(line, ',');
+    if (cells.size() != 15) {
+      throw InputError(source, n, fmt::format("expected 15 comma-separated values, got {}", cells.size()));
+    }
+    const CsvRow c(source, n, std::move(cells));
+    TrialResult r;
+    TrialSpec& t = r.spec;
+    t.index = c.integer<std::size_t>(0, "index");
+    t.field = c.text(1);
+    t.q = c.real(2, "q");
+    if (c.text(3) == "afada") {
+      t.method = Controller::Afada;
+    } else if (c.text(3) == "self_nav") {
+      t.method = Controller::SelfNav;
+    } else {
+      c.fail("method", "afada or self_nav", c.text(3));
+    }
+    t.rep = c.integer<std::size_t>(4, "rep");
+    t.seed = c.integer<std::uint64_t>(5, "seed");
+    if (c.text(6) != "grid" && c.text(6) != "sumo") c.fail("backend", "grid or sumo", c.text(6));
+    t.loss = c.real(7, "loss");
+    if (!c.text(8).empty()) t.move_time_s = c.real(8, "move_time_s");
+    if (c.text(9) != "true" && c.text(9) != "false") c.fail("done", "true or false", c.text(9));
+    r.done = c.text(9) == "true";
+    r.steps = c.integer<std::uint64_t>(10, "steps");
+    r.sim_time_s = c.real(11, "sim_time_s");
+    r.warmup_s = c.real(12, "warmup_s");
+    r.failures = c.integer<std::size_t>(13, "failures");
+    r.violations = c.integer<std::size_t>(14, "violations");
+    rows.push_back(std::move(r));
+  }
+  return rows;
+}
+
+// ---- parameters -------------------------------------------------------------------
+
+namespace {
+
+ordered_json channel_json(const ChannelParams& c) {
+  return {{"latency_s", c.latency_s}, {"jitter_s", c.latency_jitter_s}, {"duplication", c.duplication}};
+}
+
+// What the trials of a field share, from its first trial's scenario (the loss, q,
+// seed and move time vary and are listed apart).
+ordered_json effective_json(const Scenario& s) {
+  const CellNetworkParams& n = s.network;
+  const ReservationParams& r = n.reservation;
+  return {{"cell_size_m", s.cell_size_m},
+          {"warmup", s.warmup_s ? ordered_json(*s.warmup_s) : ordered_json("converged")},
+          {"routing",
+           {{"period_s", n.routing_period_s},
+            {"heartbeat_s", n.heartbeat_period_s},
+            {"timeout_s", n.heartbeat_timeout_s},
+            {"max_diameter", n.max_diameter != 0 ? n.max_diameter : default_max_diameter(Topology(s.map).diameter())},
+            {"recovery", recovery_name(n.recovery)}}},
+          {"protocol",
+           {{"reservation", r.horizon == 1 ? "single" : "multi"},
+            {"horizon", r.horizon},
+            {"random_choice", r.random_choice},
+            {"tie_break", r.tie_break == ReservationParams::TieBreak::Priority ? "priority" : "random"},
+            {"push", r.push},
+            {"use_window_s", r.timing.use_window_s},
+            {"hop_s", r.timing.hop_s},
+            {"margin_s", r.timing.margin_s},
+            {"reply_timeout_s", r.reply_timeout_s},
+            {"release_fallback_s", r.release_fallback_s},
+            {"ask_timeout_s", s.vehicle.ask_timeout_s},
+            {"retry_wait_s", s.vehicle.retry_wait_s}}},
+          {"channel", channel_json(n.channel)},
+          {"vehicle_link", channel_json(n.vehicle_link)},
+          {"world", {{"jitter_s", s.world.move_jitter_s}, {"slow_cells", s.cell_move_time_s.size()}}}};
+}
+
+ordered_json field_json(const FieldScenario& f, const ExperimentParams& p, const WorldMaker& make_world) {
+  const Scenario& s = f.scenario;
+  ordered_json may_fail = ordered_json::array();
+  for (Position c : s.may_fail) may_fail.push_back(position_json(c));
+  ordered_json vehicles = ordered_json::array();
+  for (const VehicleSpec& v : s.vehicles) {
+    ordered_json dest = ordered_json::array();
+    for (Position d : v.destinations) dest.push_back(position_json(d));
+    vehicles.push_back({{"name", v.name}, {"start", position_json(v.start)}, {"destinations", dest}});
+  }
+  ordered_json j = {{"name", f.name},
+                    {"scenario", f.file.string()},
+                    {"scenario_fnv1a64", f.fingerprint},
+                    {"map", s.map_file.string()},
+                    {"cells", s.map.cell_count()},
+                    {"may_fail", may_fail},
+                    {"p", s.dynamics->p},
+                    {"failure_period_s", s.dynamics->period_s},
+                    {"vehicles", vehicles}};
+  // The move time the protocol assumes (grid: the trial's move time plus jitter;
+  // SUMO: its longest move), per move time of the sweep.
+  std::vector<TrialSpec> plan = plan_trials(p);
+  ordered_json move_max = ordered_json::array();
+  ordered_json effective;
+  for (const TrialSpec& t : plan) {
+    if (t.field != f.name || t.q != p.qs.front() || t.loss != p.losses.front() || t.method != Controller::Afada ||
+        t.rep != 1) {
+      continue;
+    }
+    Scenario trial = trial_scenario(s, t, p);
+    if (make_world) make_world(trial);
+    move_max.push_back(trial.network.reservation.timing.move_time_max_s);
+    if (effective.is_null()) effective = effective_json(trial);
+  }
+  effective["protocol"]["move_time_max_s"] = move_max;
+  j["effective"] = effective;
+  return j;
+}
+
+}  // namespace
+
+ordered_json parameters_json(const ExperimentParams& p, const std::vector<FieldScenario>& fields,
+                             const WorldMaker& make_world) {
+  ordered_json j;
+  j["backend"] = p.backend;
+  j["backend_details"] = p.backend_details;
+  ordered_json fj = ordered_json::array();
+  for (const FieldScenario& f : fields) fj.push_back(field_json(f, p, make_world));
+  j["fields"] = fj;
+  j["q"] = p.qs;
+  j["loss"] = p.losses;
+  j["loss_applies_to"] = {"channel", "vehicle_link"};
+  j["move_time_s"] = p.move_times_s;
+  j["methods"] = {"afada", "self_nav"};
+  j["reps"] = p.reps;
+  j["master_seed"] = p.master_seed;
+  j["time_limit_s"] = p.time_limit_s;
+  j["trial_order"] = "field, q, loss, move_time_s, method (afada, self_nav), rep; index from 0";
+  j["seed_rule"] =
+      "derive_seed(master_seed, Scenario, fnv1a64(\"<field>/<q>/<rep>\")) mod 2^48, the same for both methods";
+  j["shard_rule"] = "shard I/N (1-based) runs the trials with index % N == I - 1";
+  return j;
+}
+
+ExperimentParams params_from_json(const ordered_json& j, const std::string& source) {
+  ExperimentParams p;
+  try {
+    p.backend = j.at("backend").get<std::string>();
+    p.backend_details = j.at("backend_details");
+    p.fields.clear();
+    for (const auto& f : j.at("fields")) p.fields.push_back(f.at("name").get<std::string>());
+    p.qs = j.at("q").get<std::vector<double>>();
+    p.losses = j.at("loss").get<std::vector<double>>();
+    p.move_times_s = j.at("move_time_s").get<std::vector<double>>();
+    p.reps = j.at("reps").get<std::size_t>();
+    p.master_seed = j.at("master_seed").get<std::uint64_t>();
+    p.time_limit_s = j.at("time_limit_s").get<double>();
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(source, 0, fmt::format("not the summary of an afada experiment: {}", e.what()));
+  }
+  return p;
+}
+
+// ---- summary -----------------------------------------------------------------------
+
+namespace {
+
+struct Condition {
+  std::string field;
+  double q = 0.0;
+  double loss = 0.0;
+  std::optional<double> move_time_s;
+  bool has(const TrialSpec& t) const {
+    return t.field == field && t.q == q && t.loss == loss && t.move_time_s == move_time_s;
+  }
+};
+
+std::vector<Condition> conditions_of(const std::vector<TrialSpec>& plan) {
+  std::vector<Condition> out;
+  for (const TrialSpec& t : plan) {
+    if (out.empty() || !out.back().has(t)) out.push_back({t.field, t.q, t.loss, t.move_time_s});
+  }
+  return out;
+}
+
+// Steps of the finished trials, and how many there were in all, of one method.
+struct Sample {
+  std::vector<double> steps;
+  std::size_t trials = 0;
+  std::size_t failed() const { return trials - steps.size(); }
+};
+
+ordered_json sample_json(const Sample& s) {
+  ordered_json j = {{"trials", s.trials}, {"done", s.steps.size()}, {"failed", s.failed()}};
+  if (s.steps.empty()) {
+    for (const char* k : {"median", "q1", "q3", "min", "max", "mean"}) j[k] = nullptr;
+    return j;
+  }
+  std::vector<double> v = s.steps;
+  std::sort(v.begin(), v.end());
+  double sum = 0;
+  for (double x : v) sum += x;
+  j["median"] = quantile_sorted(v, 0.5);
+  j["q1"] = quantile_sorted(v, 0.25);
+  j["q3"] = quantile_sorted(v, 0.75);
+  j["min"] = v.front();
+  j["max"] = v.back();
+  j["mean"] = sum / static_cast<double>(v.size());
+  return j;
+}
+
+// The two methods of one rep share a seed, hence a failure process: AFADA's steps
+// minus self-nav's, over the reps where both finished.
+struct Paired {
+  std::size_t pairs = 0;
+  std::size_t afada_fewer = 0;
+  std::size_t afada_more = 0;
+  double mean_difference = 0.0;
+};
+
+struct Compared {
+  Condition condition;
+  Sample afada;
+  Sample self_nav;
+  Paired paired;
+  std::optional<MannWhitneyResult> test;  // when both have finished trials
+  // P of a result at least this extreme towards "AFADA takes fewer steps": p / 2 when
+  // AFADA's ranks are the lower, else 1 - p / 2 (the null distribution is symmetric).
+  double p_one_tailed = 1.0;
+};
+
+Compared compare(const Condition& c, const std::vector<TrialResult>& rows) {
+  Compared out{c, {}, {}, {}, std::nullopt, 1.0};
+  std::map<std::size_t, double> afada_by_rep;
+  std::map<std::size_t, double> self_nav_by_rep;
+  for (const TrialResult& r : rows) {
+    if (!c.has(r.spec)) continue;
+    const bool afada = r.spec.method == Controller::Afada;
+    Sample& s = afada ? out.afada : out.self_nav;
+    ++s.trials;
+    if (!r.done) continue;
+    s.steps.push_back(static_cast<double>(r.steps));
+    (afada ? afada_by_rep : self_nav_by_rep)[r.spec.rep] = static_cast<double>(r.steps);
+  }
+  double sum = 0.0;
+  for (const auto& [rep, a] : afada_by_rep) {
+    const auto it = self_nav_by_rep.find(rep);
+    if (it == self_nav_by_rep.end()) continue;
+    ++out.paired.pairs;
+    out.paired.afada_fewer += a < it->second ? 1 : 0;
+    out.paired.afada_more += a > it->second ? 1 : 0;
+    sum += a - it->second;
+  }
+  if (out.paired.pairs > 0) out.paired.mean_difference = sum / static_cast<double>(out.paired.pairs);
+  if (!out.afada.steps.empty() && !out.self_nav.steps.empty()) {
+    out.test = mann_whitney_u(out.afada.steps, out.self_nav.steps);
+    const double mean = static_cast<double>(out.test->n1 * out.test->n2) / 2.0;
+    out.p_one_tailed = out.test->u1 < mean ? out.test->p / 2.0 : 1.0 - out.test->p / 2.0;
+  }
+  return out;
+}
+
+ordered_json compared_json(const Compared& c) {
+  ordered_json j = {{"field", c.condition.field},
+                    {"q", c.condition.q},
+                    {"loss", c.condition.loss},
+                    {"move_time_s", c.condition.move_time_s ? ordered_json(*c.condition.move_time_s) : nullptr},
+                    {"afada", sample_json(c.afada)},
+                    {"self_nav", sample_json(c.self_nav)},
+                    {"paired",
+                     {{"pairs", c.paired.pairs},
+                      {"afada_fewer", c.paired.afada_fewer},
+                      {"afada_more", c.paired.afada_more},
+                      {"mean_difference", c.paired.mean_difference}}}};
+  if (c.test) {
+    const MannWhitneyResult& m = *c.test;
+    j["mann_whitney"] = {{"u", m.u},
+                         {"u1", m.u1},
+                         {"n1", m.n1},
+                         {"n2", m.n2},
+                         {"z", m.z},
+                         {"p", m.p},
+                         {"p_one_tailed_afada_fewer", c.p_one_tailed},
+                         {"exact", m.exact},
+                         {"ties", m.ties}};
+  } else {
+    j["mann_whitney"] = nullptr;
+  }
+  return j;
+}
+
+std::string cell_or_dash(const std::optional<double>& v, const char* format) {
+  return v ? fmt::format(fmt::runtime(format), *v) : std::string("–");
+}
+
+std::optional<double> median_of(const Sample& s) {
+  if (s.steps.empty()) return std::nullopt;
+  std::vector<double> v = s.steps;
+  std::sort(v.begin(), v.end());
+  return quantile_sorted(v, 0.5);
+}
+
+std::string p_text(double p) { return p < 0.001 ? std::string("< 0.001") : fmt::format("{:.3f}", p); }
+
+std::string list_text(const std::vector<double>& v, const char* unit) {
+  std::string s;
+  for (double x : v) s += (s.empty() ? "" : ", ") + num(x);
+  return s + unit;
+}
+
+std::string summary_markdown(const std::string& command, const ExperimentParams& p, const std::vector<Compared>& table,
+                             const ordered_json& parameters, std::size_t violations, std::size_t trials) {
+  const bool by_loss = p.losses.size() > 1;
+  const bool by_move = p.move_times_s.size() > 1;
+  std::set<double> ps;
+  for (const auto& f : parameters.at("fields")) ps.insert(f.at("p").get<double>());
+  std::string md = fmt::format("# afada experiment {}\n\n", command);
+  if (!p.shard.whole()) {
+    md += fmt::format("**Shard {}/{}: only its trials; `afada experiment merge` gives the whole table.**\n\n",
+                      p.shard.index, p.shard.count);
+  }
+  md += fmt::format(
+      "Steps of the robot over its round trips (fewer is better), AFADA (cells guide a map-less robot) against "
+      "self-nav (the robot's own map, §V-B), per field and recovery probability q; failure probability p = {} per "
+      "second.\n\n",
+      ps.size() == 1 ? num(*ps.begin()) : std::string("as each field's scenario says"));
+  md += fmt::format(
+      "Backend {}; move time {}; message loss {} (cell channel and vehicle link); {} repetitions per "
+      "condition and method; master seed {}; time limit {} s: a trial not done by then has failed.\n\n",
+      p.backend, p.move_times_s.empty() ? std::string("SUMO's") : list_text(p.move_times_s, " s per cell"),
+      list_text(p.losses, ""), p.reps, p.master_seed, num(p.time_limit_s));
+  md +=
+      "n1 and n2 count the finished AFADA and self-nav trials; U and P are the two-tailed Mann–Whitney U test "
+      "over them (exact without ties below 50 per sample, else the normal approximation with tie and continuity "
+      "corrections); P one-tailed is for \"AFADA takes fewer steps\". Both methods of a repetition share its seed, "
+      "hence the failure process: the last column counts the repetitions where AFADA took fewer and more steps "
+      "than self-nav, of those both finished.\n\n";
+  md += "| field | q |";
+  if (by_loss) md += " loss |";
+  if (by_move) md += " move time (s) |";
+  md +=
+      " AFADA median | self-nav median | U | n1 | n2 | P | P one-tailed | AFADA failed | self-nav failed | AFADA fewer "
+      "/ more (paired) |\n";
+  md += "|---|---|";
+  if (by_loss) md += "---|";
+  if (by_move) md += "---|";
+  md += "---|---|---|---|---|---|---|---|---|---|\n";
+  for (const Compared& c : table) {
+    md += fmt::format("| {} | {} |", c.condition.field, num(c.condition.q));
+    if (by_loss) md += fmt::format(" {} |", num(c.condition.loss));
+    if (by_move) md += fmt::format(" {} |", c.condition.move_time_s ? num(*c.condition.move_time_s) : "–");
+    const auto u = c.test ? std::optional<double>(c.test->u) : std::nullopt;
+    md += fmt::format(" {} | {} | {} | {} | {} | {} | {} | {} of {} | {} of {} | {} / {} of {} |\n",
+                      cell_or_dash(median_of(c.afada), "{:g}"), cell_or_dash(median_of(c.self_nav), "{:g}"),
+                      cell_or_dash(u, "{:.1f}"), c.afada.steps.size(), c.self_nav.steps.size(),
+                      c.test ? p_text(c.test->p) : "–", c.test ? p_text(c.p_one_tailed) : "–", c.afada.failed(),
+                      c.afada.trials, c.self_nav.failed(), c.self_nav.trials, c.paired.afada_fewer, c.paired.afada_more,
+                      c.paired.pairs);
+  }
+  md += fmt::format("\nSafety: {} collisions or illegal moves in {} trials.\n", violations, trials);
+  return md;
+}
+
+std::string plot_of_field(const std::string& field, const ExperimentParams& p, const std::vector<Compared>& table) {
+  BoxPlotSpec spec;
+  spec.title = fmt::format("{}: steps of the finished trials ({} backend)", field, p.backend);
+  spec.y_label = "steps";
+  auto note = [](const Sample& s) { return fmt::format("n={}, {} failed", s.steps.size(), s.failed()); };
+  for (const Compared& c : table) {
+    if (c.condition.field != field) continue;
+    std::string label = "q = " + num(c.condition.q);
+    if (p.losses.size() > 1) label += ", loss " + num(c.condition.loss);
+    if (p.move_times_s.size() > 1 && c.condition.move_time_s) label += ", " + num(*c.condition.move_time_s) + " s";
+    spec.groups.push_back({label,
+                           {{"AFADA", "#4c72b0", c.afada.steps, note(c.afada)},
+                            {"self-nav", "#dd8452", c.self_nav.steps, note(c.self_nav)}}});
+  }
+  return box_plot_svg(spec);
+}
+
+}  // namespace
+
+ExperimentOutputs experiment_outputs(const ordered_json& parameters, const ExperimentParams& p,
+                                     const std::vector<TrialResult>& rows) {
+  ExperimentOutputs out;
+  out.trials_csv = trials_csv(rows, p.backend);
+  std::vector<Compared> table;
+  for (const Condition& c : conditions_of(plan_trials(p))) table.push_back(compare(c, rows));
+  std::size_t violations = 0;
+  Sample all_afada;
+  Sample all_self_nav;
+  for (const Compared& c : table) {
+    all_afada.trials += c.afada.trials;
+    all_self_nav.trials += c.self_nav.trials;
+    all_afada.steps.insert(all_afada.steps.end(), c.afada.steps.begin(), c.afada.steps.end());
+    all_self_nav.steps.insert(all_self_nav.steps.end(), c.self_nav.steps.begin(), c.self_nav.steps.end());
+  }
+  for (const TrialResult& r : rows) violations += r.violations;
+  ordered_json& j = out.summary;
+  j["command"] = "experiment " + p.command;
+  j["parameters"] = parameters;
+  j["shard"] = {{"index", p.shard.index}, {"count", p.shard.count}};
+  j["trials"] = rows.size();
+  ordered_json conditions = ordered_json::array();
+  for (const Compared& c : table) conditions.push_back(compared_json(c));
+  j["conditions"] = conditions;
+  j["totals"] = {
+      {"afada_failed", all_afada.failed()}, {"self_nav_failed", all_self_nav.failed()}, {"violations", violations}};
+  out.summary_md = summary_markdown(p.command, p, table, parameters, violations, rows.size());
+  for (const std::string& f : p.fields) out.plots.emplace_back("steps-" + f + ".svg", plot_of_field(f, p, table));
+  return out;
+}
+
+// ---- merge -------------------------------------------------------------------------
+
+namespace {
+
+// The first place where two JSON values differ, as a dotted path ("" when equal).
+std::optional<std::string> first_difference(const ordered_json& a, const ordered_json& b, const std::string& path) {
+  if (a.is_object() && b.is_object()) {
+    for (const auto& [k, v] : a.items()) {
+      if (!b.contains(k)) return path + "." + k;
+      if (auto d = first_difference(v, b.at(k), path + "." + k)) return d;
+    }
+    for (const auto& [k, v] : b.items()) {
+      if (!a.contains(k)) return path + "." + k;
+    }
+    return std::nullopt;
+  }
+  if (a.is_array() && b.is_array() && a.size() == b.size()) {
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      if (auto d = first_difference(a[i], b[i], fmt::format("{}[{}]", path, i))) return d;
+    }
+    return std::nullopt;
+  }
+  if (a != b) return path;
+  return std::nullopt;
+}
+
+bool same_spec(const TrialSpec& a, const TrialSpec& b) {
+  return a.index == b.index && a.field == b.field && a.q == b.q && a.loss == b.loss && a.move_time_s == b.move_time_s &&
+         a.method == b.method && a.rep == b.rep && a.seed == b.seed;
+}
+
+std::string describe(const TrialSpec& t) {
+  return fmt::format("trial {} ({}, q {}, loss {}, {}, rep {})", t.index, t.field, num(t.q), num(t.loss),
+                     controller_name(t.method), t.rep);
+}
+
+}  // namespace
+
+ShardOutput read_shard(const std::filesystem::path& dir) {
+  ShardOutput s;
+  s.dir = dir;
+  const std::filesystem::path summary = dir / "summary.json";
+  const std::filesystem::path trials = dir / "trials.csv";
+  try {
+    s.summary = ordered_json::parse(read_input_file(summary, "summary"));
+  } catch (const nlohmann::json::parse_error& e) {
+    throw InputError(summary.string(), 0, fmt::format("not JSON: {}", e.what()));
+  }
+  if (!s.summary.is_object() || !s.summary.contains("parameters") || !s.summary.contains("shard")) {
+    throw InputError(summary.string(), 0, "not the summary of an afada experiment (no parameters or shard)");
+  }
+  const std::string text = read_input_file(trials, "trials");
+  s.rows = parse_trials_csv(text, trials.string());
+  const ExperimentParams p = params_from_json(s.summary["parameters"], summary.string());
+  if (trials_csv(s.rows, p.backend) != text) {
+    throw InputError(trials.string(), 0,
+                     fmt::format("does not read back as afada writes it (edited, or not from the {} backend its "
+                                 "summary.json names)",
+                                 p.backend));
+  }
+  return s;
+}
+
+MergedShards merge_shards(const std::vector<ShardOutput>& shards) {
+  if (shards.empty()) throw InputError("merge", 0, "no shard folders given");
+  const ShardOutput& first = shards.front();
+  const std::string src = (first.dir / "summary.json").string();
+  std::vector<const ShardOutput*> by_index;
+  std::size_t count = 0;
+  for (const ShardOutput& s : shards) {
+    const std::string name = (s.dir / "summary.json").string();
+    for (const char* key : {"command", "parameters"}) {
+      if (auto d =
+              first_difference(first.summary.value(key, ordered_json()), s.summary.value(key, ordered_json()), key)) {
+        throw InputError(
+            "merge", 0,
+            fmt::format("{} and {} are not shards of one run: {} differ", first.dir.string(), s.dir.string(), *d));
+      }
+    }
+    std::size_t index = 0;
+    std::size_t n = 0;
+    try {
+      index = s.summary.at("shard").at("index").get<std::size_t>();
+      n = s.summary.at("shard").at("count").get<std::size_t>();
+    } catch (const nlohmann::json::exception& e) {
+      throw InputError(name, 0, fmt::format("shard: {}", e.what()));
+    }
+    if (n == 0 || index == 0 || index > n) throw InputError(name, 0, "shard: expected 1 <= index <= count");
+    if (count == 0) {
+      count = n;
+      by_index.assign(n + 1, nullptr);
+    } else if (n != count) {
+      throw InputError("merge", 0,
+                       fmt::format("{} is shard {}/{} but {} is one of {}: not shards of one split", s.dir.string(),
+                                   index, n, first.dir.string(), count));
+    }
+    if (by_index[index] != nullptr) {
+      throw InputError("merge", 0,
+                       fmt::format("shard {}/{} given twice: {} and {}", index, count, by_index[index]->dir.string(),
+                                   s.dir.string()));
+    }
+    by_index[index] = &s;
+  }
+  for (std::size_t i = 1; i <= count; ++i) {
+    if (by_index[i] == nullptr) {
+      throw InputError("merge", 0, fmt::format("shard {}/{} is missing: give all {} shard folders", i, count, count));
+    }
+  }
+  MergedShards m;
+  m.parameters = first.summary.at("parameters");
+  m.params = params_from_json(m.parameters, src);
+  m.params.command = first.summary.value("command", std::string("experiment paper")).substr(11);
+  const std::vector<TrialSpec> plan = plan_trials(m.params);
+  std::vector<const TrialResult*> found(plan.size(), nullptr);
+  std::vector<const ShardOutput*> found_in(plan.size(), nullptr);
+  m.shards_wall_clock = ordered_json::array();
+  for (std::size_t i = 1; i <= count; ++i) {
+    const ShardOutput& s = *by_index[i];
+    m.shards_wall_clock.push_back(s.summary.value("wall_clock", ordered_json()));
+    const std::string csv = (s.dir / "trials.csv").string();
+    for (const TrialResult& r : s.rows) {
+      const std::size_t k = r.spec.index;
+      if (k >= plan.size() || !same_spec(r.spec, plan[k])) {
+        throw InputError(csv, 0,
+                         fmt::format("trial {} is not the plan's {}", k,
+                                     k < plan.size() ? describe(plan[k]) : std::string("(beyond its end)")));
+      }
+      if (!in_shard(k, {i, count})) {
+        throw InputError(csv, 0, fmt::format("{} does not belong to shard {}/{}", describe(plan[k]), i, count));
+      }
+      if (found[k] != nullptr) {
+        throw InputError("merge", 0,
+                         fmt::format("{} appears twice, in {} and {}", describe(plan[k]), found_in[k]->dir.string(),
+                                     s.dir.string()));
+      }
+      found[k] = &r;
+      found_in[k] = &s;
+    }
+  }
+  for (std::size_t k = 0; k < plan.size(); ++k) {
+    if (found[k] == nullptr) {
+      const std::size_t shard = k % count + 1;
+      throw InputError("merge", 0,
+                       fmt::format("{} is missing from shard {}/{} ({})", describe(plan[k]), shard, count,
+                                   by_index[shard]->dir.string()));
+    }
+    m.rows.push_back(*found[k]);
+  }
+  return m;
+}
+
+}  // namespace afada
