@@ -1,17 +1,16 @@
 #!/usr/bin/env bash
-# The main job (until the parking lot lands): the cells of a shipped movingai map
-# build their routing tables from nothing, then a cell crashes, recovers, and one is
-# removed; afada reports how long the tables took to equal BFS distances each time.
-# Then the same cells guide 100 map-less robots of the benchmark's .scen to their
-# goals with multi-step reservation, on SUMO (libsumo). Outputs: out/main/routing.json, tables.csv,
-# and out/main/mapf/ (metrics.json, moves.csv, SUMO outputs and a replay.sumocfg).
+# The main job: a parking lot on SUMO. 208 vehicles arrive over half an hour at
+# the two entries of a generated 202-bay lot with one-way aisles
+# (scenarios/parking-lot-200.yaml); the cells guide each, map-less, to a vacant
+# bay, it parks, and leaves by an exit, all driven through libsumo. Prints the
+# headline metrics; writes out/main/lot/ (metrics.json with the parking section,
+# occupancy.csv and .svg, SUMO's outputs, a replay.sumocfg for sumo-gui). Then the
+# paper's 4x4 demo with pictures: out/main/demo/frames/*.png and run.gif, cells
+# coloured by state.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh release
 mkdir -p out/main
-build/release/bin/afada routing networks/random-32-32-10.map --seed 1 \
-  --crash 16,16@300 --recover 16,16@900 --remove 5,5@1200 \
-  --json out/main/routing.json --dump-tables out/main/tables.csv
-echo "outputs: out/main/routing.json (report), out/main/tables.csv (final tables)"
+build/release/bin/afada run scenarios/parking-lot-200.yaml --out out/main/lot
 echo
-build/release/bin/afada run scenarios/mapf-random-32-32-10.yaml --out out/main/mapf
+build/release/bin/afada run scenarios/parking-demo-4x4.yaml --out out/main/demo --screenshots 2

@@ -4,11 +4,14 @@
 #include <gtest/gtest.h>
 
 #include <deque>
+#include <map>
 #include <set>
+#include <sstream>
 
 #include "core/input_error.hpp"
 #include "experiments/scenario.hpp"
 #include "experiments/traffic_run.hpp"
+#include "parking/parking_report.hpp"
 
 namespace afada {
 namespace {
@@ -113,6 +116,113 @@ TEST(ParkingSearch, BayDistanceIsTheBfsDistanceToTheNearestVacantBay) {
 TEST(ParkingSearch, SelfNavCannotPark) {
   const std::string y = "controller: self_nav\n" + demo("greedy", 1);
   EXPECT_THROW(parse_scenario(y, "park.yaml", AFADA_SOURCE_DIR "/parking"), InputError);
+}
+
+}  // namespace
+}  // namespace afada
+
+namespace afada {
+namespace {
+
+// A generated lot with Poisson demand: the vehicles come from the seed alone, the
+// run is safe, and its numbers add up: arrivals = served + unserved + queued
+// outside + inside at the end; occupancy never above the bays.
+TEST(ParkingLot, DemandFromTheSeedAndMetricsThatAddUp) {
+  const std::string yaml =
+      "map: lot-50.map\nduration_s: 1800\n"
+      "parking: {search: gradient, rate_per_h: 300, duration_s: 900, dwell: 'exp:400', exit_choice: nearest}\n";
+  const Scenario a = parse_scenario("seed: 4\n" + yaml, "lot.yaml", AFADA_SOURCE_DIR "/parking");
+  const Scenario b = parse_scenario("seed: 4\n" + yaml, "lot.yaml", AFADA_SOURCE_DIR "/parking");
+  const Scenario c = parse_scenario("seed: 5\n" + yaml, "lot.yaml", AFADA_SOURCE_DIR "/parking");
+  ASSERT_GT(a.vehicles.size(), 30U);
+  ASSERT_EQ(a.vehicles.size(), b.vehicles.size());
+  for (std::size_t i = 0; i < a.vehicles.size(); ++i) {
+    EXPECT_EQ(a.vehicles[i].enter_s, b.vehicles[i].enter_s);
+    EXPECT_EQ(a.vehicles[i].dwell_s, b.vehicles[i].dwell_s);
+    EXPECT_EQ(a.vehicles[i].park, BaySearch::Gradient);
+    EXPECT_TRUE(a.vehicles[i].from_outside && a.vehicles[i].leave_at_end);
+  }
+  EXPECT_TRUE(a.vehicles.size() != c.vehicles.size() || a.vehicles[0].enter_s != c.vehicles[0].enter_s);
+
+  TrafficRun run(a);
+  run.run();
+  EXPECT_EQ(run.safety().collisions(), 0U);
+  EXPECT_EQ(run.safety().illegal_moves(), 0U);
+  const parking::ParkingTotals t = parking::parking_totals(run);
+  EXPECT_EQ(t.arrivals, a.vehicles.size());
+  EXPECT_EQ(t.arrivals, t.served + t.unserved + t.queued + t.inside);
+  EXPECT_GT(t.served, t.arrivals / 2);
+  EXPECT_LE(t.peak_occupancy, t.bays);
+  EXPECT_EQ(t.bays, 54U);
+  const auto m = parking::parking_metrics(run);
+  EXPECT_TRUE(m["balance_holds"].get<bool>());
+  EXPECT_GT(m["throughput_per_h"]["served"].get<double>(), 0.0);
+  // The occupancy series: one row a minute, parked never above the peak.
+  const std::string csv = parking::occupancy_csv(run);
+  std::size_t rows = 0, most = 0;
+  std::istringstream lines(csv);
+  std::string line;
+  std::getline(lines, line);
+  EXPECT_EQ(line, "t_s,parked,inside,queued");
+  while (std::getline(lines, line)) {
+    ++rows;
+    most = std::max<std::size_t>(most, std::stoul(line.substr(line.find(',') + 1)));
+  }
+  EXPECT_EQ(rows, static_cast<std::size_t>(run.end_s() / 60.0) + 1);
+  EXPECT_LE(most, t.peak_occupancy);
+  EXPECT_NE(parking::occupancy_svg(run).find("<svg"), std::string::npos);
+}
+
+// exit_choice `any`: each vehicle may leave by any exit; the cells pick the one
+// nearest its bay. On a two-exit lot both exits serve.
+TEST(ParkingLot, AnyExitLeavesByTheNearestToTheBay) {
+  const Scenario s = parse_scenario(
+      "map: lot-200.map\nseed: 2\nduration_s: 1500\n"
+      "parking: {rate_per_h: 400, duration_s: 600, dwell: 'fixed:300', exit_choice: any}\n",
+      "lot.yaml", AFADA_SOURCE_DIR "/parking");
+  ASSERT_FALSE(s.vehicles.empty());
+  EXPECT_EQ(s.vehicles[0].destinations.size(), 2U);
+  EXPECT_TRUE(s.vehicles[0].any_one);
+  TrafficRun run(s);
+  run.run();
+  EXPECT_EQ(run.safety().collisions(), 0U);
+  // Each vehicle left by an exit at the shortest driving distance from its bay
+  // (a BFS of the test's own over the moves the map allows).
+  const GridMap& map = s.map;
+  const auto distance = [&map](Position from, Position to) {
+    std::vector<int> d(map.slot_count(), -1);
+    std::deque<Position> q{from};
+    d[map.id_of(from).value] = 0;
+    while (!q.empty()) {
+      const Position p = q.front();
+      q.pop_front();
+      for (Direction dir : kDirections) {
+        const Position n = step(p, dir);
+        if (!map.inside(n) || !map.has_cell(n) || d[map.id_of(n).value] >= 0) continue;
+        if (!GridMap::move_allowed(map.at(p), map.at(n), dir)) continue;
+        d[map.id_of(n).value] = d[map.id_of(p).value] + 1;
+        q.push_back(n);
+      }
+    }
+    return d[map.id_of(to).value];
+  };
+  std::map<std::uint32_t, Position> left_by;
+  for (const MoveRecord& m : run.moves()) {
+    if (!m.to && m.from) left_by[m.vehicle.value] = *m.from;  // a leave
+  }
+  const auto outcomes = run.outcomes();
+  std::size_t checked = 0;
+  for (const auto& [v, exit] : left_by) {
+    if (!outcomes[v].bay) continue;
+    int best = 1 << 30;
+    for (Position e : s.vehicles[v].destinations) best = std::min(best, distance(*outcomes[v].bay, e));
+    EXPECT_EQ(distance(*outcomes[v].bay, exit), best) << outcomes[v].name;
+    ++checked;
+  }
+  EXPECT_GT(checked, 10U);
+  const parking::ParkingTotals t = parking::parking_totals(run);
+  EXPECT_EQ(t.arrivals, t.served + t.unserved + t.queued + t.inside);
+  EXPECT_GT(t.served, t.arrivals * 3 / 4);
 }
 
 }  // namespace

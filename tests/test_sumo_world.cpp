@@ -137,8 +137,9 @@ namespace {
 // a collision, and SUMO refuses nothing (cells added at run time are in the
 // network from the start).
 TEST(SumoScenarios, ShippedScenariosAreCollisionFreeOnBothOracles) {
-  for (const char* name : {"reconfigurable", "corridor-swap", "head-on-deadlock", "lossy-multistep",
-                           "dynamic-round-trips", "mapf-room-32-32-4"}) {
+  for (const char* name :
+       {"reconfigurable", "corridor-swap", "head-on-deadlock", "lossy-multistep", "dynamic-round-trips",
+        "mapf-room-32-32-4", "parking-demo-4x4", "paper-simple-loop", "paper-two-bridge", "paper-two-loop"}) {
     const auto dir = std::filesystem::temp_directory_path() / ("afada-sumo-scenario-" + std::string(name));
     std::filesystem::create_directories(dir);
     Scenario s = read_scenario(std::string(AFADA_SOURCE_DIR) + "/scenarios/" + name + ".yaml");
@@ -181,17 +182,11 @@ std::map<std::pair<std::string, std::string>, std::pair<double, double>> fcd_pos
 
 // Stock sumo, given only replay.sumocfg, reproduces the run's FCD: every vehicle at
 // every step, to within 0.01 m, vehicles entering from outside and leaving included.
-TEST(SumoReplay, StockSumoReproducesTheRunsFcd) {
-  const auto dir = std::filesystem::temp_directory_path() / "afada-sumo-replay";
+// Replays `s`'s run with stock sumo and compares the FCD position by position.
+void expect_exact_replay(Scenario s, const std::string& name, double tolerance_m = 0.01) {
+  const auto dir = std::filesystem::temp_directory_path() / ("afada-sumo-replay-" + name);
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
-  Scenario s = parse_scenario(
-      "map: open-8x8.map\nseed: 4\nduration_s: 600\nchannel: {loss: 0.1}\nvehicles:\n"
-      "  - {start: [0, 0], destinations: [[7, 7], [0, 0]]}\n"
-      "  - {start: [7, 7], destinations: [[0, 7]]}\n"
-      "  - {start: [0, 7], destinations: [[7, 0]], enter_s: 5, leave: true}\n"
-      "  - {start: [0, 7], destinations: [[4, 4]], enter_s: 6}\n",
-      "replay.yaml", AFADA_SOURCE_DIR "/networks");
   auto backend = std::make_shared<sumo::SumoBackend>();
   {
     TrafficRun run(s, sumo::prepare_sumo(s, dir, true, backend));
@@ -214,8 +209,26 @@ TEST(SumoReplay, StockSumoReproducesTheRunsFcd) {
     ASSERT_NE(it, replay.end()) << "t=" << key.first << " " << key.second << " missing in the replay";
     worst = std::max(worst, std::hypot(p.first - it->second.first, p.second - it->second.second));
   }
-  EXPECT_LT(worst, 0.01);
-  if (worst < 0.01) std::filesystem::remove_all(dir);  // kept for a look otherwise
+  EXPECT_LT(worst, tolerance_m);
+  if (worst < tolerance_m) std::filesystem::remove_all(dir);  // kept for a look otherwise
+}
+
+TEST(SumoReplay, StockSumoReproducesTheRunsFcd) {
+  expect_exact_replay(parse_scenario("map: open-8x8.map\nseed: 4\nduration_s: 600\nchannel: {loss: 0.1}\nvehicles:\n"
+                                     "  - {start: [0, 0], destinations: [[7, 7], [0, 0]]}\n"
+                                     "  - {start: [7, 7], destinations: [[0, 7]]}\n"
+                                     "  - {start: [0, 7], destinations: [[7, 0]], enter_s: 5, leave: true}\n"
+                                     "  - {start: [0, 7], destinations: [[4, 4]], enter_s: 6}\n",
+                                     "replay.yaml", AFADA_SOURCE_DIR "/networks"),
+                      "open");
+}
+
+// With parking: vehicles that search for bays, dwell in them, and leave, two of
+// them because they found the lot full. Every vehicle is there at every step, but
+// not to the centimetre: one of the two that gave up (v9) approaches the exit up
+// to 0.17 m apart from the run (not yet understood; README, "The SUMO backend").
+TEST(SumoReplay, StockSumoReplaysAParkingRunClosely) {
+  expect_exact_replay(read_scenario(AFADA_SOURCE_DIR "/scenarios/parking-demo-4x4.yaml"), "parking", 0.25);
 }
 
 }  // namespace

@@ -12,6 +12,7 @@
 #include "core/input_error.hpp"
 #include "core/output_files.hpp"
 #include "experiments/traffic_report.hpp"
+#include "parking/parking_report.hpp"
 #include "sumo/sumo_backend.hpp"
 #include "sumo/sumo_pictures.hpp"
 
@@ -56,6 +57,11 @@ int run_scenario(const RunOptions& o) {
   OutputFiles out;
   out.reserve(dir / "metrics.json", "--out");
   out.reserve(dir / "moves.csv", "--out");
+  const bool lot = scenario.parking.has_value();
+  if (lot) {
+    out.reserve(dir / "occupancy.csv", "--out");
+    out.reserve(dir / "occupancy.svg", "--out");
+  }
 
   // The SUMO backend writes its network and SUMO's own outputs into DIR as it runs.
   auto sumo_backend = std::make_shared<sumo::SumoBackend>();
@@ -88,17 +94,27 @@ int run_scenario(const RunOptions& o) {
   if (on_sumo) info.backend = sumo::backend_report(*sumo_backend, run.warmup_s());
   info.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   if (on_sumo) info.wall_extra = sumo::backend_wall_report(*sumo_backend, info.wall_seconds);
-  out.add(dir / "metrics.json", traffic_metrics(run, info).dump(2) + "\n");
+  nlohmann::ordered_json metrics = traffic_metrics(run, info);
+  if (lot) {
+    metrics["parking"] = parking::parking_metrics(run);
+    out.add(dir / "occupancy.csv", parking::occupancy_csv(run));
+    out.add(dir / "occupancy.svg", parking::occupancy_svg(run));
+  }
+  out.add(dir / "metrics.json", metrics.dump(2) + "\n");
   out.add(dir / "moves.csv", moves_csv(run));
   out.commit();
   const std::string backend_line = on_sumo ? sumo::backend_summary(*sumo_backend) : std::string();
   if (on_sumo) sumo_backend->world->write_replay(dir, "network.net.xml");
-  const std::string summary = traffic_summary(run, info);
+  const std::string summary = traffic_summary(run, info) + (lot ? parking::parking_summary(run) : std::string());
   run_ptr.reset();  // closes SUMO, which finishes its own files
   sumo_backend->world = nullptr;
   if (!o.quiet) {
     std::cout << summary << backend_line;
     std::cout << fmt::format("  wrote {} and {}\n", (dir / "metrics.json").string(), (dir / "moves.csv").string());
+    if (lot) {
+      std::cout << fmt::format("  occupancy over time: {} and {}\n", (dir / "occupancy.csv").string(),
+                               (dir / "occupancy.svg").string());
+    }
     if (on_sumo) {
       std::cout << fmt::format("  SUMO outputs, network and replay in {} (sumo-gui -c {})\n", dir.string(),
                                (dir / "replay.sumocfg").string());

@@ -155,6 +155,7 @@ class Cell {
   bool vacant_bay() const;
   void recompute_bay_dist();
   void seek_bay(const VehicleAsk& ask);
+  void tell_wait(std::uint32_t seq, bool unreachable);
   void heartbeat_round();
   void timeout_check();
   void corrupt_neighbour_copies(Rng& rng);

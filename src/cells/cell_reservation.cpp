@@ -169,11 +169,7 @@ void Cell::enquire(const VehicleAsk& ask) {
   const std::optional<CellId> goal = nearest_goal(ask.goals);
   const auto choice = goal ? choose_port(*goal) : std::nullopt;
   if (!choice) {
-    Instruction i;
-    i.kind = Instruction::Kind::Wait;
-    i.seq = ask.seq;
-    i.unreachable = true;
-    instruct(i);
+    tell_wait(ask.seq, true);
     return;
   }
   send_request(ask, *goal, choice->first, config_.reservation.horizon, choice->second);
@@ -209,11 +205,20 @@ std::optional<std::pair<Direction, bool>> Cell::choose_port(CellId goal) {
   return std::pair{others[env_.protocol_rng().below(n)], true};
 }
 
+// "Ask again later" to the vehicle on this cell; `unreachable`: no way from here.
+void Cell::tell_wait(std::uint32_t seq, bool unreachable) {
+  Instruction i;
+  i.kind = Instruction::Kind::Wait;
+  i.seq = seq;
+  i.unreachable = unreachable;
+  instruct(i);
+}
+
 // Parking search, one cell at a time. A bay the vehicle stands on was promised to
 // it (or it was placed there): its bay. Elsewhere the next cell is an adjacent bay
 // that says it is vacant (greedy), or the neighbour with the shortest distance to
-// a vacant bay (gradient); with none known, the vehicle keeps to the one-way
-// aisles, a random way at forks, so that it passes bays that free up.
+// a vacant bay (gradient), a random one of the best at ties. Greedy vehicles keep
+// to the one-way aisles, a random way at forks, until they pass a vacant bay.
 void Cell::seek_bay(const VehicleAsk& ask) {
   if (config_.is_bay) {
     ahead_.reset();
@@ -244,17 +249,17 @@ void Cell::seek_bay(const VehicleAsk& ask) {
       if (latest_bay_[index(p)] == best) options[n++] = p;
     }
   }
-  if (n == 0) {  // no vacant bay in sight: on along the aisle
+  // No vacant bay adjacent (greedy), but one known further on: on along the aisle.
+  // With none known from here (the lot is full), the vehicle is told there is no
+  // way, and gives up: circling a full lot only fills the aisles that the vehicles
+  // leaving their bays need.
+  if (n == 0 && bay_dist_ < none) {
     for (Direction p : kDirections) {
       if (usable(p) && !config_.bay_at[index(p)]) options[n++] = p;
     }
   }
   if (n == 0) {
-    Instruction i;
-    i.kind = Instruction::Kind::Wait;
-    i.seq = ask.seq;
-    i.unreachable = true;
-    instruct(i);
+    tell_wait(ask.seq, true);
     return;
   }
   const Direction port = n == 1 ? options[0] : options[env_.protocol_rng().below(n)];
@@ -276,10 +281,7 @@ void Cell::make_way(const VehicleAsk& ask) {
     }
   }
   if (n == 0) {
-    Instruction i;
-    i.kind = Instruction::Kind::Wait;
-    i.seq = ask.seq;
-    instruct(i);
+    tell_wait(ask.seq, false);
     return;
   }
   send_request(ask, goal, options[env_.protocol_rng().below(n)], 1, true);

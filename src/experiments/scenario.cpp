@@ -255,6 +255,65 @@ void read_vehicles(const Reader& r, const YAML::Node& n, Scenario& s) {
   }
 }
 
+// The lot's vehicles from its demand: each waits outside its entry from its
+// arrival time, looks for a bay with the cells, dwells, and leaves by its exit.
+void read_parking(const Reader& r, const YAML::Node& n, Scenario& s, const std::filesystem::path& base) {
+  r.check_keys(n, "parking", {"search", "rate_per_h", "duration_s", "dwell", "entry_choice", "exit_choice", "routes"});
+  Scenario::Parking p;
+  p.demand.seed = s.seed;
+  if (const YAML::Node k = n["search"]) {
+    p.search = r.choice<BaySearch>(k, "search", {{"greedy", BaySearch::Greedy}, {"gradient", BaySearch::Gradient}});
+  }
+  r.number_into(n, "rate_per_h", p.demand.rate_per_h, 1e-6, 1e7);
+  r.number_into(n, "duration_s", p.demand.duration_s, 0.001, 1e9);
+  const auto parked = [&r](const YAML::Node& node, const char* key, auto parse) {
+    try {
+      return parse(r.text(node, key), key);
+    } catch (const InputError& e) {
+      r.fail(node, e.what());
+    }
+  };
+  if (const YAML::Node d = n["dwell"]) p.demand.dwell = parked(d, "dwell", parking::parse_dwell);
+  if (const YAML::Node e = n["entry_choice"])
+    p.demand.entry_choice = parked(e, "entry_choice", parking::parse_entry_choice);
+  if (const YAML::Node e = n["exit_choice"]) {
+    if (e.IsScalar() && e.as<std::string>() == "any") {
+      p.any_exit = true;
+    } else {
+      p.demand.exit_choice = parked(e, "exit_choice", parking::parse_exit_choice);
+    }
+  }
+  const parking::LotPorts ports = parking::lot_ports(s.map, s.map_file.string());
+  std::vector<parking::Arrival> arrivals;
+  if (const YAML::Node f = n["routes"]) {
+    p.routes = base / r.text(f, "routes");
+    arrivals = parking::read_route_file(p.routes, p.demand, ports);
+  } else {
+    arrivals = parking::poisson_arrivals(p.demand, ports);
+  }
+  const int line = n.Mark().line + 1;
+  for (const parking::Arrival& a : arrivals) {
+    VehicleSpec v;
+    v.name = a.id;
+    v.start = ports.entries[static_cast<std::size_t>(a.entry)];
+    // Its exit, or with exit_choice `any` the one the cells find nearest to its bay.
+    if (p.any_exit) {
+      v.destinations = ports.exits;
+      v.any_one = true;
+    } else {
+      v.destinations = {ports.exits[static_cast<std::size_t>(a.exit)]};
+    }
+    v.enter_s = a.t_s;
+    v.from_outside = true;
+    v.leave_at_end = true;
+    v.dwell_s = a.dwell_s;
+    v.park = p.search;
+    v.line = line;
+    s.vehicles.push_back(v);
+  }
+  s.parking = p;
+}
+
 void read_scen(const Reader& r, const YAML::Node& n, Scenario& s, const std::filesystem::path& base) {
   r.check_keys(n, "scen", {"file", "agents"});
   if (!n["file"] || !n["agents"]) r.fail(n, "scen: needs file and agents");
@@ -286,7 +345,7 @@ Scenario parse_scenario(const std::string& text, const std::string& source, cons
   }
   r.check_keys(root, "scenario",
                {"name", "map", "cell_size_m", "seed", "backend", "controller", "duration_s", "warmup_s", "protocol",
-                "routing", "channel", "vehicle_link", "world", "dynamics", "events", "vehicles", "scen"});
+                "routing", "channel", "vehicle_link", "world", "dynamics", "events", "vehicles", "scen", "parking"});
   Scenario s;
   s.source = source;
   if (!root["map"]) throw InputError(source, 1, "scenario: 'map' (the map file) is required");
@@ -335,7 +394,10 @@ Scenario parse_scenario(const std::string& text, const std::string& source, cons
   if (const YAML::Node n = root["events"]) read_events(r, n, s);
   if (const YAML::Node n = root["vehicles"]) read_vehicles(r, n, s);
   if (const YAML::Node n = root["scen"]) read_scen(r, n, s, base_dir);
-  if (s.vehicles.empty()) throw InputError(source, 1, "scenario: no vehicles (give 'vehicles' or 'scen')");
+  if (const YAML::Node n = root["parking"]) read_parking(r, n, s, base_dir);
+  if (s.vehicles.empty()) {
+    throw InputError(source, 1, "scenario: no vehicles (give 'vehicles', 'scen' or a 'parking' demand)");
+  }
   s.events = validate_events(s.map, std::move(s.events), source);
   finalize_scenario(s);
   return s;

@@ -14,6 +14,7 @@
 #include "cells/cell_network.hpp"
 #include "core/grid_map.hpp"
 #include "experiments/scripted_event.hpp"
+#include "parking/demand.hpp"
 #include "vehicles/guided_vehicle.hpp"
 #include "worlds/failure_process.hpp"
 #include "worlds/grid_world.hpp"
@@ -62,6 +63,16 @@ struct Scenario {
   std::vector<ScriptedEvent> events;      // times after warm-up
   std::vector<VehicleSpec> vehicles;
   std::string scen_file;  // the movingai .scen the vehicles came from, if any
+  // A parking lot's demand (`parking:`): its vehicles are drawn from it (or read
+  // from a SUMO route file), each arriving at an entry, parking in a bay it finds
+  // with the cells (`search`), and leaving by its exit.
+  struct Parking {
+    BaySearch search = BaySearch::Gradient;
+    parking::DemandDef demand;
+    std::filesystem::path routes;  // a SUMO route file instead of the Poisson process
+    bool any_exit = false;         // exit_choice `any`: the exit nearest to its bay, as the cells find it
+  };
+  std::optional<Parking> parking;
 };
 
 // Reads and checks a scenario; paths inside it are relative to its own folder.

@@ -87,6 +87,17 @@ ordered_json parameters_json(const TrafficRun& run) {
     events.push_back({{"t_s", e.t_s}, {"kind", kind_name(e.kind)}, {"cell", position_json(e.cell)}});
   }
   p["events"] = events;
+  if (s.parking) {
+    const parking::DemandDef& d = s.parking->demand;
+    p["parking"] = {{"search", s.parking->search == BaySearch::Greedy ? "greedy" : "gradient"},
+                    {"routes", s.parking->routes.empty() ? ordered_json(nullptr) : ordered_json(s.parking->routes)},
+                    {"rate_per_h", d.rate_per_h},
+                    {"duration_s", d.duration_s},
+                    {"dwell", parking::dwell_text(d.dwell)},
+                    {"entry_choice", parking::to_string(d.entry_choice)},
+                    {"exit_choice", s.parking->any_exit ? std::string("any") : parking::to_string(d.exit_choice)},
+                    {"seed", d.seed}};
+  }
   return p;
 }
 

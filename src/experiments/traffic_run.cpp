@@ -148,10 +148,11 @@ void TrafficRun::run(const std::function<void(double, double)>& progress) {
 void TrafficRun::note_finished() {
   for (const auto& v : guided_) {
     const std::uint32_t i = v->id().value;
-    if (v->done() != finished_noted_[i]) {  // finished, or (making way) busy again
-      finished_noted_[i] = v->done();
-      deadlock_.set_work_left(v->id(), !v->done());
-      if (v->done()) deadlock_.set_wanted(v->id(), std::nullopt);
+    const bool idle = v->done() || v->dwelling(queue_.now());  // finished, or dwelling
+    if (idle != finished_noted_[i]) {                          // finished, or (making way, dwell over) busy again
+      finished_noted_[i] = idle;
+      deadlock_.set_work_left(v->id(), !idle);
+      if (idle) deadlock_.set_wanted(v->id(), std::nullopt);
     }
   }
   for (std::size_t i = 0; i < self_nav_.size(); ++i) {
@@ -190,7 +191,8 @@ std::vector<VehicleOutcome> TrafficRun::outcomes() const {
       o.parked_s = rel(v.parked_at());
       o.unparked_s = rel(v.unparked_at());
       const double stall_s = DeadlockParams{}.stall_s;
-      o.no_progress = !v.done() && v.progress_at() && to_seconds(queue_.now() - *v.progress_at()) >= stall_s;
+      o.no_progress = !v.done() && !v.dwelling(queue_.now()) && v.progress_at() &&
+                      to_seconds(queue_.now() - *v.progress_at()) >= stall_s;
     } else if (i < self_nav_.size()) {
       const SelfNavVehicle& v = *self_nav_[i];
       o.steps = v.steps();

@@ -146,6 +146,8 @@ void SumoWorld::leave(VehicleId v) {
   Car& c = car(v, "leave");
   if (c.to) throw std::logic_error(fmt::format("SumoWorld::leave: {} is moving", to_string(v)));
   try {
+    // Its stop ends first: SUMO warns of a vehicle removed while stopped ("aborts stop").
+    api_->resume(sumo_id(v));
     api_->remove(sumo_id(v));
   } catch (const std::exception& e) {
     note_error(fmt::format("{} cannot leave: {}", sumo_id(v), e.what()));

@@ -82,6 +82,7 @@ void GuidedVehicle::on_event(std::uint64_t kind, std::uint64_t generation) {
 
 void GuidedVehicle::on_instruction(const Instruction& i) {
   if (i.kind == Instruction::Kind::MakeWay) {
+    if (dwelling(queue_.now())) return;  // parked for its dwell time: it stays (a bay is nobody's way through)
     // Someone needs its cell: step aside. A parked vehicle comes back later; one
     // that was waiting (between asks, not while one is open) goes on from there.
     if (phase_ == Phase::Finished && parked_at_) {
@@ -210,6 +211,7 @@ void GuidedVehicle::reached(CellId goal) {
   }
   if (!destinations_.empty()) {
     if (params_.dwell_s > 0.0) {
+      dwell_until_ = queue_.now() + from_seconds(params_.dwell_s);
       pause(params_.dwell_s);
     } else {
       ask();

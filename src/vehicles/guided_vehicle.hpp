@@ -82,6 +82,9 @@ class GuidedVehicle final : public VehicleEndpoint, private EventHandler {
   std::optional<CellId> bay() const { return bay_; }
   std::optional<SimTime> parked_at() const { return parked_time_; }
   std::optional<SimTime> unparked_at() const { return unparked_time_; }
+  // Staying at a destination for its dwell time (parked in its bay, say): no work
+  // it could be doing, so neither a stall nor a lack of progress.
+  bool dwelling(SimTime now) const { return dwell_until_ && now < *dwell_until_; }
 
  private:
   enum TimerKind : std::uint64_t { AskTimeout = 0, Retry = 1 };
@@ -118,6 +121,7 @@ class GuidedVehicle final : public VehicleEndpoint, private EventHandler {
   std::optional<CellId> bay_;
   std::optional<SimTime> parked_time_;
   std::optional<SimTime> unparked_time_;
+  std::optional<SimTime> dwell_until_;
   std::uint64_t generation_ = 0;  // voids timers set before the latest change
   std::uint64_t steps_ = 0;
   std::optional<SimTime> entered_at_;

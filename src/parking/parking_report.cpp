@@ -1,0 +1,259 @@
+#include "parking/parking_report.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <utility>
+#include <vector>
+
+namespace afada::parking {
+
+namespace {
+
+using nlohmann::ordered_json;
+
+// One vehicle's times, scenario time; missing: it did not get that far.
+struct Stay {
+  double arrive_s = 0.0;
+  std::optional<double> entered_s, parked_s, unparked_s, left_s;
+};
+
+std::vector<Stay> stays(const TrafficRun& run) {
+  std::vector<Stay> out;
+  const auto outcomes = run.outcomes();
+  const auto& specs = run.scenario().vehicles;
+  for (std::size_t i = 0; i < outcomes.size(); ++i) {
+    const VehicleOutcome& o = outcomes[i];
+    Stay s;
+    s.arrive_s = specs[i].enter_s;
+    s.entered_s = o.entered_s;
+    s.parked_s = o.parked_s;
+    s.unparked_s = o.unparked_s;
+    if (o.done && specs[i].leave_at_end) s.left_s = o.done_s;
+    out.push_back(s);
+  }
+  return out;
+}
+
+std::size_t bay_count(const GridMap& map) {
+  std::size_t n = 0;
+  for (int y = 0; y < map.height(); ++y) {
+    for (int x = 0; x < map.width(); ++x) {
+      if (map.has_cell({x, y}) && map.at({x, y}).kind == CellKind::Bay) ++n;
+    }
+  }
+  return n;
+}
+
+// In [from, to) at time t (to missing: still so at the end).
+bool during(double t, std::optional<double> from, std::optional<double> to) {
+  return from && *from <= t && (!to || t < *to);
+}
+
+struct Counts {
+  std::size_t parked = 0, inside = 0, queued = 0;
+};
+Counts counts_at(const std::vector<Stay>& all, double t) {
+  Counts c;
+  for (const Stay& s : all) {
+    if (during(t, s.parked_s, s.unparked_s ? s.unparked_s : s.left_s)) ++c.parked;
+    if (during(t, s.entered_s, s.left_s)) ++c.inside;
+    if (s.arrive_s <= t && (!s.entered_s || t < *s.entered_s)) ++c.queued;
+  }
+  return c;
+}
+
+ordered_json summary_of(std::vector<double> v) {
+  if (v.empty()) return {{"n", 0}, {"mean_s", nullptr}, {"median_s", nullptr}, {"p95_s", nullptr}};
+  std::sort(v.begin(), v.end());
+  double sum = 0.0;
+  for (double x : v) sum += x;
+  const auto at = [&v](double q) {  // nearest rank
+    const auto k = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size())));
+    return v[std::clamp<std::size_t>(k, 1, v.size()) - 1];
+  };
+  const std::size_t n = v.size();
+  const double median = n % 2 == 1 ? v[n / 2] : (v[n / 2 - 1] + v[n / 2]) / 2.0;
+  return {{"n", n}, {"mean_s", sum / static_cast<double>(n)}, {"median_s", median}, {"p95_s", at(0.95)}};
+}
+
+}  // namespace
+
+ParkingTotals parking_totals(const TrafficRun& run) {
+  const double end = run.end_s();
+  ParkingTotals t;
+  t.bays = bay_count(run.scenario().map);
+  const std::vector<Stay> all = stays(run);
+  std::vector<std::pair<double, int>> changes;  // +1 parks, -1 leaves its bay
+  for (const Stay& s : all) {
+    if (s.arrive_s > end) continue;
+    ++t.arrivals;
+    if (s.entered_s) ++t.entered;
+    if (s.parked_s) ++t.parked;
+    if (s.parked_s && s.left_s) ++t.served;
+    if (!s.parked_s && s.left_s) ++t.unserved;
+    if (!s.entered_s) ++t.queued;
+    if (s.entered_s && !s.left_s) ++t.inside;
+    if (s.parked_s) {
+      changes.emplace_back(*s.parked_s, +1);
+      if (s.unparked_s) changes.emplace_back(*s.unparked_s, -1);
+    }
+  }
+  std::sort(changes.begin(), changes.end(),
+            [](const auto& a, const auto& b) { return a.first != b.first ? a.first < b.first : a.second < b.second; });
+  long now = 0;
+  for (const auto& [time, delta] : changes) {
+    now += delta;
+    t.peak_occupancy = std::max(t.peak_occupancy, static_cast<std::size_t>(now));
+  }
+  return t;
+}
+
+ordered_json parking_metrics(const TrafficRun& run) {
+  const ParkingTotals t = parking_totals(run);
+  const double end = run.end_s();
+  const double hours = end / 3600.0;
+  const std::vector<Stay> all = stays(run);
+  std::vector<double> search, to_exit;
+  // The entry queue as a step function: +1 at an arrival, -1 when let in.
+  std::vector<std::pair<double, int>> queue;
+  for (const Stay& s : all) {
+    if (s.arrive_s > end) continue;
+    if (s.entered_s && s.parked_s) search.push_back(*s.parked_s - *s.entered_s);
+    if (s.unparked_s && s.left_s) to_exit.push_back(*s.left_s - *s.unparked_s);
+    queue.emplace_back(s.arrive_s, +1);
+    if (s.entered_s) queue.emplace_back(*s.entered_s, -1);
+  }
+  std::sort(queue.begin(), queue.end(),
+            [](const auto& a, const auto& b) { return a.first != b.first ? a.first < b.first : a.second < b.second; });
+  double area = 0.0, last = 0.0;
+  long length = 0, longest = 0;
+  for (const auto& [time, delta] : queue) {
+    area += static_cast<double>(length) * (time - last);
+    last = time;
+    length += delta;
+    longest = std::max(longest, length);
+  }
+  area += static_cast<double>(length) * std::max(0.0, end - last);
+  const CellNetwork& net = run.network();
+  std::uint64_t vehicle_msgs = 0, all_msgs = 0;
+  for (std::size_t k = 0; k < kMessageKindCount; ++k) {
+    const auto kind = static_cast<MessageKind>(k);
+    const std::uint64_t sent = net.counts(kind).sent;
+    all_msgs += sent;
+    if (kind != MessageKind::Heartbeat && kind != MessageKind::RoutingTable) vehicle_msgs += sent;
+  }
+  const double per_vehicle = t.arrivals > 0 ? 1.0 / static_cast<double>(t.arrivals) : 0.0;
+  const auto per_h = [hours](std::size_t n) { return hours > 0 ? static_cast<double>(n) / hours : 0.0; };
+  return {
+      {"bays", t.bays},
+      {"arrivals", t.arrivals},
+      {"entered", t.entered},
+      {"parked", t.parked},
+      {"served", t.served},
+      {"unserved", t.unserved},
+      {"queued_at_end", t.queued},
+      {"inside_at_end", t.inside},
+      {"balance_holds", t.arrivals == t.served + t.unserved + t.queued + t.inside},
+      {"throughput_per_h", {{"entered", per_h(t.entered)}, {"parked", per_h(t.parked)}, {"served", per_h(t.served)}}},
+      {"entry_queue", {{"mean", end > 0 ? area / end : 0.0}, {"max", longest}}},
+      {"time_to_find_bay", summary_of(search)},
+      {"time_bay_to_exit", summary_of(to_exit)},
+      {"occupancy",
+       {{"peak", t.peak_occupancy},
+        {"peak_share", t.bays > 0 ? static_cast<double>(t.peak_occupancy) / static_cast<double>(t.bays) : 0.0}}},
+      {"messages_per_vehicle",
+       {{"vehicle_and_reservation", static_cast<double>(vehicle_msgs) * per_vehicle},
+        {"all", static_cast<double>(all_msgs) * per_vehicle}}}};
+}
+
+std::string occupancy_csv(const TrafficRun& run, double every_s) {
+  const std::vector<Stay> all = stays(run);
+  std::string out = "t_s,parked,inside,queued\n";
+  const double end = run.end_s();
+  for (std::size_t k = 0;; ++k) {
+    const double t = every_s * static_cast<double>(k);
+    if (t > end + 1e-9) break;
+    const Counts c = counts_at(all, t);
+    out += fmt::format("{:.0f},{},{},{}\n", t, c.parked, c.inside, c.queued);
+  }
+  return out;
+}
+
+std::string occupancy_svg(const TrafficRun& run, double every_s) {
+  const std::vector<Stay> all = stays(run);
+  const double end = std::max(run.end_s(), every_s);
+  const std::size_t bays = bay_count(run.scenario().map);
+  std::vector<std::pair<double, Counts>> series;
+  std::size_t top = std::max<std::size_t>(bays, 1);
+  for (std::size_t k = 0;; ++k) {
+    const double t = every_s * static_cast<double>(k);
+    if (t > end + 1e-9) break;
+    series.emplace_back(t, counts_at(all, t));
+    top = std::max({top, series.back().second.parked, series.back().second.queued});
+  }
+  const double w = 720, h = 360, left = 60, right = 20, topm = 30, bottom = 40;
+  const auto X = [&](double t) { return left + (w - left - right) * t / end; };
+  const auto Y = [&](double v) { return h - bottom - (h - topm - bottom) * v / static_cast<double>(top); };
+  const auto line = [&](auto value, const char* colour) {
+    std::string pts;
+    for (const auto& [t, c] : series) pts += fmt::format("{:.1f},{:.1f} ", X(t), Y(static_cast<double>(value(c))));
+    return fmt::format(R"(<polyline fill="none" stroke="{}" stroke-width="2" points="{}"/>)", colour, pts);
+  };
+  std::string svg = fmt::format(
+      R"(<svg xmlns="http://www.w3.org/2000/svg" width="{:.0f}" height="{:.0f}" font-family="sans-serif" font-size="12">)"
+      "\n",
+      w, h);
+  svg += fmt::format(R"(<rect width="{:.0f}" height="{:.0f}" fill="white"/>)"
+                     "\n",
+                     w, h);
+  svg += fmt::format(R"(<text x="{:.0f}" y="18">{}: occupancy and entry queue</text>)"
+                     "\n",
+                     left, run.scenario().name);
+  // Axes, the bay count, and ticks every fifth of the way.
+  svg += fmt::format(R"(<path d="M{0:.1f},{1:.1f} V{2:.1f} H{3:.1f}" stroke="black" fill="none"/>)"
+                     "\n",
+                     left, Y(static_cast<double>(top)), Y(0), X(end));
+  svg += fmt::format(R"(<line x1="{:.1f}" y1="{:.1f}" x2="{:.1f}" y2="{:.1f}" stroke="grey" stroke-dasharray="4 3"/>)"
+                     R"(<text x="{:.1f}" y="{:.1f}" fill="grey">{} bays</text>)"
+                     "\n",
+                     X(0), Y(static_cast<double>(bays)), X(end), Y(static_cast<double>(bays)), X(0) + 4,
+                     Y(static_cast<double>(bays)) + 14, bays);
+  for (int k = 0; k <= 5; ++k) {
+    const double t = end * k / 5.0, v = static_cast<double>(top) * k / 5.0;
+    svg += fmt::format(R"(<text x="{:.1f}" y="{:.1f}" text-anchor="middle">{:.0f}</text>)", X(t), h - bottom + 16, t);
+    svg += fmt::format(R"(<text x="{:.1f}" y="{:.1f}" text-anchor="end">{:.0f}</text>)"
+                       "\n",
+                       left - 6, Y(v) + 4, v);
+  }
+  svg += fmt::format(R"(<text x="{:.1f}" y="{:.1f}" text-anchor="middle">scenario time (s)</text>)"
+                     "\n",
+                     X(end / 2), h - 6);
+  svg += line([](const Counts& c) { return c.parked; }, "#3c82e6") + "\n";
+  svg += line([](const Counts& c) { return c.queued; }, "#e6a01e") + "\n";
+  svg += fmt::format(R"(<text x="{:.1f}" y="40" fill="#3c82e6">parked</text>)"
+                     R"(<text x="{:.1f}" y="56" fill="#e6a01e">queued outside</text>)"
+                     "\n",
+                     X(end) - 110, X(end) - 110);
+  svg += "</svg>\n";
+  return svg;
+}
+
+std::string parking_summary(const TrafficRun& run) {
+  const ordered_json m = parking_metrics(run);
+  const auto secs = [](const ordered_json& j) {
+    return j["n"].get<std::size_t>() == 0 ? std::string("-") : fmt::format("{:.1f} s", j["mean_s"].get<double>());
+  };
+  return fmt::format(
+      "  parking: {} arrivals, {} served ({:.0f} per hour), {} left unserved, {} queued and {} inside at the end\n"
+      "  bays {}, peak occupancy {} ({:.0f}%); entry queue mean {:.2f}, max {}; mean time to find a bay {}, "
+      "bay to exit {}\n",
+      m["arrivals"].get<std::size_t>(), m["served"].get<std::size_t>(), m["throughput_per_h"]["served"].get<double>(),
+      m["unserved"].get<std::size_t>(), m["queued_at_end"].get<std::size_t>(), m["inside_at_end"].get<std::size_t>(),
+      m["bays"].get<std::size_t>(), m["occupancy"]["peak"].get<std::size_t>(),
+      100 * m["occupancy"]["peak_share"].get<double>(), m["entry_queue"]["mean"].get<double>(),
+      m["entry_queue"]["max"].get<long>(), secs(m["time_to_find_bay"]), secs(m["time_bay_to_exit"]));
+}
+
+}  // namespace afada::parking

@@ -1,0 +1,41 @@
+// What a parking run measured (issue 6, §5), from the run's vehicles alone: each
+// one's arrival at its entry, entry, parking, leaving its bay and leaving the lot.
+// Arrivals = served + unserved (gave up, left without a bay) + queued outside +
+// inside at the end, always.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "experiments/traffic_run.hpp"
+
+namespace afada::parking {
+
+struct ParkingTotals {
+  std::size_t bays = 0;
+  std::size_t arrivals = 0;  // reached their entry by the end
+  std::size_t entered = 0;
+  std::size_t parked = 0;
+  std::size_t served = 0;    // parked and left
+  std::size_t unserved = 0;  // left without a bay
+  std::size_t queued = 0;    // outside at the end
+  std::size_t inside = 0;    // in the lot at the end
+  std::size_t peak_occupancy = 0;
+};
+ParkingTotals parking_totals(const TrafficRun& run);
+
+// The "parking" section of metrics.json: the totals, throughput per hour (entered,
+// parked, served), the entry queue (time-averaged and largest, summed over the
+// entries), time to find a bay and from the bay to the exit (mean, median, 95th
+// percentile), occupancy (peak, and its share of the bays), messages per vehicle.
+nlohmann::ordered_json parking_metrics(const TrafficRun& run);
+
+// Every `every_s` of scenario time: t_s, parked, inside, queued (outside).
+std::string occupancy_csv(const TrafficRun& run, double every_s = 60.0);
+// The same as a picture: parked and queued vehicles over time, with the bay count.
+std::string occupancy_svg(const TrafficRun& run, double every_s = 60.0);
+
+// Three lines for the terminal.
+std::string parking_summary(const TrafficRun& run);
+
+}  // namespace afada::parking
