@@ -242,5 +242,24 @@ TEST_F(RunBackend, TraciAndGuiDriveTheSameRunAsLibsumo) {
   EXPECT_EQ(afada("run " + scenario + " -q --backend grid --traci --out " + (dir_ / "y").string()).exit_code, 2);
 }
 
+// --fcd-every: SUMO's FCD only every so many seconds (a big run's every step is
+// gigabytes); the rest of the run is the same.
+TEST_F(RunBackend, FcdEveryThinsTheFcdOnly) {
+  const std::string scenario = std::string(AFADA_SOURCE_DIR) + "/scenarios/corridor-swap.yaml";
+  ASSERT_EQ(afada("run " + scenario + " -q --out " + (dir_ / "all").string()).exit_code, 0);
+  ASSERT_EQ(afada("run " + scenario + " -q --fcd-every 5 --out " + (dir_ / "some").string()).exit_code, 0);
+  const auto steps = [](const std::string& fcd) {
+    std::size_t n = 0;
+    for (std::size_t at = fcd.find("<timestep"); at != std::string::npos; at = fcd.find("<timestep", at + 1)) ++n;
+    return n;
+  };
+  const std::size_t all = steps(testing::slurp(dir_ / "all" / "fcd.xml"));
+  const std::size_t some = steps(testing::slurp(dir_ / "some" / "fcd.xml"));
+  EXPECT_GT(all, 40 * some);  // every 0.1 s against every 5 s
+  EXPECT_GT(some, 2U);
+  EXPECT_EQ(testing::slurp(dir_ / "some" / "moves.csv"), testing::slurp(dir_ / "all" / "moves.csv"));
+  EXPECT_EQ(afada("run " + scenario + " -q --fcd-every 0 --out " + (dir_ / "x").string()).exit_code, 2);
+}
+
 }  // namespace
 }  // namespace afada

@@ -2,15 +2,20 @@
 
 #include <fmt/format.h>
 
+#include <chrono>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <memory>
 
+#include "app/progress.hpp"
 #include "core/input_error.hpp"
 #include "core/output_files.hpp"
 #include "parking/demand.hpp"
 #include "parking/lot_generator.hpp"
+#include "parking/parking_report.hpp"
 #include "parking/sumo_native.hpp"
+#include "sumo/sumo_backend.hpp"
 #include "sumo/sumo_network.hpp"
 
 namespace afada {
@@ -260,6 +265,187 @@ void add_native_command(CLI::App& parking, int& exit_code) {
   cmd->callback([o, &exit_code] { exit_code = run_native_command(*o); });
 }
 
+// ---- compare: afada single- and multi-step, SUMO's own, and a bound --------------
+
+struct CompareOptions {
+  DemandOptions demand;
+  std::string backend = "sumo";
+  double drain_s = 3600.0;
+  std::string out_dir;
+  bool quiet = false;
+};
+
+struct CompareRow {
+  std::string method;
+  std::size_t arrivals = 0, served = 0;
+  double served_per_h = 0.0;  // services completed in the demand window, per hour of it
+  std::optional<double> search_mean_s, queue_mean, queue_max;
+  std::string jams;        // deadlocks and stuck vehicles, or teleports
+  std::string collisions;  // by each oracle
+  double wall_s = 0.0;
+};
+
+// One afada run of the demand: the lot as a scenario whose `parking:` section makes
+// the same arrivals (same seed, rate, dwell and choices) as the native run.
+CompareRow afada_row(const CompareOptions& o, const Demand& d, bool multi, const std::filesystem::path& dir) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  const std::filesystem::path lot = std::filesystem::absolute(o.demand.lot_file);
+  std::string yaml = fmt::format("name: compare-{}\nmap: '{}'\nseed: {}\nduration_s: {}\n", multi ? "multi" : "single",
+                                 lot.string(), o.demand.seed, d.end_s + o.drain_s);
+  yaml += fmt::format("protocol: {{reservation: {}}}\n", multi ? "multi" : "single");
+  yaml += fmt::format("parking: {{search: gradient, dwell: '{}', entry_choice: {}, exit_choice: {}, ", o.demand.dwell,
+                      o.demand.entry_choice, o.demand.exit_choice);
+  yaml += o.demand.routes_file.empty()
+              ? fmt::format("rate_per_h: {}, duration_s: {}}}\n", o.demand.rate_per_h, o.demand.hours * 3600.0)
+              : fmt::format("routes: '{}'}}\n", std::filesystem::absolute(o.demand.routes_file).string());
+  Scenario s = parse_scenario(yaml, "afada parking compare", lot.parent_path());
+  s.backend = o.backend;
+  std::filesystem::create_directories(dir);
+  auto backend = std::make_shared<sumo::SumoBackend>();
+  TrafficRun::WorldFactory factory;
+  if (o.backend == "sumo") factory = sumo::prepare_sumo(s, dir, false, backend);
+  TrafficRun run(std::move(s), factory);
+  run.run();
+  CompareRow r;
+  r.method = multi ? "afada multi-step" : "afada single-step";
+  const nlohmann::ordered_json m = parking::parking_metrics(run);
+  r.arrivals = m["arrivals"].get<std::size_t>();
+  const auto outcomes = run.outcomes();
+  r.served = m["served"].get<std::size_t>();
+  std::size_t in_window = 0;
+  for (const VehicleOutcome& v : outcomes) {
+    if (v.bay && v.done && v.done_s && *v.done_s < d.end_s) ++in_window;
+  }
+  r.served_per_h = static_cast<double>(in_window) / (d.end_s / 3600.0);
+  if (m["time_to_find_bay"]["n"].get<std::size_t>() > 0) r.search_mean_s = m["time_to_find_bay"]["mean_s"];
+  r.queue_mean = m["entry_queue"]["mean"].get<double>();
+  r.queue_max = m["entry_queue"]["max"].get<double>();
+  std::size_t stuck = 0;
+  for (const VehicleOutcome& v : outcomes) stuck += v.no_progress ? 1 : 0;
+  r.jams = fmt::format("{} deadlocks, {} stuck", run.deadlocks().deadlocks().size(), stuck);
+  r.collisions = fmt::format("{}", run.safety().collisions());
+  if (backend->world != nullptr) {
+    r.collisions += fmt::format(" / {} / {}", backend->world->overlaps().size(), backend->world->sumo_collisions());
+  }
+  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  std::ofstream(dir / "metrics.json") << nlohmann::ordered_json{{"parking", m}}.dump(2) << '\n';
+  return r;
+}
+
+int run_compare(const CompareOptions& o) {
+  const GridMap map = GridMap::read(o.demand.lot_file);
+  if (o.backend != "sumo" && o.backend != "grid") throw InputError("command line", 0, "--backend: sumo or grid");
+  const Demand d = make_demand(o.demand, map);
+  const std::filesystem::path dir(o.out_dir);
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw InputError("--out", 0, fmt::format("cannot create the folder {}: {}", o.out_dir, ec.message()));
+  OutputFiles out;
+  out.reserve(dir / "compare.md", "--out");
+  out.reserve(dir / "compare.json", "--out");
+  std::vector<CompareRow> rows;
+  const ProgressLine progress(o.quiet);
+  for (const bool multi : {false, true}) {
+    progress(static_cast<double>(rows.size()), 3.0);
+    rows.push_back(afada_row(o, d, multi, dir / (multi ? "afada-multi" : "afada-single")));
+  }
+  progress(2.0, 3.0);
+  parking::NativeParams np;
+  np.seed = o.demand.seed;
+  np.drain_s = o.drain_s;
+  const auto wall0 = std::chrono::steady_clock::now();
+  const parking::NativeMetrics n = parking::run_native(
+      map, o.demand.lot_file, d.arrivals, np,
+      {dir / "native", std::filesystem::path(o.demand.lot_file).stem().string(), d.description, d.end_s});
+  CompareRow native;
+  native.method = "SUMO native";
+  native.arrivals = static_cast<std::size_t>(n.arrivals);
+  native.served = static_cast<std::size_t>(n.served);
+  native.served_per_h = n.throughput_per_h;
+  if (n.search_s.count > 0) native.search_mean_s = n.search_s.mean;
+  native.queue_mean = n.mean_waiting_to_enter;
+  native.queue_max = n.max_waiting_to_enter;
+  native.jams = fmt::format("{} teleports", n.teleports);
+  native.collisions = fmt::format("- / - / {}", n.collisions);
+  native.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  rows.push_back(native);
+  // The bound: an entry lets in at most one vehicle per move time, and nobody is
+  // served before arriving (time to find a bay: the first bay next to an entry).
+  const double move_s = o.backend == "sumo" ? sumo::move_time_bound_s(sumo::SumoWorldParams{}) : 1.0;
+  CompareRow bound;
+  bound.method = "bound (entry capacity)";
+  bound.arrivals = d.arrivals.size();
+  bound.served_per_h = std::min(static_cast<double>(d.arrivals.size()) / (d.end_s / 3600.0),
+                                static_cast<double>(d.ports.entries.size()) * 3600.0 / move_s);
+  bound.search_mean_s = move_s;
+  bound.queue_mean = 0.0;
+  bound.queue_max = 0.0;
+  bound.jams = "-";
+  bound.collisions = "-";
+  rows.push_back(bound);
+
+  const auto opt = [](const std::optional<double>& v, const char* f) {
+    return v ? fmt::format(fmt::runtime(f), *v) : std::string("-");
+  };
+  std::string md = fmt::format(
+      "# afada parking compare: {}\n\n{} arrivals, {}; backend {} for afada; "
+      "served per hour of the demand window ({:.0f} s).\n\n",
+      o.demand.lot_file, d.arrivals.size(), d.description, o.backend, d.end_s);
+  md +=
+      "| method | served (whole run) | served per hour (demand window) | mean time to find a bay | entry queue mean / "
+      "max | deadlocks or "
+      "teleports | collisions (afada monitor / our SUMO oracle / SUMO's) | wall |\n"
+      "|---|---|---|---|---|---|---|---|\n";
+  nlohmann::ordered_json table = nlohmann::ordered_json::array();
+  for (const CompareRow& r : rows) {
+    const std::string served = r.jams == "-" ? "-" : fmt::format("{} of {}", r.served, r.arrivals);
+    md += fmt::format("| {} | {} | {:.1f} | {} | {} / {} | {} | {} | {:.1f} s |\n", r.method, served, r.served_per_h,
+                      opt(r.search_mean_s, "{:.1f} s"), opt(r.queue_mean, "{:.2f}"), opt(r.queue_max, "{:.0f}"), r.jams,
+                      r.collisions, r.wall_s);
+    table.push_back({{"method", r.method},
+                     {"arrivals", r.arrivals},
+                     {"served", r.served},
+                     {"served_per_h", r.served_per_h},
+                     {"search_mean_s", r.search_mean_s ? nlohmann::ordered_json(*r.search_mean_s) : nullptr},
+                     {"entry_queue_mean", r.queue_mean ? nlohmann::ordered_json(*r.queue_mean) : nullptr},
+                     {"entry_queue_max", r.queue_max ? nlohmann::ordered_json(*r.queue_max) : nullptr},
+                     {"jams", r.jams},
+                     {"collisions", r.collisions},
+                     {"wall_clock_s", r.wall_s}});
+  }
+  const nlohmann::ordered_json j{{"lot", o.demand.lot_file},
+                                 {"demand", d.description},
+                                 {"seed", o.demand.seed},
+                                 {"backend", o.backend},
+                                 {"drain_s", o.drain_s},
+                                 {"bound_move_time_s", move_s},
+                                 {"rows", table},
+                                 {"note", "wall_clock_s is not deterministic"}};
+  out.add(dir / "compare.md", md);
+  out.add(dir / "compare.json", j.dump(2) + "\n");
+  out.commit();
+  if (!o.quiet)
+    std::cout << md
+              << fmt::format("\nwrote {} and {}\n", (dir / "compare.md").string(), (dir / "compare.json").string());
+  return 0;
+}
+
+void add_compare_command(CLI::App& parking, int& exit_code) {
+  auto o = std::make_shared<CompareOptions>();
+  CLI::App* cmd = parking.add_subcommand(
+      "compare",
+      "One lot and one demand four ways: afada single-step, afada multi-step, SUMO's own parking, and the entry "
+      "capacity bound; prints and writes the table");
+  add_demand_options(cmd, o->demand);
+  cmd->add_option("--backend", o->backend, "world of the afada runs: sumo (libsumo) or grid")
+      ->check(CLI::IsMember({"grid", "sumo"}))
+      ->capture_default_str();
+  cmd->add_option("--drain", o->drain_s, "simulated time after the demand window, s")->capture_default_str();
+  cmd->add_option("--out", o->out_dir, "folder: compare.md, compare.json, and each run's folder")->required();
+  cmd->add_flag("-q,--quiet", o->quiet, "print nothing but errors");
+  cmd->callback([o, &exit_code] { exit_code = run_compare(*o); });
+}
+
 }  // namespace
 
 void add_parking_command(CLI::App& app, int& exit_code) {
@@ -268,6 +454,7 @@ void add_parking_command(CLI::App& app, int& exit_code) {
   add_generate_command(*parking, exit_code);
   add_demand_command(*parking, exit_code);
   add_native_command(*parking, exit_code);
+  add_compare_command(*parking, exit_code);
 }
 
 }  // namespace afada

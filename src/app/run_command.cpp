@@ -29,6 +29,7 @@ struct RunOptions {
   double screenshots_s = 0.0;  // > 0: a frame every so many simulated seconds, and a GIF
   bool gui = false;            // a live sumo-gui through libtraci
   bool traci = false;          // `sumo` through libtraci rather than libsumo
+  double fcd_every_s = 0.0;    // > 0: fcd.xml only every so many seconds
 };
 
 int run_scenario(const RunOptions& o) {
@@ -69,6 +70,7 @@ int run_scenario(const RunOptions& o) {
   // Pictures and --gui: the same run drives sumo-gui through libtraci.
   sumo::PictureOptions shots;
   shots.every_s = o.screenshots_s;
+  sumo_backend->params.fcd_period_s = o.fcd_every_s;
   if (pictures || o.gui) {
     sumo_backend->params.session = sumo::gui_session(!o.gui, shots);
     if (o.gui) sumo_backend->params.realtime = 1.0;
@@ -161,6 +163,10 @@ void add_run_command(CLI::App& app, int& exit_code) {
   cmd->add_flag("--traci", o->traci,
                 "with --backend sumo: run `sumo` as a separate process driven through libtraci (TraCI socket) "
                 "instead of libsumo in process; the same run, slower (--gui and --screenshots always use it)");
+  cmd->add_option("--fcd-every", o->fcd_every_s,
+                  "with --backend sumo: write fcd.xml only every FCD_EVERY simulated seconds (a big run's FCD "
+                  "every step runs to gigabytes; the replay is then checked only at those times)")
+      ->check(CLI::Range(0.1, 3600.0));
   cmd->add_flag("-q,--quiet", o->quiet, "print nothing but errors");
   cmd->callback([o, &exit_code] { exit_code = run_scenario(*o); });
 }

@@ -42,6 +42,9 @@ SumoWorld::SumoWorld(const GridMap& map, const SumoWorldParams& params)
                                 "false"};
   if (params.output_dir) {
     const auto out = [&](const char* name) { return (*params.output_dir / name).string(); };
+    if (params.fcd_period_s > 0.0) {
+      args.insert(args.end(), {"--device.fcd.period", fmt::format("{}", params.fcd_period_s)});
+    }
     args.insert(args.end(), {"--fcd-output", out("fcd.xml"), "--tripinfo-output", out("tripinfo.xml"),
                              "--tripinfo-output.write-unfinished", "true", "--summary-output", out("summary.xml"),
                              "--statistic-output", out("statistics.xml"), "--collision-output", out("collisions.xml")});

@@ -43,6 +43,7 @@ struct SumoWorldParams {
   double decel = 4.5;
   // Where SUMO writes fcd, tripinfo, summary, statistics and collisions; none: no files.
   std::optional<std::filesystem::path> output_dir;
+  double fcd_period_s = 0.0;  // > 0: fcd.xml every so many seconds, not every step (big runs)
   // libsumo in process by default; libtraci with `sumo` or `sumo-gui` (pictures).
   SessionOptions session;
   // > 0: from the scenario's start, SUMO's time runs at most this many times as
