@@ -271,6 +271,7 @@ struct CompareOptions {
   DemandOptions demand;
   std::string backend = "sumo";
   double drain_s = 3600.0;
+  bool fixed_exits = false;  // afada vehicles keep the demand's exits (else: the one nearest the bay)
   std::string out_dir;
   bool quiet = false;
 };
@@ -294,7 +295,7 @@ CompareRow afada_row(const CompareOptions& o, const Demand& d, bool multi, const
                                  lot.string(), o.demand.seed, d.end_s + o.drain_s);
   yaml += fmt::format("protocol: {{reservation: {}}}\n", multi ? "multi" : "single");
   yaml += fmt::format("parking: {{search: gradient, dwell: '{}', entry_choice: {}, exit_choice: {}, ", o.demand.dwell,
-                      o.demand.entry_choice, o.demand.exit_choice);
+                      o.demand.entry_choice, o.fixed_exits ? o.demand.exit_choice : std::string("any"));
   yaml += o.demand.routes_file.empty()
               ? fmt::format("rate_per_h: {}, duration_s: {}}}\n", o.demand.rate_per_h, o.demand.hours * 3600.0)
               : fmt::format("routes: '{}'}}\n", std::filesystem::absolute(o.demand.routes_file).string());
@@ -388,9 +389,10 @@ int run_compare(const CompareOptions& o) {
     return v ? fmt::format(fmt::runtime(f), *v) : std::string("-");
   };
   std::string md = fmt::format(
-      "# afada parking compare: {}\n\n{} arrivals, {}; backend {} for afada; "
+      "# afada parking compare: {}\n\n{} arrivals, {}; backend {} for afada; afada's exits: {}; "
       "served per hour of the demand window ({:.0f} s).\n\n",
-      o.demand.lot_file, d.arrivals.size(), d.description, o.backend, d.end_s);
+      o.demand.lot_file, d.arrivals.size(), d.description, o.backend,
+      o.fixed_exits ? "the demand's" : "nearest the bay, as the cells find it", d.end_s);
   md +=
       "| method | served (whole run) | served per hour (demand window) | mean time to find a bay | entry queue mean / "
       "max | deadlocks or "
@@ -414,6 +416,7 @@ int run_compare(const CompareOptions& o) {
                      {"wall_clock_s", r.wall_s}});
   }
   const nlohmann::ordered_json j{{"lot", o.demand.lot_file},
+                                 {"afada_exits", o.fixed_exits ? "the demand's" : "nearest the bay (cells)"},
                                  {"demand", d.description},
                                  {"seed", o.demand.seed},
                                  {"backend", o.backend},
@@ -441,6 +444,9 @@ void add_compare_command(CLI::App& parking, int& exit_code) {
       ->check(CLI::IsMember({"grid", "sumo"}))
       ->capture_default_str();
   cmd->add_option("--drain", o->drain_s, "simulated time after the demand window, s")->capture_default_str();
+  cmd->add_flag("--fixed-exits", o->fixed_exits,
+                "afada vehicles leave by the demand's exits, as SUMO's do (default: by the exit the cells find "
+                "nearest the bay)");
   cmd->add_option("--out", o->out_dir, "folder: compare.md, compare.json, and each run's folder")->required();
   cmd->add_flag("-q,--quiet", o->quiet, "print nothing but errors");
   cmd->callback([o, &exit_code] { exit_code = run_compare(*o); });
