@@ -427,9 +427,10 @@ int run_compare(const CompareOptions& o) {
   out.add(dir / "compare.md", md);
   out.add(dir / "compare.json", j.dump(2) + "\n");
   out.commit();
-  if (!o.quiet)
+  if (!o.quiet) {
     std::cout << md
               << fmt::format("\nwrote {} and {}\n", (dir / "compare.md").string(), (dir / "compare.json").string());
+  }
   return 0;
 }
 

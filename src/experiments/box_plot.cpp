@@ -6,6 +6,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "core/xml_text.hpp"
+
 namespace afada {
 
 namespace {
@@ -19,20 +21,6 @@ constexpr double kBottom = 70;  // series labels, notes, group labels
 constexpr double kBoxW = 34;
 constexpr double kSlotW = 70;     // one series
 constexpr double kGroupGap = 30;  // between groups
-
-std::string escaped(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
 
 // 0.1 px is below what anyone sees and keeps the text short and stable.
 std::string px(double v) { return fmt::format("{:.1f}", v); }
@@ -97,7 +85,7 @@ void draw_box(std::string& svg, const Axis& a, double cx, const BoxSeries& s) {
   }
   svg += fmt::format(
       "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"{}\" fill-opacity=\"0.6\" stroke=\"#333\"/>\n", px(x0),
-      px(a.y(b.q3)), px(kBoxW), px(std::max(a.y(b.q1) - a.y(b.q3), 0.0)), escaped(s.colour));
+      px(a.y(b.q3)), px(kBoxW), px(std::max(a.y(b.q1) - a.y(b.q3), 0.0)), xml_escape(s.colour));
   svg += fmt::format("<line x1=\"{0}\" y1=\"{2}\" x2=\"{1}\" y2=\"{2}\" stroke=\"#000\" stroke-width=\"2\"/>\n", px(x0),
                      px(x1), px(a.y(b.median)));
   for (double o : b.outliers) {
@@ -151,7 +139,7 @@ std::string box_plot_svg(const BoxPlotSpec& spec) {
       "font-family=\"sans-serif\" font-size=\"11\">\n"
       "<rect width=\"{0}\" height=\"{1}\" fill=\"#fff\"/>\n"
       "<text x=\"{2}\" y=\"22\" text-anchor=\"middle\" font-size=\"14\">{3}</text>\n",
-      px(width), px(height), px(width / 2), escaped(spec.title));
+      px(width), px(height), px(width / 2), xml_escape(spec.title));
   // Grid lines and tick labels, then the y axis label.
   for (double v = a.lo; v <= a.hi + a.step / 2; v += a.step) {
     svg += fmt::format("<line x1=\"{0}\" y1=\"{2}\" x2=\"{1}\" y2=\"{2}\" stroke=\"#ddd\"/>\n", px(kLeft),
@@ -160,7 +148,7 @@ std::string box_plot_svg(const BoxPlotSpec& spec) {
                        tick_label(v));
   }
   svg += fmt::format("<text x=\"18\" y=\"{0}\" text-anchor=\"middle\" transform=\"rotate(-90 18 {0})\">{1}</text>\n",
-                     px(kTop + kPlotH / 2), escaped(spec.y_label));
+                     px(kTop + kPlotH / 2), xml_escape(spec.y_label));
   svg += fmt::format("<line x1=\"{0}\" y1=\"{1}\" x2=\"{0}\" y2=\"{2}\" stroke=\"#333\"/>\n", px(kLeft), px(kTop),
                      px(kTop + kPlotH));
   double x = kLeft + kGroupGap / 2;
@@ -171,12 +159,12 @@ std::string box_plot_svg(const BoxPlotSpec& spec) {
       const double cx = x + kSlotW * (static_cast<double>(i) + 0.5);
       draw_box(svg, a, cx, s);
       svg += fmt::format("<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">{}</text>\n", px(cx), px(kTop + kPlotH + 16),
-                         escaped(s.label));
+                         xml_escape(s.label));
       svg += fmt::format("<text x=\"{}\" y=\"{}\" text-anchor=\"middle\" font-size=\"9\">{}</text>\n", px(cx),
-                         px(kTop + kPlotH + 29), escaped(s.note));
+                         px(kTop + kPlotH + 29), xml_escape(s.note));
     }
     svg += fmt::format("<text x=\"{}\" y=\"{}\" text-anchor=\"middle\" font-weight=\"bold\">{}</text>\n",
-                       px(x + group_w / 2), px(kTop + kPlotH + 50), escaped(g.label));
+                       px(x + group_w / 2), px(kTop + kPlotH + 50), xml_escape(g.label));
     x += group_w + kGroupGap;
   }
   svg += "</svg>\n";

@@ -7,6 +7,8 @@
 #include <utility>
 #include <vector>
 
+#include "core/xml_text.hpp"
+
 namespace afada::parking {
 
 namespace {
@@ -210,7 +212,7 @@ std::string occupancy_svg(const TrafficRun& run, double every_s) {
                      w, h);
   svg += fmt::format(R"(<text x="{:.0f}" y="18">{}: occupancy and entry queue</text>)"
                      "\n",
-                     left, run.scenario().name);
+                     left, xml_escape(run.scenario().name));
   // Axes, the bay count, and ticks every fifth of the way.
   svg += fmt::format(R"(<path d="M{0:.1f},{1:.1f} V{2:.1f} H{3:.1f}" stroke="black" fill="none"/>)"
                      "\n",

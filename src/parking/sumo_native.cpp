@@ -17,6 +17,7 @@
 
 #include "core/input_error.hpp"
 #include "core/rng.hpp"
+#include "core/xml_text.hpp"
 #include "sumo/programs.hpp"
 #include "sumo/sumo_network.hpp"
 
@@ -28,20 +29,6 @@ constexpr std::uint64_t kTargetStream = 0x5041524B00000010ULL;  // "PARK" + 0x10
 constexpr std::uint64_t kSumoSeedStream = 0x5041524B00000011ULL;
 constexpr const char* kType = "car";
 const std::set<std::string> kJunctionTypes{"priority", "unregulated", "right_before_left", "allway_stop"};
-
-std::string xml_escape(const std::string& s) {
-  std::string out;
-  for (const char c : s) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
 
 // The directed move graph, cells by CellId.
 struct Moves {
