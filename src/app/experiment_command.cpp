@@ -321,9 +321,7 @@ void print_summary(const ExperimentOutputs& outputs, const fs::path& dir, double
 }
 
 void write_outputs(const fs::path& dir, const ExperimentOutputs& outputs, const ordered_json& wall) {
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec) throw InputError("--out", 0, fmt::format("cannot create the folder {}: {}", dir.string(), ec.message()));
+  create_output_folder(dir, "--out");
   OutputFiles out;
   out.reserve(dir / "trials.csv", "--out");
   out.reserve(dir / "summary.json", "--out");
@@ -372,9 +370,7 @@ int run_experiment(ExperimentOptions& o) {
     }
   }
   const fs::path dir(o.out_dir);
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec) throw InputError("--out", 0, fmt::format("cannot create the folder {}: {}", o.out_dir, ec.message()));
+  create_output_folder(dir, "--out");
   std::optional<ScratchDir> scratch;
   WorldMaker maker;
   if (p.backend == "sumo") {

@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "core/input_error.hpp"
+#include "core/output_files.hpp"
 #include "sumo/sumo_network.hpp"
 
 namespace afada {
@@ -22,9 +23,7 @@ struct NetOptions {
 
 int run_net(const NetOptions& o) {
   const GridMap map = GridMap::read(o.map_file);
-  std::error_code ec;
-  std::filesystem::create_directories(o.out_dir, ec);
-  if (ec) throw InputError("--out", 0, fmt::format("cannot create the folder {}: {}", o.out_dir, ec.message()));
+  create_output_folder(o.out_dir, "--out");
   sumo::NetworkOptions options;
   options.cell_size_m = o.cell_size_m;
   const std::string stem = std::filesystem::path(o.map_file).stem().string();

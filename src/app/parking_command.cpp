@@ -50,9 +50,7 @@ int run_generate(GenerateOptions o) {
   // The network first: if netconvert fails, no map is written either.
   std::string sumo_note;
   if (!o.sumo_dir.empty()) {
-    std::error_code ec;
-    std::filesystem::create_directories(o.sumo_dir, ec);
-    if (ec) throw InputError("--sumo", 0, fmt::format("cannot create the folder {}: {}", o.sumo_dir, ec.message()));
+    create_output_folder(o.sumo_dir, "--sumo");
     sumo::NetworkOptions options;
     options.cell_size_m = o.cell_size_m;
     const std::string stem = std::filesystem::path(o.out_file).stem().string();
@@ -338,9 +336,7 @@ int run_compare(const CompareOptions& o) {
   if (o.backend != "sumo" && o.backend != "grid") throw InputError("command line", 0, "--backend: sumo or grid");
   const Demand d = make_demand(o.demand, map);
   const std::filesystem::path dir(o.out_dir);
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec) throw InputError("--out", 0, fmt::format("cannot create the folder {}: {}", o.out_dir, ec.message()));
+  create_output_folder(dir, "--out");
   OutputFiles out;
   out.reserve(dir / "compare.md", "--out");
   out.reserve(dir / "compare.json", "--out");

@@ -52,9 +52,7 @@ int run_scenario(const RunOptions& o) {
   }
 
   const std::filesystem::path dir(o.out_dir);
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec) throw InputError("--out", 0, fmt::format("cannot create the folder {}: {}", o.out_dir, ec.message()));
+  create_output_folder(dir, "--out");
   OutputFiles out;
   out.reserve(dir / "metrics.json", "--out");
   out.reserve(dir / "moves.csv", "--out");
@@ -107,7 +105,8 @@ int run_scenario(const RunOptions& o) {
   out.commit();
   const std::string backend_line = on_sumo ? sumo::backend_summary(*sumo_backend) : std::string();
   if (on_sumo) sumo_backend->world->write_replay(dir, "network.net.xml");
-  const std::string summary = traffic_summary(run, info) + (lot ? parking::parking_summary(run) : std::string());
+  const std::string summary =
+      traffic_summary(run, info) + (lot ? parking::parking_summary(metrics["parking"]) : std::string());
   run_ptr.reset();  // closes SUMO, which finishes its own files
   sumo_backend->world = nullptr;
   if (!o.quiet) {

@@ -11,6 +11,12 @@
 
 namespace afada {
 
+void create_output_folder(const std::filesystem::path& dir, const std::string& option) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw InputError(option, 0, fmt::format("cannot create the folder {}: {}", dir.string(), ec.message()));
+}
+
 namespace {
 std::filesystem::path partial_name(const std::filesystem::path& p) {
   auto t = p;

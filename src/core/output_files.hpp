@@ -11,6 +11,10 @@
 
 namespace afada {
 
+// Creates the folder `dir` (and its parents) for outputs given by `option`;
+// InputError naming both if it cannot.
+void create_output_folder(const std::filesystem::path& dir, const std::string& option);
+
 class OutputFiles {
  public:
   // Checks `path` as a target of `option` (InputError naming both if it cannot be

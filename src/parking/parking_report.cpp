@@ -242,8 +242,7 @@ std::string occupancy_svg(const TrafficRun& run, double every_s) {
   return svg;
 }
 
-std::string parking_summary(const TrafficRun& run) {
-  const ordered_json m = parking_metrics(run);
+std::string parking_summary(const ordered_json& m) {
   const auto secs = [](const ordered_json& j) {
     return j["n"].get<std::size_t>() == 0 ? std::string("-") : fmt::format("{:.1f} s", j["mean_s"].get<double>());
   };

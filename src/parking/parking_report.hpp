@@ -35,7 +35,7 @@ std::string occupancy_csv(const TrafficRun& run, double every_s = 60.0);
 // The same as a picture: parked and queued vehicles over time, with the bay count.
 std::string occupancy_svg(const TrafficRun& run, double every_s = 60.0);
 
-// Three lines for the terminal.
-std::string parking_summary(const TrafficRun& run);
+// Two lines for the terminal, from parking_metrics' section.
+std::string parking_summary(const nlohmann::ordered_json& metrics);
 
 }  // namespace afada::parking

@@ -16,6 +16,7 @@
 #include <tuple>
 
 #include "core/input_error.hpp"
+#include "core/output_files.hpp"
 #include "core/rng.hpp"
 #include "core/xml_text.hpp"
 #include "sumo/programs.hpp"
@@ -623,9 +624,7 @@ NativeMetrics run_native(const GridMap& map, const std::string& lot_source, cons
     }
   }
   if (arrivals.empty()) throw InputError("command line", 0, "the demand has no arrivals");
-  std::error_code ec;
-  std::filesystem::create_directories(run.dir, ec);
-  if (ec) throw InputError("--out", 0, fmt::format("cannot create the folder {}: {}", run.dir.string(), ec.message()));
+  create_output_folder(run.dir, "--out");
   const double end_s = native_end_s(arrivals, p);
   const std::string net = write_native_network(map, lot, p, run);
   write_file(run.dir / "native.add.xml", native_additional_xml(lot, p, end_s));
