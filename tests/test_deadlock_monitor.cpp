@@ -1,5 +1,5 @@
-// DeadlockMonitor: wait-for cycles from wants and physical holders, their duration
-// and openness, and stalls.
+// DeadlockMonitor: knots of the wait-for graph (from wants and physical holders),
+// their duration and openness, and stalls.
 #include <gtest/gtest.h>
 
 #include "monitors/deadlock_monitor.hpp"
@@ -95,6 +95,85 @@ TEST(DeadlockMonitor, ARetryWithinOneInstantDoesNotRestartTheClock) {
   ASSERT_EQ(c.deadlocks.deadlocks().size(), 1U);
   EXPECT_DOUBLE_EQ(c.deadlocks.deadlocks()[0].start_s, 0.0);
   EXPECT_EQ(c.deadlocks.open(), 1U);
+}
+
+// A 3x2 block, full but for nothing: v1..v6 stand on every cell.
+struct Block {
+  Block() : map(GridMap::open_grid(3, 2)), world(q, {1.0, 0.0, 1, {}}), deadlocks(q, {10.0, 300.0}) {
+    world.add_observer(deadlocks);
+    std::uint32_t v = 1;
+    for (int y = 0; y < 2; ++y) {
+      for (int x = 0; x < 3; ++x) world.enter(VehicleId{v++}, {x, y});
+    }
+  }
+  void at(double t_s) { q.run_until(from_seconds(t_s)); }
+  GridMap map;
+  EventQueue q;
+  GridWorld world;
+  DeadlockMonitor deadlocks;
+};
+
+// v2 (1,0) is sent one way, then the other (a cell's random detour after a
+// refusal): to v1 (0,0) or to v3 (2,0), which both wait for v2. It never wants one
+// cell for long, so no single cycle lasts, but no vehicle of the three can move.
+TEST(DeadlockMonitor, AVehicleThatTriesOneWayThenAnotherIsStillCaught) {
+  Block b;
+  b.deadlocks.set_wanted(VehicleId{1}, Position{1, 0});
+  b.deadlocks.set_wanted(VehicleId{3}, Position{1, 0});
+  for (int t = 0; t <= 60; t += 3) {
+    b.at(t);
+    b.deadlocks.set_wanted(VehicleId{2}, t % 2 == 0 ? Position{0, 0} : Position{2, 0});
+    b.at(t + 1.5);
+    b.deadlocks.set_wanted(VehicleId{2}, t % 2 == 0 ? Position{2, 0} : Position{0, 0});
+  }
+  b.deadlocks.set_wanted(VehicleId{5}, Position{1, 0});  // (1,1) waits for v2
+  b.at(70);
+  // The knot is v1, v2 and v3; v5 is caught behind it, not part of it.
+  ASSERT_EQ(b.deadlocks.deadlocks().size(), 1U);
+  EXPECT_EQ(b.deadlocks.deadlocks()[0].vehicles, (std::vector<VehicleId>{VehicleId{1}, VehicleId{2}, VehicleId{3}}));
+  EXPECT_DOUBLE_EQ(b.deadlocks.deadlocks()[0].start_s, 1.5);
+}
+
+// Two ways out for v1: one to v2, which waits for v1 (a cycle), one to v3, which
+// waits for nobody. v1 may yet go by v3's cell, so there is no deadlock.
+TEST(DeadlockMonitor, ACycleWithAWayOutIsNoDeadlock) {
+  Block b;
+  b.deadlocks.set_wanted(VehicleId{1}, Position{1, 0});
+  b.deadlocks.set_wanted(VehicleId{1}, Position{0, 1});
+  b.deadlocks.set_wanted(VehicleId{2}, Position{0, 0});
+  b.at(60);
+  EXPECT_TRUE(b.deadlocks.deadlocks().empty());
+  // v4 on (0,1) now waits for v1: every way out of the set {v1, v2, v4} is closed.
+  b.deadlocks.set_wanted(VehicleId{4}, Position{0, 0});
+  b.at(120);
+  ASSERT_EQ(b.deadlocks.deadlocks().size(), 1U);
+  EXPECT_EQ(b.deadlocks.deadlocks()[0].vehicles, (std::vector<VehicleId>{VehicleId{1}, VehicleId{2}, VehicleId{4}}));
+  EXPECT_DOUBLE_EQ(b.deadlocks.deadlocks()[0].start_s, 60.0);
+  // A wanted cell that empties frees the knot: v3 leaves, v2 may now go there.
+  b.deadlocks.set_wanted(VehicleId{2}, Position{2, 0});
+  b.world.leave(VehicleId{3});
+  b.at(130);
+  ASSERT_EQ(b.deadlocks.deadlocks().size(), 1U);
+  EXPECT_EQ(b.deadlocks.open(), 0U);
+  EXPECT_DOUBLE_EQ(*b.deadlocks.deadlocks()[0].end_s, 120.0);
+}
+
+// A vehicle that waits for one that does not wait (parked for its dwell time, say)
+// is not deadlocked, however long it waits; once it moves, what it wanted is over.
+TEST(DeadlockMonitor, WaitingForAVehicleThatDoesNotWaitIsNoDeadlock) {
+  Block b;
+  b.deadlocks.set_wanted(VehicleId{1}, Position{1, 0});
+  b.deadlocks.set_wanted(VehicleId{2}, Position{2, 0});  // v3 waits for nothing
+  b.at(1000);
+  EXPECT_TRUE(b.deadlocks.deadlocks().empty());
+  b.world.leave(VehicleId{3});
+  b.world.start_move(VehicleId{2}, Direction::East);
+  b.at(1001);
+  b.deadlocks.set_wanted(VehicleId{6}, Position{2, 0});  // (2,1) wants the cell v2 moves to
+  b.deadlocks.set_wanted(VehicleId{2}, Position{2, 1});
+  b.at(1100);
+  ASSERT_EQ(b.deadlocks.deadlocks().size(), 1U);  // v2 and v6 face each other
+  EXPECT_EQ(b.deadlocks.deadlocks()[0].vehicles, (std::vector<VehicleId>{VehicleId{2}, VehicleId{6}}));
 }
 
 TEST(DeadlockMonitor, WantsToldBeforeEntryAndWorkThatResumesAreKept) {

@@ -3,6 +3,7 @@
 // nearest vacant bay; the distance field is checked against an independent BFS.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <deque>
 #include <map>
 #include <set>
@@ -171,6 +172,36 @@ TEST(ParkingLot, DemandFromTheSeedAndMetricsThatAddUp) {
   EXPECT_EQ(rows, static_cast<std::size_t>(run.end_s() / 60.0) + 1);
   EXPECT_LE(most, t.peak_occupancy);
   EXPECT_NE(parking::occupancy_svg(run).find("<svg"), std::string::npos);
+}
+
+// Leaving by the exit nearest the entry at a high load jams the lot for good. The
+// vehicles in it try one cell, then another (the cells send them round after a
+// refusal), so no one wait-for cycle lasts; the monitor still finds the knot, and
+// the vehicles it names did not move while it stood (checked on the moves list).
+TEST(ParkingLot, AGridlockIsReportedAsADeadlockWithTheVehiclesCaughtInIt) {
+  const Scenario s = parse_scenario(
+      "map: lot-200.map\nseed: 1\nduration_s: 2700\n"
+      "parking: {rate_per_h: 900, duration_s: 1800, dwell: 'exp:900', exit_choice: nearest}\n",
+      "lot.yaml", AFADA_SOURCE_DIR "/parking");
+  TrafficRun run(s);
+  run.run();
+  EXPECT_EQ(run.safety().collisions(), 0U);
+  const auto knots = run.deadlocks().deadlocks();
+  ASSERT_FALSE(knots.empty());
+  EXPECT_GE(run.deadlocks().open(), 1U);
+  for (const DeadlockRecord& d : knots) {
+    EXPECT_GE(d.vehicles.size(), 2U);
+    EXPECT_GE(d.caught, d.vehicles.size());
+    // The moves list is in scenario time, the monitor's clock includes the warm-up.
+    const double start = d.start_s - run.warmup_s();
+    const double end = d.end_s ? *d.end_s - run.warmup_s() : run.end_s();
+    for (const MoveRecord& m : run.moves()) {
+      if (std::find(d.vehicles.begin(), d.vehicles.end(), m.vehicle) == d.vehicles.end()) continue;
+      EXPECT_FALSE(m.t_depart_s > start && m.t_depart_s < end) << "a knot's vehicle moved at " << m.t_depart_s;
+    }
+  }
+  EXPECT_GT(knots.back().caught, knots.back().vehicles.size());  // others wait behind it
+  EXPECT_GT(run.deadlocks().stalls().vehicles, 50U);
 }
 
 // exit_choice `any`: each vehicle may leave by any exit; the cells pick the one

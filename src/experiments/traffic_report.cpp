@@ -133,19 +133,20 @@ ordered_json traffic_metrics(const TrafficRun& run, const TrafficReportInfo& inf
   j["violations"] = violations;
 
   const DeadlockMonitor& dl = run.deadlocks();
-  ordered_json cycles = ordered_json::array();
+  ordered_json knots = ordered_json::array();
   for (const DeadlockRecord& d : dl.deadlocks()) {
     ordered_json names = ordered_json::array();
     for (VehicleId v : d.vehicles) names.push_back(s.vehicles[v.value].name);
-    cycles.push_back({{"vehicles", names},
-                      {"start_s", d.start_s - run.warmup_s()},
-                      {"end_s", d.end_s ? ordered_json(*d.end_s - run.warmup_s()) : ordered_json(nullptr)}});
+    knots.push_back({{"vehicles", names},
+                     {"caught", d.caught},
+                     {"start_s", d.start_s - run.warmup_s()},
+                     {"end_s", d.end_s ? ordered_json(*d.end_s - run.warmup_s()) : ordered_json(nullptr)}});
   }
   j["deadlocks"] = {{"detected", dl.deadlocks().size()},
                     {"open_at_end", dl.open()},
                     {"total_s", dl.total_s()},
                     {"min_duration_s", DeadlockParams{}.min_duration_s},
-                    {"cycles", cycles}};
+                    {"knots", knots}};
   const StallSummary st = dl.stalls();
   j["stalled"] = {{"vehicles", st.vehicles},
                   {"episodes", st.episodes},

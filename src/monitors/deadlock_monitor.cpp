@@ -1,6 +1,8 @@
 #include "monitors/deadlock_monitor.hpp"
 
 #include <algorithm>
+#include <boost/graph/adjacency_list.hpp>
+#include <boost/graph/strong_components.hpp>
 
 namespace afada {
 
@@ -20,15 +22,32 @@ void DeadlockMonitor::release(VehicleId v, Position p) {
   if (wanted_by_.count(p) != 0) graph_changed_ = true;
 }
 
-void DeadlockMonitor::want(VehicleId v, std::optional<Position> cell) {
+void DeadlockMonitor::update_waiting(VehicleId v, const VehicleState& s) {
+  if (s.present && !s.wants.empty()) {
+    waiting_.insert(v);
+  } else {
+    waiting_.erase(v);
+  }
+}
+
+void DeadlockMonitor::want(VehicleId v, Position cell) {
   VehicleState& s = vehicles_[v];
-  if (s.wanted == cell) return;
-  if (s.wanted) {
-    auto it = wanted_by_.find(*s.wanted);
+  if (std::find(s.wants.begin(), s.wants.end(), cell) != s.wants.end()) return;
+  s.wants.push_back(cell);
+  ++wanted_by_[cell];
+  update_waiting(v, s);
+  graph_changed_ = true;
+}
+
+void DeadlockMonitor::want_nothing(VehicleId v) {
+  VehicleState& s = vehicles_[v];
+  if (s.wants.empty()) return;
+  for (const Position& cell : s.wants) {
+    auto it = wanted_by_.find(cell);
     if (--it->second == 0) wanted_by_.erase(it);
   }
-  if (cell) ++wanted_by_[*cell];
-  s.wanted = cell;
+  s.wants.clear();
+  update_waiting(v, s);
   graph_changed_ = true;
 }
 
@@ -37,7 +56,7 @@ void DeadlockMonitor::want(VehicleId v, std::optional<Position> cell) {
 void DeadlockMonitor::settle_before_change() {
   const SimTime now = clock_.now();
   if (unjudged_since_ && *unjudged_since_ < now && graph_changed_) {
-    judge(cycles(), *unjudged_since_);
+    judge(knots(), *unjudged_since_, standing_, ended_);
     graph_changed_ = false;
   }
   unjudged_since_ = now;
@@ -45,15 +64,20 @@ void DeadlockMonitor::settle_before_change() {
 
 void DeadlockMonitor::set_wanted(VehicleId v, std::optional<Position> cell) {
   settle_before_change();
-  want(v, cell);
+  if (cell) {
+    want(v, *cell);
+  } else {
+    want_nothing(v);
+  }
 }
 
 void DeadlockMonitor::set_work_left(VehicleId v, bool work_left) {
-  account_stalls();
   VehicleState& s = vehicles_[v];
-  if (work_left && !s.work_left) {  // new work: the idle clock starts now
-    s.last_move = clock_.now();
-    s.stalled_now = false;
+  if (work_left == s.work_left) return;
+  if (work_left) {
+    s.last_move = clock_.now();  // new work: the idle clock starts now
+  } else {
+    end_idle(v, s);
   }
   s.work_left = work_left;
 }
@@ -62,19 +86,18 @@ void DeadlockMonitor::on_enter(VehicleId v, Position at) {
   settle_before_change();
   VehicleState& s = vehicles_[v];  // keeps what the vehicle side said before
   s.present = true;
-  if (s.wanted) graph_changed_ = true;
+  if (!s.wants.empty()) graph_changed_ = true;
+  update_waiting(v, s);
   s.last_move = clock_.now();
-  s.stalled_now = false;
   hold(v, at);
 }
 
 void DeadlockMonitor::on_depart(VehicleId v, Position /*from*/, Position to) {
   settle_before_change();
-  account_stalls();
   VehicleState& s = vehicles_[v];
+  end_idle(v, s);
   s.last_move = clock_.now();
-  s.stalled_now = false;
-  if (s.wanted == to) want(v, std::nullopt);  // it got the cell it waited for
+  want_nothing(v);  // it moves: what it waited for is over
   hold(v, to);
 }
 
@@ -85,106 +108,152 @@ void DeadlockMonitor::on_arrive(VehicleId v, Position from, Position /*at*/) {
 
 void DeadlockMonitor::on_leave(VehicleId v, Position at) {
   settle_before_change();
-  account_stalls();
+  end_idle(v, vehicles_[v]);
   release(v, at);
-  want(v, std::nullopt);
+  want_nothing(v);
+  waiting_.erase(v);
   vehicles_.erase(v);
 }
 
-// Every waiting vehicle has at most one out-edge (the first holder of the cell it
-// wants), so the cycles are found by walking each chain once.
-DeadlockMonitor::Cycles DeadlockMonitor::cycles() const {
-  // The wait-for graph has out-degree at most one: dense arrays by vehicle id
-  // (judged once per instant with changes, so this is the monitor's hot loop).
-  constexpr std::uint32_t kNone = 0xFFFFFFFFU;
-  const std::uint32_t n = vehicles_.empty() ? 0 : vehicles_.rbegin()->first.value + 1;
-  std::vector<std::uint32_t> edge(n, kNone);
-  std::vector<std::uint32_t> starts;
-  for (const auto& [v, s] : vehicles_) {
-    if (!s.present || !s.wanted) continue;
-    const auto h = holders_.find(*s.wanted);
-    if (h == holders_.end()) continue;
-    const auto other = std::find_if(h->second.begin(), h->second.end(), [v = v](VehicleId w) { return w != v; });
-    if (other == h->second.end()) continue;
-    edge[v.value] = other->value;
-    starts.push_back(v.value);
-  }
-  Cycles found;
-  std::vector<std::uint8_t> state(n, 0);  // 1 = on the current walk, 2 = done
-  std::vector<std::uint32_t> walk;
-  for (const std::uint32_t start : starts) {
-    walk.clear();
-    std::uint32_t v = start;
-    bool closed = false;  // the walk came back to a vehicle on it
-    while (true) {
-      if (state[v] == 1) {
-        closed = true;
-        break;
+// The knots of the wait-for graph. Only waiting vehicles have edges, so the work is
+// in the number of them (and their wants), not in the number of vehicles.
+//  1. A waiting vehicle is blocked when every cell it wants is held by another.
+//  2. The vehicles caught for good are the largest set of blocked vehicles whose
+//     edges all stay inside it: peel off every vehicle with an edge to one that is
+//     not blocked, until none is left to peel.
+//  3. The knots are the strongly connected components of what remains that no edge
+//     leaves; the rest of it waits (directly or not) for a knot.
+DeadlockMonitor::Knots DeadlockMonitor::knots() const {
+  const std::vector<VehicleId> ids(waiting_.begin(), waiting_.end());  // in id order
+  const std::size_t n = ids.size();
+  const auto index_of = [&ids](VehicleId v) -> std::optional<std::size_t> {
+    const auto it = std::lower_bound(ids.begin(), ids.end(), v);
+    if (it == ids.end() || *it != v) return std::nullopt;
+    return static_cast<std::size_t>(it - ids.begin());
+  };
+  std::vector<std::vector<std::size_t>> out(n);
+  std::vector<std::vector<std::size_t>> in(n);
+  std::vector<bool> caught(n, true);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (const Position& cell : vehicles_.at(ids[i]).wants) {
+      const auto h = holders_.find(cell);
+      bool held = false;
+      if (h != holders_.end()) {
+        for (VehicleId w : h->second) {
+          if (w == ids[i]) continue;
+          held = true;
+          const auto j = index_of(w);
+          if (!j) {
+            caught[i] = false;  // waits for a vehicle that is not waiting
+            continue;
+          }
+          out[i].push_back(*j);
+          in[*j].push_back(i);
+        }
       }
-      if (state[v] == 2) break;  // joins a walk already done
-      state[v] = 1;
-      walk.push_back(v);
-      if (edge[v] == kNone) break;  // ends at a vehicle that waits for nobody
-      v = edge[v];
+      if (!held) caught[i] = false;  // a wanted cell is free
     }
-    if (closed) {  // the cycle: from v to the walk's end
-      std::vector<VehicleId> cycle;
-      for (auto it = std::find(walk.begin(), walk.end(), v); it != walk.end(); ++it) cycle.push_back(VehicleId{*it});
-      std::sort(cycle.begin(), cycle.end());
-      found.insert(cycle);
+  }
+  std::vector<std::size_t> peel;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!caught[i]) peel.push_back(i);
+  }
+  while (!peel.empty()) {
+    const std::size_t j = peel.back();
+    peel.pop_back();
+    for (const std::size_t i : in[j]) {
+      if (caught[i]) {
+        caught[i] = false;
+        peel.push_back(i);
+      }
     }
-    for (const std::uint32_t w : walk) state[w] = 2;
+  }
+  Knots found;
+  std::vector<std::size_t> members;  // of the caught subgraph, by index into ids
+  for (std::size_t i = 0; i < n; ++i) {
+    if (caught[i]) members.push_back(i);
+  }
+  if (members.empty()) return found;
+  using Graph = boost::adjacency_list<boost::vecS, boost::vecS, boost::directedS>;
+  Graph g(members.size());
+  std::vector<std::size_t> local(n, 0);
+  for (std::size_t k = 0; k < members.size(); ++k) local[members[k]] = k;
+  for (std::size_t k = 0; k < members.size(); ++k) {
+    for (const std::size_t j : out[members[k]]) boost::add_edge(k, local[j], g);  // caught: j is caught too
+  }
+  std::vector<int> component(members.size());
+  const int count = boost::strong_components(
+      g, boost::make_iterator_property_map(component.begin(), boost::get(boost::vertex_index, g)));
+  std::vector<bool> left(static_cast<std::size_t>(count), false);  // an edge leaves the component
+  for (std::size_t k = 0; k < members.size(); ++k) {
+    for (const std::size_t j : out[members[k]]) {
+      if (component[local[j]] != component[k]) left[static_cast<std::size_t>(component[k])] = true;
+    }
+  }
+  std::vector<std::vector<std::size_t>> by_component(static_cast<std::size_t>(count));  // knots' members
+  for (std::size_t k = 0; k < members.size(); ++k) {
+    const auto c = static_cast<std::size_t>(component[k]);
+    if (!left[c]) by_component[c].push_back(members[k]);
+  }
+  // Who is caught in each knot: it, and every caught vehicle that waits for it.
+  std::vector<std::size_t> mark(n, n);  // the knot (by component) that last reached it
+  for (std::size_t c = 0; c < by_component.size(); ++c) {
+    if (by_component[c].empty()) continue;
+    std::vector<std::size_t> stack = by_component[c];
+    for (const std::size_t i : stack) mark[i] = c;
+    std::size_t reached = 0;
+    while (!stack.empty()) {
+      const std::size_t j = stack.back();
+      stack.pop_back();
+      ++reached;
+      for (const std::size_t i : in[j]) {
+        if (caught[i] && mark[i] != c) {
+          mark[i] = c;
+          stack.push_back(i);
+        }
+      }
+    }
+    std::vector<VehicleId> knot;
+    for (const std::size_t i : by_component[c]) knot.push_back(ids[i]);  // in id order, as ids
+    found.emplace(std::move(knot), reached);
   }
   return found;
 }
 
-void DeadlockMonitor::judge(const Cycles& now_standing, SimTime at) {
-  for (auto it = standing_.begin(); it != standing_.end();) {
-    if (now_standing.count(it->first) != 0) {
+void DeadlockMonitor::judge(const Knots& now_standing, SimTime at, Standing& standing,
+                            std::vector<DeadlockRecord>& ended) const {
+  for (auto it = standing.begin(); it != standing.end();) {
+    const auto now = now_standing.find(it->first);
+    if (now != now_standing.end()) {
+      it->second.caught = std::max(it->second.caught, now->second);
       ++it;
       continue;
     }
-    if (to_seconds(at - it->second) >= params_.min_duration_s) {
-      ended_.push_back({it->first, to_seconds(it->second), to_seconds(at)});
+    if (to_seconds(at - it->second.since) >= params_.min_duration_s) {
+      ended.push_back({it->first, to_seconds(it->second.since), to_seconds(at), it->second.caught});
     }
-    it = standing_.erase(it);
+    it = standing.erase(it);
   }
-  for (const auto& c : now_standing) standing_.emplace(c, at);
+  for (const auto& [knot, caught] : now_standing) standing.emplace(knot, Since{at, caught});
 }
 
-// Stalls are judged whenever something happens and when results are asked for.
-void DeadlockMonitor::account_stalls() {
-  const SimTime now = clock_.now();
-  for (auto& [v, s] : vehicles_) {
-    if (!s.present || !s.work_left) continue;
-    const double idle = to_seconds(now - s.last_move);
-    if (idle < params_.stall_s) continue;
-    if (!s.stalled_now) ++stall_episodes_[v];
-    s.stalled_now = true;
-    longest_stall_s_ = std::max(longest_stall_s_, idle);
-  }
+void DeadlockMonitor::end_idle(VehicleId v, const VehicleState& s) {
+  if (!s.present || !s.work_left) return;
+  const double idle = to_seconds(clock_.now() - s.last_move);
+  if (idle < params_.stall_s) return;
+  ++stall_episodes_[v];
+  longest_stall_s_ = std::max(longest_stall_s_, idle);
 }
 
 std::vector<DeadlockRecord> DeadlockMonitor::deadlocks() const {
-  // The standing cycles as of now, with the current instant's changes included.
-  std::map<std::vector<VehicleId>, SimTime> standing = standing_;
+  // The standing knots as of now, with the current instant's changes included.
+  Standing standing = standing_;
   std::vector<DeadlockRecord> out = ended_;
-  if (unjudged_since_) {
-    const Cycles now_cycles = cycles();
-    for (auto it = standing.begin(); it != standing.end();) {
-      if (now_cycles.count(it->first) != 0) {
-        ++it;
-        continue;
-      }
-      if (to_seconds(*unjudged_since_ - it->second) >= params_.min_duration_s) {
-        out.push_back({it->first, to_seconds(it->second), to_seconds(*unjudged_since_)});
-      }
-      it = standing.erase(it);
+  if (unjudged_since_) judge(knots(), *unjudged_since_, standing, out);
+  for (const auto& [knot, s] : standing) {
+    if (to_seconds(clock_.now() - s.since) >= params_.min_duration_s) {
+      out.push_back({knot, to_seconds(s.since), std::nullopt, s.caught});
     }
-    for (const auto& c : now_cycles) standing.emplace(c, *unjudged_since_);
-  }
-  for (const auto& [c, since] : standing) {
-    if (to_seconds(clock_.now() - since) >= params_.min_duration_s) out.push_back({c, to_seconds(since), std::nullopt});
   }
   return out;
 }
@@ -203,14 +272,14 @@ double DeadlockMonitor::total_s() const {
 }
 
 StallSummary DeadlockMonitor::stalls() const {
-  // What account_stalls() would record now, without recording it.
+  // With the idle times that have not ended yet counted as if they ended now.
   std::map<VehicleId, std::size_t> episodes = stall_episodes_;
   double longest = longest_stall_s_;
   for (const auto& [v, st] : vehicles_) {
     if (!st.present || !st.work_left) continue;
     const double idle = to_seconds(clock_.now() - st.last_move);
     if (idle < params_.stall_s) continue;
-    if (!st.stalled_now) ++episodes[v];
+    ++episodes[v];
     longest = std::max(longest, idle);
   }
   StallSummary out;

@@ -1,14 +1,21 @@
 // Deadlocks and stalls, observed from outside the protocol (DESIGN.md §4).
-//  - The wait-for graph has an edge a -> b when vehicle a waits to enter a cell
-//    that vehicle b physically holds (stands on, or moves to or from). A cycle that
-//    lasts at least T_dl is a deadlock: counted once, with its duration, and "open"
-//    if it still stands at the end.
+//  - A waiting vehicle wants the cells it has asked for since it last moved: the
+//    cells ahead of it that it was refused. Any one of them would do (an OR-wait: a
+//    cell may send it on by another way after a refusal, a searcher tries several
+//    bays). The wait-for graph has an edge a -> b when a wants a cell that vehicle b
+//    physically holds (stands on, or moves to or from).
+//  - A deadlock is a knot: a set of waiting vehicles in which every cell each one
+//    wants is held by another vehicle of the set, every vehicle of which waits for
+//    every other (a strongly connected set that no edge leaves). Vehicles queued
+//    behind a knot are caught in it but not part of it. With one want per vehicle a
+//    knot is a cycle of DESIGN.md. A knot that lasts at least T_dl is counted once,
+//    with its duration, and "open" if it still stands at the end.
 //  - A vehicle with work left that has not started a move for `stall_s` (300 s,
 //    SUMO's default teleport threshold) is stalled.
 // What a vehicle waits for is told by the vehicle side (set_wanted); who holds a
 // cell it follows from the world's events itself. The graph is judged once per
 // instant, as it stands after everything that happened at that instant, so a want
-// cleared and set again at one instant does not restart a cycle's clock.
+// cleared and set again at one instant does not restart a knot's clock.
 #pragma once
 
 #include <map>
@@ -27,9 +34,10 @@ struct DeadlockParams {
 };
 
 struct DeadlockRecord {
-  std::vector<VehicleId> vehicles;  // in id order
+  std::vector<VehicleId> vehicles;  // the knot, in id order
   double start_s = 0.0;
   std::optional<double> end_s;  // none while it stands
+  std::size_t caught = 0;       // most vehicles caught in it at once (it, and those waiting for it)
 };
 
 struct StallSummary {
@@ -42,7 +50,8 @@ class DeadlockMonitor final : public WorldObserver {
  public:
   DeadlockMonitor(const EventQueue& clock, const DeadlockParams& params = {});
 
-  // The cell `v` waits to enter, or none when it is not waiting. May be told before
+  // A cell `v` was refused and waits to enter (added to those it wants since it
+  // last moved), or none: it waits for no cell (and wants none). May be told before
   // the vehicle enters the world.
   void set_wanted(VehicleId v, std::optional<Position> cell);
   // Whether `v` still has destinations to visit (a vehicle without work cannot
@@ -54,7 +63,7 @@ class DeadlockMonitor final : public WorldObserver {
   void on_arrive(VehicleId v, Position from, Position at) override;
   void on_leave(VehicleId v, Position at) override;
 
-  // Cycles that lasted at least T_dl (one still standing counts once its age
+  // Knots that lasted at least T_dl (one still standing counts once its age
   // reaches T_dl, as open).
   std::vector<DeadlockRecord> deadlocks() const;
   std::size_t open() const;
@@ -64,35 +73,47 @@ class DeadlockMonitor final : public WorldObserver {
  private:
   struct VehicleState {
     bool present = false;
-    std::optional<Position> wanted;
+    std::vector<Position> wants;  // since its last move, at most one per neighbour
     bool work_left = true;
     SimTime last_move{0};
-    bool stalled_now = false;
   };
-  using Cycles = std::set<std::vector<VehicleId>>;
+  using Knots = std::map<std::vector<VehicleId>, std::size_t>;  // each with the vehicles caught in it
+  struct Since {
+    SimTime since;
+    std::size_t caught = 0;  // the most so far
+  };
+  using Standing = std::map<std::vector<VehicleId>, Since>;
 
   // Before a change at a later instant, judges the graph as the last instant left it.
   void settle_before_change();
-  Cycles cycles() const;
-  void judge(const Cycles& now_standing, SimTime at);
-  void account_stalls();
+  Knots knots() const;
+  // Knots that no longer stand end (and are recorded if they lasted T_dl); new ones
+  // start standing.
+  void judge(const Knots& now_standing, SimTime at, Standing& standing, std::vector<DeadlockRecord>& ended) const;
+  // v's idle time ends now (it moves, has no work left, or leaves): a stall episode
+  // if it lasted stall_s.
+  void end_idle(VehicleId v, const VehicleState& s);
   void hold(VehicleId v, Position p);
   void release(VehicleId v, Position p);
-  // Every change of a wanted cell goes through here (it counts who wants what).
-  void want(VehicleId v, std::optional<Position> cell);
+  // Every change of what a vehicle wants goes through these (they count who wants
+  // what, and keep the set of waiting vehicles).
+  void want(VehicleId v, Position cell);
+  void want_nothing(VehicleId v);
+  void update_waiting(VehicleId v, const VehicleState& s);
 
   const EventQueue& clock_;
   DeadlockParams params_;
   std::map<VehicleId, VehicleState> vehicles_;
   std::map<Position, std::set<VehicleId>> holders_;
+  std::set<VehicleId> waiting_;            // present vehicles that want a cell
   std::optional<SimTime> unjudged_since_;  // an instant whose changes are not judged yet
   // Whether the wait-for graph changed since it was last judged: a cell changes
-  // holders while someone wants it, or a vehicle's wish or presence changes. An
-  // unchanged graph has the same cycles, and judging them again changes nothing.
+  // holders while someone wants it, or a vehicle's wants or presence change. An
+  // unchanged graph has the same knots, and judging them again changes nothing.
   bool graph_changed_ = false;
-  std::map<Position, std::size_t> wanted_by_;           // how many vehicles want each cell
-  std::map<std::vector<VehicleId>, SimTime> standing_;  // cycles as last judged, and since when
-  std::vector<DeadlockRecord> ended_;                   // cycles that lasted >= T_dl and ended
+  std::map<Position, std::size_t> wanted_by_;  // how many vehicles want each cell
+  Standing standing_;                          // knots as last judged, and since when
+  std::vector<DeadlockRecord> ended_;          // knots that lasted >= T_dl and ended
   std::map<VehicleId, std::size_t> stall_episodes_;
   double longest_stall_s_ = 0.0;
 };
