@@ -2,6 +2,12 @@
 // their duration and openness, and stalls.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <map>
+#include <set>
+#include <tuple>
+
+#include "core/rng.hpp"
 #include "monitors/deadlock_monitor.hpp"
 #include "monitors/safety_monitor.hpp"
 #include "worlds/grid_world.hpp"
@@ -174,6 +180,134 @@ TEST(DeadlockMonitor, WaitingForAVehicleThatDoesNotWaitIsNoDeadlock) {
   b.at(1100);
   ASSERT_EQ(b.deadlocks.deadlocks().size(), 1U);  // v2 and v6 face each other
   EXPECT_EQ(b.deadlocks.deadlocks()[0].vehicles, (std::vector<VehicleId>{VehicleId{2}, VehicleId{6}}));
+}
+
+// The monitor judges only what changed; a brute-force search of the whole graph at
+// every instant (the test's own: transitive closure over a few vehicles) must find
+// the same knots, from the same instants to the same instants. Random vehicles on a
+// 4x4 floor want neighbouring cells, move into free ones (and now and then into a
+// held one, as under a broken protocol), leave and come back.
+TEST(DeadlockMonitor, KnotsMatchABruteForceSearchOfTheWholeGraph) {
+  constexpr int kSide = 4;
+  constexpr std::size_t kVehicles = 13;
+  std::size_t knots_seen = 0;
+  for (std::uint64_t seed = 1; seed <= 40; ++seed) {
+    EventQueue q;
+    DeadlockMonitor monitor(q, {0.0, 300.0});  // T_dl 0: every knot counts
+    Rng rng(seed);
+    struct Model {
+      std::optional<Position> at, to;  // where it is; where it moves to
+      std::vector<Position> wants;
+    };
+    std::vector<Model> m(kVehicles);
+    const auto holds = [&m](Position p, std::size_t not_this) {
+      std::vector<std::size_t> out;
+      for (std::size_t i = 0; i < m.size(); ++i) {
+        if (i != not_this && (m[i].at == p || m[i].to == p)) out.push_back(i);
+      }
+      return out;
+    };
+    // Brute force: v -> w when w holds a cell v wants; blocked when v waits and every
+    // wanted cell is held; caught when everything it reaches is blocked; a knot is a
+    // caught vehicle's reach when everything in it reaches it back.
+    const auto knots_now = [&]() {
+      const std::size_t n = m.size();
+      std::vector<std::vector<bool>> reach(n, std::vector<bool>(n, false));
+      std::vector<bool> blocked(n, false);
+      for (std::size_t v = 0; v < n; ++v) {
+        if (!m[v].at || m[v].wants.empty()) continue;
+        blocked[v] = true;
+        for (const Position& c : m[v].wants) {
+          const auto hs = holds(c, v);
+          if (hs.empty()) blocked[v] = false;
+          for (std::size_t w : hs) reach[v][w] = true;
+        }
+      }
+      for (std::size_t k = 0; k < n; ++k) {
+        for (std::size_t i = 0; i < n; ++i) {
+          for (std::size_t j = 0; j < n; ++j) {
+            if (reach[i][k] && reach[k][j]) reach[i][j] = true;
+          }
+        }
+      }
+      std::set<std::vector<VehicleId>> out;
+      for (std::size_t v = 0; v < n; ++v) {
+        bool caught = blocked[v];
+        bool knot = true;
+        std::vector<VehicleId> members{VehicleId{static_cast<std::uint32_t>(v)}};
+        for (std::size_t w = 0; w < n && caught; ++w) {
+          if (!reach[v][w] || w == v) continue;
+          caught = blocked[w];
+          knot = knot && reach[w][v];
+          members.push_back(VehicleId{static_cast<std::uint32_t>(w)});
+        }
+        if (caught && knot && reach[v][v]) {
+          std::sort(members.begin(), members.end());
+          out.insert(members);
+        }
+      }
+      return out;
+    };
+    std::map<std::vector<VehicleId>, double> standing;
+    std::vector<std::tuple<std::vector<VehicleId>, double, std::optional<double>>> expected;
+    for (int t = 1; t <= 300; ++t) {
+      q.run_until(from_seconds(t));
+      for (int k = 0; k < 4; ++k) {
+        const std::size_t v = rng.below(kVehicles);
+        Model& x = m[v];
+        const VehicleId id{static_cast<std::uint32_t>(v)};
+        if (!x.at) {  // outside: comes in on a free cell
+          const Position p{static_cast<int>(rng.below(kSide)), static_cast<int>(rng.below(kSide))};
+          if (holds(p, v).empty()) {
+            x.at = p;
+            monitor.on_enter(id, p);
+          }
+          continue;
+        }
+        if (x.to) {  // arrives
+          monitor.on_arrive(id, *x.at, *x.to);
+          x.at = x.to;
+          x.to.reset();
+          continue;
+        }
+        const Direction d = kDirections[rng.below(4)];
+        const Position p = step(*x.at, d);
+        if (p.x < 0 || p.y < 0 || p.x >= kSide || p.y >= kSide) continue;
+        if (rng.bernoulli(0.03)) {
+          monitor.on_leave(id, *x.at);
+          x = Model{};
+        } else if ((holds(p, v).empty() || rng.bernoulli(0.1)) && rng.bernoulli(0.3)) {  // a collision at times
+          monitor.on_depart(id, *x.at, p);
+          x.to = p;
+          x.wants.clear();
+        } else if (rng.bernoulli(0.05)) {
+          monitor.set_wanted(id, std::nullopt);
+          x.wants.clear();
+        } else {
+          monitor.set_wanted(id, p);
+          if (std::find(x.wants.begin(), x.wants.end(), p) == x.wants.end()) x.wants.push_back(p);
+        }
+      }
+      const auto now = knots_now();
+      for (auto it = standing.begin(); it != standing.end();) {
+        if (now.count(it->first) != 0) {
+          ++it;
+          continue;
+        }
+        expected.emplace_back(it->first, it->second, static_cast<double>(t));
+        it = standing.erase(it);
+      }
+      for (const auto& k : now) standing.emplace(k, static_cast<double>(t));
+    }
+    for (const auto& [k, since] : standing) expected.emplace_back(k, since, std::nullopt);
+    std::vector<std::tuple<std::vector<VehicleId>, double, std::optional<double>>> got;
+    for (const DeadlockRecord& d : monitor.deadlocks()) got.emplace_back(d.vehicles, d.start_s, d.end_s);
+    std::sort(expected.begin(), expected.end());
+    std::sort(got.begin(), got.end());
+    ASSERT_EQ(got, expected) << "seed " << seed;
+    knots_seen += got.size();
+  }
+  EXPECT_GT(knots_seen, 100U) << knots_seen;  // the floor is crowded enough to knot often
 }
 
 TEST(DeadlockMonitor, WantsToldBeforeEntryAndWorkThatResumesAreKept) {

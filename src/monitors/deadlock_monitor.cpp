@@ -1,63 +1,212 @@
 #include "monitors/deadlock_monitor.hpp"
 
 #include <algorithm>
-#include <boost/graph/adjacency_list.hpp>
-#include <boost/graph/strong_components.hpp>
 
 namespace afada {
 
 DeadlockMonitor::DeadlockMonitor(const EventQueue& clock, const DeadlockParams& params)
     : clock_(clock), params_(params) {}
 
+namespace {
+
+void erase_one(std::vector<VehicleId>& from, VehicleId v) {
+  const auto it = std::find(from.begin(), from.end(), v);
+  if (it != from.end()) from.erase(it);
+}
+
+bool contains(const std::vector<VehicleId>& sorted, VehicleId v) {
+  return std::binary_search(sorted.begin(), sorted.end(), v);
+}
+
+}  // namespace
+
+// One judgment's view of the wait-for graph. Which vehicles can still get away
+// (reach one that does not wait, or a wanted cell that is free) is found from the
+// vehicles asked about only, and remembered for the rest of the judgment.
+class DeadlockMonitor::Search {
+ public:
+  explicit Search(const DeadlockMonitor& m) : m_(m) {}
+
+  // Whether v is blocked (it waits, and every cell it wants is held by another),
+  // with the vehicles it waits for appended to `out`.
+  bool blocked(VehicleId v, std::vector<VehicleId>& out) const {
+    const VehicleState& s = m_.vehicles_[v.value];
+    if (!s.present || s.wants.empty()) return false;
+    for (const Position& cell : s.wants) {
+      const auto h = m_.holders_.find(cell);
+      bool held = false;
+      if (h != m_.holders_.end()) {
+        for (const VehicleId w : h->second) {
+          if (w == v) continue;
+          held = true;
+          out.push_back(w);
+        }
+      }
+      if (!held) return false;
+    }
+    return true;
+  }
+
+  // Whether v is caught: every vehicle it can reach (itself included) is blocked.
+  // `reach`, if given, gets them all. A search that finds a way out marks the
+  // vehicles on the path to it as free.
+  bool caught(VehicleId v, std::vector<VehicleId>* reach) {
+    const auto known = free_.find(v.value);
+    if (known != free_.end() && (known->second || reach == nullptr)) return !known->second;
+    std::vector<VehicleId> order{v};
+    std::unordered_map<std::uint32_t, VehicleId> parent{{v.value, v}};
+    std::vector<VehicleId> next;
+    for (std::size_t i = 0; i < order.size(); ++i) {
+      const VehicleId w = order[i];
+      const auto memo = free_.find(w.value);
+      bool way_out = memo != free_.end() && memo->second;
+      if (memo != free_.end() && !memo->second && reach == nullptr && i > 0) continue;  // caught: all it reaches is
+      next.clear();
+      if (!way_out) way_out = !blocked(w, next);
+      if (way_out) {
+        for (VehicleId x = w;; x = parent.at(x.value)) {
+          free_[x.value] = true;
+          if (x == v) break;
+        }
+        return false;
+      }
+      for (const VehicleId u : next) {
+        if (parent.emplace(u.value, w).second) order.push_back(u);
+      }
+    }
+    for (const VehicleId w : order) free_[w.value] = false;
+    if (reach != nullptr) *reach = std::move(order);
+    return true;
+  }
+
+  // The knot v is in, in id order, if it is in one: v is caught, and every vehicle
+  // it can reach can reach it back.
+  std::optional<std::vector<VehicleId>> knot_of(VehicleId v) {
+    std::vector<VehicleId> reach;
+    if (!caught(v, &reach)) return std::nullopt;
+    std::sort(reach.begin(), reach.end());
+    std::vector<std::vector<std::size_t>> back(reach.size());  // who waits for each
+    std::vector<VehicleId> out;
+    for (std::size_t i = 0; i < reach.size(); ++i) {
+      out.clear();
+      blocked(reach[i], out);
+      for (const VehicleId u : out) {
+        back[static_cast<std::size_t>(std::lower_bound(reach.begin(), reach.end(), u) - reach.begin())].push_back(i);
+      }
+    }
+    std::vector<bool> seen(reach.size(), false);
+    std::vector<std::size_t> stack{
+        static_cast<std::size_t>(std::lower_bound(reach.begin(), reach.end(), v) - reach.begin())};
+    seen[stack.front()] = true;
+    std::size_t count = 1;
+    while (!stack.empty()) {
+      const std::size_t j = stack.back();
+      stack.pop_back();
+      for (const std::size_t i : back[j]) {
+        if (seen[i]) continue;
+        seen[i] = true;
+        ++count;
+        stack.push_back(i);
+      }
+    }
+    if (count != reach.size()) return std::nullopt;  // v waits for a knot it is not part of
+    return reach;
+  }
+
+  // The vehicles caught in a knot: it, and every caught vehicle that waits for a
+  // cell held by one of them (every vehicle a caught one reaches is caught too).
+  std::size_t caught_in(const std::vector<VehicleId>& knot) {
+    std::vector<VehicleId> stack = knot;
+    std::vector<VehicleId> seen = knot;  // small: sorted on insertion
+    while (!stack.empty()) {
+      const VehicleId x = stack.back();
+      stack.pop_back();
+      for (const Position& cell : m_.vehicles_[x.value].holds) {
+        const auto ws = m_.wanters_.find(cell);
+        if (ws == m_.wanters_.end()) continue;
+        for (const VehicleId w : ws->second) {
+          const auto at = std::lower_bound(seen.begin(), seen.end(), w);
+          if (at != seen.end() && *at == w) continue;
+          if (!caught(w, nullptr)) continue;
+          seen.insert(at, w);
+          stack.push_back(w);
+        }
+      }
+    }
+    return seen.size();
+  }
+
+ private:
+  const DeadlockMonitor& m_;
+  std::unordered_map<std::uint32_t, bool> free_;  // by vehicle: true = has a way out, false = caught
+};
+
+DeadlockMonitor::VehicleState& DeadlockMonitor::state(VehicleId v) {
+  if (v.value >= vehicles_.size()) vehicles_.resize(v.value + 1);
+  return vehicles_[v.value];
+}
+
+void DeadlockMonitor::touch(VehicleId v) {
+  VehicleState& s = state(v);
+  if (s.touched) return;
+  s.touched = true;
+  touched_.push_back(v);
+}
+
 void DeadlockMonitor::hold(VehicleId v, Position p) {
-  holders_[p].insert(v);
-  if (wanted_by_.count(p) != 0) graph_changed_ = true;
+  holders_[p].push_back(v);
+  state(v).holds.push_back(p);
+  const auto ws = wanters_.find(p);
+  if (ws != wanters_.end()) {
+    for (const VehicleId w : ws->second) touch(w);
+  }
 }
 
 void DeadlockMonitor::release(VehicleId v, Position p) {
   auto it = holders_.find(p);
   if (it == holders_.end()) return;
-  it->second.erase(v);
+  erase_one(it->second, v);
   if (it->second.empty()) holders_.erase(it);
-  if (wanted_by_.count(p) != 0) graph_changed_ = true;
-}
-
-void DeadlockMonitor::update_waiting(VehicleId v, const VehicleState& s) {
-  if (s.present && !s.wants.empty()) {
-    waiting_.insert(v);
-  } else {
-    waiting_.erase(v);
+  std::vector<Position>& holds = state(v).holds;
+  const auto h = std::find(holds.begin(), holds.end(), p);
+  if (h != holds.end()) holds.erase(h);
+  const auto ws = wanters_.find(p);
+  if (ws != wanters_.end()) {
+    for (const VehicleId w : ws->second) touch(w);
   }
 }
 
 void DeadlockMonitor::want(VehicleId v, Position cell) {
-  VehicleState& s = vehicles_[v];
-  if (std::find(s.wants.begin(), s.wants.end(), cell) != s.wants.end()) return;
-  s.wants.push_back(cell);
-  ++wanted_by_[cell];
-  update_waiting(v, s);
-  graph_changed_ = true;
+  std::vector<Position>& wants = state(v).wants;
+  if (std::find(wants.begin(), wants.end(), cell) != wants.end()) return;
+  wants.push_back(cell);
+  wanters_[cell].push_back(v);
+  touch(v);
 }
 
 void DeadlockMonitor::want_nothing(VehicleId v) {
-  VehicleState& s = vehicles_[v];
-  if (s.wants.empty()) return;
-  for (const Position& cell : s.wants) {
-    auto it = wanted_by_.find(cell);
-    if (--it->second == 0) wanted_by_.erase(it);
+  std::vector<Position>& wants = state(v).wants;
+  if (wants.empty()) return;
+  for (const Position& cell : wants) {
+    auto it = wanters_.find(cell);
+    if (it == wanters_.end()) continue;  // cannot happen: every want is listed
+    erase_one(it->second, v);
+    if (it->second.empty()) wanters_.erase(it);
   }
-  s.wants.clear();
-  update_waiting(v, s);
-  graph_changed_ = true;
+  wants.clear();
+  touch(v);
 }
 
 // Changes at one instant are judged together: when a change comes at a later
 // instant, the graph as the earlier instant left it is judged first, at that time.
 void DeadlockMonitor::settle_before_change() {
   const SimTime now = clock_.now();
-  if (unjudged_since_ && *unjudged_since_ < now && graph_changed_) {
-    judge(knots(), *unjudged_since_, standing_, ended_);
-    graph_changed_ = false;
+  if (unjudged_since_ && *unjudged_since_ < now && !touched_.empty()) {
+    judge(touched_, *unjudged_since_, standing_, ended_);
+    for (const VehicleId v : touched_) {
+      if (v.value < vehicles_.size()) vehicles_[v.value].touched = false;
+    }
+    touched_.clear();
   }
   unjudged_since_ = now;
 }
@@ -72,7 +221,7 @@ void DeadlockMonitor::set_wanted(VehicleId v, std::optional<Position> cell) {
 }
 
 void DeadlockMonitor::set_work_left(VehicleId v, bool work_left) {
-  VehicleState& s = vehicles_[v];
+  VehicleState& s = state(v);
   if (work_left == s.work_left) return;
   if (work_left) {
     s.last_move = clock_.now();  // new work: the idle clock starts now
@@ -84,20 +233,20 @@ void DeadlockMonitor::set_work_left(VehicleId v, bool work_left) {
 
 void DeadlockMonitor::on_enter(VehicleId v, Position at) {
   settle_before_change();
-  VehicleState& s = vehicles_[v];  // keeps what the vehicle side said before
+  VehicleState& s = state(v);  // keeps what the vehicle side said before
   s.present = true;
-  if (!s.wants.empty()) graph_changed_ = true;
-  update_waiting(v, s);
   s.last_move = clock_.now();
+  touch(v);
   hold(v, at);
 }
 
 void DeadlockMonitor::on_depart(VehicleId v, Position /*from*/, Position to) {
   settle_before_change();
-  VehicleState& s = vehicles_[v];
+  VehicleState& s = state(v);
   end_idle(v, s);
   s.last_move = clock_.now();
   want_nothing(v);  // it moves: what it waited for is over
+  touch(v);
   hold(v, to);
 }
 
@@ -106,135 +255,51 @@ void DeadlockMonitor::on_arrive(VehicleId v, Position from, Position /*at*/) {
   release(v, from);
 }
 
-void DeadlockMonitor::on_leave(VehicleId v, Position at) {
+void DeadlockMonitor::on_leave(VehicleId v, Position /*at*/) {
   settle_before_change();
-  end_idle(v, vehicles_[v]);
-  release(v, at);
+  end_idle(v, state(v));
+  const std::vector<Position> holds = state(v).holds;
+  for (const Position& p : holds) release(v, p);
   want_nothing(v);
-  waiting_.erase(v);
-  vehicles_.erase(v);
+  touch(v);
+  const bool touched = state(v).touched;
+  state(v) = VehicleState{};  // gone: a vehicle that enters again starts afresh
+  state(v).touched = touched;
 }
 
-// The knots of the wait-for graph. Only waiting vehicles have edges, so the work is
-// in the number of them (and their wants), not in the number of vehicles.
-//  1. A waiting vehicle is blocked when every cell it wants is held by another.
-//  2. The vehicles caught for good are the largest set of blocked vehicles whose
-//     edges all stay inside it: peel off every vehicle with an edge to one that is
-//     not blocked, until none is left to peel.
-//  3. The knots are the strongly connected components of what remains that no edge
-//     leaves; the rest of it waits (directly or not) for a knot.
-DeadlockMonitor::Knots DeadlockMonitor::knots() const {
-  const std::vector<VehicleId> ids(waiting_.begin(), waiting_.end());  // in id order
-  const std::size_t n = ids.size();
-  const auto index_of = [&ids](VehicleId v) -> std::optional<std::size_t> {
-    const auto it = std::lower_bound(ids.begin(), ids.end(), v);
-    if (it == ids.end() || *it != v) return std::nullopt;
-    return static_cast<std::size_t>(it - ids.begin());
-  };
-  std::vector<std::vector<std::size_t>> out(n);
-  std::vector<std::vector<std::size_t>> in(n);
-  std::vector<bool> caught(n, true);
-  for (std::size_t i = 0; i < n; ++i) {
-    for (const Position& cell : vehicles_.at(ids[i]).wants) {
-      const auto h = holders_.find(cell);
-      bool held = false;
-      if (h != holders_.end()) {
-        for (VehicleId w : h->second) {
-          if (w == ids[i]) continue;
-          held = true;
-          const auto j = index_of(w);
-          if (!j) {
-            caught[i] = false;  // waits for a vehicle that is not waiting
-            continue;
-          }
-          out[i].push_back(*j);
-          in[*j].push_back(i);
-        }
-      }
-      if (!held) caught[i] = false;  // a wanted cell is free
-    }
-  }
-  std::vector<std::size_t> peel;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!caught[i]) peel.push_back(i);
-  }
-  while (!peel.empty()) {
-    const std::size_t j = peel.back();
-    peel.pop_back();
-    for (const std::size_t i : in[j]) {
-      if (caught[i]) {
-        caught[i] = false;
-        peel.push_back(i);
-      }
-    }
-  }
-  Knots found;
-  std::vector<std::size_t> members;  // of the caught subgraph, by index into ids
-  for (std::size_t i = 0; i < n; ++i) {
-    if (caught[i]) members.push_back(i);
-  }
-  if (members.empty()) return found;
-  using Graph = boost::adjacency_list<boost::vecS, boost::vecS, boost::directedS>;
-  Graph g(members.size());
-  std::vector<std::size_t> local(n, 0);
-  for (std::size_t k = 0; k < members.size(); ++k) local[members[k]] = k;
-  for (std::size_t k = 0; k < members.size(); ++k) {
-    for (const std::size_t j : out[members[k]]) boost::add_edge(k, local[j], g);  // caught: j is caught too
-  }
-  std::vector<int> component(members.size());
-  const int count = boost::strong_components(
-      g, boost::make_iterator_property_map(component.begin(), boost::get(boost::vertex_index, g)));
-  std::vector<bool> left(static_cast<std::size_t>(count), false);  // an edge leaves the component
-  for (std::size_t k = 0; k < members.size(); ++k) {
-    for (const std::size_t j : out[members[k]]) {
-      if (component[local[j]] != component[k]) left[static_cast<std::size_t>(component[k])] = true;
-    }
-  }
-  std::vector<std::vector<std::size_t>> by_component(static_cast<std::size_t>(count));  // knots' members
-  for (std::size_t k = 0; k < members.size(); ++k) {
-    const auto c = static_cast<std::size_t>(component[k]);
-    if (!left[c]) by_component[c].push_back(members[k]);
-  }
-  // Who is caught in each knot: it, and every caught vehicle that waits for it.
-  std::vector<std::size_t> mark(n, n);  // the knot (by component) that last reached it
-  for (std::size_t c = 0; c < by_component.size(); ++c) {
-    if (by_component[c].empty()) continue;
-    std::vector<std::size_t> stack = by_component[c];
-    for (const std::size_t i : stack) mark[i] = c;
-    std::size_t reached = 0;
-    while (!stack.empty()) {
-      const std::size_t j = stack.back();
-      stack.pop_back();
-      ++reached;
-      for (const std::size_t i : in[j]) {
-        if (caught[i] && mark[i] != c) {
-          mark[i] = c;
-          stack.push_back(i);
-        }
-      }
-    }
-    std::vector<VehicleId> knot;
-    for (const std::size_t i : by_component[c]) knot.push_back(ids[i]);  // in id order, as ids
-    found.emplace(std::move(knot), reached);
-  }
-  return found;
-}
-
-void DeadlockMonitor::judge(const Knots& now_standing, SimTime at, Standing& standing,
+// A knot stands until one of its own vehicles is touched (no edge leaves a knot, so
+// nothing outside it can undo it), and a new knot contains a touched vehicle (a set
+// of untouched ones that is a knot now was one before). So only the touched
+// vehicles are searched for the knot they are in.
+void DeadlockMonitor::judge(const std::vector<VehicleId>& touched, SimTime at, Standing& standing,
                             std::vector<DeadlockRecord>& ended) const {
-  for (auto it = standing.begin(); it != standing.end();) {
-    const auto now = now_standing.find(it->first);
-    if (now != now_standing.end()) {
-      it->second.caught = std::max(it->second.caught, now->second);
-      ++it;
-      continue;
+  std::vector<VehicleId> candidates = touched;
+  std::sort(candidates.begin(), candidates.end());
+  candidates.erase(std::unique(candidates.begin(), candidates.end()), candidates.end());
+  Standing next;
+  for (const auto& [knot, since] : standing) {
+    if (std::none_of(knot.begin(), knot.end(), [&](VehicleId v) { return contains(candidates, v); })) {
+      next.emplace(knot, since);
     }
-    if (to_seconds(at - it->second.since) >= params_.min_duration_s) {
-      ended.push_back({it->first, to_seconds(it->second.since), to_seconds(at), it->second.caught});
-    }
-    it = standing.erase(it);
   }
-  for (const auto& [knot, caught] : now_standing) standing.emplace(knot, Since{at, caught});
+  Search search(*this);
+  std::vector<VehicleId> placed;  // in a knot found at this judgment
+  for (const VehicleId v : candidates) {
+    if (contains(placed, v)) continue;
+    auto knot = search.knot_of(v);
+    if (!knot) continue;
+    placed.insert(placed.end(), knot->begin(), knot->end());
+    std::sort(placed.begin(), placed.end());
+    const auto before = standing.find(*knot);
+    const Since since = before != standing.end() ? before->second : Since{at, search.caught_in(*knot)};
+    next.emplace(std::move(*knot), since);
+  }
+  for (const auto& [knot, since] : standing) {
+    if (next.count(knot) == 0 && to_seconds(at - since.since) >= params_.min_duration_s) {
+      ended.push_back({knot, to_seconds(since.since), to_seconds(at), since.caught});
+    }
+  }
+  standing = std::move(next);
 }
 
 void DeadlockMonitor::end_idle(VehicleId v, const VehicleState& s) {
@@ -249,10 +314,11 @@ std::vector<DeadlockRecord> DeadlockMonitor::deadlocks() const {
   // The standing knots as of now, with the current instant's changes included.
   Standing standing = standing_;
   std::vector<DeadlockRecord> out = ended_;
-  if (unjudged_since_) judge(knots(), *unjudged_since_, standing, out);
+  if (unjudged_since_ && !touched_.empty()) judge(touched_, *unjudged_since_, standing, out);
+  Search search(*this);
   for (const auto& [knot, s] : standing) {
     if (to_seconds(clock_.now() - s.since) >= params_.min_duration_s) {
-      out.push_back({knot, to_seconds(s.since), std::nullopt, s.caught});
+      out.push_back({knot, to_seconds(s.since), std::nullopt, std::max(s.caught, search.caught_in(knot))});
     }
   }
   return out;
@@ -275,7 +341,9 @@ StallSummary DeadlockMonitor::stalls() const {
   // With the idle times that have not ended yet counted as if they ended now.
   std::map<VehicleId, std::size_t> episodes = stall_episodes_;
   double longest = longest_stall_s_;
-  for (const auto& [v, st] : vehicles_) {
+  for (std::size_t i = 0; i < vehicles_.size(); ++i) {
+    const VehicleState& st = vehicles_[i];
+    const VehicleId v{static_cast<std::uint32_t>(i)};
     if (!st.present || !st.work_left) continue;
     const double idle = to_seconds(clock_.now() - st.last_move);
     if (idle < params_.stall_s) continue;

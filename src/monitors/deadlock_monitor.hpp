@@ -18,9 +18,11 @@
 // cleared and set again at one instant does not restart a knot's clock.
 #pragma once
 
+#include <cstdint>
+#include <functional>
 #include <map>
 #include <optional>
-#include <set>
+#include <unordered_map>
 #include <vector>
 
 #include "core/event_queue.hpp"
@@ -37,7 +39,9 @@ struct DeadlockRecord {
   std::vector<VehicleId> vehicles;  // the knot, in id order
   double start_s = 0.0;
   std::optional<double> end_s;  // none while it stands
-  std::size_t caught = 0;       // most vehicles caught in it at once (it, and those waiting for it)
+  // Vehicles caught in it (it, and those that can only wait for it, directly or
+  // not): when it was found, or at the end if it still stands then and more are.
+  std::size_t caught = 0;
 };
 
 struct StallSummary {
@@ -74,46 +78,55 @@ class DeadlockMonitor final : public WorldObserver {
   struct VehicleState {
     bool present = false;
     std::vector<Position> wants;  // since its last move, at most one per neighbour
+    std::vector<Position> holds;  // the cell it stands on, or the two it moves between
     bool work_left = true;
     SimTime last_move{0};
+    bool touched = false;  // its edges may have changed since the last judgment
   };
-  using Knots = std::map<std::vector<VehicleId>, std::size_t>;  // each with the vehicles caught in it
   struct Since {
     SimTime since;
-    std::size_t caught = 0;  // the most so far
+    std::size_t caught = 0;  // vehicles caught in it when it was found
   };
-  using Standing = std::map<std::vector<VehicleId>, Since>;
+  using Standing = std::map<std::vector<VehicleId>, Since>;  // knots standing, in id order
+  struct PositionHash {
+    std::size_t operator()(const Position& p) const noexcept {
+      return std::hash<std::uint64_t>{}((static_cast<std::uint64_t>(static_cast<std::uint32_t>(p.x)) << 32U) |
+                                        static_cast<std::uint32_t>(p.y));
+    }
+  };
+  using ByCell = std::unordered_map<Position, std::vector<VehicleId>, PositionHash>;
+  class Search;  // one judgment's view of the wait-for graph (deadlock_monitor.cpp)
 
   // Before a change at a later instant, judges the graph as the last instant left it.
   void settle_before_change();
-  Knots knots() const;
-  // Knots that no longer stand end (and are recorded if they lasted T_dl); new ones
-  // start standing.
-  void judge(const Knots& now_standing, SimTime at, Standing& standing, std::vector<DeadlockRecord>& ended) const;
+  // The knots standing after the changes to the touched vehicles, judged at `at`:
+  // knots that no longer stand end (recorded if they lasted T_dl), new ones start.
+  void judge(const std::vector<VehicleId>& touched, SimTime at, Standing& standing,
+             std::vector<DeadlockRecord>& ended) const;
   // v's idle time ends now (it moves, has no work left, or leaves): a stall episode
   // if it lasted stall_s.
   void end_idle(VehicleId v, const VehicleState& s);
+  // Every change to the graph goes through these: they keep who holds and who wants
+  // each cell, and mark the vehicles whose edges may have changed.
+  VehicleState& state(VehicleId v);
+  void touch(VehicleId v);
   void hold(VehicleId v, Position p);
   void release(VehicleId v, Position p);
-  // Every change of what a vehicle wants goes through these (they count who wants
-  // what, and keep the set of waiting vehicles).
   void want(VehicleId v, Position cell);
   void want_nothing(VehicleId v);
-  void update_waiting(VehicleId v, const VehicleState& s);
 
   const EventQueue& clock_;
   DeadlockParams params_;
-  std::map<VehicleId, VehicleState> vehicles_;
-  std::map<Position, std::set<VehicleId>> holders_;
-  std::set<VehicleId> waiting_;            // present vehicles that want a cell
+  std::vector<VehicleState> vehicles_;  // by id (vehicle ids are small and dense)
+  ByCell holders_;
+  ByCell wanters_;
   std::optional<SimTime> unjudged_since_;  // an instant whose changes are not judged yet
-  // Whether the wait-for graph changed since it was last judged: a cell changes
-  // holders while someone wants it, or a vehicle's wants or presence change. An
-  // unchanged graph has the same knots, and judging them again changes nothing.
-  bool graph_changed_ = false;
-  std::map<Position, std::size_t> wanted_by_;  // how many vehicles want each cell
-  Standing standing_;                          // knots as last judged, and since when
-  std::vector<DeadlockRecord> ended_;          // knots that lasted >= T_dl and ended
+  // The vehicles whose edges may have changed since the graph was last judged: a
+  // new knot contains one of them, and a standing knot ends only if one of its own
+  // vehicles is among them (no edge leaves a knot, so nothing outside can undo it).
+  std::vector<VehicleId> touched_;
+  Standing standing_;                  // knots as last judged, and since when
+  std::vector<DeadlockRecord> ended_;  // knots that lasted >= T_dl and ended
   std::map<VehicleId, std::size_t> stall_episodes_;
   double longest_stall_s_ = 0.0;
 };
