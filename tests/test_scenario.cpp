@@ -56,6 +56,7 @@ TEST(Scenario, MinimalScenarioGetsTheDefaults) {
   EXPECT_EQ(s.map.height(), 4);
   EXPECT_EQ(s.map.cell_count(), 16U);
   EXPECT_DOUBLE_EQ(s.cell_size_m, 8.0);
+  EXPECT_DOUBLE_EQ(s.sumo_step_s, 0.1);
   EXPECT_EQ(s.seed, 1U);
   EXPECT_EQ(s.backend, "grid");
   EXPECT_EQ(s.controller, Controller::Afada);
@@ -92,6 +93,7 @@ TEST(Scenario, ExplicitFieldsAreRead) {
       parse(kOpen +
             "name: demo\n"
             "cell_size_m: 0.16\n"
+            "sumo_step_s: 0.25\n"
             "seed: 42\n"
             "backend: grid\n"
             "controller: self_nav\n"
@@ -110,6 +112,7 @@ TEST(Scenario, ExplicitFieldsAreRead) {
             kOneVehicle);
   EXPECT_EQ(s.name, "demo");
   EXPECT_DOUBLE_EQ(s.cell_size_m, 0.16);
+  EXPECT_DOUBLE_EQ(s.sumo_step_s, 0.25);
   EXPECT_EQ(s.seed, 42U);
   EXPECT_EQ(s.controller, Controller::SelfNav);
   EXPECT_DOUBLE_EQ(s.duration_s, 120.0);
@@ -362,6 +365,7 @@ TEST(Scenario, MistakesNameTheLine) {
       {kOpen + "vehicles:\n  - start: [0, 0]\n    destinations: [[3, 3]]\n    speed: 2\n", 5,
        "vehicles: unknown key 'speed'"},
       {kOpen + "seed: abc\n" + kOneVehicle, 2, "seed: expected a whole number"},
+      {kOpen + "sumo_step_s: 2\n" + kOneVehicle, 2, "sumo_step_s: expected a number in [0.01, 1]"},
       {kOpen + "seed: 1.5\n" + kOneVehicle, 2, "seed: expected a whole number"},
       {kOpen + "duration_s: soon\n" + kOneVehicle, 2, "duration_s: expected a number"},
       {kOpen + "controller: human\n" + kOneVehicle, 2, "controller: 'human' is not one of: afada, self_nav"},

@@ -6,7 +6,9 @@
 
 #include <cmath>
 #include <map>
+#include <set>
 #include <sstream>
+#include <tuple>
 
 #include "cli_fixture.hpp"
 #include "experiments/traffic_report.hpp"
@@ -64,6 +66,30 @@ TEST_F(SumoWorldTest, OneVehicleRoundTripVisitsTheSameCellsAsOnTheGrid) {
   EXPECT_GT(m[1].t_arrive_s - m[1].t_depart_s, 2.0);
 }
 
+// A longer SUMO step (sumo_step_s) gives the same cells, moves that end on the
+// coarser clock, and SUMO told the step length.
+TEST_F(SumoWorldTest, ALongerStepKeepsTheRoute) {
+  Scenario s =
+      scenario("map: open-8x8.map\nduration_s: 600\nvehicles:\n  - {start: [0, 0], destinations: [[5, 3], [0, 0]]}\n");
+  std::vector<Position> fine_visits;
+  double fine_end = 0.0;
+  {
+    const SumoRun fine = on_sumo(s);  // one SUMO at a time: closed at the end of the block
+    fine_visits = visits(*fine.run, 0);
+    fine_end = fine.run->end_s();
+  }
+  s.sumo_step_s = 0.5;
+  SumoRun coarse = on_sumo(s);
+  ASSERT_TRUE(coarse.run->all_done());
+  EXPECT_EQ(visits(*coarse.run, 0), fine_visits);
+  EXPECT_DOUBLE_EQ(coarse.backend->world->sumo_time_s() * 2.0, std::round(coarse.backend->world->sumo_time_s() * 2.0));
+  for (const MoveRecord& m : coarse.run->moves()) {
+    const double t = m.t_arrive_s + coarse.run->warmup_s();  // SUMO's clock
+    EXPECT_NEAR(t * 2.0, std::round(t * 2.0), 1e-6) << "a move ends between two steps";
+  }
+  EXPECT_GT(coarse.run->end_s(), fine_end);  // each move waits for the next step
+}
+
 TEST_F(SumoWorldTest, TwoVehiclesCrossAJunctionOneAfterTheOther) {
   SumoRun r =
       on_sumo(scenario("map: open-8x8.map\nduration_s: 600\nvehicles:\n"
@@ -113,6 +139,76 @@ TEST_F(SumoWorldTest, BrokenReservationMakesOurOracleFireOnSumo) {
   SumoRun r = on_sumo(s);
   EXPECT_GT(r.run->safety().collisions(), 0U);
   EXPECT_FALSE(r.backend->world->overlaps().empty()) << "the footprint oracle must see it in SUMO's state";
+}
+
+// Our oracle reads again, each step, only the vehicles SUMO says may have moved
+// (inserted, or out of a stop and not in one yet). A check of the test's own that
+// reads every vehicle at every step from SUMO's fcd.xml must find the same overlaps,
+// at the same times.
+TEST_F(SumoWorldTest, OurOracleSeesWhatEveryVehicleInTheFcdShows) {
+  std::string yaml = "map: open-8x8.map\nduration_s: 90\nvehicles:\n";
+  for (int i = 0; i < 7; ++i) {
+    yaml += fmt::format("  - {{start: [{}, 0], destinations: [[{}, 7], [{}, 0]]}}\n", i, 7 - i, i);
+    yaml += fmt::format("  - {{start: [0, {}], destinations: [[7, {}]]}}\n", i + 1, 6 - i);
+  }
+  Scenario s = scenario(yaml);
+  s.network.reservation.grant_always = true;
+  SumoRun r = on_sumo(s, true);
+  const std::vector<sumo::SumoSafetyEvent> seen = r.backend->world->overlaps();
+  r.run.reset();  // closes SUMO, which finishes fcd.xml
+  const sumo::SumoWorldParams params;
+  const auto cell_of = [](const std::string& junction) {  // "c3_4"
+    const auto bar = junction.find('_');
+    return Position{std::stoi(junction.substr(1, bar - 1)), std::stoi(junction.substr(bar + 1))};
+  };
+  std::set<std::tuple<long, Position, std::string, std::string>> expected;
+  std::set<std::tuple<Position, std::string, std::string>> standing;
+  std::map<Position, std::vector<std::string>> covered;
+  long step = -1;
+  const auto close_step = [&]() {
+    std::set<std::tuple<Position, std::string, std::string>> now;
+    for (auto& [cell, ids] : covered) {
+      std::sort(ids.begin(), ids.end());
+      for (std::size_t i = 0; i < ids.size(); ++i) {
+        for (std::size_t j = i + 1; j < ids.size(); ++j) now.emplace(cell, ids[i], ids[j]);
+      }
+    }
+    for (const auto& [cell, a, b] : now) {
+      if (standing.count({cell, a, b}) == 0) expected.emplace(step, cell, a, b);
+    }
+    standing = std::move(now);
+    covered.clear();
+  };
+  std::istringstream lines(testing::slurp(dir_ / "fcd.xml"));
+  for (std::string line; std::getline(lines, line);) {
+    if (line.find("<timestep ") != std::string::npos) {
+      if (step >= 0) close_step();
+      // SUMO labels a step's FCD with the time the step began; our oracle looks after
+      // the step, when SUMO's clock has moved on by one step (0.1 s).
+      step = std::lround(std::stod(*testing::attribute(line, "time")) * 10.0) + 1;
+    } else if (line.find("<vehicle ") != std::string::npos) {
+      const std::string lane = *testing::attribute(line, "lane");  // "c3_4-c3_5_0"
+      const std::string edge = lane.substr(0, lane.rfind('_'));
+      const auto dash = edge.find('-');
+      const Position from = cell_of(edge.substr(0, dash));
+      const Position to = cell_of(edge.substr(dash + 1));
+      const double front = std::stod(*testing::attribute(line, "pos"));
+      const std::string id = *testing::attribute(line, "id");
+      if (front - params.length_m < params.cell_size_m / 2.0) covered[from].push_back(id);
+      if (front > params.cell_size_m / 2.0) covered[to].push_back(id);
+    }
+  }
+  close_step();
+  std::set<std::tuple<long, Position, std::string, std::string>> got;
+  for (const auto& e : seen) got.emplace(std::lround(e.t_s * 10.0), e.cell, e.first, e.second);
+  EXPECT_GT(expected.size(), 5U) << "the broken protocol should collide often";
+  // The FCD has positions to 0.01 m: a body that ends within that of a cell's
+  // border may be seen to cross it one step apart.
+  EXPECT_EQ(got.size(), expected.size());
+  for (const auto& [t, cell, a, b] : expected) {
+    const bool found = got.count({t, cell, a, b}) + got.count({t - 1, cell, a, b}) + got.count({t + 1, cell, a, b}) > 0;
+    EXPECT_TRUE(found) << "at step " << t << " the FCD shows " << a << " and " << b << " in " << to_string(cell);
+  }
 }
 
 TEST_F(SumoWorldTest, SumoWritesItsOutputs) {

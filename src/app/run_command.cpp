@@ -30,12 +30,14 @@ struct RunOptions {
   bool gui = false;            // a live sumo-gui through libtraci
   bool traci = false;          // `sumo` through libtraci rather than libsumo
   double fcd_every_s = 0.0;    // > 0: fcd.xml only every so many seconds
+  std::optional<double> sumo_step_s;
 };
 
 int run_scenario(const RunOptions& o) {
   const auto wall_start = std::chrono::steady_clock::now();
   Scenario scenario = read_scenario(o.scenario_file);
   if (o.seed) scenario.seed = *o.seed;
+  if (o.sumo_step_s) scenario.sumo_step_s = *o.sumo_step_s;
   // SUMO is the default backend (this build has it); the grid when asked for.
   if (!o.backend.empty()) {
     scenario.backend = o.backend;
@@ -166,6 +168,10 @@ void add_run_command(CLI::App& app, int& exit_code) {
                   "with --backend sumo: write fcd.xml only every FCD_EVERY simulated seconds (a big run's FCD "
                   "every step runs to gigabytes; the replay is then checked only at those times)")
       ->check(CLI::Range(0.1, 3600.0));
+  cmd->add_option("--sumo-step", o->sumo_step_s,
+                  "with --backend sumo: SUMO's step length in seconds (default 0.1, or the scenario's sumo_step_s); "
+                  "longer steps run faster, and moves end on a coarser clock")
+      ->check(CLI::Range(0.01, 1.0));
   cmd->add_flag("-q,--quiet", o->quiet, "print nothing but errors");
   cmd->callback([o, &exit_code] { exit_code = run_scenario(*o); });
 }

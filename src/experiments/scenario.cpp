@@ -343,9 +343,10 @@ Scenario parse_scenario(const std::string& text, const std::string& source, cons
   } catch (const YAML::ParserException& e) {
     throw InputError(source, e.mark.line + 1, fmt::format("not valid YAML: {}", e.msg));
   }
-  r.check_keys(root, "scenario",
-               {"name", "map", "cell_size_m", "seed", "backend", "controller", "duration_s", "warmup_s", "protocol",
-                "routing", "channel", "vehicle_link", "world", "dynamics", "events", "vehicles", "scen", "parking"});
+  r.check_keys(
+      root, "scenario",
+      {"name", "map", "cell_size_m", "sumo_step_s", "seed", "backend", "controller", "duration_s", "warmup_s",
+       "protocol", "routing", "channel", "vehicle_link", "world", "dynamics", "events", "vehicles", "scen", "parking"});
   Scenario s;
   s.source = source;
   if (!root["map"]) throw InputError(source, 1, "scenario: 'map' (the map file) is required");
@@ -353,6 +354,7 @@ Scenario parse_scenario(const std::string& text, const std::string& source, cons
   s.map = GridMap::read(s.map_file);
   s.name = root["name"] ? r.text(root["name"], "name") : std::filesystem::path(source).stem().string();
   r.number_into(root, "cell_size_m", s.cell_size_m, 0.01, 1000.0);
+  r.number_into(root, "sumo_step_s", s.sumo_step_s, 0.01, 1.0);
   r.integer_into(root, "seed", s.seed, 0, std::numeric_limits<long long>::max());
   if (const YAML::Node b = root["backend"]) {
     s.backend = r.choice<std::string>(b, "backend", {{"grid", "grid"}, {"sumo", "sumo"}});

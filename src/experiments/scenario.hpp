@@ -44,6 +44,7 @@ struct Scenario {
   std::filesystem::path map_file;
   GridMap map;
   double cell_size_m = 8.0;  // as `afada net` (a car-sized cell)
+  double sumo_step_s = 0.1;  // SUMO's step length on the SUMO backend
   std::uint64_t seed = 1;
   std::string backend = "grid";  // grid (built in) or sumo (libsumo)
   bool backend_given = false;    // the file named one (else `afada run` picks SUMO)

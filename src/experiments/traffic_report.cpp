@@ -50,6 +50,7 @@ ordered_json parameters_json(const TrafficRun& run) {
   p["backend"] = s.backend;
   p["controller"] = controller_name(s.controller);
   p["cell_size_m"] = s.cell_size_m;
+  p["sumo_step_s"] = s.sumo_step_s;
   p["duration_s"] = s.duration_s;
   p["warmup"] = s.warmup_s ? ordered_json(*s.warmup_s) : ordered_json("converged");
   p["protocol"] = {{"reservation", r.horizon == 1 ? "single" : "multi"},

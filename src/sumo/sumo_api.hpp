@@ -60,6 +60,10 @@ class SumoApi {
   virtual double lane_position(const std::string& id) = 0;
   virtual std::vector<std::string> colliding() = 0;  // both vehicles of each collision
   virtual std::vector<std::string> arrived() = 0;
+  // Vehicles inserted, that began a stop, that ended one, in the last step.
+  virtual std::vector<std::string> departed() = 0;
+  virtual std::vector<std::string> stops_started() = 0;
+  virtual std::vector<std::string> stops_ended() = 0;
 
   // Filled polygons (the cells in pictures) and screenshots of sumo-gui's view.
   virtual void add_polygon(const std::string& id, const std::vector<std::pair<double, double>>& shape, Rgba colour,

@@ -48,6 +48,9 @@ class ApiCalls : public SumoApi {
   double lane_position(const std::string& id) override { return Ns::Vehicle::getLanePosition(id); }
   std::vector<std::string> colliding() override { return Ns::Simulation::getCollidingVehiclesIDList(); }
   std::vector<std::string> arrived() override { return Ns::Simulation::getArrivedIDList(); }
+  std::vector<std::string> departed() override { return Ns::Simulation::getDepartedIDList(); }
+  std::vector<std::string> stops_started() override { return Ns::Simulation::getStopStartingVehiclesIDList(); }
+  std::vector<std::string> stops_ended() override { return Ns::Simulation::getStopEndingVehiclesIDList(); }
 
   void add_polygon(const std::string& id, const std::vector<std::pair<double, double>>& shape, Rgba c,
                    int layer) override {

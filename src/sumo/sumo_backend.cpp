@@ -18,6 +18,7 @@ TrafficRun::WorldFactory prepare_sumo(Scenario& scenario, const std::filesystem:
   const NetworkFiles files = write_network(NetworkCells(scenario.map, p.added_cells), net, dir, "network");
   p.net_file = files.net;
   p.cell_size_m = scenario.cell_size_m;
+  p.step_s = scenario.sumo_step_s;
   p.length_m = std::min(p.length_m, 0.4 * scenario.cell_size_m);  // at rest within its half of the cell
   if (outputs) p.output_dir = dir;
   // The cells and vehicles must assume SUMO's longest move, not the grid's.

@@ -4,6 +4,7 @@
 #include <fmt/ranges.h>
 
 #include <algorithm>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -122,6 +123,7 @@ bool SumoWorld::try_command(VehicleId v, Car& c) {
     api_->set_route(id, {c.edge, next});
     api_->set_stop(id, next, params_.cell_size_m);
     api_->resume(id);
+    bodies_[id].moving = true;  // SUMO does not list a resumed stop as ended
     traces_[v.value].released_s.push_back(session_->time_s());
     traces_[v.value].edges.push_back(next);
   } catch (const std::exception& e) {
@@ -152,6 +154,7 @@ void SumoWorld::leave(VehicleId v) {
     // Its stop ends first: SUMO warns of a vehicle removed while stopped ("aborts stop").
     api_->resume(sumo_id(v));
     api_->remove(sumo_id(v));
+    bodies_.erase(sumo_id(v));  // gone from SUMO at once
   } catch (const std::exception& e) {
     note_error(fmt::format("{} cannot leave: {}", sumo_id(v), e.what()));
   }
@@ -170,23 +173,43 @@ std::optional<VehiclePose> SumoWorld::pose(VehicleId v) const {
 
 // The cells each vehicle's body covers, from SUMO alone: on edge a->b with its front
 // at p, the body [p - length, p] covers a while it reaches below the middle of the
-// edge (the cells' border) and b once the front is past it.
-void SumoWorld::check_footprints(double t_s) {
+// edge (the cells' border) and b once the front is past it. A vehicle SUMO holds at
+// a stop does not move, so only the others are read again: those SUMO inserted or
+// ended a stop for, and those we resumed, until SUMO says they began a stop (read
+// once more then, at rest).
+void SumoWorld::check_footprints(double t_s, const StepNews& news) {
+  for (const std::string& id : news.arrived) bodies_.erase(id);
+  for (const std::string& id : news.departed) bodies_[id].moving = true;
+  for (const std::string& id : news.stops_ended) bodies_[id].moving = true;
   const double half = params_.cell_size_m / 2.0;
   const int width = cells_.map().width();
-  const std::vector<std::string> ids = api_->vehicles();
-  // (cell, vehicle) for every cell a body covers, sorted so that sharers are adjacent.
-  std::vector<std::pair<int, std::uint32_t>> covers;
-  covers.reserve(2 * ids.size());
-  for (std::uint32_t i = 0; i < ids.size(); ++i) {
-    const auto e = edges_.find(api_->road(ids[i]));
-    if (e == edges_.end()) continue;  // not on a cell edge (cannot happen without internal links)
-    const double front = api_->lane_position(ids[i]);
+  const auto read = [&](const std::string& id, Body& b) {
+    b.cells = {-1, -1};
+    const auto e = edges_.find(api_->road(id));
+    if (e == edges_.end()) return;  // not on a cell edge (cannot happen without internal links)
+    const double front = api_->lane_position(id);
     const auto [from, to] = e->second;
-    if (front - params_.length_m < half) covers.emplace_back(from.y * width + from.x, i);
-    if (front > half) covers.emplace_back(to.y * width + to.x, i);
+    if (front - params_.length_m < half) b.cells[0] = from.y * width + from.x;
+    if (front > half) b.cells[1] = to.y * width + to.x;
+  };
+  for (const std::string& id : news.stops_started) {
+    const auto it = bodies_.find(id);
+    if (it == bodies_.end()) continue;  // removed in the same step
+    read(id, it->second);
+    it->second.moving = false;
   }
-  std::sort(covers.begin(), covers.end());
+  // (cell, vehicle) for every cell a body covers, sorted so that sharers are adjacent.
+  std::vector<std::pair<int, const std::string*>> covers;
+  covers.reserve(2 * bodies_.size());
+  for (auto& [id, b] : bodies_) {
+    if (b.moving) read(id, b);
+    for (const int cell : b.cells) {
+      if (cell >= 0) covers.emplace_back(cell, &id);
+    }
+  }
+  std::sort(covers.begin(), covers.end(), [](const auto& a, const auto& b) {
+    return a.first != b.first ? a.first < b.first : *a.second < *b.second;
+  });
   std::set<std::pair<std::pair<std::string, std::string>, Position>> now;
   for (std::size_t a = 0; a < covers.size();) {
     std::size_t b = a + 1;
@@ -194,7 +217,7 @@ void SumoWorld::check_footprints(double t_s) {
     const Position cell{covers[a].first % width, covers[a].first / width};
     for (std::size_t i = a; i < b; ++i) {
       for (std::size_t j = i + 1; j < b; ++j) {
-        const auto key = std::pair{std::minmax(ids[covers[i].second], ids[covers[j].second]), cell};
+        const auto key = std::pair{std::minmax(*covers[i].second, *covers[j].second), cell};
         now.insert(key);
         if (overlapping_.count(key) == 0) overlaps_.push_back({t_s, cell, key.first.first, key.first.second});
       }
@@ -202,6 +225,37 @@ void SumoWorld::check_footprints(double t_s) {
     a = b;
   }
   overlapping_ = std::move(now);
+}
+
+// A moving vehicle has arrived when SUMO says it began its stop at the end of the
+// granted edge. In vehicle order, so that the events that follow do not depend on
+// the order of SUMO's list.
+void SumoWorld::note_arrivals(double t_s, const StepNews& news) {
+  std::vector<std::uint32_t> arrived;
+  for (const std::string& id : news.stops_started) {
+    std::uint32_t i = 0;
+    const char* end = id.data() + id.size();
+    if (id.size() < 2 || id[0] != 'v' || std::from_chars(id.data() + 1, end, i).ptr != end) continue;
+    if (i >= cars_.size()) continue;
+    const Car& c = cars_[i];
+    if (!c.present || !c.to || c.command_pending) continue;
+    try {
+      if (api_->road(id) != c.edge) continue;
+    } catch (const std::exception& e) {
+      note_error(fmt::format("{} is lost: {}", id, e.what()));
+      continue;
+    }
+    arrived.push_back(i);
+  }
+  std::sort(arrived.begin(), arrived.end());
+  for (const std::uint32_t i : arrived) {
+    Car& c = cars_[i];
+    const Position from = c.at;
+    c.at = *c.to;
+    c.to.reset();
+    c.stopped_since = t_s;
+    notify_arrive(VehicleId{i}, from, c.at);
+  }
 }
 
 void SumoWorld::run_until(EventQueue& queue, SimTime until) {
@@ -220,30 +274,16 @@ void SumoWorld::run_until(EventQueue& queue, SimTime until) {
     ++steps_;
     vehicle_steps_ += static_cast<std::uint64_t>(api_->vehicle_count());
     const double t = session_->time_s();
-    check_footprints(t);
+    const StepNews news{api_->departed(), api_->stops_started(), api_->stops_ended(), api_->arrived()};
+    check_footprints(t, news);
     sumo_collisions_ += api_->colliding().size() / 2;
-    for (const std::string& id : api_->arrived()) {
+    for (const std::string& id : news.arrived) {
       if (removed_.erase(id) > 0) continue;  // it left the system
       ++vanished_;  // our vehicles never reach a route's end: they stop at the end of every move
       note_error(fmt::format("{} left SUMO on its own", id));
     }
     queue.run_until(from_seconds(t));
-    for (std::size_t i = 0; i < cars_.size(); ++i) {
-      Car& c = cars_[i];
-      if (!c.present || !c.to || c.command_pending) continue;
-      const std::string id = sumo_id(VehicleId{static_cast<std::uint32_t>(i)});
-      try {
-        if (api_->road(id) != c.edge || (api_->stop_state(id) & 1) == 0) continue;
-      } catch (const std::exception& e) {
-        note_error(fmt::format("{} is lost: {}", id, e.what()));
-        continue;
-      }
-      const Position from = c.at;
-      c.at = *c.to;
-      c.to.reset();
-      c.stopped_since = t;
-      notify_arrive(VehicleId{static_cast<std::uint32_t>(i)}, from, c.at);
-    }
+    note_arrivals(t, news);
     after_step(t);
   }
   queue.run_until(until);

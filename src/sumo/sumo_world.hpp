@@ -11,6 +11,7 @@
 // throws, and any vehicle that vanishes, is counted, never ignored.
 #pragma once
 
+#include <array>
 #include <chrono>
 #include <filesystem>
 #include <functional>
@@ -137,7 +138,13 @@ class SumoWorld final : public World {
   Car& car(VehicleId v, const char* what);
   std::optional<std::string> edge_into(Position cell) const;
   bool try_command(VehicleId v, Car& c);
-  void check_footprints(double t_s);
+  // What SUMO said changed in the last step.
+  struct StepNews {
+    std::vector<std::string> departed, stops_started, stops_ended, arrived;
+  };
+  // Our oracle, after each step: the cells every body covers, from SUMO's state.
+  void check_footprints(double t_s, const StepNews& news);
+  void note_arrivals(double t_s, const StepNews& news);
   void note_error(const std::string& what);
   void after_step(double t_s);
 
@@ -166,6 +173,13 @@ class SumoWorld final : public World {
   std::uint64_t vehicle_steps_ = 0;
   double wall_in_step_s_ = 0.0;
   std::vector<SumoSafetyEvent> overlaps_;
+  // Every vehicle in SUMO, by SUMO id, with the cells its body covers (cell index
+  // y * width + x, -1 for none), as last read; `moving`: read again each step.
+  struct Body {
+    bool moving = true;
+    std::array<int, 2> cells{-1, -1};
+  };
+  std::unordered_map<std::string, Body> bodies_;
   std::set<std::pair<std::pair<std::string, std::string>, Position>> overlapping_;  // standing episodes
   std::size_t sumo_collisions_ = 0;
   std::size_t vanished_ = 0;
