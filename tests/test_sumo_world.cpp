@@ -121,13 +121,32 @@ TEST_F(SumoWorldTest, ABayIsVisitedAndLeftOnTheParkingDemo) {
       "map: demo.map\nduration_s: 600\nvehicles:\n"
       "  - {start: [1, 3], destinations: [[0, 1], [2, 3]]}\n",
       "demo.yaml", dir_);
-  SumoRun r = on_sumo(s);
+  SumoRun r = on_sumo(s, true);
   ASSERT_TRUE(r.run->all_done());
   const auto v = visits(*r.run, 0);
   EXPECT_NE(std::find(v.begin(), v.end(), Position{0, 1}), v.end());
   EXPECT_EQ(v.back(), (Position{2, 3}));
   EXPECT_EQ(r.backend->world->sumo_errors(), 0U);
   EXPECT_EQ(r.run->safety().illegal_moves(), 0U);
+  EXPECT_TRUE(r.backend->world->overlaps().empty());
+  // In the bay it is parked off the lane (a SUMO parking stop; the replay says so
+  // too); everywhere else it stops on the lane.
+  r.backend->world->write_replay(dir_, "network.net.xml");
+  const auto stops = testing::elements(testing::slurp(dir_ / "replay.rou.xml"), "stop");
+  ASSERT_EQ(stops.size(), v.size());  // one per cell it came to, the start included
+  for (const std::string& stop : stops) {
+    const bool into_bay = testing::attribute(stop, "lane")->find("-c0_1_") != std::string::npos;
+    EXPECT_EQ(testing::attribute(stop, "parking").value_or("false"), into_bay ? "true" : "false") << stop;
+  }
+  r.run.reset();             // closes SUMO, which finishes fcd.xml
+  bool seen_parked = false;  // SUMO draws a parked vehicle beside its lane's centre line
+  for (const std::string& line : testing::elements(testing::slurp(dir_ / "fcd.xml"), "vehicle")) {
+    if (testing::attribute(line, "lane") == "c1_1-c0_1_0" && testing::attribute(line, "pos") == "8.00" &&
+        testing::attribute(line, "x") != "0.50") {
+      seen_parked = true;
+    }
+  }
+  EXPECT_TRUE(seen_parked);
 }
 
 TEST_F(SumoWorldTest, BrokenReservationMakesOurOracleFireOnSumo) {
@@ -319,10 +338,11 @@ TEST(SumoReplay, StockSumoReproducesTheRunsFcd) {
                       "open");
 }
 
-// With parking: vehicles that search for bays, dwell in them, and leave, two of
-// them because they found the lot full. Every vehicle is there at every step, but
-// not to the centimetre: one of the two that gave up (v9) approaches the exit up
-// to 0.17 m apart from the run (not yet understood; README, "The SUMO backend").
+// With parking: vehicles that search for bays, dwell in them (parked off the lane,
+// SUMO parking stops), and leave, two of them because they found the lot full.
+// Every vehicle is there at every step, parked ones included, but not to the
+// centimetre: on the last edge before the exit two vehicles (v1, v9) drive up to
+// 0.17 m apart from the run (not yet understood; README, "The SUMO backend").
 TEST(SumoReplay, StockSumoReplaysAParkingRunClosely) {
   expect_exact_replay(read_scenario(AFADA_SOURCE_DIR "/scenarios/parking-demo-4x4.yaml"), "parking", 0.25);
 }

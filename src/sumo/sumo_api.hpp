@@ -10,6 +10,7 @@
 
 #include <array>
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -49,16 +50,19 @@ class SumoApi {
   virtual void add_route(const std::string& id, const std::vector<std::string>& edges) = 0;
   // Inserted now, at rest at `pos_m` on the route's first edge.
   virtual void add_vehicle(const std::string& id, const std::string& route, const std::string& type, double pos_m) = 0;
-  virtual void set_stop(const std::string& id, const std::string& edge, double pos_m) = 0;
-  virtual int stop_state(const std::string& id) = 0;  // bit 0: stopped
+  // A stop at pos_m on the edge's lane, until resumed; `parking`: off the lane (SUMO's
+  // parking stop), as in a parking bay.
+  virtual void set_stop(const std::string& id, const std::string& edge, double pos_m, bool parking) = 0;
+  virtual int stop_state(const std::string& id) = 0;   // bit 0: stopped, bit 1: parking (off the lane)
+  virtual double stop_end(const std::string& id) = 0;  // where its next (or current) stop ends on its lane
   virtual void set_route(const std::string& id, const std::vector<std::string>& edges) = 0;
   virtual void resume(const std::string& id) = 0;
   virtual void remove(const std::string& id) = 0;
   virtual std::vector<std::string> vehicles() = 0;
   virtual int vehicle_count() = 0;
   virtual std::string road(const std::string& id) = 0;
-  virtual double lane_position(const std::string& id) = 0;
-  virtual std::vector<std::string> colliding() = 0;  // both vehicles of each collision
+  virtual std::optional<double> lane_position(const std::string& id) = 0;  // none: off the lane (parked)
+  virtual std::vector<std::string> colliding() = 0;                        // both vehicles of each collision
   virtual std::vector<std::string> arrived() = 0;
   // Vehicles inserted, that began a stop, that ended one, in the last step.
   virtual std::vector<std::string> departed() = 0;

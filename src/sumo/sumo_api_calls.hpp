@@ -33,10 +33,15 @@ class ApiCalls : public SumoApi {
   void add_vehicle(const std::string& id, const std::string& route, const std::string& type, double pos_m) override {
     Ns::Vehicle::add(id, route, type, "now", "0", fmt::format("{:.2f}", pos_m), "0");
   }
-  void set_stop(const std::string& id, const std::string& edge, double pos_m) override {
-    Ns::Vehicle::setStop(id, edge, pos_m);
+  void set_stop(const std::string& id, const std::string& edge, double pos_m, bool parking) override {
+    Ns::Vehicle::setStop(id, edge, pos_m, 0, libsumo::INVALID_DOUBLE_VALUE,
+                         parking ? libsumo::STOP_PARKING : libsumo::STOP_DEFAULT);
   }
   int stop_state(const std::string& id) override { return Ns::Vehicle::getStopState(id); }
+  double stop_end(const std::string& id) override {
+    const auto stops = Ns::Vehicle::getStops(id, 1);
+    return stops.empty() ? libsumo::INVALID_DOUBLE_VALUE : stops.front().endPos;
+  }
   void set_route(const std::string& id, const std::vector<std::string>& edges) override {
     Ns::Vehicle::setRoute(id, edges);
   }
@@ -45,7 +50,10 @@ class ApiCalls : public SumoApi {
   std::vector<std::string> vehicles() override { return Ns::Vehicle::getIDList(); }
   int vehicle_count() override { return Ns::Vehicle::getIDCount(); }
   std::string road(const std::string& id) override { return Ns::Vehicle::getRoadID(id); }
-  double lane_position(const std::string& id) override { return Ns::Vehicle::getLanePosition(id); }
+  std::optional<double> lane_position(const std::string& id) override {
+    const double p = Ns::Vehicle::getLanePosition(id);
+    return p == libsumo::INVALID_DOUBLE_VALUE ? std::nullopt : std::optional<double>(p);
+  }
   std::vector<std::string> colliding() override { return Ns::Simulation::getCollidingVehiclesIDList(); }
   std::vector<std::string> arrived() override { return Ns::Simulation::getArrivedIDList(); }
   std::vector<std::string> departed() override { return Ns::Simulation::getDepartedIDList(); }

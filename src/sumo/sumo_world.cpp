@@ -97,13 +97,13 @@ void SumoWorld::enter(VehicleId v, Position at) {
   Car& c = cars_[v.value];
   c = Car{true, at, std::nullopt, *edge, false, std::nullopt};
   if (traces_.size() <= v.value) traces_.resize(v.value + 1);
-  traces_[v.value] = Trace{session_->time_s(), {*edge}, {}, std::nullopt};
+  traces_[v.value] = Trace{session_->time_s(), {*edge}, {}, std::nullopt, {false}};
   const std::string id = sumo_id(v);
   const std::string route = fmt::format("r{}", routes_++);
   try {
     api_->add_route(route, {*edge});
     api_->add_vehicle(id, route, kType, params_.cell_size_m);
-    api_->set_stop(id, *edge, params_.cell_size_m);
+    api_->set_stop(id, *edge, params_.cell_size_m, false);
   } catch (const std::exception& e) {
     note_error(fmt::format("{} cannot enter at {}: {}", id, to_string(at), e.what()));
   }
@@ -121,11 +121,13 @@ bool SumoWorld::try_command(VehicleId v, Car& c) {
     if (!c.stopped_since) c.stopped_since = now;
     if (now <= *c.stopped_since + 1e-9) return false;  // stopped this very step: held one step
     api_->set_route(id, {c.edge, next});
-    api_->set_stop(id, next, params_.cell_size_m);
+    const bool bay = cells_.map().at(*c.to).kind == CellKind::Bay;  // parked off the aisle's lanes
+    api_->set_stop(id, next, params_.cell_size_m, bay);
     api_->resume(id);
-    bodies_[id].moving = true;  // SUMO does not list a resumed stop as ended
+    moving_.insert(id);  // SUMO does not list a resumed stop as ended
     traces_[v.value].released_s.push_back(session_->time_s());
     traces_[v.value].edges.push_back(next);
+    traces_[v.value].parking.push_back(bay);
   } catch (const std::exception& e) {
     note_error(fmt::format("{} cannot move {} -> {}: {}", id, to_string(c.at), to_string(*c.to), e.what()));
     return true;  // given up: the world's events still report the move, so the monitors judge it
@@ -154,7 +156,7 @@ void SumoWorld::leave(VehicleId v) {
     // Its stop ends first: SUMO warns of a vehicle removed while stopped ("aborts stop").
     api_->resume(sumo_id(v));
     api_->remove(sumo_id(v));
-    bodies_.erase(sumo_id(v));  // gone from SUMO at once
+    forget_body(sumo_id(v));  // gone from SUMO at once
   } catch (const std::exception& e) {
     note_error(fmt::format("{} cannot leave: {}", sumo_id(v), e.what()));
   }
@@ -177,52 +179,71 @@ std::optional<VehiclePose> SumoWorld::pose(VehicleId v) const {
 // a stop does not move, so only the others are read again: those SUMO inserted or
 // ended a stop for, and those we resumed, until SUMO says they began a stop (read
 // once more then, at rest).
+void SumoWorld::cover(const std::string& id, std::array<int, 2> cells) {
+  Body& b = bodies_[id];
+  if (b.cells == cells) return;
+  for (const int cell : b.cells) {
+    if (cell < 0) continue;
+    auto it = covered_by_.find(cell);
+    if (it == covered_by_.end()) continue;
+    std::vector<std::string>& ids = it->second;
+    ids.erase(std::remove(ids.begin(), ids.end(), id), ids.end());
+    if (ids.size() < 2) crowded_.erase(cell);
+    if (ids.empty()) covered_by_.erase(it);
+  }
+  b.cells = cells;
+  for (const int cell : b.cells) {
+    if (cell < 0) continue;
+    std::vector<std::string>& ids = covered_by_[cell];
+    ids.push_back(id);
+    if (ids.size() >= 2) crowded_.insert(cell);
+  }
+}
+
+void SumoWorld::forget_body(const std::string& id) {
+  moving_.erase(id);
+  if (bodies_.count(id) == 0) return;
+  cover(id, {-1, -1});
+  bodies_.erase(id);
+}
+
 void SumoWorld::check_footprints(double t_s, const StepNews& news) {
-  for (const std::string& id : news.arrived) bodies_.erase(id);
-  for (const std::string& id : news.departed) bodies_[id].moving = true;
-  for (const std::string& id : news.stops_ended) bodies_[id].moving = true;
+  for (const std::string& id : news.arrived) forget_body(id);
+  for (const std::string& id : news.departed) moving_.insert(id);
+  for (const std::string& id : news.stops_ended) moving_.insert(id);
   const double half = params_.cell_size_m / 2.0;
   const int width = cells_.map().width();
-  const auto read = [&](const std::string& id, Body& b) {
-    b.cells = {-1, -1};
+  const auto read = [&](const std::string& id) {
+    std::array<int, 2> cells{-1, -1};
     const auto e = edges_.find(api_->road(id));
-    if (e == edges_.end()) return;  // not on a cell edge (cannot happen without internal links)
-    const double front = api_->lane_position(id);
-    const auto [from, to] = e->second;
-    if (front - params_.length_m < half) b.cells[0] = from.y * width + from.x;
-    if (front > half) b.cells[1] = to.y * width + to.x;
+    if (e != edges_.end()) {  // else not on a cell edge (cannot happen without internal links)
+      // Parked off the lane, SUMO has no lane position for it: it stands where its stop ends.
+      const std::optional<double> on_lane = api_->lane_position(id);
+      const double front = on_lane ? *on_lane : api_->stop_end(id);
+      const auto [from, to] = e->second;
+      if (front - params_.length_m < half) cells[0] = from.y * width + from.x;
+      if (front > half) cells[1] = to.y * width + to.x;
+    }
+    cover(id, cells);
   };
   for (const std::string& id : news.stops_started) {
-    const auto it = bodies_.find(id);
-    if (it == bodies_.end()) continue;  // removed in the same step
-    read(id, it->second);
-    it->second.moving = false;
+    if (moving_.erase(id) == 0 && bodies_.count(id) == 0) continue;  // removed in the same step
+    read(id);
   }
-  // (cell, vehicle) for every cell a body covers, sorted so that sharers are adjacent.
-  std::vector<std::pair<int, const std::string*>> covers;
-  covers.reserve(2 * bodies_.size());
-  for (auto& [id, b] : bodies_) {
-    if (b.moving) read(id, b);
-    for (const int cell : b.cells) {
-      if (cell >= 0) covers.emplace_back(cell, &id);
-    }
-  }
-  std::sort(covers.begin(), covers.end(), [](const auto& a, const auto& b) {
-    return a.first != b.first ? a.first < b.first : *a.second < *b.second;
-  });
+  for (const std::string& id : moving_) read(id);
+  // The pairs that share a cell now, and those that did not before.
   std::set<std::pair<std::pair<std::string, std::string>, Position>> now;
-  for (std::size_t a = 0; a < covers.size();) {
-    std::size_t b = a + 1;
-    while (b < covers.size() && covers[b].first == covers[a].first) ++b;
-    const Position cell{covers[a].first % width, covers[a].first / width};
-    for (std::size_t i = a; i < b; ++i) {
-      for (std::size_t j = i + 1; j < b; ++j) {
-        const auto key = std::pair{std::minmax(*covers[i].second, *covers[j].second), cell};
+  for (const int c : crowded_) {
+    std::vector<std::string> ids = covered_by_.at(c);
+    std::sort(ids.begin(), ids.end());
+    const Position cell{c % width, c / width};
+    for (std::size_t i = 0; i < ids.size(); ++i) {
+      for (std::size_t j = i + 1; j < ids.size(); ++j) {
+        const auto key = std::pair{std::pair{ids[i], ids[j]}, cell};
         now.insert(key);
-        if (overlapping_.count(key) == 0) overlaps_.push_back({t_s, cell, key.first.first, key.first.second});
+        if (overlapping_.count(key) == 0) overlaps_.push_back({t_s, cell, ids[i], ids[j]});
       }
     }
-    a = b;
   }
   overlapping_ = std::move(now);
 }
@@ -293,6 +314,7 @@ void SumoWorld::begin_scenario() {
   scenario_begun_ = true;
   begun_sumo_s_ = session_->time_s();
   begun_wall_ = std::chrono::steady_clock::now();
+  in_step_at_begin_s_ = wall_in_step_s_;
   if (frames_.every_s > 0.0) next_frame_s_ = session_->time_s();
 }
 
@@ -387,11 +409,13 @@ void SumoWorld::write_replay(const std::filesystem::path& dir, const std::string
     routes += fmt::format("\n        <route edges=\"{}\"/>\n", fmt::join(t.edges, " "));
     for (std::size_t k = 0; k < t.edges.size(); ++k) {
       // A stop released by a resume sent at SUMO time T ends in the step from T
-      // on; in a route file that is `until` one step earlier.
+      // on; in a route file that is `until` one step earlier. A parking stop's
+      // vehicle takes a step more to get back onto its lane after a resume.
       std::optional<double> until;
-      if (k < t.released_s.size()) until = t.released_s[k] - step;
+      if (k < t.released_s.size()) until = t.released_s[k] - (t.parking[k] ? 0.0 : step);
       if (k + 1 == t.edges.size() && t.left_s) until = t.left_s;
-      routes += fmt::format(R"(        <stop lane="{}_0" endPos="{:.2f}")", t.edges[k], s);
+      routes += fmt::format(R"(        <stop lane="{}_0" endPos="{:.2f}"{})", t.edges[k], s,
+                            t.parking[k] ? R"( parking="true")" : "");
       routes +=
           until ? fmt::format(R"( until="{:.2f}"/>)", std::max(0.0, *until)) : std::string(R"( duration="1e9"/>)");
       routes += "\n";

@@ -21,6 +21,7 @@
 #include <set>
 #include <string>
 #include <unordered_map>
+#include <unordered_set>
 #include <vector>
 
 #include "core/grid_map.hpp"
@@ -115,6 +116,12 @@ class SumoWorld final : public World {
   // Simulation::step() (wall clock: not deterministic, reported apart).
   std::uint64_t vehicle_steps() const { return vehicle_steps_; }
   double wall_in_step_s() const { return wall_in_step_s_; }
+  // The same since the scenario began (after the routing warm-up), up to now.
+  double wall_since_scenario_s() const {
+    return scenario_begun_ ? std::chrono::duration<double>(std::chrono::steady_clock::now() - begun_wall_).count()
+                           : 0.0;
+  }
+  double wall_in_step_since_scenario_s() const { return wall_in_step_s_ - in_step_at_begin_s_; }
 
  private:
   // What a replay needs of one vehicle: when SUMO got it, where, and when each
@@ -124,6 +131,7 @@ class SumoWorld final : public World {
     std::vector<std::string> edges;
     std::vector<double> released_s;  // one per stop but the last
     std::optional<double> left_s;
+    std::vector<bool> parking;  // one per stop: a parking stop (in a bay)
   };
   struct Car {
     bool present = false;
@@ -164,6 +172,7 @@ class SumoWorld final : public World {
   std::size_t frames_taken_ = 0;
   bool scenario_begun_ = false;
   double begun_sumo_s_ = 0.0;
+  double in_step_at_begin_s_ = 0.0;
   std::chrono::steady_clock::time_point begun_wall_;
   std::vector<Car> cars_;
   std::vector<Trace> traces_;
@@ -174,12 +183,17 @@ class SumoWorld final : public World {
   double wall_in_step_s_ = 0.0;
   std::vector<SumoSafetyEvent> overlaps_;
   // Every vehicle in SUMO, by SUMO id, with the cells its body covers (cell index
-  // y * width + x, -1 for none), as last read; `moving`: read again each step.
+  // y * width + x, -1 for none) as last read; the vehicles covering each cell; the
+  // cells covered by more than one; and the vehicles read again each step.
   struct Body {
-    bool moving = true;
     std::array<int, 2> cells{-1, -1};
   };
+  void cover(const std::string& id, std::array<int, 2> cells);
+  void forget_body(const std::string& id);
   std::unordered_map<std::string, Body> bodies_;
+  std::unordered_map<int, std::vector<std::string>> covered_by_;
+  std::set<int> crowded_;
+  std::unordered_set<std::string> moving_;
   std::set<std::pair<std::pair<std::string, std::string>, Position>> overlapping_;  // standing episodes
   std::size_t sumo_collisions_ = 0;
   std::size_t vanished_ = 0;
