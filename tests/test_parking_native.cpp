@@ -300,6 +300,20 @@ TEST_F(NativeRunTest, TheDemoFillsUpAndVehiclesQueueAtTheEntry) {
   EXPECT_GT(m.parked_at_end + m.inside_at_end + m.queued_at_end, 0);
 }
 
+// --until gives a fixed horizon: SUMO stops there, with vehicles still in the lot;
+// a horizon before the demand ends is refused (the metrics count its whole window).
+TEST_F(NativeRunTest, UntilStopsTheRunAtAFixedTime) {
+  NativeParams p;
+  p.until_s = 600.0;
+  const NativeMetrics m = run("demo-4x4.map", 40, 0.1, "fixed:1200", 3, dir_, p);
+  EXPECT_LE(m.end_s, 600.0);
+  EXPECT_GT(m.end_s, 590.0);
+  EXPECT_GT(m.parked_at_end, 0);
+  EXPECT_THROW(run("demo-4x4.map", 40, 0.6, "fixed:1200", 3, dir_ / "early", p), InputError);
+  p.until_s = -1.0;
+  EXPECT_THROW(check_native_params(p), InputError);
+}
+
 TEST_F(NativeRunTest, OneSeedGivesTheSameRun) {
   const auto body = [](const std::string& xml, const std::string& tag) {
     std::string out;

@@ -261,5 +261,19 @@ TEST_F(RunBackend, FcdEveryThinsTheFcdOnly) {
   EXPECT_EQ(afada("run " + scenario + " -q --fcd-every 0 --out " + (dir_ / "x").string()).exit_code, 2);
 }
 
+// --sumo-step: SUMO's step length; recorded in the metrics; whole milliseconds only.
+TEST_F(RunBackend, SumoStepSetsSumosStepLength) {
+  const std::string scenario = std::string(AFADA_SOURCE_DIR) + "/scenarios/corridor-swap.yaml";
+  ASSERT_EQ(afada("run " + scenario + " -q --sumo-step 0.5 --out " + (dir_ / "coarse").string()).exit_code, 0);
+  const auto m = nlohmann::json::parse(testing::slurp(dir_ / "coarse" / "metrics.json"));
+  EXPECT_DOUBLE_EQ(m["backend"]["step_s"].get<double>(), 0.5);
+  EXPECT_DOUBLE_EQ(m["parameters"]["sumo_step_s"].get<double>(), 0.5);
+  EXPECT_NE(testing::slurp(dir_ / "coarse" / "replay.sumocfg").find("<step-length value=\"0.5\"/>"), std::string::npos);
+  const auto bad = afada("run " + scenario + " -q --sumo-step 0.0125 --out " + (dir_ / "bad").string());
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.output().find("whole milliseconds"), std::string::npos) << bad.output();
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "bad" / "metrics.json"));
+}
+
 }  // namespace
 }  // namespace afada

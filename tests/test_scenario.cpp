@@ -366,6 +366,7 @@ TEST(Scenario, MistakesNameTheLine) {
        "vehicles: unknown key 'speed'"},
       {kOpen + "seed: abc\n" + kOneVehicle, 2, "seed: expected a whole number"},
       {kOpen + "sumo_step_s: 2\n" + kOneVehicle, 2, "sumo_step_s: expected a number in [0.01, 1]"},
+      {kOpen + "sumo_step_s: 0.0125\n" + kOneVehicle, 2, "sumo_step_s: expected whole milliseconds"},
       {kOpen + "seed: 1.5\n" + kOneVehicle, 2, "seed: expected a whole number"},
       {kOpen + "duration_s: soon\n" + kOneVehicle, 2, "duration_s: expected a number"},
       {kOpen + "controller: human\n" + kOneVehicle, 2, "controller: 'human' is not one of: afada, self_nav"},

@@ -259,6 +259,10 @@ void add_native_command(CLI::App& parking, int& exit_code) {
   cmd->add_option("--time-to-teleport", o->params.time_to_teleport_s, "SUMO's, s; -1: never")->capture_default_str();
   cmd->add_option("--drain", o->params.drain_s, "simulated time after the last planned departure from a bay, s")
       ->capture_default_str();
+  cmd->add_option("--until", o->params.until_s,
+                  "stop the simulation at this time at the latest, s (0: no fixed horizon; to compare with a run "
+                  "of fixed length)")
+      ->capture_default_str();
   cmd->add_flag("-q,--quiet", o->quiet, "print nothing but errors");
   cmd->callback([o, &exit_code] { exit_code = run_native_command(*o); });
 }

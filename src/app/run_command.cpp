@@ -37,7 +37,12 @@ int run_scenario(const RunOptions& o) {
   const auto wall_start = std::chrono::steady_clock::now();
   Scenario scenario = read_scenario(o.scenario_file);
   if (o.seed) scenario.seed = *o.seed;
-  if (o.sumo_step_s) scenario.sumo_step_s = *o.sumo_step_s;
+  if (o.sumo_step_s) {
+    if (!whole_milliseconds(*o.sumo_step_s)) {
+      throw InputError("--sumo-step", 0, "expected whole milliseconds (SUMO's clock), e.g. 0.1 or 0.25");
+    }
+    scenario.sumo_step_s = *o.sumo_step_s;
+  }
   // SUMO is the default backend (this build has it); the grid when asked for.
   if (!o.backend.empty()) {
     scenario.backend = o.backend;

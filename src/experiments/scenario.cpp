@@ -335,6 +335,8 @@ void read_scen(const Reader& r, const YAML::Node& n, Scenario& s, const std::fil
 
 }  // namespace
 
+bool whole_milliseconds(double seconds) { return std::abs(seconds * 1000.0 - std::round(seconds * 1000.0)) < 1e-6; }
+
 Scenario parse_scenario(const std::string& text, const std::string& source, const std::filesystem::path& base_dir) {
   const Reader r(source);
   YAML::Node root;
@@ -355,6 +357,9 @@ Scenario parse_scenario(const std::string& text, const std::string& source, cons
   s.name = root["name"] ? r.text(root["name"], "name") : std::filesystem::path(source).stem().string();
   r.number_into(root, "cell_size_m", s.cell_size_m, 0.01, 1000.0);
   r.number_into(root, "sumo_step_s", s.sumo_step_s, 0.01, 1.0);
+  if (!whole_milliseconds(s.sumo_step_s)) {
+    r.fail(root["sumo_step_s"], "sumo_step_s: expected whole milliseconds (SUMO's clock), e.g. 0.1 or 0.25");
+  }
   r.integer_into(root, "seed", s.seed, 0, std::numeric_limits<long long>::max());
   if (const YAML::Node b = root["backend"]) {
     s.backend = r.choice<std::string>(b, "backend", {{"grid", "grid"}, {"sumo", "sumo"}});

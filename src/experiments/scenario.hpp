@@ -38,6 +38,9 @@ struct VehicleSpec {
 enum class Controller { Afada, SelfNav };
 std::string_view controller_name(Controller c);  // "afada", "self_nav"
 
+// Whether `seconds` is a whole number of milliseconds (SUMO's clock resolution).
+bool whole_milliseconds(double seconds);
+
 struct Scenario {
   std::string source;  // the file it came from (for messages)
   std::string name;

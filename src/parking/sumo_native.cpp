@@ -108,6 +108,7 @@ void check_native_params(const NativeParams& p) {
   if (p.alternatives < 1) fail("--alternatives: must be >= 1");
   if (!(p.step_s > 0.0 && p.step_s <= 10.0)) fail("--step: must be in (0, 10] seconds");
   if (!(p.drain_s >= 0.0)) fail("--drain: must be >= 0 seconds");
+  if (!(p.until_s >= 0.0)) fail("--until: must be >= 0 seconds (0: no fixed horizon)");
   if (!(p.cell_size_m > 0.0)) fail("--cell-size: must be > 0");
   if (!(p.length_m > 0.0 && p.length_m <= p.cell_size_m)) {
     fail(fmt::format("--length {}: a vehicle must fit one bay of {} m (the lane of one cell)", p.length_m,
@@ -186,7 +187,8 @@ NativeLot native_lot(const GridMap& map, const std::string& source, const Native
 double native_end_s(const std::vector<Arrival>& arrivals, const NativeParams& p) {
   double last = 0.0;
   for (const Arrival& a : arrivals) last = std::max(last, a.t_s + a.dwell_s);
-  return std::ceil(last + p.drain_s);
+  const double end = std::ceil(last + p.drain_s);
+  return p.until_s > 0.0 ? std::min(end, p.until_s) : end;
 }
 
 std::string native_additional_xml(const NativeLot& lot, const NativeParams& p, double end_s) {
@@ -568,6 +570,7 @@ nlohmann::json metrics_json(const NativeMetrics& m, const NativeParams& p, const
         {"step_s", p.step_s},
         {"time_to_teleport_s", p.time_to_teleport_s},
         {"drain_s", p.drain_s},
+        {"until_s", p.until_s},
         {"cell_size_m", p.cell_size_m},
         {"vehicle",
          {{"length_m", p.length_m},
@@ -624,6 +627,12 @@ NativeMetrics run_native(const GridMap& map, const std::string& lot_source, cons
     }
   }
   if (arrivals.empty()) throw InputError("command line", 0, "the demand has no arrivals");
+  if (p.until_s > 0.0 && p.until_s < run.demand_end_s) {
+    throw InputError("command line", 0,
+                     fmt::format("--until {}: before the demand ends ({} s); the metrics count the whole demand "
+                                 "window, so the run must last at least that long",
+                                 p.until_s, run.demand_end_s));
+  }
   create_output_folder(run.dir, "--out");
   const double end_s = native_end_s(arrivals, p);
   const std::string net = write_native_network(map, lot, p, run);

@@ -43,6 +43,7 @@ struct NativeParams {
   double step_s = 1.0;                // SUMO's --step-length (its default)
   double time_to_teleport_s = 300.0;  // SUMO's default; < 0: never (a gridlock then lasts to the end)
   double drain_s = 3600.0;            // simulated after the last arrival's planned departure from its bay
+  double until_s = 0.0;               // > 0: the simulation stops here at the latest (a fixed horizon)
   double cell_size_m = 8.0;           // the network's cells: every lane and every bay is this long
   // The vehicle type "car": afada's length, SUMO's default gap, afada's speed, no
   // driver imperfection (sigma 0, speedDev 0).

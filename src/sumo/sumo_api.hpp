@@ -53,8 +53,8 @@ class SumoApi {
   // A stop at pos_m on the edge's lane, until resumed; `parking`: off the lane (SUMO's
   // parking stop), as in a parking bay.
   virtual void set_stop(const std::string& id, const std::string& edge, double pos_m, bool parking) = 0;
-  virtual int stop_state(const std::string& id) = 0;   // bit 0: stopped, bit 1: parking (off the lane)
-  virtual double stop_end(const std::string& id) = 0;  // where its next (or current) stop ends on its lane
+  virtual int stop_state(const std::string& id) = 0;                  // bit 0: stopped, bit 1: parking (off the lane)
+  virtual std::optional<double> stop_end(const std::string& id) = 0;  // where its next (or current) stop ends
   virtual void set_route(const std::string& id, const std::vector<std::string>& edges) = 0;
   virtual void resume(const std::string& id) = 0;
   virtual void remove(const std::string& id) = 0;

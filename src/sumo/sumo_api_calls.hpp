@@ -38,9 +38,10 @@ class ApiCalls : public SumoApi {
                          parking ? libsumo::STOP_PARKING : libsumo::STOP_DEFAULT);
   }
   int stop_state(const std::string& id) override { return Ns::Vehicle::getStopState(id); }
-  double stop_end(const std::string& id) override {
+  std::optional<double> stop_end(const std::string& id) override {
     const auto stops = Ns::Vehicle::getStops(id, 1);
-    return stops.empty() ? libsumo::INVALID_DOUBLE_VALUE : stops.front().endPos;
+    if (stops.empty() || stops.front().endPos == libsumo::INVALID_DOUBLE_VALUE) return std::nullopt;
+    return stops.front().endPos;
   }
   void set_route(const std::string& id, const std::vector<std::string>& edges) override {
     Ns::Vehicle::setRoute(id, edges);

@@ -97,13 +97,14 @@ void SumoWorld::enter(VehicleId v, Position at) {
   Car& c = cars_[v.value];
   c = Car{true, at, std::nullopt, *edge, false, std::nullopt};
   if (traces_.size() <= v.value) traces_.resize(v.value + 1);
-  traces_[v.value] = Trace{session_->time_s(), {*edge}, {}, std::nullopt, {false}};
+  const bool in_bay = cells_.map().at(at).kind == CellKind::Bay;  // placed in a bay: parked off the lane
+  traces_[v.value] = Trace{session_->time_s(), {*edge}, {}, std::nullopt, {in_bay}};
   const std::string id = sumo_id(v);
   const std::string route = fmt::format("r{}", routes_++);
   try {
     api_->add_route(route, {*edge});
     api_->add_vehicle(id, route, kType, params_.cell_size_m);
-    api_->set_stop(id, *edge, params_.cell_size_m, false);
+    api_->set_stop(id, *edge, params_.cell_size_m, in_bay);
   } catch (const std::exception& e) {
     note_error(fmt::format("{} cannot enter at {}: {}", id, to_string(at), e.what()));
   }
@@ -130,7 +131,10 @@ bool SumoWorld::try_command(VehicleId v, Car& c) {
     traces_[v.value].parking.push_back(bay);
   } catch (const std::exception& e) {
     note_error(fmt::format("{} cannot move {} -> {}: {}", id, to_string(c.at), to_string(*c.to), e.what()));
-    return true;  // given up: the world's events still report the move, so the monitors judge it
+    // Given up: SUMO will not report a stop for this move, so the world reports its
+    // arrival after the next step all the same, and the monitors judge it.
+    given_up_.push_back(v.value);
+    return true;
   }
   c.edge = next;
   c.stopped_since.reset();
@@ -207,6 +211,13 @@ void SumoWorld::forget_body(const std::string& id) {
   bodies_.erase(id);
 }
 
+// Where the front of a vehicle is on its lane, from SUMO: parked off the lane, SUMO
+// has no lane position for it, and it stands where its stop ends.
+std::optional<double> SumoWorld::on_lane_or_parked(const std::string& id) {
+  if (const std::optional<double> on_lane = api_->lane_position(id)) return on_lane;
+  return api_->stop_end(id);
+}
+
 void SumoWorld::check_footprints(double t_s, const StepNews& news) {
   for (const std::string& id : news.arrived) forget_body(id);
   for (const std::string& id : news.departed) moving_.insert(id);
@@ -217,12 +228,10 @@ void SumoWorld::check_footprints(double t_s, const StepNews& news) {
     std::array<int, 2> cells{-1, -1};
     const auto e = edges_.find(api_->road(id));
     if (e != edges_.end()) {  // else not on a cell edge (cannot happen without internal links)
-      // Parked off the lane, SUMO has no lane position for it: it stands where its stop ends.
-      const std::optional<double> on_lane = api_->lane_position(id);
-      const double front = on_lane ? *on_lane : api_->stop_end(id);
+      const std::optional<double> front = on_lane_or_parked(id);
       const auto [from, to] = e->second;
-      if (front - params_.length_m < half) cells[0] = from.y * width + from.x;
-      if (front > half) cells[1] = to.y * width + to.x;
+      if (front && *front - params_.length_m < half) cells[0] = from.y * width + from.x;
+      if (front && *front > half) cells[1] = to.y * width + to.x;
     }
     cover(id, cells);
   };
@@ -253,6 +262,10 @@ void SumoWorld::check_footprints(double t_s, const StepNews& news) {
 // the order of SUMO's list.
 void SumoWorld::note_arrivals(double t_s, const StepNews& news) {
   std::vector<std::uint32_t> arrived;
+  for (const std::uint32_t i : given_up_) {
+    if (cars_[i].present && cars_[i].to) arrived.push_back(i);
+  }
+  given_up_.clear();
   for (const std::string& id : news.stops_started) {
     std::uint32_t i = 0;
     const char* end = id.data() + id.size();
@@ -269,6 +282,7 @@ void SumoWorld::note_arrivals(double t_s, const StepNews& news) {
     arrived.push_back(i);
   }
   std::sort(arrived.begin(), arrived.end());
+  arrived.erase(std::unique(arrived.begin(), arrived.end()), arrived.end());
   for (const std::uint32_t i : arrived) {
     Car& c = cars_[i];
     const Position from = c.at;
