@@ -4,9 +4,42 @@
 
 namespace afada {
 
+// A 4-ary min-heap by (at, seq): half the depth of a binary heap, and a node's
+// children share a cache line or two. (at, seq) is a strict total order, so events
+// come out in exactly the order of any other correct heap.
 void EventQueue::push(Event e) {
+  std::size_t i = heap_.size();
   heap_.push_back(e);
-  std::push_heap(heap_.begin(), heap_.end(), later);
+  while (i > 0) {
+    const std::size_t parent = (i - 1) / kArity;
+    if (!earlier(e, heap_[parent])) break;
+    heap_[i] = heap_[parent];
+    i = parent;
+  }
+  heap_[i] = e;
+}
+
+EventQueue::Event EventQueue::pop() {
+  const Event top = heap_.front();
+  const Event last = heap_.back();
+  heap_.pop_back();
+  const std::size_t n = heap_.size();
+  if (n == 0) return top;
+  std::size_t i = 0;
+  for (;;) {
+    const std::size_t first = kArity * i + 1;
+    if (first >= n) break;
+    std::size_t best = first;
+    const std::size_t end = std::min(first + kArity, n);
+    for (std::size_t c = first + 1; c < end; ++c) {
+      if (earlier(heap_[c], heap_[best])) best = c;
+    }
+    if (!earlier(heap_[best], last)) break;
+    heap_[i] = heap_[best];
+    i = best;
+  }
+  heap_[i] = last;
+  return top;
 }
 
 void EventQueue::schedule_at(SimTime at, Action action) {
@@ -28,9 +61,7 @@ void EventQueue::schedule_at(SimTime at, EventHandler& handler, std::uint64_t a,
 
 bool EventQueue::run_next() {
   if (heap_.empty()) return false;
-  std::pop_heap(heap_.begin(), heap_.end(), later);
-  const Event e = heap_.back();
-  heap_.pop_back();
+  const Event e = pop();
   now_ = e.at;
   ++executed_;
   if (e.handler != nullptr) {

@@ -52,10 +52,12 @@ class EventQueue {
     std::uint64_t a;
     std::uint64_t b;
   };
-  static bool later(const Event& x, const Event& y) { return x.at != y.at ? x.at > y.at : x.seq > y.seq; }
+  static bool earlier(const Event& x, const Event& y) { return x.at != y.at ? x.at < y.at : x.seq < y.seq; }
+  static constexpr std::size_t kArity = 4;
   void push(Event e);
+  Event pop();  // the earliest; the heap must not be empty
 
-  std::vector<Event> heap_;  // binary min-heap by (at, seq)
+  std::vector<Event> heap_;  // 4-ary min-heap by (at, seq)
   std::vector<Action> actions_;
   std::vector<std::uint64_t> free_actions_;
   SimTime now_{0};
