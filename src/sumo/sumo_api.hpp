@@ -58,8 +58,6 @@ class SumoApi {
   virtual void set_route(const std::string& id, const std::vector<std::string>& edges) = 0;
   virtual void resume(const std::string& id) = 0;
   virtual void remove(const std::string& id) = 0;
-  virtual std::vector<std::string> vehicles() = 0;
-  virtual int vehicle_count() = 0;
   virtual std::string road(const std::string& id) = 0;
   virtual std::optional<double> lane_position(const std::string& id) = 0;  // none: off the lane (parked)
   virtual std::vector<std::string> colliding() = 0;                        // both vehicles of each collision

@@ -48,8 +48,6 @@ class ApiCalls : public SumoApi {
   }
   void resume(const std::string& id) override { Ns::Vehicle::resume(id); }
   void remove(const std::string& id) override { Ns::Vehicle::remove(id); }
-  std::vector<std::string> vehicles() override { return Ns::Vehicle::getIDList(); }
-  int vehicle_count() override { return Ns::Vehicle::getIDCount(); }
   std::string road(const std::string& id) override { return Ns::Vehicle::getRoadID(id); }
   std::optional<double> lane_position(const std::string& id) override {
     const double p = Ns::Vehicle::getLanePosition(id);

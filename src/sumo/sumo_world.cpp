@@ -150,6 +150,7 @@ void SumoWorld::start_move(VehicleId v, Direction d) {
     note_error(fmt::format("{}: no edge for the move {} -> {}", sumo_id(v), to_string(from), to_string(*c.to)));
   }
   c.command_pending = !try_command(v, c);
+  if (c.command_pending) pending_.push_back(v.value);
   notify_depart(v, from, *c.to);
 }
 
@@ -299,18 +300,26 @@ void SumoWorld::run_until(EventQueue& queue, SimTime until) {
     const SimTime sumo_now = from_seconds(session_->time_s());
     if (sumo_now + dt > until) break;
     queue.run_until(sumo_now);
-    for (std::size_t i = 0; i < cars_.size(); ++i) {
+    // Moves waiting for SUMO to hold their vehicle, in vehicle order.
+    std::sort(pending_.begin(), pending_.end());
+    std::vector<std::uint32_t> still;
+    for (const std::uint32_t i : pending_) {
       Car& c = cars_[i];
-      if (c.present && c.command_pending) c.command_pending = !try_command(VehicleId{static_cast<std::uint32_t>(i)}, c);
+      if (!c.present || !c.command_pending) continue;
+      c.command_pending = !try_command(VehicleId{i}, c);
+      if (c.command_pending) still.push_back(i);
     }
+    pending_ = std::move(still);
     const auto wall0 = std::chrono::steady_clock::now();
     session_->step();
     wall_in_step_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
     ++steps_;
-    vehicle_steps_ += static_cast<std::uint64_t>(api_->vehicle_count());
     const double t = session_->time_s();
     const StepNews news{api_->departed(), api_->stops_started(), api_->stops_ended(), api_->arrived()};
     check_footprints(t, news);
+    // The vehicles in SUMO after the step: the oracle has a body for each (SUMO's
+    // own count, Vehicle::getIDCount, walks every vehicle).
+    vehicle_steps_ += bodies_.size();
     sumo_collisions_ += api_->colliding().size() / 2;
     for (const std::string& id : news.arrived) {
       if (removed_.erase(id) > 0) continue;  // it left the system

@@ -191,6 +191,7 @@ class SumoWorld final : public World {
   void cover(const std::string& id, std::array<int, 2> cells);
   void forget_body(const std::string& id);
   std::optional<double> on_lane_or_parked(const std::string& id);
+  std::vector<std::uint32_t> pending_;   // cars with command_pending (unordered)
   std::vector<std::uint32_t> given_up_;  // moves SUMO refused, reported as arrived after the next step
   std::unordered_map<std::string, Body> bodies_;
   std::unordered_map<int, std::vector<std::string>> covered_by_;
