@@ -178,12 +178,8 @@ std::optional<VehiclePose> SumoWorld::pose(VehicleId v) const {
   return VehiclePose{c.at, c.to};
 }
 
-// The cells each vehicle's body covers, from SUMO alone: on edge a->b with its front
-// at p, the body [p - length, p] covers a while it reaches below the middle of the
-// edge (the cells' border) and b once the front is past it. A vehicle SUMO holds at
-// a stop does not move, so only the others are read again: those SUMO inserted or
-// ended a stop for, and those we resumed, until SUMO says they began a stop (read
-// once more then, at rest).
+// The body of `id` now covers `cells`: who covers each cell, and which cells are
+// covered twice, follow.
 void SumoWorld::cover(const std::string& id, std::array<int, 2> cells) {
   Body& b = bodies_[id];
   if (b.cells == cells) return;
@@ -219,6 +215,12 @@ std::optional<double> SumoWorld::on_lane_or_parked(const std::string& id) {
   return api_->stop_end(id);
 }
 
+// The cells each vehicle's body covers, from SUMO alone: on edge a->b with its front
+// at p, the body [p - length, p] covers a while it reaches below the middle of the
+// edge (the cells' border) and b once the front is past it. A vehicle SUMO holds at
+// a stop does not move, so only the others are read again: those SUMO inserted or
+// ended a stop for, and those we resumed, until SUMO says they began a stop (read
+// once more then, at rest).
 void SumoWorld::check_footprints(double t_s, const StepNews& news) {
   for (const std::string& id : news.arrived) forget_body(id);
   for (const std::string& id : news.departed) moving_.insert(id);
