@@ -134,8 +134,9 @@ ordered_json traffic_metrics(const TrafficRun& run, const TrafficReportInfo& inf
   j["violations"] = violations;
 
   const DeadlockMonitor& dl = run.deadlocks();
+  const DeadlockSummary dls = dl.summary();
   ordered_json knots = ordered_json::array();
-  for (const DeadlockRecord& d : dl.deadlocks()) {
+  for (const DeadlockRecord& d : dls.knots) {
     ordered_json names = ordered_json::array();
     for (VehicleId v : d.vehicles) names.push_back(s.vehicles[v.value].name);
     knots.push_back({{"vehicles", names},
@@ -143,9 +144,9 @@ ordered_json traffic_metrics(const TrafficRun& run, const TrafficReportInfo& inf
                      {"start_s", d.start_s - run.warmup_s()},
                      {"end_s", d.end_s ? ordered_json(*d.end_s - run.warmup_s()) : ordered_json(nullptr)}});
   }
-  j["deadlocks"] = {{"detected", dl.deadlocks().size()},
-                    {"open_at_end", dl.open()},
-                    {"total_s", dl.total_s()},
+  j["deadlocks"] = {{"detected", dls.knots.size()},
+                    {"open_at_end", dls.open},
+                    {"total_s", dls.total_s},
                     {"min_duration_s", DeadlockParams{}.min_duration_s},
                     {"knots", knots}};
   const StallSummary st = dl.stalls();
@@ -252,10 +253,11 @@ std::string traffic_summary(const TrafficRun& run, const TrafficReportInfo& info
   out += fmt::format("  done {}/{}{}, sum of steps {}\n", t.done, outcomes.size(),
                      t.done == outcomes.size() ? fmt::format(", makespan {:.1f} s", t.makespan_s) : std::string(),
                      t.steps);
+  const DeadlockSummary dls = run.deadlocks().summary();
   out += fmt::format(
       "  collisions {}, illegal moves {}, deadlocks {} ({} open at end), stalled vehicles {}, no_progress {}\n",
-      run.safety().collisions(), run.safety().illegal_moves(), run.deadlocks().deadlocks().size(),
-      run.deadlocks().open(), run.deadlocks().stalls().vehicles, t.no_progress);
+      run.safety().collisions(), run.safety().illegal_moves(), dls.knots.size(), dls.open,
+      run.deadlocks().stalls().vehicles, t.no_progress);
   return out;
 }
 

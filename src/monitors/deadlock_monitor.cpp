@@ -324,17 +324,15 @@ std::vector<DeadlockRecord> DeadlockMonitor::deadlocks() const {
   return out;
 }
 
-std::size_t DeadlockMonitor::open() const {
-  const auto all = deadlocks();
-  return static_cast<std::size_t>(
-      std::count_if(all.begin(), all.end(), [](const DeadlockRecord& d) { return !d.end_s; }));
-}
-
-double DeadlockMonitor::total_s() const {
-  double t = 0.0;
+DeadlockSummary DeadlockMonitor::summary() const {
+  DeadlockSummary out;
+  out.knots = deadlocks();
   const double now = to_seconds(clock_.now());
-  for (const auto& d : deadlocks()) t += d.end_s.value_or(now) - d.start_s;
-  return t;
+  for (const DeadlockRecord& d : out.knots) {
+    if (!d.end_s) ++out.open;
+    out.total_s += d.end_s.value_or(now) - d.start_s;
+  }
+  return out;
 }
 
 StallSummary DeadlockMonitor::stalls() const {

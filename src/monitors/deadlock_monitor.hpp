@@ -44,6 +44,13 @@ struct DeadlockRecord {
   std::size_t caught = 0;
 };
 
+// The knots as of now, with what the reports say of them.
+struct DeadlockSummary {
+  std::vector<DeadlockRecord> knots;  // as deadlocks()
+  std::size_t open = 0;
+  double total_s = 0.0;  // summed durations, open ones up to now
+};
+
 struct StallSummary {
   std::size_t vehicles = 0;  // distinct vehicles stalled at least once
   std::size_t episodes = 0;
@@ -70,8 +77,9 @@ class DeadlockMonitor final : public WorldObserver {
   // Knots that lasted at least T_dl (one still standing counts once its age
   // reaches T_dl, as open).
   std::vector<DeadlockRecord> deadlocks() const;
-  std::size_t open() const;
-  double total_s() const;  // summed durations, open ones up to now
+  DeadlockSummary summary() const;  // judges the graph once for all three
+  std::size_t open() const { return summary().open; }
+  double total_s() const { return summary().total_s; }
   StallSummary stalls() const;
 
  private:

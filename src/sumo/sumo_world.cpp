@@ -29,6 +29,13 @@ double move_time_bound_s(const SumoWorldParams& p) {
 
 std::string SumoWorld::sumo_id(VehicleId v) { return fmt::format("v{}", v.value); }
 
+std::optional<VehicleId> SumoWorld::vehicle_of(const std::string& id) {
+  std::uint32_t i = 0;
+  const char* end = id.data() + id.size();
+  if (id.size() < 2 || id[0] != 'v' || std::from_chars(id.data() + 1, end, i).ptr != end) return std::nullopt;
+  return VehicleId{i};
+}
+
 SumoWorld::SumoWorld(const GridMap& map, const SumoWorldParams& params)
     : params_(params), cells_(map, params.added_cells) {
   std::vector<std::string> args{"-n",
@@ -157,17 +164,18 @@ void SumoWorld::start_move(VehicleId v, Direction d) {
 void SumoWorld::leave(VehicleId v) {
   Car& c = car(v, "leave");
   if (c.to) throw std::logic_error(fmt::format("SumoWorld::leave: {} is moving", to_string(v)));
+  const std::string id = sumo_id(v);
   try {
     // Its stop ends first: SUMO warns of a vehicle removed while stopped ("aborts stop").
-    api_->resume(sumo_id(v));
-    api_->remove(sumo_id(v));
-    forget_body(sumo_id(v));  // gone from SUMO at once
+    api_->resume(id);
+    api_->remove(id);
+    forget_body(id);  // gone from SUMO at once
   } catch (const std::exception& e) {
-    note_error(fmt::format("{} cannot leave: {}", sumo_id(v), e.what()));
+    note_error(fmt::format("{} cannot leave: {}", id, e.what()));
   }
   const Position at = c.at;
   c.present = false;
-  removed_.insert(sumo_id(v));
+  removed_.insert(id);
   traces_[v.value].left_s = session_->time_s();
   notify_leave(v, at);
 }
@@ -270,10 +278,9 @@ void SumoWorld::note_arrivals(double t_s, const StepNews& news) {
   }
   given_up_.clear();
   for (const std::string& id : news.stops_started) {
-    std::uint32_t i = 0;
-    const char* end = id.data() + id.size();
-    if (id.size() < 2 || id[0] != 'v' || std::from_chars(id.data() + 1, end, i).ptr != end) continue;
-    if (i >= cars_.size()) continue;
+    const std::optional<VehicleId> v = vehicle_of(id);
+    if (!v || v->value >= cars_.size()) continue;
+    const std::uint32_t i = v->value;
     const Car& c = cars_[i];
     if (!c.present || !c.to || c.command_pending) continue;
     try {

@@ -93,7 +93,8 @@ class SumoWorld final : public World {
   void take_frames(const FrameOptions& frames);
   std::size_t frames_taken() const { return frames_taken_; }
 
-  static std::string sumo_id(VehicleId v);  // "v3"
+  static std::string sumo_id(VehicleId v);                                 // "v3"
+  static std::optional<VehicleId> vehicle_of(const std::string& sumo_id);  // "v3" -> 3; none for others
 
   // Writes DIR/replay.sumocfg, replay.rou.xml and replay.gui.xml, next to the
   // network (DIR/network.net.xml): each vehicle's route with a stop at every cell
