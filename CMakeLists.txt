@@ -23,6 +23,7 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 2.1 REQUIRED)
 find_package(yaml-cpp 0.7 REQUIRED)
 find_package(EXPAT REQUIRED)  # SUMO's XML files (parking demand and outputs)
+find_package(Threads REQUIRED)  # SideThread: the cells beside SUMO's step
 if(AFADA_WITH_SUMO)
   find_package(SUMO REQUIRED CONFIG PATHS /usr/share/sumo/cmake)
 endif()

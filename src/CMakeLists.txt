@@ -8,6 +8,7 @@ add_library(afada_core
   core/movingai_scen.cpp
   core/topology.cpp
   core/event_queue.cpp
+  core/side_thread.cpp
   core/channel.cpp
   core/output_files.cpp
   cells/routing_table.cpp
@@ -43,7 +44,7 @@ add_library(afada_core
 )
 target_include_directories(afada_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(afada_core
-  PUBLIC Boost::graph fmt::fmt nlohmann_json::nlohmann_json
+  PUBLIC Boost::graph fmt::fmt nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE yaml-cpp EXPAT::EXPAT
   PRIVATE afada_options)
 

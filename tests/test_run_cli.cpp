@@ -242,23 +242,63 @@ TEST_F(RunBackend, TraciAndGuiDriveTheSameRunAsLibsumo) {
   EXPECT_EQ(afada("run " + scenario + " -q --backend grid --traci --out " + (dir_ / "y").string()).exit_code, 2);
 }
 
-// --fcd-every: SUMO's FCD only every so many seconds (a big run's every step is
-// gigabytes); the rest of the run is the same.
-TEST_F(RunBackend, FcdEveryThinsTheFcdOnly) {
+// --fcd-every: SUMO's FCD and summary only every so many seconds (a big run's
+// every step is gigabytes); the rest of the run is the same.
+TEST_F(RunBackend, FcdEveryThinsTheFcdAndSummaryOnly) {
   const std::string scenario = std::string(AFADA_SOURCE_DIR) + "/scenarios/corridor-swap.yaml";
   ASSERT_EQ(afada("run " + scenario + " -q --out " + (dir_ / "all").string()).exit_code, 0);
   ASSERT_EQ(afada("run " + scenario + " -q --fcd-every 5 --out " + (dir_ / "some").string()).exit_code, 0);
-  const auto steps = [](const std::string& fcd) {
+  const auto count = [](const std::string& text, const std::string& tag) {
     std::size_t n = 0;
-    for (std::size_t at = fcd.find("<timestep"); at != std::string::npos; at = fcd.find("<timestep", at + 1)) ++n;
+    for (std::size_t at = text.find(tag); at != std::string::npos; at = text.find(tag, at + 1)) ++n;
     return n;
   };
-  const std::size_t all = steps(testing::slurp(dir_ / "all" / "fcd.xml"));
-  const std::size_t some = steps(testing::slurp(dir_ / "some" / "fcd.xml"));
-  EXPECT_GT(all, 40 * some);  // every 0.1 s against every 5 s
-  EXPECT_GT(some, 2U);
+  for (const auto& [file, tag] : {std::pair{"fcd.xml", "<timestep"}, std::pair{"summary.xml", "<step "}}) {
+    const std::size_t all = count(testing::slurp(dir_ / "all" / file), tag);
+    const std::size_t some = count(testing::slurp(dir_ / "some" / file), tag);
+    EXPECT_GT(all, 40 * some) << file;  // every 0.1 s against every 5 s
+    EXPECT_GT(some, 2U) << file;
+  }
   EXPECT_EQ(testing::slurp(dir_ / "some" / "moves.csv"), testing::slurp(dir_ / "all" / "moves.csv"));
   EXPECT_EQ(afada("run " + scenario + " -q --fcd-every 0 --out " + (dir_ / "x").string()).exit_code, 2);
+}
+
+// Two threads (the default): the cells' events of each step run beside SUMO's
+// step, and what they ask of SUMO is sent after it. The run is the same as with
+// --one-thread, byte for byte: moves, metrics but the wall clock, the replay, and
+// what SUMO itself wrote (its file headers name the folder and the date).
+TEST_F(RunBackend, TwoThreadsGiveTheSameRunAsOne) {
+  const std::string scenario = write("lot.yaml", "map: " AFADA_SOURCE_DIR
+                                                 "/parking/lot-50.map\nseed: 3\nduration_s: 900\n"
+                                                 "parking: {rate_per_h: 900, duration_s: 600, dwell: exp:300}\n");
+  ASSERT_EQ(afada("run " + scenario + " -q --out " + (dir_ / "two").string()).exit_code, 0);
+  ASSERT_EQ(afada("run " + scenario + " -q --one-thread --out " + (dir_ / "one").string()).exit_code, 0);
+  const auto metrics = [&](const char* run) {
+    auto m = nlohmann::json::parse(testing::slurp(dir_ / run / "metrics.json"));
+    const int threads = m["wall_clock"]["threads"];
+    m.erase("wall_clock");
+    return std::pair{m, threads};
+  };
+  const auto [two, two_threads] = metrics("two");
+  const auto [one, one_thread] = metrics("one");
+  EXPECT_EQ(two_threads, 2);
+  EXPECT_EQ(one_thread, 1);
+  EXPECT_EQ(two, one);
+  EXPECT_GT(two["parking"]["served"].get<int>(), 20);
+  // After SUMO's header comment, and without the summary's wall-clock durations.
+  const auto body = [&](const char* run, const char* file) {
+    std::string text = testing::slurp(dir_ / run / file);
+    if (const std::size_t end = text.find("-->"); end != std::string::npos) text.erase(0, end);
+    for (std::size_t at = text.find(" duration=\""); at != std::string::npos; at = text.find(" duration=\"", at)) {
+      text.erase(at, text.find('"', at + 11) + 1 - at);
+    }
+    return text;
+  };
+  for (const char* f : {"moves.csv", "occupancy.csv", "replay.rou.xml", "fcd.xml", "tripinfo.xml", "summary.xml"}) {
+    const std::string a = body("two", f);
+    EXPECT_GT(a.size(), 100U) << f;
+    EXPECT_TRUE(a == body("one", f)) << f;
+  }
 }
 
 // --sumo-step: SUMO's step length; recorded in the metrics; whole milliseconds only.

@@ -31,6 +31,7 @@ struct RunOptions {
   bool traci = false;          // `sumo` through libtraci rather than libsumo
   double fcd_every_s = 0.0;    // > 0: fcd.xml only every so many seconds
   std::optional<double> sumo_step_s;
+  bool one_thread = false;  // the cells' events after SUMO's step, not beside it
 };
 
 int run_scenario(const RunOptions& o) {
@@ -76,6 +77,7 @@ int run_scenario(const RunOptions& o) {
   sumo::PictureOptions shots;
   shots.every_s = o.screenshots_s;
   sumo_backend->params.fcd_period_s = o.fcd_every_s;
+  sumo_backend->params.two_threads = !o.one_thread;
   if (pictures || o.gui) {
     sumo_backend->params.session = sumo::gui_session(!o.gui, shots);
     if (o.gui) sumo_backend->params.realtime = 1.0;
@@ -170,13 +172,17 @@ void add_run_command(CLI::App& app, int& exit_code) {
                 "with --backend sumo: run `sumo` as a separate process driven through libtraci (TraCI socket) "
                 "instead of libsumo in process; the same run, slower (--gui and --screenshots always use it)");
   cmd->add_option("--fcd-every", o->fcd_every_s,
-                  "with --backend sumo: write fcd.xml only every FCD_EVERY simulated seconds (a big run's FCD "
-                  "every step runs to gigabytes; the replay is then checked only at those times)")
+                  "with --backend sumo: write fcd.xml and summary.xml only every FCD_EVERY simulated seconds (a big "
+                  "run's FCD every step runs to gigabytes, and SUMO's summary walks every vehicle at every step it "
+                  "writes; the replay is then checked only at those times)")
       ->check(CLI::Range(0.1, 3600.0));
   cmd->add_option("--sumo-step", o->sumo_step_s,
                   "with --backend sumo: SUMO's step length in seconds (default 0.1, or the scenario's sumo_step_s); "
                   "longer steps run faster, and moves end on a coarser clock")
       ->check(CLI::Range(0.01, 1.0));
+  cmd->add_flag("--one-thread", o->one_thread,
+                "with --backend sumo: run the cells' events after each SUMO step instead of beside it on a second "
+                "thread; the same results, slower on a machine with two cores or more");
   cmd->add_flag("-q,--quiet", o->quiet, "print nothing but errors");
   cmd->callback([o, &exit_code] { exit_code = run_scenario(*o); });
 }

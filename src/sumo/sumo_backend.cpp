@@ -75,7 +75,9 @@ nlohmann::ordered_json backend_report(const SumoBackend& backend, double warmup_
 nlohmann::ordered_json backend_wall_report(const SumoBackend& backend, double wall_s) {
   const SumoWorld& w = *backend.world;
   const double scenario_s = w.wall_since_scenario_s();
-  return {{"in_sumo_step_s", w.wall_in_step_s()},
+  return {{"threads", backend.params.two_threads ? 2 : 1},
+          {"in_sumo_step_s", w.wall_in_step_s()},
+          {"events_beside_sumo_step_s", w.wall_beside_step_s()},
           {"vehicle_steps_per_s", static_cast<double>(w.vehicle_steps()) / wall_s},
           {"share_outside_sumo_step", 1.0 - w.wall_in_step_s() / wall_s},
           {"after_warmup_s", scenario_s},

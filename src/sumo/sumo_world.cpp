@@ -50,14 +50,16 @@ SumoWorld::SumoWorld(const GridMap& map, const SumoWorldParams& params)
                                 "false"};
   if (params.output_dir) {
     const auto out = [&](const char* name) { return (*params.output_dir / name).string(); };
-    if (params.fcd_period_s > 0.0) {
-      args.insert(args.end(), {"--device.fcd.period", fmt::format("{}", params.fcd_period_s)});
+    if (params.fcd_period_s > 0.0) {  // the summary, too, walks every vehicle at every step it writes
+      const std::string period = fmt::format("{}", params.fcd_period_s);
+      args.insert(args.end(), {"--device.fcd.period", period, "--summary-output.period", period});
     }
     args.insert(args.end(), {"--fcd-output", out("fcd.xml"), "--tripinfo-output", out("tripinfo.xml"),
                              "--tripinfo-output.write-unfinished", "true", "--summary-output", out("summary.xml"),
                              "--statistic-output", out("statistics.xml"), "--collision-output", out("collisions.xml")});
   }
   session_ = std::make_unique<SumoSession>(args, params.session);
+  if (params.two_threads) side_ = std::make_unique<SideThread>();
   api_ = &session_->api();
   api_->add_type({kType, params.length_m, 0.0, params.max_speed_mps, params.accel, params.decel, 0.0});
   for (int y = 0; y < map.height(); ++y) {
@@ -101,20 +103,21 @@ void SumoWorld::enter(VehicleId v, Position at) {
   if (cars_.size() <= v.value) cars_.resize(v.value + 1);
   const auto edge = edge_into(at);
   if (!edge) throw std::logic_error(fmt::format("SumoWorld::enter: no edge leads into {}", to_string(at)));
-  Car& c = cars_[v.value];
-  c = Car{true, at, std::nullopt, *edge, false, std::nullopt};
-  if (traces_.size() <= v.value) traces_.resize(v.value + 1);
-  const bool in_bay = cells_.map().at(at).kind == CellKind::Bay;  // placed in a bay: parked off the lane
-  traces_[v.value] = Trace{session_->time_s(), {*edge}, {}, std::nullopt, {in_bay}};
-  const std::string id = sumo_id(v);
-  const std::string route = fmt::format("r{}", routes_++);
-  try {
-    api_->add_route(route, {*edge});
-    api_->add_vehicle(id, route, kType, params_.cell_size_m);
-    api_->set_stop(id, *edge, params_.cell_size_m, in_bay);
-  } catch (const std::exception& e) {
-    note_error(fmt::format("{} cannot enter at {}: {}", id, to_string(at), e.what()));
-  }
+  cars_[v.value] = Car{true, at, std::nullopt, *edge, false, std::nullopt};
+  to_sumo([this, v, at, edge = *edge] {
+    if (traces_.size() <= v.value) traces_.resize(v.value + 1);
+    const bool in_bay = cells_.map().at(at).kind == CellKind::Bay;  // placed in a bay: parked off the lane
+    traces_[v.value] = Trace{session_->time_s(), {edge}, {}, std::nullopt, {in_bay}};
+    const std::string id = sumo_id(v);
+    const std::string route = fmt::format("r{}", routes_++);
+    try {
+      api_->add_route(route, {edge});
+      api_->add_vehicle(id, route, kType, params_.cell_size_m);
+      api_->set_stop(id, edge, params_.cell_size_m, in_bay);
+    } catch (const std::exception& e) {
+      note_error(fmt::format("{} cannot enter at {}: {}", id, to_string(at), e.what()));
+    }
+  });
   notify_enter(v, at);
 }
 
@@ -153,31 +156,45 @@ void SumoWorld::start_move(VehicleId v, Direction d) {
   if (c.to) throw std::logic_error(fmt::format("SumoWorld::start_move: {} is already moving", to_string(v)));
   const Position from = c.at;
   c.to = step(from, d);
-  if (edges_.count(edge_id(from, *c.to)) == 0) {
-    note_error(fmt::format("{}: no edge for the move {} -> {}", sumo_id(v), to_string(from), to_string(*c.to)));
-  }
-  c.command_pending = !try_command(v, c);
-  if (c.command_pending) pending_.push_back(v.value);
+  to_sumo([this, v] {
+    Car& car = cars_[v.value];
+    if (edges_.count(edge_id(car.at, *car.to)) == 0) {
+      note_error(fmt::format("{}: no edge for the move {} -> {}", sumo_id(v), to_string(car.at), to_string(*car.to)));
+    }
+    car.command_pending = !try_command(v, car);
+    if (car.command_pending) pending_.push_back(v.value);
+  });
   notify_depart(v, from, *c.to);
 }
 
 void SumoWorld::leave(VehicleId v) {
   Car& c = car(v, "leave");
   if (c.to) throw std::logic_error(fmt::format("SumoWorld::leave: {} is moving", to_string(v)));
-  const std::string id = sumo_id(v);
-  try {
-    // Its stop ends first: SUMO warns of a vehicle removed while stopped ("aborts stop").
-    api_->resume(id);
-    api_->remove(id);
-    forget_body(id);  // gone from SUMO at once
-  } catch (const std::exception& e) {
-    note_error(fmt::format("{} cannot leave: {}", id, e.what()));
-  }
   const Position at = c.at;
   c.present = false;
-  removed_.insert(id);
-  traces_[v.value].left_s = session_->time_s();
+  to_sumo([this, v] {
+    const std::string id = sumo_id(v);
+    try {
+      // Its stop ends first: SUMO warns of a vehicle removed while stopped ("aborts stop").
+      api_->resume(id);
+      api_->remove(id);
+      forget_body(id);  // gone from SUMO at once
+    } catch (const std::exception& e) {
+      note_error(fmt::format("{} cannot leave: {}", id, e.what()));
+    }
+    removed_.insert(id);
+    traces_[v.value].left_s = session_->time_s();
+  });
   notify_leave(v, at);
+}
+
+// What SUMO is asked, at once, or after the step the side thread's events are beside.
+void SumoWorld::to_sumo(std::function<void()> call) {
+  if (deferring_) {
+    deferred_.push_back(std::move(call));
+  } else {
+    call();
+  }
 }
 
 std::optional<VehiclePose> SumoWorld::pose(VehicleId v) const {
@@ -303,27 +320,31 @@ void SumoWorld::note_arrivals(double t_s, const StepNews& news) {
   }
 }
 
+// One SUMO step: the events up to SUMO's time, then the moves waiting for SUMO,
+// the step, our oracle, the events of the step, and SUMO's news of arrivals. The
+// events of (t, t + dt] see nothing of this step (its arrivals come after them),
+// so with two threads they run beside it; what they ask of SUMO is sent after it,
+// in order, where it would have been sent.
 void SumoWorld::run_until(EventQueue& queue, SimTime until) {
   const SimDuration dt = from_seconds(params_.step_s);
   for (;;) {
     const SimTime sumo_now = from_seconds(session_->time_s());
-    if (sumo_now + dt > until) break;
+    const SimTime next = sumo_now + dt;
+    if (next > until) break;
     queue.run_until(sumo_now);
-    // Moves waiting for SUMO to hold their vehicle, in vehicle order.
-    std::sort(pending_.begin(), pending_.end());
-    std::vector<std::uint32_t> still;
-    for (const std::uint32_t i : pending_) {
-      Car& c = cars_[i];
-      if (!c.present || !c.command_pending) continue;
-      c.command_pending = !try_command(VehicleId{i}, c);
-      if (c.command_pending) still.push_back(i);
+    send_pending();
+    const bool beside = side_ && queue.next_time(SimTime::max()) <= next;
+    if (beside) {
+      deferring_ = true;
+      side_->run([&queue, next] { queue.run_until(next); }, [this] { timed_step(); });
+      deferring_ = false;
+    } else {
+      timed_step();
     }
-    pending_ = std::move(still);
-    const auto wall0 = std::chrono::steady_clock::now();
-    session_->step();
-    wall_in_step_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-    ++steps_;
     const double t = session_->time_s();
+    if (from_seconds(t) != next) {
+      throw std::logic_error(fmt::format("SUMO stepped to {} s, not {} s", t, to_seconds(next)));
+    }
     const StepNews news{api_->departed(), api_->stops_started(), api_->stops_ended(), api_->arrived()};
     check_footprints(t, news);
     // The vehicles in SUMO after the step: the oracle has a body for each (SUMO's
@@ -335,11 +356,37 @@ void SumoWorld::run_until(EventQueue& queue, SimTime until) {
       ++vanished_;  // our vehicles never reach a route's end: they stop at the end of every move
       note_error(fmt::format("{} left SUMO on its own", id));
     }
-    queue.run_until(from_seconds(t));
+    if (beside) {
+      std::vector<std::function<void()>> calls = std::move(deferred_);
+      deferred_.clear();
+      for (const auto& call : calls) call();
+    } else {
+      queue.run_until(next);
+    }
     note_arrivals(t, news);
     after_step(t);
   }
   queue.run_until(until);
+}
+
+// Moves waiting for SUMO to hold their vehicle, in vehicle order.
+void SumoWorld::send_pending() {
+  std::sort(pending_.begin(), pending_.end());
+  std::vector<std::uint32_t> still;
+  for (const std::uint32_t i : pending_) {
+    Car& c = cars_[i];
+    if (!c.present || !c.command_pending) continue;
+    c.command_pending = !try_command(VehicleId{i}, c);
+    if (c.command_pending) still.push_back(i);
+  }
+  pending_ = std::move(still);
+}
+
+void SumoWorld::timed_step() {
+  const auto wall0 = std::chrono::steady_clock::now();
+  session_->step();
+  wall_in_step_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  ++steps_;
 }
 
 void SumoWorld::begin_scenario() {

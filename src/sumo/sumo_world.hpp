@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "core/grid_map.hpp"
+#include "core/side_thread.hpp"
 #include "sumo/sumo_api.hpp"
 #include "sumo/sumo_network.hpp"
 #include "sumo/sumo_session.hpp"
@@ -45,12 +46,15 @@ struct SumoWorldParams {
   double decel = 4.5;
   // Where SUMO writes fcd, tripinfo, summary, statistics and collisions; none: no files.
   std::optional<std::filesystem::path> output_dir;
-  double fcd_period_s = 0.0;  // > 0: fcd.xml every so many seconds, not every step (big runs)
+  double fcd_period_s = 0.0;  // > 0: fcd.xml and summary.xml every so many seconds, not every step (big runs)
   // libsumo in process by default; libtraci with `sumo` or `sumo-gui` (pictures).
   SessionOptions session;
   // > 0: from the scenario's start, SUMO's time runs at most this many times as
   // fast as the wall clock (1: real time, to watch in sumo-gui); 0: flat out.
   double realtime = 0.0;
+  // The cells' events of each step run on a second thread while SUMO steps (the
+  // results are the same either way; README, "Two cores").
+  bool two_threads = true;
 };
 
 // Screenshots of sumo-gui's view (libtraci with sumo-gui only): frame_00000.png,
@@ -117,6 +121,8 @@ class SumoWorld final : public World {
   // Simulation::step() (wall clock: not deterministic, reported apart).
   std::uint64_t vehicle_steps() const { return vehicle_steps_; }
   double wall_in_step_s() const { return wall_in_step_s_; }
+  // Wall time of the events the side thread ran beside SUMO's steps (two threads).
+  double wall_beside_step_s() const { return side_ ? side_->busy_s() : 0.0; }
   // The same since the scenario began (after the routing warm-up), up to now.
   double wall_since_scenario_s() const {
     return scenario_begun_ ? std::chrono::duration<double>(std::chrono::steady_clock::now() - begun_wall_).count()
@@ -156,6 +162,9 @@ class SumoWorld final : public World {
   void note_arrivals(double t_s, const StepNews& news);
   void note_error(const std::string& what);
   void after_step(double t_s);
+  void send_pending();
+  void timed_step();
+  void to_sumo(std::function<void()> call);
 
   SumoWorldParams params_;
   NetworkCells cells_;
@@ -198,6 +207,11 @@ class SumoWorld final : public World {
   std::unordered_map<int, std::vector<std::string>> covered_by_;
   std::set<int> crowded_;
   std::unordered_set<std::string> moving_;
+  // Two threads: while the side thread runs the events beside SUMO's step, what
+  // they ask of SUMO waits here (deferring_), to be sent in order after the step.
+  std::unique_ptr<SideThread> side_;
+  bool deferring_ = false;
+  std::vector<std::function<void()>> deferred_;
   std::set<std::pair<std::pair<std::string, std::string>, Position>> overlapping_;  // standing episodes
   std::size_t sumo_collisions_ = 0;
   std::size_t vanished_ = 0;
