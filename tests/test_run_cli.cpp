@@ -275,14 +275,16 @@ TEST_F(RunBackend, TwoThreadsGiveTheSameRunAsOne) {
   ASSERT_EQ(afada("run " + scenario + " -q --one-thread --out " + (dir_ / "one").string()).exit_code, 0);
   const auto metrics = [&](const char* run) {
     auto m = nlohmann::json::parse(testing::slurp(dir_ / run / "metrics.json"));
-    const int threads = m["wall_clock"]["threads"];
+    const nlohmann::json wall = m["wall_clock"];
     m.erase("wall_clock");
-    return std::pair{m, threads};
+    return std::pair{m, wall};
   };
-  const auto [two, two_threads] = metrics("two");
-  const auto [one, one_thread] = metrics("one");
-  EXPECT_EQ(two_threads, 2);
-  EXPECT_EQ(one_thread, 1);
+  const auto [two, two_wall] = metrics("two");
+  const auto [one, one_wall] = metrics("one");
+  EXPECT_EQ(two_wall["threads"], 2);
+  EXPECT_GT(two_wall["events_beside_sumo_step_s"].get<double>(), 0.0);  // events did run beside the step
+  EXPECT_EQ(one_wall["threads"], 1);
+  EXPECT_EQ(one_wall["events_beside_sumo_step_s"].get<double>(), 0.0);
   EXPECT_EQ(two, one);
   EXPECT_GT(two["parking"]["served"].get<int>(), 20);
   // After SUMO's header comment, and without the summary's wall-clock durations.

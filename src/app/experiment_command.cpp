@@ -100,8 +100,13 @@ void check_unique(const std::vector<T>& v, const char* option) {
 }
 
 // Each trial writes its SUMO network into `dir` (one SUMO run at a time per process).
-WorldMaker sumo_world_maker(const fs::path& dir) {
-  return [dir](Scenario& s) { return sumo::prepare_sumo(s, dir, false, std::make_shared<sumo::SumoBackend>()); };
+// A worker process, one of --jobs of them, uses one thread: the cores are taken.
+WorldMaker sumo_world_maker(const fs::path& dir, bool two_threads) {
+  return [dir, two_threads](Scenario& s) {
+    auto backend = std::make_shared<sumo::SumoBackend>();
+    backend->params.two_threads = two_threads;
+    return sumo::prepare_sumo(s, dir, false, backend);
+  };
 }
 
 ordered_json sumo_details() {
@@ -375,7 +380,7 @@ int run_experiment(ExperimentOptions& o) {
   WorldMaker maker;
   if (p.backend == "sumo") {
     scratch.emplace();
-    maker = sumo_world_maker(scratch->path());
+    maker = sumo_world_maker(scratch->path(), o.worker_trials.empty());
   }
   if (o.only) {
     const auto it = std::find_if(fields.begin(), fields.end(), [&](const auto& f) { return f.name == mine[0].field; });

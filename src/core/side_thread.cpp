@@ -20,9 +20,15 @@ void pause() {
 
 SideThread::SideThread() : thread_([this] { loop(); }) {}
 
-SideThread::~SideThread() {
-  state_.store(kQuit, std::memory_order_release);
+// Sequentially consistent: notify_one reads libstdc++'s waiter count, which must
+// not be read before the new state is visible (else a waiter could sleep on).
+void SideThread::set(int state) {
+  state_.store(state, std::memory_order_seq_cst);
   state_.notify_one();
+}
+
+SideThread::~SideThread() {
+  set(kQuit);
   thread_.join();
 }
 
@@ -53,16 +59,14 @@ void SideThread::loop() {
     }
     busy_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     ++jobs_;
-    state_.store(kDone, std::memory_order_release);
-    state_.notify_one();
+    set(kDone);
   }
 }
 
 void SideThread::run(const std::function<void()>& side, const std::function<void()>& here) {
   job_ = &side;
   failure_ = nullptr;
-  state_.store(kWork, std::memory_order_release);
-  state_.notify_one();
+  set(kWork);
   std::exception_ptr mine;
   try {
     here();

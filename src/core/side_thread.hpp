@@ -9,6 +9,7 @@
 #pragma once
 
 #include <atomic>
+#include <cstdint>
 #include <exception>
 #include <functional>
 #include <thread>
@@ -33,6 +34,7 @@ class SideThread {
  private:
   enum State : int { kIdle, kWork, kDone, kQuit };  // kIdle only before the first job
   void loop();
+  void set(int state);
   // Waits until state_ != `from`; returns the new state.
   int await_change(int from) const;
 
