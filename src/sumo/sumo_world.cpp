@@ -38,6 +38,10 @@ std::optional<VehicleId> SumoWorld::vehicle_of(const std::string& id) {
 
 SumoWorld::SumoWorld(const GridMap& map, const SumoWorldParams& params)
     : params_(params), cells_(map, params.added_cells) {
+  if (!(params.length_m > 0.0 && params.length_m < params.cell_size_m / 2)) {  // at rest within its cell
+    throw std::invalid_argument(
+        fmt::format("SumoWorld: a vehicle of {} m does not fit half a {} m cell", params.length_m, params.cell_size_m));
+  }
   std::vector<std::string> args{"-n",
                                 params.net_file.string(),
                                 "--step-length",
@@ -74,7 +78,16 @@ SumoWorld::SumoWorld(const GridMap& map, const SumoWorldParams& params)
 
 SumoWorld::~SumoWorld() = default;
 
-double SumoWorld::sumo_time_s() const { return session_->time_s(); }
+double SumoWorld::sumo_time_s() const {
+  beside_step_check("sumo_time_s");
+  return session_->time_s();
+}
+
+// Nothing may ask SUMO anything while it steps (the events beside it queue their
+// calls with to_sumo).
+void SumoWorld::beside_step_check(const char* what) const {
+  if (deferring_) throw std::logic_error(fmt::format("SumoWorld::{} asked SUMO beside its step", what));
+}
 
 SumoWorld::Car& SumoWorld::car(VehicleId v, const char* what) {
   if (v.value >= cars_.size() || !cars_[v.value].present) {
@@ -124,6 +137,7 @@ void SumoWorld::enter(VehicleId v, Position at) {
 // Sends the move to SUMO once the vehicle is stopped: the route grows by exactly
 // the granted edge, a stop at its end, and the stop it stands at is resumed.
 bool SumoWorld::try_command(VehicleId v, Car& c) {
+  beside_step_check("try_command");
   const std::string id = sumo_id(v);
   const std::string next = edge_id(c.at, *c.to);
   try {
@@ -135,7 +149,7 @@ bool SumoWorld::try_command(VehicleId v, Car& c) {
     const bool bay = cells_.map().at(*c.to).kind == CellKind::Bay;  // parked off the aisle's lanes
     api_->set_stop(id, next, params_.cell_size_m, bay);
     api_->resume(id);
-    moving_.insert(id);  // SUMO does not list a resumed stop as ended
+    moving_[id] = 0.0;  // read from the next step on: SUMO does not list a resumed stop as ended
     traces_[v.value].released_s.push_back(session_->time_s());
     traces_[v.value].edges.push_back(next);
     traces_[v.value].parking.push_back(bay);
@@ -245,29 +259,47 @@ std::optional<double> SumoWorld::on_lane_or_parked(const std::string& id) {
 // edge (the cells' border) and b once the front is past it. A vehicle SUMO holds at
 // a stop does not move, so only the others are read again: those SUMO inserted or
 // ended a stop for, and those we resumed, until SUMO says they began a stop (read
-// once more then, at rest).
+// once more then, at rest); and each of those only from the step at which it
+// could have reached the next place where its cover changes.
 void SumoWorld::check_footprints(double t_s, const StepNews& news) {
   for (const std::string& id : news.arrived) forget_body(id);
-  for (const std::string& id : news.departed) moving_.insert(id);
-  for (const std::string& id : news.stops_ended) moving_.insert(id);
+  for (const std::string& id : news.departed) moving_[id] = 0.0;
+  for (const std::string& id : news.stops_ended) moving_[id] = 0.0;
   const double half = params_.cell_size_m / 2.0;
   const int width = cells_.map().width();
+  // Reads a body; returns when it must be read again. Its cover changes only where
+  // its front passes half the edge or half plus its length, here or on the next
+  // edge (every edge is one cell long, and a body shorter than half a cell covers
+  // the same cell on both sides of the junction), and SUMO drives it no faster
+  // than its type's top speed: before it could have got there, nothing can have
+  // changed. A stop it reaches is read in any case.
   const auto read = [&](const std::string& id) {
     std::array<int, 2> cells{-1, -1};
+    double read_at_s = t_s;  // the next step, if not sooner known
     const auto e = edges_.find(api_->road(id));
     if (e != edges_.end()) {  // else not on a cell edge (cannot happen without internal links)
       const std::optional<double> front = on_lane_or_parked(id);
       const auto [from, to] = e->second;
       if (front && *front - params_.length_m < half) cells[0] = from.y * width + from.x;
       if (front && *front > half) cells[1] = to.y * width + to.x;
+      if (front) {
+        double gap = params_.cell_size_m + half - *front;
+        for (const double mark : {half, half + params_.length_m}) {
+          if (mark >= *front) gap = std::min(gap, mark - *front);
+        }
+        read_at_s = t_s + std::max(0.0, gap) / params_.max_speed_mps - 1e-6;
+      }
     }
     cover(id, cells);
+    return read_at_s;
   };
   for (const std::string& id : news.stops_started) {
     if (moving_.erase(id) == 0 && bodies_.count(id) == 0) continue;  // removed in the same step
     read(id);
   }
-  for (const std::string& id : moving_) read(id);
+  for (auto& [id, read_at_s] : moving_) {
+    if (t_s + 1e-9 >= read_at_s) read_at_s = read(id);
+  }
   // The pairs that share a cell now, and those that did not before.
   std::set<std::pair<std::pair<std::string, std::string>, Position>> now;
   for (const int c : crowded_) {
@@ -336,7 +368,13 @@ void SumoWorld::run_until(EventQueue& queue, SimTime until) {
     const bool beside = side_ && queue.next_time(SimTime::max()) <= next;
     if (beside) {
       deferring_ = true;
-      side_->run([&queue, next] { queue.run_until(next); }, [this] { timed_step(); });
+      try {
+        side_->run([&queue, next] { queue.run_until(next); }, [this] { timed_step(); });
+      } catch (...) {  // the run is over; nothing queued may be sent later
+        deferring_ = false;
+        deferred_.clear();
+        throw;
+      }
       deferring_ = false;
     } else {
       timed_step();
@@ -357,9 +395,8 @@ void SumoWorld::run_until(EventQueue& queue, SimTime until) {
       note_error(fmt::format("{} left SUMO on its own", id));
     }
     if (beside) {
-      std::vector<std::function<void()>> calls = std::move(deferred_);
+      for (const auto& call : deferred_) call();  // they queue nothing (deferring_ is off)
       deferred_.clear();
-      for (const auto& call : calls) call();
     } else {
       queue.run_until(next);
     }

@@ -165,6 +165,7 @@ class SumoWorld final : public World {
   void send_pending();
   void timed_step();
   void to_sumo(std::function<void()> call);
+  void beside_step_check(const char* what) const;
 
   SumoWorldParams params_;
   NetworkCells cells_;
@@ -194,7 +195,7 @@ class SumoWorld final : public World {
   std::vector<SumoSafetyEvent> overlaps_;
   // Every vehicle in SUMO, by SUMO id, with the cells its body covers (cell index
   // y * width + x, -1 for none) as last read; the vehicles covering each cell; the
-  // cells covered by more than one; and the vehicles read again each step.
+  // cells covered by more than one; and the vehicles that move, with when to read each again.
   struct Body {
     std::array<int, 2> cells{-1, -1};
   };
@@ -206,7 +207,7 @@ class SumoWorld final : public World {
   std::unordered_map<std::string, Body> bodies_;
   std::unordered_map<int, std::vector<std::string>> covered_by_;
   std::set<int> crowded_;
-  std::unordered_set<std::string> moving_;
+  std::unordered_map<std::string, double> moving_;  // and the SUMO time to read each again
   // Two threads: while the side thread runs the events beside SUMO's step, what
   // they ask of SUMO waits here (deferring_), to be sent in order after the step.
   std::unique_ptr<SideThread> side_;
