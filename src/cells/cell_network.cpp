@@ -151,8 +151,11 @@ void CellNetwork::broadcast(CellId from, DirectionSet ports, const CellMessage& 
                      {*to, d, link_epoch_[to->value], run_epoch_[to->value]}};
     }
   }
-  std::stable_sort(copies.begin(), copies.begin() + static_cast<std::ptrdiff_t>(n),
-                   [](const Timed& a, const Timed& b) { return a.latency < b.latency; });
+  // By latency, stable (port order among equals): an insertion sort of at most 8.
+  for (std::size_t i = 1; i < n; ++i) {
+    for (std::size_t j = i; j > 0 && copies[j].latency < copies[j - 1].latency; --j)
+      std::swap(copies[j], copies[j - 1]);
+  }
   for (std::size_t i = 0; i < n;) {
     std::size_t slot = 0;
     if (free_deliveries_.empty()) {

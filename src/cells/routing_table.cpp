@@ -95,6 +95,9 @@ SnapshotPtr RoutingTable::garbage_snapshot(std::uint32_t key_count, std::uint16_
 }
 
 bool RoutingTable::recompute(PortInputs inputs) {
+  // The same snapshots as last time give the same table (the common case once the
+  // tables have converged): not even the snapshots need be read.
+  if (!need_full_ && inputs == used_) return false;
   bool same_ports = true;
   for (std::size_t p = 0; p < kPortCount; ++p) same_ports &= (inputs[p] == nullptr) == (used_[p] == nullptr);
   const bool incremental = !need_full_ && same_ports && gather_changes(inputs);
@@ -133,7 +136,7 @@ bool RoutingTable::gather_changes(const PortInputs& inputs) {
   for (std::uint8_t p = 0; p < kPortCount; ++p) {
     const RouteSnapshot* now = inputs[p].get();
     const RouteSnapshot* before = used_[p].get();
-    if (now == nullptr || now->version == before->version) continue;
+    if (now == nullptr || now == before || now->version == before->version) continue;
     if (now->diff_valid && now->base_version == before->version) {
       for (const RouteChange& c : now->changes) note_change(p, c.key, c.before, c.after);
     } else {  // a broken chain (lost or reordered message): compare whole tables

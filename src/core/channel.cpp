@@ -16,12 +16,14 @@ std::string_view message_kind_name(MessageKind k) {
 }
 
 Channel::Channel(EventQueue& queue, const ChannelParams& params, std::uint64_t seed, std::uint64_t stream)
-    : queue_(queue), params_(params), rng_(seed, StreamPurpose::Channel, stream) {}
+    : queue_(queue),
+      params_(params),
+      fixed_latency_(from_seconds(params.latency_s)),
+      rng_(seed, StreamPurpose::Channel, stream) {}
 
 SimDuration Channel::draw_latency() {
-  double s = params_.latency_s;
-  if (params_.latency_jitter_s > 0.0) s += rng_.uniform(0.0, params_.latency_jitter_s);
-  return from_seconds(s);
+  if (params_.latency_jitter_s <= 0.0) return fixed_latency_;
+  return from_seconds(params_.latency_s + rng_.uniform(0.0, params_.latency_jitter_s));
 }
 
 MessageFate Channel::admit(MessageKind kind, std::size_t wire_bytes) {

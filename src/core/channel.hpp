@@ -79,6 +79,7 @@ class Channel {
 
   EventQueue& queue_;
   ChannelParams params_;
+  SimDuration fixed_latency_;  // latency_s, when there is no jitter to draw
   Rng rng_;
   std::array<MessageCounts, kMessageKindCount> counts_{};
 };

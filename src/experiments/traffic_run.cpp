@@ -87,6 +87,7 @@ void TrafficRun::start_vehicles() {
     guided_.push_back(
         std::make_unique<GuidedVehicle>(id, *world_, network_, queue_, sight, goals, params, scenario_.seed));
     GuidedVehicle* v = guided_.back().get();
+    unfinished_.push_back(static_cast<std::uint32_t>(guided_.size() - 1));
     v->set_wait_observer([this](VehicleId who, std::optional<Direction> d) {
       const auto pose = world_->pose(who);
       deadlock_.set_wanted(who, pose && d ? std::optional<Position>(step(pose->at, *d)) : std::nullopt);
@@ -146,15 +147,19 @@ void TrafficRun::run(const std::function<void(double, double)>& progress) {
 
 // Vehicles that reached their last destination have no work left (for stalls).
 void TrafficRun::note_finished() {
-  for (const auto& v : guided_) {
-    const std::uint32_t i = v->id().value;
-    const bool idle = v->done() || v->dwelling(queue_.now());  // finished, or dwelling
-    if (idle != finished_noted_[i]) {                          // finished, or (making way, dwell over) busy again
+  std::size_t keep = 0;
+  for (const std::uint32_t k : unfinished_) {
+    const GuidedVehicle& v = *guided_[k];
+    const std::uint32_t i = v.id().value;
+    const bool idle = v.done() || v.dwelling(queue_.now());  // finished, or dwelling
+    if (idle != finished_noted_[i]) {                        // finished, or (making way, dwell over) busy again
       finished_noted_[i] = idle;
-      deadlock_.set_work_left(v->id(), !idle);
-      if (idle) deadlock_.set_wanted(v->id(), std::nullopt);
+      deadlock_.set_work_left(v.id(), !idle);
+      if (idle) deadlock_.set_wanted(v.id(), std::nullopt);
     }
+    if (v.phase() != GuidedVehicle::Phase::Left) unfinished_[keep++] = k;  // left the system: done for good
   }
+  unfinished_.resize(keep);
   for (std::size_t i = 0; i < self_nav_.size(); ++i) {
     if (self_nav_[i]->done() && !finished_noted_[i]) {
       finished_noted_[i] = true;
@@ -164,7 +169,7 @@ void TrafficRun::note_finished() {
 }
 
 bool TrafficRun::all_done() const {
-  return std::all_of(guided_.begin(), guided_.end(), [](const auto& v) { return v->done(); }) &&
+  return std::all_of(unfinished_.begin(), unfinished_.end(), [this](std::uint32_t k) { return guided_[k]->done(); }) &&
          std::all_of(self_nav_.begin(), self_nav_.end(), [](const auto& v) { return v->done(); }) &&
          guided_.size() + self_nav_.size() == scenario_.vehicles.size();
 }

@@ -96,6 +96,7 @@ class TrafficRun final : private WorldObserver {
   DeadlockMonitor deadlock_;
   std::unique_ptr<FailureProcess> failures_;
   std::vector<std::unique_ptr<GuidedVehicle>> guided_;
+  std::vector<std::uint32_t> unfinished_;  // indices into guided_ of those that have not left the system
   std::vector<std::unique_ptr<SelfNavVehicle>> self_nav_;
   std::vector<double> departed_at_;  // per vehicle, the start of its current move
   std::vector<bool> finished_noted_;
