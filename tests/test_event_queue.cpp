@@ -2,9 +2,11 @@
 // run_until's bound and clock, clamping of past times, and the counters.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -246,6 +248,52 @@ TEST(EventQueue, ActionIsDestroyedOnlyAfterItRan) {
   q.run_until(us(5));
   EXPECT_EQ(*counter, 3);
   EXPECT_EQ(counter.use_count(), 1);  // the queue released both actions
+}
+
+// The queue against a plain sorted list of (time, scheduling order): random
+// delays from microseconds to hours, equal times, events that schedule events,
+// run_until windows that jump the clock over empty stretches, and clamped past
+// times. Same order, same clocks.
+TEST(EventQueue, GivesExactlyTheOrderOfASortedList) {
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    std::mt19937_64 rng(seed);
+    const auto delay = [&rng]() -> std::int64_t {
+      switch (rng() % 6) {
+        case 0: return 0;
+        case 1: return static_cast<std::int64_t>(rng() % 50);                  // same bucket
+        case 2: return static_cast<std::int64_t>(rng() % 5'000'000);           // seconds
+        case 3: return 4'190'000 + static_cast<std::int64_t>(rng() % 20'000);  // a narrow band
+        case 4: return static_cast<std::int64_t>(rng() % 3'600'000'000LL);     // an hour
+        default: return -static_cast<std::int64_t>(rng() % 1000);              // the past: now
+      }
+    };
+    EventQueue q;
+    std::vector<std::pair<std::int64_t, int>> seen;
+    std::vector<std::pair<std::int64_t, int>> pending;  // the reference: (time, id), id = scheduling order
+    int next_id = 0;
+    std::function<void(std::int64_t)> add = [&](std::int64_t at) {
+      const std::int64_t t = std::max(at, q.now().count());
+      const int id = next_id++;
+      pending.emplace_back(t, id);
+      q.schedule_at(us(t), [&, id, t] {
+        seen.emplace_back(q.now().count(), id);
+        EXPECT_EQ(q.now().count(), t);
+        if (rng() % 3 == 0 && next_id < 3000) add(q.now().count() + delay());
+      });
+    };
+    for (int i = 0; i < 500; ++i) add(delay());
+    for (std::int64_t until = 0; until < 8'000'000'000LL; until += static_cast<std::int64_t>(rng() % 900'000'000)) {
+      q.run_until(us(until));
+      EXPECT_EQ(q.now().count(), until);
+      if (!seen.empty()) {
+        EXPECT_LE(seen.back().first, until);
+      }
+    }
+    q.run_until(us(9'000'000'000LL));
+    std::sort(pending.begin(), pending.end());  // the reference: by time, then scheduling order
+    ASSERT_EQ(seen, pending) << "seed " << seed;
+    EXPECT_EQ(q.pending(), 0U);
+  }
 }
 
 }  // namespace
