@@ -49,7 +49,7 @@ RouteWord word(std::uint16_t dist, std::uint64_t noise = 7) {
 }
 
 SnapshotPtr snapshot(TableWorkspace& v, const std::vector<std::uint16_t>& dist) {
-  auto s = std::make_shared<RouteSnapshot>();
+  auto s = SnapshotBuffer(new RouteSnapshot());
   s->version = v.take_version();
   for (std::size_t k = 0; k < dist.size(); ++k) s->words.push_back(word(dist[k], k));
   for (auto d : dist) s->present += d != kNoRoute;
@@ -157,7 +157,7 @@ TEST(RoutingTable, IncrementalRecomputeEqualsLiteralAlgorithmOnRandomInputs) {
           in[p] = nullptr;
         } else if (what <= 3 || !in[p]) {
           // A neighbour's next table: a few keys changed, described by a diff.
-          auto s = std::make_shared<RouteSnapshot>();
+          auto s = SnapshotBuffer(new RouteSnapshot());
           s->version = v.take_version();
           s->words = in[p] ? in[p]->words : std::vector<RouteWord>(n, kAbsentWord);
           const auto changes = rng.below(6);

@@ -138,7 +138,7 @@ void Cell::on_message(Direction from, const CellMessage& message) {
   if (h.check_at) env_.set_timer(id(), *h.check_at, TimerKind::HeartbeatTimeout);
   if (const auto* r = std::get_if<RoutingMessage>(&message)) {
     if (detector_.is_up(from)) {
-      latest_[index(from)] = r->table;
+      if (latest_[index(from)] != r->table) latest_[index(from)] = r->table;  // an unchanged table: no count to touch
       latest_bay_[index(from)] = std::min(r->bay_dist, config_.max_diameter);
     }
   } else if (const auto* q = std::get_if<ReserveRequest>(&message)) {

@@ -65,7 +65,7 @@ void RoutingTable::export_tables(std::vector<std::uint16_t>& dist, std::vector<s
 }
 
 void RoutingTable::reset_empty() {
-  auto s = std::make_shared<RouteSnapshot>();
+  auto s = SnapshotBuffer(new RouteSnapshot());
   s->version = ws_->take_version();
   s->words.assign(key_count_, kAbsentWord);
   current_ = std::move(s);
@@ -81,7 +81,7 @@ void RoutingTable::corrupt(Rng& rng) {
 
 SnapshotPtr RoutingTable::garbage_snapshot(std::uint32_t key_count, std::uint16_t max_diameter,
                                            TableWorkspace& workspace, Rng& rng) {
-  auto s = std::make_shared<RouteSnapshot>();
+  auto s = SnapshotBuffer(new RouteSnapshot());
   s->version = workspace.take_version();
   s->words.assign(key_count, kAbsentWord);
   workspace.ensure_order(key_count);
@@ -159,7 +159,7 @@ bool RoutingTable::apply_pending() {
   std::array<const RouteWord*, kPortCount> src{};
   for (std::size_t p = 0; p < kPortCount; ++p) src[p] = inputs[p] ? inputs[p]->words.data() : nullptr;
   const RouteWord* old = current_->words.data();
-  std::shared_ptr<RouteSnapshot> s;
+  SnapshotBuffer s;
   std::int64_t present = current_->present;
   const auto& pending = ws_->pending_;  // their words were prefetched by note_change
   for (std::size_t i = 0; i < pending.size(); ++i) {
@@ -188,7 +188,7 @@ bool RoutingTable::apply_pending() {
 bool RoutingTable::recompute_full() {
   const PortInputs& inputs = used_;
   need_full_ = false;
-  std::shared_ptr<RouteSnapshot> s = fresh_snapshot();
+  SnapshotBuffer s = fresh_snapshot();
   std::vector<RouteWord>& w = s->words;
   w.assign(key_count_, kAbsentWord);
   for (std::uint8_t p = 0; p < kPortCount; ++p) {
@@ -218,7 +218,7 @@ bool RoutingTable::recompute_full() {
 // snapshot one diff behind, but not the one two behind: a free retired buffer is
 // caught up by replaying the diffs of the snapshots published after it (all in
 // retired_ or current_); only if that chain is broken is the table copied whole.
-std::shared_ptr<RouteSnapshot> RoutingTable::copy_of_current() {
+SnapshotBuffer RoutingTable::copy_of_current() {
   auto find = [this](std::uint64_t version) -> const RouteSnapshot* {
     for (const auto& r : retired_) {
       if (r->version == version) return r.get();
@@ -226,7 +226,7 @@ std::shared_ptr<RouteSnapshot> RoutingTable::copy_of_current() {
     return nullptr;
   };
   for (auto it = retired_.begin(); it != retired_.end(); ++it) {
-    if (it->use_count() != 1) continue;
+    if ((*it)->use_count() != 1) continue;
     const std::uint64_t from = (*it)->version;
     std::array<const RouteSnapshot*, kMaxRetired + 1> chain{};
     std::size_t n = 0;
@@ -237,7 +237,7 @@ std::shared_ptr<RouteSnapshot> RoutingTable::copy_of_current() {
       x = find(x->base_version);
     }
     if (n == 0 || chain[n - 1]->base_version != from || !chain[n - 1]->diff_valid) continue;
-    std::shared_ptr<RouteSnapshot> s = std::move(*it);
+    SnapshotBuffer s = std::move(*it);
     retired_.erase(it);
     for (std::size_t i = n; i-- > 0;) {
       for (const RouteChange& c : chain[i]->changes) s->words[c.key] = c.after;
@@ -245,38 +245,38 @@ std::shared_ptr<RouteSnapshot> RoutingTable::copy_of_current() {
     s->changes.clear();
     return s;
   }
-  std::shared_ptr<RouteSnapshot> s = fresh_snapshot();
+  SnapshotBuffer s = fresh_snapshot();
   s->words.assign(current_->words.begin(), current_->words.end());
   s->changes.clear();
   return s;
 }
 
 // A snapshot buffer to fill from scratch: a retired one nobody holds, or new.
-std::shared_ptr<RouteSnapshot> RoutingTable::fresh_snapshot() {
+SnapshotBuffer RoutingTable::fresh_snapshot() {
   for (auto it = retired_.begin(); it != retired_.end(); ++it) {
-    if (it->use_count() == 1) {
-      std::shared_ptr<RouteSnapshot> s = std::move(*it);
+    if ((*it)->use_count() == 1) {
+      SnapshotBuffer s = std::move(*it);
       retired_.erase(it);
       return s;
     }
   }
-  return std::make_shared<RouteSnapshot>();
+  return SnapshotBuffer(new RouteSnapshot());
 }
 
-void RoutingTable::publish(std::shared_ptr<RouteSnapshot> s, std::uint32_t present) {
+void RoutingTable::publish(SnapshotBuffer s, std::uint32_t present) {
   s->version = ws_->take_version();
   s->base_version = current_->version;
   s->diff_valid = true;
   s->present = present;
   // The old snapshot may still be in flight or held by neighbours; it is reused only
   // once nobody else refers to it.
-  retire(std::const_pointer_cast<RouteSnapshot>(current_));
+  retire(boost::const_pointer_cast<RouteSnapshot>(current_));
   current_ = std::move(s);
 }
 
 // Keeps at most kMaxRetired buffers, the newest: an old one pinned for long (say,
 // by a neighbour that crashed holding it) must not block newer ones forever.
-void RoutingTable::retire(std::shared_ptr<RouteSnapshot> s) {
+void RoutingTable::retire(SnapshotBuffer s) {
   if (retired_.size() >= kMaxRetired) retired_.erase(retired_.begin());
   retired_.push_back(std::move(s));
 }

@@ -15,8 +15,9 @@
 #pragma once
 
 #include <array>
+#include <boost/smart_ptr/intrusive_ptr.hpp>
+#include <boost/smart_ptr/intrusive_ref_counter.hpp>
 #include <cstdint>
-#include <memory>
 #include <vector>
 
 #include "core/ids.hpp"
@@ -49,7 +50,10 @@ struct RouteChange {
 };
 
 // One published table. Immutable while shared; receivers read only word_dist().
-struct RouteSnapshot {
+// Its reference count is not atomic: the cells run on one thread at a time (the
+// SUMO world hands them between two threads, never to both at once), and an
+// atomic count costs a locked instruction per message.
+struct RouteSnapshot : boost::intrusive_ref_counter<RouteSnapshot, boost::thread_unsafe_counter> {
   std::uint64_t version = 0;       // unique in the run (TableWorkspace)
   std::uint64_t base_version = 0;  // the snapshot this one was derived from
   bool diff_valid = false;         // `changes` lists every key differing from base
@@ -58,8 +62,9 @@ struct RouteSnapshot {
   std::uint32_t present = 0;     // keys with a route (sets the message's wire size)
 };
 
-using SnapshotPtr = std::shared_ptr<const RouteSnapshot>;
-using PortInputs = std::array<SnapshotPtr, kPortCount>;  // null: port not usable
+using SnapshotPtr = boost::intrusive_ptr<const RouteSnapshot>;
+using SnapshotBuffer = boost::intrusive_ptr<RouteSnapshot>;  // one being written, not yet published
+using PortInputs = std::array<SnapshotPtr, kPortCount>;      // null: port not usable
 
 // Shared by all tables of one run (the simulation is single-threaded): snapshot
 // versions, the storage order of keys, and the scratch space of a recompute, so
@@ -139,10 +144,10 @@ class RoutingTable {
   bool gather_changes(const PortInputs& inputs);
   void note_change(std::uint8_t port, std::uint32_t key, RouteWord before, RouteWord after);
   bool apply_pending();
-  std::shared_ptr<RouteSnapshot> copy_of_current();
-  std::shared_ptr<RouteSnapshot> fresh_snapshot();
-  void publish(std::shared_ptr<RouteSnapshot> s, std::uint32_t present);
-  void retire(std::shared_ptr<RouteSnapshot> s);
+  SnapshotBuffer copy_of_current();
+  SnapshotBuffer fresh_snapshot();
+  void publish(SnapshotBuffer s, std::uint32_t present);
+  void retire(SnapshotBuffer s);
 
   CellId self_;
   std::uint32_t self_slot_ = 0;  // storage index of self_
@@ -156,7 +161,7 @@ class RoutingTable {
   // Snapshots this table published before; once no neighbour holds one (use_count
   // 1) its buffer is brought up to date by replaying diffs instead of a copy.
   static constexpr std::size_t kMaxRetired = 2;  // enough: the one two diffs behind is free
-  std::vector<std::shared_ptr<RouteSnapshot>> retired_;
+  std::vector<SnapshotBuffer> retired_;
 };
 
 }  // namespace afada
