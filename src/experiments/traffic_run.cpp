@@ -87,15 +87,22 @@ void TrafficRun::start_vehicles() {
     guided_.push_back(
         std::make_unique<GuidedVehicle>(id, *world_, network_, queue_, sight, goals, params, scenario_.seed));
     GuidedVehicle* v = guided_.back().get();
-    unfinished_.push_back(static_cast<std::uint32_t>(guided_.size() - 1));
+    const auto k = static_cast<std::uint32_t>(guided_.size() - 1);
+    ++not_started_;
     v->set_wait_observer([this](VehicleId who, std::optional<Direction> d) {
       const auto pose = world_->pose(who);
       deadlock_.set_wanted(who, pose && d ? std::optional<Position>(step(pose->at, *d)) : std::nullopt);
     });
     if (spec.from_outside) {
-      queue_.schedule_at(at, [v, spec] { v->arrive_outside(spec.start); });
+      queue_.schedule_at(at, [this, v, k, spec] {
+        started(k);
+        v->arrive_outside(spec.start);
+      });
     } else {
-      queue_.schedule_at(at, [v, spec] { v->place(spec.start); });
+      queue_.schedule_at(at, [this, v, k, spec] {
+        started(k);
+        v->place(spec.start);
+      });
     }
   }
 }
@@ -145,7 +152,14 @@ void TrafficRun::run(const std::function<void(double, double)>& progress) {
   }
 }
 
+// From now on the guided vehicle `k` can be idle or busy (in index order, as before).
+void TrafficRun::started(std::uint32_t k) {
+  unfinished_.insert(std::upper_bound(unfinished_.begin(), unfinished_.end(), k), k);
+  --not_started_;
+}
+
 // Vehicles that reached their last destination have no work left (for stalls).
+// Those not yet started and those that left the system cannot change: not looked at.
 void TrafficRun::note_finished() {
   std::size_t keep = 0;
   for (const std::uint32_t k : unfinished_) {
@@ -169,7 +183,8 @@ void TrafficRun::note_finished() {
 }
 
 bool TrafficRun::all_done() const {
-  return std::all_of(unfinished_.begin(), unfinished_.end(), [this](std::uint32_t k) { return guided_[k]->done(); }) &&
+  return not_started_ == 0 &&
+         std::all_of(unfinished_.begin(), unfinished_.end(), [this](std::uint32_t k) { return guided_[k]->done(); }) &&
          std::all_of(self_nav_.begin(), self_nav_.end(), [](const auto& v) { return v->done(); }) &&
          guided_.size() + self_nav_.size() == scenario_.vehicles.size();
 }

@@ -81,6 +81,7 @@ class TrafficRun final : private WorldObserver {
   void start_vehicles();
   void apply(const ScriptedEvent& e);
   void note_finished();
+  void started(std::uint32_t k);
   double scenario_time() const { return to_seconds(queue_.now()) - warmup_s_; }
 
   void on_enter(VehicleId v, Position at) override;
@@ -96,7 +97,10 @@ class TrafficRun final : private WorldObserver {
   DeadlockMonitor deadlock_;
   std::unique_ptr<FailureProcess> failures_;
   std::vector<std::unique_ptr<GuidedVehicle>> guided_;
-  std::vector<std::uint32_t> unfinished_;  // indices into guided_ of those that have not left the system
+  // Indices into guided_ of those that have started and not left the system, in
+  // order; and how many have not started yet.
+  std::vector<std::uint32_t> unfinished_;
+  std::size_t not_started_ = 0;
   std::vector<std::unique_ptr<SelfNavVehicle>> self_nav_;
   std::vector<double> departed_at_;  // per vehicle, the start of its current move
   std::vector<bool> finished_noted_;
