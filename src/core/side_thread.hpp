@@ -1,11 +1,11 @@
 // A second thread for one job at a time, run beside the caller's own: the SUMO
 // world steps SUMO on the calling thread while the cells' events of the same step
-// run here (README, "Two cores"). Nothing is shared between the two jobs, so the
+// run here (README, "Two cores"). The two jobs must share nothing; then the
 // results are those of running them one after the other.
 //
-// The hand-over spins for a while before it sleeps: on this class of virtual
-// machine a sleeping core takes tens of microseconds to wake, as long as a whole
-// SUMO step of a small run.
+// The hand-over spins, then yields its core, for about a millisecond before it
+// sleeps: on this class of virtual machine a sleeping core takes tens of
+// microseconds to wake, as long as a whole SUMO step of a small run.
 #pragma once
 
 #include <atomic>
