@@ -409,14 +409,14 @@ void SumoWorld::run_until(EventQueue& queue, SimTime until) {
 // Moves waiting for SUMO to hold their vehicle, in vehicle order.
 void SumoWorld::send_pending() {
   std::sort(pending_.begin(), pending_.end());
-  std::vector<std::uint32_t> still;
+  std::size_t keep = 0;  // those still waiting, compacted in place (try_command never adds to pending_)
   for (const std::uint32_t i : pending_) {
     Car& c = cars_[i];
     if (!c.present || !c.command_pending) continue;
     c.command_pending = !try_command(VehicleId{i}, c);
-    if (c.command_pending) still.push_back(i);
+    if (c.command_pending) pending_[keep++] = i;
   }
-  pending_ = std::move(still);
+  pending_.resize(keep);
 }
 
 void SumoWorld::timed_step() {
