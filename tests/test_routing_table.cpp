@@ -103,10 +103,10 @@ TEST(RoutingTable, AnUnchangedRoundKeepsTheSameSnapshot) {
   in[1] = snapshot(v, {1, 0, 1, 2});
   ASSERT_TRUE(t.recompute(in));
   const RouteSnapshot* before = t.published().get();
-  const auto versions = v.versions_taken();
+  const auto version = before->version;
   EXPECT_FALSE(t.recompute(in));
   EXPECT_EQ(t.published().get(), before);  // nothing copied, nothing published
-  EXPECT_EQ(v.versions_taken(), versions);
+  EXPECT_EQ(t.published()->version, version);
 }
 
 TEST(RoutingTable, ANeighbourThatLeavesTakesItsRoutesAlong) {

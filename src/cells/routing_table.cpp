@@ -8,6 +8,13 @@ namespace afada {
 namespace {
 constexpr RouteWord kSelfWord = kNextSelf;  // dist 0, next = self
 RouteWord pack(std::uint64_t dist, std::uint64_t code) { return static_cast<RouteWord>(dist << 3U | code); }
+
+// This thread's scratch space, sized for `key_count` keys.
+RecomputeScratch& scratch_for(std::uint32_t key_count) {
+  thread_local RecomputeScratch scratch;
+  if (scratch.marked.size() < key_count) scratch.marked.resize(key_count, 0);
+  return scratch;
+}
 }  // namespace
 
 void TableWorkspace::use_grid_order(int width, int height) {
@@ -37,7 +44,7 @@ void TableWorkspace::ensure_order(std::uint32_t key_count) {
   }
   if (slot_of_id_.size() != key_count)
     throw std::invalid_argument("RoutingTable: key space differs from the workspace's");
-  if (pending_of_.size() < key_count) pending_of_.resize(key_count, 0);
+  if (published_.size() < key_count) published_.resize(key_count, 0);
 }
 
 RoutingTable::RoutingTable(CellId self, std::uint32_t key_count, std::uint16_t max_diameter, TableWorkspace& workspace)
@@ -100,88 +107,105 @@ bool RoutingTable::recompute(PortInputs inputs) {
   if (!need_full_ && inputs == used_) return false;
   bool same_ports = true;
   for (std::size_t p = 0; p < kPortCount; ++p) same_ports &= (inputs[p] == nullptr) == (used_[p] == nullptr);
-  const bool incremental = !need_full_ && same_ports && gather_changes(inputs);
+  changed_ = false;
+  if (!need_full_ && same_ports && recompute_changes(inputs, scratch_for(key_count_))) return changed_;
   used_.swap(inputs);  // from here on, used_ holds this round's inputs
-  return incremental ? apply_pending() : recompute_full();
+  return recompute_full();
 }
 
-// Port `port`'s entry for `key` went from `before` to `after`: note the change of
-// its offer (see TableWorkspace::Pending).
-void RoutingTable::note_change(std::uint8_t port, std::uint32_t key, RouteWord before, RouteWord after) {
-  if (key == self_slot_) return;  // dist_i[i] = 0 whatever the neighbours say
-  const RouteWord was = offer(before, port);
-  const RouteWord now = offer(after, port);
-  if (was == now) return;
-  std::uint32_t& slot = ws_->pending_of_[key];
-  if (slot == 0) {
-    ws_->pending_.push_back({key, kAbsentWord, {kAbsentWord, kAbsentWord, kAbsentWord, kAbsentWord}});
-    slot = static_cast<std::uint32_t>(ws_->pending_.size());
-    // apply_pending reads this key's word, which is cold (the cell last ran a round
-    // ago): ask for it now, so it arrives while the other changes are gathered.
-    __builtin_prefetch(current_->words.data() + key);
+// Lines 3-8 for the keys whose inputs changed, written straight into a copy of
+// the current table. For each changed offer of port p for key k, against the word
+// w the copy holds for k so far:
+//  - a better offer than w wins (the first strictly shorter route: offers of
+//    different ports never tie, their low bits differ);
+//  - a worse offer from the port w came from (w == its old offer) leaves k to a
+//    fresh minimum over all ports once every change is in;
+//  - any other worse offer changes nothing: w beats it.
+// Every port's other offers are unchanged, and none beat w (the table was derived
+// from used_), so this gives exactly the minimum of line 5 over the new inputs.
+// False (and nothing touched) when so much changed that a full recompute is cheaper;
+// else the result is in changed_, and used_ holds `inputs` (swapped).
+bool RoutingTable::recompute_changes(PortInputs& inputs, RecomputeScratch& scratch) {
+  std::size_t changes = 0;
+  for (std::uint8_t p = 0; p < kPortCount; ++p) {
+    const RouteSnapshot* now = inputs[p].get();
+    const RouteSnapshot* before = used_[p].get();
+    if (now == nullptr || now == before || now->version == before->version) continue;
+    // A broken chain (a lost or reordered message) compares whole tables.
+    changes += now->diff_valid && now->base_version == before->version ? now->changes.size() : key_count_;
+    __builtin_prefetch(now->changes.data());  // cold: the neighbour wrote it a round ago
   }
-  TableWorkspace::Pending& p = ws_->pending_[slot - 1];
-  if (now < was) {
-    p.best_improved = std::min(p.best_improved, now);
-  } else {
-    p.worsened[port] = was;
+  if (changes > key_count_ / 4) return false;
+  if (changes == 0) {  // new snapshots, the same tables
+    used_.swap(inputs);
+    return true;
   }
-}
-
-// Collects, per key, the effect of every input entry that changed since the last
-// recompute. False when so much changed that a full recompute is cheaper.
-bool RoutingTable::gather_changes(const PortInputs& inputs) {
-  ws_->pending_.clear();
-  const std::size_t limit = key_count_ / 4;
+  SnapshotBuffer s = copy_of_current();
+  RouteWord* w = s->words.data();
+  std::uint8_t* marked = scratch.marked.data();
+  std::vector<RouteChange>& touched = s->changes;  // (key, word before), the after filled in below
+  std::vector<std::uint32_t>& rescan = scratch.rescan;
+  rescan.clear();
+  const auto change = [&](std::uint8_t p, std::uint32_t k, RouteWord before, RouteWord after) {
+    const RouteWord was = offer(before, p);
+    const RouteWord now = offer(after, p);
+    if (was == now || k == self_slot_) return;  // dist_i[i] = 0 whatever the neighbours say
+    RouteWord& word = w[k];
+    if (now >= word && word != was) return;
+    if (marked[k] == 0) {
+      marked[k] = 1;
+      touched.push_back({k, word, word});
+    }
+    if (now < word) {
+      word = now;
+    } else {
+      rescan.push_back(k);
+    }
+  };
   for (std::uint8_t p = 0; p < kPortCount; ++p) {
     const RouteSnapshot* now = inputs[p].get();
     const RouteSnapshot* before = used_[p].get();
     if (now == nullptr || now == before || now->version == before->version) continue;
     if (now->diff_valid && now->base_version == before->version) {
-      for (const RouteChange& c : now->changes) note_change(p, c.key, c.before, c.after);
-    } else {  // a broken chain (lost or reordered message): compare whole tables
+      // The words are cold too, and scattered: ask for each a few changes ahead.
+      constexpr std::size_t kAhead = 8;
+      const RouteChange* c = now->changes.data();
+      const std::size_t n = now->changes.size();
+      for (std::size_t i = 0; i < n; ++i) {
+        if (i + kAhead < n) __builtin_prefetch(w + c[i + kAhead].key, 1);
+        change(p, c[i].key, c[i].before, c[i].after);
+      }
+    } else {
       for (std::uint32_t k = 0; k < key_count_; ++k) {
-        if (now->words[k] != before->words[k]) note_change(p, k, before->words[k], now->words[k]);
+        if (now->words[k] != before->words[k]) change(p, k, before->words[k], now->words[k]);
       }
     }
-    if (ws_->pending_.size() > limit) {
-      for (const auto& q : ws_->pending_) ws_->pending_of_[q.key] = 0;
-      ws_->pending_.clear();
-      return false;
-    }
   }
-  return true;
-}
-
-bool RoutingTable::apply_pending() {
-  const PortInputs& inputs = used_;
-  if (ws_->pending_.empty()) return false;  // nothing changed: the round costs nothing
-  std::array<const RouteWord*, kPortCount> src{};
-  for (std::size_t p = 0; p < kPortCount; ++p) src[p] = inputs[p] ? inputs[p]->words.data() : nullptr;
-  const RouteWord* old = current_->words.data();
-  SnapshotBuffer s;
+  for (const std::uint32_t k : rescan) {  // the route's own port got worse: lines 4-8 for this key alone
+    RouteWord best = kAbsentWord;
+    for (std::uint8_t p = 0; p < kPortCount; ++p) {
+      if (inputs[p]) best = std::min(best, offer(inputs[p]->words[k], p));
+    }
+    w[k] = best;
+  }
   std::int64_t present = current_->present;
-  const auto& pending = ws_->pending_;  // their words were prefetched by note_change
-  for (std::size_t i = 0; i < pending.size(); ++i) {
-    const TableWorkspace::Pending& q = pending[i];
-    ws_->pending_of_[q.key] = 0;
-    const RouteWord was = old[q.key];
-    RouteWord best = std::min(was, q.best_improved);
-    if (std::find(q.worsened.begin(), q.worsened.end(), was) != q.worsened.end() && was != kAbsentWord) {
-      best = kAbsentWord;  // the route's own port got worse: lines 4-8 for this key alone
-      for (std::uint8_t p = 0; p < kPortCount; ++p) {
-        if (src[p] != nullptr) best = std::min(best, offer(src[p][q.key], p));
-      }
-    }
-    if (best == was) continue;
-    if (!s) s = copy_of_current();
-    present += (best != kAbsentWord) - (was != kAbsentWord);
-    s->changes.push_back({q.key, was, best});
-    s->words[q.key] = best;
+  std::size_t kept = 0;
+  for (RouteChange& c : touched) {
+    marked[c.key] = 0;
+    c.after = w[c.key];
+    if (c.after == c.before) continue;
+    present += (c.after != kAbsentWord) - (c.before != kAbsentWord);
+    touched[kept++] = c;
   }
-  ws_->pending_.clear();
-  if (!s) return false;
+  touched.resize(kept);
+  used_.swap(inputs);  // from here on, used_ holds this round's inputs
+  if (kept == 0) {
+    s->version = 0;  // the same words as current_, but no published version: never a replay base
+    retire(std::move(s));
+    return true;
+  }
   publish(std::move(s), static_cast<std::uint32_t>(present));
+  changed_ = true;
   return true;
 }
 
@@ -264,7 +288,7 @@ SnapshotBuffer RoutingTable::fresh_snapshot() {
 }
 
 void RoutingTable::publish(SnapshotBuffer s, std::uint32_t present) {
-  s->version = ws_->take_version();
+  s->version = ws_->take_version_of(self_slot_);
   s->base_version = current_->version;
   s->diff_valid = true;
   s->present = present;

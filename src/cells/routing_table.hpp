@@ -15,8 +15,8 @@
 #pragma once
 
 #include <array>
+#include <atomic>
 #include <boost/smart_ptr/intrusive_ptr.hpp>
-#include <boost/smart_ptr/intrusive_ref_counter.hpp>
 #include <cstdint>
 #include <vector>
 
@@ -50,29 +50,47 @@ struct RouteChange {
 };
 
 // One published table. Immutable while shared; receivers read only word_dist().
-// Its reference count is not atomic: the cells run on one thread at a time (the
-// SUMO world hands them between two threads, never to both at once), and an
-// atomic count costs a locked instruction per message.
-struct RouteSnapshot : boost::intrusive_ref_counter<RouteSnapshot, boost::thread_unsafe_counter> {
-  std::uint64_t version = 0;       // unique in the run (TableWorkspace)
+// Counted atomically: with the recompute pipeline (cells/recompute_pipeline.hpp)
+// the side thread retires a cell's old snapshots while the caller's thread delivers
+// copies of them. Only the owner writes a buffer, and only while it holds the sole
+// reference (use_count() == 1), which no other thread can then gain.
+struct RouteSnapshot {
+  std::uint64_t version = 0;       // unique in the run (see RoutingTable::publish)
   std::uint64_t base_version = 0;  // the snapshot this one was derived from
   bool diff_valid = false;         // `changes` lists every key differing from base
   std::vector<RouteChange> changes;
   std::vector<RouteWord> words;  // indexed by storage index (TableWorkspace::slot_of)
   std::uint32_t present = 0;     // keys with a route (sets the message's wire size)
+
+  std::uint32_t use_count() const { return refs_.load(std::memory_order_acquire); }
+  friend void intrusive_ptr_add_ref(const RouteSnapshot* s) { s->refs_.fetch_add(1, std::memory_order_relaxed); }
+  friend void intrusive_ptr_release(const RouteSnapshot* s) {
+    if (s->refs_.fetch_sub(1, std::memory_order_acq_rel) == 1) delete s;
+  }
+
+ private:
+  mutable std::atomic<std::uint32_t> refs_{0};
 };
 
 using SnapshotPtr = boost::intrusive_ptr<const RouteSnapshot>;
 using SnapshotBuffer = boost::intrusive_ptr<RouteSnapshot>;  // one being written, not yet published
 using PortInputs = std::array<SnapshotPtr, kPortCount>;      // null: port not usable
 
-// Shared by all tables of one run (the simulation is single-threaded): snapshot
-// versions, the storage order of keys, and the scratch space of a recompute, so
-// that a cell holds no per-key scratch of its own.
+// Shared by all tables of one run: snapshot versions and the storage order of
+// keys. A recompute's scratch space is per thread (routing_table.cpp), so that a
+// cell holds no per-key scratch of its own and two threads may recompute the
+// tables of different cells at once.
 class TableWorkspace {
  public:
-  std::uint64_t take_version() { return next_version_++; }
-  std::uint64_t versions_taken() const { return next_version_ - 1; }
+  // A version for a snapshot no cell publishes (garbage, empty tables): the top bit
+  // set, so that it never equals a cell's own (take_version_of).
+  std::uint64_t take_version() { return kSharedVersion | next_version_++; }
+  // The next version a cell at storage index `slot` publishes: only that cell's
+  // recompute takes it, so cells on two threads never take the same counter. It
+  // survives the cell (a cell plugged in again goes on from where it stopped).
+  std::uint64_t take_version_of(std::uint32_t slot) {
+    return static_cast<std::uint64_t>(slot + 1) << 32U | ++published_[slot];
+  }
 
   // Stores the keys of a width x height grid in Morton (Z) order, so that the keys
   // of nearby cells, which change together as routes spread, share cache lines.
@@ -83,22 +101,19 @@ class TableWorkspace {
 
  private:
   friend class RoutingTable;
-  // The changed offers for one key, gathered without reading the table itself (its
-  // words are cold): the best new offer from ports that improved, and the old
-  // offers of ports that got worse. If the current word is one of those, its port
-  // got worse and the key needs the min over all ports; otherwise min(current, best).
-  struct Pending {
-    std::uint32_t key;
-    RouteWord best_improved;
-    std::array<RouteWord, kPortCount> worsened;  // old offer per port, absent if none
-  };
+  static constexpr std::uint64_t kSharedVersion = 1ULL << 63U;
   void ensure_order(std::uint32_t key_count);
 
   std::uint64_t next_version_ = 1;
   std::vector<std::uint32_t> slot_of_id_;
   std::vector<std::uint32_t> id_of_slot_;
-  std::vector<std::uint32_t> pending_of_;  // storage index -> index + 1 into pending_, 0 = none
-  std::vector<Pending> pending_;
+  std::vector<std::uint32_t> published_;  // per storage index: versions taken by its cell
+};
+
+// A recompute's scratch space (one per thread, see routing_table.cpp).
+struct RecomputeScratch {
+  std::vector<std::uint8_t> marked;   // per storage index: listed in this round's changes (all 0 between rounds)
+  std::vector<std::uint32_t> rescan;  // keys whose best port got worse
 };
 
 class RoutingTable {
@@ -107,7 +122,8 @@ class RoutingTable {
 
   // Algorithm 1, lines 3-8, over the latest tables of the usable neighbours, in port
   // order N, E, S, W (the first strictly shorter route wins). Returns whether dist
-  // or next changed.
+  // or next changed. Tables of different cells may be recomputed on different
+  // threads at once, as long as nothing else touches them meanwhile.
   bool recompute(PortInputs inputs);
 
   // The table as it stands: what the next broadcast (line 2) sends.
@@ -138,12 +154,11 @@ class RoutingTable {
   // Port p's offer for a key from its neighbour's word: (dist + 1) << 3 | p, or
   // absent when dist >= D. Smaller offers win; equal dists go to the lower port.
   RouteWord offer(RouteWord w, std::uint8_t port) const {
-    return word_dist(w) < max_diameter_ ? static_cast<RouteWord>(((w >> 3U) + 1U) << 3U | port) : kAbsentWord;
+    // (w >> 3) is the dist, and 8191 for an absent word: never below D (at most 8190).
+    return (w >> 3U) < max_diameter_ ? static_cast<RouteWord>(((w >> 3U) + 1U) << 3U | port) : kAbsentWord;
   }
   bool recompute_full();
-  bool gather_changes(const PortInputs& inputs);
-  void note_change(std::uint8_t port, std::uint32_t key, RouteWord before, RouteWord after);
-  bool apply_pending();
+  bool recompute_changes(PortInputs& inputs, RecomputeScratch& scratch);
   SnapshotBuffer copy_of_current();
   SnapshotBuffer fresh_snapshot();
   void publish(SnapshotBuffer s, std::uint32_t present);
@@ -158,6 +173,7 @@ class RoutingTable {
   SnapshotPtr current_;
   PortInputs used_;        // the inputs of the last recompute
   bool need_full_ = true;  // state not derived from `used_` (start, corruption)
+  bool changed_ = false;   // what recompute_changes found
   // Snapshots this table published before; once no neighbour holds one (use_count
   // 1) its buffer is brought up to date by replaying diffs instead of a copy.
   static constexpr std::size_t kMaxRetired = 2;  // enough: the one two diffs behind is free
