@@ -21,10 +21,14 @@ std::size_t resident_bytes() {
 }
 
 struct OpenFloor {
-  explicit OpenFloor(int side) : map(GridMap::open_grid(side, side)), net(map, params(side), queue) { net.boot(); }
-  static CellNetworkParams params(int side) {
+  explicit OpenFloor(int side, int threads = 1)
+      : map(GridMap::open_grid(side, side)), net(map, params(side, threads), queue) {
+    net.boot();
+  }
+  static CellNetworkParams params(int side, int threads) {
     CellNetworkParams p;
     p.max_diameter = static_cast<std::uint16_t>(4 * side - 2);  // = the default 2 * diameter + 2, without the BFS
+    p.routing_threads = threads;
     return p;
   }
   // Runs whole rounds until no table changed for two rounds; returns simulated s.
@@ -32,7 +36,7 @@ struct OpenFloor {
     std::uint64_t last = ~0ULL;
     int quiet = 0;
     while (quiet < 2) {
-      queue.run_until(queue.now() + from_seconds(2.0));
+      net.run_until(queue.now() + from_seconds(2.0));
       quiet = net.table_changes() == last ? quiet + 1 : 0;
       last = net.table_changes();
     }
@@ -48,17 +52,26 @@ struct OpenFloor {
   CellNetwork net;
 };
 
+// Arguments: the side of the square floor, and the routing threads (1, or 2: the
+// recomputes on a second core; the same tables, see test_recompute_pipeline.cpp).
 void BM_ConvergeFromEmpty(benchmark::State& state) {
   const int side = static_cast<int>(state.range(0));
+  const int threads = static_cast<int>(state.range(1));
   double sim_s = 0;
   std::size_t rss = 0;
   std::size_t table = 0;
+  double beside = 0;
+  double here = 0;
+  double busy = 0;
   for (auto _ : state) {
     const std::size_t before = resident_bytes();
-    OpenFloor f(side);
+    OpenFloor f(side, threads);
     sim_s = f.converge();
     rss = resident_bytes() - before;
     table = f.table_bytes();
+    beside = static_cast<double>(f.net.recomputes_beside());
+    here = static_cast<double>(f.net.recomputes_here());
+    busy = f.net.recompute_side_busy_s();
     state.PauseTiming();
     // Not timed: the result must be right, or the figure means nothing.
     RoutingChecker check(f.map, f.net.max_diameter());
@@ -76,8 +89,17 @@ void BM_ConvergeFromEmpty(benchmark::State& state) {
   state.counters["sim_s_to_quiet"] = sim_s;
   state.counters["table_bytes_per_cell"] = static_cast<double>(table) / cells;
   state.counters["rss_bytes_per_cell"] = static_cast<double>(rss) / cells;
+  if (threads == 2) {  // how the recomputes were shared: on the second core, or the first's while it waited
+    state.counters["recomputes_beside"] = beside;
+    state.counters["recomputes_here"] = here;
+    state.counters["side_busy_s"] = busy;
+  }
 }
-BENCHMARK(BM_ConvergeFromEmpty)->Arg(32)->Arg(64)->Arg(100)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_ConvergeFromEmpty)
+    ->ArgsProduct({{32, 64, 100}, {1, 2}})
+    ->ArgNames({"side", "threads"})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
 
 // One round of every cell while the tables are still growing (the first rounds).
 void BM_RoundWhileConverging(benchmark::State& state) {

@@ -15,6 +15,7 @@ add_library(afada_core
   cells/connection_detector.cpp
   cells/cell.cpp
   cells/cell_network.cpp
+  cells/recompute_pipeline.cpp
   cells/cell_reservation.cpp
   monitors/routing_checker.cpp
   monitors/convergence_tracker.cpp

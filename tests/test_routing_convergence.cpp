@@ -158,7 +158,7 @@ TEST(RoutingConvergence, SelfStabilizesFromCorruptedState) {
 // Direct access to the floor for timing questions.
 struct Floor {
   explicit Floor(const GridMap& m, CellNetworkParams p = {}) : map(m), net(map, p, queue), tracker(net) {
-    net.set_table_observer([this](CellId c) { tracker.table_changed(c); });
+    net.set_table_observer([this](CellId c, SimTime at) { tracker.table_changed(c, at); });
     net.boot();
     tracker.topology_changed();
   }

@@ -36,6 +36,7 @@ struct RoutingOptions {
   double heartbeat_timeout_s = 10.0;
   std::string dump_tables;
   std::string json;
+  bool one_thread = false;  // the recomputes on the calling thread, not a second one
   bool quiet = false;
 };
 
@@ -52,6 +53,7 @@ RoutingRunConfig build_config(const RoutingOptions& o, const GridMap& map) {
   n.routing_period_s = o.routing_period_s;
   n.heartbeat_period_s = o.heartbeat_period_s;
   n.heartbeat_timeout_s = o.heartbeat_timeout_s;
+  n.routing_threads = o.one_thread ? 1 : 2;
   const std::string source = "command line";
   std::vector<ScriptedEvent> events;
   for (const auto& [kind, text] : o.events) {
@@ -162,6 +164,9 @@ void add_routing_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--dump-tables", o->dump_tables,
                   "write the final tables as CSV (cell_x,cell_y,dest_x,dest_y,dist,next_x,next_y)");
   cmd->add_option("--json", o->json, "write the JSON report here");
+  cmd->add_flag("--one-thread", o->one_thread,
+                "recompute the cells' tables on the calling thread instead of beside the events on a second one; "
+                "the same results, slower on a machine with two cores or more");
   cmd->add_flag("-q,--quiet", o->quiet, "print nothing but errors");
   cmd->callback([o, &exit_code] { exit_code = run_routing(*o); });
 }

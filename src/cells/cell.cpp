@@ -32,12 +32,12 @@ std::size_t wire_bytes(const VehicleAsk& m) { return kHeaderBytes + 4 + 4 + 4 * 
 std::size_t wire_bytes(const Instruction& /*m*/) { return kHeaderBytes + 1 + 4 + 1 + 4 + 1 + 4 + 1; }
 
 Cell::Cell(const CellConfig& config, CellEnvironment& env, TableWorkspace& workspace)
-    : config_(config),
-      env_(env),
-      workspace_(workspace),
-      table_(config.id, config.key_count, config.max_diameter, workspace),
+    : env_(env),
+      bay_dist_(config.max_diameter),
       detector_(config.heartbeat_timeout),
-      bay_dist_(config.max_diameter) {
+      config_(config),
+      workspace_(workspace),
+      table_(config.id, config.key_count, config.max_diameter, workspace) {
   latest_bay_.fill(config.max_diameter);
 }
 
@@ -83,7 +83,7 @@ void Cell::routing_round() {
   for (Direction p : kDirections) {
     if (detector_.is_up(p) && config_.may_route_via[index(p)]) inputs[index(p)] = latest_[index(p)];
   }
-  if (table_.recompute(std::move(inputs))) env_.table_changed(id());
+  env_.recompute_table(id(), table_, std::move(inputs));
   recompute_bay_dist();
 }
 

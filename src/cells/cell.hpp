@@ -42,6 +42,9 @@ class CellEnvironment {
   // Sends one message to the neighbours on `ports` (each copy meets its own fate).
   virtual void broadcast(CellId from, DirectionSet ports, const CellMessage& message) = 0;
   virtual void set_timer(CellId owner, SimTime at, TimerKind kind) = 0;
+  // Algorithm 1, lines 3-8: `table` rebuilt from `inputs` (RoutingTable::recompute),
+  // now or later, but before anything reads it again (cells/recompute_pipeline.hpp).
+  virtual void recompute_table(CellId cell, RoutingTable& table, PortInputs inputs) = 0;
   // Observation hook for monitors (not part of the protocol): dist or next changed.
   virtual void table_changed(CellId cell) = 0;
 
@@ -98,6 +101,12 @@ class Cell {
   void recover(RecoveryState what, Rng& rng);
 
   CellId id() const { return config_.id; }
+  // Asks the memory for the members every timer and message touches (the first
+  // lines of the object, see the member order below).
+  void prefetch() const {
+    const char* p = reinterpret_cast<const char*>(this);
+    for (int line = 0; line < 4; ++line) __builtin_prefetch(p + 64 * line);
+  }
   const RoutingTable& routing() const { return table_; }
   const ConnectionDetector& connections() const { return detector_; }
   // Its distance to the nearest vacant bay, as it will next tell its neighbours
@@ -162,14 +171,17 @@ class Cell {
   DirectionSet ports_where(bool (ConnectionDetector::*is)(Direction) const) const;
   SimTime next_aligned(SimDuration phase, SimDuration period) const;
 
-  CellConfig config_;
+  // The members every timer and message touches come first (see prefetch()), then
+  // the table (a recompute on the pipeline's side thread writes it while this
+  // thread delivers messages to the cell: apart, they share no cache line).
   CellEnvironment& env_;
-  TableWorkspace& workspace_;
-  RoutingTable table_;
-  ConnectionDetector detector_;
   PortInputs latest_{};                                 // the latest table received on each port
   std::array<std::uint16_t, kPortCount> latest_bay_{};  // and the latest bay distance (D until heard)
   std::uint16_t bay_dist_ = 0;
+  ConnectionDetector detector_;
+  CellConfig config_;  // the fields read at every event first
+  TableWorkspace& workspace_;
+  alignas(64) RoutingTable table_;
 
   std::optional<Hold> hold_;
   std::optional<Ahead> ahead_;

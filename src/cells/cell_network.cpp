@@ -27,6 +27,16 @@ CellNetwork::CellNetwork(const GridMap& map, const CellNetworkParams& params, Ev
       covered_(map.slot_count(), 0),
       protocol_rng_(params.seed, StreamPurpose::Reservation) {
   workspace_.use_grid_order(map.width(), map.height());
+  if (params.routing_threads == 2) {
+    // Help once a 32nd of the floor's rounds (a few hundred microseconds of work on
+    // a large floor), between 16 and 256, is queued; hand over from 16 rounds on
+    // (some tens of microseconds).
+    const std::size_t batch = std::clamp<std::size_t>(map.slot_count() / 32, 16, 256);
+    pipeline_ = std::make_unique<RecomputePipeline>(map.slot_count(), batch,
+                                                    [this](CellId c, SimTime at) { report_change(c, at); });
+  } else if (params.routing_threads != 1) {
+    throw std::invalid_argument("CellNetwork: routing_threads must be 1 or 2");
+  }
 }
 
 CellConfig CellNetwork::config_for(Position p) const {
@@ -188,6 +198,9 @@ void CellNetwork::deliver(std::size_t slot) {
     // The link must still exist and the receiver be the same running cell.
     const bool ok = link_epoch_[d.from.value] == d.link_from && link_epoch_[c.to.value] == c.link_to &&
                     run_epoch_[c.to.value] == c.run_to && !crashed_[c.to.value] && cells_[c.to.value];
+    if (ok && pipeline_ && d.kind != MessageKind::RoutingTable && d.kind != MessageKind::Heartbeat) {
+      pipeline_->settle(c.to);  // the reservation protocol reads the table
+    }
     if (ok) cells_[c.to.value]->on_message(opposite(c.port), d.message);
     (this->*channel_of(d.kind)).record_arrival(d.kind, ok);
   }
@@ -202,7 +215,26 @@ void CellNetwork::fire_timer(std::uint64_t a, std::uint64_t run) {
   const auto kind = static_cast<TimerKind>((a >> 32U) & 0xFFU);
   // A timer of an earlier life of the cell (before a crash or removal) is void.
   if (run_epoch_[owner] != run || !cells_[owner] || crashed_[owner]) return;
+  // A round rebuilds the table, a reservation reads it; heartbeats never look at it.
+  if (pipeline_ && (kind == TimerKind::RoutingRound || kind == TimerKind::Reservation)) {
+    pipeline_->settle(CellId{owner});
+  }
   cells_[owner]->on_timer(kind);
+}
+
+// The cells an event reaches are cold (thousands of cells, each heard from every
+// second or so): their hot members (Cell::prefetch) are fetched while the event
+// before runs, and a routing message's snapshot, whose count the receivers change.
+void CellNetwork::prefetch(std::uint64_t a, std::uint64_t /*b*/) const {
+  if ((a & kDeliveryTag) != 0) {
+    const Delivery& d = deliveries_[static_cast<std::size_t>(a & ~kDeliveryTag)];
+    if (const auto* r = std::get_if<RoutingMessage>(&d.message)) __builtin_prefetch(r->table.get(), 1);
+    for (std::size_t i = 0; i < d.count; ++i) {
+      if (const Cell* c = cells_[d.copies[i].to.value].get()) c->prefetch();
+    }
+  } else if (const Cell* c = cells_[a & 0xFFFFFFFFU].get()) {
+    c->prefetch();
+  }
 }
 
 void CellNetwork::on_event(std::uint64_t a, std::uint64_t b) {
@@ -226,6 +258,8 @@ Channel CellNetwork::*CellNetwork::channel_of(MessageKind k) {
 const MessageCounts& CellNetwork::counts(MessageKind k) const { return (this->*channel_of(k)).counts(k); }
 
 void CellNetwork::attach_world(World& world) {
+  // The world drives the queue itself, and its vehicles read the tables at any time.
+  if (pipeline_) throw std::logic_error("CellNetwork: routing_threads 2 is for floors without vehicles");
   world_ = &world;
   world.add_observer(*this);
 }
@@ -290,9 +324,57 @@ void CellNetwork::on_depart(VehicleId /*v*/, Position /*from*/, Position to) { f
 void CellNetwork::on_arrive(VehicleId /*v*/, Position from, Position /*at*/) { floor_change(from, -1); }
 void CellNetwork::on_leave(VehicleId /*v*/, Position at) { floor_change(at, -1); }
 
-void CellNetwork::table_changed(CellId cell) {
+void CellNetwork::table_changed(CellId cell) { report_change(cell, queue_.now()); }
+
+void CellNetwork::report_change(CellId cell, SimTime at) {
   ++table_changes_;
-  if (observer_) observer_(cell);
+  if (observer_) observer_(cell, at);
 }
+
+void CellNetwork::recompute_table(CellId cell, RoutingTable& table, PortInputs inputs) {
+  if (pipeline_ && in_run_until_) {
+    pipeline_->submit(cell, table, std::move(inputs), queue_.now());
+  } else if (table.recompute(std::move(inputs))) {
+    table_changed(cell);
+  }
+}
+
+// The cells' own events (timers, deliveries) run in batches beside the recomputes
+// of the batch before; anything else (a scripted change, a check) runs with every
+// table settled.
+void CellNetwork::run_until(SimTime until) {
+  if (!pipeline_) {
+    queue_.run_until(until);
+    return;
+  }
+  in_run_until_ = true;
+  const auto ours = [&] { return queue_.next_handler() == this && queue_.next_time(SimTime::max()) <= until; };
+  try {
+    for (;;) {
+      bool full = false;
+      pipeline_->step([&] {
+        while (ours()) {
+          if (pipeline_->should_hand_over()) {
+            full = true;
+            return;
+          }
+          queue_.run_next();
+        }
+      });
+      if (full) continue;
+      pipeline_->drain();
+      if (queue_.next_time(SimTime::max()) > until) break;
+      queue_.run_next();  // not the cells': every table is settled and reported
+    }
+  } catch (...) {
+    in_run_until_ = false;
+    throw;
+  }
+  in_run_until_ = false;
+  queue_.run_until(until);
+}
+
+std::uint64_t CellNetwork::recomputes_beside() const { return pipeline_ ? pipeline_->side_jobs() : 0; }
+std::uint64_t CellNetwork::recomputes_here() const { return pipeline_ ? pipeline_->here_jobs() : 0; }
 
 }  // namespace afada

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "cells/cell.hpp"
+#include "cells/recompute_pipeline.hpp"
 #include "core/channel.hpp"
 #include "core/event_queue.hpp"
 #include "core/grid_map.hpp"
@@ -35,6 +36,10 @@ struct CellNetworkParams {
   bool corrupt_start = false;                    // boot every cell with garbage state
   RecoveryState recovery = RecoveryState::Keep;  // what a crashed cell keeps
   std::uint64_t seed = 1;
+  // 2: the routing rounds' recomputes run on a second core while the events go on
+  // (cells/recompute_pipeline.hpp), for runs driven by CellNetwork::run_until on a
+  // floor without vehicles. The same results as 1.
+  int routing_threads = 1;
 };
 
 // D when none is given: twice the map's diameter plus 2, so that routes around
@@ -53,6 +58,10 @@ class CellNetwork final : public CellEnvironment, public WorldObserver, private 
 
   // Powers on every cell of the map at the current time.
   void boot();
+  // Runs the queue's events up to `until` (EventQueue::run_until), with the
+  // recompute pipeline if the parameters ask for it; every table is up to date and
+  // every change reported when it returns.
+  void run_until(SimTime until);
   // Run-time changes (the scripted events). Preconditions are checked by the caller.
   void add_cell(Position p);
   void remove_cell(Position p);
@@ -85,13 +94,19 @@ class CellNetwork final : public CellEnvironment, public WorldObserver, private 
   const MessageCounts& counts(MessageKind k) const;
   const ReservationCounters& reservation_stats() const { return reservation_counters_; }
 
-  // Called after a live cell's dist or next changed (for monitors).
-  void set_table_observer(std::function<void(CellId)> observer) { observer_ = std::move(observer); }
+  // Called after a live cell's dist or next changed (for monitors), with the time
+  // of the change.
+  void set_table_observer(std::function<void(CellId, SimTime)> observer) { observer_ = std::move(observer); }
+  // Rounds recomputed on the second core and on the caller's (routing_threads 2).
+  std::uint64_t recomputes_beside() const;
+  std::uint64_t recomputes_here() const;
+  double recompute_side_busy_s() const { return pipeline_ ? pipeline_->side_busy_s() : 0.0; }
 
   // CellEnvironment
   SimTime now() const override { return queue_.now(); }
   void broadcast(CellId from, DirectionSet ports, const CellMessage& message) override;
   void set_timer(CellId owner, SimTime at, TimerKind kind) override;
+  void recompute_table(CellId cell, RoutingTable& table, PortInputs inputs) override;
   void table_changed(CellId cell) override;
   void send_to_vehicle(CellId from, VehicleId to, const Instruction& instruction) override;
   bool floor_covered(CellId cell) const override { return covered_[cell.value] > 0; }
@@ -121,6 +136,7 @@ class CellNetwork final : public CellEnvironment, public WorldObserver, private 
     std::size_t count = 0;
   };
   void on_event(std::uint64_t a, std::uint64_t b) override;
+  void prefetch(std::uint64_t a, std::uint64_t b) const override;
   void deliver(std::size_t slot);
   void fire_timer(std::uint64_t a, std::uint64_t run);
   CellConfig config_for(Position p) const;
@@ -148,7 +164,10 @@ class CellNetwork final : public CellEnvironment, public WorldObserver, private 
   std::vector<std::uint32_t> run_epoch_;   // bumped at every (re)start, crash, removal
   std::vector<Delivery> deliveries_;       // slab; free slots in free_deliveries_
   std::vector<std::size_t> free_deliveries_;
-  std::function<void(CellId)> observer_;
+  std::function<void(CellId, SimTime)> observer_;
+  void report_change(CellId cell, SimTime at);
+  std::unique_ptr<RecomputePipeline> pipeline_;  // routing_threads 2
+  bool in_run_until_ = false;                    // the pipeline is used only inside run_until
   std::uint64_t table_changes_ = 0;
   World* world_ = nullptr;
   std::vector<int> covered_;  // vehicle bodies on each floor slot

@@ -64,6 +64,9 @@ bool EventQueue::run_next() {
   const Event e = pop();
   now_ = e.at;
   ++executed_;
+  // The handler of the next event may fetch its state while this one runs.
+  if (!heap_.empty() && heap_.front().handler != nullptr)
+    heap_.front().handler->prefetch(heap_.front().a, heap_.front().b);
   if (e.handler != nullptr) {
     e.handler->on_event(e.a, e.b);
   } else {

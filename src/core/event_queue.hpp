@@ -17,6 +17,9 @@ namespace afada {
 class EventHandler {
  public:
   virtual void on_event(std::uint64_t a, std::uint64_t b) = 0;
+  // The event (a, b) comes next: a handler whose state is cold may ask the memory for
+  // it now, while the event before runs.
+  virtual void prefetch(std::uint64_t /*a*/, std::uint64_t /*b*/) const {}
 
  protected:
   ~EventHandler() = default;
@@ -41,6 +44,8 @@ class EventQueue {
 
   std::size_t pending() const { return heap_.size(); }
   std::uint64_t executed() const { return executed_; }
+  // The handler of the earliest pending event (null: a closure, or none pending).
+  const EventHandler* next_handler() const { return heap_.empty() ? nullptr : heap_.front().handler; }
   // Time of the earliest pending event, or `fallback` when none.
   SimTime next_time(SimTime fallback) const { return heap_.empty() ? fallback : heap_.front().at; }
 

@@ -84,7 +84,11 @@ nlohmann::ordered_json routing_report(const RoutingRun& run, const RoutingReport
                 {"wrong_cells", run.tracker().wrong_cells()},
                 {"table_changes", net.table_changes()},
                 {"simulator_events", run.events_executed()}};
-  j["wall_clock"] = {{"note", "not deterministic; excluded from comparisons"}, {"seconds", info.wall_seconds}};
+  j["wall_clock"] = {{"note", "not deterministic; excluded from comparisons"},
+                     {"seconds", info.wall_seconds},
+                     {"threads", p.routing_threads},
+                     {"recomputes_beside", net.recomputes_beside()},
+                     {"recomputes_here", net.recomputes_here()}};
   return j;
 }
 

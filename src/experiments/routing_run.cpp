@@ -15,7 +15,7 @@ RoutingRun::RoutingRun(const GridMap& map, const MapStats& stats, RoutingRunConf
       config_(with_defaults(std::move(config), stats)),
       network_(map_, config_.network, queue_),
       tracker_(network_) {
-  network_.set_table_observer([this](CellId c) { tracker_.table_changed(c); });
+  network_.set_table_observer([this](CellId c, SimTime at) { tracker_.table_changed(c, at); });
 }
 
 double RoutingRun::auto_until_cap_s() const {
@@ -100,7 +100,7 @@ void RoutingRun::run(const std::function<void(double, double)>& progress) {
   const double horizon = config_.until_s.value_or(auto_until_cap_s());
   const SimDuration chunk = from_seconds(config_.network.routing_period_s);
   while (queue_.now() < from_seconds(horizon)) {
-    queue_.run_until(std::min(queue_.now() + chunk, from_seconds(horizon)));
+    network_.run_until(std::min(queue_.now() + chunk, from_seconds(horizon)));
     if (progress) progress(end_time_s(), horizon);
     if (!config_.until_s && end_time_s() >= last_event && settled()) break;
   }

@@ -44,7 +44,7 @@ void TrafficRun::warm_up() {
     tracker.topology_changed();  // a full check of the tables as they stand
     warmup_converged_ = tracker.converged();
   } else {
-    network_.set_table_observer([&tracker](CellId c) { tracker.table_changed(c); });
+    network_.set_table_observer([&tracker](CellId c, SimTime at) { tracker.table_changed(c, at); });
     const auto& p = scenario_.network;
     const double cap = p.heartbeat_timeout_s + (4.0 * network_.max_diameter() + 20.0) * p.routing_period_s /
                                                    (1.0 - std::min(p.channel.loss, 0.9));

@@ -12,10 +12,9 @@ ConvergenceTracker::ConvergenceTracker(const CellNetwork& network)
       wrong_entries_(network.map().slot_count(), 0),
       seen_version_(network.map().slot_count(), 0) {}
 
-void ConvergenceTracker::set_wrong(CellId cell, bool is_wrong) {
+void ConvergenceTracker::set_wrong(CellId cell, bool is_wrong, SimTime now) {
   if (wrong_[cell.value] == is_wrong) return;
   wrong_[cell.value] = is_wrong;
-  const SimTime now = network_.now();
   if (is_wrong) {
     if (wrong_count_++ == 0) {
       wrong_since_ = now;
@@ -38,7 +37,7 @@ ConvergenceTracker::Window ConvergenceTracker::window() const {
 }
 
 // Checks a cell's whole table.
-void ConvergenceTracker::recheck(CellId cell) {
+void ConvergenceTracker::recheck(CellId cell, SimTime now) {
   std::uint32_t wrong = 0;
   if (network_.is_live(cell)) {
     const RoutingTable& t = network_.cell(cell)->routing();
@@ -47,7 +46,7 @@ void ConvergenceTracker::recheck(CellId cell) {
     seen_version_[cell.value] = t.published()->version;
   }
   wrong_entries_[cell.value] = wrong;
-  set_wrong(cell, wrong != 0);
+  set_wrong(cell, wrong != 0, now);
 }
 
 void ConvergenceTracker::topology_changed() {
@@ -55,7 +54,7 @@ void ConvergenceTracker::topology_changed() {
   const SimTime now = network_.now();
   window_ = Window{now, std::nullopt, 0, SimDuration{0}};
   wrong_since_ = now;
-  for (std::uint32_t v = 0; v < wrong_.size(); ++v) recheck(CellId{v});
+  for (std::uint32_t v = 0; v < wrong_.size(); ++v) recheck(CellId{v}, now);
   // Still all correct after a change (e.g. a cell nobody routed through): the new
   // state is converged from the change on.
   if (wrong_count_ == 0) {
@@ -64,12 +63,12 @@ void ConvergenceTracker::topology_changed() {
   }
 }
 
-void ConvergenceTracker::table_changed(CellId cell) {
+void ConvergenceTracker::table_changed(CellId cell, SimTime at) {
   if (!network_.is_live(cell)) return;
   const RouteSnapshot& s = *network_.cell(cell)->routing().published();
   if (s.version == seen_version_[cell.value]) return;  // same table as last checked
   if (!s.diff_valid || s.base_version != seen_version_[cell.value]) {
-    recheck(cell);
+    recheck(cell, at);
     return;
   }
   const RoutingTable& table = network_.cell(cell)->routing();
@@ -81,7 +80,7 @@ void ConvergenceTracker::table_changed(CellId cell) {
   }
   seen_version_[cell.value] = s.version;
   wrong_entries_[cell.value] = static_cast<std::uint32_t>(wrong);
-  set_wrong(cell, wrong != 0);
+  set_wrong(cell, wrong != 0, at);
 }
 
 std::optional<std::string> ConvergenceTracker::first_error() const {

@@ -19,7 +19,8 @@ class ConvergenceTracker {
 
   // The live graph changed (boot, add, remove, crash, recover).
   void topology_changed();
-  void table_changed(CellId cell);
+  // `cell` published a new table at `at` (CellNetwork::set_table_observer).
+  void table_changed(CellId cell, SimTime at);
 
   // Since the last topology change: when the tables were first all correct, how
   // often they went wrong again (lost heartbeats can drop a live neighbour), and
@@ -42,8 +43,8 @@ class ConvergenceTracker {
   std::optional<std::string> first_error() const;
 
  private:
-  void recheck(CellId cell);
-  void set_wrong(CellId cell, bool wrong);
+  void recheck(CellId cell, SimTime now);
+  void set_wrong(CellId cell, bool wrong, SimTime now);
 
   const CellNetwork& network_;
   RoutingChecker checker_;
