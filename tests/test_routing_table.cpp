@@ -109,6 +109,32 @@ TEST(RoutingTable, AnUnchangedRoundKeepsTheSameSnapshot) {
   EXPECT_EQ(t.published()->version, version);
 }
 
+// A cell asks same_inputs() before it copies its neighbours' tables for a round:
+// true exactly when recompute() would return at once.
+TEST(RoutingTable, SameInputsIsTrueOnlyForTheSnapshotsOfTheLastRound) {
+  TableWorkspace v;
+  RoutingTable t(CellId{0}, 4, 10, v);
+  PortInputs in{};
+  in[1] = snapshot(v, {1, 0, 1, 2});
+  auto raw = [](const PortInputs& p) {
+    std::array<const RouteSnapshot*, kPortCount> r{};
+    for (std::size_t i = 0; i < kPortCount; ++i) r[i] = p[i].get();
+    return r;
+  };
+  EXPECT_FALSE(t.same_inputs(raw(in)));  // nothing computed yet
+  ASSERT_TRUE(t.recompute(in));
+  EXPECT_TRUE(t.same_inputs(raw(in)));
+  PortInputs other = in;
+  other[1] = snapshot(v, {1, 0, 1, 2});  // the same table, another snapshot
+  EXPECT_FALSE(t.same_inputs(raw(other)));
+  other = in;
+  other[2] = in[1];  // another port
+  EXPECT_FALSE(t.same_inputs(raw(other)));
+  Rng rng(1, StreamPurpose::CorruptState);
+  t.corrupt(rng);  // a table not derived from its inputs
+  EXPECT_FALSE(t.same_inputs(raw(in)));
+}
+
 TEST(RoutingTable, ANeighbourThatLeavesTakesItsRoutesAlong) {
   TableWorkspace v;
   RoutingTable t(CellId{0}, 3, 10, v);

@@ -79,11 +79,19 @@ void Cell::on_timer(TimerKind kind) {
 void Cell::routing_round() {
   const DirectionSet up = ports_where(&ConnectionDetector::is_up);
   if (!up.empty()) env_.broadcast(id(), up, RoutingMessage{table_.published(), bay_dist_});
-  PortInputs inputs{};
+  std::array<const RouteSnapshot*, kPortCount> now{};
   for (Direction p : kDirections) {
-    if (detector_.is_up(p) && config_.may_route_via[index(p)]) inputs[index(p)] = latest_[index(p)];
+    if (detector_.is_up(p) && config_.may_route_via[index(p)]) now[index(p)] = latest_[index(p)].get();
   }
-  env_.recompute_table(id(), table_, std::move(inputs));
+  // The same tables as last round give the same table (the common case once
+  // converged): nothing to copy, nothing to recompute.
+  if (!table_.same_inputs(now)) {
+    PortInputs inputs{};
+    for (std::size_t p = 0; p < kPortCount; ++p) {
+      if (now[p] != nullptr) inputs[p] = latest_[p];
+    }
+    env_.recompute_table(id(), table_, std::move(inputs));
+  }
   recompute_bay_dist();
 }
 

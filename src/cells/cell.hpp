@@ -40,7 +40,7 @@ class CellEnvironment {
   virtual ~CellEnvironment() = default;
   virtual SimTime now() const = 0;
   // Sends one message to the neighbours on `ports` (each copy meets its own fate).
-  virtual void broadcast(CellId from, DirectionSet ports, const CellMessage& message) = 0;
+  virtual void broadcast(CellId from, DirectionSet ports, CellMessage message) = 0;
   virtual void set_timer(CellId owner, SimTime at, TimerKind kind) = 0;
   // Algorithm 1, lines 3-8: `table` rebuilt from `inputs` (RoutingTable::recompute),
   // now or later, but before anything reads it again (cells/recompute_pipeline.hpp).

@@ -140,7 +140,7 @@ constexpr std::uint64_t kDeliveryTag = 1ULL << 63U;
 
 // Every copy that arrives at the same instant is delivered by one event (with the
 // default fixed latency: one event per broadcast), in port order.
-void CellNetwork::broadcast(CellId from, DirectionSet ports, const CellMessage& message) {
+void CellNetwork::broadcast(CellId from, DirectionSet ports, CellMessage message) {
   const MessageKind kind = message_kind(message);
   Channel& channel = this->*channel_of(kind);
   const std::size_t bytes = wire_bytes(message);
@@ -179,10 +179,15 @@ void CellNetwork::broadcast(CellId from, DirectionSet ports, const CellMessage& 
     d.kind = kind;
     d.from = from;
     d.link_from = link_epoch_[from.value];
-    d.message = message;
     d.count = 0;
     const SimDuration latency = copies[i].latency;
     for (; i < n && copies[i].latency == latency; ++i) d.copies[d.count++] = copies[i].copy;
+    // The last delivery takes the message itself (a routing table's count is not touched again).
+    if (i == n) {
+      d.message = std::move(message);
+    } else {
+      d.message = message;
+    }
     queue_.schedule_at(queue_.now() + latency, *this, kDeliveryTag | slot, 0);
   }
 }

@@ -104,7 +104,7 @@ class CellNetwork final : public CellEnvironment, public WorldObserver, private 
 
   // CellEnvironment
   SimTime now() const override { return queue_.now(); }
-  void broadcast(CellId from, DirectionSet ports, const CellMessage& message) override;
+  void broadcast(CellId from, DirectionSet ports, CellMessage message) override;
   void set_timer(CellId owner, SimTime at, TimerKind kind) override;
   void recompute_table(CellId cell, RoutingTable& table, PortInputs inputs) override;
   void table_changed(CellId cell) override;

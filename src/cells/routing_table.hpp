@@ -125,6 +125,15 @@ class RoutingTable {
   // or next changed. Tables of different cells may be recomputed on different
   // threads at once, as long as nothing else touches them meanwhile.
   bool recompute(PortInputs inputs);
+  // Whether recompute() over these snapshots (null: port not usable) would return
+  // at once, nothing changed: the same snapshots as the last time.
+  bool same_inputs(const std::array<const RouteSnapshot*, kPortCount>& inputs) const {
+    if (need_full_) return false;
+    for (std::size_t p = 0; p < kPortCount; ++p) {
+      if (used_[p].get() != inputs[p]) return false;
+    }
+    return true;
+  }
 
   // The table as it stands: what the next broadcast (line 2) sends.
   const SnapshotPtr& published() const { return current_; }
