@@ -251,14 +251,18 @@ TEST(EventQueue, ActionIsDestroyedOnlyAfterItRan) {
 }
 
 // The queue against a plain sorted list of (time, scheduling order): random
-// delays from microseconds to hours, equal times, events that schedule events,
+// delays from microseconds to hours, fixed delays that recur (the queue's lanes),
+// equal times, events that schedule events,
 // run_until windows that jump the clock over empty stretches, and clamped past
 // times. Same order, same clocks.
 TEST(EventQueue, GivesExactlyTheOrderOfASortedList) {
   for (std::uint64_t seed = 1; seed <= 20; ++seed) {
     std::mt19937_64 rng(seed);
     const auto delay = [&rng]() -> std::int64_t {
-      switch (rng() % 6) {
+      switch (rng() % 9) {
+        case 6: return 2'000'000;  // fixed delays, as periods and latencies are: they get lanes
+        case 7: return 5'000;
+        case 8: return 3'000'000;
         case 0: return 0;
         case 1: return static_cast<std::int64_t>(rng() % 50);                  // same bucket
         case 2: return static_cast<std::int64_t>(rng() % 5'000'000);           // seconds

@@ -7,7 +7,7 @@ namespace afada {
 // A 4-ary min-heap by (at, seq): half the depth of a binary heap, and a node's
 // children share a cache line or two. (at, seq) is a strict total order, so events
 // come out in exactly the order of any other correct heap.
-void EventQueue::push(Event e) {
+void EventQueue::heap_push(Event e) {
   std::size_t i = heap_.size();
   heap_.push_back(e);
   while (i > 0) {
@@ -19,7 +19,7 @@ void EventQueue::push(Event e) {
   heap_[i] = e;
 }
 
-EventQueue::Event EventQueue::pop() {
+EventQueue::Event EventQueue::heap_pop() {
   const Event top = heap_.front();
   const Event last = heap_.back();
   heap_.pop_back();
@@ -42,6 +42,74 @@ EventQueue::Event EventQueue::pop() {
   return top;
 }
 
+// An event a lane's delay after now goes to the back of that lane: it is not
+// earlier than the lane's last event, scheduled at an earlier or equal now with a
+// smaller seq. Anything else goes to the heap.
+void EventQueue::push(Event e) {
+  ++pending_;
+  front_ = kNoFront;
+  const SimDuration delay = e.at - now_;
+  for (Lane& lane : lanes_) {
+    if (lane.delay == delay) {
+      lane.events.push_back(e);
+      return;
+    }
+  }
+  heap_push(e);
+  note_delay(delay);
+}
+
+void EventQueue::note_delay(SimDuration delay) {
+  if (lanes_.size() == kMaxLanes || delay <= SimDuration{0}) return;
+  auto* least = &candidates_[0];
+  for (auto& c : candidates_) {
+    if (c.second > 0 && c.first == delay) {
+      if (++c.second == kLaneAfter) {
+        lanes_.push_back(Lane{delay, {}, 0});
+        c = {SimDuration{0}, 0};
+      }
+      return;
+    }
+    if (c.second < least->second) least = &c;
+  }
+  *least = {delay, 1};  // a new candidate takes the place of the least seen
+}
+
+const EventQueue::Event& EventQueue::front() const {
+  if (front_ == kNoFront) {
+    front_ = heap_.empty() ? kNoFront : kHeapFront;
+    const Event* best = heap_.empty() ? nullptr : &heap_.front();
+    for (std::size_t i = 0; i < lanes_.size(); ++i) {
+      const Lane& lane = lanes_[i];
+      if (lane.empty()) continue;
+      const Event& head = lane.events[lane.head];
+      if (best == nullptr || earlier(head, *best)) {
+        best = &head;
+        front_ = i;
+      }
+    }
+  }
+  return front_ == kHeapFront ? heap_.front() : lanes_[front_].events[lanes_[front_].head];
+}
+
+EventQueue::Event EventQueue::pop() {
+  front();
+  const std::size_t from = front_;
+  front_ = kNoFront;
+  --pending_;
+  if (from == kHeapFront) return heap_pop();
+  Lane& lane = lanes_[from];
+  const Event e = lane.events[lane.head++];
+  if (lane.empty()) {
+    lane.events.clear();
+    lane.head = 0;
+  } else if (lane.head >= 4096 && 2 * lane.head >= lane.events.size()) {  // drop what has run
+    lane.events.erase(lane.events.begin(), lane.events.begin() + static_cast<std::ptrdiff_t>(lane.head));
+    lane.head = 0;
+  }
+  return e;
+}
+
 void EventQueue::schedule_at(SimTime at, Action action) {
   std::uint64_t slot = 0;
   if (free_actions_.empty()) {
@@ -60,13 +128,15 @@ void EventQueue::schedule_at(SimTime at, EventHandler& handler, std::uint64_t a,
 }
 
 bool EventQueue::run_next() {
-  if (heap_.empty()) return false;
+  if (pending_ == 0) return false;
   const Event e = pop();
   now_ = e.at;
   ++executed_;
   // The handler of the next event may fetch its state while this one runs.
-  if (!heap_.empty() && heap_.front().handler != nullptr)
-    heap_.front().handler->prefetch(heap_.front().a, heap_.front().b);
+  if (pending_ != 0) {
+    const Event& n = front();
+    if (n.handler != nullptr) n.handler->prefetch(n.a, n.b);
+  }
   if (e.handler != nullptr) {
     e.handler->on_event(e.a, e.b);
   } else {
@@ -80,7 +150,7 @@ bool EventQueue::run_next() {
 }
 
 void EventQueue::run_until(SimTime until) {
-  while (!heap_.empty() && heap_.front().at <= until) run_next();
+  while (pending_ != 0 && front().at <= until) run_next();
   now_ = std::max(now_, until);
 }
 

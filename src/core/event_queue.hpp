@@ -6,6 +6,7 @@
 // allocation (cell timers and message deliveries, millions per run).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <vector>
@@ -42,12 +43,12 @@ class EventQueue {
   // Runs the earliest event; false when none is left.
   bool run_next();
 
-  std::size_t pending() const { return heap_.size(); }
+  std::size_t pending() const { return pending_; }
   std::uint64_t executed() const { return executed_; }
   // The handler of the earliest pending event (null: a closure, or none pending).
-  const EventHandler* next_handler() const { return heap_.empty() ? nullptr : heap_.front().handler; }
+  const EventHandler* next_handler() const { return pending_ == 0 ? nullptr : front().handler; }
   // Time of the earliest pending event, or `fallback` when none.
-  SimTime next_time(SimTime fallback) const { return heap_.empty() ? fallback : heap_.front().at; }
+  SimTime next_time(SimTime fallback) const { return pending_ == 0 ? fallback : front().at; }
 
  private:
   struct Event {
@@ -58,11 +59,35 @@ class EventQueue {
     std::uint64_t b;
   };
   static bool earlier(const Event& x, const Event& y) { return x.at != y.at ? x.at < y.at : x.seq < y.seq; }
+  // Events scheduled a fixed delay after now (a period, a fixed latency) come in
+  // time order by themselves, as the clock never goes back: each such delay that
+  // recurs gets a lane, a FIFO, and the queue is the merge of the lanes' heads and
+  // a heap of the rest. The same (at, seq) order as one heap, at O(1) a push.
+  struct Lane {
+    SimDuration delay{0};
+    std::vector<Event> events;
+    std::size_t head = 0;  // events before it have run
+    bool empty() const { return head == events.size(); }
+  };
+  static constexpr std::size_t kMaxLanes = 8;
+  static constexpr std::uint32_t kLaneAfter = 64;  // pushes with one delay before it gets a lane
   static constexpr std::size_t kArity = 4;
   void push(Event e);
-  Event pop();  // the earliest; the heap must not be empty
+  void heap_push(Event e);
+  Event heap_pop();
+  const Event& front() const;  // the earliest; something must be pending
+  Event pop();                 // the earliest; something must be pending
+  void note_delay(SimDuration delay);
 
   std::vector<Event> heap_;  // 4-ary min-heap by (at, seq)
+  std::vector<Lane> lanes_;
+  // Delays seen going to the heap, and how often: one that recurs gets a lane.
+  std::array<std::pair<SimDuration, std::uint32_t>, 2 * kMaxLanes> candidates_{};
+  std::size_t pending_ = 0;
+  // Where the earliest event is: kNoFront (not known), kHeapFront, or a lane index.
+  static constexpr std::size_t kNoFront = ~std::size_t{0};
+  static constexpr std::size_t kHeapFront = kNoFront - 1;
+  mutable std::size_t front_ = kNoFront;
   std::vector<Action> actions_;
   std::vector<std::uint64_t> free_actions_;
   SimTime now_{0};
