@@ -80,6 +80,12 @@ nlohmann::ordered_json backend_wall_report(const SumoBackend& backend, double wa
           {"events_beside_sumo_step_s", w.wall_beside_step_s()},
           {"vehicle_steps_per_s", static_cast<double>(w.vehicle_steps()) / wall_s},
           {"share_outside_sumo_step", 1.0 - w.wall_in_step_s() / wall_s},
+          {"outside_sumo_step_s",
+           {{"events", w.outside_step().events_s},
+            {"waiting_for_events", w.outside_step().waiting_s},
+            {"sumo_commands", w.outside_step().sumo_commands_s},
+            {"oracle", w.outside_step().oracle_s},
+            {"arrivals_and_pictures", w.outside_step().arrivals_s}}},
           {"after_warmup_s", scenario_s},
           {"share_outside_sumo_step_after_warmup",
            scenario_s > 0.0 ? 1.0 - w.wall_in_step_since_scenario_s() / scenario_s : 0.0}};

@@ -83,10 +83,12 @@ double SumoWorld::sumo_time_s() const {
   return session_->time_s();
 }
 
-// Nothing may ask SUMO anything while it steps (the events beside it queue their
-// calls with to_sumo).
+// The events beside SUMO's step may ask SUMO nothing (they queue their calls with
+// to_sumo): the thread that steps SUMO and reads it after is the only one to talk to it.
 void SumoWorld::beside_step_check(const char* what) const {
-  if (deferring_) throw std::logic_error(fmt::format("SumoWorld::{} asked SUMO beside its step", what));
+  if (deferring_ && std::this_thread::get_id() != sumo_thread_) {
+    throw std::logic_error(fmt::format("SumoWorld::{} asked SUMO beside its step", what));
+  }
 }
 
 SumoWorld::Car& SumoWorld::car(VehicleId v, const char* what) {
@@ -358,52 +360,89 @@ void SumoWorld::note_arrivals(double t_s, const StepNews& news) {
 // so with two threads they run beside it; what they ask of SUMO is sent after it,
 // in order, where it would have been sent.
 void SumoWorld::run_until(EventQueue& queue, SimTime until) {
+  sumo_thread_ = std::this_thread::get_id();
   const SimDuration dt = from_seconds(params_.step_s);
+  using Clock = std::chrono::steady_clock;
+  auto mark = Clock::now();
+  const auto lap = [&mark](double& into) {  // charges the time since the last lap to `into`
+    const auto now = Clock::now();
+    into += std::chrono::duration<double>(now - mark).count();
+    mark = now;
+  };
   for (;;) {
     const SimTime sumo_now = from_seconds(session_->time_s());
     const SimTime next = sumo_now + dt;
     if (next > until) break;
     queue.run_until(sumo_now);
+    lap(outside_.events_s);
     send_pending();
+    lap(outside_.sumo_commands_s);
+    StepNews news;
     const bool beside = side_ && queue.next_time(SimTime::max()) <= next;
     if (beside) {
       deferring_ = true;
+      const double in_step_before = wall_in_step_s_;
+      double oracle_s = 0.0;
       try {
-        side_->run([&queue, next] { queue.run_until(next); }, [this] { timed_step(); });
+        // The oracle reads SUMO as soon as it has stepped, still beside the events
+        // (they touch nothing it reads, and ask SUMO nothing).
+        side_->run([&queue, next] { queue.run_until(next); },
+                   [&] {
+                     timed_step();
+                     const auto read0 = Clock::now();
+                     news = read_step(next);
+                     oracle_s = std::chrono::duration<double>(Clock::now() - read0).count();
+                   });
       } catch (...) {  // the run is over; nothing queued may be sent later
         deferring_ = false;
         deferred_.clear();
         throw;
       }
       deferring_ = false;
-    } else {
-      timed_step();
-    }
-    const double t = session_->time_s();
-    if (from_seconds(t) != next) {
-      throw std::logic_error(fmt::format("SUMO stepped to {} s, not {} s", t, to_seconds(next)));
-    }
-    const StepNews news{api_->departed(), api_->stops_started(), api_->stops_ended(), api_->arrived()};
-    check_footprints(t, news);
-    // The vehicles in SUMO after the step: the oracle has a body for each (SUMO's
-    // own count, Vehicle::getIDCount, walks every vehicle).
-    vehicle_steps_ += bodies_.size();
-    sumo_collisions_ += api_->colliding().size() / 2;
-    for (const std::string& id : news.arrived) {
-      if (removed_.erase(id) > 0) continue;  // it left the system
-      ++vanished_;  // our vehicles never reach a route's end: they stop at the end of every move
-      note_error(fmt::format("{} left SUMO on its own", id));
-    }
-    if (beside) {
+      // The hand-over took the step's and the oracle's time, then whatever the events took longer.
+      double both = 0.0;
+      lap(both);
+      outside_.oracle_s += oracle_s;
+      outside_.waiting_s += std::max(0.0, both - (wall_in_step_s_ - in_step_before) - oracle_s);
       for (const auto& call : deferred_) call();  // they queue nothing (deferring_ is off)
       deferred_.clear();
+      lap(outside_.sumo_commands_s);
     } else {
+      timed_step();
+      mark = Clock::now();
+      news = read_step(next);
+      lap(outside_.oracle_s);
       queue.run_until(next);
+      lap(outside_.events_s);
     }
+    const double t = session_->time_s();
     note_arrivals(t, news);
     after_step(t);
+    lap(outside_.arrivals_s);
   }
   queue.run_until(until);
+  lap(outside_.events_s);
+}
+
+// Our oracle, right after SUMO's step to `next`: SUMO's news of the step, the
+// bodies' footprints, SUMO's own collisions, and vehicles that left on their own.
+SumoWorld::StepNews SumoWorld::read_step(SimTime next) {
+  const double t = session_->time_s();
+  if (from_seconds(t) != next) {
+    throw std::logic_error(fmt::format("SUMO stepped to {} s, not {} s", t, to_seconds(next)));
+  }
+  StepNews news{api_->departed(), api_->stops_started(), api_->stops_ended(), api_->arrived()};
+  check_footprints(t, news);
+  // The vehicles in SUMO after the step: the oracle has a body for each (SUMO's
+  // own count, Vehicle::getIDCount, walks every vehicle).
+  vehicle_steps_ += bodies_.size();
+  sumo_collisions_ += api_->colliding().size() / 2;
+  for (const std::string& id : news.arrived) {
+    if (removed_.erase(id) > 0) continue;  // it left the system
+    ++vanished_;                           // our vehicles never reach a route's end: they stop at the end of every move
+    note_error(fmt::format("{} left SUMO on its own", id));
+  }
+  return news;
 }
 
 // Moves waiting for SUMO to hold their vehicle, in vehicle order.

@@ -20,6 +20,7 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <thread>
 #include <unordered_map>
 #include <unordered_set>
 #include <vector>
@@ -129,6 +130,15 @@ class SumoWorld final : public World {
                            : 0.0;
   }
   double wall_in_step_since_scenario_s() const { return wall_in_step_s_ - in_step_at_begin_s_; }
+  // Where the wall time outside Simulation::step() went, in seconds (wall clock).
+  struct OutsideStep {
+    double events_s = 0.0;         // events this thread ran itself (not beside a step)
+    double waiting_s = 0.0;        // for the side thread's events, after SUMO's step was done
+    double sumo_commands_s = 0.0;  // moves, inserts and removals sent to SUMO (libsumo's own work included)
+    double oracle_s = 0.0;         // reading SUMO after the step: news, footprints, SUMO's collisions
+    double arrivals_s = 0.0;       // arrivals reported, cells painted, frames, real-time pacing
+  };
+  const OutsideStep& outside_step() const { return outside_; }
 
  private:
   // What a replay needs of one vehicle: when SUMO got it, where, and when each
@@ -157,6 +167,7 @@ class SumoWorld final : public World {
   struct StepNews {
     std::vector<std::string> departed, stops_started, stops_ended, arrived;
   };
+  StepNews read_step(SimTime next);
   // Our oracle, after each step: the cells every body covers, from SUMO's state.
   void check_footprints(double t_s, const StepNews& news);
   void note_arrivals(double t_s, const StepNews& news);
@@ -192,6 +203,7 @@ class SumoWorld final : public World {
   std::uint64_t steps_ = 0;
   std::uint64_t vehicle_steps_ = 0;
   double wall_in_step_s_ = 0.0;
+  OutsideStep outside_;
   std::vector<SumoSafetyEvent> overlaps_;
   // Every vehicle in SUMO, by SUMO id, with the cells its body covers (cell index
   // y * width + x, -1 for none) as last read; the vehicles covering each cell; the
@@ -212,6 +224,7 @@ class SumoWorld final : public World {
   // they ask of SUMO waits here (deferring_), to be sent in order after the step.
   std::unique_ptr<SideThread> side_;
   bool deferring_ = false;
+  std::thread::id sumo_thread_;  // the one that runs run_until: steps SUMO, reads it, sends it the queued calls
   std::vector<std::function<void()>> deferred_;
   std::set<std::pair<std::pair<std::string, std::string>, Position>> overlapping_;  // standing episodes
   std::size_t sumo_collisions_ = 0;
