@@ -285,6 +285,21 @@ TEST_F(RunBackend, TwoThreadsGiveTheSameRunAsOne) {
   EXPECT_GT(two_wall["events_beside_sumo_step_s"].get<double>(), 0.0);  // events did run beside the step
   EXPECT_EQ(one_wall["threads"], 1);
   EXPECT_EQ(one_wall["events_beside_sumo_step_s"].get<double>(), 0.0);
+  // Where the time outside SUMO's step went: parts that fit in it.
+  for (const auto& wall : {one_wall, two_wall}) {
+    const double outside = wall["seconds"].get<double>() - wall["in_sumo_step_s"].get<double>();
+    double parts = 0.0;
+    for (const char* part : {"events", "waiting_for_events", "sumo_commands", "oracle", "arrivals_and_pictures"}) {
+      const double s = wall["outside_sumo_step_s"][part].get<double>();
+      EXPECT_GE(s, 0.0) << part;
+      parts += s;
+    }
+    EXPECT_GT(wall["outside_sumo_step_s"]["sumo_commands"].get<double>(), 0.0);
+    EXPECT_GT(wall["outside_sumo_step_s"]["oracle"].get<double>(), 0.0);
+    EXPECT_LE(parts, outside + 1e-6);
+  }
+  EXPECT_EQ(one_wall["outside_sumo_step_s"]["waiting_for_events"].get<double>(), 0.0);  // nothing beside to wait for
+  EXPECT_GT(one_wall["outside_sumo_step_s"]["events"].get<double>(), 0.0);
   EXPECT_EQ(two, one);
   EXPECT_GT(two["parking"]["served"].get<int>(), 20);
   // After SUMO's header comment, and without the summary's wall-clock durations.
