@@ -61,37 +61,19 @@ TEST(RecomputePipeline, TwoThreadsGiveTheSameRunAsOne) {
     RecoveryState recovery;
     bool events;
   };
+  // clang-format off
   const std::vector<Case> cases = {
       // Floors of fewer cells than a hand-over's worth of rounds: a cell's next
       // round finds its last one still with the side thread, or queued.
       {"3x3, loss, changes", GridMap::open_grid(3, 3), {0.005, 0.0, 0.3, 0.1}, false, RecoveryState::Empty, true},
-      {"4x4, loss, corrupt, changes",
-       GridMap::open_grid(4, 4),
-       {0.005, 0.2, 0.3, 0.1},
-       true,
-       RecoveryState::Corrupt,
-       true},
+      {"4x4, loss, corrupt, changes", GridMap::open_grid(4, 4), {0.005, 0.2, 0.3, 0.1}, true, RecoveryState::Corrupt, true},
       {"5x5, clean", testing::random_map(1, 5, 5, 0.1, 0.1), {}, false, RecoveryState::Keep, false},
-      {"6x6, faults, changes",
-       testing::random_map(2, 6, 6, 0.1, 0.2),
-       {0.01, 0.3, 0.1, 0.05},
-       true,
-       RecoveryState::Corrupt,
-       true},
-      {"12x12, loss, changes",
-       testing::random_map(3, 12, 12, 0.2, 0.1),
-       {0.005, 0.0, 0.2, 0.0},
-       false,
-       RecoveryState::Empty,
-       true},
-      {"33x33, jitter, corrupt, changes",
-       testing::random_map(4, 33, 33, 0.15, 0.05),
-       {0.005, 0.5, 0.05, 0.05},
-       true,
-       RecoveryState::Keep,
-       true},
+      {"6x6, faults, changes", testing::random_map(2, 6, 6, 0.1, 0.2), {0.01, 0.3, 0.1, 0.05}, true, RecoveryState::Corrupt, true},
+      {"12x12, loss, changes", testing::random_map(3, 12, 12, 0.2, 0.1), {0.005, 0.0, 0.2, 0.0}, false, RecoveryState::Empty, true},
+      {"33x33, jitter, corrupt, changes", testing::random_map(4, 33, 33, 0.15, 0.05), {0.005, 0.5, 0.05, 0.05}, true, RecoveryState::Keep, true},
       {"40x30 open", GridMap::open_grid(40, 30), {}, false, RecoveryState::Keep, false},
   };
+  // clang-format on
   for (const Case& c : cases) {
     RoutingRunConfig config;
     config.network.seed = 7;
