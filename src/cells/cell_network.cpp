@@ -373,6 +373,10 @@ void CellNetwork::run_until(SimTime until) {
     }
   } catch (...) {
     in_run_until_ = false;
+    try {
+      pipeline_->drain();  // the tables as far as the run got, every change reported
+    } catch (...) {        // the first failure is the one to tell
+    }
     throw;
   }
   in_run_until_ = false;

@@ -1,6 +1,7 @@
 #include "cells/recompute_pipeline.hpp"
 
 #include <stdexcept>
+#include <thread>
 #include <utility>
 
 namespace afada {
@@ -38,8 +39,15 @@ void RecomputePipeline::submit(CellId cell, RoutingTable& table, PortInputs inpu
   filling_slot_[cell.value] = static_cast<std::uint32_t>(filling_.size());
 }
 
+// Spins briefly, then yields the core: the side thread may be waiting for it.
 void RecomputePipeline::wait_for_side() const {
-  while (!side_done_.load(std::memory_order_acquire)) pause();
+  for (int i = 0; !side_done_.load(std::memory_order_acquire); ++i) {
+    if (i < 256) {
+      pause();
+    } else {
+      std::this_thread::yield();
+    }
+  }
 }
 
 // A report must find the table as its round left it, so a cell's round is never
@@ -70,6 +78,7 @@ bool RecomputePipeline::should_hand_over() {
   // A free side thread takes what there is, once it is worth a hand-over.
   if (filling_.size() < min_hand_over_) return false;
   if (side_done_.load(std::memory_order_acquire)) return true;
+  if (filling_.size() >= 4 * batch_) return true;  // enough queued: wait for the side thread (step joins it)
   if (filling_.size() < batch_) return false;
   // The side thread is still at the last batch: recompute a queued round here. Its
   // cell has no round with the side thread (settle waited for it: the side thread
@@ -82,7 +91,7 @@ bool RecomputePipeline::should_hand_over() {
     ++help_next_;
     return false;
   }
-  return filling_.size() >= 4 * batch_;  // nothing to help with: wait for the side thread rather than queue on
+  return false;  // all queued rounds done here: queue on
 }
 
 void RecomputePipeline::report(std::vector<Job>& jobs, std::vector<std::uint32_t>& slots) {
@@ -103,10 +112,15 @@ void RecomputePipeline::step(const std::function<void()>& events) {
     side_done_.store(false, std::memory_order_release);
     side_.run(
         [this] {
-          for (Job& job : in_flight_) {
-            if (job.computed) continue;
-            compute(job);
-            ++side_jobs_;
+          try {
+            for (Job& job : in_flight_) {
+              if (job.computed) continue;
+              compute(job);
+              ++side_jobs_;
+            }
+          } catch (...) {  // SideThread::run rethrows it; nobody may wait for this batch meanwhile
+            side_done_.store(true, std::memory_order_release);
+            throw;
           }
           side_done_.store(true, std::memory_order_release);
         },
@@ -120,8 +134,8 @@ void RecomputePipeline::step(const std::function<void()>& events) {
 
 void RecomputePipeline::drain() {
   const auto nothing = [] {};
-  step(nothing);  // the batch with the side thread, then the one queued here
-  step(nothing);
+  step(nothing);  // the batch handed over, if any, is recomputed and reported; the one queued here handed over
+  step(nothing);  // and that one
 }
 
 }  // namespace afada

@@ -1,7 +1,8 @@
 // Algorithm 1's recomputes (lines 3-8) on a second core.
 //
 // A routing round broadcasts the table the cell has (line 2), then rebuilds it from
-// the latest tables of its neighbours, captured at that instant. Nothing reads the
+// the latest tables of its neighbours, captured at that instant. On a floor
+// without vehicles (no reservation protocol asks the table), nothing reads the
 // rebuilt table before the cell's next round, a routing period later, except the
 // monitors that watch it. So the rounds' recomputes are queued in batches: while
 // this thread goes on with the events that follow, a side thread recomputes the
@@ -51,8 +52,9 @@ class RecomputePipeline {
   // `events` should return once should_hand_over() says so.
   void step(const std::function<void()>& events);
   // Called by `events` before each event: true when the side thread is free and a
-  // few rounds are queued. While it is busy and a batch is queued, helps by
-  // recomputing one queued round here instead.
+  // few rounds are queued, or when four batches are queued (step then waits for
+  // it). While it is busy and a batch is queued, helps by recomputing one queued
+  // round here instead.
   bool should_hand_over();
   // Every queued recompute done and reported.
   void drain();

@@ -131,8 +131,9 @@ bool RoutingTable::recompute_changes(PortInputs& inputs, RecomputeScratch& scrat
     const RouteSnapshot* now = inputs[p].get();
     const RouteSnapshot* before = used_[p].get();
     if (now == nullptr || now == before || now->version == before->version) continue;
-    // A broken chain (a lost or reordered message) compares whole tables.
-    changes += now->diff_valid && now->base_version == before->version ? now->changes.size() : key_count_;
+    // A broken chain (a lost or reordered message): as dear as a full recompute.
+    if (!now->diff_valid || now->base_version != before->version) return false;
+    changes += now->changes.size();
     __builtin_prefetch(now->changes.data());  // cold: the neighbour wrote it a round ago
   }
   if (changes > key_count_ / 4) return false;
@@ -153,8 +154,8 @@ bool RoutingTable::recompute_changes(PortInputs& inputs, RecomputeScratch& scrat
     RouteWord& word = w[k];
     if (now >= word && word != was) return;
     if (marked[k] == 0) {
-      marked[k] = 1;
       touched.push_back({k, word, word});
+      marked[k] = 1;
     }
     if (now < word) {
       word = now;
@@ -162,11 +163,10 @@ bool RoutingTable::recompute_changes(PortInputs& inputs, RecomputeScratch& scrat
       rescan.push_back(k);
     }
   };
-  for (std::uint8_t p = 0; p < kPortCount; ++p) {
-    const RouteSnapshot* now = inputs[p].get();
-    const RouteSnapshot* before = used_[p].get();
-    if (now == nullptr || now == before || now->version == before->version) continue;
-    if (now->diff_valid && now->base_version == before->version) {
+  try {
+    for (std::uint8_t p = 0; p < kPortCount; ++p) {
+      const RouteSnapshot* now = inputs[p].get();
+      if (now == nullptr || now == used_[p].get() || now->version == used_[p]->version) continue;
       // The words are cold too, and scattered: ask for each a few changes ahead.
       constexpr std::size_t kAhead = 8;
       const RouteChange* c = now->changes.data();
@@ -175,11 +175,10 @@ bool RoutingTable::recompute_changes(PortInputs& inputs, RecomputeScratch& scrat
         if (i + kAhead < n) __builtin_prefetch(w + c[i + kAhead].key, 1);
         change(p, c[i].key, c[i].before, c[i].after);
       }
-    } else {
-      for (std::uint32_t k = 0; k < key_count_; ++k) {
-        if (now->words[k] != before->words[k]) change(p, k, before->words[k], now->words[k]);
-      }
     }
+  } catch (...) {  // the scratch is this thread's for good: leave it clean
+    for (const RouteChange& c : touched) marked[c.key] = 0;
+    throw;
   }
   for (const std::uint32_t k : rescan) {  // the route's own port got worse: lines 4-8 for this key alone
     RouteWord best = kAbsentWord;
