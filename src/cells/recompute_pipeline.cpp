@@ -36,7 +36,7 @@ void RecomputePipeline::compute(Job& job) {
 void RecomputePipeline::submit(CellId cell, RoutingTable& table, PortInputs inputs, SimTime at) {
   if (filling_slot_[cell.value] != 0) throw std::logic_error("RecomputePipeline::submit: the cell was not settled");
   filling_.push_back(Job{cell, &table, std::move(inputs), at, false, false});
-  filling_slot_[cell.value] = static_cast<std::uint32_t>(filling_.size());
+  filling_slot_[cell.value] = 1;
 }
 
 // Spins briefly, then yields the core: the side thread may be waiting for it.
@@ -94,7 +94,7 @@ bool RecomputePipeline::should_hand_over() {
   return false;  // all queued rounds done here: queue on
 }
 
-void RecomputePipeline::report(std::vector<Job>& jobs, std::vector<std::uint32_t>& slots) {
+void RecomputePipeline::report(std::vector<Job>& jobs, std::vector<std::uint8_t>& slots) {
   for (const Job& job : jobs) {
     slots[job.cell.value] = 0;
     if (job.changed) report_(job.cell, job.at);

@@ -76,7 +76,7 @@ class RecomputePipeline {
   static void compute(Job& job);
   void wait_for_side() const;
   // Reports `jobs` (all computed) in order, and empties them and their slots.
-  void report(std::vector<Job>& jobs, std::vector<std::uint32_t>& slots);
+  void report(std::vector<Job>& jobs, std::vector<std::uint8_t>& slots);
   void report_in_flight();
 
   std::size_t batch_;
@@ -84,9 +84,9 @@ class RecomputePipeline {
   Report report_;
   std::vector<Job> filling_;    // queued by this thread's events
   std::vector<Job> in_flight_;  // handed over: the side thread's until side_done_
-  // Per cell: index + 1 of its job in filling_ / in_flight_, 0 = none.
-  std::vector<std::uint32_t> filling_slot_;
-  std::vector<std::uint32_t> in_flight_slot_;
+  // Per cell: 1 while it has a job in filling_ / in_flight_.
+  std::vector<std::uint8_t> filling_slot_;
+  std::vector<std::uint8_t> in_flight_slot_;
   std::size_t help_next_ = 0;  // the first job of filling_ this thread has not looked at
   std::atomic<bool> side_done_{true};
   std::uint64_t side_jobs_ = 0;

@@ -1,6 +1,7 @@
 #include "cells/routing_table.hpp"
 
 #include <algorithm>
+#include <optional>
 #include <stdexcept>
 
 namespace afada {
@@ -107,8 +108,9 @@ bool RoutingTable::recompute(PortInputs inputs) {
   if (!need_full_ && inputs == used_) return false;
   bool same_ports = true;
   for (std::size_t p = 0; p < kPortCount; ++p) same_ports &= (inputs[p] == nullptr) == (used_[p] == nullptr);
-  changed_ = false;
-  if (!need_full_ && same_ports && recompute_changes(inputs, scratch_for(key_count_))) return changed_;
+  if (!need_full_ && same_ports) {
+    if (const std::optional<bool> changed = recompute_changes(inputs, scratch_for(key_count_))) return *changed;
+  }
   used_.swap(inputs);  // from here on, used_ holds this round's inputs
   return recompute_full();
 }
@@ -123,23 +125,23 @@ bool RoutingTable::recompute(PortInputs inputs) {
 //  - any other worse offer changes nothing: w beats it.
 // Every port's other offers are unchanged, and none beat w (the table was derived
 // from used_), so this gives exactly the minimum of line 5 over the new inputs.
-// False (and nothing touched) when so much changed that a full recompute is cheaper;
-// else the result is in changed_, and used_ holds `inputs` (swapped).
-bool RoutingTable::recompute_changes(PortInputs& inputs, RecomputeScratch& scratch) {
+// Nothing (and nothing touched) when so much changed that a full recompute is
+// cheaper; else whether the table changed, and used_ holds `inputs` (swapped).
+std::optional<bool> RoutingTable::recompute_changes(PortInputs& inputs, RecomputeScratch& scratch) {
   std::size_t changes = 0;
   for (std::uint8_t p = 0; p < kPortCount; ++p) {
     const RouteSnapshot* now = inputs[p].get();
     const RouteSnapshot* before = used_[p].get();
     if (now == nullptr || now == before || now->version == before->version) continue;
     // A broken chain (a lost or reordered message): as dear as a full recompute.
-    if (!now->diff_valid || now->base_version != before->version) return false;
+    if (!now->diff_valid || now->base_version != before->version) return std::nullopt;
     changes += now->changes.size();
     __builtin_prefetch(now->changes.data());  // cold: the neighbour wrote it a round ago
   }
-  if (changes > key_count_ / 4) return false;
+  if (changes > key_count_ / 4) return std::nullopt;
   if (changes == 0) {  // new snapshots, the same tables
     used_.swap(inputs);
-    return true;
+    return false;
   }
   SnapshotBuffer s = copy_of_current();
   RouteWord* w = s->words.data();
@@ -201,10 +203,9 @@ bool RoutingTable::recompute_changes(PortInputs& inputs, RecomputeScratch& scrat
   if (kept == 0) {
     s->version = 0;  // the same words as current_, but no published version: never a replay base
     retire(std::move(s));
-    return true;
+    return false;
   }
   publish(std::move(s), static_cast<std::uint32_t>(present));
-  changed_ = true;
   return true;
 }
 

@@ -18,6 +18,7 @@
 #include <atomic>
 #include <boost/smart_ptr/intrusive_ptr.hpp>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "core/ids.hpp"
@@ -167,7 +168,7 @@ class RoutingTable {
     return (w >> 3U) < max_diameter_ ? static_cast<RouteWord>(((w >> 3U) + 1U) << 3U | port) : kAbsentWord;
   }
   bool recompute_full();
-  bool recompute_changes(PortInputs& inputs, RecomputeScratch& scratch);
+  std::optional<bool> recompute_changes(PortInputs& inputs, RecomputeScratch& scratch);
   SnapshotBuffer copy_of_current();
   SnapshotBuffer fresh_snapshot();
   void publish(SnapshotBuffer s, std::uint32_t present);
@@ -182,7 +183,6 @@ class RoutingTable {
   SnapshotPtr current_;
   PortInputs used_;        // the inputs of the last recompute
   bool need_full_ = true;  // state not derived from `used_` (start, corruption)
-  bool changed_ = false;   // what recompute_changes found
   // Snapshots this table published before; once no neighbour holds one (use_count
   // 1) its buffer is brought up to date by replaying diffs instead of a copy.
   static constexpr std::size_t kMaxRetired = 2;  // enough: the one two diffs behind is free
