@@ -55,7 +55,9 @@ class SumoApi {
   virtual void set_stop(const std::string& id, const std::string& edge, double pos_m, bool parking) = 0;
   virtual int stop_state(const std::string& id) = 0;                  // bit 0: stopped, bit 1: parking (off the lane)
   virtual std::optional<double> stop_end(const std::string& id) = 0;  // where its next (or current) stop ends
-  virtual void set_route(const std::string& id, const std::vector<std::string>& edges) = 0;
+  // The vehicle now follows `route`, one added with add_route (SUMO builds nothing:
+  // cheaper than setting the edges themselves).
+  virtual void set_route_id(const std::string& id, const std::string& route) = 0;
   virtual void resume(const std::string& id) = 0;
   virtual void remove(const std::string& id) = 0;
   virtual std::string road(const std::string& id) = 0;

@@ -43,9 +43,7 @@ class ApiCalls : public SumoApi {
     if (stops.empty() || stops.front().endPos == libsumo::INVALID_DOUBLE_VALUE) return std::nullopt;
     return stops.front().endPos;
   }
-  void set_route(const std::string& id, const std::vector<std::string>& edges) override {
-    Ns::Vehicle::setRoute(id, edges);
-  }
+  void set_route_id(const std::string& id, const std::string& route) override { Ns::Vehicle::setRouteID(id, route); }
   void resume(const std::string& id) override { Ns::Vehicle::resume(id); }
   void remove(const std::string& id) override { Ns::Vehicle::remove(id); }
   std::string road(const std::string& id) override { return Ns::Vehicle::getRoadID(id); }

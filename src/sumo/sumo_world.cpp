@@ -147,7 +147,13 @@ bool SumoWorld::try_command(VehicleId v, Car& c) {
     const double now = session_->time_s();
     if (!c.stopped_since) c.stopped_since = now;
     if (now <= *c.stopped_since + 1e-9) return false;  // stopped this very step: held one step
-    api_->set_route(id, {c.edge, next});
+    // The route is the edge it stands on and the granted one, added once per pair.
+    std::string route = fmt::format("m:{}>{}", c.edge, next);
+    if (move_routes_.count(route) == 0) {
+      api_->add_route(route, {c.edge, next});
+      move_routes_.insert(route);
+    }
+    api_->set_route_id(id, route);
     const bool bay = cells_.map().at(*c.to).kind == CellKind::Bay;  // parked off the aisle's lanes
     api_->set_stop(id, next, params_.cell_size_m, bay);
     api_->resume(id);

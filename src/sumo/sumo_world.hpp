@@ -200,6 +200,7 @@ class SumoWorld final : public World {
   std::vector<Trace> traces_;
   std::unordered_map<std::string, std::pair<Position, Position>> edges_;  // edge id -> (from, to)
   std::uint64_t routes_ = 0;
+  std::unordered_set<std::string> move_routes_;  // added to SUMO: "m:FROM>TO", a move's two edges
   std::uint64_t steps_ = 0;
   std::uint64_t vehicle_steps_ = 0;
   double wall_in_step_s_ = 0.0;
