@@ -242,6 +242,46 @@ TEST_F(SumoWorldTest, SumoWritesItsOutputs) {
   EXPECT_NE(testing::slurp(dir_ / "fcd.xml").find("<vehicle id=\"v0\""), std::string::npos);
 }
 
+// A move SUMO refuses (here: off the floor, where no edge is) is an error, and is
+// reported as arrived after the next step all the same, so that the monitors judge
+// it: with the events beside SUMO's step (their calls sent before the next one) as
+// with one thread, at the same SUMO time.
+TEST_F(SumoWorldTest, AMoveSumoRefusesArrivesAfterTheNextStepAllTheSame) {
+  struct Arrivals : WorldObserver {
+    const sumo::SumoWorld* world = nullptr;
+    std::vector<std::pair<double, Position>> seen;
+    void on_arrive(VehicleId, Position, Position at) override { seen.emplace_back(world->sumo_time_s(), at); }
+  };
+  const GridMap map = GridMap::open_grid(2, 1);
+  const auto net = sumo::write_network(map, {}, dir_, "line");
+  for (const bool two_threads : {false, true}) {
+    SCOPED_TRACE(two_threads ? "two threads" : "one thread");
+    sumo::SumoWorldParams p;
+    p.net_file = net.net;
+    p.two_threads = two_threads;
+    sumo::SumoWorld world(map, p);
+    Arrivals arrivals;
+    arrivals.world = &world;
+    world.add_observer(arrivals);
+    EventQueue queue;
+    world.enter(VehicleId{0}, {0, 0});
+    world.run_until(queue, from_seconds(2.0));  // inserted, and held at its stop
+    queue.schedule_at(from_seconds(2.05), [&world] { world.start_move(VehicleId{0}, Direction::East); });
+    world.run_until(queue, from_seconds(10.0));
+    ASSERT_EQ(arrivals.seen.size(), 1U);
+    EXPECT_EQ(arrivals.seen[0].second, (Position{1, 0}));
+    EXPECT_EQ(world.sumo_errors(), 0U);
+    queue.schedule_at(from_seconds(10.05), [&world] { world.start_move(VehicleId{0}, Direction::East); });
+    world.run_until(queue, from_seconds(11.0));
+    ASSERT_EQ(arrivals.seen.size(), 2U);
+    EXPECT_NEAR(arrivals.seen[1].first, 10.2, 1e-9);  // sent at 10.1 s, refused, reported after the step to 10.2 s
+    EXPECT_EQ(arrivals.seen[1].second, (Position{2, 0}));
+    ASSERT_EQ(world.sumo_errors(), 2U);
+    EXPECT_NE(world.error_messages()[0].find("no edge for the move"), std::string::npos) << world.error_messages()[0];
+    EXPECT_NE(world.error_messages()[1].find("cannot move"), std::string::npos) << world.error_messages()[1];
+  }
+}
+
 }  // namespace
 }  // namespace afada
 

@@ -65,6 +65,7 @@ SumoWorld::SumoWorld(const GridMap& map, const SumoWorldParams& params)
   session_ = std::make_unique<SumoSession>(args, params.session);
   if (params.two_threads) side_ = std::make_unique<SideThread>();
   api_ = &session_->api();
+  covered_by_.resize(static_cast<std::size_t>(map.width()) * map.height());
   api_->add_type({kType, params.length_m, 0.0, params.max_speed_mps, params.accel, params.decel, 0.0});
   for (int y = 0; y < map.height(); ++y) {
     for (int x = 0; x < map.width(); ++x) {
@@ -115,7 +116,7 @@ void SumoWorld::enter(VehicleId v, Position at) {
   if (v.value < cars_.size() && cars_[v.value].present) {
     throw std::logic_error(fmt::format("SumoWorld::enter: {} is already in the world", to_string(v)));
   }
-  if (cars_.size() <= v.value) cars_.resize(v.value + 1);
+  while (cars_.size() <= v.value) cars_.emplace_back();  // a deque: the cars in it stay where they are
   const auto edge = edge_into(at);
   if (!edge) throw std::logic_error(fmt::format("SumoWorld::enter: no edge leads into {}", to_string(at)));
   cars_[v.value] = Car{true, at, std::nullopt, *edge, false, std::nullopt};
@@ -147,17 +148,20 @@ bool SumoWorld::try_command(VehicleId v, Car& c) {
     const double now = session_->time_s();
     if (!c.stopped_since) c.stopped_since = now;
     if (now <= *c.stopped_since + 1e-9) return false;  // stopped this very step: held one step
-    // The route is the edge it stands on and the granted one, added once per pair.
-    std::string route = fmt::format("m:{}>{}", c.edge, next);
-    if (move_routes_.count(route) == 0) {
-      api_->add_route(route, {c.edge, next});
-      move_routes_.insert(route);
+    // The route is the edge it stands on and the granted one, added once per pair
+    // under a short id (SUMO finds routes by id in an ordered map).
+    std::string pair = c.edge + '>' + next;
+    auto route = move_routes_.find(pair);
+    if (route == move_routes_.end()) {
+      std::string added = fmt::format("m{}", move_routes_.size());
+      api_->add_route(added, {c.edge, next});
+      route = move_routes_.emplace(std::move(pair), std::move(added)).first;
     }
-    api_->set_route_id(id, route);
+    api_->set_route_id(id, route->second);
     const bool bay = cells_.map().at(*c.to).kind == CellKind::Bay;  // parked off the aisle's lanes
     api_->set_stop(id, next, params_.cell_size_m, bay);
     api_->resume(id);
-    moving_[id] = 0.0;  // read from the next step on: SUMO does not list a resumed stop as ended
+    read_again(slot_of(id));  // from the next step on: SUMO does not list a resumed stop as ended
     traces_[v.value].released_s.push_back(session_->time_s());
     traces_[v.value].edges.push_back(next);
     traces_[v.value].parking.push_back(bay);
@@ -165,7 +169,7 @@ bool SumoWorld::try_command(VehicleId v, Car& c) {
     note_error(fmt::format("{} cannot move {} -> {}: {}", id, to_string(c.at), to_string(*c.to), e.what()));
     // Given up: SUMO will not report a stop for this move, so the world reports its
     // arrival after the next step all the same, and the monitors judge it.
-    given_up_.push_back(v.value);
+    given_up_.push_back({v.value, session_->time_s()});
     return true;
   }
   c.edge = next;
@@ -178,13 +182,15 @@ void SumoWorld::start_move(VehicleId v, Direction d) {
   if (c.to) throw std::logic_error(fmt::format("SumoWorld::start_move: {} is already moving", to_string(v)));
   const Position from = c.at;
   c.to = step(from, d);
-  to_sumo([this, v] {
-    Car& car = cars_[v.value];
-    if (edges_.count(edge_id(car.at, *car.to)) == 0) {
-      note_error(fmt::format("{}: no edge for the move {} -> {}", sumo_id(v), to_string(car.at), to_string(*car.to)));
+  c.command_pending = true;  // until SUMO has it
+  // The car stays where it is in cars_ (a deque), which the call does not touch:
+  // the thread that sends it does so beside the next step's events.
+  to_sumo([this, v, car = &c] {
+    if (edges_.count(edge_id(car->at, *car->to)) == 0) {
+      note_error(fmt::format("{}: no edge for the move {} -> {}", sumo_id(v), to_string(car->at), to_string(*car->to)));
     }
-    car.command_pending = !try_command(v, car);
-    if (car.command_pending) pending_.push_back(v.value);
+    car->command_pending = !try_command(v, *car);
+    if (car->command_pending) pending_.push_back({v.value, car});
   });
   notify_depart(v, from, *c.to);
 }
@@ -225,34 +231,66 @@ std::optional<VehiclePose> SumoWorld::pose(VehicleId v) const {
   return VehiclePose{c.at, c.to};
 }
 
-// The body of `id` now covers `cells`: who covers each cell, and which cells are
+// Bodies by slot: the vehicles we gave SUMO ("v3") at their number, any other id
+// SUMO might report in a table of its own (the oracle reads whatever SUMO has).
+std::uint32_t SumoWorld::slot_of(const std::string& id) {
+  const std::optional<VehicleId> v = vehicle_of(id);
+  std::uint32_t slot = 0;
+  if (v && v->value < traces_.size()) {  // a trace for each vehicle given to SUMO
+    slot = v->value;
+    if (bodies_.size() <= slot) bodies_.resize(slot + 1);
+  } else {
+    const auto [it, added] = foreign_slots_.try_emplace(id, kForeignSlot + foreign_bodies_.size());
+    if (added) foreign_bodies_.emplace_back();
+    slot = it->second;
+  }
+  Body& b = body(slot);
+  if (b.id.empty()) b.id = id;
+  return slot;
+}
+
+SumoWorld::Body& SumoWorld::body(std::uint32_t slot) {
+  return slot < kForeignSlot ? bodies_[slot] : foreign_bodies_[slot - kForeignSlot];
+}
+
+void SumoWorld::read_again(std::uint32_t slot) {
+  Body& b = body(slot);
+  b.moving = true;
+  b.read_at_s = 0.0;
+  if (!b.listed) moving_.push_back(slot);
+  b.listed = true;
+}
+
+// The body in `slot` now covers `cells`: who covers each cell, and which cells are
 // covered twice, follow.
-void SumoWorld::cover(const std::string& id, std::array<int, 2> cells) {
-  Body& b = bodies_[id];
+void SumoWorld::cover(std::uint32_t slot, std::array<int, 2> cells) {
+  Body& b = body(slot);
+  if (!b.in_sumo) ++bodies_in_sumo_;
+  b.in_sumo = true;
   if (b.cells == cells) return;
   for (const int cell : b.cells) {
     if (cell < 0) continue;
-    auto it = covered_by_.find(cell);
-    if (it == covered_by_.end()) continue;
-    std::vector<std::string>& ids = it->second;
-    ids.erase(std::remove(ids.begin(), ids.end(), id), ids.end());
-    if (ids.size() < 2) crowded_.erase(cell);
-    if (ids.empty()) covered_by_.erase(it);
+    std::vector<std::uint32_t>& slots = covered_by_[cell];
+    slots.erase(std::remove(slots.begin(), slots.end(), slot), slots.end());
+    if (slots.size() < 2) crowded_.erase(cell);
   }
   b.cells = cells;
   for (const int cell : b.cells) {
     if (cell < 0) continue;
-    std::vector<std::string>& ids = covered_by_[cell];
-    ids.push_back(id);
-    if (ids.size() >= 2) crowded_.insert(cell);
+    std::vector<std::uint32_t>& slots = covered_by_[cell];
+    slots.push_back(slot);
+    if (slots.size() >= 2) crowded_.insert(cell);
   }
 }
 
 void SumoWorld::forget_body(const std::string& id) {
-  moving_.erase(id);
-  if (bodies_.count(id) == 0) return;
-  cover(id, {-1, -1});
-  bodies_.erase(id);
+  const std::uint32_t slot = slot_of(id);
+  Body& b = body(slot);
+  b.moving = false;
+  if (!b.in_sumo) return;
+  cover(slot, {-1, -1});
+  b.in_sumo = false;
+  --bodies_in_sumo_;
 }
 
 // Where the front of a vehicle is on its lane, from SUMO: parked off the lane, SUMO
@@ -271,8 +309,8 @@ std::optional<double> SumoWorld::on_lane_or_parked(const std::string& id) {
 // could have reached the next place where its cover changes.
 void SumoWorld::check_footprints(double t_s, const StepNews& news) {
   for (const std::string& id : news.arrived) forget_body(id);
-  for (const std::string& id : news.departed) moving_[id] = 0.0;
-  for (const std::string& id : news.stops_ended) moving_[id] = 0.0;
+  for (const std::string& id : news.departed) read_again(slot_of(id));
+  for (const std::string& id : news.stops_ended) read_again(slot_of(id));
   const double half = params_.cell_size_m / 2.0;
   const int width = cells_.map().width();
   // Reads a body; returns when it must be read again. Its cover changes only where
@@ -281,7 +319,8 @@ void SumoWorld::check_footprints(double t_s, const StepNews& news) {
   // the same cell on both sides of the junction), and SUMO drives it no faster
   // than its type's top speed: before it could have got there, nothing can have
   // changed. A stop it reaches is read in any case.
-  const auto read = [&](const std::string& id) {
+  const auto read = [&](std::uint32_t slot) {
+    const std::string& id = body(slot).id;
     std::array<int, 2> cells{-1, -1};
     double read_at_s = t_s;  // the next step, if not sooner known
     const auto e = edges_.find(api_->road(id));
@@ -298,20 +337,32 @@ void SumoWorld::check_footprints(double t_s, const StepNews& news) {
         read_at_s = t_s + std::max(0.0, gap) / params_.max_speed_mps - 1e-6;
       }
     }
-    cover(id, cells);
+    cover(slot, cells);
     return read_at_s;
   };
   for (const std::string& id : news.stops_started) {
-    if (moving_.erase(id) == 0 && bodies_.count(id) == 0) continue;  // removed in the same step
-    read(id);
+    const std::uint32_t slot = slot_of(id);
+    Body& b = body(slot);
+    if (!b.moving && !b.in_sumo) continue;  // removed in the same step
+    b.moving = false;
+    read(slot);
   }
-  for (auto& [id, read_at_s] : moving_) {
-    if (t_s + 1e-9 >= read_at_s) read_at_s = read(id);
+  std::size_t keep = 0;  // the moving ones stay listed, in place
+  for (const std::uint32_t slot : moving_) {
+    Body& b = body(slot);
+    if (!b.moving) {
+      b.listed = false;
+      continue;
+    }
+    moving_[keep++] = slot;
+    if (t_s + 1e-9 >= b.read_at_s) b.read_at_s = read(slot);
   }
+  moving_.resize(keep);
   // The pairs that share a cell now, and those that did not before.
   std::set<std::pair<std::pair<std::string, std::string>, Position>> now;
   for (const int c : crowded_) {
-    std::vector<std::string> ids = covered_by_.at(c);
+    std::vector<std::string> ids;
+    for (const std::uint32_t slot : covered_by_[c]) ids.push_back(body(slot).id);
     std::sort(ids.begin(), ids.end());
     const Position cell{c % width, c / width};
     for (std::size_t i = 0; i < ids.size(); ++i) {
@@ -330,10 +381,15 @@ void SumoWorld::check_footprints(double t_s, const StepNews& news) {
 // the order of SUMO's list.
 void SumoWorld::note_arrivals(double t_s, const StepNews& news) {
   std::vector<std::uint32_t> arrived;
-  for (const std::uint32_t i : given_up_) {
-    if (cars_[i].present && cars_[i].to) arrived.push_back(i);
+  std::size_t keep = 0;  // given up at this very time: after the next step
+  for (const auto& [i, at_s] : given_up_) {
+    if (at_s >= t_s - 1e-9) {
+      given_up_[keep++] = {i, at_s};
+    } else if (cars_[i].present && cars_[i].to) {
+      arrived.push_back(i);
+    }
   }
-  given_up_.clear();
+  given_up_.resize(keep);
   for (const std::string& id : news.stops_started) {
     const std::optional<VehicleId> v = vehicle_of(id);
     if (!v || v->value >= cars_.size()) continue;
@@ -363,8 +419,9 @@ void SumoWorld::note_arrivals(double t_s, const StepNews& news) {
 // One SUMO step: the events up to SUMO's time, then the moves waiting for SUMO,
 // the step, our oracle, the events of the step, and SUMO's news of arrivals. The
 // events of (t, t + dt] see nothing of this step (its arrivals come after them),
-// so with two threads they run beside it; what they ask of SUMO is sent after it,
-// in order, where it would have been sent.
+// so with two threads they run beside it; what they ask of SUMO waits, and is sent
+// in order at the start of the next step, beside that step's events in turn (it
+// changes nothing they read), before SUMO steps: where it would have been sent.
 void SumoWorld::run_until(EventQueue& queue, SimTime until) {
   sumo_thread_ = std::this_thread::get_id();
   const SimDuration dt = from_seconds(params_.step_s);
@@ -375,29 +432,36 @@ void SumoWorld::run_until(EventQueue& queue, SimTime until) {
     into += std::chrono::duration<double>(now - mark).count();
     mark = now;
   };
+  const auto seconds_since = [](Clock::time_point t0) {
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+  };
   for (;;) {
     const SimTime sumo_now = from_seconds(session_->time_s());
     const SimTime next = sumo_now + dt;
     if (next > until) break;
     queue.run_until(sumo_now);
     lap(outside_.events_s);
-    send_pending();
-    lap(outside_.sumo_commands_s);
     StepNews news;
     const bool beside = side_ && queue.next_time(SimTime::max()) <= next;
     if (beside) {
+      std::vector<std::function<void()>> calls;  // what the last step's events asked
+      calls.swap(deferred_);
       deferring_ = true;
       const double in_step_before = wall_in_step_s_;
-      double oracle_s = 0.0;
+      double commands_s = 0.0, oracle_s = 0.0;
       try {
         // The oracle reads SUMO as soon as it has stepped, still beside the events
         // (they touch nothing it reads, and ask SUMO nothing).
         side_->run([&queue, next] { queue.run_until(next); },
                    [&] {
+                     const auto send0 = Clock::now();
+                     for (const auto& call : calls) call();
+                     send_pending();
+                     commands_s = seconds_since(send0);
                      timed_step();
                      const auto read0 = Clock::now();
                      news = read_step(next);
-                     oracle_s = std::chrono::duration<double>(Clock::now() - read0).count();
+                     oracle_s = seconds_since(read0);
                    });
       } catch (...) {  // the run is over; nothing queued may be sent later
         deferring_ = false;
@@ -405,15 +469,17 @@ void SumoWorld::run_until(EventQueue& queue, SimTime until) {
         throw;
       }
       deferring_ = false;
-      // The hand-over took the step's and the oracle's time, then whatever the events took longer.
+      // The hand-over took the commands', the step's and the oracle's time, then
+      // whatever the events took longer.
       double both = 0.0;
       lap(both);
+      outside_.sumo_commands_s += commands_s;
       outside_.oracle_s += oracle_s;
-      outside_.waiting_s += std::max(0.0, both - (wall_in_step_s_ - in_step_before) - oracle_s);
-      for (const auto& call : deferred_) call();  // they queue nothing (deferring_ is off)
-      deferred_.clear();
-      lap(outside_.sumo_commands_s);
+      outside_.waiting_s += std::max(0.0, both - (wall_in_step_s_ - in_step_before) - commands_s - oracle_s);
     } else {
+      send_deferred();
+      send_pending();
+      lap(outside_.sumo_commands_s);
       timed_step();
       mark = Clock::now();
       news = read_step(next);
@@ -426,8 +492,17 @@ void SumoWorld::run_until(EventQueue& queue, SimTime until) {
     after_step(t);
     lap(outside_.arrivals_s);
   }
+  send_deferred();
+  lap(outside_.sumo_commands_s);
   queue.run_until(until);
   lap(outside_.events_s);
+}
+
+// What the events beside the last step asked of SUMO, if they were the last to run.
+void SumoWorld::send_deferred() {
+  std::vector<std::function<void()>> calls;
+  calls.swap(deferred_);
+  for (const auto& call : calls) call();  // they queue nothing (deferring_ is off)
 }
 
 // Our oracle, right after SUMO's step to `next`: SUMO's news of the step, the
@@ -441,7 +516,7 @@ SumoWorld::StepNews SumoWorld::read_step(SimTime next) {
   check_footprints(t, news);
   // The vehicles in SUMO after the step: the oracle has a body for each (SUMO's
   // own count, Vehicle::getIDCount, walks every vehicle).
-  vehicle_steps_ += bodies_.size();
+  vehicle_steps_ += bodies_in_sumo_;
   sumo_collisions_ += api_->colliding().size() / 2;
   for (const std::string& id : news.arrived) {
     if (removed_.erase(id) > 0) continue;  // it left the system
@@ -455,11 +530,10 @@ SumoWorld::StepNews SumoWorld::read_step(SimTime next) {
 void SumoWorld::send_pending() {
   std::sort(pending_.begin(), pending_.end());
   std::size_t keep = 0;  // those still waiting, compacted in place (try_command never adds to pending_)
-  for (const std::uint32_t i : pending_) {
-    Car& c = cars_[i];
-    if (!c.present || !c.command_pending) continue;
-    c.command_pending = !try_command(VehicleId{i}, c);
-    if (c.command_pending) pending_[keep++] = i;
+  for (const auto& [i, car] : pending_) {
+    if (!car->present || !car->command_pending) continue;
+    car->command_pending = !try_command(VehicleId{i}, *car);
+    if (car->command_pending) pending_[keep++] = {i, car};
   }
   pending_.resize(keep);
 }

@@ -13,6 +13,7 @@
 
 #include <array>
 #include <chrono>
+#include <deque>
 #include <filesystem>
 #include <functional>
 #include <map>
@@ -155,7 +156,7 @@ class SumoWorld final : public World {
     Position at;
     std::optional<Position> to;
     std::string edge;              // the edge it stands at the end of, or drives on
-    bool command_pending = false;  // the move waits until SUMO has it stopped
+    bool command_pending = false;  // the move is not in SUMO yet: the call waits, or SUMO has it not stopped yet
     // The SUMO time it was first seen stopped at its cell. A stop lasts at least one
     // step (as it does in a route file, so the replay is exact).
     std::optional<double> stopped_since;
@@ -174,6 +175,7 @@ class SumoWorld final : public World {
   void note_error(const std::string& what);
   void after_step(double t_s);
   void send_pending();
+  void send_deferred();
   void timed_step();
   void to_sumo(std::function<void()> call);
   void beside_step_check(const char* what) const;
@@ -196,33 +198,48 @@ class SumoWorld final : public World {
   double begun_sumo_s_ = 0.0;
   double in_step_at_begin_s_ = 0.0;
   std::chrono::steady_clock::time_point begun_wall_;
-  std::vector<Car> cars_;
+  std::deque<Car> cars_;  // a car stays in place as others are added (the commands for it point to it)
   std::vector<Trace> traces_;
   std::unordered_map<std::string, std::pair<Position, Position>> edges_;  // edge id -> (from, to)
   std::uint64_t routes_ = 0;
-  std::unordered_set<std::string> move_routes_;  // added to SUMO: "m:FROM>TO", a move's two edges
+  std::unordered_map<std::string, std::string> move_routes_;  // "FROM>TO", a move's two edges -> its route in SUMO
   std::uint64_t steps_ = 0;
   std::uint64_t vehicle_steps_ = 0;
   double wall_in_step_s_ = 0.0;
   OutsideStep outside_;
   std::vector<SumoSafetyEvent> overlaps_;
-  // Every vehicle in SUMO, by SUMO id, with the cells its body covers (cell index
-  // y * width + x, -1 for none) as last read; the vehicles covering each cell; the
-  // cells covered by more than one; and the vehicles that move, with when to read each again.
+  // Every vehicle in SUMO, in a slot of its own (slot_of), with the cells its body
+  // covers (cell index y * width + x, -1 for none) as last read; the vehicles
+  // covering each cell; the cells covered by more than one; and the vehicles that
+  // move, with when to read each again.
   struct Body {
+    std::string id;  // SUMO's
     std::array<int, 2> cells{-1, -1};
+    bool in_sumo = false;  // read since SUMO inserted it, and not gone since
+    bool moving = false;   // to be read again from read_at_s on
+    bool listed = false;   // in moving_
+    double read_at_s = 0.0;
   };
-  void cover(const std::string& id, std::array<int, 2> cells);
+  static constexpr std::uint32_t kForeignSlot = 1u << 31;  // from here on: ids that are not ours
+  std::uint32_t slot_of(const std::string& id);
+  Body& body(std::uint32_t slot);
+  void read_again(std::uint32_t slot);  // from the next check on
+  void cover(std::uint32_t slot, std::array<int, 2> cells);
   void forget_body(const std::string& id);
   std::optional<double> on_lane_or_parked(const std::string& id);
-  std::vector<std::uint32_t> pending_;   // cars with command_pending (unordered)
-  std::vector<std::uint32_t> given_up_;  // moves SUMO refused, reported as arrived after the next step
-  std::unordered_map<std::string, Body> bodies_;
-  std::unordered_map<int, std::vector<std::string>> covered_by_;
+  std::vector<std::pair<std::uint32_t, Car*>> pending_;  // cars whose move waits for SUMO to hold them (unordered)
+  // Moves SUMO refused, with SUMO's time then: reported as arrived after the next step.
+  std::vector<std::pair<std::uint32_t, double>> given_up_;
+  std::vector<Body> bodies_;  // ours, by vehicle number
+  std::vector<Body> foreign_bodies_;
+  std::unordered_map<std::string, std::uint32_t> foreign_slots_;
+  std::size_t bodies_in_sumo_ = 0;
+  std::vector<std::vector<std::uint32_t>> covered_by_;  // by cell index
   std::set<int> crowded_;
-  std::unordered_map<std::string, double> moving_;  // and the SUMO time to read each again
+  std::vector<std::uint32_t> moving_;  // slots, each once; those no longer moving leave at the next check
   // Two threads: while the side thread runs the events beside SUMO's step, what
-  // they ask of SUMO waits here (deferring_), to be sent in order after the step.
+  // they ask of SUMO waits here (deferring_), to be sent in order before the next
+  // step, beside the next step's events.
   std::unique_ptr<SideThread> side_;
   bool deferring_ = false;
   std::thread::id sumo_thread_;  // the one that runs run_until: steps SUMO, reads it, sends it the queued calls
