@@ -1,12 +1,15 @@
 // Routing kernels (Google Benchmark): one Algorithm 1 round, a round in which no
 // input changed, and full convergence from empty on open grids, with memory per
-// cell. Figures, not pass/fail: see README "Performance".
+// cell, and convergence against a yardstick timed in the same run. Figures, not
+// pass/fail: see README "Performance".
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <fstream>
 
 #include "cells/cell_network.hpp"
+#include "core/topology.hpp"
 #include "monitors/routing_checker.hpp"
 
 namespace afada {
@@ -18,6 +21,19 @@ std::size_t resident_bytes() {
   std::size_t resident = 0;
   statm >> pages >> resident;
   return resident * static_cast<std::size_t>(sysconf(_SC_PAGESIZE));
+}
+
+// The yardstick: every cell's table computed centrally, one Boost.Graph BFS from
+// each cell (the ground truth the routing checker uses), in wall seconds. This
+// machine's speed drifts by 20% within minutes and more between sessions; a
+// convergence time divided by this one, taken right after it, drifts much less.
+double all_pairs_bfs_s(const GridMap& map) {
+  const Topology topology(map);
+  const auto t0 = std::chrono::steady_clock::now();
+  std::int64_t sum = 0;
+  for (std::uint32_t v = 0; v < map.slot_count(); ++v) sum += topology.distances_from(CellId{v}).back();
+  benchmark::DoNotOptimize(sum);
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 struct OpenFloor {
@@ -63,16 +79,21 @@ void BM_ConvergeFromEmpty(benchmark::State& state) {
   double beside = 0;
   double here = 0;
   double busy = 0;
+  double wall_s = 0;
+  double bfs_s = 0;
   for (auto _ : state) {
     const std::size_t before = resident_bytes();
+    const auto t0 = std::chrono::steady_clock::now();
     OpenFloor f(side, threads);
     sim_s = f.converge();
+    wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     rss = resident_bytes() - before;
     table = f.table_bytes();
     beside = static_cast<double>(f.net.recomputes_beside());
     here = static_cast<double>(f.net.recomputes_here());
     busy = f.net.recompute_side_busy_s();
     state.PauseTiming();
+    bfs_s = all_pairs_bfs_s(f.map);
     // Not timed: the result must be right, or the figure means nothing.
     RoutingChecker check(f.map, f.net.max_diameter());
     check.set_live_cells(f.net.live_mask());
@@ -89,6 +110,8 @@ void BM_ConvergeFromEmpty(benchmark::State& state) {
   state.counters["sim_s_to_quiet"] = sim_s;
   state.counters["table_bytes_per_cell"] = static_cast<double>(table) / cells;
   state.counters["rss_bytes_per_cell"] = static_cast<double>(rss) / cells;
+  state.counters["all_pairs_bfs_s"] = bfs_s;
+  state.counters["x_all_pairs_bfs"] = wall_s / bfs_s;  // the convergence's wall time as a multiple of the yardstick's
   if (threads == 2) {  // how the recomputes were shared: on the second core, or the first's while it waited
     state.counters["recomputes_beside"] = beside;
     state.counters["recomputes_here"] = here;
