@@ -247,7 +247,7 @@ TEST_F(SumoWorldTest, SumoWritesItsOutputs) {
 // it: with the events beside SUMO's step (their calls sent before the next one) as
 // with one thread, at the same SUMO time.
 TEST_F(SumoWorldTest, AMoveSumoRefusesArrivesAfterTheNextStepAllTheSame) {
-  struct Arrivals : WorldObserver {
+  struct Arrivals final : WorldObserver {
     const sumo::SumoWorld* world = nullptr;
     std::vector<std::pair<double, Position>> seen;
     void on_arrive(VehicleId, Position, Position at) override { seen.emplace_back(world->sumo_time_s(), at); }
