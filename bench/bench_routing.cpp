@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdint>
 #include <fstream>
 
 #include "cells/cell_network.hpp"
@@ -24,8 +25,9 @@ std::size_t resident_bytes() {
 }
 
 // The yardstick: every cell's table computed centrally, one Boost.Graph BFS from
-// each cell (the ground truth the routing checker uses), in wall seconds. This
-// machine's speed drifts by 20% within minutes and more between sessions; a
+// each cell (the ground truth the routing checker uses), in wall seconds, the
+// graph's construction left out (the convergence's time includes the floor's).
+// This machine's speed drifts by 20% within minutes and more between sessions; a
 // convergence time divided by this one, taken right after it, drifts much less.
 double all_pairs_bfs_s(const GridMap& map) {
   const Topology topology(map);
@@ -111,7 +113,8 @@ void BM_ConvergeFromEmpty(benchmark::State& state) {
   state.counters["table_bytes_per_cell"] = static_cast<double>(table) / cells;
   state.counters["rss_bytes_per_cell"] = static_cast<double>(rss) / cells;
   state.counters["all_pairs_bfs_s"] = bfs_s;
-  state.counters["x_all_pairs_bfs"] = wall_s / bfs_s;  // the convergence's wall time as a multiple of the yardstick's
+  if (bfs_s > 0)
+    state.counters["x_all_pairs_bfs"] = wall_s / bfs_s;  // the convergence's wall time as a multiple of the yardstick's
   if (threads == 2) {  // how the recomputes were shared: on the second core, or the first's while it waited
     state.counters["recomputes_beside"] = beside;
     state.counters["recomputes_here"] = here;

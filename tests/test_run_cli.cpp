@@ -264,7 +264,7 @@ TEST_F(RunBackend, FcdEveryThinsTheFcdAndSummaryOnly) {
 }
 
 // Two threads (the default): the cells' events of each step run beside SUMO's
-// step, and what they ask of SUMO is sent after it. The run is the same as with
+// step, and what they ask of SUMO is sent before the next. The run is the same as with
 // --one-thread, byte for byte: moves, metrics but the wall clock, the replay, and
 // what SUMO itself wrote (its file headers name the folder and the date).
 TEST_F(RunBackend, TwoThreadsGiveTheSameRunAsOne) {

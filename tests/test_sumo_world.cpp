@@ -5,7 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <tuple>
@@ -242,16 +244,23 @@ TEST_F(SumoWorldTest, SumoWritesItsOutputs) {
   EXPECT_NE(testing::slurp(dir_ / "fcd.xml").find("<vehicle id=\"v0\""), std::string::npos);
 }
 
+// What a SumoWorld test hears of arrivals: SUMO's time, the vehicle, the cell, and
+// anything `then` does on each (a vehicle's next move, say).
+struct Arrivals final : WorldObserver {
+  const sumo::SumoWorld* world = nullptr;
+  std::vector<std::tuple<double, VehicleId, Position>> seen;
+  std::function<void(VehicleId)> then;
+  void on_arrive(VehicleId v, Position, Position at) override {
+    seen.emplace_back(world->sumo_time_s(), v, at);
+    if (then) then(v);
+  }
+};
+
 // A move SUMO refuses (here: off the floor, where no edge is) is an error, and is
 // reported as arrived after the next step all the same, so that the monitors judge
-// it: with the events beside SUMO's step (their calls sent before the next one) as
-// with one thread, at the same SUMO time.
+// it: with the events beside SUMO's step (their calls sent beside the next one,
+// before it) as with one thread, at the same SUMO time.
 TEST_F(SumoWorldTest, AMoveSumoRefusesArrivesAfterTheNextStepAllTheSame) {
-  struct Arrivals final : WorldObserver {
-    const sumo::SumoWorld* world = nullptr;
-    std::vector<std::pair<double, Position>> seen;
-    void on_arrive(VehicleId, Position, Position at) override { seen.emplace_back(world->sumo_time_s(), at); }
-  };
   const GridMap map = GridMap::open_grid(2, 1);
   const auto net = sumo::write_network(map, {}, dir_, "line");
   for (const bool two_threads : {false, true}) {
@@ -269,16 +278,64 @@ TEST_F(SumoWorldTest, AMoveSumoRefusesArrivesAfterTheNextStepAllTheSame) {
     queue.schedule_at(from_seconds(2.05), [&world] { world.start_move(VehicleId{0}, Direction::East); });
     world.run_until(queue, from_seconds(10.0));
     ASSERT_EQ(arrivals.seen.size(), 1U);
-    EXPECT_EQ(arrivals.seen[0].second, (Position{1, 0}));
+    EXPECT_EQ(std::get<2>(arrivals.seen[0]), (Position{1, 0}));
     EXPECT_EQ(world.sumo_errors(), 0U);
     queue.schedule_at(from_seconds(10.05), [&world] { world.start_move(VehicleId{0}, Direction::East); });
+    // Events in every step that follows: with two threads, each runs beside SUMO's
+    // step, so the refused call goes to SUMO from inside the hand-over.
+    for (int k = 1; k < 10; ++k) queue.schedule_at(from_seconds(10.05 + 0.1 * k), [] {});
     world.run_until(queue, from_seconds(11.0));
     ASSERT_EQ(arrivals.seen.size(), 2U);
-    EXPECT_NEAR(arrivals.seen[1].first, 10.2, 1e-9);  // sent at 10.1 s, refused, reported after the step to 10.2 s
-    EXPECT_EQ(arrivals.seen[1].second, (Position{2, 0}));
+    EXPECT_NEAR(std::get<0>(arrivals.seen[1]), 10.2,
+                1e-9);  // sent at 10.1 s, refused, reported after the step to 10.2 s
+    EXPECT_EQ(std::get<2>(arrivals.seen[1]), (Position{2, 0}));
     ASSERT_EQ(world.sumo_errors(), 2U);
     EXPECT_NE(world.error_messages()[0].find("no edge for the move"), std::string::npos) << world.error_messages()[0];
     EXPECT_NE(world.error_messages()[1].find("cannot move"), std::string::npos) << world.error_messages()[1];
+  }
+}
+
+// What an arrival sets off at once (an event at the arrival's own time) is sent to
+// SUMO after what the events of the step before asked, as with one thread: here
+// v1 enters just before v0 arrives, and v0's arrival moves v1 at once. Were the
+// move sent first, SUMO would not know v1 yet.
+TEST_F(SumoWorldTest, WhatAnArrivalSetsOffGoesToSumoAfterWhatWasAskedBefore) {
+  const GridMap map = GridMap::open_grid(2, 2);
+  const auto net = sumo::write_network(map, {}, dir_, "square");
+  std::optional<double> v0_arrives_s;
+  for (const bool two_threads : {false, false, true}) {  // the first run finds when v0 arrives
+    SCOPED_TRACE(two_threads ? "two threads" : "one thread");
+    sumo::SumoWorldParams p;
+    p.net_file = net.net;
+    p.two_threads = two_threads;
+    sumo::SumoWorld world(map, p);
+    EventQueue queue;
+    Arrivals arrivals;
+    arrivals.world = &world;
+    arrivals.then = [&](VehicleId v) {
+      if (v.value == 0 && v0_arrives_s) {
+        queue.schedule_at(queue.now(), [&world] { world.start_move(VehicleId{1}, Direction::East); });
+      }
+    };
+    world.add_observer(arrivals);
+    world.enter(VehicleId{0}, {0, 0});
+    world.run_until(queue, from_seconds(2.0));
+    queue.schedule_at(from_seconds(2.05), [&world] { world.start_move(VehicleId{0}, Direction::East); });
+    if (v0_arrives_s) {
+      queue.schedule_at(from_seconds(*v0_arrives_s - 0.05), [&world] { world.enter(VehicleId{1}, {0, 1}); });
+    }
+    world.run_until(queue, from_seconds(20.0));
+    EXPECT_EQ(world.sumo_errors(), 0U) << world.error_messages().front();
+    ASSERT_FALSE(arrivals.seen.empty());
+    EXPECT_EQ(std::get<1>(arrivals.seen[0]), VehicleId{0});
+    if (!v0_arrives_s) {
+      v0_arrives_s = std::get<0>(arrivals.seen[0]);
+      continue;
+    }
+    EXPECT_DOUBLE_EQ(std::get<0>(arrivals.seen[0]), *v0_arrives_s);
+    ASSERT_EQ(arrivals.seen.size(), 2U);
+    EXPECT_EQ(std::get<1>(arrivals.seen[1]), VehicleId{1});
+    EXPECT_EQ(std::get<2>(arrivals.seen[1]), (Position{1, 1}));
   }
 }
 

@@ -7,6 +7,7 @@
 #include <charconv>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <fstream>
 #include <stdexcept>
 #include <thread>
@@ -216,9 +217,10 @@ void SumoWorld::leave(VehicleId v) {
   notify_leave(v, at);
 }
 
-// What SUMO is asked, at once, or after the step the side thread's events are beside.
+// What SUMO is asked: at once, or, while the side thread's events run beside a
+// step or anything they asked still waits, after what waits, before the next step.
 void SumoWorld::to_sumo(std::function<void()> call) {
-  if (deferring_) {
+  if (deferring_ || !deferred_.empty()) {
     deferred_.push_back(std::move(call));
   } else {
     call();
@@ -234,15 +236,19 @@ std::optional<VehiclePose> SumoWorld::pose(VehicleId v) const {
 // Bodies by slot: the vehicles we gave SUMO ("v3") at their number, any other id
 // SUMO might report in a table of its own (the oracle reads whatever SUMO has).
 std::uint32_t SumoWorld::slot_of(const std::string& id) {
+  if (!foreign_slots_.empty()) {  // an id once foreign stays so
+    if (const auto it = foreign_slots_.find(id); it != foreign_slots_.end()) return it->second;
+  }
   const std::optional<VehicleId> v = vehicle_of(id);
+  const bool canonical = id.size() == 2 || id[1] != '0';  // "v3", not "v03"
   std::uint32_t slot = 0;
-  if (v && v->value < traces_.size()) {  // a trace for each vehicle given to SUMO
+  if (v && canonical && v->value < traces_.size()) {  // a trace for each vehicle given to SUMO
     slot = v->value;
     if (bodies_.size() <= slot) bodies_.resize(slot + 1);
   } else {
-    const auto [it, added] = foreign_slots_.try_emplace(id, kForeignSlot + foreign_bodies_.size());
-    if (added) foreign_bodies_.emplace_back();
-    slot = it->second;
+    slot = kForeignSlot + static_cast<std::uint32_t>(foreign_bodies_.size());
+    foreign_slots_.emplace(id, slot);
+    foreign_bodies_.emplace_back();
   }
   Body& b = body(slot);
   if (b.id.empty()) b.id = id;
@@ -347,17 +353,15 @@ void SumoWorld::check_footprints(double t_s, const StepNews& news) {
     b.moving = false;
     read(slot);
   }
-  std::size_t keep = 0;  // the moving ones stay listed, in place
   for (const std::uint32_t slot : moving_) {
     Body& b = body(slot);
-    if (!b.moving) {
-      b.listed = false;
-      continue;
-    }
-    moving_[keep++] = slot;
-    if (t_s + 1e-9 >= b.read_at_s) b.read_at_s = read(slot);
+    if (b.moving && t_s + 1e-9 >= b.read_at_s) b.read_at_s = read(slot);
   }
-  moving_.resize(keep);
+  std::erase_if(moving_, [this](std::uint32_t slot) {  // those that stopped leave the list
+    Body& b = body(slot);
+    b.listed = b.moving;
+    return !b.moving;
+  });
   // The pairs that share a cell now, and those that did not before.
   std::set<std::pair<std::pair<std::string, std::string>, Position>> now;
   for (const int c : crowded_) {
@@ -419,9 +423,10 @@ void SumoWorld::note_arrivals(double t_s, const StepNews& news) {
 // One SUMO step: the events up to SUMO's time, then the moves waiting for SUMO,
 // the step, our oracle, the events of the step, and SUMO's news of arrivals. The
 // events of (t, t + dt] see nothing of this step (its arrivals come after them),
-// so with two threads they run beside it; what they ask of SUMO waits, and is sent
-// in order at the start of the next step, beside that step's events in turn (it
-// changes nothing they read), before SUMO steps: where it would have been sent.
+// so with two threads they run beside it. What they ask of SUMO waits, and what
+// the arrivals and the events at t that follow ask waits behind it (to_sumo); all
+// of it is sent in order before SUMO's next step, with SUMO at t, as the one-thread
+// loop sends it, and beside the next step's events (it changes nothing they read).
 void SumoWorld::run_until(EventQueue& queue, SimTime until) {
   sumo_thread_ = std::this_thread::get_id();
   const SimDuration dt = from_seconds(params_.step_s);
@@ -435,6 +440,16 @@ void SumoWorld::run_until(EventQueue& queue, SimTime until) {
   const auto seconds_since = [](Clock::time_point t0) {
     return std::chrono::duration<double>(Clock::now() - t0).count();
   };
+  // If anything throws, the run is over: nothing queued may be sent later.
+  struct DropQueuedOnThrow {
+    SumoWorld& world;
+    int exceptions = std::uncaught_exceptions();
+    ~DropQueuedOnThrow() {
+      if (std::uncaught_exceptions() == exceptions) return;
+      world.deferring_ = false;
+      world.deferred_.clear();
+    }
+  } drop_queued_on_throw{*this};
   for (;;) {
     const SimTime sumo_now = from_seconds(session_->time_s());
     const SimTime next = sumo_now + dt;
@@ -449,25 +464,19 @@ void SumoWorld::run_until(EventQueue& queue, SimTime until) {
       deferring_ = true;
       const double in_step_before = wall_in_step_s_;
       double commands_s = 0.0, oracle_s = 0.0;
-      try {
-        // The oracle reads SUMO as soon as it has stepped, still beside the events
-        // (they touch nothing it reads, and ask SUMO nothing).
-        side_->run([&queue, next] { queue.run_until(next); },
-                   [&] {
-                     const auto send0 = Clock::now();
-                     for (const auto& call : calls) call();
-                     send_pending();
-                     commands_s = seconds_since(send0);
-                     timed_step();
-                     const auto read0 = Clock::now();
-                     news = read_step(next);
-                     oracle_s = seconds_since(read0);
-                   });
-      } catch (...) {  // the run is over; nothing queued may be sent later
-        deferring_ = false;
-        deferred_.clear();
-        throw;
-      }
+      // The oracle reads SUMO as soon as it has stepped, still beside the events
+      // (they touch nothing it reads, and ask SUMO nothing).
+      side_->run([&queue, next] { queue.run_until(next); },
+                 [&] {
+                   const auto send0 = Clock::now();
+                   for (const auto& call : calls) call();
+                   send_pending();
+                   commands_s = seconds_since(send0);
+                   timed_step();
+                   const auto read0 = Clock::now();
+                   news = read_step(next);
+                   oracle_s = seconds_since(read0);
+                 });
       deferring_ = false;
       // The hand-over took the commands', the step's and the oracle's time, then
       // whatever the events took longer.
@@ -498,7 +507,7 @@ void SumoWorld::run_until(EventQueue& queue, SimTime until) {
   lap(outside_.events_s);
 }
 
-// What the events beside the last step asked of SUMO, if they were the last to run.
+// What waits for SUMO (see to_sumo), when no hand-over follows to send it.
 void SumoWorld::send_deferred() {
   std::vector<std::function<void()>> calls;
   calls.swap(deferred_);
@@ -531,7 +540,6 @@ void SumoWorld::send_pending() {
   std::sort(pending_.begin(), pending_.end());
   std::size_t keep = 0;  // those still waiting, compacted in place (try_command never adds to pending_)
   for (const auto& [i, car] : pending_) {
-    if (!car->present || !car->command_pending) continue;
     car->command_pending = !try_command(VehicleId{i}, *car);
     if (car->command_pending) pending_[keep++] = {i, car};
   }
