@@ -213,7 +213,9 @@ TEST(TrafficRun, LossyLinksNeitherCollideNorStrand) {
 TEST(TrafficRun, EntriesQueueOutsideAndVehiclesLeave) {
   Scenario s = base_scenario(GridMap::open_grid(4, 4), 2);
   for (int i = 0; i < 4; ++i) {
-    s.vehicles.push_back({"v" + std::to_string(i), {0, 3}, {{3, 0}}, false, 1.0 + 0.1 * i, true, true, 0.0, 0});
+    std::string name = "v";
+    name += std::to_string(i);  // not "v" + ...: GCC 12 sees a false overlap there (-Wrestrict)
+    s.vehicles.push_back({name, {0, 3}, {{3, 0}}, false, 1.0 + 0.1 * i, true, true, 0.0, 0});
   }
   finalize_scenario(s);
   TrafficRun run(s);
@@ -407,6 +409,35 @@ TEST(TrafficRun, SlowCellsTakeLonger) {
   EXPECT_NEAR(durations[0], 2.0, 1e-6);
   EXPECT_NEAR(durations[1], 2.0, 1e-6);
   EXPECT_NEAR(durations[2], 1.0, 1e-6);
+}
+
+// A vehicle whose long stay in its bay has just ended has made no progress for
+// only as long: `no_progress` counts from the end of the dwell, not from when it
+// parked. Here the exit can no longer be reached (the aisle's top cell crashes
+// while the vehicle is parked), so it makes no progress after its dwell; a run
+// that ends 99 s after the dwell does not count it, one that ends 599 s after does.
+TEST(TrafficRun, ProgressCountsFromTheEndOfADwell) {
+  const auto run_for = [](double duration_s) {
+    std::string yaml = "map: ../parking/demo-4x4.map\nduration_s: ";
+    yaml += std::to_string(duration_s);
+    yaml +=
+        "\nevents:\n  - {t_s: 100, crash: [2, 0]}\nvehicles:\n"
+        "  - {start: [1, 3], destinations: [[2, 3]], park: gradient, dwell_s: 400, leave: true}\n";
+    Scenario s = parse_scenario(yaml, "dwell.yaml", AFADA_SOURCE_DIR "/networks");
+    TrafficRun run(s);
+    run.run();
+    const auto o = run.outcomes();
+    EXPECT_FALSE(o[0].done);
+    EXPECT_TRUE(o[0].parked_s.has_value());
+    return std::pair{o[0].no_progress, duration_s - (o[0].parked_s.value_or(0.0) + 400.0)};
+  };
+  const auto [soon, soon_s] = run_for(500);
+  EXPECT_GT(soon_s, 60.0);
+  EXPECT_LT(soon_s, 300.0);
+  EXPECT_FALSE(soon);
+  const auto [late, late_s] = run_for(1000);
+  EXPECT_GT(late_s, 300.0);
+  EXPECT_TRUE(late);
 }
 
 }  // namespace

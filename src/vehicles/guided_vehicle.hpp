@@ -75,8 +75,12 @@ class GuidedVehicle final : public VehicleEndpoint, private EventHandler {
   std::uint64_t steps() const { return steps_; }
   std::optional<SimTime> entered_at() const { return entered_at_; }
   std::optional<SimTime> done_at() const { return done_at_; }
-  // When it last made progress: entered, or reached a destination.
-  std::optional<SimTime> progress_at() const { return progress_at_; }
+  // When it last made progress: entered, reached a destination, or came to the end
+  // of its stay there (a dwell is no lack of progress; in the future while it lasts).
+  std::optional<SimTime> progress_at() const {
+    if (progress_at_ && dwell_until_ && *dwell_until_ > *progress_at_) return dwell_until_;
+    return progress_at_;
+  }
   const GuidedVehicleStats& stats() const { return stats_; }
   // Parking: the bay it found, when it parked there, and when it set off again.
   std::optional<CellId> bay() const { return bay_; }
