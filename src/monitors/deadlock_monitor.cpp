@@ -165,8 +165,7 @@ void DeadlockMonitor::hold(VehicleId v, Position p) {
 void DeadlockMonitor::release(VehicleId v, Position p) {
   auto it = holders_.find(p);
   if (it == holders_.end()) return;
-  erase_one(it->second, v);
-  if (it->second.empty()) holders_.erase(it);
+  erase_one(it->second, v);  // an emptied cell keeps its entry: held again soon, without new allocations
   std::vector<Position>& holds = state(v).holds;
   const auto h = std::find(holds.begin(), holds.end(), p);
   if (h != holds.end()) holds.erase(h);

@@ -162,7 +162,9 @@ bool SumoWorld::try_command(VehicleId v, Car& c) {
     const bool bay = cells_.map().at(*c.to).kind == CellKind::Bay;  // parked off the aisle's lanes
     api_->set_stop(id, next, params_.cell_size_m, bay);
     api_->resume(id);
-    read_again(slot_of(id));  // from the next step on: SUMO does not list a resumed stop as ended
+    // Read from the next step on (SUMO does not list a resumed stop as ended); it
+    // was stopped, so at rest now.
+    read_again(slot_of(id), now);
     traces_[v.value].released_s.push_back(session_->time_s());
     traces_[v.value].edges.push_back(next);
     traces_[v.value].parking.push_back(bay);
@@ -259,12 +261,40 @@ SumoWorld::Body& SumoWorld::body(std::uint32_t slot) {
   return slot < kForeignSlot ? bodies_[slot] : foreign_bodies_[slot - kForeignSlot];
 }
 
-void SumoWorld::read_again(std::uint32_t slot) {
+void SumoWorld::read_again(std::uint32_t slot, std::optional<double> rest_s) {
   Body& b = body(slot);
   b.moving = true;
   b.read_at_s = 0.0;
+  b.rest_s = rest_s;
   if (!b.listed) moving_.push_back(slot);
   b.listed = true;
+}
+
+// The earliest step after `t_s` at which a body could have gone `gap_m` further:
+// SUMO drives it no faster than its type's top speed, and (its car-following
+// model, with the Euler update) gains at most `accel * dt` of speed a step, so a
+// body at rest at `rest_s` has after k steps a speed of at most k * accel * dt and
+// moves at most that times dt in its k-th step. Without a time of rest, the top
+// speed alone bounds it.
+double SumoWorld::next_read_s(double t_s, std::optional<double> rest_s, double gap_m) const {
+  const double dt = params_.step_s;
+  const double top = params_.max_speed_mps;
+  if (!rest_s) return t_s + std::max(0.0, gap_m) / top - 1e-6;
+  // Steps since rest (rounded up: a speed bound may be high, never low).
+  const auto since = static_cast<std::int64_t>(std::ceil(std::max(0.0, t_s - *rest_s) / dt - 1e-6));
+  const double gain = params_.accel * dt;
+  double covered = 0.0;
+  std::int64_t k = 0;  // steps after t_s
+  while (covered < gap_m - 1e-9) {
+    ++k;
+    const double speed = static_cast<double>(since + k) * gain;
+    if (speed >= top) {  // at top speed from here on
+      k += std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil((gap_m - covered) / (top * dt) - 1e-9))) - 1;
+      break;
+    }
+    covered += speed * dt;
+  }
+  return t_s + static_cast<double>(k) * dt - 1e-6;
 }
 
 // The body in `slot` now covers `cells`: who covers each cell, and which cells are
@@ -315,8 +345,14 @@ std::optional<double> SumoWorld::on_lane_or_parked(const std::string& id) {
 // could have reached the next place where its cover changes.
 void SumoWorld::check_footprints(double t_s, const StepNews& news) {
   for (const std::string& id : news.arrived) forget_body(id);
-  for (const std::string& id : news.departed) read_again(slot_of(id));
-  for (const std::string& id : news.stops_ended) read_again(slot_of(id));
+  // Ours enter at speed 0, and a stop ends at rest; either may have set off within
+  // the step just made, so each counts as at rest from the step's start.
+  const double step_start_s = t_s - params_.step_s;
+  for (const std::string& id : news.departed) {
+    const std::uint32_t slot = slot_of(id);
+    read_again(slot, slot < kForeignSlot ? std::optional<double>(step_start_s) : std::nullopt);
+  }
+  for (const std::string& id : news.stops_ended) read_again(slot_of(id), step_start_s);
   const double half = params_.cell_size_m / 2.0;
   const int width = cells_.map().width();
   // Reads a body; returns when it must be read again. Its cover changes only where
@@ -340,7 +376,7 @@ void SumoWorld::check_footprints(double t_s, const StepNews& news) {
         for (const double mark : {half, half + params_.length_m}) {
           if (mark >= *front) gap = std::min(gap, mark - *front);
         }
-        read_at_s = t_s + std::max(0.0, gap) / params_.max_speed_mps - 1e-6;
+        read_at_s = next_read_s(t_s, body(slot).rest_s, gap);
       }
     }
     cover(slot, cells);

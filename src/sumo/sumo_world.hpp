@@ -218,11 +218,15 @@ class SumoWorld final : public World {
     bool moving = false;   // to be read again from read_at_s on
     bool listed = false;   // in moving_
     double read_at_s = 0.0;
+    // SUMO's time when it was last known at rest (speed 0), if it is: from then on
+    // its speed grows by at most its type's acceleration a step.
+    std::optional<double> rest_s;
   };
   static constexpr std::uint32_t kForeignSlot = 1u << 31;  // from here on: ids that are not ours
   std::uint32_t slot_of(const std::string& id);
   Body& body(std::uint32_t slot);
-  void read_again(std::uint32_t slot);  // from the next check on
+  void read_again(std::uint32_t slot, std::optional<double> rest_s);  // from the next check on
+  double next_read_s(double t_s, std::optional<double> rest_s, double gap_m) const;
   void cover(std::uint32_t slot, std::array<int, 2> cells);
   void forget_body(const std::string& id);
   std::optional<double> on_lane_or_parked(const std::string& id);
