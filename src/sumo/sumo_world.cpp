@@ -359,8 +359,9 @@ void SumoWorld::check_footprints(double t_s, const StepNews& news) {
   // its front passes half the edge or half plus its length, here or on the next
   // edge (every edge is one cell long, and a body shorter than half a cell covers
   // the same cell on both sides of the junction), and SUMO drives it no faster
-  // than its type's top speed: before it could have got there, nothing can have
-  // changed. A stop it reaches is read in any case.
+  // than its type's top speed and speeds it up no faster than its acceleration
+  // (next_read_s): before it could have got there, nothing can have changed. A
+  // stop it reaches is read in any case.
   const auto read = [&](std::uint32_t slot) {
     const std::string& id = body(slot).id;
     std::array<int, 2> cells{-1, -1};
