@@ -9,40 +9,77 @@
 # second, afada's share of wall time outside Simulation::step() (whole run, and
 # from the end of the routing warm-up on), peak memory, and the outcome, and the
 # wall-time ratio afada / SUMO native.
-# Usage: bench/parking_scale.sh [--sumo-step S]   (another step length for afada)
+# With --repeat N the pair is run N times, afada and native alternating, so that
+# both meet the same phases of a noisy machine; a row per pair, then the median
+# of the N ratios (each pair's own) and the ratio of the fastest runs.
+# Usage: bench/parking_scale.sh [--repeat N] [--sumo-step S]   (another step length for afada)
 set -euo pipefail
 cd "$(dirname "$0")/.."
+repeat=1
+extra=()
+while (($#)); do
+  case "$1" in
+    --repeat)
+      [[ "${2:-}" =~ ^[1-9][0-9]*$ ]] || { echo "bench/parking_scale.sh: --repeat expects a positive whole number, got '${2:-}'" >&2; exit 2; }
+      repeat="$2"; shift 2 ;;
+    -h|--help) sed -n '2,15s/^# \{0,1\}//p' "$0"; exit 0 ;;
+    *) extra+=("$1"); shift ;;
+  esac
+done
 [ -x build/release/bin/afada ] || bash scripts/setup.sh release >/dev/null
-extra=("$@")
 tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
 afada=build/release/bin/afada
-/usr/bin/time -f "%e %M" -o "$tmp/afada.time" \
-  "$afada" run scenarios/parking-lot-1000.yaml --fcd-every 60 --out "$tmp/afada" -q "${extra[@]}"
-/usr/bin/time -f "%e %M" -o "$tmp/native.time" \
-  "$afada" parking native parking/lot-1000.map --rate 750 --hours 4 --dwell exp:4500 --seed 1 --until 16200 \
-  --out "$tmp/native" -q
-python3 - "$tmp" <<'PY'
-import json, sys
-d = sys.argv[1]
-a = json.load(open(f"{d}/afada/metrics.json"))
-n = json.load(open(f"{d}/native/metrics.json"))
-wall, rss = {}, {}
-for k in ("afada", "native"):  # /usr/bin/time: elapsed seconds, peak resident kB
-    e, m = open(f"{d}/{k}.time").read().split()[-2:]
-    wall[k], rss[k] = float(e), int(m) / 1024
-aw, p = a["wall_clock"], a["parking"]
-sim_a, sim_n = a["warmup_s"] + a["end_s"], n["sumo"]["end_s"]
+for ((i = 1; i <= repeat; ++i)); do
+  ((repeat == 1)) || echo "pair $i of $repeat" >&2
+  /usr/bin/time -f "%e %M" -o "$tmp/afada$i.time" \
+    "$afada" run scenarios/parking-lot-1000.yaml --fcd-every 60 --out "$tmp/afada$i" -q "${extra[@]}"
+  /usr/bin/time -f "%e %M" -o "$tmp/native$i.time" \
+    "$afada" parking native parking/lot-1000.map --rate 750 --hours 4 --dwell exp:4500 --seed 1 --until 16200 \
+    --out "$tmp/native$i" -q
+done
+python3 - "$tmp" "$repeat" <<'PY'
+import json, statistics, sys
+d, repeat = sys.argv[1], int(sys.argv[2])
+
+
+def load(i):
+    a = json.load(open(f"{d}/afada{i}/metrics.json"))
+    n = json.load(open(f"{d}/native{i}/metrics.json"))
+    wall, rss = {}, {}
+    for k in ("afada", "native"):  # /usr/bin/time: elapsed seconds, peak resident kB
+        e, m = open(f"{d}/{k}{i}.time").read().split()[-2:]
+        wall[k], rss[k] = float(e), int(m) / 1024
+    return a, n, wall, rss
+
+
+def print_pair(a, n, wall, rss):
+    aw, p = a["wall_clock"], a["parking"]
+    sim_a, sim_n = a["warmup_s"] + a["end_s"], n["sumo"]["end_s"]
+    print(f'| afada (gradient search) | {a["backend"]["step_s"]} s | {sim_a:,.0f} | {wall["afada"]:.1f} | {sim_a / wall["afada"]:.0f}× | '
+          f'{100 * aw["share_outside_sumo_step"]:.0f}% | {100 * aw["share_outside_sumo_step_after_warmup"]:.0f}% | '
+          f'{rss["afada"]:.0f} MB | {p["arrivals"]} | {p["served"]} | {p["occupancy"]["peak"]} ({100 * p["occupancy"]["peak_share"]:.0f}%) | '
+          f'{a["backend"]["collisions_our_oracle"]} / {a["backend"]["collisions_sumo"]} | {a["deadlocks"]["detected"]} deadlocks |')
+    print(f'| SUMO native | {n["params"]["step_s"]} s | {sim_n:,.0f} | {wall["native"]:.1f} | {sim_n / wall["native"]:.0f}× | - | - | '
+          f'{rss["native"]:.0f} MB | {n["counts"]["arrivals"]} | {n["counts"]["served"]} | '
+          f'{n["occupancy"]["max_parked"]} ({100 * n["occupancy"]["max_parked"] / n["lot"]["bays"]:.0f}%) | '
+          f'- / {n["sumo"]["collisions"]} | {n["sumo"]["teleports"]} teleports |')
+
+
 print("| run | SUMO step | simulated s | wall s | × real time | outside step() | after warm-up | memory | arrivals | served | peak occupancy | collisions (ours / SUMO) | deadlocks or teleports |")
 print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
-print(f'| afada (gradient search) | {a["backend"]["step_s"]} s | {sim_a:,.0f} | {wall["afada"]:.1f} | {sim_a / wall["afada"]:.0f}× | '
-      f'{100 * aw["share_outside_sumo_step"]:.0f}% | {100 * aw["share_outside_sumo_step_after_warmup"]:.0f}% | '
-      f'{rss["afada"]:.0f} MB | {p["arrivals"]} | {p["served"]} | {p["occupancy"]["peak"]} ({100 * p["occupancy"]["peak_share"]:.0f}%) | '
-      f'{a["backend"]["collisions_our_oracle"]} / {a["backend"]["collisions_sumo"]} | {a["deadlocks"]["detected"]} deadlocks |')
-print(f'| SUMO native | {n["params"]["step_s"]} s | {sim_n:,.0f} | {wall["native"]:.1f} | {sim_n / wall["native"]:.0f}× | - | - | '
-      f'{rss["native"]:.0f} MB | {n["counts"]["arrivals"]} | {n["counts"]["served"]} | '
-      f'{n["occupancy"]["max_parked"]} ({100 * n["occupancy"]["max_parked"] / n["lot"]["bays"]:.0f}%) | '
-      f'- / {n["sumo"]["collisions"]} | {n["sumo"]["teleports"]} teleports |')
+ratios, walls = [], {"afada": [], "native": []}
+for i in range(1, repeat + 1):
+    a, n, wall, rss = load(i)
+    print_pair(a, n, wall, rss)
+    ratios.append(wall["afada"] / wall["native"])
+    for k in walls:
+        walls[k].append(wall[k])
 print()
-print(f'afada / SUMO native wall time: {wall["afada"] / wall["native"]:.2f} (same machine, same run)')
+if repeat == 1:
+    print(f'afada / SUMO native wall time: {ratios[0]:.2f} (same machine, same run)')
+else:
+    fastest = min(walls["afada"]) / min(walls["native"])
+    print(f'afada / SUMO native wall time, {repeat} alternated pairs: {", ".join(f"{r:.2f}" for r in ratios)}; '
+          f'median {statistics.median(ratios):.2f}; fastest runs {min(walls["afada"]):.1f} s / {min(walls["native"]):.1f} s = {fastest:.2f}')
 PY
