@@ -244,10 +244,18 @@ TEST_F(SumoWorldTest, SumoWritesItsOutputs) {
   EXPECT_NE(testing::slurp(dir_ / "fcd.xml").find("<vehicle id=\"v0\""), std::string::npos);
 }
 
+sumo::SumoWorldParams world_params(const std::filesystem::path& net, bool two_threads) {
+  sumo::SumoWorldParams p;
+  p.net_file = net;
+  p.two_threads = two_threads;
+  return p;
+}
+
 // What a SumoWorld test hears of arrivals: SUMO's time, the vehicle, the cell, and
 // anything `then` does on each (a vehicle's next move, say).
 struct Arrivals final : WorldObserver {
-  const sumo::SumoWorld* world = nullptr;
+  explicit Arrivals(sumo::SumoWorld& w) : world(&w) { w.add_observer(*this); }
+  const sumo::SumoWorld* world;
   std::vector<std::tuple<double, VehicleId, Position>> seen;
   std::function<void(VehicleId)> then;
   void on_arrive(VehicleId v, Position, Position at) override {
@@ -265,13 +273,8 @@ TEST_F(SumoWorldTest, AMoveSumoRefusesArrivesAfterTheNextStepAllTheSame) {
   const auto net = sumo::write_network(map, {}, dir_, "line");
   for (const bool two_threads : {false, true}) {
     SCOPED_TRACE(two_threads ? "two threads" : "one thread");
-    sumo::SumoWorldParams p;
-    p.net_file = net.net;
-    p.two_threads = two_threads;
-    sumo::SumoWorld world(map, p);
-    Arrivals arrivals;
-    arrivals.world = &world;
-    world.add_observer(arrivals);
+    sumo::SumoWorld world(map, world_params(net.net, two_threads));
+    Arrivals arrivals(world);
     EventQueue queue;
     world.enter(VehicleId{0}, {0, 0});
     world.run_until(queue, from_seconds(2.0));  // inserted, and held at its stop
@@ -305,19 +308,14 @@ TEST_F(SumoWorldTest, WhatAnArrivalSetsOffGoesToSumoAfterWhatWasAskedBefore) {
   std::optional<double> v0_arrives_s;
   for (const bool two_threads : {false, false, true}) {  // the first run finds when v0 arrives
     SCOPED_TRACE(two_threads ? "two threads" : "one thread");
-    sumo::SumoWorldParams p;
-    p.net_file = net.net;
-    p.two_threads = two_threads;
-    sumo::SumoWorld world(map, p);
+    sumo::SumoWorld world(map, world_params(net.net, two_threads));
     EventQueue queue;
-    Arrivals arrivals;
-    arrivals.world = &world;
+    Arrivals arrivals(world);
     arrivals.then = [&](VehicleId v) {
       if (v.value == 0 && v0_arrives_s) {
         queue.schedule_at(queue.now(), [&world] { world.start_move(VehicleId{1}, Direction::East); });
       }
     };
-    world.add_observer(arrivals);
     world.enter(VehicleId{0}, {0, 0});
     world.run_until(queue, from_seconds(2.0));
     queue.schedule_at(from_seconds(2.05), [&world] { world.start_move(VehicleId{0}, Direction::East); });

@@ -11,6 +11,7 @@
 #include <fstream>
 #include <stdexcept>
 #include <thread>
+#include <utility>
 
 #include "sumo/sumo_network.hpp"
 
@@ -284,15 +285,10 @@ double SumoWorld::next_read_s(double t_s, std::optional<double> rest_s, double g
   const auto since = static_cast<std::int64_t>(std::ceil(std::max(0.0, t_s - *rest_s) / dt - 1e-6));
   const double gain = params_.accel * dt;
   double covered = 0.0;
-  std::int64_t k = 0;  // steps after t_s
+  std::int64_t k = 0;  // steps after t_s: a few dozen at most (a cell and a half)
   while (covered < gap_m - 1e-9) {
     ++k;
-    const double speed = static_cast<double>(since + k) * gain;
-    if (speed >= top) {  // at top speed from here on
-      k += std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil((gap_m - covered) / (top * dt) - 1e-9))) - 1;
-      break;
-    }
-    covered += speed * dt;
+    covered += std::min(top, static_cast<double>(since + k) * gain) * dt;
   }
   return t_s + static_cast<double>(k) * dt - 1e-6;
 }
@@ -496,8 +492,7 @@ void SumoWorld::run_until(EventQueue& queue, SimTime until) {
     StepNews news;
     const bool beside = side_ && queue.next_time(SimTime::max()) <= next;
     if (beside) {
-      std::vector<std::function<void()>> calls;  // what the last step's events asked
-      calls.swap(deferred_);
+      const auto calls = std::exchange(deferred_, {});  // what the last step's events asked
       deferring_ = true;
       const double in_step_before = wall_in_step_s_;
       double commands_s = 0.0, oracle_s = 0.0;
@@ -546,9 +541,7 @@ void SumoWorld::run_until(EventQueue& queue, SimTime until) {
 
 // What waits for SUMO (see to_sumo), when no hand-over follows to send it.
 void SumoWorld::send_deferred() {
-  std::vector<std::function<void()>> calls;
-  calls.swap(deferred_);
-  for (const auto& call : calls) call();  // they queue nothing (deferring_ is off)
+  for (const auto& call : std::exchange(deferred_, {})) call();  // they queue nothing (deferring_ is off)
 }
 
 // Our oracle, right after SUMO's step to `next`: SUMO's news of the step, the
