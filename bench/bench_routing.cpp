@@ -3,6 +3,7 @@
 // cell, and convergence against a yardstick timed in the same run. Figures, not
 // pass/fail: see README "Performance".
 #include <benchmark/benchmark.h>
+#include <malloc.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -76,7 +77,7 @@ void BM_ConvergeFromEmpty(benchmark::State& state) {
   const int side = static_cast<int>(state.range(0));
   const int threads = static_cast<int>(state.range(1));
   double sim_s = 0;
-  std::size_t rss = 0;
+  double rss = 0;
   std::size_t table = 0;
   double beside = 0;
   double here = 0;
@@ -84,12 +85,14 @@ void BM_ConvergeFromEmpty(benchmark::State& state) {
   double wall_s = 0;
   double bfs_s = 0;
   for (auto _ : state) {
+    malloc_trim(0);  // what earlier floors freed leaves first, not during this one
     const std::size_t before = resident_bytes();
     const auto t0 = std::chrono::steady_clock::now();
     OpenFloor f(side, threads);
     sim_s = f.converge();
     wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    rss = resident_bytes() - before;
+    // Signed all the same: a figure that wrapped round would look like petabytes.
+    rss = static_cast<double>(resident_bytes()) - static_cast<double>(before);
     table = f.table_bytes();
     beside = static_cast<double>(f.net.recomputes_beside());
     here = static_cast<double>(f.net.recomputes_here());
@@ -111,7 +114,7 @@ void BM_ConvergeFromEmpty(benchmark::State& state) {
   state.counters["cells"] = cells;
   state.counters["sim_s_to_quiet"] = sim_s;
   state.counters["table_bytes_per_cell"] = static_cast<double>(table) / cells;
-  state.counters["rss_bytes_per_cell"] = static_cast<double>(rss) / cells;
+  state.counters["rss_bytes_per_cell"] = rss / cells;
   state.counters["all_pairs_bfs_s"] = bfs_s;
   if (bfs_s > 0)
     state.counters["x_all_pairs_bfs"] = wall_s / bfs_s;  // the convergence's wall time as a multiple of the yardstick's

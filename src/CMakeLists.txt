@@ -9,6 +9,7 @@ add_library(afada_core
   core/topology.cpp
   core/event_queue.cpp
   core/side_thread.cpp
+  core/block_pool.cpp
   core/channel.cpp
   core/output_files.cpp
   cells/routing_table.cpp

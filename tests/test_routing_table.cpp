@@ -185,7 +185,11 @@ TEST(RoutingTable, IncrementalRecomputeEqualsLiteralAlgorithmOnRandomInputs) {
           // A neighbour's next table: a few keys changed, described by a diff.
           auto s = SnapshotBuffer(new RouteSnapshot());
           s->version = v.take_version();
-          s->words = in[p] ? in[p]->words : std::vector<RouteWord>(n, kAbsentWord);
+          if (in[p]) {
+            s->words = in[p]->words;
+          } else {
+            s->words.assign(n, kAbsentWord);
+          }
           const auto changes = rng.below(6);
           for (std::uint64_t c = 0; c < changes; ++c) {
             const auto k = static_cast<std::uint32_t>(rng.below(n));

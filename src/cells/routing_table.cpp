@@ -46,6 +46,7 @@ void TableWorkspace::ensure_order(std::uint32_t key_count) {
   if (slot_of_id_.size() != key_count)
     throw std::invalid_argument("RoutingTable: key space differs from the workspace's");
   if (published_.size() < key_count) published_.resize(key_count, 0);
+  if (!words_) words_ = std::make_unique<BlockPool>(key_count * sizeof(RouteWord));
 }
 
 RoutingTable::RoutingTable(CellId self, std::uint32_t key_count, std::uint16_t max_diameter, TableWorkspace& workspace)
@@ -73,7 +74,7 @@ void RoutingTable::export_tables(std::vector<std::uint16_t>& dist, std::vector<s
 }
 
 void RoutingTable::reset_empty() {
-  auto s = SnapshotBuffer(new RouteSnapshot());
+  SnapshotBuffer s = ws_->new_snapshot();
   s->version = ws_->take_version();
   s->words.assign(key_count_, kAbsentWord);
   current_ = std::move(s);
@@ -89,10 +90,10 @@ void RoutingTable::corrupt(Rng& rng) {
 
 SnapshotPtr RoutingTable::garbage_snapshot(std::uint32_t key_count, std::uint16_t max_diameter,
                                            TableWorkspace& workspace, Rng& rng) {
-  auto s = SnapshotBuffer(new RouteSnapshot());
+  workspace.ensure_order(key_count);
+  SnapshotBuffer s = workspace.new_snapshot();
   s->version = workspace.take_version();
   s->words.assign(key_count, kAbsentWord);
-  workspace.ensure_order(key_count);
   for (std::uint32_t k = 0; k < key_count; ++k) {  // drawn in id order: the garbage is the same in any storage order
     if (rng.below(2) == 0) continue;
     const auto d = std::min<std::uint64_t>(rng.below(2ULL * max_diameter + 2), kMaxDiameterLimit);
@@ -213,7 +214,7 @@ bool RoutingTable::recompute_full() {
   const PortInputs& inputs = used_;
   need_full_ = false;
   SnapshotBuffer s = fresh_snapshot();
-  std::vector<RouteWord>& w = s->words;
+  std::pmr::vector<RouteWord>& w = s->words;
   w.assign(key_count_, kAbsentWord);
   for (std::uint8_t p = 0; p < kPortCount; ++p) {
     if (!inputs[p]) continue;
@@ -284,7 +285,7 @@ SnapshotBuffer RoutingTable::fresh_snapshot() {
       return s;
     }
   }
-  return SnapshotBuffer(new RouteSnapshot());
+  return ws_->new_snapshot();
 }
 
 void RoutingTable::publish(SnapshotBuffer s, std::uint32_t present) {

@@ -18,9 +18,12 @@
 #include <atomic>
 #include <boost/smart_ptr/intrusive_ptr.hpp>
 #include <cstdint>
+#include <memory>
+#include <memory_resource>
 #include <optional>
 #include <vector>
 
+#include "core/block_pool.hpp"
 #include "core/ids.hpp"
 #include "core/rng.hpp"
 
@@ -56,12 +59,15 @@ struct RouteChange {
 // copies of them. Only the owner writes a buffer, and only while it holds the sole
 // reference (use_count() == 1), which no other thread can then gain.
 struct RouteSnapshot {
+  // `words` of key_count entries live in `memory` (TableWorkspace::word_memory).
+  explicit RouteSnapshot(std::pmr::memory_resource* memory = std::pmr::get_default_resource()) : words(memory) {}
+
   std::uint64_t version = 0;       // unique in the run (see RoutingTable::publish)
   std::uint64_t base_version = 0;  // the snapshot this one was derived from
   bool diff_valid = false;         // `changes` lists every key differing from base
   std::vector<RouteChange> changes;
-  std::vector<RouteWord> words;  // indexed by storage index (TableWorkspace::slot_of)
-  std::uint32_t present = 0;     // keys with a route (sets the message's wire size)
+  std::pmr::vector<RouteWord> words;  // indexed by storage index (TableWorkspace::slot_of)
+  std::uint32_t present = 0;          // keys with a route (sets the message's wire size)
 
   std::uint32_t use_count() const { return refs_.load(std::memory_order_acquire); }
   friend void intrusive_ptr_add_ref(const RouteSnapshot* s) { s->refs_.fetch_add(1, std::memory_order_relaxed); }
@@ -70,7 +76,7 @@ struct RouteSnapshot {
   }
 
  private:
-  mutable std::atomic<std::uint32_t> refs_{0};
+  alignas(64) mutable std::atomic<std::uint32_t> refs_{0};
 };
 
 using SnapshotPtr = boost::intrusive_ptr<const RouteSnapshot>;
@@ -100,6 +106,17 @@ class TableWorkspace {
   std::uint32_t slot_of(std::uint32_t id) const { return slot_of_id_[id]; }
   std::uint32_t id_of(std::uint32_t slot) const { return id_of_slot_[slot]; }
 
+  // Where the tables' word arrays live: a pool of blocks of exactly one table's
+  // words (core/block_pool.hpp), set up with the key space. Everything allocated
+  // from it must be freed before the workspace is destroyed.
+  std::pmr::memory_resource* word_memory() { return words_ ? words_.get() : std::pmr::get_default_resource(); }
+  // A snapshot with room for one table's words in word_memory(), none filled in.
+  SnapshotBuffer new_snapshot() {
+    auto s = SnapshotBuffer(new RouteSnapshot(word_memory()));
+    s->words.reserve(slot_of_id_.size());
+    return s;
+  }
+
  private:
   friend class RoutingTable;
   static constexpr std::uint64_t kSharedVersion = 1ULL << 63U;
@@ -109,6 +126,7 @@ class TableWorkspace {
   std::vector<std::uint32_t> slot_of_id_;
   std::vector<std::uint32_t> id_of_slot_;
   std::vector<std::uint32_t> published_;  // per storage index: versions taken by its cell
+  std::unique_ptr<BlockPool> words_;
 };
 
 // A recompute's scratch space (one per thread, see routing_table.cpp).
