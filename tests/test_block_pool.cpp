@@ -49,7 +49,7 @@ TEST(BlockPool, HandsOutDistinctCacheAlignedBlocksAndReusesFreedOnes) {
   pool.deallocate(a, 8192, 2);
   pool.deallocate(b, 8192, 2);
   EXPECT_EQ(up.allocations, 0);
-  EXPECT_EQ(pool.reserved_bytes(), kHugePage);
+  EXPECT_EQ(pool.reserved_bytes(), 64U * 8192U);  // the first chunk: room for 64 blocks
 }
 
 TEST(BlockPool, RoundsOddSizesUpToACacheLine) {
@@ -72,6 +72,21 @@ TEST(BlockPool, OtherSizesAndAlignmentsGoUpstream) {
   pool.deallocate(over_aligned, 4096, 128);
   EXPECT_EQ(up.deallocations, 2);
   EXPECT_EQ(pool.reserved_bytes(), 0U);  // no chunk taken for what went elsewhere
+}
+
+TEST(BlockPool, ChunksDoubleFromAFewBlocksUpToHugePages) {
+  BlockPool pool(64);
+  std::vector<void*> blocks;
+  for (int i = 0; i < 64; ++i) blocks.push_back(pool.allocate(64, 2));
+  EXPECT_EQ(pool.reserved_bytes(), 4096U);  // a small floor's tables stay small
+  EXPECT_FALSE(pool.huge_pages_advised());
+  blocks.push_back(pool.allocate(64, 2));
+  EXPECT_EQ(pool.reserved_bytes(), 4096U + 8192U);
+  // 4 KiB, 8 KiB, ... 1 MiB hold 2 MiB - 4 KiB; the next chunk is a huge page.
+  while (pool.reserved_bytes() < kHugePage) blocks.push_back(pool.allocate(64, 2));  // the last one opened it
+  EXPECT_EQ(pool.reserved_bytes(), kHugePage - 4096U + kHugePage);
+  EXPECT_EQ(reinterpret_cast<std::uintptr_t>(blocks.back()) % kHugePage, 0U);
+  for (void* b : blocks) pool.deallocate(b, 64, 2);
 }
 
 TEST(BlockPool, GrowsByWholeHugePageAlignedChunks) {
@@ -100,7 +115,7 @@ TEST(BlockPool, APmrVectorOfOneBlockLivesInThePool) {
     std::pmr::vector<std::uint16_t> words(&pool);
     words.assign(1000, 0xFFFF);
     EXPECT_EQ(up.allocations, 0);
-    EXPECT_EQ(pool.reserved_bytes(), kHugePage);
+    EXPECT_EQ(pool.reserved_bytes(), 64U * 2048U);
     std::pmr::vector<std::uint16_t> grown(&pool);
     for (int i = 0; i < 10; ++i) grown.push_back(1);  // its capacities are not a block's
     EXPECT_GT(up.allocations, 0);

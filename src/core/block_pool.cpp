@@ -21,6 +21,7 @@ namespace afada {
 
 namespace {
 constexpr std::size_t kHugePage = std::size_t{2} << 20U;  // x86-64's PMD page
+constexpr std::size_t kSmallPage = 4096;
 constexpr std::size_t kBlocksPerChunkAtLeast = 64;
 
 std::size_t round_up(std::size_t n, std::size_t to) { return (n + to - 1) / to * to; }
@@ -48,21 +49,26 @@ bool BlockPool::huge_pages_advised() const {
   return advised_;
 }
 
-// A chunk aligned to a huge page (so that every 2 MiB of it can be one page): more
-// address space is mapped than needed and the unaligned ends are given back.
+// Chunks double in size from room for a few blocks (a small floor's tables stay
+// small) up to whole huge pages; from there on each chunk is aligned to a huge page
+// and advised, so that every 2 MiB of it can be one page: more address space is
+// mapped than needed and the unaligned ends are given back.
 void BlockPool::add_chunk() {
-  const std::size_t bytes = round_up(std::max(kHugePage, kBlocksPerChunkAtLeast * block_), kHugePage);
-  const std::size_t mapped = bytes + kHugePage;
+  const std::size_t first = round_up(kBlocksPerChunkAtLeast * block_, kSmallPage);
+  const std::size_t want = chunks_.empty() ? first : std::max(first, 2 * chunks_.back().bytes);
+  const bool huge = want >= kHugePage;
+  const std::size_t bytes = huge ? round_up(want, kHugePage) : want;
+  const std::size_t mapped = huge ? bytes + kHugePage : bytes;
   void* raw = mmap(nullptr, mapped, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
   if (raw == MAP_FAILED) throw std::bad_alloc();
   const auto start = reinterpret_cast<std::uintptr_t>(raw);
-  const std::uintptr_t aligned = round_up(start, kHugePage);
+  const std::uintptr_t aligned = huge ? round_up(start, kHugePage) : start;
   if (aligned > start) munmap(raw, aligned - start);
   const std::uintptr_t tail = aligned + bytes;
   if (start + mapped > tail) munmap(reinterpret_cast<void*>(tail), start + mapped - tail);
   auto* base = reinterpret_cast<char*>(aligned);
   // Advice only: without transparent huge pages the chunk works the same in small pages.
-  advised_ = madvise(base, bytes, MADV_HUGEPAGE) == 0 || advised_;
+  if (huge) advised_ = madvise(base, bytes, MADV_HUGEPAGE) == 0 || advised_;
   AFADA_POOL_POISON(base, bytes);
   chunks_.push_back({base, bytes});
   bump_ = base;

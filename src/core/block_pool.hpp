@@ -1,12 +1,14 @@
 // Memory for many equal blocks: the routing tables' word arrays, a few per cell and
 // all of one size (README, "Routing internals").
 //
-// Blocks are carved from large chunks that the kernel is asked to back with 2 MiB
-// pages (madvise MADV_HUGEPAGE, honoured when transparent huge pages are set to
-// "madvise" or "always"): a 64 x 64 floor's tables fill about 100 MB, which in 4 KiB
-// pages is some 25,000 first-touch page faults and as many TLB entries. A freed
-// block goes back to a free list and is handed out again; chunks are returned to
-// the kernel only when the pool is destroyed, so the pool holds the peak.
+// Blocks are carved from chunks of memory mapped for the pool. Chunks double in
+// size, and from 2 MiB on the kernel is asked to back them with 2 MiB pages
+// (madvise MADV_HUGEPAGE, honoured when transparent huge pages are set to
+// "madvise" or "always"): a 64 x 64 floor's tables fill about 100 MB, which in
+// 4 KiB pages is some 25,000 first-touch page faults and as many TLB entries. A
+// freed block goes back to a free list and is handed out again; chunks are
+// returned to the kernel only when the pool is destroyed, so the pool holds its
+// peak.
 //
 // A std::pmr::memory_resource, so that a std::pmr::vector of exactly one block's
 // size lives in the pool; any other size goes to the upstream resource. Safe to
