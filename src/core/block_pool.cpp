@@ -59,6 +59,7 @@ void BlockPool::add_chunk() {
   const bool huge = want >= kHugePage;
   const std::size_t bytes = huge ? round_up(want, kHugePage) : want;
   const std::size_t mapped = huge ? bytes + kHugePage : bytes;
+  chunks_.reserve(chunks_.size() + 1);  // nothing throws once the chunk is mapped
   void* raw = mmap(nullptr, mapped, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
   if (raw == MAP_FAILED) throw std::bad_alloc();
   const auto start = reinterpret_cast<std::uintptr_t>(raw);

@@ -35,8 +35,9 @@ class BlockPool : public std::pmr::memory_resource {
   // Bytes of chunks taken from the kernel so far (address space; pages are
   // backed when first touched).
   std::size_t reserved_bytes() const;
-  // Whether the kernel accepted the huge-page advice for the chunks (false when
-  // transparent huge pages are off, or before the first chunk).
+  // Whether the kernel accepted the huge-page advice for a chunk (false without
+  // transparent huge pages in the kernel, or while every chunk is smaller than a
+  // huge page).
   bool huge_pages_advised() const;
 
  private:
