@@ -79,18 +79,21 @@ void Cell::on_timer(TimerKind kind) {
 void Cell::routing_round() {
   const DirectionSet up = ports_where(&ConnectionDetector::is_up);
   if (!up.empty()) env_.broadcast(id(), up, RoutingMessage{table_.published(), bay_dist_});
-  std::array<const RouteSnapshot*, kPortCount> now{};
+  DirectionSet ports;  // the ports whose latest table is an input
   for (Direction p : kDirections) {
-    if (detector_.is_up(p) && config_.may_route_via[index(p)]) now[index(p)] = latest_[index(p)].get();
+    if (detector_.is_up(p) && config_.may_route_via[index(p)] && latest_[index(p)]) ports.insert(p);
   }
   // The same tables as last round give the same table (the common case once
-  // converged): nothing to copy, nothing to recompute.
-  if (!table_.same_inputs(now)) {
+  // converged): nothing to copy, nothing to recompute, and the table (which the
+  // pipeline's side thread may have written last) is not even looked at.
+  if (inputs_changed_ || ports != input_ports_) {
     PortInputs inputs{};
-    for (std::size_t p = 0; p < kPortCount; ++p) {
-      if (now[p] != nullptr) inputs[p] = latest_[p];
+    for (Direction p : kDirections) {
+      if (ports.contains(p)) inputs[index(p)] = latest_[index(p)];
     }
     env_.recompute_table(id(), table_, std::move(inputs));
+    inputs_changed_ = false;
+    input_ports_ = ports;
   }
   recompute_bay_dist();
 }
@@ -136,6 +139,7 @@ void Cell::timeout_check() {
     if (c.went_down.contains(d)) {
       latest_[index(d)] = nullptr;
       latest_bay_[index(d)] = config_.max_diameter;
+      inputs_changed_ = true;
     }
   }
   if (c.check_at) env_.set_timer(id(), *c.check_at, TimerKind::HeartbeatTimeout);
@@ -146,7 +150,10 @@ void Cell::on_message(Direction from, const CellMessage& message) {
   if (h.check_at) env_.set_timer(id(), *h.check_at, TimerKind::HeartbeatTimeout);
   if (const auto* r = std::get_if<RoutingMessage>(&message)) {
     if (detector_.is_up(from)) {
-      if (latest_[index(from)] != r->table) latest_[index(from)] = r->table;  // an unchanged table: no count to touch
+      if (latest_[index(from)] != r->table) {  // an unchanged table: no count to touch
+        latest_[index(from)] = r->table;
+        inputs_changed_ = true;
+      }
       latest_bay_[index(from)] = std::min(r->bay_dist, config_.max_diameter);
     }
   } else if (const auto* q = std::get_if<ReserveRequest>(&message)) {
@@ -161,16 +168,18 @@ void Cell::on_message(Direction from, const CellMessage& message) {
 void Cell::on_physical_connect(Direction port) {
   detector_.physical_connect(port);
   latest_[index(port)] = nullptr;
+  inputs_changed_ = true;
 }
 
 void Cell::on_physical_disconnect(Direction port) {
   detector_.physical_disconnect(port);
   latest_[index(port)] = nullptr;
+  inputs_changed_ = true;
 }
 
 void Cell::corrupt(Rng& rng) {
   table_.corrupt(rng);
-  corrupt_neighbour_copies(rng);
+  corrupt_neighbour_copies(rng);  // and inputs_changed_: the table must be rebuilt
   // The belief "up" must be confirmed by a heartbeat within the timeout, like any.
   env_.set_timer(id(), detector_.assume_up(env_.now()), TimerKind::HeartbeatTimeout);
   env_.table_changed(id());
@@ -182,6 +191,7 @@ void Cell::corrupt_neighbour_copies(Rng& rng) {
                             ? RoutingTable::garbage_snapshot(config_.key_count, config_.max_diameter, workspace_, rng)
                             : nullptr;
   }
+  inputs_changed_ = true;
 }
 
 void Cell::recover(RecoveryState what, Rng& rng) {
@@ -190,6 +200,7 @@ void Cell::recover(RecoveryState what, Rng& rng) {
   detector_.restart();
   forget_promises();
   latest_bay_.fill(config_.max_diameter);
+  inputs_changed_ = true;  // in every mode: the tables received are gone or garbage
   switch (what) {
     case RecoveryState::Keep:  // its own dist and next survive; the neighbours' are stale
       latest_ = {};

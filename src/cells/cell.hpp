@@ -178,6 +178,11 @@ class Cell {
   PortInputs latest_{};                                 // the latest table received on each port
   std::array<std::uint16_t, kPortCount> latest_bay_{};  // and the latest bay distance (D until heard)
   std::uint16_t bay_dist_ = 0;
+  // Whether a round must recompute: a port's latest table was replaced (or
+  // dropped) since the last recompute, or the table was reset; and the ports
+  // whose tables that recompute used.
+  bool inputs_changed_ = true;
+  DirectionSet input_ports_;
   ConnectionDetector detector_;
   CellConfig config_;  // the fields read at every event first
   TableWorkspace& workspace_;

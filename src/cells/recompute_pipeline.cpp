@@ -29,7 +29,7 @@ RecomputePipeline::RecomputePipeline(std::size_t cell_count, std::size_t batch, 
 }
 
 void RecomputePipeline::compute(Job& job) {
-  job.changed = job.table->recompute(std::move(job.inputs));
+  job.changed = job.table->recompute(job.inputs);
   job.computed = true;
 }
 

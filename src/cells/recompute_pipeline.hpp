@@ -68,7 +68,7 @@ class RecomputePipeline {
   struct Job {
     CellId cell;
     RoutingTable* table = nullptr;
-    PortInputs inputs;
+    PortInputs inputs;  // held until the job is reported, so released on the caller's thread
     SimTime at;
     bool computed = false;
     bool changed = false;

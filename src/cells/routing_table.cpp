@@ -73,11 +73,18 @@ void RoutingTable::export_tables(std::vector<std::uint16_t>& dist, std::vector<s
   }
 }
 
+const SnapshotPtr& TableWorkspace::empty_snapshot() {
+  if (!empty_) {
+    SnapshotBuffer s = new_snapshot();
+    s->version = take_version();
+    s->words.assign(slot_of_id_.size(), kAbsentWord);
+    empty_ = std::move(s);
+  }
+  return empty_;
+}
+
 void RoutingTable::reset_empty() {
-  SnapshotBuffer s = ws_->new_snapshot();
-  s->version = ws_->take_version();
-  s->words.assign(key_count_, kAbsentWord);
-  current_ = std::move(s);
+  current_ = ws_->empty_snapshot();
   used_ = {};
   need_full_ = true;
 }
@@ -103,17 +110,21 @@ SnapshotPtr RoutingTable::garbage_snapshot(std::uint32_t key_count, std::uint16_
   return s;
 }
 
-bool RoutingTable::recompute(PortInputs inputs) {
+bool RoutingTable::recompute(const PortInputs& inputs) {
   // The same snapshots as last time give the same table (the common case once the
-  // tables have converged): not even the snapshots need be read.
-  if (!need_full_ && inputs == used_) return false;
+  // tables have converged): not even their words need be read.
+  std::array<const RouteSnapshot*, kPortCount> raw{};
   bool same_ports = true;
-  for (std::size_t p = 0; p < kPortCount; ++p) same_ports &= (inputs[p] == nullptr) == (used_[p] == nullptr);
+  for (std::size_t p = 0; p < kPortCount; ++p) {
+    raw[p] = inputs[p].get();
+    same_ports &= (raw[p] == nullptr) == (used_[p].at == nullptr);
+  }
+  if (same_inputs(raw)) return false;
   if (!need_full_ && same_ports) {
     if (const std::optional<bool> changed = recompute_changes(inputs, scratch_for(key_count_))) return *changed;
   }
-  used_.swap(inputs);  // from here on, used_ holds this round's inputs
-  return recompute_full();
+  remember(inputs);
+  return recompute_full(inputs);
 }
 
 // Lines 3-8 for the keys whose inputs changed, written straight into a copy of
@@ -127,21 +138,20 @@ bool RoutingTable::recompute(PortInputs inputs) {
 // Every port's other offers are unchanged, and none beat w (the table was derived
 // from used_), so this gives exactly the minimum of line 5 over the new inputs.
 // Nothing (and nothing touched) when so much changed that a full recompute is
-// cheaper; else whether the table changed, and used_ holds `inputs` (swapped).
-std::optional<bool> RoutingTable::recompute_changes(PortInputs& inputs, RecomputeScratch& scratch) {
+// cheaper; else whether the table changed, and used_ remembers `inputs`.
+std::optional<bool> RoutingTable::recompute_changes(const PortInputs& inputs, RecomputeScratch& scratch) {
   std::size_t changes = 0;
   for (std::uint8_t p = 0; p < kPortCount; ++p) {
     const RouteSnapshot* now = inputs[p].get();
-    const RouteSnapshot* before = used_[p].get();
-    if (now == nullptr || now == before || now->version == before->version) continue;
+    if (now == nullptr || now->version == used_[p].version) continue;
     // A broken chain (a lost or reordered message): as dear as a full recompute.
-    if (!now->diff_valid || now->base_version != before->version) return std::nullopt;
+    if (!now->diff_valid || now->base_version != used_[p].version) return std::nullopt;
     changes += now->changes.size();
     __builtin_prefetch(now->changes.data());  // cold: the neighbour wrote it a round ago
   }
   if (changes > key_count_ / 4) return std::nullopt;
   if (changes == 0) {  // new snapshots, the same tables
-    used_.swap(inputs);
+    remember(inputs);
     return false;
   }
   SnapshotBuffer s = copy_of_current();
@@ -157,7 +167,7 @@ std::optional<bool> RoutingTable::recompute_changes(PortInputs& inputs, Recomput
     RouteWord& word = w[k];
     if (now >= word && word != was) return;
     if (marked[k] == 0) {
-      touched.push_back({k, word, word});
+      touched.push_back({k, word, kAbsentWord});  // the after filled in below
       marked[k] = 1;
     }
     if (now < word) {
@@ -169,7 +179,7 @@ std::optional<bool> RoutingTable::recompute_changes(PortInputs& inputs, Recomput
   try {
     for (std::uint8_t p = 0; p < kPortCount; ++p) {
       const RouteSnapshot* now = inputs[p].get();
-      if (now == nullptr || now == used_[p].get() || now->version == used_[p]->version) continue;
+      if (now == nullptr || now->version == used_[p].version) continue;
       // The words are cold too, and scattered: ask for each a few changes ahead.
       constexpr std::size_t kAhead = 8;
       const RouteChange* c = now->changes.data();
@@ -200,7 +210,7 @@ std::optional<bool> RoutingTable::recompute_changes(PortInputs& inputs, Recomput
     touched[kept++] = c;
   }
   touched.resize(kept);
-  used_.swap(inputs);  // from here on, used_ holds this round's inputs
+  remember(inputs);
   if (kept == 0) {
     s->version = 0;  // the same words as current_, but no published version: never a replay base
     retire(std::move(s));
@@ -210,8 +220,7 @@ std::optional<bool> RoutingTable::recompute_changes(PortInputs& inputs, Recomput
   return true;
 }
 
-bool RoutingTable::recompute_full() {
-  const PortInputs& inputs = used_;
+bool RoutingTable::recompute_full(const PortInputs& inputs) {
   need_full_ = false;
   SnapshotBuffer s = fresh_snapshot();
   std::pmr::vector<RouteWord>& w = s->words;
@@ -239,10 +248,13 @@ bool RoutingTable::recompute_full() {
   return true;
 }
 
-// A private copy of the current table to edit. Neighbours usually still hold the
-// snapshot one diff behind, but not the one two behind: a free retired buffer is
-// caught up by replaying the diffs of the snapshots published after it (all in
-// retired_ or current_); only if that chain is broken is the table copied whole.
+// A private copy of the current table to edit. The snapshot one diff behind is
+// the one the neighbours held until this round's broadcast reaches them: still
+// held when the recompute runs at once, usually free by the time the pipeline's
+// side thread gets to it. The one two behind is free. So the newest free retired
+// buffer is caught up by replaying the diffs of the snapshots published after it
+// (all in retired_ or current_); only if that chain is broken is the table copied
+// whole.
 SnapshotBuffer RoutingTable::copy_of_current() {
   auto find = [this](std::uint64_t version) -> const RouteSnapshot* {
     for (const auto& r : retired_) {
@@ -250,7 +262,7 @@ SnapshotBuffer RoutingTable::copy_of_current() {
     }
     return nullptr;
   };
-  for (auto it = retired_.begin(); it != retired_.end(); ++it) {
+  for (auto it = retired_.rbegin(); it != retired_.rend(); ++it) {  // the newest first: fewest diffs behind
     if ((*it)->use_count() != 1) continue;
     const std::uint64_t from = (*it)->version;
     std::array<const RouteSnapshot*, kMaxRetired + 1> chain{};
@@ -263,7 +275,7 @@ SnapshotBuffer RoutingTable::copy_of_current() {
     }
     if (n == 0 || chain[n - 1]->base_version != from || !chain[n - 1]->diff_valid) continue;
     SnapshotBuffer s = std::move(*it);
-    retired_.erase(it);
+    retired_.erase(std::next(it).base());
     for (std::size_t i = n; i-- > 0;) {
       for (const RouteChange& c : chain[i]->changes) s->words[c.key] = c.after;
     }

@@ -110,6 +110,9 @@ class TableWorkspace {
   // words (core/block_pool.hpp), set up with the key space. Everything allocated
   // from it must be freed before the workspace is destroyed.
   std::pmr::memory_resource* word_memory() { return words_ ? words_.get() : std::pmr::get_default_resource(); }
+  // The table of a cell that has computed nothing yet (no entries at all), one for
+  // every such table: never written, as the workspace holds it too.
+  const SnapshotPtr& empty_snapshot();
   // A snapshot with room for one table's words in word_memory(), none filled in.
   SnapshotBuffer new_snapshot() {
     auto s = SnapshotBuffer(new RouteSnapshot(word_memory()));
@@ -127,6 +130,7 @@ class TableWorkspace {
   std::vector<std::uint32_t> id_of_slot_;
   std::vector<std::uint32_t> published_;  // per storage index: versions taken by its cell
   std::unique_ptr<BlockPool> words_;
+  SnapshotPtr empty_;  // after words_, whose block it holds (destroyed first)
 };
 
 // A recompute's scratch space (one per thread, see routing_table.cpp).
@@ -142,14 +146,19 @@ class RoutingTable {
   // Algorithm 1, lines 3-8, over the latest tables of the usable neighbours, in port
   // order N, E, S, W (the first strictly shorter route wins). Returns whether dist
   // or next changed. Tables of different cells may be recomputed on different
-  // threads at once, as long as nothing else touches them meanwhile.
-  bool recompute(PortInputs inputs);
+  // threads at once, as long as nothing else touches them meanwhile. Nothing of
+  // `inputs` is kept (see UsedInput): the caller holds them for the call only.
+  bool recompute(const PortInputs& inputs);
   // Whether recompute() over these snapshots (null: port not usable) would return
   // at once, nothing changed: the same snapshots as the last time.
   bool same_inputs(const std::array<const RouteSnapshot*, kPortCount>& inputs) const {
     if (need_full_) return false;
+    // The addresses first: in the common case one differs and no snapshot is read.
     for (std::size_t p = 0; p < kPortCount; ++p) {
-      if (used_[p].get() != inputs[p]) return false;
+      if (used_[p].at != inputs[p]) return false;
+    }
+    for (std::size_t p = 0; p < kPortCount; ++p) {
+      if (inputs[p] != nullptr && inputs[p]->version != used_[p].version) return false;
     }
     return true;
   }
@@ -185,8 +194,8 @@ class RoutingTable {
     // (w >> 3) is the dist, and 8191 for an absent word: never below D (at most 8190).
     return (w >> 3U) < max_diameter_ ? static_cast<RouteWord>(((w >> 3U) + 1U) << 3U | port) : kAbsentWord;
   }
-  bool recompute_full();
-  std::optional<bool> recompute_changes(PortInputs& inputs, RecomputeScratch& scratch);
+  bool recompute_full(const PortInputs& inputs);
+  std::optional<bool> recompute_changes(const PortInputs& inputs, RecomputeScratch& scratch);
   SnapshotBuffer copy_of_current();
   SnapshotBuffer fresh_snapshot();
   void publish(SnapshotBuffer s, std::uint32_t present);
@@ -199,7 +208,21 @@ class RoutingTable {
   TableWorkspace* ws_;
 
   SnapshotPtr current_;
-  PortInputs used_;        // the inputs of the last recompute
+  // An input of the last recompute, remembered without holding on to it: its
+  // address, for a quick test, and its version, which tells it from a later snapshot
+  // at the same address (versions are unique in the run). So no neighbour's
+  // snapshot is kept alive by this table: its owner may reuse the buffer as soon as
+  // the messages that carried it have been replaced (with the recompute pipeline,
+  // usually by the time it recomputes: one diff to replay instead of two).
+  struct UsedInput {
+    const RouteSnapshot* at = nullptr;  // never dereferenced
+    std::uint64_t version = 0;
+  };
+  void remember(const PortInputs& inputs) {
+    for (std::size_t p = 0; p < kPortCount; ++p)
+      used_[p] = {inputs[p].get(), inputs[p] ? inputs[p]->version : 0};
+  }
+  std::array<UsedInput, kPortCount> used_{};  // the inputs of the last recompute
   bool need_full_ = true;  // state not derived from `used_` (start, corruption)
   // Snapshots this table published before; once no neighbour holds one (use_count
   // 1) its buffer is brought up to date by replaying diffs instead of a copy.
