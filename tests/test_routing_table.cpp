@@ -109,18 +109,18 @@ TEST(RoutingTable, AnUnchangedRoundKeepsTheSameSnapshot) {
   EXPECT_EQ(t.published()->version, version);
 }
 
-// A cell asks same_inputs() before it copies its neighbours' tables for a round:
-// true exactly when recompute() would return at once.
+std::array<const RouteSnapshot*, kPortCount> raw(const PortInputs& p) {
+  std::array<const RouteSnapshot*, kPortCount> r{};
+  for (std::size_t i = 0; i < kPortCount; ++i) r[i] = p[i].get();
+  return r;
+}
+
+// recompute() asks same_inputs() first: true exactly when it may return at once.
 TEST(RoutingTable, SameInputsIsTrueOnlyForTheSnapshotsOfTheLastRound) {
   TableWorkspace v;
   RoutingTable t(CellId{0}, 4, 10, v);
   PortInputs in{};
   in[1] = snapshot(v, {1, 0, 1, 2});
-  auto raw = [](const PortInputs& p) {
-    std::array<const RouteSnapshot*, kPortCount> r{};
-    for (std::size_t i = 0; i < kPortCount; ++i) r[i] = p[i].get();
-    return r;
-  };
   EXPECT_FALSE(t.same_inputs(raw(in)));  // nothing computed yet
   ASSERT_TRUE(t.recompute(in));
   EXPECT_TRUE(t.same_inputs(raw(in)));
@@ -133,6 +133,31 @@ TEST(RoutingTable, SameInputsIsTrueOnlyForTheSnapshotsOfTheLastRound) {
   Rng rng(1, StreamPurpose::CorruptState);
   t.corrupt(rng);  // a table not derived from its inputs
   EXPECT_FALSE(t.same_inputs(raw(in)));
+}
+
+// A table keeps no reference to its inputs (only messages and the cells' copies
+// do), so their owner may rewrite a buffer once those are gone; the table tells the
+// new content from the old by its version, at the same address.
+TEST(RoutingTable, HoldsNoInputAndTellsAReusedBufferByItsVersion) {
+  TableWorkspace v;
+  RoutingTable t(CellId{0}, 4, 10, v);
+  SnapshotBuffer n(new RouteSnapshot());
+  n->version = v.take_version();
+  n->words = {word(1), word(0), word(1), word(2)};
+  n->present = 4;
+  PortInputs in{};
+  in[1] = n;
+  ASSERT_TRUE(t.recompute(in));
+  in = {};
+  EXPECT_EQ(n->use_count(), 1U);  // only the owner's buffer is left
+  n->version = v.take_version();  // rewritten, as its owner may now: key 3 is farther
+  n->words[3] = word(5);
+  in[1] = n;
+  EXPECT_FALSE(t.same_inputs(raw(in)));  // the same address, another version
+  EXPECT_TRUE(t.recompute(in));
+  EXPECT_EQ(t.dist(CellId{3}), 6);
+  EXPECT_EQ(t.next(CellId{3}), 1);
+  EXPECT_EQ(n->use_count(), 2U);  // the owner's and `in`: still none of the table's
 }
 
 TEST(RoutingTable, ANeighbourThatLeavesTakesItsRoutesAlong) {

@@ -219,11 +219,10 @@ class RoutingTable {
     std::uint64_t version = 0;
   };
   void remember(const PortInputs& inputs) {
-    for (std::size_t p = 0; p < kPortCount; ++p)
-      used_[p] = {inputs[p].get(), inputs[p] ? inputs[p]->version : 0};
+    for (std::size_t p = 0; p < kPortCount; ++p) used_[p] = {inputs[p].get(), inputs[p] ? inputs[p]->version : 0};
   }
   std::array<UsedInput, kPortCount> used_{};  // the inputs of the last recompute
-  bool need_full_ = true;  // state not derived from `used_` (start, corruption)
+  bool need_full_ = true;                     // state not derived from `used_` (start, corruption)
   // Snapshots this table published before; once no neighbour holds one (use_count
   // 1) its buffer is brought up to date by replaying diffs instead of a copy.
   static constexpr std::size_t kMaxRetired = 2;  // enough: the one two diffs behind is free
