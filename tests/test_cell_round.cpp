@@ -94,5 +94,20 @@ TEST_F(CellRound, RecomputesWhenAPortGoesOrItsTableIsReset) {
   EXPECT_EQ(cell_.routing().dist(CellId{0}), 0);
 }
 
+// After a reboot into garbage the ports are down until heard; a port that comes
+// up brings its (garbage) copy into the inputs, with nothing received meanwhile.
+TEST_F(CellRound, RecomputesWhenAPortComesUpWithACopyItHeld) {
+  cell_.on_physical_connect(Direction::South);
+  receive(Direction::South, table_of(ws_, kKeys, 1));
+  EXPECT_EQ(rounds_recomputed(1), 1U);
+  Rng rng(5, StreamPurpose::Test);
+  cell_.recover(RecoveryState::Corrupt, rng);
+  EXPECT_EQ(rounds_recomputed(2), 2U);  // the reset table, no port up yet
+  EXPECT_EQ(env_.asked[1][index(Direction::South)], nullptr);
+  cell_.on_message(Direction::South, HeartbeatMessage{});  // heard: the port is up again
+  EXPECT_EQ(rounds_recomputed(2), 3U);
+  EXPECT_NE(env_.asked[2][index(Direction::South)], nullptr);  // the garbage copy, as Algorithm 1 has it
+}
+
 }  // namespace
 }  // namespace afada

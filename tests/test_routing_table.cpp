@@ -158,6 +158,19 @@ TEST(RoutingTable, HoldsNoInputAndTellsAReusedBufferByItsVersion) {
   EXPECT_EQ(t.dist(CellId{3}), 6);
   EXPECT_EQ(t.next(CellId{3}), 1);
   EXPECT_EQ(n->use_count(), 2U);  // the owner's and `in`: still none of the table's
+  // Rewritten once more as a diff on the version the table used, as an owner
+  // replays it: the incremental recompute takes the diff.
+  in = {};
+  const std::uint64_t used = n->version;
+  n->version = v.take_version();
+  n->base_version = used;
+  n->diff_valid = true;
+  n->changes = {{3, word(5), word(1)}};
+  n->words[3] = word(1);
+  in[1] = n;
+  EXPECT_TRUE(t.recompute(in));
+  EXPECT_EQ(t.dist(CellId{3}), 2);
+  EXPECT_EQ(t.next(CellId{3}), 1);
 }
 
 TEST(RoutingTable, ANeighbourThatLeavesTakesItsRoutesAlong) {

@@ -84,8 +84,9 @@ void Cell::routing_round() {
     if (detector_.is_up(p) && config_.may_route_via[index(p)] && latest_[index(p)]) ports.insert(p);
   }
   // The same tables as last round give the same table (the common case once
-  // converged): nothing to copy, nothing to recompute, and the table (which the
-  // pipeline's side thread may have written last) is not even looked at.
+  // converged): nothing to copy, nothing to recompute, and nothing of the table
+  // read but the snapshot just broadcast (the side thread may have written the
+  // table last).
   if (inputs_changed_ || ports != input_ports_) {
     PortInputs inputs{};
     for (Direction p : kDirections) {

@@ -339,7 +339,7 @@ void CellNetwork::report_change(CellId cell, SimTime at) {
 void CellNetwork::recompute_table(CellId cell, RoutingTable& table, PortInputs inputs) {
   if (pipeline_ && in_run_until_) {
     pipeline_->submit(cell, table, std::move(inputs), queue_.now());
-  } else if (table.recompute(std::move(inputs))) {
+  } else if (table.recompute(inputs)) {
     table_changed(cell);
   }
 }

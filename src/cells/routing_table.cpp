@@ -306,8 +306,9 @@ void RoutingTable::publish(SnapshotBuffer s, std::uint32_t present) {
   s->diff_valid = true;
   s->present = present;
   // The old snapshot may still be in flight or held by neighbours; it is reused only
-  // once nobody else refers to it.
-  retire(boost::const_pointer_cast<RouteSnapshot>(current_));
+  // once nobody else refers to it. The shared empty one never is (the workspace
+  // holds it): it would only take a retired buffer's place.
+  if (current_ != ws_->empty_) retire(boost::const_pointer_cast<RouteSnapshot>(current_));
   current_ = std::move(s);
 }
 
@@ -322,7 +323,8 @@ std::size_t RoutingTable::memory_bytes() const {
   auto snapshot_bytes = [](const RouteSnapshot& s) {
     return sizeof(s) + s.words.capacity() * sizeof(RouteWord) + s.changes.capacity() * sizeof(RouteChange);
   };
-  std::size_t b = sizeof(*this) + snapshot_bytes(*current_);
+  std::size_t b = sizeof(*this);
+  if (current_ != ws_->empty_) b += snapshot_bytes(*current_);  // the shared empty one is the workspace's
   for (const auto& r : retired_) b += snapshot_bytes(*r);
   return b;
 }

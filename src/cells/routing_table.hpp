@@ -223,8 +223,9 @@ class RoutingTable {
   }
   std::array<UsedInput, kPortCount> used_{};  // the inputs of the last recompute
   bool need_full_ = true;                     // state not derived from `used_` (start, corruption)
-  // Snapshots this table published before; once no neighbour holds one (use_count
-  // 1) its buffer is brought up to date by replaying diffs instead of a copy.
+  // Snapshots this table published before (never the workspace's shared empty
+  // one); once no neighbour holds one (use_count 1) its buffer is brought up to
+  // date by replaying diffs instead of a copy.
   static constexpr std::size_t kMaxRetired = 2;  // enough: the one two diffs behind is free
   std::vector<SnapshotBuffer> retired_;
 };
