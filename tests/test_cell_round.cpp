@@ -55,6 +55,12 @@ class CellRound : public ::testing::Test {
     return c;
   }
   void receive(Direction port, const SnapshotPtr& table) { cell_.on_message(port, RoutingMessage{table, 10}); }
+  // A neighbour plugged in at `port` that sends its table: the first round recomputes.
+  void first_round_with(Direction port) {
+    cell_.on_physical_connect(port);
+    receive(port, table_of(ws_, kKeys, 1));
+    ASSERT_EQ(rounds_recomputed(1), 1U);
+  }
   std::size_t rounds_recomputed(int rounds) {
     for (int i = 0; i < rounds; ++i) cell_.on_timer(TimerKind::RoutingRound);
     return env_.asked.size();
@@ -81,9 +87,7 @@ TEST_F(CellRound, RecomputesOnlyWhenACopyWasReplaced) {
 }
 
 TEST_F(CellRound, RecomputesWhenAPortGoesOrItsTableIsReset) {
-  cell_.on_physical_connect(Direction::North);
-  receive(Direction::North, table_of(ws_, kKeys, 1));
-  EXPECT_EQ(rounds_recomputed(1), 1U);
+  first_round_with(Direction::North);
   cell_.on_physical_disconnect(Direction::North);  // the copy goes with the link
   EXPECT_EQ(rounds_recomputed(2), 2U);
   EXPECT_EQ(env_.asked[1][index(Direction::North)], nullptr);
@@ -97,9 +101,7 @@ TEST_F(CellRound, RecomputesWhenAPortGoesOrItsTableIsReset) {
 // After a reboot into garbage the ports are down until heard; a port that comes
 // up brings its (garbage) copy into the inputs, with nothing received meanwhile.
 TEST_F(CellRound, RecomputesWhenAPortComesUpWithACopyItHeld) {
-  cell_.on_physical_connect(Direction::South);
-  receive(Direction::South, table_of(ws_, kKeys, 1));
-  EXPECT_EQ(rounds_recomputed(1), 1U);
+  first_round_with(Direction::South);
   Rng rng(5, StreamPurpose::Test);
   cell_.recover(RecoveryState::Corrupt, rng);
   EXPECT_EQ(rounds_recomputed(2), 2U);  // the reset table, no port up yet
