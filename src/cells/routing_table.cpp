@@ -306,15 +306,17 @@ void RoutingTable::publish(SnapshotBuffer s, std::uint32_t present) {
   s->diff_valid = true;
   s->present = present;
   // The old snapshot may still be in flight or held by neighbours; it is reused only
-  // once nobody else refers to it. The shared empty one never is (the workspace
-  // holds it): it would only take a retired buffer's place.
-  if (current_ != ws_->empty_) retire(boost::const_pointer_cast<RouteSnapshot>(current_));
+  // once nobody else refers to it.
+  retire(boost::const_pointer_cast<RouteSnapshot>(current_));
   current_ = std::move(s);
 }
 
 // Keeps at most kMaxRetired buffers, the newest: an old one pinned for long (say,
-// by a neighbour that crashed holding it) must not block newer ones forever.
+// by a neighbour that crashed holding it) must not block newer ones forever. The
+// shared empty snapshot is never kept: the workspace holds it, so it could never
+// be reused and would only take a retired buffer's place.
 void RoutingTable::retire(SnapshotBuffer s) {
+  if (s == ws_->empty_) return;
   if (retired_.size() >= kMaxRetired) retired_.erase(retired_.begin());
   retired_.push_back(std::move(s));
 }
