@@ -1,6 +1,7 @@
 // Parking search by the cells (issue 6, §3): vehicles that know no map find vacant
 // bays, greedily as the paper's demo does or down the cells' distance to the
 // nearest vacant bay; the distance field is checked against an independent BFS.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -125,13 +126,52 @@ TEST(ParkingSearch, SelfNavCannotPark) {
 namespace afada {
 namespace {
 
+// What the world's moves say (an entry has no cell to come from, a departure none
+// to go to): who entered, who left, and each vehicle's stays in bays, arrival to
+// departure (none: still there at the end). Vehicles also step into bays on
+// detours, so standing in a bay is not yet parking.
+struct BayStay {
+  Position bay;
+  double arrive_s = 0.0;
+  std::optional<double> depart_s;
+};
+struct MovesTally {
+  std::set<VehicleId> entered, left;
+  std::map<VehicleId, std::vector<BayStay>> bay_stays;
+};
+MovesTally tally(const std::vector<MoveRecord>& moves, const GridMap& map) {
+  MovesTally out;
+  for (const MoveRecord& r : moves) {
+    if (!r.from) out.entered.insert(r.vehicle);
+    if (!r.to) out.left.insert(r.vehicle);
+    if (r.from && map.at(*r.from).kind == CellKind::Bay) out.bay_stays[r.vehicle].back().depart_s = r.t_depart_s;
+    if (r.to && map.at(*r.to).kind == CellKind::Bay) out.bay_stays[r.vehicle].push_back({*r.to, r.t_arrive_s, {}});
+  }
+  return out;
+}
+
+// The most intervals [from, to) open at once (to missing: open to the end).
+std::size_t most_at_once(const std::vector<std::pair<double, std::optional<double>>>& intervals) {
+  std::vector<std::pair<double, int>> changes;  // at equal times the end first
+  for (const auto& [from, to] : intervals) {
+    changes.emplace_back(from, +1);
+    if (to) changes.emplace_back(*to, -1);
+  }
+  std::sort(changes.begin(), changes.end());
+  long now = 0, most = 0;
+  for (const auto& [time, delta] : changes) most = std::max(most, now += delta);
+  return static_cast<std::size_t>(most);
+}
+
 // A generated lot with Poisson demand: the vehicles come from the seed alone, the
 // run is safe, and its numbers add up: arrivals = served + unserved + queued
-// outside + inside at the end; occupancy never above the bays.
+// outside + inside at the end; occupancy never above the bays. Each count is also
+// taken apart from the report, from the moves the world made (entering, leaving,
+// standing in a bay) and from who is in the world at the end.
 TEST(ParkingLot, DemandFromTheSeedAndMetricsThatAddUp) {
   const std::string yaml =
       "map: lot-50.map\nduration_s: 1800\n"
-      "parking: {search: gradient, rate_per_h: 300, duration_s: 900, dwell: 'exp:400', exit_choice: nearest}\n";
+      "parking: {search: gradient, rate_per_h: 900, duration_s: 1800, dwell: 'exp:600'}\n";
   const Scenario a = parse_scenario("seed: 4\n" + yaml, "lot.yaml", AFADA_SOURCE_DIR "/parking");
   const Scenario b = parse_scenario("seed: 4\n" + yaml, "lot.yaml", AFADA_SOURCE_DIR "/parking");
   const Scenario c = parse_scenario("seed: 5\n" + yaml, "lot.yaml", AFADA_SOURCE_DIR "/parking");
@@ -152,9 +192,52 @@ TEST(ParkingLot, DemandFromTheSeedAndMetricsThatAddUp) {
   const parking::ParkingTotals t = parking::parking_totals(run);
   EXPECT_EQ(t.arrivals, a.vehicles.size());
   EXPECT_EQ(t.arrivals, t.served + t.unserved + t.queued + t.inside);
-  EXPECT_GT(t.served, t.arrivals / 2);
+  EXPECT_GT(t.served, t.bays);  // the bays are used again and again
   EXPECT_LE(t.peak_occupancy, t.bays);
   EXPECT_EQ(t.bays, 54U);
+  const MovesTally moves = tally(run.moves(), a.map);
+  EXPECT_EQ(t.entered, moves.entered.size());
+  EXPECT_EQ(t.queued, t.arrivals - moves.entered.size());
+  EXPECT_EQ(t.served + t.unserved, moves.left.size());
+  // Each vehicle counted as parked stood in its bay from before it was counted
+  // parked until it set off again (or the end), by the moves.
+  std::size_t parked = 0, left_unparked = 0;
+  std::vector<std::pair<double, std::optional<double>>> parked_stays, all_stays;
+  const std::vector<VehicleOutcome> outcomes = run.outcomes();
+  for (std::uint32_t i = 0; i < outcomes.size(); ++i) {
+    const VehicleOutcome& o = outcomes[i];
+    const auto it = moves.bay_stays.find(VehicleId{i});
+    if (it != moves.bay_stays.end()) {
+      for (const BayStay& stay : it->second) all_stays.emplace_back(stay.arrive_s, stay.depart_s);
+    }
+    if (!o.parked_s) {
+      left_unparked += moves.left.count(VehicleId{i});
+      continue;
+    }
+    ++parked;
+    ASSERT_TRUE(o.bay) << o.name;
+    ASSERT_NE(it, moves.bay_stays.end()) << o.name << " never stood in a bay";
+    const auto stay = std::find_if(it->second.begin(), it->second.end(), [&o](const BayStay& st) {
+      return st.bay == *o.bay && st.arrive_s <= *o.parked_s && (!st.depart_s || *o.parked_s <= *st.depart_s);
+    });
+    ASSERT_NE(stay, it->second.end()) << o.name << " was not in its bay when it parked";
+    EXPECT_EQ(stay->depart_s, o.unparked_s) << o.name;
+    parked_stays.emplace_back(stay->arrive_s, stay->depart_s);
+  }
+  EXPECT_EQ(t.parked, parked);
+  EXPECT_EQ(t.unserved, left_unparked);
+  EXPECT_LE(t.peak_occupancy, most_at_once(parked_stays));  // counted from parking, not from arriving
+  EXPECT_LE(most_at_once(parked_stays), most_at_once(all_stays));
+  EXPECT_LE(most_at_once(all_stays), t.bays);
+  std::size_t in_world = 0;
+  for (std::uint32_t v = 0; v < a.vehicles.size(); ++v) in_world += run.world().pose(VehicleId{v}).has_value();
+  EXPECT_EQ(t.inside, in_world);
+  // A lot loaded so that every term counts: some leave unserved, some still
+  // queue outside at the end.
+  EXPECT_GT(t.unserved, 0U);
+  EXPECT_GT(t.queued, 0U);
+  EXPECT_GT(t.inside, 0U);
+
   const auto m = parking::parking_metrics(run);
   EXPECT_TRUE(m["balance_holds"].get<bool>());
   EXPECT_GT(m["throughput_per_h"]["served"].get<double>(), 0.0);
@@ -171,6 +254,16 @@ TEST(ParkingLot, DemandFromTheSeedAndMetricsThatAddUp) {
   }
   EXPECT_EQ(rows, static_cast<std::size_t>(run.end_s() / 60.0) + 1);
   EXPECT_LE(most, t.peak_occupancy);
+  // metrics.json has the same series, a column per count.
+  const auto& series = m["occupancy"]["over_time"];
+  EXPECT_EQ(series["every_s"].get<double>(), 60.0);
+  ASSERT_EQ(series["t_s"].size(), rows);
+  std::istringstream again(csv);
+  std::getline(again, line);
+  for (std::size_t k = 0; std::getline(again, line); ++k) {
+    EXPECT_EQ(line, fmt::format("{:.0f},{},{},{}", series["t_s"][k].get<double>(), series["parked"][k].get<int>(),
+                                series["inside"][k].get<int>(), series["queued"][k].get<int>()));
+  }
   EXPECT_NE(parking::occupancy_svg(run).find("<svg"), std::string::npos);
 }
 

@@ -66,6 +66,17 @@ Counts counts_at(const std::vector<Stay>& all, double t) {
   return c;
 }
 
+// The counts every `every_s` of scenario time, from 0 to `end_s`.
+std::vector<std::pair<double, Counts>> series_of(const std::vector<Stay>& all, double end_s, double every_s) {
+  std::vector<std::pair<double, Counts>> out;
+  for (std::size_t k = 0;; ++k) {
+    const double t = every_s * static_cast<double>(k);
+    if (t > end_s + 1e-9) break;
+    out.emplace_back(t, counts_at(all, t));
+  }
+  return out;
+}
+
 ordered_json summary_of(std::vector<double> v) {
   if (v.empty()) return {{"n", 0}, {"mean_s", nullptr}, {"median_s", nullptr}, {"p95_s", nullptr}};
   std::sort(v.begin(), v.end());
@@ -146,6 +157,20 @@ ordered_json parking_metrics(const TrafficRun& run) {
     all_msgs += sent;
     if (kind != MessageKind::Heartbeat && kind != MessageKind::RoutingTable) vehicle_msgs += sent;
   }
+  // Occupancy over time, as in occupancy.csv: one column per count.
+  ordered_json over_time = {{"every_s", kOccupancyEveryS}};
+  std::vector<double> times;
+  std::vector<std::size_t> parked, inside, queued;
+  for (const auto& [time, c] : series_of(all, end, kOccupancyEveryS)) {
+    times.push_back(time);
+    parked.push_back(c.parked);
+    inside.push_back(c.inside);
+    queued.push_back(c.queued);
+  }
+  over_time["t_s"] = times;
+  over_time["parked"] = parked;
+  over_time["inside"] = inside;
+  over_time["queued"] = queued;
   const double per_vehicle = t.arrivals > 0 ? 1.0 / static_cast<double>(t.arrivals) : 0.0;
   const auto per_h = [hours](std::size_t n) { return hours > 0 ? static_cast<double>(n) / hours : 0.0; };
   return {
@@ -164,7 +189,8 @@ ordered_json parking_metrics(const TrafficRun& run) {
       {"time_bay_to_exit", summary_of(to_exit)},
       {"occupancy",
        {{"peak", t.peak_occupancy},
-        {"peak_share", t.bays > 0 ? static_cast<double>(t.peak_occupancy) / static_cast<double>(t.bays) : 0.0}}},
+        {"peak_share", t.bays > 0 ? static_cast<double>(t.peak_occupancy) / static_cast<double>(t.bays) : 0.0},
+        {"over_time", over_time}}},
       {"messages_per_vehicle",
        {{"vehicle_and_reservation", static_cast<double>(vehicle_msgs) * per_vehicle},
         {"all", static_cast<double>(all_msgs) * per_vehicle}}}};
@@ -173,11 +199,7 @@ ordered_json parking_metrics(const TrafficRun& run) {
 std::string occupancy_csv(const TrafficRun& run, double every_s) {
   const std::vector<Stay> all = stays(run);
   std::string out = "t_s,parked,inside,queued\n";
-  const double end = run.end_s();
-  for (std::size_t k = 0;; ++k) {
-    const double t = every_s * static_cast<double>(k);
-    if (t > end + 1e-9) break;
-    const Counts c = counts_at(all, t);
+  for (const auto& [t, c] : series_of(all, run.end_s(), every_s)) {
     out += fmt::format("{:.0f},{},{},{}\n", t, c.parked, c.inside, c.queued);
   }
   return out;
@@ -187,14 +209,9 @@ std::string occupancy_svg(const TrafficRun& run, double every_s) {
   const std::vector<Stay> all = stays(run);
   const double end = std::max(run.end_s(), every_s);
   const std::size_t bays = bay_count(run.scenario().map);
-  std::vector<std::pair<double, Counts>> series;
+  const std::vector<std::pair<double, Counts>> series = series_of(all, end, every_s);
   std::size_t top = std::max<std::size_t>(bays, 1);
-  for (std::size_t k = 0;; ++k) {
-    const double t = every_s * static_cast<double>(k);
-    if (t > end + 1e-9) break;
-    series.emplace_back(t, counts_at(all, t));
-    top = std::max({top, series.back().second.parked, series.back().second.queued});
-  }
+  for (const auto& [t, c] : series) top = std::max({top, c.parked, c.queued});
   const double w = 720, h = 360, left = 60, right = 20, topm = 30, bottom = 40;
   const auto X = [&](double t) { return left + (w - left - right) * t / end; };
   const auto Y = [&](double v) { return h - bottom - (h - topm - bottom) * v / static_cast<double>(top); };

@@ -27,13 +27,16 @@ ParkingTotals parking_totals(const TrafficRun& run);
 // The "parking" section of metrics.json: the totals, throughput per hour (entered,
 // parked, served), the entry queue (time-averaged and largest, summed over the
 // entries), time to find a bay and from the bay to the exit (mean, median, 95th
-// percentile), occupancy (peak, and its share of the bays), messages per vehicle.
+// percentile), occupancy (peak, its share of the bays, and over time: parked,
+// inside and queued every kOccupancyEveryS, the rows of occupancy_csv),
+// messages per vehicle.
 nlohmann::ordered_json parking_metrics(const TrafficRun& run);
 
+inline constexpr double kOccupancyEveryS = 60.0;
 // Every `every_s` of scenario time: t_s, parked, inside, queued (outside).
-std::string occupancy_csv(const TrafficRun& run, double every_s = 60.0);
+std::string occupancy_csv(const TrafficRun& run, double every_s = kOccupancyEveryS);
 // The same as a picture: parked and queued vehicles over time, with the bay count.
-std::string occupancy_svg(const TrafficRun& run, double every_s = 60.0);
+std::string occupancy_svg(const TrafficRun& run, double every_s = kOccupancyEveryS);
 
 // Two lines for the terminal, from parking_metrics' section.
 std::string parking_summary(const nlohmann::ordered_json& metrics);
