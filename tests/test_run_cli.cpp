@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -302,6 +303,30 @@ TEST_F(RunBackend, TwoThreadsGiveTheSameRunAsOne) {
   EXPECT_GT(one_wall["outside_sumo_step_s"]["events"].get<double>(), 0.0);
   EXPECT_EQ(two, one);
   EXPECT_GT(two["parking"]["served"].get<int>(), 20);
+  // A lot under Poisson demand on SUMO: no collision on either oracle, SUMO refused
+  // nothing and lost nobody; and the parking counts agree with the moves.
+  const nlohmann::json& backend = two["backend"];
+  EXPECT_EQ(backend["collisions_our_oracle"], 0);
+  EXPECT_EQ(backend["collisions_sumo"], 0);
+  EXPECT_TRUE(backend["sumo_errors"].empty()) << backend["sumo_errors"];
+  EXPECT_EQ(backend["vanished"], 0);
+  std::set<std::string> entered, left;
+  std::istringstream rows(testing::slurp(dir_ / "two" / "moves.csv"));
+  std::string row;
+  std::getline(rows, row);
+  ASSERT_EQ(row, "vehicle,t_depart_s,t_arrive_s,from_x,from_y,to_x,to_y");
+  while (std::getline(rows, row)) {
+    std::vector<std::string> field;
+    std::istringstream cells(row);
+    for (std::string f; std::getline(cells, f, ',');) field.push_back(f);
+    field.resize(7);                                 // a trailing empty field is not read
+    if (field[3].empty()) entered.insert(field[0]);  // no cell to come from
+    if (field[5].empty()) left.insert(field[0]);     // none to go to
+  }
+  const nlohmann::json& lot = two["parking"];
+  EXPECT_EQ(lot["entered"].get<std::size_t>(), entered.size());
+  EXPECT_EQ(lot["served"].get<std::size_t>() + lot["unserved"].get<std::size_t>(), left.size());
+  EXPECT_EQ(lot["inside_at_end"].get<std::size_t>(), entered.size() - left.size());
   // After SUMO's header comment, and without the summary's wall-clock durations.
   const auto body = [&](const char* run, const char* file) {
     std::string text = testing::slurp(dir_ / run / file);
