@@ -531,6 +531,51 @@ namespace {
 // SUMO's own Python tools (Debian's python3, sumo-tools, python3-matplotlib) read
 // what a run writes: sumolib the network and the FCD, plot_trajectories.py the FCD,
 // tripStatistics.py the tripinfo.
+// In the pictures a lot's layout shows: a vacant bay is drawn apart from a free
+// aisle cell, and a bay with a vehicle on it as occupied. Every state has a colour
+// of its own.
+TEST(SumoPictures, VacantBaysAreToldApartFromAisles) {
+  // Two vehicles of the paper's demo, stopped while the first is parked (it dwells
+  // 60 s) and the second still on its way.
+  const Scenario s = parse_scenario(
+      "map: demo-4x4.map\nseed: 1\nduration_s: 50\nvehicles:\n"
+      "  - {start: [1, 3], enter_s: 1, park: gradient, dwell_s: 60, destinations: [[2, 3]], order: one, leave: true}\n"
+      "  - {start: [1, 3], enter_s: 40, park: gradient, dwell_s: 60, destinations: [[2, 3]], order: one, leave: "
+      "true}\n",
+      "demo.yaml", AFADA_SOURCE_DIR "/parking");
+  TrafficRun run(s);
+  run.run();
+  const std::vector<VehicleOutcome> outcomes = run.outcomes();
+  ASSERT_TRUE(outcomes[0].bay && outcomes[0].parked_s && !outcomes[0].unparked_s);
+  std::size_t vacant = 0, free = 0, occupied = 0;
+  for (int y = 0; y < s.map.height(); ++y) {
+    for (int x = 0; x < s.map.width(); ++x) {
+      const Position p{x, y};
+      const sumo::CellState st = sumo::cell_state(run.network(), p);
+      const bool taken = st == sumo::CellState::Occupied || st == sumo::CellState::Reserved;  // the second's
+      if (p == *outcomes[0].bay) {
+        EXPECT_EQ(st, sumo::CellState::Occupied);
+      } else if (s.map.at(p).kind == CellKind::Bay) {
+        EXPECT_TRUE(st == sumo::CellState::VacantBay || taken) << to_string(p);
+      } else {
+        EXPECT_TRUE(st == sumo::CellState::Free || taken) << to_string(p);
+      }
+      vacant += st == sumo::CellState::VacantBay;
+      free += st == sumo::CellState::Free;
+      occupied += st == sumo::CellState::Occupied;
+    }
+  }
+  EXPECT_GE(vacant, 6U);    // of the eight bays
+  EXPECT_GE(free, 6U);      // of the eight aisle cells
+  EXPECT_GE(occupied, 2U);  // both vehicles
+  std::set<sumo::Rgba> colours;
+  for (const auto st : {sumo::CellState::Free, sumo::CellState::VacantBay, sumo::CellState::Reserved,
+                        sumo::CellState::Occupied, sumo::CellState::Failed}) {
+    colours.insert(sumo::cell_colour(st));
+  }
+  EXPECT_EQ(colours.size(), 5U);
+}
+
 TEST(SumoTools, SumosOwnToolsReadOurOutputs) {
   const auto dir = std::filesystem::temp_directory_path() / "afada-sumo-tools";
   std::filesystem::remove_all(dir);

@@ -32,21 +32,18 @@ TrafficRun::WorldFactory prepare_sumo(Scenario& scenario, const std::filesystem:
   };
 }
 
+CellState cell_state(const CellNetwork& network, Position p) {
+  const CellId id = network.map().id_of(p);
+  if (!network.is_present(id)) return CellState::Absent;
+  if (network.is_crashed(id)) return CellState::Failed;
+  if (network.floor_covered(id)) return CellState::Occupied;
+  if (network.cell(id)->reserved_for()) return CellState::Reserved;
+  if (network.map().at(p).kind == CellKind::Bay) return CellState::VacantBay;
+  return CellState::Free;
+}
+
 void show_cells(const SumoBackend& backend, const CellNetwork& network) {
-  backend.world->paint_cells([&network](Position p) {
-    const CellId id = network.map().id_of(p);
-    CellState state = CellState::Free;
-    if (!network.is_present(id)) {
-      state = CellState::Absent;
-    } else if (network.is_crashed(id)) {
-      state = CellState::Failed;
-    } else if (network.floor_covered(id)) {
-      state = CellState::Occupied;
-    } else if (network.cell(id)->reserved_for()) {
-      state = CellState::Reserved;
-    }
-    return cell_colour(state);
-  });
+  backend.world->paint_cells([&network](Position p) { return cell_colour(cell_state(network, p)); });
 }
 
 nlohmann::ordered_json backend_report(const SumoBackend& backend, double warmup_s) {

@@ -10,6 +10,7 @@
 
 #include "cells/cell_network.hpp"
 #include "experiments/traffic_run.hpp"
+#include "sumo/sumo_pictures.hpp"
 #include "sumo/sumo_world.hpp"
 
 namespace afada::sumo {
@@ -26,14 +27,17 @@ struct SumoBackend {
 TrafficRun::WorldFactory prepare_sumo(Scenario& scenario, const std::filesystem::path& dir, bool outputs,
                                       const std::shared_ptr<SumoBackend>& backend);
 
+// A cell's state in the pictures, the first that holds: absent, failed (crashed),
+// occupied (a vehicle's body on it, by the floor sensor), reserved (promised to a
+// vehicle), a vacant bay, free.
+CellState cell_state(const CellNetwork& network, Position p);
+// Draws the network's cells in sumo-gui, coloured by cell_state after every step
+// (see cell_colour). The world must be open.
+void show_cells(const SumoBackend& backend, const CellNetwork& network);
+
 // What metrics.json says of the SUMO world (the vehicle type, both oracles, SUMO's
 // errors; times in scenario time, after `warmup_s`), its wall-clock figures (kept
 // under "wall_clock"), and one line for the terminal. The world must be open.
-// Draws the network's cells in sumo-gui, coloured by state after every step:
-// failed (crashed), occupied (a vehicle's body on it, by the floor sensor),
-// reserved (promised to a vehicle), free; see cell_colour. The world must be open.
-void show_cells(const SumoBackend& backend, const CellNetwork& network);
-
 nlohmann::ordered_json backend_report(const SumoBackend& backend, double warmup_s);
 nlohmann::ordered_json backend_wall_report(const SumoBackend& backend, double wall_s);
 std::string backend_summary(const SumoBackend& backend);

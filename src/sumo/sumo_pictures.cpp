@@ -23,10 +23,11 @@ void require(const char* program, const char* package) {
 Rgba cell_colour(CellState s) {
   switch (s) {
     case CellState::Absent: return {0, 0, 0, 0};
-    case CellState::Free: return {200, 200, 200, 255};     // light grey
-    case CellState::Reserved: return {250, 190, 40, 255};  // amber
-    case CellState::Occupied: return {60, 130, 230, 255};  // blue
-    case CellState::Failed: return {220, 40, 40, 255};     // red
+    case CellState::Free: return {200, 200, 200, 255};       // light grey
+    case CellState::VacantBay: return {150, 210, 150, 255};  // light green
+    case CellState::Reserved: return {250, 190, 40, 255};    // amber
+    case CellState::Occupied: return {60, 130, 230, 255};    // blue
+    case CellState::Failed: return {220, 40, 40, 255};       // red
   }
   return {0, 0, 0, 0};
 }
