@@ -4,6 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <optional>
+#include <set>
+#include <vector>
 
 #include "experiments/routing_report.hpp"
 #include "random_maps.hpp"
@@ -214,6 +217,74 @@ TEST(RoutingConvergence, ARemovalIsNoticedAtOnce) {
   f.net.remove_cell({2, 2});
   EXPECT_FALSE(f.detector({2, 1}).is_up(Direction::South));
   EXPECT_FALSE(f.detector({2, 1}).is_physical(Direction::South));
+}
+
+// Summed over every kind of message the cells exchange.
+MessageCounts all_counts(const CellNetwork& net) {
+  MessageCounts all;
+  for (std::size_t k = 0; k < kMessageKindCount; ++k) all += net.counts(static_cast<MessageKind>(k));
+  return all;
+}
+
+// A crashed cell neither sends nor receives: on a floor of two cells, once what was
+// in flight at the crash has landed, the live one goes on sending and nothing is
+// delivered anywhere; every message it sends arrives undeliverable. After the
+// recovery both hear each other again.
+TEST(RoutingConvergence, ACrashedCellNeitherSendsNorReceives) {
+  Floor f(GridMap::open_grid(2, 1));  // a lossless channel without duplicates: every message arrives
+  f.run_to(30);
+  f.net.crash_cell({1, 0});
+  f.run_to(31);  // the latency is 5 ms
+  const MessageCounts before = all_counts(f.net);
+  f.run_to(91);
+  const MessageCounts during = all_counts(f.net);
+  // The live cell's heartbeats every 3 s go on (they are how it would hear the other
+  // again); its tables only until the other times out.
+  EXPECT_GE(during.sent - before.sent, 20U);
+  EXPECT_EQ(during.delivered, before.delivered);
+  EXPECT_EQ(during.undeliverable - before.undeliverable, during.sent - before.sent);
+  f.net.recover_cell({1, 0});
+  f.run_to(101);
+  const MessageCounts after = all_counts(f.net);
+  EXPECT_EQ(after.undeliverable, during.undeliverable);
+  EXPECT_GT(after.delivered, during.delivered);
+  EXPECT_TRUE(f.detector({0, 0}).is_up(Direction::East));
+  EXPECT_TRUE(f.detector({1, 0}).is_up(Direction::West));
+}
+
+// Cells are not in lock-step: each one's rounds keep a phase of its own, drawn from
+// the seed. On an empty start a cell's first round changes its table (dist[i] = 0),
+// so the first change of each table tells its phase.
+TEST(RoutingConvergence, EachCellRoundsAtAPhaseOfItsOwnFromTheSeed) {
+  const auto first_rounds = [](std::uint64_t seed) {
+    CellNetworkParams p;
+    p.seed = seed;
+    const GridMap map = GridMap::open_grid(8, 8);
+    EventQueue queue;
+    CellNetwork net(map, p, queue);
+    std::vector<std::optional<double>> first(map.slot_count());
+    net.set_table_observer([&first](CellId c, SimTime at) {
+      if (!first[c.value]) first[c.value] = to_seconds(at);
+    });
+    net.boot();
+    queue.run_until(from_seconds(p.routing_period_s));
+    return first;
+  };
+  const auto a = first_rounds(1);
+  std::set<double> phases;
+  std::size_t early = 0;
+  for (const auto& t : a) {
+    ASSERT_TRUE(t.has_value());  // every cell made its first round within one period
+    EXPECT_GE(*t, 0.0);
+    EXPECT_LT(*t, 2.0);
+    phases.insert(*t);
+    early += *t < 1.0;
+  }
+  EXPECT_GE(phases.size(), 60U);  // of 64 cells (simulated time is in nanoseconds)
+  EXPECT_GE(early, 16U);          // spread over the period, not bunched
+  EXPECT_LE(early, 48U);
+  EXPECT_EQ(first_rounds(1), a);
+  EXPECT_NE(first_rounds(2), a);
 }
 
 TEST(RoutingConvergence, UnreachableEntriesDisappearWithinTheDBound) {
