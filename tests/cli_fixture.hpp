@@ -13,6 +13,7 @@
 #include <sstream>
 #include <string>
 #include <utility>
+#include <vector>
 
 namespace afada::testing {
 
@@ -23,6 +24,16 @@ inline std::string slurp(const fs::path& p) {
   std::ostringstream s;
   s << in.rdbuf();
   return s.str();
+}
+
+// The comma-separated fields of one CSV line (no quoting), a trailing empty one
+// included.
+inline std::vector<std::string> cells_of(const std::string& line) {
+  std::vector<std::string> out;
+  std::stringstream in(line);
+  for (std::string c; std::getline(in, c, ',');) out.push_back(c);
+  if (!line.empty() && line.back() == ',') out.emplace_back();
+  return out;
 }
 
 // Runs a shell command line; its exit status and all it printed (stdout and stderr).

@@ -22,6 +22,7 @@ namespace afada {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::cells_of;
 using testing::CliResult;
 using testing::slurp;
 
@@ -31,14 +32,6 @@ std::vector<std::string> lines_of(const std::string& text) {
   std::vector<std::string> out;
   std::istringstream in(text);
   for (std::string line; std::getline(in, line);) out.push_back(line);
-  return out;
-}
-
-std::vector<std::string> cells_of(const std::string& line) {
-  std::vector<std::string> out;
-  std::stringstream in(line);
-  for (std::string c; std::getline(in, c, ',');) out.push_back(c);
-  if (!line.empty() && line.back() == ',') out.emplace_back();
   return out;
 }
 

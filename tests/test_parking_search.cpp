@@ -7,8 +7,10 @@
 #include <algorithm>
 #include <deque>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
+#include <vector>
 
 #include "core/input_error.hpp"
 #include "experiments/scenario.hpp"
@@ -128,8 +130,9 @@ namespace {
 
 // What the world's moves say (an entry has no cell to come from, a departure none
 // to go to): who entered, who left, and each vehicle's stays in bays, arrival to
-// departure (none: still there at the end). Vehicles also step into bays on
-// detours, so standing in a bay is not yet parking.
+// departure (none: still there at the end, or its move out had not arrived; a
+// move is listed when it arrives). Vehicles also step into bays on detours, so
+// standing in a bay is not yet parking.
 struct BayStay {
   Position bay;
   double arrive_s = 0.0;
@@ -144,8 +147,9 @@ MovesTally tally(const std::vector<MoveRecord>& moves, const GridMap& map) {
   for (const MoveRecord& r : moves) {
     if (!r.from) out.entered.insert(r.vehicle);
     if (!r.to) out.left.insert(r.vehicle);
-    if (r.from && map.at(*r.from).kind == CellKind::Bay) out.bay_stays[r.vehicle].back().depart_s = r.t_depart_s;
-    if (r.to && map.at(*r.to).kind == CellKind::Bay) out.bay_stays[r.vehicle].push_back({*r.to, r.t_arrive_s, {}});
+    std::vector<BayStay>& stays = out.bay_stays[r.vehicle];
+    if (r.from && map.at(*r.from).kind == CellKind::Bay && !stays.empty()) stays.back().depart_s = r.t_depart_s;
+    if (r.to && map.at(*r.to).kind == CellKind::Bay) stays.push_back({*r.to, r.t_arrive_s, {}});
   }
   return out;
 }
@@ -197,7 +201,6 @@ TEST(ParkingLot, DemandFromTheSeedAndMetricsThatAddUp) {
   EXPECT_EQ(t.bays, 54U);
   const MovesTally moves = tally(run.moves(), a.map);
   EXPECT_EQ(t.entered, moves.entered.size());
-  EXPECT_EQ(t.queued, t.arrivals - moves.entered.size());
   EXPECT_EQ(t.served + t.unserved, moves.left.size());
   // Each vehicle counted as parked stood in its bay from before it was counted
   // parked until it set off again (or the end), by the moves.
@@ -221,8 +224,13 @@ TEST(ParkingLot, DemandFromTheSeedAndMetricsThatAddUp) {
       return st.bay == *o.bay && st.arrive_s <= *o.parked_s && (!st.depart_s || *o.parked_s <= *st.depart_s);
     });
     ASSERT_NE(stay, it->second.end()) << o.name << " was not in its bay when it parked";
-    EXPECT_EQ(stay->depart_s, o.unparked_s) << o.name;
-    parked_stays.emplace_back(stay->arrive_s, stay->depart_s);
+    if (stay->depart_s || !o.unparked_s) {
+      EXPECT_EQ(stay->depart_s, o.unparked_s) << o.name;
+      parked_stays.emplace_back(stay->arrive_s, stay->depart_s);
+    } else {  // it set off as the run ended, and that move had not arrived
+      EXPECT_GT(*o.unparked_s, run.end_s() - a.network.reservation.timing.move_time_max_s) << o.name;
+      parked_stays.emplace_back(stay->arrive_s, o.unparked_s);
+    }
   }
   EXPECT_EQ(t.parked, parked);
   EXPECT_EQ(t.unserved, left_unparked);
@@ -252,17 +260,40 @@ TEST(ParkingLot, DemandFromTheSeedAndMetricsThatAddUp) {
     ++rows;
     most = std::max<std::size_t>(most, std::stoul(line.substr(line.find(',') + 1)));
   }
-  EXPECT_EQ(rows, static_cast<std::size_t>(run.end_s() / 60.0) + 1);
+  EXPECT_EQ(rows, static_cast<std::size_t>(run.end_s() / parking::kOccupancyEveryS) + 1);
   EXPECT_LE(most, t.peak_occupancy);
-  // metrics.json has the same series, a column per count.
+  // metrics.json has the same series, a column per count, the rows of the CSV;
+  // each count at each time also from the moves: inside, those that entered by
+  // then less those that left; queued, the arrivals by then (the demand) less
+  // those that entered; parked, the parked vehicles' stays in their bays open
+  // then, which begin when the vehicle arrives in its bay, a moment before the
+  // report counts it parked (when its cell tells it so).
   const auto& series = m["occupancy"]["over_time"];
-  EXPECT_EQ(series["every_s"].get<double>(), 60.0);
+  EXPECT_EQ(series["every_s"].get<double>(), parking::kOccupancyEveryS);
   ASSERT_EQ(series["t_s"].size(), rows);
   std::istringstream again(csv);
   std::getline(again, line);
+  const auto by = [](double at, const std::vector<MoveRecord>& records, auto counted) {
+    return static_cast<std::size_t>(std::count_if(
+        records.begin(), records.end(), [&](const MoveRecord& r) { return counted(r) && r.t_arrive_s <= at; }));
+  };
   for (std::size_t k = 0; std::getline(again, line); ++k) {
-    EXPECT_EQ(line, fmt::format("{:.0f},{},{},{}", series["t_s"][k].get<double>(), series["parked"][k].get<int>(),
-                                series["inside"][k].get<int>(), series["queued"][k].get<int>()));
+    const double at = series["t_s"][k].get<double>();
+    const auto parked_now = series["parked"][k].get<std::size_t>();
+    EXPECT_EQ(line, fmt::format("{:.0f},{},{},{}", at, parked_now, series["inside"][k].get<int>(),
+                                series["queued"][k].get<int>()));
+    const std::size_t entered = by(at, run.moves(), [](const MoveRecord& r) { return !r.from; });
+    const std::size_t left = by(at, run.moves(), [](const MoveRecord& r) { return !r.to; });
+    const auto arrived = static_cast<std::size_t>(
+        std::count_if(a.vehicles.begin(), a.vehicles.end(), [at](const VehicleSpec& v) { return v.enter_s <= at; }));
+    EXPECT_EQ(series["inside"][k].get<std::size_t>(), entered - left) << "t=" << at;
+    EXPECT_EQ(series["queued"][k].get<std::size_t>(), arrived - entered) << "t=" << at;
+    const auto in_bays =
+        static_cast<std::size_t>(std::count_if(parked_stays.begin(), parked_stays.end(), [at](const auto& stay) {
+          return stay.first <= at && (!stay.second || at < *stay.second);
+        }));
+    EXPECT_LE(parked_now, in_bays) << "t=" << at;
+    EXPECT_LE(in_bays, parked_now + 1) << "t=" << at;
   }
   EXPECT_NE(parking::occupancy_svg(run).find("<svg"), std::string::npos);
 }

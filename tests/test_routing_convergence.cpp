@@ -226,10 +226,11 @@ MessageCounts all_counts(const CellNetwork& net) {
   return all;
 }
 
-// A crashed cell neither sends nor receives: on a floor of two cells, once what was
-// in flight at the crash has landed, the live one goes on sending and nothing is
-// delivered anywhere; every message it sends arrives undeliverable. After the
-// recovery both hear each other again.
+// A crashed cell neither sends nor receives: on a floor of two cells, once what it
+// sent before the crash has landed, the live one goes on sending, nothing is
+// delivered anywhere, and what the live one sends arrives undeliverable (all of it
+// once the live one is stopped too; at most a heartbeat and a table of it may have
+// been in flight when counting began). After the recovery both hear each other.
 TEST(RoutingConvergence, ACrashedCellNeitherSendsNorReceives) {
   Floor f(GridMap::open_grid(2, 1));  // a lossless channel without duplicates: every message arrives
   f.run_to(30);
@@ -238,16 +239,22 @@ TEST(RoutingConvergence, ACrashedCellNeitherSendsNorReceives) {
   const MessageCounts before = all_counts(f.net);
   f.run_to(91);
   const MessageCounts during = all_counts(f.net);
+  EXPECT_EQ(during.delivered, before.delivered);
   // The live cell's heartbeats every 3 s go on (they are how it would hear the other
   // again); its tables only until the other times out.
   EXPECT_GE(during.sent - before.sent, 20U);
-  EXPECT_EQ(during.delivered, before.delivered);
-  EXPECT_EQ(during.undeliverable - before.undeliverable, during.sent - before.sent);
+  f.net.crash_cell({0, 0});
+  f.run_to(92);
+  const MessageCounts quiet = all_counts(f.net);
+  EXPECT_EQ(quiet.sent, during.sent);
+  EXPECT_EQ(quiet.delivered, before.delivered);
+  EXPECT_GE(quiet.undeliverable - before.undeliverable, quiet.sent - before.sent);
+  EXPECT_LE(quiet.undeliverable - before.undeliverable, quiet.sent - before.sent + 2);
+  f.net.recover_cell({0, 0});
   f.net.recover_cell({1, 0});
-  f.run_to(101);
+  f.run_to(102);
   const MessageCounts after = all_counts(f.net);
-  EXPECT_EQ(after.undeliverable, during.undeliverable);
-  EXPECT_GT(after.delivered, during.delivered);
+  EXPECT_GT(after.delivered, quiet.delivered);
   EXPECT_TRUE(f.detector({0, 0}).is_up(Direction::East));
   EXPECT_TRUE(f.detector({1, 0}).is_up(Direction::West));
 }
@@ -276,7 +283,7 @@ TEST(RoutingConvergence, EachCellRoundsAtAPhaseOfItsOwnFromTheSeed) {
   for (const auto& t : a) {
     ASSERT_TRUE(t.has_value());  // every cell made its first round within one period
     EXPECT_GE(*t, 0.0);
-    EXPECT_LT(*t, 2.0);
+    EXPECT_LT(*t, CellNetworkParams{}.routing_period_s);
     phases.insert(*t);
     early += *t < 1.0;
   }

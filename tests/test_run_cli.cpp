@@ -267,7 +267,8 @@ TEST_F(RunBackend, FcdEveryThinsTheFcdAndSummaryOnly) {
 // Two threads (the default): the cells' events of each step run beside SUMO's
 // step, and what they ask of SUMO is sent before the next. The run is the same as with
 // --one-thread, byte for byte: moves, metrics but the wall clock, the replay, and
-// what SUMO itself wrote (its file headers name the folder and the date).
+// what SUMO itself wrote (its file headers name the folder and the date). The same
+// run, a lot under Poisson demand, is also checked for safety on both oracles.
 TEST_F(RunBackend, TwoThreadsGiveTheSameRunAsOne) {
   const std::string scenario = write("lot.yaml", "map: " AFADA_SOURCE_DIR
                                                  "/parking/lot-50.map\nseed: 3\nduration_s: 900\n"
@@ -316,10 +317,8 @@ TEST_F(RunBackend, TwoThreadsGiveTheSameRunAsOne) {
   std::getline(rows, row);
   ASSERT_EQ(row, "vehicle,t_depart_s,t_arrive_s,from_x,from_y,to_x,to_y");
   while (std::getline(rows, row)) {
-    std::vector<std::string> field;
-    std::istringstream cells(row);
-    for (std::string f; std::getline(cells, f, ',');) field.push_back(f);
-    field.resize(7);                                 // a trailing empty field is not read
+    const std::vector<std::string> field = testing::cells_of(row);
+    ASSERT_EQ(field.size(), 7U) << row;
     if (field[3].empty()) entered.insert(field[0]);  // no cell to come from
     if (field[5].empty()) left.insert(field[0]);     // none to go to
   }

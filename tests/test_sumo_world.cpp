@@ -528,9 +528,6 @@ TEST(SumoPictures, HeadlessFramesWithCellsColouredByState) {
 namespace afada {
 namespace {
 
-// SUMO's own Python tools (Debian's python3, sumo-tools, python3-matplotlib) read
-// what a run writes: sumolib the network and the FCD, plot_trajectories.py the FCD,
-// tripStatistics.py the tripinfo.
 // In the pictures a lot's layout shows: a vacant bay is drawn apart from a free
 // aisle cell, and a bay with a vehicle on it as occupied. Every state has a colour
 // of its own.
@@ -576,6 +573,9 @@ TEST(SumoPictures, VacantBaysAreToldApartFromAisles) {
   EXPECT_EQ(colours.size(), 5U);
 }
 
+// SUMO's own Python tools (Debian's python3, sumo-tools, python3-matplotlib) read
+// what a run writes: sumolib the network and the FCD, plot_trajectories.py the FCD,
+// tripStatistics.py the tripinfo.
 TEST(SumoTools, SumosOwnToolsReadOurOutputs) {
   const auto dir = std::filesystem::temp_directory_path() / "afada-sumo-tools";
   std::filesystem::remove_all(dir);

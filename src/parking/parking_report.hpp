@@ -32,6 +32,8 @@ ParkingTotals parking_totals(const TrafficRun& run);
 // messages per vehicle.
 nlohmann::ordered_json parking_metrics(const TrafficRun& run);
 
+// How often the occupancy over time is sampled: a minute, fine enough for dwells
+// of tens of minutes, and 240 rows for the four-hour scale run.
 inline constexpr double kOccupancyEveryS = 60.0;
 // Every `every_s` of scenario time: t_s, parked, inside, queued (outside).
 std::string occupancy_csv(const TrafficRun& run, double every_s = kOccupancyEveryS);
