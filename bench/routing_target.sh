@@ -5,7 +5,7 @@
 # after another, the floors alternating so that both meet the same phases of a
 # noisy machine, and each run's figures written to a file. (Do not pipe the
 # benchmark into a reader such as python: a process starting beside it takes a
-# core from the two threads, 15–20% on 64×64 in a test.) Prints every run, then
+# core from the two threads: 18–25% on 64×64 in four alternated pairs.) Prints every run, then
 # per floor the median, the range, how many runs met the target, the yardstick
 # (an all-pairs BFS timed in the same run) and the convergence as a multiple of
 # it; the target counts as met when the median is under it.
@@ -33,8 +33,9 @@ for ((i = 1; i <= repeat; ++i)); do
   echo "run $i of $repeat" >&2
   for side in 64 100; do
     build/release/bin/bench_routing --benchmark_filter="ConvergeFromEmpty/side:$side/threads:$threads/" \
-      --benchmark_out_format=json --benchmark_out="$tmp/$side-$i.json" >/dev/null 2>"$tmp/log" ||
-      { cat "$tmp/log" >&2; exit 1; }
+      --benchmark_out_format=json --benchmark_out="$tmp/$side-$i.json" >/dev/null 2>"$tmp/log" &&
+      [ -s "$tmp/$side-$i.json" ] ||
+      { cat "$tmp/log" >&2; echo "bench/routing_target.sh: no figures from bench_routing for side $side" >&2; exit 1; }
   done
 done
 python3 - "$tmp" "$repeat" "$threads" <<'PY'
@@ -44,7 +45,13 @@ targets = {64: 1.0, 100: 10.0}  # seconds (issue 2)
 print(f"| floor | threads | runs | each run (s) | median (s) | range (s) | under the target | yardstick median (s) | × the yardstick | target |")
 print("|---|---|---|---|---|---|---|---|---|---|")
 for side, target in targets.items():
-    runs = [json.load(open(f"{d}/{side}-{i}.json"))["benchmarks"][0] for i in range(1, repeat + 1)]
+    runs = []
+    for i in range(1, repeat + 1):
+        found = json.load(open(f"{d}/{side}-{i}.json"))["benchmarks"]
+        if not found or found[0].get("error_occurred"):  # e.g. the checker found wrong tables
+            sys.exit(f"bench/routing_target.sh: {side}x{side} run {i}: "
+                     f"{found[0].get('error_message', 'failed') if found else 'no benchmark ran'}")
+        runs.append(found[0])
     unit = {"ms": 1e-3, "s": 1.0, "us": 1e-6}
     wall = [b["real_time"] * unit[b["time_unit"]] for b in runs]
     bfs = [b["all_pairs_bfs_s"] for b in runs]
