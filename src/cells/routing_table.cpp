@@ -316,7 +316,7 @@ void RoutingTable::publish(SnapshotBuffer s, std::uint32_t present) {
 // shared empty snapshot is never kept: the workspace holds it, so it could never
 // be reused and would only take a retired buffer's place.
 void RoutingTable::retire(SnapshotBuffer s) {
-  if (s == ws_->empty_) return;
+  if (ws_->is_empty_snapshot(s.get())) return;
   if (retired_.size() >= kMaxRetired) retired_.erase(retired_.begin());
   retired_.push_back(std::move(s));
 }
@@ -326,7 +326,7 @@ std::size_t RoutingTable::memory_bytes() const {
     return sizeof(s) + s.words.capacity() * sizeof(RouteWord) + s.changes.capacity() * sizeof(RouteChange);
   };
   std::size_t b = sizeof(*this);
-  if (current_ != ws_->empty_) b += snapshot_bytes(*current_);  // the shared empty one is the workspace's
+  if (!ws_->is_empty_snapshot(current_.get())) b += snapshot_bytes(*current_);  // the workspace's
   for (const auto& r : retired_) b += snapshot_bytes(*r);
   return b;
 }

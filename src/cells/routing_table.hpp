@@ -113,6 +113,9 @@ class TableWorkspace {
   // The table of a cell that has computed nothing yet (no entries at all), one for
   // every such table: never written, as the workspace holds it too.
   const SnapshotPtr& empty_snapshot();
+  // Whether `s` is that shared snapshot: a table neither keeps it for reuse nor
+  // counts its bytes.
+  bool is_empty_snapshot(const RouteSnapshot* s) const { return s != nullptr && s == empty_.get(); }
   // A snapshot with room for one table's words in word_memory(), none filled in.
   SnapshotBuffer new_snapshot() {
     auto s = SnapshotBuffer(new RouteSnapshot(word_memory()));
