@@ -35,7 +35,7 @@ for ((i = 1; i <= repeat; ++i)); do
   /usr/bin/time -f "%e %M" -o "$tmp/afada$i.time" \
     "$afada" run scenarios/parking-lot-1000.yaml --fcd-every 60 --out "$tmp/afada$i" -q "${extra[@]}"
   /usr/bin/time -f "%e %M" -o "$tmp/native$i.time" \
-    "$afada" parking native parking/lot-1000.map --rate 750 --hours 4 --dwell exp:4500 --seed 1 --until 16200 \
+    "$afada" parking native parking/lot-1000.map --rate 750 --hours 4 --dwell exp:4500 --seed 1 --until 16200 --fcd-every 60 \
     --out "$tmp/native$i" -q
 done
 python3 - "$tmp" "$repeat" <<'PY'

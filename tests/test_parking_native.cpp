@@ -314,6 +314,28 @@ TEST_F(NativeRunTest, UntilStopsTheRunAtAFixedTime) {
   EXPECT_THROW(check_native_params(p), InputError);
 }
 
+// --fcd-every: SUMO's own fcd.xml at that period (none without it), so that a
+// benchmark can give afada's run and this one the same outputs.
+TEST_F(NativeRunTest, FcdEveryWritesSumosFcdAtThatPeriod) {
+  NativeParams p;
+  p.until_s = 600.0;
+  p.fcd_period_s = 60.0;
+  run("demo-4x4.map", 40, 0.1, "fixed:1200", 3, dir_, p);
+  std::vector<double> times;
+  for (const std::string& line : elements(slurp(dir_ / "fcd.xml"), "timestep")) {
+    times.push_back(std::stod(*attribute(line, "time")));
+  }
+  ASSERT_GE(times.size(), 9U);
+  for (std::size_t i = 0; i < times.size(); ++i) EXPECT_DOUBLE_EQ(times[i], 60.0 * static_cast<double>(i));
+  EXPECT_NE(slurp(dir_ / "fcd.xml").find("<vehicle "), std::string::npos);
+  EXPECT_EQ(nlohmann::json::parse(slurp(dir_ / "metrics.json"))["params"]["fcd_every_s"], 60.0);
+  p.fcd_period_s = 0.0;
+  run("demo-4x4.map", 40, 0.1, "fixed:1200", 3, dir_ / "none", p);
+  EXPECT_FALSE(fs::exists(dir_ / "none" / "fcd.xml"));
+  p.fcd_period_s = -1.0;
+  EXPECT_THROW(check_native_params(p), InputError);
+}
+
 TEST_F(NativeRunTest, OneSeedGivesTheSameRun) {
   const auto body = [](const std::string& xml, const std::string& tag) {
     std::string out;
@@ -355,6 +377,7 @@ TEST_F(NativeCli, BadLotOrParameterExitsTwoAndWritesNothing) {
            {lot50 + " --rate 10 --junctions traffic_light", "--junctions 'traffic_light'"},
            {lot50 + " --rate 10 --target first", "--target: 'first': expected random or nearest"},
            {lot50 + " --rate 10 --alternatives 0", "--alternatives: must be >= 1"},
+           {lot50 + " --rate 10 --fcd-every -5", "--fcd-every: must be >= 0 seconds"},
            {lot50 + " --rate 10 --dwell exp:0", "--dwell: 'exp:0'"},
            {lot50 + " --hours 2", "--rate: required"},
        }) {

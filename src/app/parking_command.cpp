@@ -257,6 +257,10 @@ void add_native_command(CLI::App& parking, int& exit_code) {
       ->capture_default_str();
   cmd->add_option("--step", o->params.step_s, "SUMO's step length, s")->capture_default_str();
   cmd->add_option("--time-to-teleport", o->params.time_to_teleport_s, "SUMO's, s; -1: never")->capture_default_str();
+  cmd->add_option("--fcd-every", o->params.fcd_period_s,
+                  "also write SUMO's fcd.xml, every FCD_EVERY simulated seconds (0: none), as `afada run "
+                  "--fcd-every` does")
+      ->capture_default_str();
   cmd->add_option("--drain", o->params.drain_s, "simulated time after the last planned departure from a bay, s")
       ->capture_default_str();
   cmd->add_option("--until", o->params.until_s,

@@ -110,6 +110,7 @@ void check_native_params(const NativeParams& p) {
   if (!(p.drain_s >= 0.0)) fail("--drain: must be >= 0 seconds");
   if (!(p.until_s >= 0.0)) fail("--until: must be >= 0 seconds (0: no fixed horizon)");
   if (!(p.cell_size_m > 0.0)) fail("--cell-size: must be > 0");
+  if (!(p.fcd_period_s >= 0.0)) fail("--fcd-every: must be >= 0 seconds (0: no fcd.xml)");
   if (!(p.length_m > 0.0 && p.length_m <= p.cell_size_m)) {
     fail(fmt::format("--length {}: a vehicle must fit one bay of {} m (the lane of one cell)", p.length_m,
                      p.cell_size_m));
@@ -263,8 +264,10 @@ std::string native_config_xml(const std::string& net_file, const NativeParams& p
       "    <processing>\n"
       "        <time-to-teleport value=\"{}\"/>\n"
       "        <collision.action value=\"warn\"/>\n"
+      "        <collision.check-junctions value=\"true\"/>\n"
       "    </processing>\n"
       "    <output>\n"
+      "{}"
       "        <tripinfo-output value=\"tripinfo.xml\"/>\n"
       "        <tripinfo-output.write-unfinished value=\"true\"/>\n"
       "        <stop-output value=\"stops.xml\"/>\n"
@@ -281,7 +284,12 @@ std::string native_config_xml(const std::string& net_file, const NativeParams& p
       "        <seed value=\"{}\"/>\n"
       "    </random_number>\n"
       "</configuration>\n",
-      net_file, end_s, p.step_s, p.time_to_teleport_s < 0 ? -1.0 : p.time_to_teleport_s, seed);
+      net_file, end_s, p.step_s, p.time_to_teleport_s < 0 ? -1.0 : p.time_to_teleport_s,
+      p.fcd_period_s > 0.0 ? fmt::format("        <fcd-output value=\"fcd.xml\"/>\n"
+                                         "        <device.fcd.period value=\"{}\"/>\n",
+                                         p.fcd_period_s)
+                           : std::string(),
+      seed);
 }
 
 // ---- SUMO's outputs --------------------------------------------------------------
@@ -572,6 +580,7 @@ nlohmann::json metrics_json(const NativeMetrics& m, const NativeParams& p, const
         {"drain_s", p.drain_s},
         {"until_s", p.until_s},
         {"cell_size_m", p.cell_size_m},
+        {"fcd_every_s", p.fcd_period_s},
         {"vehicle",
          {{"length_m", p.length_m},
           {"min_gap_m", p.min_gap_m},

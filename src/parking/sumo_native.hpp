@@ -45,6 +45,9 @@ struct NativeParams {
   double drain_s = 3600.0;            // simulated after the last arrival's planned departure from its bay
   double until_s = 0.0;               // > 0: the simulation stops here at the latest (a fixed horizon)
   double cell_size_m = 8.0;           // the network's cells: every lane and every bay is this long
+  // > 0: SUMO also writes fcd.xml, every so many simulated seconds (as `afada run
+  // --fcd-every` does: the scale benchmark gives both runs the same outputs).
+  double fcd_period_s = 0.0;
   // The vehicle type "car": afada's length, SUMO's default gap, afada's speed, no
   // driver imperfection (sigma 0, speedDev 0).
   double length_m = 3.2;

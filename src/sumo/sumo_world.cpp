@@ -121,7 +121,7 @@ void SumoWorld::enter(VehicleId v, Position at) {
   while (cars_.size() <= v.value) cars_.emplace_back();  // a deque: the cars in it stay where they are
   const auto edge = edge_into(at);
   if (!edge) throw std::logic_error(fmt::format("SumoWorld::enter: no edge leads into {}", to_string(at)));
-  cars_[v.value] = Car{true, at, std::nullopt, *edge, false, std::nullopt};
+  cars_[v.value] = Car{true, at, std::nullopt, *edge, false, std::nullopt, false};
   to_sumo([this, v, at, edge = *edge] {
     if (traces_.size() <= v.value) traces_.resize(v.value + 1);
     const bool in_bay = cells_.map().at(at).kind == CellKind::Bay;  // placed in a bay: parked off the lane
@@ -146,7 +146,7 @@ bool SumoWorld::try_command(VehicleId v, Car& c) {
   const std::string id = sumo_id(v);
   const std::string next = edge_id(c.at, *c.to);
   try {
-    if ((api_->stop_state(id) & 1) == 0) return false;  // not stopped yet (just inserted)
+    if (!c.stop_reported && (api_->stop_state(id) & 1) == 0) return false;  // not stopped yet (just inserted)
     const double now = session_->time_s();
     if (!c.stopped_since) c.stopped_since = now;
     if (now <= *c.stopped_since + 1e-9) return false;  // stopped this very step: held one step
@@ -178,6 +178,7 @@ bool SumoWorld::try_command(VehicleId v, Car& c) {
   }
   c.edge = next;
   c.stopped_since.reset();
+  c.stop_reported = false;
   return true;
 }
 
@@ -417,8 +418,8 @@ void SumoWorld::check_footprints(double t_s, const StepNews& news) {
 // granted edge. In vehicle order, so that the events that follow do not depend on
 // the order of SUMO's list.
 void SumoWorld::note_arrivals(double t_s, const StepNews& news) {
-  std::vector<std::uint32_t> arrived;
-  std::size_t keep = 0;  // given up at this very time: after the next step
+  std::vector<std::uint32_t> arrived, reported;  // reported: SUMO listed the stop as begun
+  std::size_t keep = 0;                          // given up at this very time: after the next step
   for (const auto& [i, at_s] : given_up_) {
     if (at_s >= t_s - 1e-9) {
       given_up_[keep++] = {i, at_s};
@@ -440,15 +441,18 @@ void SumoWorld::note_arrivals(double t_s, const StepNews& news) {
       continue;
     }
     arrived.push_back(i);
+    reported.push_back(i);
   }
   std::sort(arrived.begin(), arrived.end());
   arrived.erase(std::unique(arrived.begin(), arrived.end()), arrived.end());
+  std::sort(reported.begin(), reported.end());
   for (const std::uint32_t i : arrived) {
     Car& c = cars_[i];
     const Position from = c.at;
     c.at = *c.to;
     c.to.reset();
     c.stopped_since = t_s;
+    c.stop_reported = std::binary_search(reported.begin(), reported.end(), i);
     notify_arrive(VehicleId{i}, from, c.at);
   }
 }

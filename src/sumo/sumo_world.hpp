@@ -159,6 +159,7 @@ class SumoWorld final : public World {
     // The SUMO time it was first seen stopped at its cell. A stop lasts at least one
     // step (as it does in a route file, so the replay is exact).
     std::optional<double> stopped_since;
+    bool stop_reported = false;  // SUMO listed its stop at `edge` as begun: no need to ask whether it stands
   };
   Car& car(VehicleId v, const char* what);
   std::optional<std::string> edge_into(Position cell) const;
