@@ -4,14 +4,16 @@
 # exponential dwell of mean 75 minutes) on libsumo, FCD every 60 s, SUMO step
 # 0.1 s (the scenario's); then SUMO's own parking search on the same lot and the
 # same demand (`afada parking native`, SUMO's 1 s step) for the same 4.5 h
-# (`--until 16200`; afada's run has its routing warm-up before that), in the same
-# benchmark run. Prints a Markdown table: simulated seconds per wall
+# (`--until 16200`; afada's run has its routing warm-up before that), with the
+# same SUMO outputs (FCD every 60 s, tripinfo, summary, statistics, collisions),
+# in the same benchmark run. Prints a Markdown table: simulated seconds per wall
 # second, afada's share of wall time outside Simulation::step() (whole run, and
 # from the end of the routing warm-up on), peak memory, and the outcome, and the
 # wall-time ratio afada / SUMO native.
 # With --repeat N the pair is run N times, afada and native alternating, so that
 # both meet the same phases of a noisy machine; a row per pair, then the median
-# of the N ratios (each pair's own) and the ratio of the fastest runs.
+# of the N ratios (each pair's own) and the ratio of the fastest runs. Last, each
+# of the issue's three targets against the median of the runs.
 # Usage: bench/parking_scale.sh [--repeat N] [--sumo-step S]   (another step length for afada)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -22,7 +24,7 @@ while (($#)); do
     --repeat)
       [[ "${2:-}" =~ ^[1-9][0-9]*$ ]] || { echo "bench/parking_scale.sh: --repeat expects a positive whole number, got '${2:-}'" >&2; exit 2; }
       repeat="$2"; shift 2 ;;
-    -h|--help) sed -n '2,15s/^# \{0,1\}//p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,17s/^# \{0,1\}//p' "$0"; exit 0 ;;
     *) extra+=("$1"); shift ;;
   esac
 done
@@ -68,11 +70,13 @@ def print_pair(a, n, wall, rss):
 
 print("| run | SUMO step | simulated s | wall s | × real time | outside step() | after warm-up | memory | arrivals | served | peak occupancy | collisions (ours / SUMO) | deadlocks or teleports |")
 print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
-ratios, walls = [], {"afada": [], "native": []}
+ratios, shares, speeds, walls = [], [], [], {"afada": [], "native": []}
 for i in range(1, repeat + 1):
     a, n, wall, rss = load(i)
     print_pair(a, n, wall, rss)
     ratios.append(wall["afada"] / wall["native"])
+    shares.append(a["wall_clock"]["share_outside_sumo_step"])
+    speeds.append((a["warmup_s"] + a["end_s"]) / wall["afada"])
     for k in walls:
         walls[k].append(wall[k])
 print()
@@ -82,4 +86,17 @@ else:
     fastest = min(walls["afada"]) / min(walls["native"])
     print(f'afada / SUMO native wall time, {repeat} alternated pairs: {", ".join(f"{r:.2f}" for r in ratios)}; '
           f'median {statistics.median(ratios):.2f}; fastest runs {min(walls["afada"]):.1f} s / {min(walls["native"]):.1f} s = {fastest:.2f}')
+# The issue's targets, judged by the median of the runs (a single run on this class
+# of machine swings by a fifth or more), with how many runs met each.
+def judge(name, values, target, at_least, shown):
+    med = statistics.median(values)
+    meets = (lambda v: v >= target) if at_least else (lambda v: v < target)
+    print(f'{name}: median {shown(med)} (range {shown(min(values))} to {shown(max(values))}), target '
+          f'{"at least" if at_least else "under"} {shown(target)}: {"met" if meets(med) else "missed"}; '
+          f'{sum(map(meets, values))} of {len(values)} runs met it')
+
+
+judge("simulated s per wall s", speeds, 50.0, True, lambda v: f"{v:.0f}x")
+judge("afada's share of wall time outside SUMO's step", shares, 0.25, False, lambda v: f"{100 * v:.1f}%")
+judge("afada's wall time / SUMO native's", ratios, 1.5, False, lambda v: f"{v:.2f}")
 PY
