@@ -298,6 +298,36 @@ TEST_F(SumoWorldTest, AMoveSumoRefusesArrivesAfterTheNextStepAllTheSame) {
   }
 }
 
+// A move straight on keeps the route SUMO has (it runs up to three edges beyond
+// the granted one): along a line of seven cells, six moves east take two routes,
+// the first move back west a third; every move arrives where it should.
+TEST_F(SumoWorldTest, MovesStraightOnKeepTheRouteSumoHas) {
+  const GridMap map = GridMap::open_grid(7, 1);
+  const auto net = sumo::write_network(map, {}, dir_, "line");
+  sumo::SumoWorld world(map, world_params(net.net, false));
+  Arrivals arrivals(world);
+  EventQueue queue;
+  world.enter(VehicleId{0}, {0, 0});
+  world.run_until(queue, from_seconds(2.0));  // inserted, and held at its stop
+  arrivals.then = [&](VehicleId v) {
+    const Position at = std::get<2>(arrivals.seen.back());
+    if (arrivals.seen.size() < 6) {
+      world.start_move(v, Direction::East);
+    } else if (arrivals.seen.size() == 6) {
+      EXPECT_EQ(world.routes_set(), 2U) << "at " << to_string(at);
+      world.start_move(v, Direction::West);
+    }
+  };
+  queue.schedule_at(from_seconds(2.05), [&world] { world.start_move(VehicleId{0}, Direction::East); });
+  world.run_until(queue, from_seconds(60.0));
+  std::vector<Position> cells;
+  for (const auto& seen : arrivals.seen) cells.push_back(std::get<2>(seen));
+  EXPECT_EQ(cells, (std::vector<Position>{{1, 0}, {2, 0}, {3, 0}, {4, 0}, {5, 0}, {6, 0}, {5, 0}}));
+  EXPECT_EQ(world.routes_set(), 3U);
+  EXPECT_EQ(world.sumo_errors(), 0U) << world.error_messages().front();
+  EXPECT_TRUE(world.overlaps().empty());
+}
+
 // What an arrival sets off at once (an event at the arrival's own time) is sent to
 // SUMO after what the events of the step before asked, as with one thread: here
 // v1 enters just before v0 arrives, and v0's arrival moves v1 at once. Were the

@@ -61,6 +61,7 @@ nlohmann::ordered_json backend_report(const SumoBackend& backend, double warmup_
           {"max_speed_mps", backend.params.max_speed_mps},
           {"move_time_bound_s", move_time_bound_s(backend.params)},
           {"steps", w.steps()},
+          {"routes_set", w.routes_set()},
           {"collisions_our_oracle", w.overlaps().size()},
           {"collisions_sumo", w.sumo_collisions()},
           {"overlaps", overlaps},

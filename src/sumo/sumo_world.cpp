@@ -121,7 +121,7 @@ void SumoWorld::enter(VehicleId v, Position at) {
   while (cars_.size() <= v.value) cars_.emplace_back();  // a deque: the cars in it stay where they are
   const auto edge = edge_into(at);
   if (!edge) throw std::logic_error(fmt::format("SumoWorld::enter: no edge leads into {}", to_string(at)));
-  cars_[v.value] = Car{true, at, std::nullopt, *edge, false, std::nullopt, false};
+  cars_[v.value] = Car{true, at, std::nullopt, *edge, false, std::nullopt, false, nullptr, 0};
   to_sumo([this, v, at, edge = *edge] {
     if (traces_.size() <= v.value) traces_.resize(v.value + 1);
     const bool in_bay = cells_.map().at(at).kind == CellKind::Bay;  // placed in a bay: parked off the lane
@@ -139,8 +139,11 @@ void SumoWorld::enter(VehicleId v, Position at) {
   notify_enter(v, at);
 }
 
-// Sends the move to SUMO once the vehicle is stopped: the route grows by exactly
-// the granted edge, a stop at its end, and the stop it stands at is resumed.
+// Sends the move to SUMO once the vehicle is stopped: a stop at the end of the
+// granted edge, and the stop it stands at is resumed. Its route goes on to the
+// granted edge, the one it had if that did (a move straight on), else a new one.
+// Beyond its stop a route changes nothing SUMO does (the replay, whose routes are
+// whole, reproduces the run), and it saves a command on most moves.
 bool SumoWorld::try_command(VehicleId v, Car& c) {
   beside_step_check("try_command");
   const std::string id = sumo_id(v);
@@ -149,18 +152,36 @@ bool SumoWorld::try_command(VehicleId v, Car& c) {
     if (!c.stop_reported && (api_->stop_state(id) & 1) == 0) return false;  // not stopped yet (just inserted)
     const double now = session_->time_s();
     if (!c.stopped_since) c.stopped_since = now;
-    if (now <= *c.stopped_since + 1e-9) return false;  // stopped this very step: held one step
-    // The route is the edge it stands on and the granted one, added once per pair
-    // under a short id (SUMO finds routes by id in an ordered map).
-    std::string pair = c.edge + '>' + next;
-    auto route = move_routes_.find(pair);
-    if (route == move_routes_.end()) {
-      std::string added = fmt::format("m{}", move_routes_.size());
-      api_->add_route(added, {c.edge, next});
-      route = move_routes_.emplace(std::move(pair), std::move(added)).first;
-    }
-    api_->set_route_id(id, route->second);
+    if (now <= *c.stopped_since + 1e-9) return false;               // stopped this very step: held one step
     const bool bay = cells_.map().at(*c.to).kind == CellKind::Bay;  // parked off the aisle's lanes
+    if (c.route && c.on + 1 < c.route->edges.size() && c.route->edges[c.on + 1] == next) {
+      ++c.on;  // its route goes on there already
+    } else {
+      // A new route, added once per pair of edges under a short id (SUMO finds
+      // routes by id in an ordered map).
+      std::string pair = c.edge + '>' + next;
+      auto route = move_routes_.find(pair);
+      if (route == move_routes_.end()) {
+        MoveRoute r{fmt::format("m{}", move_routes_.size()), {c.edge, next}};
+        if (!bay) {
+          Direction d = Direction::North;
+          for (const Direction k : kDirections) {
+            if (step(c.at, k) == *c.to) d = k;
+          }
+          for (Position p = *c.to; r.edges.size() < 2 + kStraightOn; p = step(p, d)) {
+            const std::string e = edge_id(p, step(p, d));
+            if (edges_.count(e) == 0 || cells_.map().at(step(p, d)).kind == CellKind::Bay) break;
+            r.edges.push_back(e);
+          }
+        }
+        api_->add_route(r.id, r.edges);
+        route = move_routes_.emplace(std::move(pair), std::move(r)).first;
+      }
+      api_->set_route_id(id, route->second.id);
+      ++routes_set_;
+      c.route = &route->second;
+      c.on = 1;
+    }
     api_->set_stop(id, next, params_.cell_size_m, bay);
     api_->resume(id);
     // Read from the next step on (SUMO does not list a resumed stop as ended); it

@@ -118,6 +118,9 @@ class SumoWorld final : public World {
   std::size_t vanished() const { return vanished_; }
   double sumo_time_s() const;
   std::uint64_t steps() const { return steps_; }
+  // Moves for which SUMO was given a new route: the others went straight on along
+  // the one they had (MoveRoute).
+  std::uint64_t routes_set() const { return routes_set_; }
   // Vehicles in SUMO summed over steps, and the wall time spent inside
   // Simulation::step() (wall clock: not deterministic, reported apart).
   std::uint64_t vehicle_steps() const { return vehicle_steps_; }
@@ -150,6 +153,14 @@ class SumoWorld final : public World {
     std::optional<double> left_s;
     std::vector<bool> parking;  // one per stop: a parking stop (in a bay)
   };
+  // A move's route in SUMO: the edge the vehicle stands on, the granted one, and up
+  // to kStraightOn edges straight on beyond it (a later move that goes straight on
+  // needs no new route). Keyed "FROM>TO" by the first two.
+  static constexpr std::size_t kStraightOn = 3;
+  struct MoveRoute {
+    std::string id;
+    std::vector<std::string> edges;
+  };
   struct Car {
     bool present = false;
     Position at;
@@ -159,7 +170,9 @@ class SumoWorld final : public World {
     // The SUMO time it was first seen stopped at its cell. A stop lasts at least one
     // step (as it does in a route file, so the replay is exact).
     std::optional<double> stopped_since;
-    bool stop_reported = false;  // SUMO listed its stop at `edge` as begun: no need to ask whether it stands
+    bool stop_reported = false;        // SUMO listed its stop at `edge` as begun: no need to ask whether it stands
+    const MoveRoute* route = nullptr;  // its route in SUMO since its last new one, with `edge` at edges[on]
+    std::size_t on = 0;
   };
   Car& car(VehicleId v, const char* what);
   std::optional<std::string> edge_into(Position cell) const;
@@ -202,8 +215,9 @@ class SumoWorld final : public World {
   std::vector<Trace> traces_;
   std::unordered_map<std::string, std::pair<Position, Position>> edges_;  // edge id -> (from, to)
   std::uint64_t routes_ = 0;
-  std::unordered_map<std::string, std::string> move_routes_;  // "FROM>TO", a move's two edges -> its route in SUMO
+  std::unordered_map<std::string, MoveRoute> move_routes_;  // nodes stay put: cars point at them
   std::uint64_t steps_ = 0;
+  std::uint64_t routes_set_ = 0;
   std::uint64_t vehicle_steps_ = 0;
   double wall_in_step_s_ = 0.0;
   OutsideStep outside_;
