@@ -152,8 +152,10 @@ bool SumoWorld::try_command(VehicleId v, Car& c) {
     if (!c.stop_reported && (api_->stop_state(id) & 1) == 0) return false;  // not stopped yet (just inserted)
     const double now = session_->time_s();
     if (!c.stopped_since) c.stopped_since = now;
-    if (now <= *c.stopped_since + 1e-9) return false;               // stopped this very step: held one step
-    const bool bay = cells_.map().at(*c.to).kind == CellKind::Bay;  // parked off the aisle's lanes
+    if (now <= *c.stopped_since + 1e-9) return false;  // stopped this very step: held one step
+    // Parked off the aisle's lanes in a bay (a move off the floor, which SUMO
+    // refuses below, has no cell to look at).
+    const bool bay = cells_.map().has_cell(*c.to) && cells_.map().at(*c.to).kind == CellKind::Bay;
     if (c.route && c.on + 1 < c.route->edges.size() && c.route->edges[c.on + 1] == next) {
       ++c.on;  // its route goes on there already
     } else {
@@ -193,8 +195,10 @@ bool SumoWorld::try_command(VehicleId v, Car& c) {
   } catch (const std::exception& e) {
     note_error(fmt::format("{} cannot move {} -> {}: {}", id, to_string(c.at), to_string(*c.to), e.what()));
     // Given up: SUMO will not report a stop for this move, so the world reports its
-    // arrival after the next step all the same, and the monitors judge it.
+    // arrival after the next step all the same, and the monitors judge it. Whatever
+    // route SUMO has now, the next move sets a new one.
     given_up_.push_back({v.value, session_->time_s()});
+    c.route = nullptr;
     return true;
   }
   c.edge = next;
