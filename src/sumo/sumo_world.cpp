@@ -121,7 +121,10 @@ void SumoWorld::enter(VehicleId v, Position at) {
   while (cars_.size() <= v.value) cars_.emplace_back();  // a deque: the cars in it stay where they are
   const auto edge = edge_into(at);
   if (!edge) throw std::logic_error(fmt::format("SumoWorld::enter: no edge leads into {}", to_string(at)));
-  cars_[v.value] = Car{true, at, std::nullopt, *edge, false, std::nullopt, false, nullptr, 0};
+  Car& c = cars_[v.value] = Car{};
+  c.present = true;
+  c.at = at;
+  c.edge = *edge;
   to_sumo([this, v, at, edge = *edge] {
     if (traces_.size() <= v.value) traces_.resize(v.value + 1);
     const bool in_bay = cells_.map().at(at).kind == CellKind::Bay;  // placed in a bay: parked off the lane
@@ -159,30 +162,10 @@ bool SumoWorld::try_command(VehicleId v, Car& c) {
     if (c.route && c.on + 1 < c.route->edges.size() && c.route->edges[c.on + 1] == next) {
       ++c.on;  // its route goes on there already
     } else {
-      // A new route, added once per pair of edges under a short id (SUMO finds
-      // routes by id in an ordered map).
-      std::string pair = c.edge + '>' + next;
-      auto route = move_routes_.find(pair);
-      if (route == move_routes_.end()) {
-        MoveRoute r{fmt::format("m{}", move_routes_.size()), {c.edge, next}};
-        if (!bay) {
-          Direction d = Direction::North;
-          for (const Direction k : kDirections) {
-            if (step(c.at, k) == *c.to) d = k;
-          }
-          for (Position p = *c.to; r.edges.size() < 2 + kStraightOn; p = step(p, d)) {
-            const std::string e = edge_id(p, step(p, d));
-            if (edges_.count(e) == 0 || cells_.map().at(step(p, d)).kind == CellKind::Bay) break;
-            r.edges.push_back(e);
-          }
-        }
-        api_->add_route(r.id, r.edges);
-        route = move_routes_.emplace(std::move(pair), std::move(r)).first;
-      }
-      api_->set_route_id(id, route->second.id);
-      ++routes_set_;
-      c.route = &route->second;
+      c.route = &move_route(c, next, bay);
       c.on = 1;
+      api_->set_route_id(id, c.route->id);
+      ++routes_set_;
     }
     api_->set_stop(id, next, params_.cell_size_m, bay);
     api_->resume(id);
@@ -199,12 +182,33 @@ bool SumoWorld::try_command(VehicleId v, Car& c) {
     // route SUMO has now, the next move sets a new one.
     given_up_.push_back({v.value, session_->time_s()});
     c.route = nullptr;
+    c.stop_reported = false;
     return true;
   }
   c.edge = next;
   c.stopped_since.reset();
   c.stop_reported = false;
   return true;
+}
+
+// The route for a move of `c` onto `next`: its edge, `next`, and (unless `next`
+// leads into a bay, where it parks) up to kStraightOn edges straight on, short of
+// any bay; added to SUMO the first time, under a short id (SUMO finds routes by id
+// in an ordered map).
+const SumoWorld::MoveRoute& SumoWorld::move_route(const Car& c, const std::string& next, bool bay) {
+  std::string pair = c.edge + '>' + next;
+  if (const auto known = move_routes_.find(pair); known != move_routes_.end()) return known->second;
+  MoveRoute r{fmt::format("m{}", move_routes_.size()), {c.edge, next}};
+  const int dx = c.to->x - c.at.x, dy = c.to->y - c.at.y;
+  for (Position p = *c.to; !bay && r.edges.size() < 2 + kStraightOn;) {
+    const Position q{p.x + dx, p.y + dy};
+    std::string e = edge_id(p, q);
+    if (edges_.count(e) == 0 || cells_.map().at(q).kind == CellKind::Bay) break;
+    r.edges.push_back(std::move(e));
+    p = q;
+  }
+  api_->add_route(r.id, r.edges);
+  return move_routes_.emplace(std::move(pair), std::move(r)).first->second;
 }
 
 void SumoWorld::start_move(VehicleId v, Direction d) {
@@ -443,8 +447,8 @@ void SumoWorld::check_footprints(double t_s, const StepNews& news) {
 // granted edge. In vehicle order, so that the events that follow do not depend on
 // the order of SUMO's list.
 void SumoWorld::note_arrivals(double t_s, const StepNews& news) {
-  std::vector<std::uint32_t> arrived, reported;  // reported: SUMO listed the stop as begun
-  std::size_t keep = 0;                          // given up at this very time: after the next step
+  std::vector<std::uint32_t> arrived;
+  std::size_t keep = 0;  // given up at this very time: after the next step
   for (const auto& [i, at_s] : given_up_) {
     if (at_s >= t_s - 1e-9) {
       given_up_[keep++] = {i, at_s};
@@ -457,7 +461,7 @@ void SumoWorld::note_arrivals(double t_s, const StepNews& news) {
     const std::optional<VehicleId> v = vehicle_of(id);
     if (!v || v->value >= cars_.size()) continue;
     const std::uint32_t i = v->value;
-    const Car& c = cars_[i];
+    Car& c = cars_[i];
     if (!c.present || !c.to || c.command_pending) continue;
     try {
       if (api_->road(id) != c.edge) continue;
@@ -466,18 +470,16 @@ void SumoWorld::note_arrivals(double t_s, const StepNews& news) {
       continue;
     }
     arrived.push_back(i);
-    reported.push_back(i);
+    c.stop_reported = true;  // SUMO says it stands: the next command need not ask
   }
   std::sort(arrived.begin(), arrived.end());
   arrived.erase(std::unique(arrived.begin(), arrived.end()), arrived.end());
-  std::sort(reported.begin(), reported.end());
   for (const std::uint32_t i : arrived) {
     Car& c = cars_[i];
     const Position from = c.at;
     c.at = *c.to;
     c.to.reset();
     c.stopped_since = t_s;
-    c.stop_reported = std::binary_search(reported.begin(), reported.end(), i);
     notify_arrive(VehicleId{i}, from, c.at);
   }
 }

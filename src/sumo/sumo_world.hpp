@@ -177,6 +177,7 @@ class SumoWorld final : public World {
   Car& car(VehicleId v, const char* what);
   std::optional<std::string> edge_into(Position cell) const;
   bool try_command(VehicleId v, Car& c);
+  const MoveRoute& move_route(const Car& c, const std::string& next, bool bay);
   // What SUMO said changed in the last step.
   struct StepNews {
     std::vector<std::string> departed, stops_started, stops_ended, arrived;
