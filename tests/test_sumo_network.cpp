@@ -70,6 +70,25 @@ TEST_F(SumoNetwork, OneEdgePerAllowedMoveEachACellLong) {
   EXPECT_FALSE(got.count("c0_1-c0_2"));  // bays never lead into bays
 }
 
+// The oracle reads which cells a vehicle is between from SUMO's edge id alone:
+// every id edge_id writes reads back to its cells, and nothing else reads at all.
+TEST(SumoEdgeId, ReadsBackWhatEdgeIdWritesAndNothingElse) {
+  for (const auto& [from, to] : std::vector<std::pair<Position, Position>>{
+           {{0, 0}, {1, 0}}, {{1, 0}, {0, 0}}, {{9, 10}, {10, 10}}, {{41, 39}, {41, 38}}, {{123, 4567}, {123, 4568}}}) {
+    const std::string id = sumo::edge_id(from, to);
+    const auto back = sumo::parse_edge_id(id);
+    ASSERT_TRUE(back) << id;
+    EXPECT_EQ(back->first, from) << id;
+    EXPECT_EQ(back->second, to) << id;
+  }
+  for (const char* other :
+       {"", "c1_2", "c1_2-", "c1_2-c1_3x", "c1_2-c1_3-c1_4", ":c1_2_0", "c1_2_0", "c01_2-c1_3", "c1_2-c1_03",
+        "c-1_2-c0_2", "c+1_2-c2_2", "c1_2c1_3", "d1_2-c1_3", "c1_2-c1_", "c1__2-c1_3", "c99999999999_2-c1_2"}) {
+    EXPECT_FALSE(sumo::parse_edge_id(other)) << other;
+  }
+  EXPECT_TRUE(sumo::parse_edge_id("c0_0-c0_1"));  // a lone zero is a number
+}
+
 // A vehicle may arrive from any side and leave to any side (U-turns included):
 // every edge into a junction connects to every edge out of it.
 TEST_F(SumoNetwork, EveryArrivalConnectsToEveryDeparture) {

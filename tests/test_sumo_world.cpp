@@ -232,6 +232,24 @@ TEST_F(SumoWorldTest, OurOracleSeesWhatEveryVehicleInTheFcdShows) {
   }
 }
 
+// The oracle skips asking SUMO for a vehicle's edge only if its reads of it come
+// less than an edge's length of driving apart: not at steps at which a vehicle at
+// top speed can go as far as its length, or a whole cell (it would then stand at
+// the same place on the next edge at every read).
+TEST(SumoOracle, KnowsTheEdgeFromTheLastReadOnlyWhileReadsComeCloseEnough) {
+  sumo::SumoWorldParams p;  // 8 m/s, a 3.2 m body, 8 m cells
+  EXPECT_TRUE(sumo::reads_less_than_an_edge_apart(p)) << "at 0.1 s: 0.8 m a step";
+  p.step_s = 0.35;
+  EXPECT_TRUE(sumo::reads_less_than_an_edge_apart(p)) << "2.8 m a step";
+  p.step_s = 0.4;
+  EXPECT_FALSE(sumo::reads_less_than_an_edge_apart(p)) << "3.2 m a step: its length";
+  p.step_s = 1.0;
+  EXPECT_FALSE(sumo::reads_less_than_an_edge_apart(p)) << "8 m a step: a cell";
+  p.step_s = 0.1;
+  p.max_speed_mps = 40.0;
+  EXPECT_FALSE(sumo::reads_less_than_an_edge_apart(p)) << "4 m a step";
+}
+
 TEST_F(SumoWorldTest, SumoWritesItsOutputs) {
   SumoRun r = on_sumo(scenario("map: corridor-6.map\nduration_s: 120\nvehicles:\n"
                                "  - {start: [0, 0], destinations: [[5, 0]]}\n"),

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <iterator>
 
 #include "experiments/routing_report.hpp"
 
@@ -228,14 +229,25 @@ ordered_json traffic_metrics(const TrafficRun& run, const TrafficReportInfo& inf
 }
 
 std::string moves_csv(const TrafficRun& run) {
-  std::string out = "vehicle,t_depart_s,t_arrive_s,from_x,from_y,to_x,to_y\n";
+  fmt::memory_buffer out;  // a big run has hundreds of thousands of moves: written in place
+  fmt::format_to(std::back_inserter(out), "vehicle,t_depart_s,t_arrive_s,from_x,from_y,to_x,to_y\n");
   const auto& names = run.scenario().vehicles;
-  auto cell = [](const std::optional<Position>& p) { return p ? fmt::format("{},{}", p->x, p->y) : std::string(","); };
+  const auto cell = [&out](const std::optional<Position>& p) {
+    if (p) {
+      fmt::format_to(std::back_inserter(out), "{},{}", p->x, p->y);
+    } else {
+      out.push_back(',');
+    }
+  };
   for (const MoveRecord& m : run.moves()) {
-    out += fmt::format("{},{:.6f},{:.6f},{},{}\n", names[m.vehicle.value].name, m.t_depart_s, m.t_arrive_s,
-                       cell(m.from), cell(m.to));
+    fmt::format_to(std::back_inserter(out), "{},{:.6f},{:.6f},", names[m.vehicle.value].name, m.t_depart_s,
+                   m.t_arrive_s);
+    cell(m.from);
+    out.push_back(',');
+    cell(m.to);
+    out.push_back('\n');
   }
-  return out;
+  return fmt::to_string(out);
 }
 
 std::string traffic_summary(const TrafficRun& run, const TrafficReportInfo& info) {

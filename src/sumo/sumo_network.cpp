@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <charconv>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -14,6 +15,43 @@ namespace afada::sumo {
 std::string junction_id(Position p) { return fmt::format("c{}_{}", p.x, p.y); }
 
 std::string edge_id(Position from, Position to) { return junction_id(from) + "-" + junction_id(to); }
+
+namespace {
+// A whole number as fmt writes it (no sign, no leading zero) at the front of
+// `text`, which it then starts after.
+std::optional<int> take_number(std::string_view& text) {
+  int n = 0;
+  const char* end = text.data() + text.size();
+  const auto [ptr, ec] = std::from_chars(text.data(), end, n);
+  const std::size_t used = static_cast<std::size_t>(ptr - text.data());
+  if (ec != std::errc() || used == 0 || text[0] == '-' || (text[0] == '0' && used > 1)) return std::nullopt;
+  text.remove_prefix(used);
+  return n;
+}
+
+bool take(std::string_view& text, char c) {
+  if (text.empty() || text[0] != c) return false;
+  text.remove_prefix(1);
+  return true;
+}
+
+std::optional<Position> take_junction(std::string_view& text) {
+  if (!take(text, 'c')) return std::nullopt;
+  const std::optional<int> x = take_number(text);
+  if (!x || !take(text, '_')) return std::nullopt;
+  const std::optional<int> y = take_number(text);
+  if (!y) return std::nullopt;
+  return Position{*x, *y};
+}
+}  // namespace
+
+std::optional<std::pair<Position, Position>> parse_edge_id(std::string_view id) {
+  const std::optional<Position> from = take_junction(id);
+  if (!from || !take(id, '-')) return std::nullopt;
+  const std::optional<Position> to = take_junction(id);
+  if (!to || !id.empty()) return std::nullopt;
+  return std::pair{*from, *to};
+}
 
 bool NetworkCells::can_move(Position p, Direction d) const {
   const Position q = step(p, d);

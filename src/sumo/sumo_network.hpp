@@ -10,8 +10,11 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <set>
 #include <string>
+#include <string_view>
+#include <utility>
 
 #include "core/grid_map.hpp"
 
@@ -28,6 +31,9 @@ struct NetworkOptions {
 // so north is up as in the map.
 std::string junction_id(Position p);
 std::string edge_id(Position from, Position to);
+// The cells of an edge id as edge_id writes it, from the text alone; nullopt for
+// any other id (an internal lane's ":c1_2_0", "c01_2-c1_3", ...).
+std::optional<std::pair<Position, Position>> parse_edge_id(std::string_view id);
 
 // The cells a network is built for: the map's, plus cells that scripted events
 // add at run time (SUMO's network is fixed, so they must be in it from the start;

@@ -29,6 +29,8 @@ double move_time_bound_s(const SumoWorldParams& p) {
   return 1.25 * t + 2 * p.step_s;
 }
 
+bool reads_less_than_an_edge_apart(const SumoWorldParams& p) { return p.max_speed_mps * p.step_s < p.length_m; }
+
 std::string SumoWorld::sumo_id(VehicleId v) { return fmt::format("v{}", v.value); }
 
 std::optional<VehicleId> SumoWorld::vehicle_of(const std::string& id) {
@@ -69,14 +71,6 @@ SumoWorld::SumoWorld(const GridMap& map, const SumoWorldParams& params)
   api_ = &session_->api();
   covered_by_.resize(static_cast<std::size_t>(map.width()) * map.height());
   api_->add_type({kType, params.length_m, 0.0, params.max_speed_mps, params.accel, params.decel, 0.0});
-  for (int y = 0; y < map.height(); ++y) {
-    for (int x = 0; x < map.width(); ++x) {
-      const Position p{x, y};
-      for (Direction d : kDirections) {
-        if (cells_.can_move(p, d)) edges_[edge_id(p, step(p, d))] = {p, step(p, d)};
-      }
-    }
-  }
 }
 
 SumoWorld::~SumoWorld() = default;
@@ -103,6 +97,14 @@ SumoWorld::Car& SumoWorld::car(VehicleId v, const char* what) {
 
 void SumoWorld::note_error(const std::string& what) {
   errors_.push_back(fmt::format("t={:.1f} s: {}", sumo_time_s(), what));
+}
+
+// Whether the network has the edge from -> to (it has one for each allowed move).
+bool SumoWorld::has_edge(Position from, Position to) const {
+  for (Direction d : kDirections) {
+    if (step(from, d) == to) return cells_.can_move(from, d);
+  }
+  return false;
 }
 
 // A vehicle at rest on a cell stands at the end of an edge into its junction.
@@ -202,9 +204,8 @@ const SumoWorld::MoveRoute& SumoWorld::move_route(const Car& c, const std::strin
   const int dx = c.to->x - c.at.x, dy = c.to->y - c.at.y;
   for (Position p = *c.to; !bay && r.edges.size() < 2 + kStraightOn;) {
     const Position q{p.x + dx, p.y + dy};
-    std::string e = edge_id(p, q);
-    if (edges_.count(e) == 0 || cells_.map().at(q).kind == CellKind::Bay) break;
-    r.edges.push_back(std::move(e));
+    if (!has_edge(p, q) || cells_.map().at(q).kind == CellKind::Bay) break;
+    r.edges.push_back(edge_id(p, q));
     p = q;
   }
   api_->add_route(r.id, r.edges);
@@ -220,7 +221,7 @@ void SumoWorld::start_move(VehicleId v, Direction d) {
   // The car stays where it is in cars_ (a deque), which the call does not touch:
   // the thread that sends it does so beside the next step's events.
   to_sumo([this, v, car = &c] {
-    if (edges_.count(edge_id(car->at, *car->to)) == 0) {
+    if (!has_edge(car->at, *car->to)) {
       note_error(fmt::format("{}: no edge for the move {} -> {}", sumo_id(v), to_string(car->at), to_string(*car->to)));
     }
     car->command_pending = !try_command(v, *car);
@@ -355,13 +356,6 @@ void SumoWorld::forget_body(const std::string& id) {
   --bodies_in_sumo_;
 }
 
-// Where the front of a vehicle is on its lane, from SUMO: parked off the lane, SUMO
-// has no lane position for it, and it stands where its stop ends.
-std::optional<double> SumoWorld::on_lane_or_parked(const std::string& id) {
-  if (const std::optional<double> on_lane = api_->lane_position(id)) return on_lane;
-  return api_->stop_end(id);
-}
-
 // The cells each vehicle's body covers, from SUMO alone: on edge a->b with its front
 // at p, the body [p - length, p] covers a while it reaches below the middle of the
 // edge (the cells' border) and b once the front is past it. A vehicle SUMO holds at
@@ -387,15 +381,31 @@ void SumoWorld::check_footprints(double t_s, const StepNews& news) {
   // the same cell on both sides of the junction), and SUMO drives it no faster
   // than its type's top speed and speeds it up no faster than its acceleration
   // (next_read_s): before it could have got there, nothing can have changed. A
-  // stop it reaches is read in any case.
+  // stop it reaches is read in any case. A body of ours that is no further back on
+  // its lane than when last read is still on the same edge, if reads come close
+  // enough (reads_less_than_an_edge_apart).
+  const bool same_edge_if_further = reads_less_than_an_edge_apart(params_);
   const auto read = [&](std::uint32_t slot) {
-    const std::string& id = body(slot).id;
+    Body& b = body(slot);
+    const std::string& id = b.id;
     std::array<int, 2> cells{-1, -1};
     double read_at_s = t_s;  // the next step, if not sooner known
-    const auto e = edges_.find(api_->road(id));
-    if (e != edges_.end()) {  // else not on a cell edge (cannot happen without internal links)
-      const std::optional<double> front = on_lane_or_parked(id);
-      const auto [from, to] = e->second;
+    const std::optional<double> on_lane = api_->lane_position(id);
+    std::optional<std::pair<Position, Position>> e;
+    if (same_edge_if_further && slot < kForeignSlot && b.edge && on_lane && *on_lane >= b.front_m) {
+      e = b.edge;
+    } else {
+      e = parse_edge_id(api_->road(id));
+    }
+    // Parked off the lane, SUMO has no lane position for it: it stands where its stop ends.
+    const std::optional<double> front = on_lane ? on_lane : api_->stop_end(id);
+    b.edge.reset();
+    if (e && has_edge(e->first, e->second)) {  // else not on a cell edge (cannot happen without internal links)
+      if (on_lane) {
+        b.edge = e;
+        b.front_m = *on_lane;
+      }
+      const auto [from, to] = *e;
       if (front && *front - params_.length_m < half) cells[0] = from.y * width + from.x;
       if (front && *front > half) cells[1] = to.y * width + to.x;
       if (front) {
@@ -403,7 +413,7 @@ void SumoWorld::check_footprints(double t_s, const StepNews& news) {
         for (const double mark : {half, half + params_.length_m}) {
           if (mark >= *front) gap = std::min(gap, mark - *front);
         }
-        read_at_s = next_read_s(t_s, body(slot).rest_s, gap);
+        read_at_s = next_read_s(t_s, b.rest_s, gap);
       }
     }
     cover(slot, cells);

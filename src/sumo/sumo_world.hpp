@@ -72,6 +72,15 @@ struct FrameOptions {
 // discrete stopping (what the reservation timing must assume).
 double move_time_bound_s(const SumoWorldParams& p);
 
+// Whether our oracle's reads of a moving vehicle come less than an edge's length
+// (one cell) of driving apart: it reads again before the vehicle can have passed
+// the next place where its cover changes, which is under a cell less its length
+// ahead, so it goes at most that and one step at top speed between reads. Then a
+// vehicle found on a lane no less far along than when last read is on the same
+// edge (on the next one it would be further back), and SUMO need not be asked
+// which edge that is.
+bool reads_less_than_an_edge_apart(const SumoWorldParams& p);
+
 struct SumoSafetyEvent {
   double t_s;
   Position cell;
@@ -176,6 +185,7 @@ class SumoWorld final : public World {
   };
   Car& car(VehicleId v, const char* what);
   std::optional<std::string> edge_into(Position cell) const;
+  bool has_edge(Position from, Position to) const;
   bool try_command(VehicleId v, Car& c);
   const MoveRoute& move_route(const Car& c, const std::string& next, bool bay);
   // What SUMO said changed in the last step.
@@ -214,7 +224,6 @@ class SumoWorld final : public World {
   std::chrono::steady_clock::time_point begun_wall_;
   std::deque<Car> cars_;  // a car stays in place as others are added (the commands for it point to it)
   std::vector<Trace> traces_;
-  std::unordered_map<std::string, std::pair<Position, Position>> edges_;  // edge id -> (from, to)
   std::uint64_t routes_ = 0;
   std::unordered_map<std::string, MoveRoute> move_routes_;  // nodes stay put: cars point at them
   std::uint64_t steps_ = 0;
@@ -237,6 +246,10 @@ class SumoWorld final : public World {
     // SUMO's time when it was last known at rest (speed 0), if it is: from then on
     // its speed grows by at most its type's acceleration a step.
     std::optional<double> rest_s;
+    // The edge it was on when last read, on its lane, and its front's place there
+    // (none once read parked off the lane, or inserted or set off again).
+    std::optional<std::pair<Position, Position>> edge;
+    double front_m = 0.0;
   };
   static constexpr std::uint32_t kForeignSlot = 1u << 31;  // from here on: ids that are not ours
   std::uint32_t slot_of(const std::string& id);
@@ -245,7 +258,6 @@ class SumoWorld final : public World {
   double next_read_s(double t_s, std::optional<double> rest_s, double gap_m) const;
   void cover(std::uint32_t slot, std::array<int, 2> cells);
   void forget_body(const std::string& id);
-  std::optional<double> on_lane_or_parked(const std::string& id);
   std::vector<std::pair<std::uint32_t, Car*>> pending_;  // cars whose move waits for SUMO to hold them (unordered)
   // Moves SUMO refused, with SUMO's time then: reported as arrived after the next step.
   std::vector<std::pair<std::uint32_t, double>> given_up_;
