@@ -13,7 +13,9 @@
 # With --repeat N the pair is run N times, afada and native alternating, so that
 # both meet the same phases of a noisy machine; a row per pair, then the median
 # of the N ratios (each pair's own) and the ratio of the fastest runs. Last, each
-# of the issue's three targets against the median of the runs.
+# of the issue's three targets against the median of the runs, and afada's time in
+# and outside SUMO's step over native's wall time (why the last two targets pull
+# against each other).
 # Usage: bench/parking_scale.sh [--repeat N] [--sumo-step S]   (another step length for afada)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -24,7 +26,7 @@ while (($#)); do
     --repeat)
       [[ "${2:-}" =~ ^[1-9][0-9]*$ ]] || { echo "bench/parking_scale.sh: --repeat expects a positive whole number, got '${2:-}'" >&2; exit 2; }
       repeat="$2"; shift 2 ;;
-    -h|--help) sed -n '2,17s/^# \{0,1\}//p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,19s/^# \{0,1\}//p' "$0"; exit 0 ;;
     *) extra+=("$1"); shift ;;
   esac
 done
@@ -71,10 +73,14 @@ def print_pair(a, n, wall, rss):
 print("| run | SUMO step | simulated s | wall s | × real time | outside step() | after warm-up | memory | arrivals | served | peak occupancy | collisions (ours / SUMO) | deadlocks or teleports |")
 print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
 ratios, shares, speeds, walls = [], [], [], {"afada": [], "native": []}
+steps, outs = [], []  # afada's time in and outside SUMO's step, over native's wall time
 for i in range(1, repeat + 1):
     a, n, wall, rss = load(i)
     print_pair(a, n, wall, rss)
     ratios.append(wall["afada"] / wall["native"])
+    in_step = a["wall_clock"]["in_sumo_step_s"]
+    steps.append(in_step / wall["native"])
+    outs.append((wall["afada"] - in_step) / wall["native"])
     shares.append(a["wall_clock"]["share_outside_sumo_step"])
     speeds.append((a["warmup_s"] + a["end_s"]) / wall["afada"])
     for k in walls:
@@ -99,4 +105,10 @@ def judge(name, values, target, at_least, shown):
 judge("simulated s per wall s", speeds, 50.0, True, lambda v: f"{v:.0f}x")
 judge("afada's share of wall time outside SUMO's step", shares, 0.25, False, lambda v: f"{100 * v:.1f}%")
 judge("afada's wall time / SUMO native's", ratios, 1.5, False, lambda v: f"{v:.2f}")
+# The share is under 25% only if afada's wall time is over 4 times its time outside
+# the step, and the ratio under 1.5 only if it is under 1.5 times native's: both
+# hold only if the time outside the step is under 0.375 times native's wall time.
+print(f"afada's time in SUMO's step / SUMO native's wall time: median {statistics.median(steps):.2f}; "
+      f"outside the step / native's: median {statistics.median(outs):.3f} "
+      f"(range {min(outs):.3f} to {max(outs):.3f}; the share and the ratio can both be met only under 0.375)")
 PY
