@@ -4,6 +4,7 @@
 // loaded by stock sumo without a warning, and the same bytes every time.
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <map>
 #include <set>
 
@@ -74,7 +75,12 @@ TEST_F(SumoNetwork, OneEdgePerAllowedMoveEachACellLong) {
 // every id edge_id writes reads back to its cells, and nothing else reads at all.
 TEST(SumoEdgeId, ReadsBackWhatEdgeIdWritesAndNothingElse) {
   for (const auto& [from, to] : std::vector<std::pair<Position, Position>>{
-           {{0, 0}, {1, 0}}, {{1, 0}, {0, 0}}, {{9, 10}, {10, 10}}, {{41, 39}, {41, 38}}, {{123, 4567}, {123, 4568}}}) {
+           {{0, 0}, {1, 0}},
+           {{1, 0}, {0, 0}},
+           {{9, 10}, {10, 10}},
+           {{41, 39}, {41, 38}},
+           {{123, 4567}, {123, 4568}},
+           {{std::numeric_limits<int>::max(), 0}, {std::numeric_limits<int>::max() - 1, 0}}}) {
     const std::string id = sumo::edge_id(from, to);
     const auto back = sumo::parse_edge_id(id);
     ASSERT_TRUE(back) << id;

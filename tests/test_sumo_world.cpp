@@ -234,8 +234,7 @@ TEST_F(SumoWorldTest, OurOracleSeesWhatEveryVehicleInTheFcdShows) {
 
 // The oracle skips asking SUMO for a vehicle's edge only if its reads of it come
 // less than an edge's length of driving apart: not at steps at which a vehicle at
-// top speed can go as far as its length, or a whole cell (it would then stand at
-// the same place on the next edge at every read).
+// top speed can go as far as its length.
 TEST(SumoOracle, KnowsTheEdgeFromTheLastReadOnlyWhileReadsComeCloseEnough) {
   sumo::SumoWorldParams p;  // 8 m/s, a 3.2 m body, 8 m cells
   EXPECT_TRUE(sumo::reads_less_than_an_edge_apart(p)) << "at 0.1 s: 0.8 m a step";
@@ -344,6 +343,26 @@ TEST_F(SumoWorldTest, MovesStraightOnKeepTheRouteSumoHas) {
   EXPECT_EQ(world.routes_set(), 3U);
   EXPECT_EQ(world.sumo_errors(), 0U) << world.error_messages().front();
   EXPECT_TRUE(world.overlaps().empty());
+}
+
+// A vehicle that leaves SUMO and comes back is read afresh: the oracle keeps
+// nothing of where it stood before. Here it leaves (0,0) and comes back in (2,0),
+// as another vehicle enters (0,0): nobody shares a cell.
+TEST_F(SumoWorldTest, AVehicleThatLeavesAndComesBackIsReadAfresh) {
+  const GridMap map = GridMap::open_grid(3, 1);
+  const auto net = sumo::write_network(map, {}, dir_, "line");
+  sumo::SumoWorld world(map, world_params(net.net, false));
+  EventQueue queue;
+  world.enter(VehicleId{0}, {0, 0});
+  world.run_until(queue, from_seconds(1.0));  // inserted, read, and held at its stop
+  world.leave(VehicleId{0});
+  world.run_until(queue, from_seconds(2.0));
+  world.enter(VehicleId{1}, {0, 0});
+  world.enter(VehicleId{0}, {2, 0});
+  world.run_until(queue, from_seconds(3.0));
+  EXPECT_EQ(world.sumo_errors(), 0U) << world.error_messages().front();
+  EXPECT_TRUE(world.overlaps().empty()) << world.overlaps().front().first << " and " << world.overlaps().front().second
+                                        << " in " << to_string(world.overlaps().front().cell);
 }
 
 // What an arrival sets off at once (an event at the arrival's own time) is sent to

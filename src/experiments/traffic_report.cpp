@@ -3,7 +3,6 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <iterator>
 
 #include "experiments/routing_report.hpp"
 
@@ -230,18 +229,17 @@ ordered_json traffic_metrics(const TrafficRun& run, const TrafficReportInfo& inf
 
 std::string moves_csv(const TrafficRun& run) {
   fmt::memory_buffer out;  // a big run has hundreds of thousands of moves: written in place
-  fmt::format_to(std::back_inserter(out), "vehicle,t_depart_s,t_arrive_s,from_x,from_y,to_x,to_y\n");
+  fmt::format_to(fmt::appender(out), "vehicle,t_depart_s,t_arrive_s,from_x,from_y,to_x,to_y\n");
   const auto& names = run.scenario().vehicles;
   const auto cell = [&out](const std::optional<Position>& p) {
     if (p) {
-      fmt::format_to(std::back_inserter(out), "{},{}", p->x, p->y);
+      fmt::format_to(fmt::appender(out), "{},{}", p->x, p->y);
     } else {
       out.push_back(',');
     }
   };
   for (const MoveRecord& m : run.moves()) {
-    fmt::format_to(std::back_inserter(out), "{},{:.6f},{:.6f},", names[m.vehicle.value].name, m.t_depart_s,
-                   m.t_arrive_s);
+    fmt::format_to(fmt::appender(out), "{},{:.6f},{:.6f},", names[m.vehicle.value].name, m.t_depart_s, m.t_arrive_s);
     cell(m.from);
     out.push_back(',');
     cell(m.to);

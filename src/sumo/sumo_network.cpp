@@ -17,14 +17,14 @@ std::string junction_id(Position p) { return fmt::format("c{}_{}", p.x, p.y); }
 std::string edge_id(Position from, Position to) { return junction_id(from) + "-" + junction_id(to); }
 
 namespace {
-// A whole number as fmt writes it (no sign, no leading zero) at the front of
-// `text`, which it then starts after.
+// A whole number of 0 or more as fmt writes it (no sign, no leading zero) at the
+// front of `text`, which is removed from it.
 std::optional<int> take_number(std::string_view& text) {
   int n = 0;
   const char* end = text.data() + text.size();
   const auto [ptr, ec] = std::from_chars(text.data(), end, n);
   const std::size_t used = static_cast<std::size_t>(ptr - text.data());
-  if (ec != std::errc() || used == 0 || text[0] == '-' || (text[0] == '0' && used > 1)) return std::nullopt;
+  if (ec != std::errc() || text[0] == '-' || (text[0] == '0' && used > 1)) return std::nullopt;
   text.remove_prefix(used);
   return n;
 }

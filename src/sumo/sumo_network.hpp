@@ -31,8 +31,9 @@ struct NetworkOptions {
 // so north is up as in the map.
 std::string junction_id(Position p);
 std::string edge_id(Position from, Position to);
-// The cells of an edge id as edge_id writes it, from the text alone; nullopt for
-// any other id (an internal lane's ":c1_2_0", "c01_2-c1_3", ...).
+// The cells of an edge id as edge_id writes it for cells on a map (coordinates of
+// 0 or more), from the text alone; nullopt for any other id (an internal edge's
+// ":c1_2_0", "c01_2-c1_3", a cell off the map's "c-1_0", ...).
 std::optional<std::pair<Position, Position>> parse_edge_id(std::string_view id);
 
 // The cells a network is built for: the map's, plus cells that scripted events

@@ -350,6 +350,7 @@ void SumoWorld::forget_body(const std::string& id) {
   const std::uint32_t slot = slot_of(id);
   Body& b = body(slot);
   b.moving = false;
+  b.edge.reset();  // should it come back, it is read afresh
   if (!b.in_sumo) return;
   cover(slot, {-1, -1});
   b.in_sumo = false;
@@ -370,6 +371,7 @@ void SumoWorld::check_footprints(double t_s, const StepNews& news) {
   const double step_start_s = t_s - params_.step_s;
   for (const std::string& id : news.departed) {
     const std::uint32_t slot = slot_of(id);
+    body(slot).edge.reset();
     read_again(slot, slot < kForeignSlot ? std::optional<double>(step_start_s) : std::nullopt);
   }
   for (const std::string& id : news.stops_ended) read_again(slot_of(id), step_start_s);
@@ -381,27 +383,28 @@ void SumoWorld::check_footprints(double t_s, const StepNews& news) {
   // the same cell on both sides of the junction), and SUMO drives it no faster
   // than its type's top speed and speeds it up no faster than its acceleration
   // (next_read_s): before it could have got there, nothing can have changed. A
-  // stop it reaches is read in any case. A body of ours that is no further back on
-  // its lane than when last read is still on the same edge, if reads come close
-  // enough (reads_less_than_an_edge_apart).
+  // stop it reaches is read in any case. A body of ours read while it moves, no
+  // further back on its lane than at its last read, is on the same edge if reads
+  // come close enough (reads_less_than_an_edge_apart).
   const bool same_edge_if_further = reads_less_than_an_edge_apart(params_);
-  const auto read = [&](std::uint32_t slot) {
+  const auto read = [&](std::uint32_t slot, bool was_moving) {
     Body& b = body(slot);
     const std::string& id = b.id;
     std::array<int, 2> cells{-1, -1};
     double read_at_s = t_s;  // the next step, if not sooner known
     const std::optional<double> on_lane = api_->lane_position(id);
     std::optional<std::pair<Position, Position>> e;
-    if (same_edge_if_further && slot < kForeignSlot && b.edge && on_lane && *on_lane >= b.front_m) {
+    if (same_edge_if_further && was_moving && b.edge && on_lane && *on_lane >= b.front_m) {
       e = b.edge;
     } else {
       e = parse_edge_id(api_->road(id));
+      if (e && !has_edge(e->first, e->second)) e.reset();  // not a cell edge (cannot happen without internal links)
     }
     // Parked off the lane, SUMO has no lane position for it: it stands where its stop ends.
     const std::optional<double> front = on_lane ? on_lane : api_->stop_end(id);
     b.edge.reset();
-    if (e && has_edge(e->first, e->second)) {  // else not on a cell edge (cannot happen without internal links)
-      if (on_lane) {
+    if (e) {
+      if (on_lane && slot < kForeignSlot) {
         b.edge = e;
         b.front_m = *on_lane;
       }
@@ -423,12 +426,13 @@ void SumoWorld::check_footprints(double t_s, const StepNews& news) {
     const std::uint32_t slot = slot_of(id);
     Body& b = body(slot);
     if (!b.moving && !b.in_sumo) continue;  // removed in the same step
+    const bool was_moving = b.moving;       // else SUMO began a stop for a body it was to hold: read in full
     b.moving = false;
-    read(slot);
+    read(slot, was_moving);
   }
   for (const std::uint32_t slot : moving_) {
     Body& b = body(slot);
-    if (b.moving && t_s + 1e-9 >= b.read_at_s) b.read_at_s = read(slot);
+    if (b.moving && t_s + 1e-9 >= b.read_at_s) b.read_at_s = read(slot, true);
   }
   std::erase_if(moving_, [this](std::uint32_t slot) {  // those that stopped leave the list
     Body& b = body(slot);

@@ -73,12 +73,13 @@ struct FrameOptions {
 double move_time_bound_s(const SumoWorldParams& p);
 
 // Whether our oracle's reads of a moving vehicle come less than an edge's length
-// (one cell) of driving apart: it reads again before the vehicle can have passed
-// the next place where its cover changes, which is under a cell less its length
-// ahead, so it goes at most that and one step at top speed between reads. Then a
-// vehicle found on a lane no less far along than when last read is on the same
-// edge (on the next one it would be further back), and SUMO need not be asked
-// which edge that is.
+// (one cell) of driving apart. It reads the vehicle again at the first step at
+// which it could have reached the next place where its cover changes, at most a
+// cell less its length ahead; so between reads it drives less than that plus one
+// step at top speed. If a step at top speed is shorter than the vehicle, that is
+// less than an edge: a vehicle found no further back on its lane than at its last
+// read is still on the same edge (on the next one it would be further back), and
+// SUMO need not be asked which edge that is.
 bool reads_less_than_an_edge_apart(const SumoWorldParams& p);
 
 struct SumoSafetyEvent {
@@ -246,8 +247,8 @@ class SumoWorld final : public World {
     // SUMO's time when it was last known at rest (speed 0), if it is: from then on
     // its speed grows by at most its type's acceleration a step.
     std::optional<double> rest_s;
-    // The edge it was on when last read, on its lane, and its front's place there
-    // (none once read parked off the lane, or inserted or set off again).
+    // The edge it was on when last read on its lane, and its front's place there
+    // (none once read parked off the lane, or gone from SUMO; only for ours).
     std::optional<std::pair<Position, Position>> edge;
     double front_m = 0.0;
   };
