@@ -350,7 +350,7 @@ void SumoWorld::forget_body(const std::string& id) {
   const std::uint32_t slot = slot_of(id);
   Body& b = body(slot);
   b.moving = false;
-  b.edge.reset();  // should it come back, it is read afresh
+  b.edge.reset();  // should it come back (SUMO inserts it again), it is read afresh
   if (!b.in_sumo) return;
   cover(slot, {-1, -1});
   b.in_sumo = false;
@@ -371,7 +371,6 @@ void SumoWorld::check_footprints(double t_s, const StepNews& news) {
   const double step_start_s = t_s - params_.step_s;
   for (const std::string& id : news.departed) {
     const std::uint32_t slot = slot_of(id);
-    body(slot).edge.reset();
     read_again(slot, slot < kForeignSlot ? std::optional<double>(step_start_s) : std::nullopt);
   }
   for (const std::string& id : news.stops_ended) read_again(slot_of(id), step_start_s);
