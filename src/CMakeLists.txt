@@ -34,6 +34,9 @@ add_library(afada_core
   experiments/traffic_run.cpp
   experiments/traffic_report.cpp
   parking/lot_generator.cpp
+  parking/lot_layouts.cpp
+  parking/lot_aisles.cpp
+  parking/lot_comb.cpp
   parking/parking_report.cpp
   parking/demand.cpp  # reads SUMO route files with expat
   parking/sumo_native.cpp  # writes SUMO files and runs the sumo program; no libsumo

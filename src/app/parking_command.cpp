@@ -26,7 +26,10 @@ struct GenerateOptions {
   int bays = 0;
   int aisles = 0;
   int bays_per_side = 0;
-  parking::LotRequest request;  // block, entries, exits; the size options are set only if given
+  int block = parking::LotDef{}.block;
+  std::string layout = parking::to_string(parking::LotDef{}.layout);
+  std::string access = parking::to_string(parking::LotDef{}.access);
+  parking::LotRequest request;  // entries, exits, road bays; the size options and --block are set only if given
   std::string out_file;
   std::string sumo_dir;
   double cell_size_m = sumo::NetworkOptions{}.cell_size_m;
@@ -35,12 +38,16 @@ struct GenerateOptions {
   CLI::Option* bays_opt = nullptr;
   CLI::Option* aisles_opt = nullptr;
   CLI::Option* per_side_opt = nullptr;
+  CLI::Option* block_opt = nullptr;
 };
 
 int run_generate(GenerateOptions o) {
   if (o.bays_opt->count() > 0) o.request.bays = o.bays;
   if (o.aisles_opt->count() > 0) o.request.aisles = o.aisles;
   if (o.per_side_opt->count() > 0) o.request.bays_per_side = o.bays_per_side;
+  if (o.block_opt->count() > 0) o.request.block = o.block;
+  o.request.layout = parking::parse_lot_layout(o.layout);
+  o.request.access = parking::parse_lot_access(o.access);
   const parking::LotDef def = parking::choose_layout(o.request);
   OutputFiles out;
   out.reserve(o.out_file, "--out");
@@ -74,15 +81,30 @@ void add_generate_command(CLI::App& parking, int& exit_code) {
   auto o = std::make_shared<GenerateOptions>();
   CLI::App* cmd = parking.add_subcommand(
       "generate",
-      "Write a parking lot as an afada map: bays on both sides of one-way aisles (up, down, ...), cross-aisles "
-      "flowing east at the top and west at the bottom, entries and exits on the bottom edge (parking/README.md)");
-  o->bays_opt = cmd->add_option("--bays", o->bays, "at least this many bays; picks the free sizes below");
-  o->aisles_opt = cmd->add_option("--aisles", o->aisles, "one-way aisles, an even number >= 2");
-  o->per_side_opt = cmd->add_option("--bays-per-side", o->bays_per_side, "bays along each side of every aisle");
-  cmd->add_option("--block", o->request.block, "at most this many bays in a row between two cross-aisles")
+      "Write a parking lot as an afada map: rows of bays on both sides of aisles, in one of four layouts "
+      "(parking/README.md)");
+  cmd->add_option("--layout", o->layout,
+                  "one-way: one-way aisles (up, down, ...) between cross-aisles flowing east at the top and west at "
+                  "the bottom, entries and exits on the bottom edge; two-way: the same with every aisle and "
+                  "cross-aisle cell two-way; mixed: two-way aisles between the one-way cross-aisles; comb: two-way "
+                  "dead-end aisles off a two-way road along the bottom, entry at its west end, exit at its east end")
       ->capture_default_str();
-  cmd->add_option("--entries", o->request.entries, "entries, below up aisles: 1 .. aisles/2")->capture_default_str();
-  cmd->add_option("--exits", o->request.exits, "exits, below down aisles: 1 .. aisles/2")->capture_default_str();
+  cmd->add_option("--access", o->access,
+                  "separate: entries and exits; single: one two-way cell that is entry and exit (not one-way)")
+      ->capture_default_str();
+  o->bays_opt = cmd->add_option("--bays", o->bays, "at least this many bays; picks the free sizes below");
+  o->aisles_opt = cmd->add_option("--aisles", o->aisles, "aisles (one-way: an even number >= 2)");
+  o->per_side_opt = cmd->add_option("--bays-per-side", o->bays_per_side, "bays along each side of every aisle");
+  o->block_opt =
+      cmd->add_option("--block", o->block, "at most this many bays in a row between two cross-aisles (not comb)")
+          ->capture_default_str();
+  cmd->add_option("--entries", o->request.entries,
+                  "entries, below the 1st, 3rd, ... aisle: 1 .. aisles/2 rounded up (comb, single access: 1)")
+      ->capture_default_str();
+  cmd->add_option("--exits", o->request.exits,
+                  "exits, below the 2nd, 4th, ... aisle: 1 .. aisles/2 (comb, single access: 1)")
+      ->capture_default_str();
+  cmd->add_flag("--road-bays", o->request.road_bays, "comb: also bays along the far side of the road");
   cmd->add_option("--out", o->out_file, "the afada map file to write")->required();
   cmd->add_option("--sumo", o->sumo_dir, "also write the SUMO network (as `afada net`) into this folder");
   cmd->add_option("--cell-size", o->cell_size_m, "with --sumo: side of a cell in metres")
