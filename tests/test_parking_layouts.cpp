@@ -17,6 +17,7 @@
 #include "cli_fixture.hpp"
 #include "core/input_error.hpp"
 #include "core/topology.hpp"
+#include "experiments/scenario.hpp"
 #include "parking/lot_generator.hpp"
 
 namespace afada {
@@ -321,7 +322,7 @@ TEST(ParkingLayouts, ChoosesTheLeastLotOfEachLayout) {
   }
 }
 
-// ---- parking/README.md ---------------------------------------------------------------
+// ---- parking/README.md, shipped lots and scenarios -------------------------------
 
 class ParkingLayoutsCli : public testing::CliTest {};
 
@@ -348,6 +349,50 @@ TEST_F(ParkingLayoutsCli, TheReadmePicturesAreWhatTheGeneratorWrites) {
     EXPECT_EQ(grid_rows(slurp(out)), picture) << options;
   }
   EXPECT_GE(pictures, 5);  // one-way, two-way, mixed, comb, single access
+}
+
+struct ShippedLot {
+  const char* stem;
+  LotLayout layout;
+  int aisles;  // 0: any
+  int min_bays, max_bays;
+  std::size_t entries, exits;
+  bool single;
+};
+
+TEST(ParkingLayouts, ShippedLotsAreWhatTheyAreSaidToBe) {
+  const std::vector<ShippedLot> lots = {
+      {"comb-48", LotLayout::Comb, 4, 48, 48, 1, 1, false},
+      {"comb-216", LotLayout::Comb, 12, 216, 216, 1, 1, false},
+      {"single-30", LotLayout::Comb, 0, 28, 34, 1, 1, true},
+      {"two-way-200", LotLayout::TwoWay, 0, 200, 210, 2, 2, false},
+      {"mixed-200", LotLayout::Mixed, 0, 200, 210, 2, 2, false},
+  };
+  for (const ShippedLot& lot : lots) {
+    const fs::path file = kSource / "parking" / (std::string(lot.stem) + ".map");
+    const GridMap m = GridMap::read(file);
+    const Ports p = ports_of(m);
+    EXPECT_GE(p.bays.size(), static_cast<std::size_t>(lot.min_bays)) << file;
+    EXPECT_LE(p.bays.size(), static_cast<std::size_t>(lot.max_bays)) << file;
+    if (lot.aisles > 0) {
+      EXPECT_EQ(m.width(), 3 * lot.aisles) << file;
+    }
+    EXPECT_EQ(p.entries.size(), lot.entries) << file;
+    EXPECT_EQ(p.exits.size(), lot.exits) << file;
+    EXPECT_EQ(p.entries == p.exits, lot.single) << file;
+    if (lot.layout == LotLayout::Comb && !lot.single) {
+      EXPECT_EQ(p.entries.front().x, 0) << file;            // west
+      EXPECT_EQ(p.exits.front().x, m.width() - 1) << file;  // east
+    }
+    EXPECT_EQ(joined(reach_problems(m)), "") << file;
+    EXPECT_EQ(joined(direction_problems(m, lot.layout)), "") << file;
+    EXPECT_TRUE(fs::exists(kSource / "parking/sumo" / (std::string(lot.stem) + ".net.xml"))) << lot.stem;
+    // Its scenario loads, on this lot, with the vehicles of its Poisson demand.
+    const Scenario s = read_scenario(kSource / "scenarios" / fmt::format("parking-{}.yaml", lot.stem));
+    EXPECT_EQ(s.map.width(), m.width()) << lot.stem;
+    EXPECT_EQ(ports_of(s.map).bays.size(), p.bays.size()) << lot.stem;
+    EXPECT_GT(s.vehicles.size(), 10U) << lot.stem;
+  }
 }
 
 // ---- the command line -------------------------------------------------------------
