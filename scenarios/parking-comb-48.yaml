@@ -14,3 +14,5 @@ parking:
   dwell: exp:900
   entry_choice: uniform
   exit_choice: any
+protocol:
+  tie_break: inherit      # priority inheritance and backtracking, with bay booking (README)

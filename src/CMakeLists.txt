@@ -18,6 +18,8 @@ add_library(afada_core
   cells/cell_network.cpp
   cells/recompute_pipeline.cpp
   cells/cell_reservation.cpp
+  cells/cell_inheritance.cpp
+  cells/cell_booking.cpp
   monitors/routing_checker.cpp
   monitors/convergence_tracker.cpp
   monitors/safety_monitor.cpp

@@ -13,23 +13,44 @@ MessageKind message_kind(const CellMessage& m) {
     case 1: return MessageKind::RoutingTable;
     case 2: return MessageKind::ReserveRequest;
     case 3: return MessageKind::ReserveReply;
-    default: return MessageKind::Release;
+    case 4: return MessageKind::Release;
+    case 5: return MessageKind::BookRequest;
+    case 6: return MessageKind::BookReply;
+    default: return MessageKind::BayFreed;
   }
 }
 
+namespace {
+// The inheritance rule's fields: a rank (level, since, id) and a count and list of
+// searched cells; a reply's refusal reason only when it is not a plain one.
+constexpr std::size_t kRankBytes = 1 + 8 + 4;
+std::size_t searched_bytes(const std::vector<CellId>& s) { return 2 + 4 * s.size(); }
+}  // namespace
+
 std::size_t wire_bytes(const CellMessage& m) {
   if (const auto* r = std::get_if<RoutingMessage>(&m)) return kHeaderBytes + kEntryBytes * r->table->present;
+  if (const auto* q = std::get_if<ReserveRequest>(&m)) {
+    const std::size_t base = kHeaderBytes + 4 + 4 + 4 + 1 + 1 + 4;  // vehicle, seq, goal, depth, horizon, budget
+    return q->priority ? base + kRankBytes + searched_bytes(q->searched) : base;
+  }
+  if (const auto* a = std::get_if<ReserveReply>(&m)) {
+    const std::size_t base = kHeaderBytes + 4 + 4 + 1 + 4 + 1;  // ..., blocker, parked
+    const bool reason = a->refusal != ReserveReply::Refusal::Busy || !a->searched.empty();
+    return reason ? base + 1 + searched_bytes(a->searched) : base;
+  }
+  if (const auto* b = std::get_if<BookRequest>(&m)) return kHeaderBytes + 4 + 4 + 1 + b->back.size();
+  if (const auto* b = std::get_if<BookReply>(&m)) return kHeaderBytes + 4 + 4 + 4 + 1 + b->back.size();
+  if (std::holds_alternative<BayFreed>(m)) return kHeaderBytes + 4 + 2;
   switch (message_kind(m)) {
-    case MessageKind::ReserveRequest:
-      return kHeaderBytes + 4 + 4 + 4 + 1 + 1 + 4;  // vehicle, seq, goal, depth, horizon, budget
-    case MessageKind::ReserveReply: return kHeaderBytes + 4 + 4 + 1 + 4 + 1;  // ..., blocker, parked
     case MessageKind::Release: return kHeaderBytes + 4;
     default: return kHeaderBytes;
   }
 }
 
-std::size_t wire_bytes(const VehicleAsk& m) { return kHeaderBytes + 4 + 4 + 4 * m.goals.size() + 4 + 1; }
-std::size_t wire_bytes(const Instruction& /*m*/) { return kHeaderBytes + 1 + 4 + 1 + 4 + 1 + 4 + 1; }
+std::size_t wire_bytes(const VehicleAsk& m) {
+  return kHeaderBytes + 4 + 4 + 4 * m.goals.size() + 4 + 1 + (m.priority ? kRankBytes : 0) + (m.bay ? 4 : 0);
+}
+std::size_t wire_bytes(const Instruction& m) { return kHeaderBytes + 1 + 4 + 1 + 4 + 1 + 4 + 1 + (m.bay ? 4 : 0); }
 
 Cell::Cell(const CellConfig& config, CellEnvironment& env, TableWorkspace& workspace)
     : env_(env),
@@ -99,7 +120,11 @@ void Cell::routing_round() {
   recompute_bay_dist();
 }
 
-bool Cell::vacant_bay() const { return config_.is_bay && !hold_ && !env_.floor_covered(id()); }
+bool Cell::vacant_bay() const {
+  const SimTime now = env_.now();
+  return config_.is_bay && !hold_ && !env_.floor_covered(id()) && !(booked_for_ && now < booked_for_->until) &&
+         now >= unlet_until_;
+}
 
 // The same Bellman-Ford step as Algorithm 1 for one key, "a vacant bay": 0 at a
 // vacant bay, else one more than the best neighbour it may drive to, capped at D
@@ -163,6 +188,12 @@ void Cell::on_message(Direction from, const CellMessage& message) {
     on_reserve_reply(from, *a);
   } else if (const auto* l = std::get_if<ReleaseMessage>(&message)) {
     on_release(*l);
+  } else if (const auto* b = std::get_if<BookRequest>(&message)) {
+    on_book_request(from, *b);
+  } else if (const auto* k = std::get_if<BookReply>(&message)) {
+    on_book_reply(*k);
+  } else if (const auto* f = std::get_if<BayFreed>(&message)) {
+    on_bay_freed(*f);
   }
 }
 

@@ -6,6 +6,7 @@
 #include <array>
 #include <optional>
 #include <variant>
+#include <vector>
 
 #include "cells/connection_detector.hpp"
 #include "cells/reservation.hpp"
@@ -22,7 +23,8 @@ struct RoutingMessage {
   // second, one-key distance vector over the same rounds (parking search).
   std::uint16_t bay_dist = 0xFFFF;
 };
-using CellMessage = std::variant<HeartbeatMessage, RoutingMessage, ReserveRequest, ReserveReply, ReleaseMessage>;
+using CellMessage = std::variant<HeartbeatMessage, RoutingMessage, ReserveRequest, ReserveReply, ReleaseMessage,
+                                 BookRequest, BookReply, BayFreed>;
 MessageKind message_kind(const CellMessage& m);
 
 // Wire size of a message, for byte counts: an 8-byte header (kind, sender id,
@@ -65,6 +67,9 @@ struct CellConfig {
   std::uint16_t max_diameter = 0;         // D of Algorithm 1
   bool is_bay = false;                    // this cell is a parking bay
   std::array<bool, kPortCount> bay_at{};  // the neighbour at port p is one
+  // The cell wired to port p, if any (a link knows what it is plugged into); the
+  // inheritance rule names searched cells by id.
+  std::array<std::optional<CellId>, kPortCount> neighbour_at{};
   SimDuration routing_period{2'000'000};
   SimDuration routing_phase{0};  // offset of this cell's rounds in [0, period)
   SimDuration heartbeat_period{3'000'000};
@@ -129,6 +134,7 @@ class Cell {
     std::optional<Direction> from;  // the cell that asked on the vehicle's behalf
     bool arrived = false;           // the vehicle has spoken from this floor
     bool leaving = false;           // it said it leaves the system from here
+    std::optional<CellId> bay{};    // let in from outside with this bay booked for it
   };
   struct Ahead {  // the request this cell sent on for its vehicle
     std::uint32_t seq = 0;
@@ -139,13 +145,16 @@ class Cell {
     SimTime reply_by{0};
     bool for_occupant = true;  // false: forwarded for a chain through this cell
     bool detour = false;       // not next_i[g]: the random choice after a refusal
+    ReserveReply::Refusal refusal = ReserveReply::Refusal::Busy;  // of the answer, when refused
   };
   void on_reserve_request(Direction from, const ReserveRequest& r);
   void on_reserve_reply(Direction from, const ReserveReply& r);
   void on_release(const ReleaseMessage& r);
   void admit(const VehicleAsk& ask);
   std::optional<CellId> nearest_goal(const std::vector<CellId>& goals) const;
-  void send_request(const VehicleAsk& ask, CellId goal, Direction port, int horizon, bool detour);
+  // `r` brings the inheritance rule's fields (priority, searched); the rest is set here.
+  void send_request(const VehicleAsk& ask, CellId goal, Direction port, int horizon, bool detour,
+                    ReserveRequest r = {});
   void enquire(const VehicleAsk& ask);
   void make_way(const VehicleAsk& ask);
   void resolve_ahead(const ReserveReply& reply);
@@ -159,6 +168,34 @@ class Cell {
   void arm(SimTime at);
   void instruct(const Instruction& i) { env_.send_to_vehicle(id(), hold_->vehicle, i); }
   std::uint16_t neighbour_dist(Direction port, CellId goal) const;
+
+  // The inheritance rule (cell_inheritance.cpp).
+  bool inherit_rule() const { return config_.reservation.tie_break == ReservationParams::TieBreak::Inherit; }
+  Priority occupant_rank() const;
+  // The answer to a request this cell cannot grant; may start a push of its vehicle.
+  ReserveReply refuse_ranked(Direction from, const ReserveRequest& r);
+  ReserveReply refusal_for(Direction from, const ReserveRequest& r);
+  bool claimed_against(VehicleId v, const std::optional<Priority>& p) const;
+  void note_claimant(VehicleId v);
+  // The next port for the vehicle on this cell towards `goal` (none: any, by the
+  // bay distance for a search), nearest first, skipping ports found stuck and the
+  // searched cells; none when every one was tried.
+  std::optional<Direction> ranked_port(const std::optional<CellId>& goal, BaySearch seek, bool moving_away);
+  void enquire_ranked(const VehicleAsk& ask, bool moving_away);
+  void take_backtrack(Direction from, const ReserveReply& reply);
+  void note_refusal(Direction from, const ReserveReply& reply);
+  std::vector<CellId> search_for_request() const;
+
+  // Bay booking (cell_booking.cpp).
+  // At an entry: true when the vehicle may come in now (a bay is booked for it,
+  // then in `bay`); otherwise a booking is started or under way.
+  bool booked_entry(const VehicleAsk& ask, std::optional<CellId>& bay);
+  void on_book_request(Direction from, const BookRequest& r);
+  void on_book_reply(const BookReply& r);
+  void on_bay_freed(BayFreed f);
+  void pass_back(BookReply reply);
+  bool booked_against(VehicleId v) const;
+  std::optional<Direction> down_bay_gradient(std::optional<Direction> except);
 
   void routing_round();
   bool vacant_bay() const;
@@ -197,6 +234,44 @@ class Cell {
   std::optional<SimTime> clear_since_;   // the floor went clear under an arrived vehicle
   SimTime quiet_until_{0};               // after a reboot: grant nothing before this
   SimTime armed_at_ = SimTime::max();    // earliest reservation timer set
+
+  // The inheritance rule's state for the vehicle on this cell.
+  struct Inherited {
+    Priority priority;             // the rank taken from the vehicle it makes way for
+    Direction parent = Direction::North;  // the side that vehicle asked from
+    std::vector<CellId> searched;  // the search it is part of, this cell included
+    SimTime until{0};              // lapses unless the parent asks again by then
+    bool stuck = false;            // no way out: the parent hears so at its next ask
+  };
+  struct Claim {  // this cell is kept for a higher vehicle it clears the way for
+    Priority priority;
+    VehicleId vehicle;
+    SimTime until{0};
+  };
+  std::optional<Priority> occupant_priority_;  // the vehicle's own rank, from its asks
+  std::optional<VehicleAsk> occupant_ask_;     // its last ask (goals, search)
+  std::optional<Inherited> inherited_;
+  std::optional<Claim> claim_;
+  std::optional<Direction> head_;  // the port the vehicle's requests go to until it is clear or stuck
+  std::uint8_t head_busy_ = 0;     // plain refusals from it in a row
+  DirectionSet tried_;             // ports found stuck in the vehicle's current search
+  std::vector<CellId> searched_;   // and the cells they reported searched
+
+  struct Booking {  // at an entry: the bay being found, or found, for a vehicle outside
+    VehicleId vehicle;
+    std::uint32_t seq = 0;
+    std::optional<CellId> bay;
+    SimTime until{0};  // pending: the answer is given up after this; found: the vehicle must come by then
+  };
+  struct BookedFor {  // at a bay: kept for a vehicle on its way
+    VehicleId vehicle;
+    SimTime until{0};
+  };
+  std::optional<Booking> booking_;
+  std::optional<BookedFor> booked_for_;
+  SimTime unlet_until_{0};  // a bay its car has left: not let again before this (or BayFreed)
+  std::optional<VehicleId> bay_car_;  // the car that parked here last
+  std::uint32_t booking_seq_ = 0;
 };
 
 }  // namespace afada

@@ -10,6 +10,15 @@ SimDuration ReservationTiming::use_deadline(int depth) const {
   return from_seconds(use_window_s + (depth - 1) * (move_time_max_s + hop_s));
 }
 
+const char* tie_break_name(ReservationParams::TieBreak t) {
+  switch (t) {
+    case ReservationParams::TieBreak::Random: return "random";
+    case ReservationParams::TieBreak::Priority: return "priority";
+    case ReservationParams::TieBreak::Inherit: return "inherit";
+  }
+  return "?";
+}
+
 SimDuration ReservationTiming::lease(int depth) const {
   return use_deadline(depth) + from_seconds(move_time_max_s + margin_s);
 }
@@ -22,7 +31,7 @@ std::uint16_t Cell::neighbour_dist(Direction port, CellId goal) const {
 
 bool Cell::free_for(VehicleId v, std::uint32_t seq) const {
   if (config_.reservation.grant_always) return true;
-  if (env_.floor_covered(id())) return false;
+  if (env_.floor_covered(id()) || booked_against(v)) return false;
   if (!hold_) return true;
   // The same vehicle's newer request replaces a promise it has given up on.
   return hold_->vehicle == v && !hold_->arrived && seq > hold_->seq;
@@ -42,10 +51,16 @@ void Cell::free_hold() {
   occupant_yields_ = true;
   occupant_parked_ = false;
   clear_since_.reset();
+  occupant_priority_.reset();
+  inherited_.reset();
+  head_.reset();
+  tried_ = DirectionSet{};
+  searched_.clear();
 }
 
 void Cell::forget_promises() {
   free_hold();
+  claim_.reset();
   armed_at_ = SimTime::max();
   // Rule 4: every promise made in an earlier life lapses before a new one is made.
   quiet_until_ = env_.now() + config_.reservation.timing.lease(config_.reservation.horizon);
@@ -63,6 +78,7 @@ void Cell::on_vehicle(const VehicleAsk& ask) {
       hold_->leaving = true;
       if (!env_.floor_covered(id())) free_hold();
     }
+    if (ask.bay) on_bay_freed(BayFreed{*ask.bay, 0});
     return;
   }
   if (ask.outside) {
@@ -97,15 +113,31 @@ void Cell::on_vehicle(const VehicleAsk& ask) {
   }
   occupant_seq_ = ask.seq;
   occupant_parked_ = false;
-  if (ask.make_way) {
+  if (inherit_rule()) {
+    if (ask.priority) occupant_priority_ = ask.priority;
+    if (inherited_ && env_.now() >= inherited_->until) {
+      inherited_.reset();  // the vehicle it made way for asks no more
+      head_.reset();
+      tried_ = DirectionSet{};
+      searched_.clear();
+    }
+  }
+  if (ask.make_way && !inherit_rule()) {
     make_way(ask);
     return;
   }
-  if (ask.seek != BaySearch::None) {
+  // Inheritance rule: a vehicle that makes way moves off, even from its goal.
+  const bool moving_away = inherit_rule() && (ask.make_way || inherited_);
+  if (moving_away && !config_.is_bay) {
+    enquire_ranked(ask, true);
+    return;
+  }
+  if (ask.seek != BaySearch::None && (config_.is_bay || !inherit_rule())) {
     seek_bay(ask);
     return;
   }
   for (CellId g : ask.goals) {
+    if (ask.seek != BaySearch::None) break;
     if (g == id()) {
       ahead_.reset();
       Instruction i;
@@ -113,6 +145,7 @@ void Cell::on_vehicle(const VehicleAsk& ask) {
       i.seq = ask.seq;
       i.goal = g;
       occupant_parked_ = ask.goals.size() == 1;  // its last destination, as far as this cell knows
+      if (config_.is_bay) bay_car_ = hold_->vehicle;
       instruct(i);
       return;
     }
@@ -127,6 +160,10 @@ void Cell::on_vehicle(const VehicleAsk& ask) {
     i.chain = ask.chain;
     i.depth = ahead_->depth;
     instruct(i);
+    return;
+  }
+  if (inherit_rule()) {
+    enquire_ranked(ask, false);
     return;
   }
   enquire(ask);
@@ -148,8 +185,8 @@ std::optional<CellId> Cell::nearest_goal(const std::vector<CellId>& goals) const
 
 // Step 2: asks the neighbour at `port` to reserve itself (and, up to `horizon`, the
 // cells after it) for the vehicle on this cell, and waits for the answer.
-void Cell::send_request(const VehicleAsk& ask, CellId goal, Direction port, int horizon, bool detour) {
-  ReserveRequest r;
+void Cell::send_request(const VehicleAsk& ask, CellId goal, Direction port, int horizon, bool detour,
+                        ReserveRequest r) {
   r.vehicle = ask.vehicle;
   r.seq = ask.seq;
   r.goal = goal;
@@ -157,7 +194,7 @@ void Cell::send_request(const VehicleAsk& ask, CellId goal, Direction port, int 
   r.horizon = static_cast<std::uint8_t>(std::clamp(horizon, 1, 255));
   r.budget = from_seconds(config_.reservation.reply_timeout_s);
   r.hop_allowance = r.budget / (2 * r.horizon);
-  ahead_ = Ahead{ask.seq, port, 1, true, 0, env_.now() + r.budget, true, detour};
+  ahead_ = Ahead{ask.seq, port, 1, true, 0, env_.now() + r.budget, true, detour, ReserveReply::Refusal::Busy};
   ++env_.reservation_counters().requests;
   env_.broadcast(id(), DirectionSet::only(port), r);
   arm(ahead_->reply_by);
@@ -227,6 +264,7 @@ void Cell::seek_bay(const VehicleAsk& ask) {
     i.seq = ask.seq;
     i.goal = id();
     occupant_parked_ = true;
+    bay_car_ = hold_->vehicle;
     instruct(i);
     return;
   }
@@ -299,6 +337,7 @@ void Cell::answer_occupant() {
   } else {
     i.kind = Instruction::Kind::Wait;  // step 5: the vehicle asks again after a while
     i.blocked = ahead_->port;
+    i.soon = ahead_->refusal != ReserveReply::Refusal::Busy;
   }
   instruct(i);
 }
@@ -307,7 +346,9 @@ void Cell::resolve_ahead(const ReserveReply& reply) {
   const std::uint8_t granted = reply.granted;
   ahead_->pending = false;
   ahead_->granted = granted;
+  ahead_->refusal = reply.refusal;
   if (ahead_->for_occupant) {
+    if (granted == 0 && inherit_rule()) note_refusal(ahead_->port, reply);
     if (granted > 0) {
       occupant_refusals_ = 0;
     } else {
@@ -318,8 +359,9 @@ void Cell::resolve_ahead(const ReserveReply& reply) {
     }
     answer_occupant();
   } else {
-    ReserveReply r{hold_->vehicle, hold_->seq, static_cast<std::uint8_t>(std::min(1 + granted, 255)), std::nullopt,
-                   false};
+    const ReserveReply r{.vehicle = hold_->vehicle,
+                         .seq = hold_->seq,
+                         .granted = static_cast<std::uint8_t>(std::min(1 + granted, 255))};
     env_.broadcast(id(), DirectionSet::only(*hold_->from), r);
   }
 }
@@ -328,7 +370,7 @@ void Cell::on_reserve_request(Direction from, const ReserveRequest& r) {
   const ReservationParams& rp = config_.reservation;
   ReservationCounters& counters = env_.reservation_counters();
   auto reply = [&](std::uint8_t granted) {
-    ReserveReply a{r.vehicle, r.seq, granted, std::nullopt, false};
+    ReserveReply a{.vehicle = r.vehicle, .seq = r.seq, .granted = granted};
     if (granted == 0 && hold_ && hold_->vehicle != r.vehicle) {
       a.blocker = hold_->vehicle;
       a.blocker_parked = hold_->arrived && occupant_parked_;
@@ -361,7 +403,15 @@ void Cell::on_reserve_request(Direction from, const ReserveRequest& r) {
     reply(0);
     return;
   }
-  if (!free_for(r.vehicle, r.seq)) {
+  if (inherit_rule() && !rp.grant_always) {
+    if (!free_for(r.vehicle, r.seq) || claimed_against(r.vehicle, r.priority)) {
+      ++counters.refusals;
+      env_.broadcast(id(), DirectionSet::only(from), refuse_ranked(from, r));
+      return;
+    }
+    note_claimant(r.vehicle);
+    if (booked_for_ && booked_for_->vehicle == r.vehicle) booked_for_.reset();  // it is here: a hold from now on
+  } else if (!free_for(r.vehicle, r.seq)) {
     ++counters.refusals;
     reply(0);
     return;
@@ -383,7 +433,8 @@ void Cell::on_reserve_request(Direction from, const ReserveRequest& r) {
         // One hop's allowance for the way here and one for the way back; the rest
         // is what this cell may wait for the cell ahead.
         fwd.budget = std::max(SimDuration{0}, r.budget - 2 * r.hop_allowance);
-        ahead_ = Ahead{r.seq, port, fwd.depth, true, 0, env_.now() + fwd.budget, false};
+        ahead_ = Ahead{r.seq, port, fwd.depth, true, 0, env_.now() + fwd.budget, false, false,
+                       ReserveReply::Refusal::Busy};
         env_.broadcast(id(), DirectionSet::only(port), fwd);
         arm(ahead_->reply_by);
         return;
@@ -412,15 +463,23 @@ void Cell::admit(const VehicleAsk& ask) {
   if (hold_ && hold_->vehicle == ask.vehicle && hold_->seq == ask.seq && !hold_->arrived) {  // a duplicate
     i.kind = Instruction::Kind::Enter;
     i.chain = ask.seq;
+    i.bay = hold_->bay;
     env_.send_to_vehicle(id(), ask.vehicle, i);
     return;
   }
   // A vehicle looking for a bay comes in only while the cells know of a vacant one
-  // (else it waits outside: the entry queue).
-  const bool no_bay = ask.seek != BaySearch::None && bay_dist_ >= config_.max_diameter;
-  if ((env_.now() < quiet_until_ && !rp.grant_always) || no_bay || !free_for(ask.vehicle, ask.seq)) {
+  // (else it waits outside: the entry queue), and with booking only once one is
+  // kept for it (cell_booking.cpp; booked ahead while the entry is still taken).
+  const bool seeking = ask.seek != BaySearch::None;
+  const bool no_bay = seeking && bay_dist_ >= config_.max_diameter;
+  std::optional<CellId> bay;
+  const bool unbooked = seeking && rp.book_bays && !no_bay && !booked_entry(ask, bay);
+  const bool claimed = inherit_rule() && claimed_against(ask.vehicle, std::nullopt);
+  if ((env_.now() < quiet_until_ && !rp.grant_always) || no_bay || unbooked || claimed ||
+      !free_for(ask.vehicle, ask.seq)) {
     ++env_.reservation_counters().refusals;
     i.kind = Instruction::Kind::Wait;
+    i.soon = unbooked;
     env_.send_to_vehicle(id(), ask.vehicle, i);
     if (hold_ && hold_->vehicle != ask.vehicle && hold_->arrived && occupant_parked_) {
       Instruction m;  // a parked vehicle on the entry: let the newcomer in
@@ -429,11 +488,13 @@ void Cell::admit(const VehicleAsk& ask) {
     }
     return;
   }
+  if (bay) booking_.reset();
   ++env_.reservation_counters().grants;
-  take_hold(Hold{ask.vehicle, ask.seq, 1, env_.now() + rp.timing.lease(1), std::nullopt, false, false});
+  take_hold(Hold{ask.vehicle, ask.seq, 1, env_.now() + rp.timing.lease(1), std::nullopt, false, false, bay});
   arm(hold_->lease_until);
   i.kind = Instruction::Kind::Enter;
   i.chain = ask.seq;
+  i.bay = bay;
   env_.send_to_vehicle(id(), ask.vehicle, i);
 }
 
@@ -443,6 +504,10 @@ void Cell::on_floor_changed() {
     return;
   }
   if (!hold_) return;
+  if (hold_->arrived && config_.is_bay && config_.reservation.book_bays && bay_car_ == hold_->vehicle) {
+    unlet_until_ = env_.now() + from_seconds(config_.reservation.bay_release_wait_s);
+    bay_car_.reset();
+  }
   if (hold_->arrived) {
     if (hold_->leaving) {
       free_hold();
@@ -461,7 +526,7 @@ void Cell::reservation_check() {
   ReservationCounters& counters = env_.reservation_counters();
   if (ahead_ && ahead_->pending && now >= ahead_->reply_by && hold_) {
     ++counters.reply_timeouts;
-    resolve_ahead(ReserveReply{hold_->vehicle, ahead_->seq, 0, std::nullopt, false});
+    resolve_ahead(ReserveReply{.vehicle = hold_->vehicle, .seq = ahead_->seq});
   }
   const bool covered = env_.floor_covered(id());
   if (hold_ && !hold_->arrived && now >= hold_->lease_until && !covered) {

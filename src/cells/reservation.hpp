@@ -36,6 +36,23 @@
 
 namespace afada {
 
+// A vehicle's rank under the inheritance rule (ReservationParams::TieBreak::Inherit):
+// one vehicle outranks another by level, then by the older task, then by the lower
+// id, so that any two vehicles are ordered the same way by every cell. A vehicle
+// keeps its rank for as long as it works on one destination: the oldest unfinished
+// task is always the highest, which is what makes every task finish in the end
+// (README, "Why the cells do not deadlock").
+struct Priority {
+  // 2: on its way out of the system (a parked car heading for an exit: leaving
+  // traffic has the right of way), 1: has a destination left, 0: none (resting at
+  // its last one, free to be moved).
+  std::uint8_t level = 0;
+  std::int64_t since_us = 0;  // when the vehicle was given the destination it heads for
+  std::uint32_t vehicle = 0;
+};
+// Whether a ranks above b.
+bool outranks(const Priority& a, const Priority& b);
+
 // Cell to cell: "reserve yourself (and, if depth < horizon, the cells after you on
 // the way to goal) for vehicle r's request seq".
 struct ReserveRequest {
@@ -46,6 +63,12 @@ struct ReserveRequest {
   std::uint8_t horizon = 1;      // the most cells one request may reserve
   SimDuration budget{0};         // the receiver must answer within this
   SimDuration hop_allowance{0};  // one hop's share: a forwarder passes on budget - 2 x this
+  // Inheritance rule: the rank the request is made with (the vehicle's own, or one
+  // it inherited from a vehicle it makes way for), and the cells already searched
+  // for that vehicle's way out (the chain of pushes behind it, and the dead ends
+  // found): the receiver is never pushed back into them.
+  std::optional<Priority> priority;
+  std::vector<CellId> searched;
 };
 // The answer: how many cells, from the receiver of the request on, are now held for
 // the request (0 = refused).
@@ -55,12 +78,45 @@ struct ReserveReply {
   std::uint8_t granted = 0;
   // With a refusal: the vehicle the refusing cell holds, and whether it is parked
   // (reached its destination and asks nothing), so the asker knows whom it meets.
-  std::optional<VehicleId> blocker;
+  std::optional<VehicleId> blocker{};
   bool blocker_parked = false;
+  // Inheritance rule, with a refusal: why. Busy: the cell is promised or its vehicle
+  // ranks at least as high (ask again); Clearing: its vehicle is moving out of the
+  // way for this request (ask again soon); Stuck: its vehicle has no way out that
+  // was not searched (do not ask this cell again in this search), and `searched`
+  // says which cells the search behind it has visited.
+  enum class Refusal : std::uint8_t { Busy, Clearing, Stuck } refusal = Refusal::Busy;
+  std::vector<CellId> searched{};
 };
 // "vehicle r has arrived on me: you are free" (paper, step 7).
 struct ReleaseMessage {
   VehicleId vehicle;
+};
+
+// Parking with booking (ReservationParams::book_bays): an entry lets a vehicle that
+// looks for a bay in only once a vacant bay is kept for it. Cell to cell, down the
+// distance to the nearest vacant bay: "find vehicle r a vacant bay and keep it for
+// it"; `back` collects the ports the answer retraces.
+struct BookRequest {
+  VehicleId vehicle;
+  std::uint32_t seq = 0;
+  std::vector<Direction> back{};
+};
+// The answer, passed back hop by hop: the bay kept (none: the bay the gradient led
+// to was taken meanwhile).
+struct BookReply {
+  VehicleId vehicle;
+  std::uint32_t seq = 0;
+  std::optional<CellId> bay{};
+  std::vector<Direction> back{};
+};
+
+// Booking: a car that leaves the system says which bay it had; its exit cell sends
+// this along the routing tables (next_i[bay], hop by hop) so that the bay is let
+// again only once its last car is out: the cars inside never outnumber the bays.
+struct BayFreed {
+  CellId bay;
+  std::uint16_t hops = 0;
 };
 
 // Vehicle to the cell it stands on (or, from outside, to the entry cell it waits at).
@@ -80,6 +136,8 @@ struct VehicleAsk {
   // an adjacent vacant bay, else follow the aisle; gradient: go down the cells'
   // distance to the nearest vacant bay (Cell::bay_distance).
   BaySearch seek = BaySearch::None;
+  std::optional<Priority> priority;  // its rank, for the inheritance rule
+  std::optional<CellId> bay;         // leaving, with booking: the bay it had
 };
 
 // Cell to vehicle.
@@ -100,6 +158,8 @@ struct Instruction {
   std::optional<Direction> blocked;
   bool unreachable = false;  // Wait: no route to any goal from here
   bool detour = false;       // Move: not next_i[g] but a random choice after a refusal
+  bool soon = false;         // Wait: the way is being cleared, ask again soon
+  std::optional<CellId> bay; // Enter: the bay kept for it (booking), its destination
 };
 
 // Timing the cells and vehicles agree on (configuration, like the routing period).
@@ -130,15 +190,36 @@ struct ReservationParams {
   // Who takes that random choice when two vehicles meet: both (random, the paper's
   // rule), or only the one of lower rank (priority: the higher vehicle id yields,
   // and everyone yields to a parked vehicle), so that two vehicles never both back off.
-  enum class TieBreak { Random, Priority } tie_break = TieBreak::Priority;
+  // Inherit: no random choice; priority inheritance and backtracking run by the
+  // cells (Causal-PIBT, README "Why the cells do not deadlock"): a vehicle asked for
+  // its cell by a higher-ranked one takes that rank and moves out of the way,
+  // pushing others in turn, onto cells not yet searched; a push with no way out is
+  // reported back so the asker tries another way.
+  enum class TieBreak { Random, Priority, Inherit } tie_break = TieBreak::Priority;
   // Under priority, a cell that refuses a higher-ranked vehicle asks its own vehicle,
   // if that one is waiting too, to step aside (as a parked vehicle always is).
   bool push = true;
   double release_fallback_s = 1.0;  // a cell left without a release frees itself after this
+  // Inheritance rule: how long a cell whose vehicle makes way stays kept for the
+  // higher vehicle it clears for (no lower one is granted it meanwhile), and how
+  // long its vehicle keeps the inherited rank; both are renewed by every request
+  // of that vehicle.
+  double inherit_s = 3.0;
+  // Parking: an entry admits a vehicle that looks for a bay only with a vacant bay
+  // booked for it (BookRequest), which then keeps itself for that vehicle for at
+  // most booking_lease_s; the vehicle drives to it as to a destination.
+  bool book_bays = false;
+  double booking_lease_s = 1800.0;
+  // A bay whose car has left it is let again when that car is out of the system
+  // (BayFreed), or after this long without word of it.
+  double bay_release_wait_s = 600.0;
   // Test only: grant every request, as a broken protocol would (the safety monitor
   // must then catch the collisions).
   bool grant_always = false;
 };
+
+// "random", "priority", "inherit": the rule's name in scenarios and reports.
+const char* tie_break_name(ReservationParams::TieBreak t);
 
 // What the cells did, summed over the run.
 struct ReservationCounters {
@@ -151,6 +232,8 @@ struct ReservationCounters {
   std::uint64_t release_fallbacks = 0;  // cells freed without the release message
   std::uint64_t quiet_refusals = 0;     // refusals during the quiet period after a reboot
   std::uint64_t stale_asks = 0;         // asks from a vehicle that had moved on, ignored
+  std::uint64_t inheritances = 0;       // inheritance rule: vehicles that took a higher rank to make way
+  std::uint64_t backtracks = 0;         // inheritance rule: pushes answered "no way out here"
 };
 
 }  // namespace afada

@@ -11,6 +11,9 @@ std::string_view message_kind_name(MessageKind k) {
     case MessageKind::Release: return "release";
     case MessageKind::VehicleAsk: return "vehicle_ask";
     case MessageKind::Instruction: return "instruction";
+    case MessageKind::BookRequest: return "book_request";
+    case MessageKind::BookReply: return "book_reply";
+    case MessageKind::BayFreed: return "bay_freed";
   }
   return "unknown";
 }

@@ -31,8 +31,11 @@ enum class MessageKind : std::uint8_t {
   Release = 4,
   VehicleAsk = 5,
   Instruction = 6,
+  BookRequest = 7,
+  BookReply = 8,
+  BayFreed = 9,
 };
-inline constexpr std::size_t kMessageKindCount = 7;
+inline constexpr std::size_t kMessageKindCount = 10;
 std::string_view message_kind_name(MessageKind k);
 
 struct MessageCounts {

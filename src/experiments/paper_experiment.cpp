@@ -335,7 +335,7 @@ ordered_json effective_json(const Scenario& s) {
            {{"reservation", r.horizon == 1 ? "single" : "multi"},
             {"horizon", r.horizon},
             {"random_choice", r.random_choice},
-            {"tie_break", r.tie_break == ReservationParams::TieBreak::Priority ? "priority" : "random"},
+            {"tie_break", tie_break_name(r.tie_break)},
             {"push", r.push},
             {"use_window_s", r.timing.use_window_s},
             {"hop_s", r.timing.hop_s},

@@ -124,7 +124,8 @@ void read_channel(const Reader& r, const YAML::Node& n, const char* where, Chann
 void read_protocol(const Reader& r, const YAML::Node& n, Scenario& s) {
   r.check_keys(n, "protocol",
                {"reservation", "horizon", "random_choice", "tie_break", "push", "use_window_s", "hop_s", "margin_s",
-                "reply_timeout_s", "release_fallback_s", "ask_timeout_s", "retry_wait_s"});
+                "reply_timeout_s", "release_fallback_s", "inherit_s", "book_bays", "booking_lease_s", "bay_release_wait_s",
+                "ask_timeout_s", "retry_wait_s"});
   ReservationParams& rp = s.network.reservation;
   if (const YAML::Node m = n["reservation"]) {
     const int style = r.choice<int>(m, "reservation", {{"single", 1}, {"multi", 4}});
@@ -138,14 +139,22 @@ void read_protocol(const Reader& r, const YAML::Node& n, Scenario& s) {
   if (const YAML::Node t = n["tie_break"]) {
     rp.tie_break = r.choice<ReservationParams::TieBreak>(
         t, "tie_break",
-        {{"priority", ReservationParams::TieBreak::Priority}, {"random", ReservationParams::TieBreak::Random}});
+        {{"priority", ReservationParams::TieBreak::Priority},
+         {"random", ReservationParams::TieBreak::Random},
+         {"inherit", ReservationParams::TieBreak::Inherit}});
   }
   if (const YAML::Node p = n["push"]) rp.push = r.boolean(p, "push");
+  // Booking goes with the inheritance rule unless the scenario says otherwise.
+  rp.book_bays = rp.tie_break == ReservationParams::TieBreak::Inherit;
+  if (const YAML::Node b = n["book_bays"]) rp.book_bays = r.boolean(b, "book_bays");
+  r.number_into(n, "booking_lease_s", rp.booking_lease_s, 1.0, 1e6);
+  r.number_into(n, "bay_release_wait_s", rp.bay_release_wait_s, 0.0, 1e6);
   r.number_into(n, "use_window_s", rp.timing.use_window_s, 0.01, 600.0);
   r.number_into(n, "hop_s", rp.timing.hop_s, 0.0, 600.0);
   r.number_into(n, "margin_s", rp.timing.margin_s, 0.0, 600.0);
   r.number_into(n, "reply_timeout_s", rp.reply_timeout_s, 0.001, 600.0);
   r.number_into(n, "release_fallback_s", rp.release_fallback_s, 0.0, 600.0);
+  r.number_into(n, "inherit_s", rp.inherit_s, 0.01, 600.0);
   r.number_into(n, "ask_timeout_s", s.vehicle.ask_timeout_s, 0.001, 600.0);
   r.number_into(n, "retry_wait_s", s.vehicle.retry_wait_s, 0.001, 600.0);
 }
@@ -459,6 +468,7 @@ void finalize_scenario(Scenario& s) {
   }
   s.network.reservation.timing.move_time_max_s = slowest + s.world.move_jitter_s;
   s.vehicle.timing = s.network.reservation.timing;
+  s.vehicle.ranked = s.network.reservation.tie_break == ReservationParams::TieBreak::Inherit;
   // A cell that is there at the start, or is added by an event.
   std::set<Position> added;
   for (const ScriptedEvent& e : s.events) {

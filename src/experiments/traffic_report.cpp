@@ -56,7 +56,7 @@ ordered_json parameters_json(const TrafficRun& run) {
   p["protocol"] = {{"reservation", r.horizon == 1 ? "single" : "multi"},
                    {"horizon", r.horizon},
                    {"random_choice", r.random_choice},
-                   {"tie_break", r.tie_break == ReservationParams::TieBreak::Priority ? "priority" : "random"},
+                   {"tie_break", tie_break_name(r.tie_break)},
                    {"push", r.push},
                    {"use_window_s", r.timing.use_window_s},
                    {"move_time_max_s", r.timing.move_time_max_s},
@@ -64,6 +64,10 @@ ordered_json parameters_json(const TrafficRun& run) {
                    {"margin_s", r.timing.margin_s},
                    {"reply_timeout_s", r.reply_timeout_s},
                    {"release_fallback_s", r.release_fallback_s},
+                   {"inherit_s", r.inherit_s},
+                   {"book_bays", r.book_bays},
+                   {"booking_lease_s", r.booking_lease_s},
+                   {"bay_release_wait_s", r.bay_release_wait_s},
                    {"ask_timeout_s", s.vehicle.ask_timeout_s},
                    {"retry_wait_s", s.vehicle.retry_wait_s}};
   p["routing"] = {{"period_s", n.routing_period_s},
@@ -212,7 +216,9 @@ ordered_json traffic_metrics(const TrafficRun& run, const TrafficReportInfo& inf
                       {"superseded", rc.superseded},
                       {"release_fallbacks", rc.release_fallbacks},
                       {"quiet_refusals", rc.quiet_refusals},
-                      {"stale_asks", rc.stale_asks}};
+                      {"stale_asks", rc.stale_asks},
+                      {"inheritances", rc.inheritances},
+                      {"backtracks", rc.backtracks}};
   if (const FailureProcess* f = run.failures()) {
     std::size_t fails = 0;
     for (const FailureEvent& e : f->history()) fails += e.failed ? 1 : 0;

@@ -22,7 +22,7 @@ GuidedVehicle::GuidedVehicle(VehicleId id, World& world, CellNetwork& floor, Eve
 void GuidedVehicle::place(Position at) {
   if (phase_ != Phase::NotYet) throw std::logic_error("GuidedVehicle::place: already started");
   world_.enter(id_, at);
-  entered_at_ = progress_at_ = queue_.now();
+  entered_at_ = progress_at_ = task_since_ = queue_.now();
   phase_ = Phase::Resting;
   ask();
 }
@@ -41,6 +41,7 @@ void GuidedVehicle::ask(bool make_way, std::optional<Direction> avoid) {
   ++generation_;
   asked_at_ = queue_.now();
   awaiting_ = true;
+  asked_make_way_ = make_way;
   VehicleAsk a;
   a.vehicle = id_;
   a.seq = seq_;
@@ -48,12 +49,18 @@ void GuidedVehicle::ask(bool make_way, std::optional<Direction> avoid) {
   a.chain = chain_;
   a.make_way = make_way;
   a.make_way_avoid = avoid;
-  if (seeking_ && !make_way) {
+  if (seeking_ && booked_bay_) {
+    a.goals = {*booked_bay_};
+  } else if (seeking_ && !make_way) {
     a.seek = params_.seek;
   } else if (params_.any_order || params_.any_one) {
     a.goals = destinations_;
   } else if (!destinations_.empty()) {
     a.goals = {destinations_.front()};
+  }
+  if (params_.ranked) {
+    a.priority = rank();
+    if (seeking_ && !booked_bay_) a.seek = params_.seek;  // making way, it still looks for a bay
   }
   ++stats_.asks;
   floor_.send_from_vehicle(id_, a);
@@ -89,7 +96,7 @@ void GuidedVehicle::on_instruction(const Instruction& i) {
       destinations_ = {*parked_at_};
       phase_ = Phase::Resting;
       done_at_.reset();  // done again when it is back
-    } else if (phase_ != Phase::Resting || awaiting_) {
+    } else if (phase_ != Phase::Resting || (awaiting_ && (!params_.ranked || asked_make_way_))) {
       return;
     }
     ++stats_.made_way;
@@ -122,7 +129,12 @@ void GuidedVehicle::on_instruction(const Instruction& i) {
         ask();
         return;
       }
-      retry_later();
+      if (i.soon) {
+        // The cell ahead is being cleared for it: ask again shortly.
+        pause(params_.retry_wait_s * rng_.uniform(0.2, 0.4));
+      } else {
+        retry_later();
+      }
       break;
     case Instruction::Kind::AtGoal: reached(i.goal); break;
     case Instruction::Kind::MakeWay: break;  // handled above
@@ -169,7 +181,8 @@ void GuidedVehicle::handle_enter(const Instruction& i) {
     return;
   }
   world_.enter(id_, *entry_);
-  entered_at_ = progress_at_ = queue_.now();
+  entered_at_ = progress_at_ = task_since_ = queue_.now();
+  if (i.bay && seeking_) booked_bay_ = i.bay;
   phase_ = Phase::Resting;
   chain_ = i.chain;
   chain_asked_at_ = asked_at_;
@@ -209,6 +222,7 @@ void GuidedVehicle::reached(CellId goal) {
     const auto it = std::find(destinations_.begin(), destinations_.end(), goal);
     if (it != destinations_.end()) destinations_.erase(it);
   }
+  task_since_ = queue_.now() + from_seconds(params_.dwell_s);  // the next task begins after the stay
   if (!destinations_.empty()) {
     if (params_.dwell_s > 0.0) {
       dwell_until_ = queue_.now() + from_seconds(params_.dwell_s);
@@ -226,10 +240,23 @@ void GuidedVehicle::reached(CellId goal) {
     a.vehicle = id_;
     a.seq = ++seq_;
     a.leaving = true;
+    if (params_.ranked && bay_) a.bay = bay_;
     floor_.send_from_vehicle(id_, a);
     world_.leave(id_);
     phase_ = Phase::Left;
   }
+}
+
+Priority GuidedVehicle::rank() const {
+  Priority p;
+  p.vehicle = id_.value;
+  p.since_us = task_since_.count();
+  if (phase_ == Phase::Finished || (destinations_.empty() && !seeking_)) {
+    p.level = 0;
+  } else {
+    p.level = bay_ && !seeking_ ? 2 : 1;  // a parked car on its way out has the right of way
+  }
+  return p;
 }
 
 void GuidedVehicle::waiting_for(std::optional<Direction> d) {

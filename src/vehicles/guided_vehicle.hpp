@@ -33,6 +33,9 @@ struct GuidedVehicleParams {
   // cells' help (cells/reservation.hpp, BaySearch), and parks there for dwell_s.
   BaySearch seek = BaySearch::None;
   bool any_one = false;  // reaching any one of the destinations (the lot's exits, say) is enough
+  // Tells the cells its rank with every ask (the inheritance rule), and answers a
+  // request to make way at once, even with an ask open.
+  bool ranked = false;
 };
 
 struct GuidedVehicleStats {
@@ -101,6 +104,7 @@ class GuidedVehicle final : public VehicleEndpoint, private EventHandler {
   void handle_enter(const Instruction& i);
   void reached(CellId goal);
   void waiting_for(std::optional<Direction> d);
+  Priority rank() const;
 
   VehicleId id_;
   World& world_;
@@ -117,12 +121,15 @@ class GuidedVehicle final : public VehicleEndpoint, private EventHandler {
   std::uint32_t seq_ = 0;  // the newest ask
   SimTime asked_at_{0};
   bool awaiting_ = false;
+  bool asked_make_way_ = false;  // the open ask is one to make way
+  SimTime task_since_{0};        // when it was given the destination it heads for (its rank)
   bool detour_ = false;      // the current move steps aside: pause on arrival to let the other pass
   std::uint32_t chain_ = 0;  // the request under which it holds cells ahead
   SimTime chain_asked_at_{0};
   std::optional<CellId> parked_at_;  // its last destination, where it rests when done
   bool seeking_ = false;             // looking for a bay (params_.seek)
   std::optional<CellId> bay_;
+  std::optional<CellId> booked_bay_;  // the bay the entry kept for it: a destination
   std::optional<SimTime> parked_time_;
   std::optional<SimTime> unparked_time_;
   std::optional<SimTime> dwell_until_;

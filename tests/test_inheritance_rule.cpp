@@ -1,0 +1,263 @@
+// The inheritance rule (tie_break: inherit; cells/cell_inheritance.cpp) and bay
+// booking (cells/cell_booking.cpp), end to end on the grid world: head-on meetings
+// that only a vehicle backing out of a corridor resolves, rooms that trade their
+// vehicles through one door, dead-end aisles and a lot behind one gate under
+// demand, and the property test's random maps with faults. Every run is checked
+// for safety by the monitors and by a timeline rebuilt from moves.csv's rows.
+#include <gtest/gtest.h>
+
+#include <fmt/format.h>
+
+#include <map>
+#include <set>
+
+#include "core/topology.hpp"
+#include "experiments/scenario.hpp"
+#include "experiments/traffic_run.hpp"
+#include "random_maps.hpp"
+
+namespace afada {
+namespace {
+
+// Cells held by two vehicles at once, from the moves alone.
+std::size_t overlaps(const std::vector<MoveRecord>& moves) {
+  std::map<std::uint32_t, Position> at;
+  std::map<Position, std::vector<std::pair<double, double>>> held;  // [from, to) per cell, tagged below
+  std::map<Position, std::vector<std::uint32_t>> who;
+  std::map<std::uint32_t, double> since;
+  auto hold = [&](Position p, double from, double to, std::uint32_t v) {
+    held[p].push_back({from, to});
+    who[p].push_back(v);
+  };
+  for (const MoveRecord& m : moves) {
+    const std::uint32_t v = m.vehicle.value;
+    if (!m.from) {
+      at[v] = *m.to;
+      since[v] = m.t_arrive_s;
+      continue;
+    }
+    hold(*m.from, since[v], m.t_arrive_s, v);
+    if (!m.to) {
+      at.erase(v);
+      continue;
+    }
+    hold(*m.to, m.t_depart_s, m.t_arrive_s, v);
+    at[v] = *m.to;
+    since[v] = m.t_arrive_s;
+  }
+  for (const auto& [v, p] : at) hold(p, since[v], 1e18, v);
+  std::size_t n = 0;
+  for (auto& [cell, list] : held) {
+    const auto& ids = who[cell];
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      for (std::size_t j = i + 1; j < list.size(); ++j) {
+        if (ids[i] != ids[j] && list[i].first < list[j].second && list[j].first < list[i].second) ++n;
+      }
+    }
+  }
+  return n;
+}
+
+Scenario with_rule(Scenario s) {
+  s.network.reservation.tie_break = ReservationParams::TieBreak::Inherit;
+  s.network.reservation.book_bays = true;
+  finalize_scenario(s);
+  return s;
+}
+
+Scenario on_map(const std::string& map_text, std::uint64_t seed, double duration_s) {
+  Scenario s;
+  s.source = "test";
+  s.name = "test";
+  s.map = GridMap::parse(map_text, "test.map");
+  s.seed = seed;
+  s.duration_s = duration_s;
+  return s;
+}
+
+VehicleSpec vehicle(const std::string& name, Position start, Position goal) {
+  VehicleSpec v;
+  v.name = name;
+  v.start = start;
+  v.destinations = {goal};
+  return v;
+}
+
+void expect_safe(const TrafficRun& run, const std::string& what) {
+  EXPECT_EQ(run.safety().collisions(), 0U) << what;
+  EXPECT_EQ(run.safety().illegal_moves(), 0U) << what;
+  EXPECT_EQ(overlaps(run.moves()), 0U) << what;
+}
+
+TEST(Priority, OrdersByLevelThenAgeThenId) {
+  const Priority leaving{2, 500, 9}, old{1, 100, 7}, young{1, 200, 3}, twin{1, 100, 8}, idle{0, 0, 0};
+  EXPECT_TRUE(outranks(leaving, old));
+  EXPECT_TRUE(outranks(old, young));
+  EXPECT_TRUE(outranks(old, twin));
+  EXPECT_FALSE(outranks(twin, old));
+  EXPECT_TRUE(outranks(young, idle));
+  EXPECT_FALSE(outranks(old, old));  // strict: nobody outranks itself
+}
+
+// Two rooms joined by a corridor one cell wide and four long; one vehicle in each
+// end of the corridor, each bound for the far room. Neither can pass: one must
+// back out into its room. The old rule leaves them nose to nose; the inheritance
+// rule makes the lower one take the higher one's rank and back out.
+TEST(InheritanceRule, HeadOnInACorridorBacksOneVehicleOut) {
+  const std::string map =
+      "type octile\nheight 3\nwidth 10\nmap\n"
+      "...@@@@...\n"
+      "..........\n"
+      "...@@@@...\n";
+  Scenario s = on_map(map, 1, 300.0);
+  s.vehicles = {vehicle("east", {3, 1}, {9, 0}), vehicle("west", {6, 1}, {0, 2})};
+  TrafficRun run(with_rule(s));
+  run.run();
+  expect_safe(run, "corridor");
+  EXPECT_TRUE(run.all_done());
+  EXPECT_GT(run.network().reservation_stats().inheritances, 0U);
+}
+
+// Two 3x3 rooms joined by a one-cell door, four vehicles in each, every one bound
+// for a cell of the other room: they can only trade through the door one at a
+// time, each room using its free cells as the pockets that let the others by.
+TEST(InheritanceRule, TwoCrowdedRoomsTradeThroughOneDoor) {
+  const std::string map =
+      "type octile\nheight 3\nwidth 7\nmap\n"
+      "...@...\n"
+      ".......\n"
+      "...@...\n";
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    Scenario s = on_map(map, seed, 1800.0);
+    const std::vector<Position> left{{0, 0}, {1, 0}, {0, 1}, {0, 2}};
+    const std::vector<Position> right{{6, 0}, {5, 0}, {6, 1}, {6, 2}};
+    for (std::size_t i = 0; i < left.size(); ++i) {
+      s.vehicles.push_back(vehicle(fmt::format("l{}", i), left[i], right[i]));
+      s.vehicles.push_back(vehicle(fmt::format("r{}", i), right[i], left[i]));
+    }
+    TrafficRun run(with_rule(s));
+    run.run();
+    const std::string what = fmt::format("seed {}", seed);
+    expect_safe(run, what);
+    EXPECT_TRUE(run.all_done()) << what;
+  }
+}
+
+// A comb lot (two-way dead-end aisles off a two-way road, parking/comb-48.map)
+// under demand: cars come in while others leave the same aisles. With booking no
+// more cars are let in than there are bays, and with the inheritance rule the
+// ones leaving back the incoming ones out of their way: nothing stays stuck.
+TEST(InheritanceRule, DeadEndAislesFlowWithCarsComingAndGoing) {
+  const Scenario s = parse_scenario(
+      "map: comb-48.map\nseed: 3\nduration_s: 3600\n"
+      "protocol: {tie_break: inherit}\n"
+      "parking: {rate_per_h: 150, duration_s: 2400, dwell: 'exp:600', exit_choice: any}\n",
+      "comb.yaml", AFADA_SOURCE_DIR "/parking");
+  EXPECT_TRUE(s.network.reservation.book_bays);  // booking comes with the rule
+  TrafficRun run(s);
+  run.run();
+  expect_safe(run, "comb");
+  EXPECT_EQ(run.deadlocks().open(), 0U);
+  // Inside the lot, never more cars than bays plus those driving out.
+  std::map<std::uint32_t, bool> inside;
+  std::size_t most = 0;
+  for (const MoveRecord& m : run.moves()) {
+    if (!m.from) inside[m.vehicle.value] = true;
+    if (!m.to) inside.erase(m.vehicle.value);
+    most = std::max(most, inside.size());
+  }
+  EXPECT_LE(most, 48U);
+  std::size_t arrived_in_time = 0, served = 0;
+  for (const VehicleSpec& v : s.vehicles) arrived_in_time += v.enter_s < 2400.0 ? 1 : 0;
+  for (const auto& o : run.outcomes()) served += o.done ? 1 : 0;
+  EXPECT_GE(served * 10, arrived_in_time * 9) << served << " of " << arrived_in_time;
+}
+
+// A lot behind one gate that is both its entry and its exit (parking/single-30.map)
+// at about its capacity: cars leaving have the gate first, and the lot drains.
+TEST(InheritanceRule, ALotBehindOneGateDrainsAtCapacity) {
+  const Scenario s = parse_scenario(
+      "map: single-30.map\nseed: 1\nduration_s: 5400\n"
+      "protocol: {tie_break: inherit}\n"
+      "parking: {rate_per_h: 100, duration_s: 3600, dwell: 'exp:900', exit_choice: any}\n",
+      "gate.yaml", AFADA_SOURCE_DIR "/parking");
+  TrafficRun run(s);
+  run.run();
+  expect_safe(run, "gate");
+  EXPECT_EQ(run.deadlocks().open(), 0U);
+  std::size_t served = 0, stuck = 0;
+  for (const auto& o : run.outcomes()) {
+    served += o.done ? 1 : 0;
+    stuck += o.no_progress ? 1 : 0;
+  }
+  EXPECT_EQ(stuck, 0U);
+  EXPECT_GE(served * 10, s.vehicles.size() * 8) << served << " of " << s.vehicles.size();
+}
+
+// The property test's random two-way maps, denser, with loss up to 0.3: never a
+// collision, and nearly every instance finishes.
+TEST(InheritanceRule, PropertyDenseRandomMapsAndFaults) {
+  struct Fault {
+    double loss, duplication, jitter_s;
+  };
+  const std::vector<Fault> faults{{0.0, 0.0, 0.0}, {0.1, 0.05, 0.02}, {0.3, 0.1, 0.05}};
+  int runs = 0, done = 0;
+  for (std::uint64_t seed = 1; seed <= 12; ++seed) {
+    for (const Fault& f : faults) {
+      Scenario s = on_map("type octile\nheight 1\nwidth 1\nmap\n.\n", seed, 1800.0);
+      s.map = testing::random_map(seed, 8, 8, 0.1, 0.0);
+      s.network.channel = {0.005, f.jitter_s, f.loss, f.duplication};
+      s.network.vehicle_link = {0.005, f.jitter_s, f.loss, f.duplication};
+      // A vehicle on about every fourth free cell of the largest part.
+      const Topology topo(s.map);
+      std::vector<Position> cells;
+      for (std::uint32_t v = 0; v < s.map.slot_count(); ++v) {
+        const Position p = s.map.position_of(CellId{v});
+        if (s.map.has_cell(p)) cells.push_back(p);
+      }
+      std::vector<Position> part;
+      for (Position root : cells) {
+        const auto d = topo.distances_from(s.map.id_of(root));
+        std::vector<Position> here;
+        for (Position p : cells) {
+          if (d[s.map.id_of(p).value] >= 0) here.push_back(p);
+        }
+        if (here.size() > part.size()) part = here;
+      }
+      Rng rng(seed, StreamPurpose::Test);
+      std::vector<Position> starts = part, goals = part;
+      for (std::size_t i = starts.size(); i > 1; --i) std::swap(starts[i - 1], starts[rng.below(i)]);
+      for (std::size_t i = goals.size(); i > 1; --i) std::swap(goals[i - 1], goals[rng.below(i)]);
+      for (std::size_t i = 0; i < part.size() / 4; ++i) {
+        s.vehicles.push_back(vehicle(fmt::format("v{}", i), starts[i], goals[i]));
+      }
+      TrafficRun run(with_rule(s));
+      run.run();
+      const std::string what = fmt::format("seed {} loss {}", seed, f.loss);
+      expect_safe(run, what);
+      ++runs;
+      done += run.all_done() ? 1 : 0;
+    }
+  }
+  EXPECT_GE(done * 10, runs * 9) << done << " of " << runs << " runs finished";
+}
+
+// The same scenario and seed give the same moves, byte for byte.
+TEST(InheritanceRule, Deterministic) {
+  const std::string text =
+      "map: comb-48.map\nseed: 5\nduration_s: 1200\nprotocol: {tie_break: inherit}\n"
+      "parking: {rate_per_h: 200, duration_s: 900, dwell: 'exp:300'}\n";
+  auto moves = [&] {
+    TrafficRun run(parse_scenario(text, "d.yaml", AFADA_SOURCE_DIR "/parking"));
+    run.run();
+    std::string out;
+    for (const MoveRecord& m : run.moves()) {
+      out += fmt::format("{},{};", m.vehicle.value, m.t_depart_s);
+    }
+    return out;
+  };
+  EXPECT_EQ(moves(), moves());
+}
+
+}  // namespace
+}  // namespace afada
