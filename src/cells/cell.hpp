@@ -70,6 +70,7 @@ struct CellConfig {
   // The cell wired to port p, if any (a link knows what it is plugged into); the
   // inheritance rule names searched cells by id.
   std::array<std::optional<CellId>, kPortCount> neighbour_at{};
+  std::array<bool, kPortCount> exit_at{};  // the neighbour at port p is a way out of the system
   SimDuration routing_period{2'000'000};
   SimDuration routing_phase{0};  // offset of this cell's rounds in [0, period)
   SimDuration heartbeat_period{3'000'000};

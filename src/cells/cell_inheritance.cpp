@@ -166,6 +166,9 @@ std::optional<Direction> Cell::ranked_port(const std::optional<CellId>& goal, Ba
     if (!detector_.is_up(p) || !config_.may_route_via[i] || tried_.contains(p)) continue;
     if (inherited_ && p == inherited_->parent) continue;
     if (config_.neighbour_at[i] && contains(searched, *config_.neighbour_at[i])) continue;
+    // Making way, never onto a way out that is not the vehicle's own: it would
+    // stand in the one cell that the cars leaving there need, with no way on.
+    if (moving_away && config_.exit_at[i] && !(goal && config_.neighbour_at[i] == goal)) continue;
     std::uint16_t key = none;
     if (goal) {
       key = neighbour_dist(p, *goal);

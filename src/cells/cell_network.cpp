@@ -48,6 +48,7 @@ CellConfig CellNetwork::config_for(Position p) const {
     c.may_route_via[index(d)] = map_.inside(q) && GridMap::move_allowed(spec, map_.spec_for_added_cell(q), d);
     c.bay_at[index(d)] = map_.inside(q) && map_.spec_for_added_cell(q).kind == CellKind::Bay;
     if (map_.inside(q)) c.neighbour_at[index(d)] = map_.id_of(q);
+    c.exit_at[index(d)] = map_.inside(q) && map_.spec_for_added_cell(q).exit;
   }
   c.is_bay = spec.kind == CellKind::Bay;
   c.key_count = static_cast<std::uint32_t>(map_.slot_count());
