@@ -2,9 +2,6 @@
 
 #include <fmt/format.h>
 #include <poll.h>
-#include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -21,13 +18,12 @@
 #include <set>
 #include <thread>
 
+#include "core/child_process.hpp"
 #include "core/input_error.hpp"
 #include "core/output_files.hpp"
 #include "experiments/paper_experiment.hpp"
 #include "experiments/traffic_report.hpp"
 #include "sumo/sumo_backend.hpp"
-
-extern char** environ;  // NOLINT: POSIX, for posix_spawn
 
 namespace afada {
 
@@ -69,25 +65,6 @@ class TrialProgress {
   std::size_t total_;
   std::size_t finished_ = 0;
   std::size_t failed_ = 0;
-};
-
-// A folder of this process's own for SUMO's networks, removed at the end.
-class ScratchDir {
- public:
-  ScratchDir() : path_(fs::temp_directory_path() / fmt::format("afada-experiment-{}", ::getpid())) {
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~ScratchDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  ScratchDir(const ScratchDir&) = delete;
-  ScratchDir& operator=(const ScratchDir&) = delete;
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
 };
 
 template <typename T>
@@ -171,8 +148,8 @@ std::vector<std::string> worker_args(const ExperimentOptions& o, const fs::path&
 }
 
 struct Worker {
-  pid_t pid = -1;
-  int out = -1;  // its stdout: a line "done INDEX 0|1" per trial
+  std::optional<ChildProcess> process;
+  int out = -1;  // its stdout: a line "done INDEX 0|1" per trial; -1 once it has closed
   fs::path dir;
   std::vector<std::size_t> trials;
   std::string pending;
@@ -183,25 +160,16 @@ Worker spawn_worker(const ExperimentOptions& o, const fs::path& dir, std::vector
   w.dir = dir;
   w.trials = std::move(trials);
   fs::create_directories(dir);
-  int fds[2];
-  if (::pipe(fds) != 0) throw std::runtime_error(fmt::format("pipe: {}", std::strerror(errno)));
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_adddup2(&actions, fds[1], STDOUT_FILENO);
-  posix_spawn_file_actions_addclose(&actions, fds[0]);
-  posix_spawn_file_actions_addclose(&actions, fds[1]);
-  std::vector<std::string> args = worker_args(o, dir, w.trials);
-  std::vector<char*> argv;
-  for (std::string& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  const int rc = posix_spawn(&w.pid, "/proc/self/exe", &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  ::close(fds[1]);
-  if (rc != 0) {
-    ::close(fds[0]);
-    throw std::runtime_error(fmt::format("cannot start a worker process: {}", std::strerror(rc)));
+  ChildSpec spec;
+  spec.argv = worker_args(o, dir, w.trials);
+  spec.program = "/proc/self/exe";
+  spec.out = ChildOutput::Capture;
+  try {
+    w.process.emplace(spec);
+  } catch (const ChildError& e) {
+    throw std::runtime_error(fmt::format("cannot start a worker process: {}", e.what()));
   }
-  w.out = fds[0];
+  w.out = w.process->stdout_fd();
   return w;
 }
 
@@ -226,8 +194,7 @@ std::vector<TrialResult> run_in_workers(const ExperimentOptions& o, const std::v
       char buf[512];
       const ssize_t got = ::read(workers[k].out, buf, sizeof buf);
       if (got <= 0) {
-        ::close(workers[k].out);
-        workers[k].out = -1;
+        workers[k].out = -1;  // closed with its ChildProcess
         --open;
         continue;
       }
@@ -241,11 +208,10 @@ std::vector<TrialResult> run_in_workers(const ExperimentOptions& o, const std::v
   }
   std::string failure;
   for (std::size_t k = 0; k < n; ++k) {
-    int status = 0;
-    ::waitpid(workers[k].pid, &status, 0);
-    if (failure.empty() && !(WIFEXITED(status) && WEXITSTATUS(status) == 0)) {
+    const int status = workers[k].process->wait();  // the exit code, or 128 + a signal
+    if (failure.empty() && status != 0) {
       failure = fmt::format("worker process {} of {} failed ({}); see its message above", k + 1, n,
-                            WIFEXITED(status) ? fmt::format("exit {}", WEXITSTATUS(status)) : "killed");
+                            status > 128 ? std::string("killed") : fmt::format("exit {}", status));
     }
   }
   if (!failure.empty()) throw std::runtime_error(failure);
@@ -379,7 +345,7 @@ int run_experiment(ExperimentOptions& o) {
   std::optional<ScratchDir> scratch;
   WorldMaker maker;
   if (p.backend == "sumo") {
-    scratch.emplace();
+    scratch.emplace(fs::temp_directory_path(), "afada-experiment-");
     maker = sumo_world_maker(scratch->path(), o.worker_trials.empty());
   }
   if (o.only) {

@@ -1,7 +1,6 @@
 #include "parking/sumo_native.hpp"
 
 #include <fmt/format.h>
-#include <sys/wait.h>
 
 #include <algorithm>
 #include <chrono>
@@ -15,6 +14,7 @@
 #include <sstream>
 #include <tuple>
 
+#include "core/child_process.hpp"
 #include "core/input_error.hpp"
 #include "core/output_files.hpp"
 #include "core/rng.hpp"
@@ -551,11 +551,7 @@ std::string write_native_network(const GridMap& map, const NativeLot& lot, const
       edges += line + '\n';
   }
   write_file(f.edges, edges);
-  const auto [status, output] = sumo::run_program(
-      fmt::format("cd '{}' && SUMO_HOME='{}' {}", run.dir.string(), sumo::sumo_home(), sumo::netconvert_command(f)));
-  if (status != 0 || output.find("Error") != std::string::npos || output.find("Warning") != std::string::npos) {
-    throw std::runtime_error(fmt::format("netconvert failed or warned (exit {}):\n{}", status, output));
-  }
+  sumo::run_netconvert(f, run.dir);
   return f.net.filename().string();
 }
 
@@ -650,10 +646,10 @@ NativeMetrics run_native(const GridMap& map, const std::string& lot_source, cons
   write_file(run.dir / "native.sumocfg", native_config_xml(net, p, end_s));
   write_file(run.dir / "arrivals.csv", arrivals_csv(arrivals, lot.ports));
   const auto start = std::chrono::steady_clock::now();
-  const auto [wait_status, log] = sumo::run_program(
-      fmt::format("cd '{}' && SUMO_HOME='{}' sumo -c native.sumocfg", run.dir.string(), sumo::sumo_home()));
-  // The exit code, or 128 + the signal that killed it (as a shell reports it).
-  const int status = WIFEXITED(wait_status) ? WEXITSTATUS(wait_status) : 128 + WTERMSIG(wait_status);
+  // No time limit: the run's length is the demand's, and --until bounds it.
+  const ChildResult sumo = run_child(sumo::sumo_program({"sumo", "-c", "native.sumocfg"}, run.dir));
+  const int status = sumo.status;  // the exit code, or 128 + the signal that ended it
+  const std::string& log = sumo.out;
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   write_file(run.dir / "sumo.log", log);
   NativeMetrics m;

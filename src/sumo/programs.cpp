@@ -1,25 +1,33 @@
 #include "sumo/programs.hpp"
 
-#include <array>
-#include <cstdio>
 #include <cstdlib>
-#include <stdexcept>
+#include <utility>
 
 namespace afada::sumo {
-
-std::pair<int, std::string> run_program(const std::string& command) {
-  std::string output;
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  if (pipe == nullptr) throw std::runtime_error("cannot run: " + command);
-  std::array<char, 4096> buf{};
-  std::size_t n = 0;
-  while ((n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0) output.append(buf.data(), n);
-  return {pclose(pipe), output};
-}
 
 std::string sumo_home() {
   const char* home = std::getenv("SUMO_HOME");
   return home != nullptr ? home : "/usr/share/sumo";
+}
+
+std::string missing_hint(const std::string& program) {
+  const std::string name = std::filesystem::path(program).filename().string();
+  std::string package;
+  if (name == "netconvert" || name == "sumo" || name == "sumo-gui") package = "sumo";
+  if (name == "xvfb-run") package = "xvfb";
+  if (name == "convert") package = "imagemagick";
+  return package.empty() ? "" : "Debian package " + package + ": apt-get install -y " + package;
+}
+
+ChildSpec sumo_program(std::vector<std::string> argv, const std::filesystem::path& dir) {
+  ChildSpec spec;
+  spec.missing_hint = missing_hint(argv.front());
+  spec.argv = std::move(argv);
+  spec.cwd = dir;
+  spec.env = {{"SUMO_HOME", sumo_home()}};
+  spec.out = ChildOutput::Capture;
+  spec.err = ChildOutput::ToStdout;
+  return spec;
 }
 
 }  // namespace afada::sumo

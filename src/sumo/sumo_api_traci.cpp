@@ -1,28 +1,24 @@
 // SumoApi through libtraci: SUMO (or sumo-gui, possibly under xvfb-run) runs as a
-// child process and serves TraCI on a free local port. We start and reap the child
-// ourselves rather than through libtraci's own start, so that closing never waits
-// on a GUI that does not quit: after TraCI's close the child gets a few seconds to
-// exit, then its process group is terminated.
+// child process (core/child_process.hpp) and serves TraCI on a free local port. We
+// start and reap the child ourselves rather than through libtraci's own start, so
+// that closing never waits on a GUI that does not quit: after TraCI's close the
+// child gets a few seconds to exit, then its process group is stopped.
 #define LIBTRACI 1
-#include <fcntl.h>
 #include <fmt/format.h>
 #include <libsumo/libtraci.h>
 #include <netinet/in.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sys/socket.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
-#include <cstring>
+#include <optional>
 #include <stdexcept>
 #include <thread>
 
+#include "core/child_process.hpp"
 #include "sumo/programs.hpp"
 #include "sumo/sumo_api_calls.hpp"
-
-extern char** environ;  // NOLINT: POSIX
 
 namespace afada::sumo {
 
@@ -61,27 +57,14 @@ class TraciApi final : public ApiCalls<Traci> {
   void start(const std::vector<std::string>& cmd) override {
     // A SUMO that dies mid-run must give us an error on the socket, not SIGPIPE.
     ::signal(SIGPIPE, SIG_IGN);
-    ::setenv("SUMO_HOME", sumo_home().c_str(), 0);  // for SUMO's XML schemas; the user's wins
     const int port = free_port();
-    std::vector<std::string> args = cmd;
-    args.insert(args.end(), {"--remote-port", std::to_string(port)});
-    std::vector<char*> argv;
-    for (std::string& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    posix_spawnattr_t attr;
-    posix_spawnattr_init(&attr);
-    posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP);  // its own group: a launcher's children go with it
-    posix_spawnattr_setpgroup(&attr, 0);
-    posix_spawn_file_actions_t files;
-    posix_spawn_file_actions_init(&files);
-    posix_spawn_file_actions_addopen(&files, 1, "/dev/null", O_WRONLY, 0);  // SUMO's chatter; errors stay on stderr
-    const int err = posix_spawnp(&child_, argv[0], &files, &attr, argv.data(), environ);
-    posix_spawn_file_actions_destroy(&files);
-    posix_spawnattr_destroy(&attr);
-    if (err != 0) {
-      child_ = -1;
-      throw std::runtime_error(fmt::format("cannot run {}: {}", cmd.front(), std::strerror(err)));
-    }
+    ChildSpec spec;
+    spec.argv = cmd;
+    spec.argv.insert(spec.argv.end(), {"--remote-port", std::to_string(port)});
+    spec.env = {{"SUMO_HOME", sumo_home()}};  // for SUMO's XML schemas; the user's wins
+    spec.out = ChildOutput::Discard;          // SUMO's chatter; errors stay on stderr
+    spec.missing_hint = missing_hint(cmd.front());
+    child_.emplace(spec);
     connect(port, cmd.front());
   }
 
@@ -100,11 +83,9 @@ class TraciApi final : public ApiCalls<Traci> {
     using namespace std::chrono_literals;
     const auto deadline = std::chrono::steady_clock::now() + 60s;
     for (;;) {
-      int status = 0;
-      if (::waitpid(child_, &status, WNOHANG) == child_) {
-        child_ = -1;
-        throw std::runtime_error(fmt::format("{} exited before it served TraCI (status {})", program,
-                                             WIFEXITED(status) ? WEXITSTATUS(status) : -1));
+      if (const std::optional<int> status = child_->try_wait()) {
+        child_.reset();
+        throw std::runtime_error(fmt::format("{} exited before it served TraCI (status {})", program, *status));
       }
       try {
         libtraci::Simulation::init(port, 0, "localhost");
@@ -120,22 +101,12 @@ class TraciApi final : public ApiCalls<Traci> {
   }
 
   void reap() {
-    if (child_ <= 0) return;
-    using namespace std::chrono_literals;
-    const auto deadline = std::chrono::steady_clock::now() + 5s;
-    int status = 0;
-    while (::waitpid(child_, &status, WNOHANG) == 0) {
-      if (std::chrono::steady_clock::now() > deadline) {
-        ::kill(-child_, SIGTERM);
-        ::waitpid(child_, &status, 0);
-        break;
-      }
-      std::this_thread::sleep_for(20ms);
-    }
-    child_ = -1;
+    if (!child_) return;
+    if (!child_->wait_until(std::chrono::steady_clock::now() + std::chrono::seconds(5))) child_->stop();
+    child_.reset();
   }
 
-  pid_t child_ = -1;
+  std::optional<ChildProcess> child_;
 };
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <system_error>
+#include <vector>
 
 #include "sumo/programs.hpp"
 
@@ -96,11 +97,33 @@ std::string edges_xml(const NetworkCells& cells, const NetworkOptions& o) {
   return out;
 }
 
+std::vector<std::string> netconvert_args(const NetworkFiles& f) {
+  return {"netconvert",
+          "-n",
+          f.nodes.filename().string(),
+          "-e",
+          f.edges.filename().string(),
+          "-o",
+          f.net.filename().string(),
+          "--offset.disable-normalization",
+          "--default.junctions.radius",
+          "0",
+          "--no-internal-links",
+          "--no-turnarounds.geometry",
+          "false"};
+}
+
 std::string netconvert_command(const NetworkFiles& f) {
-  return fmt::format(
-      "netconvert -n {} -e {} -o {} --offset.disable-normalization --default.junctions.radius 0 "
-      "--no-internal-links --no-turnarounds.geometry false",
-      f.nodes.filename().string(), f.edges.filename().string(), f.net.filename().string());
+  std::string text;
+  for (const std::string& a : netconvert_args(f)) text += (text.empty() ? "" : " ") + a;
+  return text;
+}
+
+void run_netconvert(const NetworkFiles& f, const std::filesystem::path& dir) {
+  const ChildResult r = run_checked(sumo_program(netconvert_args(f), dir), kToolTimeLimit);
+  if (r.out.find("Warning") != std::string::npos || r.out.find("Error") != std::string::npos) {
+    throw std::runtime_error("netconvert warned:\n" + r.out);
+  }
 }
 
 namespace {
@@ -119,37 +142,25 @@ NetworkFiles write_network(const NetworkCells& cells, const NetworkOptions& o, c
   const NetworkFiles f{dir / (stem + ".nod.xml"), dir / (stem + ".edg.xml"), dir / (stem + ".net.xml")};
   // Built in a folder of its own with the final names (netconvert records them in
   // the net), then moved into place: nothing of a failed build is left behind.
-  const std::filesystem::path work = dir / (".afada-net-" + stem);
-  const NetworkFiles tmp{work / f.nodes.filename(), work / f.edges.filename(), work / f.net.filename()};
-  std::error_code ec;
-  std::filesystem::remove_all(work, ec);
-  try {
-    std::filesystem::create_directories(work);
-    write_text(tmp.nodes, nodes_xml(cells, o));
-    write_text(tmp.edges, edges_xml(cells, o));
-    // SUMO wants SUMO_HOME for its XML schemas; Debian puts them in /usr/share/sumo.
-    const auto [status, output] =
-        run_program(fmt::format("cd '{}' && SUMO_HOME='{}' {}", work.string(), sumo_home(), netconvert_command(tmp)));
-    if (status != 0 || output.find("Warning") != std::string::npos || output.find("Error") != std::string::npos) {
-      throw std::runtime_error(fmt::format("netconvert failed or warned (exit {}):\n{}", status, output));
-    }
-    // netconvert stamps the build time into its header comment; drop it so one map
-    // gives one file.
-    std::ostringstream text;
-    text << std::ifstream(tmp.net, std::ios::binary).rdbuf();
-    std::string net = text.str();
-    const std::string mark = "<!-- generated on ";
-    const auto at = net.find(mark);
-    const auto by = at == std::string::npos ? std::string::npos : net.find(" by ", at);
-    if (by != std::string::npos) net.replace(at, by - at, "<!-- generated");
-    write_text(tmp.net, net);
-    for (const auto& [from, to] : {std::pair{tmp.nodes, f.nodes}, {tmp.edges, f.edges}, {tmp.net, f.net}}) {
-      std::filesystem::rename(from, to);
-    }
-    std::filesystem::remove_all(work, ec);
-  } catch (...) {
-    std::filesystem::remove_all(work, ec);
-    throw;
+  std::filesystem::create_directories(dir);
+  const ScratchDir work(dir, ".afada-net-" + stem + "-");
+  const NetworkFiles tmp{work.path() / f.nodes.filename(), work.path() / f.edges.filename(),
+                         work.path() / f.net.filename()};
+  write_text(tmp.nodes, nodes_xml(cells, o));
+  write_text(tmp.edges, edges_xml(cells, o));
+  run_netconvert(tmp, work.path());
+  // netconvert stamps the build time into its header comment; drop it so one map
+  // gives one file.
+  std::ostringstream text;
+  text << std::ifstream(tmp.net, std::ios::binary).rdbuf();
+  std::string net = text.str();
+  const std::string mark = "<!-- generated on ";
+  const auto at = net.find(mark);
+  const auto by = at == std::string::npos ? std::string::npos : net.find(" by ", at);
+  if (by != std::string::npos) net.replace(at, by - at, "<!-- generated");
+  write_text(tmp.net, net);
+  for (const auto& [from, to] : {std::pair{tmp.nodes, f.nodes}, {tmp.edges, f.edges}, {tmp.net, f.net}}) {
+    std::filesystem::rename(from, to);
   }
   return f;
 }

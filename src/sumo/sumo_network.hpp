@@ -15,6 +15,7 @@
 #include <string>
 #include <string_view>
 #include <utility>
+#include <vector>
 
 #include "core/grid_map.hpp"
 
@@ -68,7 +69,17 @@ struct NetworkFiles {
 NetworkFiles write_network(const NetworkCells& cells, const NetworkOptions& options, const std::filesystem::path& dir,
                            const std::string& stem);
 
-// The netconvert command line used (for the README and reproducibility).
+// netconvert's arguments (program first) for FILES, named without their folder:
+// it runs in their folder.
+std::vector<std::string> netconvert_args(const NetworkFiles& files);
+
+// The same joined by spaces, to print (for the README and reproducibility); it is
+// never run.
 std::string netconvert_command(const NetworkFiles& files);
+
+// Runs netconvert on FILES (nodes and edges written, all in the folder `dir`) to
+// write files.net. Throws ChildError (core/child_process.hpp) naming netconvert if
+// it is missing or fails, std::runtime_error with its output if it warns.
+void run_netconvert(const NetworkFiles& files, const std::filesystem::path& dir);
 
 }  // namespace afada::sumo

@@ -2,8 +2,11 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 #include "sumo/programs.hpp"
 
@@ -12,7 +15,7 @@ namespace afada::sumo {
 namespace {
 
 void require(const char* program, const char* package) {
-  if (run_program(fmt::format("command -v {}", program)).first != 0) {
+  if (!find_program(program)) {
     throw std::runtime_error(
         fmt::format("pictures need {} (Debian package {}): apt-get install -y {}", program, package, package));
   }
@@ -57,10 +60,26 @@ Pictures make_animation(const std::filesystem::path& dir, const PictureOptions& 
   while (std::filesystem::exists(dir / "frames" / fmt::format("frame_{:05d}.png", frames))) ++frames;
   if (frames == 0) throw std::runtime_error(fmt::format("no frames in {}", (dir / "frames").string()));
   const std::filesystem::path gif = dir / "run.gif";
-  const auto [status, output] = run_program(
-      fmt::format("cd '{}' && convert -delay {} -loop 0 frames/frame_*.png -resize {}x{} -layers Optimize run.gif",
-                  dir.string(), o.frame_delay_cs, o.gif_width, o.gif_width));
-  if (status != 0) throw std::runtime_error("convert failed:\n" + output);
+  // The frames in the order of the shell's frames/frame_*.png, named relative to
+  // DIR, where convert runs.
+  std::vector<std::string> names;
+  for (const auto& e : std::filesystem::directory_iterator(dir / "frames")) {
+    const std::string name = e.path().filename().string();
+    if (name.size() >= 10 && name.rfind("frame_", 0) == 0 && name.compare(name.size() - 4, 4, ".png") == 0) {
+      names.push_back(name);
+    }
+  }
+  std::sort(names.begin(), names.end());
+  ChildSpec convert;
+  convert.argv = {"convert", "-delay", std::to_string(o.frame_delay_cs), "-loop", "0"};
+  for (const std::string& name : names) convert.argv.push_back("frames/" + name);
+  convert.argv.insert(convert.argv.end(),
+                      {"-resize", fmt::format("{}x{}", o.gif_width, o.gif_width), "-layers", "Optimize", "run.gif"});
+  convert.cwd = dir;
+  convert.out = ChildOutput::Capture;
+  convert.err = ChildOutput::ToStdout;
+  convert.missing_hint = missing_hint("convert");
+  run_checked(convert, kToolTimeLimit);
   return {frames, gif};
 }
 

@@ -37,8 +37,9 @@ struct Pictures {
   std::filesystem::path gif;
 };
 
-// DIR/frames/frame_NNNNN.png -> DIR/run.gif. Throws std::runtime_error quoting
-// convert's output if it fails, or if there is no frame.
+// DIR/frames/frame_NNNNN.png -> DIR/run.gif. Throws std::runtime_error if there is
+// no frame, ChildError (core/child_process.hpp) with the end of convert's output if
+// it fails.
 Pictures make_animation(const std::filesystem::path& dir, const PictureOptions& options);
 
 }  // namespace afada::sumo
