@@ -13,6 +13,7 @@ function(afada_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
+afada_test(test_child_process)
 afada_test(test_grid_map)
 afada_test(test_movingai_scen)
 afada_test(test_topology)
