@@ -3,8 +3,6 @@
 // the time limit and the interrupt stopping the child's whole process group, a
 // missing program named; and every command that runs netconvert, sumo, sumo-gui or
 // convert, with an --out no shell would survive, running nothing else.
-#include "core/child_process.hpp"
-
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -23,6 +21,7 @@
 #include <vector>
 
 #include "cli_fixture.hpp"
+#include "core/child_process.hpp"
 
 namespace afada {
 namespace {
@@ -156,8 +155,9 @@ TEST_F(ChildProcessTest, ExitCodeAndOutputAreCaptured) {
 }
 
 TEST_F(ChildProcessTest, AFailureNamesTheProgramItsStatusAndTheEndOfItsStderr) {
-  std::string script = "i=0; while [ $i -lt 50 ]; do echo noise $i >&2; i=$((i+1)); done; echo the last words >&2; "
-                       "exit 4";
+  std::string script =
+      "i=0; while [ $i -lt 50 ]; do echo noise $i >&2; i=$((i+1)); done; echo the last words >&2; "
+      "exit 4";
   try {
     run_checked(spec_of({"sh", "-c", script}));
     FAIL() << "no error";
@@ -330,13 +330,14 @@ class SpawnCli : public testing::CliTest {
     if (!workers_only) return fake_bin({{"netconvert", hang}});
     const auto real = find_program("netconvert");
     EXPECT_TRUE(real.has_value());
-    return fake_bin({{"netconvert", "if ! tr '\\0' ' ' < /proc/$PPID/cmdline | grep -q -- --worker-trials; then\n"
-                                    "  exec " + real.value_or("netconvert").string() + " \"$@\"\nfi\n" + hang}});
+    const std::string pass_on = "if ! tr '\\0' ' ' < /proc/$PPID/cmdline | grep -q -- --worker-trials; then\n  exec " +
+                                real.value_or("netconvert").string() + " \"$@\"\nfi\n";
+    return fake_bin({{"netconvert", pass_on + hang}});
   }
 
   // afada started with ARGS and the hanging netconvert first in PATH (in its
-  // workers only if `children` > 1); SIGINT once `children` netconverts run; returns afada's status and every process that was
-  // below it then.
+  // workers only if `children` > 1); SIGINT once `children` netconverts run.
+  // Returns afada's status and every process that was below it then.
   std::pair<int, std::vector<pid_t>> interrupt(const std::vector<std::string>& args, std::size_t children,
                                                std::vector<std::pair<std::string, std::string>> env = {}) {
     const std::string bin = hanging_netconvert(children > 1);
@@ -365,7 +366,8 @@ class SpawnCli : public testing::CliTest {
 };
 
 TEST_F(SpawnCli, NetWithAHostileOut) {
-  const testing::CliResult r = run({"net", AFADA_SOURCE_DIR "/networks/open-8x8.map", "-q", "--out", hostile().string()});
+  const testing::CliResult r =
+      run({"net", AFADA_SOURCE_DIR "/networks/open-8x8.map", "-q", "--out", hostile().string()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   for (const char* f : {"open-8x8.nod.xml", "open-8x8.edg.xml", "open-8x8.net.xml"}) {
     EXPECT_TRUE(fs::exists(hostile() / f)) << f;
@@ -387,8 +389,8 @@ TEST_F(SpawnCli, ParkingGenerateWithAHostileSumoFolder) {
 }
 
 TEST_F(SpawnCli, ParkingNativeAndCompareWithAHostileOut) {
-  const std::vector<std::string> demand = {AFADA_SOURCE_DIR "/parking/demo-4x4.map", "--rate", "60", "--hours",
-                                           "0.05", "--seed", "3", "-q"};
+  const std::vector<std::string> demand = {
+      AFADA_SOURCE_DIR "/parking/demo-4x4.map", "--rate", "60", "--hours", "0.05", "--seed", "3", "-q"};
   std::vector<std::string> native = {"parking", "native"};
   native.insert(native.end(), demand.begin(), demand.end());
   native.insert(native.end(), {"--out", (hostile() / "native").string()});
@@ -411,8 +413,8 @@ TEST_F(SpawnCli, ParkingNativeAndCompareWithAHostileOut) {
 TEST_F(SpawnCli, SumoRunWithAHostileOut) {
   const std::string scenario = tiny_scenario();
   for (const char* client : {"", "--traci"}) {
-    std::vector<std::string> args = {"run", scenario, "-q", "--backend", "sumo", "--out",
-                                     (hostile() / (std::string("run") + client)).string()};
+    std::vector<std::string> args = {
+        "run", scenario, "-q", "--backend", "sumo", "--out", (hostile() / (std::string("run") + client)).string()};
     if (*client != '\0') args.emplace_back(client);
     const testing::CliResult r = run(args);
     ASSERT_EQ(r.exit_code, 0) << client << r.err;
@@ -472,10 +474,10 @@ TEST_F(SpawnCli, AnInterruptedNetLeavesNoProcessAndNoScratchFolder) {
 
 TEST_F(SpawnCli, AnInterruptedExperimentStopsItsWorkersAndTheirChildren) {
   fs::create_directories(dir_ / "tmp");
-  const auto [status, below] = interrupt({"experiment", "paper", "--backend", "sumo", "--fields", "simple-loop", "--q",
-                                          "0.01", "--reps", "1", "--jobs", "2", "-q", "--scenarios",
-                                          AFADA_SOURCE_DIR "/scenarios", "--out", "exp"},
-                                         2, {{"TMPDIR", (dir_ / "tmp").string()}});
+  const auto [status, below] =
+      interrupt({"experiment", "paper", "--backend", "sumo", "--fields", "simple-loop", "--q", "0.01", "--reps", "1",
+                 "--jobs", "2", "-q", "--scenarios", AFADA_SOURCE_DIR "/scenarios", "--out", "exp"},
+                2, {{"TMPDIR", (dir_ / "tmp").string()}});
   EXPECT_EQ(status, 128 + SIGINT);
   EXPECT_EQ(below.size(), 6U) << "two workers, each with a fake netconvert and its sleep";
   EXPECT_TRUE(survivors(below).empty());

@@ -43,7 +43,8 @@ struct ChildSpec {
   std::vector<std::string> argv;  // argv[0] first: a program name looked up in PATH, or a path
   std::string program;            // the file to run when it is not argv[0] (e.g. /proc/self/exe)
   std::filesystem::path cwd;      // the child's working folder; empty: afada's
-  std::vector<std::pair<std::string, std::string>> env;  // set in the child's environment, over afada's
+  // Variables set in the child's environment, over afada's own.
+  std::vector<std::pair<std::string, std::string>> env;
   ChildOutput out = ChildOutput::Inherit;
   ChildOutput err = ChildOutput::Inherit;
   std::string missing_hint;  // added to the error when the program is not found, e.g. "Debian package sumo"
