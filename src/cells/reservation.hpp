@@ -43,9 +43,8 @@ namespace afada {
 // task is always the highest, which is what makes every task finish in the end
 // (README, "Why the cells do not deadlock").
 struct Priority {
-  // 2: on its way out of the system (a parked car heading for an exit: leaving
-  // traffic has the right of way), 1: has a destination left, 0: none (resting at
-  // its last one, free to be moved).
+  // 1: has a destination left, 0: none (resting at its last one, free to be
+  // moved). Vehicles send 0 or 1; a higher level outranks whatever the age.
   std::uint8_t level = 0;
   std::int64_t since_us = 0;  // when the vehicle was given the destination it heads for
   std::uint32_t vehicle = 0;

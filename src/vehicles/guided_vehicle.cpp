@@ -251,11 +251,10 @@ Priority GuidedVehicle::rank() const {
   Priority p;
   p.vehicle = id_.value;
   p.since_us = task_since_.count();
-  if (phase_ == Phase::Finished || (destinations_.empty() && !seeking_)) {
-    p.level = 0;
-  } else {
-    p.level = bay_ && !seeking_ ? 2 : 1;  // a parked car on its way out has the right of way
-  }
+  // Every vehicle with work left ranks by the age of its task alone: a car on its
+  // way out gets no precedence over one looking for a bay, which it would keep
+  // pushing away from its bay for as long as others leave.
+  p.level = phase_ == Phase::Finished || (destinations_.empty() && !seeking_) ? 0 : 1;
   return p;
 }
 
