@@ -65,8 +65,8 @@ ReserveReply Cell::refuse_ranked(Direction from, const ReserveRequest& r) {
   ReserveReply a = refusal_for(from, r);
   // Whoever is refused here, the highest of them is the one this cell goes to
   // when it is free (Causal-PIBT: among those that request a node the highest
-  // wins), and an entry lets nobody in from outside meanwhile: leaving traffic
-  // first.
+  // wins), and an entry lets nobody in from outside meanwhile: the vehicles
+  // inside first.
   if (r.priority && a.refusal != ReserveReply::Refusal::Stuck &&
       (!claim_ || env_.now() >= claim_->until || claim_->vehicle == r.vehicle ||
        outranks(*r.priority, claim_->priority))) {

@@ -203,7 +203,7 @@ struct ReservationParams {
   // higher vehicle it clears for (no lower one is granted it meanwhile), and how
   // long its vehicle keeps the inherited rank; both are renewed by every request
   // of that vehicle.
-  double inherit_s = 3.0;
+  double inherit_s = 2.0;
   // Parking: an entry admits a vehicle that looks for a bay only with a vacant bay
   // booked for it (BookRequest), which then keeps itself for that vehicle for at
   // most booking_lease_s; the vehicle drives to it as to a destination.
