@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <map>
+#include <tuple>
 
 #include "cells/cell_network.hpp"
 #include "worlds/failure_process.hpp"
@@ -109,6 +110,52 @@ TEST(FailureProcess, DrivesCellCrashesOnTheFloor) {
     for (Position c : row(4)) EXPECT_EQ(net.is_crashed(map.id_of(c)), f.is_failed(c)) << "t " << t;
   }
   EXPECT_FALSE(f.history().empty());
+}
+
+// A cell the script let go of neither fails nor recovers until it is taken back,
+// correct; the other cells' draws are the same as without it.
+TEST(FailureProcess, AReleasedCellIsLeftAloneAndTheOthersDrawAsBefore) {
+  const FailureParams p{0.3, 0.3, 1.0, 5};
+  EventQueue q0, q1;
+  FailureProcess alone(
+      q0, row(4), p, [](Position) { return false; }, [](Position, bool) {});
+  FailureProcess f(
+      q1, row(4), p, [](Position) { return false; }, [](Position, bool) {});
+  alone.start();
+  f.start();
+  EXPECT_FALSE(f.release({9, 9}));  // not drawn for
+  bool was_failed = false;
+  for (int t = 1; t <= 40 && !was_failed; ++t) {
+    q1.run_until(from_seconds(t + 0.5));
+    was_failed = f.is_failed({1, 0});
+  }
+  ASSERT_TRUE(was_failed);
+  const double released_at = to_seconds(q1.now());
+  EXPECT_TRUE(f.release({1, 0}));  // it had failed it
+  EXPECT_FALSE(f.is_failed({1, 0}));
+  EXPECT_FALSE(f.in_hand({1, 0}));
+  EXPECT_FALSE(f.release({1, 0}));  // let go of already
+  q1.run_until(from_seconds(released_at + 50));
+  EXPECT_FALSE(f.is_failed({1, 0}));
+  f.take_back({1, 0});
+  EXPECT_TRUE(f.in_hand({1, 0}));
+  q0.run_until(from_seconds(released_at + 100));
+  q1.run_until(from_seconds(released_at + 100));
+  std::size_t while_out = 0, after = 0;
+  for (const FailureEvent& e : f.history()) {
+    if (e.cell == Position{1, 0} && e.t_s > released_at && e.t_s < released_at + 50) ++while_out;
+    if (e.cell == Position{1, 0} && e.t_s > released_at + 50) ++after;
+  }
+  EXPECT_EQ(while_out, 0U);
+  EXPECT_GT(after, 0U);
+  auto others = [](const std::vector<FailureEvent>& h) {
+    std::vector<std::tuple<double, int, bool>> out;
+    for (const FailureEvent& e : h) {
+      if (e.cell.x != 1) out.emplace_back(e.t_s, e.cell.x, e.failed);
+    }
+    return out;
+  };
+  EXPECT_EQ(others(f.history()), others(alone.history()));
 }
 
 }  // namespace

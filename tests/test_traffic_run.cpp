@@ -442,3 +442,119 @@ TEST(TrafficRun, ProgressCountsFromTheEndOfADwell) {
 
 }  // namespace
 }  // namespace afada
+
+namespace afada {
+namespace {
+
+// The failure process and scripted events on the same cells. The model: a cell
+// that is removed, or crashed by a script, is out of the process's hands until it
+// is added or recovered again (it then comes back correct); the process neither
+// fails nor recovers it meanwhile, and its draws go on as before.
+struct ScriptState {
+  bool present = true;
+  bool crashed = false;  // by a scripted crash
+};
+
+// The scripted state of `cell` just after scenario time `t_s` (events sorted).
+ScriptState script_state(const Scenario& s, Position cell, double t_s) {
+  ScriptState st;
+  for (const ScriptedEvent& e : s.events) {
+    if (e.t_s > t_s) break;
+    if (e.cell != cell) continue;
+    switch (e.kind) {
+      case ScriptedEvent::Kind::Add: st = {true, false}; break;
+      case ScriptedEvent::Kind::Remove: st = {false, false}; break;
+      case ScriptedEvent::Kind::Crash: st.crashed = true; break;
+      case ScriptedEvent::Kind::Recover: st.crashed = false; break;
+    }
+  }
+  return st;
+}
+
+// Every failure or recovery the process made falls where the script left the
+// cell to it, and at the end the floor is what both sources say together.
+void expect_sources_agree(const TrafficRun& run, const std::string& what) {
+  const Scenario& s = run.scenario();
+  ASSERT_NE(run.failures(), nullptr) << what;
+  for (const FailureEvent& e : run.failures()->history()) {
+    const ScriptState st = script_state(s, e.cell, e.t_s - run.warmup_s());
+    EXPECT_TRUE(st.present && !st.crashed)
+        << what << ": the process " << (e.failed ? "failed " : "recovered ") << to_string(e.cell) << " at "
+        << e.t_s - run.warmup_s() << " s, which the script had " << (st.present ? "crashed" : "removed");
+  }
+  for (Position c : s.may_fail) {
+    const ScriptState st = script_state(s, c, run.end_s());
+    const CellId id = s.map.id_of(c);
+    EXPECT_EQ(run.network().is_present(id), st.present) << what << " " << to_string(c);
+    EXPECT_EQ(run.network().is_crashed(id), st.present && (st.crashed || run.failures()->is_failed(c)))
+        << what << " " << to_string(c);
+    if (run.failures()->is_failed(c)) {
+      EXPECT_TRUE(st.present && !st.crashed) << what << " " << to_string(c);
+    }
+  }
+}
+
+// The failure process recovered a cell an event had removed (a null cell).
+TEST(FailuresAndEvents, ARemovedCellIsNotRecoveredByTheProcess) {
+  Scenario s = parse_scenario(
+      "map: open-8x8.map\nduration_s: 60\n"
+      "dynamics: {p: 0.05, q: 0.5, cells: [[2, 4]]}\n"
+      "events: [{t_s: 2, remove: [2, 4]}]\n"
+      "vehicles:\n  - {start: [5, 0], destinations: [[3, 3]]}\n",
+      "removed.yaml", AFADA_SOURCE_DIR "/networks");
+  TrafficRun run(s);
+  run.run();
+  expect_sources_agree(run, "open-8x8");
+  EXPECT_FALSE(run.network().is_present(s.map.id_of({2, 4})));
+
+  Scenario d = parse_scenario(
+      "map: dynamic-10x6.map\nseed: 10\nduration_s: 400\n"
+      "dynamics: {p: 0.01, q: 0.05, cells: map}\n"
+      "events: [{t_s: 100, remove: [4, 3]}]\n"
+      "vehicles:\n  - {name: robot, start: s, destinations: [g, s, g, s, g, s]}\n",
+      "dynamic.yaml", AFADA_SOURCE_DIR "/networks");
+  TrafficRun dyn(d);
+  dyn.run();
+  expect_sources_agree(dyn, "dynamic-10x6");
+}
+
+// Random scripts of add, remove, crash and recover on the cells the process draws
+// for, at times between its draws, in every order the script allows.
+TEST(FailuresAndEvents, BothSourcesAgreeInAnyOrder) {
+  const std::vector<Position> cells{{2, 3}, {3, 3}, {2, 4}, {3, 4}};
+  for (std::uint64_t seed = 1; seed <= 40; ++seed) {
+    Rng rng(seed, StreamPurpose::Test);
+    Scenario s = base_scenario(GridMap::open_grid(6, 6), seed);
+    s.dynamics = FailureParams{0.3, 0.3, 1.0, seed};
+    s.may_fail = cells;
+    s.vehicles = {{"r", {0, 0}, {{5, 0}, {0, 0}, {5, 0}}, false, 0.0, false, false, 0.0, 0}};
+    s.duration_s = 60.0;
+    std::vector<ScriptState> st(cells.size());
+    for (int k = 0; k < 30; ++k) {
+      const std::size_t i = rng.below(cells.size());
+      ScriptedEvent e;
+      e.cell = cells[i];
+      e.t_s = 0.5 + 1.5 * k;  // never at a draw (whole seconds after the warm-up)
+      if (!st[i].present) {
+        e.kind = ScriptedEvent::Kind::Add;
+        st[i] = {true, false};
+      } else if (st[i].crashed) {
+        e.kind = rng.bernoulli(0.5) ? ScriptedEvent::Kind::Recover : ScriptedEvent::Kind::Remove;
+        st[i] = {e.kind == ScriptedEvent::Kind::Recover, false};
+      } else {
+        e.kind = rng.bernoulli(0.5) ? ScriptedEvent::Kind::Crash : ScriptedEvent::Kind::Remove;
+        st[i] = {e.kind == ScriptedEvent::Kind::Crash, e.kind == ScriptedEvent::Kind::Crash};
+      }
+      s.events.push_back(e);
+    }
+    s.events = validate_events(s.map, std::move(s.events), "test");
+    finalize_scenario(s);
+    TrafficRun run(s);
+    run.run();
+    expect_sources_agree(run, "seed " + std::to_string(seed));
+    EXPECT_EQ(run.safety().collisions(), 0U) << "seed " << seed;
+  }
+}
+
+}  // namespace
+}  // namespace afada

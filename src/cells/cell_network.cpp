@@ -1,6 +1,9 @@
 #include "cells/cell_network.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
+#include <stdexcept>
 
 #include "core/topology.hpp"
 
@@ -96,7 +99,17 @@ void CellNetwork::boot() {
   }
 }
 
+// The run-time changes check their preconditions themselves too: two sources of
+// changes that disagreed (the failure process and a script, say) would otherwise
+// touch a cell that is not there.
+void CellNetwork::require(Position p, bool ok, const char* change, const char* expected) const {
+  if (!ok) {
+    throw std::logic_error(fmt::format("CellNetwork::{}_cell {}: expected {} there", change, to_string(p), expected));
+  }
+}
+
 void CellNetwork::add_cell(Position p) {
+  require(p, map_.inside(p) && !is_present(map_.id_of(p)), "add", "no cell");
   plug_in(p);
   // The slot may have held a cell that promised its floor before it was removed.
   cells_[map_.id_of(p).value]->forget_promises();
@@ -104,6 +117,7 @@ void CellNetwork::add_cell(Position p) {
 }
 
 void CellNetwork::remove_cell(Position p) {
+  require(p, map_.inside(p) && is_present(map_.id_of(p)), "remove", "a cell");
   const CellId id = map_.id_of(p);
   for (Direction d : kDirections) {
     if (auto n = neighbour(p, d)) cells_[n->value]->on_physical_disconnect(opposite(d));
@@ -115,12 +129,14 @@ void CellNetwork::remove_cell(Position p) {
 }
 
 void CellNetwork::crash_cell(Position p) {
+  require(p, map_.inside(p) && is_live(map_.id_of(p)), "crash", "a working cell");
   const CellId id = map_.id_of(p);
   crashed_[id.value] = true;
   ++run_epoch_[id.value];
 }
 
 void CellNetwork::recover_cell(Position p) {
+  require(p, map_.inside(p) && is_present(map_.id_of(p)) && is_crashed(map_.id_of(p)), "recover", "a crashed cell");
   const CellId id = map_.id_of(p);
   crashed_[id.value] = false;
   ++run_epoch_[id.value];

@@ -62,7 +62,9 @@ class CellNetwork final : public CellEnvironment, public WorldObserver, private 
   // recompute pipeline if the parameters ask for it; every table is up to date and
   // every change reported when it returns.
   void run_until(SimTime until);
-  // Run-time changes (the scripted events). Preconditions are checked by the caller.
+  // Run-time changes (the scripted events and the failure process): add where there
+  // is no cell, remove a cell, crash a working cell, recover a crashed one. The
+  // caller makes sure of it; anything else is a bug (std::logic_error).
   void add_cell(Position p);
   void remove_cell(Position p);
   void crash_cell(Position p);
@@ -147,6 +149,7 @@ class CellNetwork final : public CellEnvironment, public WorldObserver, private 
     std::optional<Position> entry;
   };
   void plug_in(Position p);
+  void require(Position p, bool ok, const char* change, const char* expected) const;
   std::optional<CellId> neighbour(Position p, Direction d) const;
 
   const GridMap& map_;

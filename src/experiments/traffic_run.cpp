@@ -107,12 +107,28 @@ void TrafficRun::start_vehicles() {
   }
 }
 
+// A scripted change of a cell the failure process draws for takes it out of the
+// process's hands (removed, or crashed by the script) or gives it back (added, or
+// recovered by the script): worlds/failure_process.hpp. So the process never
+// recovers a cell the script removed or crashed, and a crash of a cell the process
+// had failed leaves it crashed, now the script's to recover.
 void TrafficRun::apply(const ScriptedEvent& e) {
   switch (e.kind) {
-    case ScriptedEvent::Kind::Add: network_.add_cell(e.cell); break;
-    case ScriptedEvent::Kind::Remove: network_.remove_cell(e.cell); break;
-    case ScriptedEvent::Kind::Crash: network_.crash_cell(e.cell); break;
-    case ScriptedEvent::Kind::Recover: network_.recover_cell(e.cell); break;
+    case ScriptedEvent::Kind::Add:
+      network_.add_cell(e.cell);
+      if (failures_) failures_->take_back(e.cell);
+      break;
+    case ScriptedEvent::Kind::Remove:
+      if (failures_) failures_->release(e.cell);
+      network_.remove_cell(e.cell);
+      break;
+    case ScriptedEvent::Kind::Crash:
+      if (!failures_ || !failures_->release(e.cell)) network_.crash_cell(e.cell);
+      break;
+    case ScriptedEvent::Kind::Recover:
+      network_.recover_cell(e.cell);
+      if (failures_) failures_->take_back(e.cell);
+      break;
   }
 }
 

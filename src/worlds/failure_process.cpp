@@ -10,6 +10,7 @@ FailureProcess::FailureProcess(EventQueue& queue, std::vector<Position> cells, c
     : queue_(queue),
       cells_(std::move(cells)),
       failed_(cells_.size(), false),
+      released_(cells_.size(), false),
       params_(params),
       occupied_(std::move(occupied)),
       apply_(std::move(apply)),
@@ -29,6 +30,7 @@ void FailureProcess::on_event(std::uint64_t /*a*/, std::uint64_t /*b*/) {
   const double t = to_seconds(queue_.now());
   for (std::size_t i = 0; i < cells_.size(); ++i) {
     const double u = rng_.uniform01();  // one draw per cell and period, used or not
+    if (released_[i]) continue;
     if (failed_[i]) {
       if (u < params_.q) {
         failed_[i] = false;
@@ -44,9 +46,30 @@ void FailureProcess::on_event(std::uint64_t /*a*/, std::uint64_t /*b*/) {
   queue_.schedule_at(queue_.now() + from_seconds(params_.period_s), *this, 0, 0);
 }
 
+bool FailureProcess::release(Position p) {
+  const auto it = index_.find(p);
+  if (it == index_.end() || released_[it->second]) return false;
+  released_[it->second] = true;
+  const bool was_failed = failed_[it->second];
+  failed_[it->second] = false;
+  return was_failed;
+}
+
+void FailureProcess::take_back(Position p) {
+  const auto it = index_.find(p);
+  if (it == index_.end()) return;
+  released_[it->second] = false;
+  failed_[it->second] = false;
+}
+
 bool FailureProcess::is_failed(Position p) const {
   const auto it = index_.find(p);
   return it != index_.end() && failed_[it->second];
+}
+
+bool FailureProcess::in_hand(Position p) const {
+  const auto it = index_.find(p);
+  return it != index_.end() && !released_[it->second];
 }
 
 std::size_t FailureProcess::failed_count() const {

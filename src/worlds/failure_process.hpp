@@ -6,6 +6,12 @@
 // Every may-fail cell takes one draw per period whether or not a vehicle is on it,
 // so two runs with the same seed (AFADA and self-nav, say) see the same random
 // process: a vehicle can only mask a failure, never shift the draws of others.
+//
+// Scripted changes of the same cells (experiments/traffic_run.cpp) take a cell out
+// of the process's hands: a removed cell, or one a script crashed, neither fails
+// nor recovers by the process until the script adds or recovers it again, and it
+// comes back correct. Its draws go on meanwhile (and are ignored), so the other
+// cells' draws stay as they were.
 #pragma once
 
 #include <functional>
@@ -43,7 +49,16 @@ class FailureProcess final : private EventHandler {
 
   // First draws one period after now.
   void start();
+  // The script removes or crashes `p`: the process lets go of it. Returns whether
+  // the process had failed it (then it is crashed already). No-op for a cell the
+  // process does not draw for, or has let go of.
+  bool release(Position p);
+  // The script adds or recovers `p`: a correct cell in the process's hands again.
+  void take_back(Position p);
+  // Failed by the process (and still in its hands).
   bool is_failed(Position p) const;
+  // Drawn for and not let go of by a script.
+  bool in_hand(Position p) const;
   const std::vector<FailureEvent>& history() const { return history_; }
   std::size_t failed_count() const;
 
@@ -54,6 +69,7 @@ class FailureProcess final : private EventHandler {
   std::vector<Position> cells_;
   std::map<Position, std::size_t> index_;
   std::vector<bool> failed_;
+  std::vector<bool> released_;  // let go of by a scripted removal or crash
   FailureParams params_;
   Occupied occupied_;
   Apply apply_;
