@@ -39,10 +39,25 @@ TEST_F(ParkingCompare, FourRowsFromOneDemand) {
 
 TEST_F(ParkingCompare, BadInputExitsTwo) {
   const std::string lot = std::string(AFADA_SOURCE_DIR) + "/parking/lot-50.map";
-  EXPECT_EQ(afada("parking compare " + lot + " --rate 60 --backend moon --out " + (dir_ / "x").string()).exit_code,
-            2);
+  EXPECT_EQ(afada("parking compare " + lot + " --rate 60 --backend moon --out " + (dir_ / "x").string()).exit_code, 2);
   EXPECT_EQ(afada("parking compare " + lot + " --out " + (dir_ / "y").string()).exit_code, 2);  // no --rate
   EXPECT_EQ(afada("parking compare --help").exit_code, 0);
+}
+
+// Every option is checked before any run, with its own name: a bad --drain used
+// to run both afada rows (and write their metrics) before the native run refused
+// it, or came back as a line of the afada rows' internal scenario text.
+TEST_F(ParkingCompare, ABadDrainIsRefusedByNameBeforeAnyRun) {
+  const std::string lot = std::string(AFADA_SOURCE_DIR) + "/parking/lot-50.map";
+  for (const char* drain : {"-1", "nan", "1e12", "inf"}) {
+    const auto out = dir_ / (std::string("d") + drain);
+    const auto r = afada("parking compare " + lot + " --rate 60 --hours 0.25 --dwell fixed:300 --backend grid -q " +
+                         "--drain " + drain + " --out " + out.string());
+    EXPECT_EQ(r.exit_code, 2) << drain << ": " << r.output();
+    EXPECT_NE(r.err.find("--drain"), std::string::npos) << drain << ": " << r.err;
+    EXPECT_EQ(r.err.find("afada parking compare:"), std::string::npos) << drain << ": " << r.err;
+    EXPECT_FALSE(std::filesystem::exists(out)) << drain << ": something was written";
+  }
 }
 
 }  // namespace

@@ -3,8 +3,8 @@
 #include <fmt/format.h>
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <memory>
 
@@ -273,6 +273,10 @@ void add_native_command(CLI::App& parking, int& exit_code) {
 
 // ---- compare: afada single- and multi-step, SUMO's own, and a bound --------------
 
+// The afada rows' runs last the demand window and --drain, at most this long (a
+// scenario's duration_s).
+constexpr double kMaxCompareTimeS = 1e9;
+
 struct CompareOptions {
   DemandOptions demand;
   std::string backend = "sumo";
@@ -292,10 +296,10 @@ struct CompareRow {
   double wall_s = 0.0;
 };
 
-// One afada run of the demand: the lot as a scenario whose `parking:` section makes
-// the same arrivals (same seed, rate, dwell and choices) as the native run.
-CompareRow afada_row(const CompareOptions& o, const Demand& d, bool multi, const std::filesystem::path& dir) {
-  const auto wall0 = std::chrono::steady_clock::now();
+// The lot as a scenario whose `parking:` section makes the same arrivals (same
+// seed, rate, dwell and choices) as the native run. Made for both afada rows
+// before either runs: the options it is made of were checked by then.
+Scenario afada_scenario(const CompareOptions& o, const Demand& d, bool multi) {
   const std::filesystem::path lot = std::filesystem::absolute(o.demand.lot_file);
   std::string yaml = fmt::format("name: compare-{}\nmap: '{}'\nseed: {}\nduration_s: {}\n", multi ? "multi" : "single",
                                  lot.string(), o.demand.seed, d.end_s + o.drain_s);
@@ -307,7 +311,14 @@ CompareRow afada_row(const CompareOptions& o, const Demand& d, bool multi, const
               : fmt::format("routes: '{}'}}\n", std::filesystem::absolute(o.demand.routes_file).string());
   Scenario s = parse_scenario(yaml, "afada parking compare", lot.parent_path());
   s.backend = o.backend;
-  std::filesystem::create_directories(dir);
+  return s;
+}
+
+// One afada run of the demand; its metrics.json goes to `out` (written with the
+// comparison's own files, all or nothing).
+CompareRow afada_row(const CompareOptions& o, const Demand& d, Scenario s, bool multi, const std::filesystem::path& dir,
+                     OutputFiles& out) {
+  const auto wall0 = std::chrono::steady_clock::now();
   auto backend = std::make_shared<sumo::SumoBackend>();
   TrafficRun::WorldFactory factory;
   if (o.backend == "sumo") factory = sumo::prepare_sumo(s, dir, false, backend);
@@ -335,29 +346,45 @@ CompareRow afada_row(const CompareOptions& o, const Demand& d, bool multi, const
     r.collisions += fmt::format(" / {} / {}", backend->world->overlaps().size(), backend->world->sumo_collisions());
   }
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  std::ofstream(dir / "metrics.json") << nlohmann::ordered_json{{"parking", m}}.dump(2) << '\n';
+  out.add(dir / "metrics.json", nlohmann::ordered_json{{"parking", m}}.dump(2) + "\n");
   return r;
 }
 
 int run_compare(const CompareOptions& o) {
+  // Every option is checked before any run, by its own name.
   const GridMap map = GridMap::read(o.demand.lot_file);
   if (o.backend != "sumo" && o.backend != "grid") throw InputError("command line", 0, "--backend: sumo or grid");
   const Demand d = make_demand(o.demand, map);
+  if (!std::isfinite(o.drain_s) || o.drain_s < 0.0 || d.end_s + o.drain_s > kMaxCompareTimeS) {
+    throw InputError("command line", 0,
+                     fmt::format("--drain {}: expected seconds from 0 to {} (the demand window ends at {} s and a run "
+                                 "lasts at most {} s)",
+                                 o.drain_s, kMaxCompareTimeS - d.end_s, d.end_s, kMaxCompareTimeS));
+  }
+  parking::NativeParams np;
+  np.seed = o.demand.seed;
+  np.drain_s = o.drain_s;
+  parking::check_native_params(np);
+  std::vector<Scenario> scenarios;
+  for (const bool multi : {false, true}) scenarios.push_back(afada_scenario(o, d, multi));
+
   const std::filesystem::path dir(o.out_dir);
   create_output_folder(dir, "--out");
   OutputFiles out;
   out.reserve(dir / "compare.md", "--out");
   out.reserve(dir / "compare.json", "--out");
+  for (const char* row : {"afada-single", "afada-multi"}) {
+    create_output_folder(dir / row, "--out");
+    out.reserve(dir / row / "metrics.json", "--out");
+  }
   std::vector<CompareRow> rows;
   const ProgressLine progress(o.quiet);
   for (const bool multi : {false, true}) {
     progress(static_cast<double>(rows.size()), 3.0);
-    rows.push_back(afada_row(o, d, multi, dir / (multi ? "afada-multi" : "afada-single")));
+    rows.push_back(afada_row(o, d, std::move(scenarios[multi ? 1 : 0]), multi,
+                             dir / (multi ? "afada-multi" : "afada-single"), out));
   }
   progress(2.0, 3.0);
-  parking::NativeParams np;
-  np.seed = o.demand.seed;
-  np.drain_s = o.drain_s;
   const auto wall0 = std::chrono::steady_clock::now();
   const parking::NativeMetrics n = parking::run_native(
       map, o.demand.lot_file, d.arrivals, np,
