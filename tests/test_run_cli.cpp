@@ -356,5 +356,42 @@ TEST_F(RunBackend, SumoStepSetsSumosStepLength) {
   EXPECT_FALSE(std::filesystem::exists(dir_ / "bad" / "metrics.json"));
 }
 
+// One parser for seeds, in every command and in the YAML: the range is
+// [0, 2^63 - 1], and anything else is refused by name rather than clamped or
+// wrapped (99999999999999999999 used to become 2^63 - 1 for run and experiment,
+// -1 became 2^64 - 1 for routing and parking demand).
+TEST_F(RunCli, SeedsOutOfRangeAreRefusedAlikeEverywhere) {
+  const std::string range = "expected a whole number in [0, 9223372036854775807]";
+  const std::string map = std::string(AFADA_SOURCE_DIR) + "/networks/open-8x8.map";
+  const std::string lot = std::string(AFADA_SOURCE_DIR) + "/parking/lot-50.map";
+  const fs::path out = dir_ / "o";
+  const std::vector<std::string> commands{
+      "run " + reconfigurable_ + " --backend grid -q --out " + out.string() + " --seed ",
+      "routing " + map + " -q --json " + (out / "r.json").string() + " --seed ",
+      "experiment paper --fields simple-loop --reps 1 --jobs 1 -q --out " + out.string() + " --seed ",
+      "parking demand " + lot + " --rate 10 -q --out " + (out / "d.csv").string() + " --seed ",
+  };
+  for (const std::string& cmd : commands) {
+    for (const char* seed : {"99999999999999999999", "9223372036854775808", "-1", "1.5", "x", "''"}) {
+      const CliResult r = afada(cmd + seed);
+      EXPECT_EQ(r.exit_code, 2) << cmd << seed << " -> " << r.output();
+      EXPECT_NE(r.err.find("--seed"), std::string::npos) << cmd << seed << " -> " << r.err;
+      EXPECT_NE(r.err.find(range), std::string::npos) << cmd << seed << " -> " << r.err;
+      EXPECT_FALSE(fs::exists(out)) << cmd << seed;
+    }
+  }
+  // The largest is taken, and written back as it was given.
+  const CliResult top =
+      afada("routing " + map + " -q --until 1 --seed 9223372036854775807 --json " + (dir_ / "top.json").string());
+  ASSERT_EQ(top.exit_code, 0) << top.output();
+  EXPECT_EQ(nlohmann::json::parse(slurp(dir_ / "top.json"))["seed"], 9223372036854775807ULL);
+  // The YAML says the same.
+  const std::string yaml = write("s.yaml", "map: " + map + "\nseed: 99999999999999999999\n" +
+                                               "vehicles:\n  - {start: [0, 0], destinations: [[3, 3]]}\n");
+  const CliResult file = afada("run " + yaml + " --backend grid -q --out " + out.string());
+  EXPECT_EQ(file.exit_code, 2) << file.output();
+  EXPECT_NE(file.err.find("s.yaml:2: seed: " + range), std::string::npos) << file.err;
+}
+
 }  // namespace
 }  // namespace afada

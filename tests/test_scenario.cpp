@@ -105,7 +105,7 @@ TEST(Scenario, ExplicitFieldsAreRead) {
             "  hop_s: 0.3\n"
             "  margin_s: 0.2\n"
             "  ask_timeout_s: 0.7\n"
-            "routing: {period_s: 1.5, heartbeat_s: 2, timeout_s: 7, max_diameter: 5, recovery: corrupt}\n"
+            "routing: {period_s: 1.5, heartbeat_s: 2, timeout_s: 7, max_diameter: 7, recovery: corrupt}\n"
             "channel: {latency_s: 0.01, jitter_s: 0.02, loss: 0.1, duplication: 0.05}\n"
             "vehicle_link: {loss: 0.2}\n"
             "world: {move_time_s: 2, jitter_s: 0.5}\n" +
@@ -127,7 +127,7 @@ TEST(Scenario, ExplicitFieldsAreRead) {
   EXPECT_DOUBLE_EQ(s.network.routing_period_s, 1.5);
   EXPECT_DOUBLE_EQ(s.network.heartbeat_period_s, 2.0);
   EXPECT_DOUBLE_EQ(s.network.heartbeat_timeout_s, 7.0);
-  EXPECT_EQ(s.network.max_diameter, 5);
+  EXPECT_EQ(s.network.max_diameter, 7);
   EXPECT_EQ(s.network.recovery, RecoveryState::Corrupt);
   EXPECT_DOUBLE_EQ(s.network.channel.latency_s, 0.01);
   EXPECT_DOUBLE_EQ(s.network.channel.latency_jitter_s, 0.02);
@@ -404,6 +404,16 @@ TEST(Scenario, MistakesNameTheLine) {
       {kOpen + "vehicles:\n  - {start: s, destinations: [[3, 3]]}\n", 3, "start: the map has no cell named 's'"},
       {kOpen + "world: 3\n" + kOneVehicle, 2, "world: expected a mapping"},
       {kOpen + "events: {t_s: 3}\n" + kOneVehicle, 2, "events: expected a list"},
+      {kOpen + "seed: 99999999999999999999\n" + kOneVehicle, 2,
+       "seed: expected a whole number in [0, 9223372036854775807]"},
+      {kOpen + "seed: -1\n" + kOneVehicle, 2, "seed: expected a whole number in [0, 9223372036854775807]"},
+      {kOpen + kOneVehicle + "---\nseed: 3\n", 4, "a second YAML document"},
+      {kOpen + kOneVehicle + "...\n---\n", 5, "a second YAML document"},
+      {kOpen + "routing: {heartbeat_s: 3, timeout_s: 2}\n" + kOneVehicle, 2,
+       "routing: timeout_s 2 must exceed heartbeat_s 3"},
+      {kOpen + "routing:\n  timeout_s: 3\n" + kOneVehicle, 3, "routing: timeout_s 3 must exceed heartbeat_s 3"},
+      {kOpen + "routing: {max_diameter: 1}\n" + kOneVehicle, 2, "max_diameter 1 must exceed the map's diameter 6"},
+      {kOpen + "routing:\n  max_diameter: 6\n" + kOneVehicle, 3, "max_diameter 6 must exceed the map's diameter 6"},
   };
   for (const BadCase& c : cases) {
     const Failure f = failure_of(c.text);

@@ -15,12 +15,12 @@
 #include <cstring>
 #include <filesystem>
 #include <iostream>
-#include <limits>
 #include <map>
 #include <memory>
 #include <set>
 #include <thread>
 
+#include "app/cli_checks.hpp"
 #include "core/input_error.hpp"
 #include "core/output_files.hpp"
 #include "experiments/paper_experiment.hpp"
@@ -468,18 +468,17 @@ void add_trial_options(CLI::App* cmd, const std::shared_ptr<ExperimentOptions>& 
       ->delimiter(',')
       ->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--fields", p.fields, "fields, a comma list of scenarios/paper-FIELD.yaml names")->delimiter(',');
-  cmd->add_option_function<std::int64_t>(
-         "--seed", [o](std::int64_t s) { o->params.master_seed = static_cast<std::uint64_t>(s); },
-         "master seed: every trial's seed is derived from it, the field, q and rep (default 1)")
-      ->check(CLI::Range(std::int64_t{0}, std::numeric_limits<std::int64_t>::max()));
+  add_seed_option(
+      cmd, "--seed", [o](std::uint64_t s) { o->params.master_seed = s; },
+      "master seed: every trial's seed is derived from it, the field, q and rep (default 1)");
   cmd->add_option("--time-limit", p.time_limit_s, "scenario seconds a trial may take; not done by then = failed")
-      ->check(CLI::Range(1.0, 1e7))
+      ->check(finite_range(1.0, 1e7))
       ->capture_default_str();
   cmd->add_option_function<double>(
          "--random-choice", [o](double v) { o->params.random_choice = v; },
          "probability that a cell asks a random other neighbour after a refusal or an unanswered request "
          "(protocol.random_choice; default: the scenario's, 0.5)")
-      ->check(CLI::Range(0.0, 1.0));
+      ->check(finite_range(0.0, 1.0));
   cmd->add_option("--scenarios", p.scenario_dir, "folder of the paper-FIELD.yaml scenarios")
       ->check(CLI::ExistingDirectory)
       ->capture_default_str();

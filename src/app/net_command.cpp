@@ -6,6 +6,7 @@
 #include <iostream>
 #include <memory>
 
+#include "app/cli_checks.hpp"
 #include "core/input_error.hpp"
 #include "core/output_files.hpp"
 #include "sumo/sumo_network.hpp"
@@ -46,7 +47,7 @@ void add_net_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--out", o->out_dir, "folder for MAP.nod.xml, MAP.edg.xml and MAP.net.xml (created if missing)")
       ->required();
   cmd->add_option("--cell-size", o->cell_size_m, "side of a cell in metres: the length of every edge")
-      ->check(CLI::Range(0.05, 1000.0))
+      ->check(finite_range(0.05, 1000.0))
       ->capture_default_str();
   cmd->add_flag("-q,--quiet", o->quiet, "print nothing but errors");
   cmd->callback([o, &exit_code] { exit_code = run_net(*o); });

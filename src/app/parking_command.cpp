@@ -8,6 +8,7 @@
 #include <iostream>
 #include <memory>
 
+#include "app/cli_checks.hpp"
 #include "app/progress.hpp"
 #include "core/input_error.hpp"
 #include "core/output_files.hpp"
@@ -86,7 +87,7 @@ void add_generate_command(CLI::App& parking, int& exit_code) {
   cmd->add_option("--out", o->out_file, "the afada map file to write")->required();
   cmd->add_option("--sumo", o->sumo_dir, "also write the SUMO network (as `afada net`) into this folder");
   cmd->add_option("--cell-size", o->cell_size_m, "with --sumo: side of a cell in metres")
-      ->check(CLI::Range(0.05, 1000.0))
+      ->check(finite_range(0.05, 1000.0))
       ->capture_default_str();
   cmd->add_flag("-q,--quiet", o->quiet, "print nothing but errors");
   cmd->callback([o, &exit_code] { exit_code = run_generate(*o); });
@@ -116,7 +117,9 @@ void add_demand_options(CLI::App* cmd, DemandOptions& o) {
                   "dwell in a bay, s: fixed:S, exp:MEAN, uniform:MIN:MAX or lognormal:MEAN:SIGMA (also for route-file "
                   "vehicles without a stop duration)")
       ->capture_default_str();
-  cmd->add_option("--seed", o.seed, "master seed of every random choice")->capture_default_str();
+  add_seed_option(
+      cmd, "--seed", [&o](std::uint64_t s) { o.seed = s; }, "master seed of every random choice")
+      ->default_str("1");
   cmd->add_option("--routes", o.routes_file, "arrivals from a SUMO route file (<vehicle>, <trip>, <flow>) instead")
       ->check(CLI::ExistingFile)
       ->excludes(o.rate_opt)

@@ -6,6 +6,7 @@
 #include <iostream>
 #include <memory>
 
+#include "app/cli_checks.hpp"
 #include "app/progress.hpp"
 #include "core/input_error.hpp"
 #include "core/output_files.hpp"
@@ -112,12 +113,14 @@ void add_routing_command(CLI::App& app, int& exit_code) {
   CLI::App* cmd = app.add_subcommand(
       "routing", "Run the cells' self-stabilizing routing (Algorithm 1) on a map and measure convergence");
   cmd->add_option("MAP", o->map_file, "movingai .map or afada map file")->required()->check(CLI::ExistingFile);
-  cmd->add_option("--seed", o->seed, "master seed of the run")->capture_default_str();
+  add_seed_option(
+      cmd, "--seed", [o](std::uint64_t s) { o->seed = s; }, "master seed of the run")
+      ->default_str("1");
   cmd->add_option("--until", o->until_s,
                   "simulated seconds to run; default: until the tables have been correct for a heartbeat timeout "
                   "and two rounds after the last event, at most timeout + (4D + 20) / (1 - loss) rounds of (period + "
                   "latency + jitter) after it")
-      ->check(CLI::Range(0.0, kMaxTimeS));
+      ->check(finite_range(0.0, kMaxTimeS));
   auto event_option = [&](const char* name, ScriptedEvent::Kind kind, const char* help) {
     cmd->add_option_function<std::vector<std::string>>(
            name,
@@ -133,16 +136,16 @@ void add_routing_command(CLI::App& app, int& exit_code) {
   event_option("--recover", ScriptedEvent::Kind::Recover,
                "recover the crashed cell at X,Y at time T: X,Y@T (repeatable)");
   cmd->add_option("--loss", o->loss, "probability that a message is lost")
-      ->check(CLI::Range(0.0, 1.0))
+      ->check(finite_range(0.0, 1.0))
       ->capture_default_str();
   cmd->add_option("--duplication", o->duplication, "probability that a message is delivered twice")
-      ->check(CLI::Range(0.0, 1.0))
+      ->check(finite_range(0.0, 1.0))
       ->capture_default_str();
   cmd->add_option("--latency", o->latency_s, "fixed one-way message delay, seconds")
-      ->check(CLI::Range(0.0, 60.0))
+      ->check(finite_range(0.0, 60.0))
       ->capture_default_str();
   cmd->add_option("--latency-jitter", o->jitter_s, "extra delay, uniform in [0, S] seconds (reorders messages)")
-      ->check(CLI::Range(0.0, 60.0))
+      ->check(finite_range(0.0, 60.0))
       ->capture_default_str();
   cmd->add_option("--max-diameter", o->max_diameter,
                   "D of Algorithm 1: entries >= D are ignored; default 2 * (map diameter) + 2")
@@ -153,13 +156,13 @@ void add_routing_command(CLI::App& app, int& exit_code) {
       ->check(CLI::IsMember({"keep", "empty", "corrupt"}))
       ->capture_default_str();
   cmd->add_option("--routing-period", o->routing_period_s, "seconds between a cell's broadcasts")
-      ->check(CLI::Range(0.001, 3600.0))
+      ->check(finite_range(0.001, 3600.0))
       ->capture_default_str();
   cmd->add_option("--heartbeat-period", o->heartbeat_period_s, "seconds between heartbeats")
-      ->check(CLI::Range(0.001, 3600.0))
+      ->check(finite_range(0.001, 3600.0))
       ->capture_default_str();
   cmd->add_option("--heartbeat-timeout", o->heartbeat_timeout_s, "silence after which a neighbour is dropped")
-      ->check(CLI::Range(0.001, 36000.0))
+      ->check(finite_range(0.001, 36000.0))
       ->capture_default_str();
   cmd->add_option("--dump-tables", o->dump_tables,
                   "write the final tables as CSV (cell_x,cell_y,dest_x,dest_y,dist,next_x,next_y)");

@@ -5,9 +5,9 @@
 #include <chrono>
 #include <filesystem>
 #include <iostream>
-#include <limits>
 #include <memory>
 
+#include "app/cli_checks.hpp"
 #include "app/progress.hpp"
 #include "core/input_error.hpp"
 #include "core/output_files.hpp"
@@ -153,17 +153,15 @@ void add_run_command(CLI::App& app, int& exit_code) {
                   "folder for metrics.json and moves.csv (created if missing); with the SUMO backend also the "
                   "network, fcd.xml, tripinfo.xml, summary.xml, statistics.xml and collisions.xml")
       ->required();
-  cmd->add_option_function<std::int64_t>(
-         "--seed", [o](std::int64_t s) { o->seed = static_cast<std::uint64_t>(s); },
-         "master seed; overrides the scenario's")
-      ->check(CLI::Range(std::int64_t{0}, std::numeric_limits<std::int64_t>::max()));
+  add_seed_option(
+      cmd, "--seed", [o](std::uint64_t s) { o->seed = s; }, "master seed; overrides the scenario's");
   cmd->add_option("--backend", o->backend,
                   "world backend: sumo (libsumo, the default) or grid (built in, fast); overrides the scenario's")
       ->check(CLI::IsMember({"grid", "sumo"}));
   cmd->add_option("--screenshots", o->screenshots_s,
                   "with --backend sumo: a PNG every EVERY_S simulated seconds (sumo-gui under xvfb-run, through "
                   "libtraci, cells coloured by state) in DIR/frames, and DIR/run.gif")
-      ->check(CLI::Range(0.1, 3600.0));
+      ->check(finite_range(0.1, 3600.0));
   cmd->add_flag("--gui", o->gui,
                 "with --backend sumo: drive a live sumo-gui on your display through libtraci (TraCI), cells "
                 "coloured by state, at real time after the warm-up; it closes at the end (replay with sumo-gui -c "
@@ -175,11 +173,11 @@ void add_run_command(CLI::App& app, int& exit_code) {
                   "with --backend sumo: write fcd.xml and summary.xml only every FCD_EVERY simulated seconds (a big "
                   "run's FCD every step runs to gigabytes, and SUMO's summary walks every vehicle at every step it "
                   "writes; the replay is then checked only at those times)")
-      ->check(CLI::Range(0.1, 3600.0));
+      ->check(finite_range(0.1, 3600.0));
   cmd->add_option("--sumo-step", o->sumo_step_s,
                   "with --backend sumo: SUMO's step length in seconds (default 0.1, or the scenario's sumo_step_s); "
                   "longer steps run faster, and moves end on a coarser clock")
-      ->check(CLI::Range(0.01, 1.0));
+      ->check(finite_range(0.01, 1.0));
   cmd->add_flag("--one-thread", o->one_thread,
                 "with --backend sumo: run the cells' events after each SUMO step instead of beside it on a second "
                 "thread; the same results, slower on a machine with two cores or more");

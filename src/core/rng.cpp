@@ -1,5 +1,7 @@
 #include "core/rng.hpp"
 
+#include <charconv>
+
 namespace afada {
 
 namespace {
@@ -16,6 +18,17 @@ std::uint64_t derive_seed(std::uint64_t master, StreamPurpose purpose, std::uint
   h = splitmix64(h ^ static_cast<std::uint64_t>(purpose));
   return splitmix64(h ^ index);
 }
+
+std::optional<std::uint64_t> parse_seed(std::string_view text) {
+  std::uint64_t v = 0;
+  const char* end = text.data() + text.size();
+  // from_chars takes no sign for an unsigned type: "-1" and "+1" fail here.
+  const auto [ptr, ec] = std::from_chars(text.data(), end, v);
+  if (text.empty() || ec != std::errc() || ptr != end || v > kMaxSeed) return std::nullopt;
+  return v;
+}
+
+std::string seed_expectation() { return "a whole number in [0, " + std::to_string(kMaxSeed) + "]"; }
 
 std::uint64_t Rng::below(std::uint64_t n) {
   const std::uint64_t limit = UINT64_MAX - UINT64_MAX % n;

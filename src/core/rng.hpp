@@ -4,7 +4,10 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <random>
+#include <string>
+#include <string_view>
 
 namespace afada {
 
@@ -21,6 +24,16 @@ enum class StreamPurpose : std::uint64_t {
   Scenario = 9,     // scenario generation (e.g. vehicles drawn from a .scen file)
   Test = 99,
 };
+
+// The master seeds a user may give, on the command line or in a scenario: whole
+// numbers from 0 to 2^63 - 1 in decimal. One parser for all of them, so that the
+// same text is taken, or refused in the same words, everywhere.
+inline constexpr std::uint64_t kMaxSeed = 9223372036854775807ULL;
+// The seed `text` writes, or nullopt unless it is decimal digits only with a value
+// of at most kMaxSeed.
+std::optional<std::uint64_t> parse_seed(std::string_view text);
+// What a refusal says was expected: "a whole number in [0, 9223372036854775807]".
+std::string seed_expectation();
 
 // splitmix64 finaliser over (seed, purpose, index).
 std::uint64_t derive_seed(std::uint64_t master, StreamPurpose purpose, std::uint64_t index = 0);

@@ -4,12 +4,15 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <climits>
 #include <cmath>
 #include <map>
 #include <set>
 
 #include "core/input_error.hpp"
 #include "core/movingai_scen.hpp"
+#include "core/rng.hpp"
+#include "core/topology.hpp"
 
 namespace afada {
 
@@ -161,6 +164,23 @@ void read_routing(const Reader& r, const YAML::Node& n, Scenario& s) {
     p.recovery = r.choice<RecoveryState>(
         m, "recovery",
         {{"keep", RecoveryState::Keep}, {"empty", RecoveryState::Empty}, {"corrupt", RecoveryState::Corrupt}});
+  }
+  // A neighbour silent for less than a heartbeat period would be dropped between
+  // two heartbeats, and the warm-up would never converge.
+  if (p.heartbeat_timeout_s <= p.heartbeat_period_s) {
+    r.fail(
+        n["timeout_s"] ? n["timeout_s"] : n["heartbeat_s"],
+        fmt::format("routing: timeout_s {} must exceed heartbeat_s {}", p.heartbeat_timeout_s, p.heartbeat_period_s));
+  }
+  // The cells guide a vehicle only to cells fewer than D moves away.
+  if (p.max_diameter != 0) {
+    const int diameter = Topology(s.map).diameter();
+    if (p.max_diameter <= diameter) {
+      r.fail(n["max_diameter"],
+             fmt::format("routing: max_diameter {} must exceed the map's diameter {} (the cells route only to cells "
+                         "fewer than D moves away; 0 is the default, {})",
+                         p.max_diameter, diameter, default_max_diameter(diameter)));
+    }
   }
 }
 
@@ -335,13 +355,36 @@ void read_scen(const Reader& r, const YAML::Node& n, Scenario& s, const std::fil
 
 }  // namespace
 
+namespace {
+
+// Where the second document of `text` starts: the line of its "---", the last one
+// before its first node (an empty document has no node: the last one of all).
+int second_document_line(const std::string& text, const YAML::Node& second) {
+  const int node_line = second.Mark().line >= 0 && !second.IsNull() ? second.Mark().line + 1 : INT_MAX;
+  int line = 0, at = 1;
+  for (std::size_t start = 0; start < text.size() && at <= node_line; ++at) {
+    if (text.compare(start, 3, "---") == 0) line = at;
+    start = std::min(text.find('\n', start), text.size()) + 1;
+  }
+  if (line > 0) return line;
+  return node_line == INT_MAX ? 0 : node_line;
+}
+
+}  // namespace
+
 bool whole_milliseconds(double seconds) { return std::abs(seconds * 1000.0 - std::round(seconds * 1000.0)) < 1e-6; }
 
 Scenario parse_scenario(const std::string& text, const std::string& source, const std::filesystem::path& base_dir) {
   const Reader r(source);
   YAML::Node root;
   try {
-    root = YAML::Load(text);
+    // One document: a second (after ---) would be ignored silently.
+    const std::vector<YAML::Node> documents = YAML::LoadAll(text);
+    if (documents.size() > 1) {
+      throw InputError(source, second_document_line(text, documents[1]),
+                       "a second YAML document (after ---): a scenario is one document");
+    }
+    if (!documents.empty()) root = documents.front();
   } catch (const YAML::ParserException& e) {
     throw InputError(source, e.mark.line + 1, fmt::format("not valid YAML: {}", e.msg));
   }
@@ -360,7 +403,11 @@ Scenario parse_scenario(const std::string& text, const std::string& source, cons
   if (!whole_milliseconds(s.sumo_step_s)) {
     r.fail(root["sumo_step_s"], "sumo_step_s: expected whole milliseconds (SUMO's clock), e.g. 0.1 or 0.25");
   }
-  r.integer_into(root, "seed", s.seed, 0, std::numeric_limits<long long>::max());
+  if (const YAML::Node n = root["seed"]) {
+    const std::optional<std::uint64_t> seed = n.IsScalar() ? parse_seed(n.Scalar()) : std::nullopt;
+    if (!seed) r.fail(n, "seed: expected " + seed_expectation());
+    s.seed = *seed;
+  }
   if (const YAML::Node b = root["backend"]) {
     s.backend = r.choice<std::string>(b, "backend", {{"grid", "grid"}, {"sumo", "sumo"}});
     s.backend_given = true;
