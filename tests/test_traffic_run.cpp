@@ -5,6 +5,7 @@
 
 #include <map>
 #include <set>
+#include <sstream>
 
 #include "core/input_error.hpp"
 #include "core/topology.hpp"
@@ -553,6 +554,53 @@ TEST(FailuresAndEvents, BothSourcesAgreeInAnyOrder) {
     run.run();
     expect_sources_agree(run, "seed " + std::to_string(seed));
     EXPECT_EQ(run.safety().collisions(), 0U) << "seed " << seed;
+  }
+}
+
+}  // namespace
+}  // namespace afada
+
+namespace afada {
+namespace {
+
+// moves.csv has a row for every step, those still under way at the end included
+// (an empty t_arrive_s: the vehicle holds both cells until the end), so that the
+// timeline rebuilt from the file alone has the last cells held.
+TEST(MovesCsv, MovesUnderWayAtTheEndHaveARowWithoutArrival) {
+  for (const double duration_s : {3.5, 4.0, 60.0}) {
+    Scenario s = parse_scenario("map: open-8x8.map\nduration_s: " + std::to_string(duration_s) +
+                                    "\nvehicles:\n  - {name: a, start: [0, 0], destinations: [[7, 0]]}\n"
+                                    "  - {name: b, start: [0, 7], destinations: [[7, 7]], enter_s: 0.25}\n",
+                                "moves.yaml", AFADA_SOURCE_DIR "/networks");
+    TrafficRun run(s);
+    run.run();
+    std::uint64_t steps = 0;
+    for (const VehicleOutcome& o : run.outcomes()) steps += o.steps;
+    std::istringstream text(moves_csv(run));
+    std::string line;
+    std::getline(text, line);
+    std::size_t moves = 0, unfinished = 0;
+    while (std::getline(text, line)) {
+      std::vector<std::string> f;
+      std::stringstream fields(line);
+      for (std::string c; std::getline(fields, c, ',');) f.push_back(c);
+      if (line.back() == ',') f.emplace_back();
+      ASSERT_EQ(f.size(), 7U) << line;
+      const bool move = !f[3].empty() && !f[5].empty();
+      moves += move ? 1 : 0;
+      if (f[2].empty()) {
+        ++unfinished;
+        EXPECT_TRUE(move) << "only a move can be under way: " << line;
+        EXPECT_LE(std::stod(f[1]), run.end_s()) << line;
+      }
+    }
+    EXPECT_EQ(moves, steps) << duration_s << " s: a row per step";
+    if (duration_s == 3.5) {
+      EXPECT_GE(unfinished, 1U) << "half a second into a one-second move";
+    }
+    if (duration_s == 60.0) {
+      EXPECT_EQ(unfinished, 0U);
+    }
   }
 }
 

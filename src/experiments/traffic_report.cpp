@@ -238,13 +238,21 @@ std::string moves_csv(const TrafficRun& run) {
       out.push_back(',');
     }
   };
-  for (const MoveRecord& m : run.moves()) {
-    fmt::format_to(fmt::appender(out), "{},{:.6f},{:.6f},", names[m.vehicle.value].name, m.t_depart_s, m.t_arrive_s);
+  const auto row = [&](const MoveRecord& m) {
+    if (m.under_way) {
+      fmt::format_to(fmt::appender(out), "{},{:.6f},,", names[m.vehicle.value].name, m.t_depart_s);
+    } else {
+      fmt::format_to(fmt::appender(out), "{},{:.6f},{:.6f},", names[m.vehicle.value].name, m.t_depart_s, m.t_arrive_s);
+    }
     cell(m.from);
     out.push_back(',');
     cell(m.to);
     out.push_back('\n');
-  }
+  };
+  for (const MoveRecord& m : run.moves()) row(m);
+  // Then the moves under way at the end, without an arrival: a vehicle holds both
+  // cells until the end, and the file has a row for each of its steps.
+  for (const MoveRecord& m : run.unfinished_moves()) row(m);
   return fmt::to_string(out);
 }
 

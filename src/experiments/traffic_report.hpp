@@ -19,7 +19,8 @@ struct TrafficReportInfo {
 nlohmann::ordered_json traffic_metrics(const TrafficRun& run, const TrafficReportInfo& info);
 
 // Header vehicle,t_depart_s,t_arrive_s,from_x,from_y,to_x,to_y; one row per move,
-// entry (empty from) and leave (empty to), in the order they ended.
+// entry (empty from) and leave (empty to), in the order they ended; then the moves
+// still under way at the end, with an empty t_arrive_s, by departure time.
 std::string moves_csv(const TrafficRun& run);
 
 std::string traffic_summary(const TrafficRun& run, const TrafficReportInfo& info);

@@ -23,6 +23,7 @@ TrafficRun::TrafficRun(Scenario scenario, const WorldFactory& make_world)
       safety_(scenario_.map, queue_, floor_of(network_)),
       deadlock_(queue_),
       departed_at_(scenario_.vehicles.size(), 0.0),
+      moving_(scenario_.vehicles.size()),
       finished_noted_(scenario_.vehicles.size(), false) {
   // The monitors hear every event first, then the log, then the floor's sensors.
   world_->add_observer(safety_);
@@ -207,6 +208,16 @@ bool TrafficRun::all_done() const {
 
 double TrafficRun::end_s() const { return scenario_time(); }
 
+std::vector<MoveRecord> TrafficRun::unfinished_moves() const {
+  std::vector<MoveRecord> out;
+  for (std::uint32_t v = 0; v < moving_.size(); ++v) {
+    if (moving_[v]) out.push_back({VehicleId{v}, departed_at_[v], 0.0, moving_[v]->first, moving_[v]->second, true});
+  }
+  std::stable_sort(out.begin(), out.end(),
+                   [](const MoveRecord& a, const MoveRecord& b) { return a.t_depart_s < b.t_depart_s; });
+  return out;
+}
+
 std::vector<VehicleOutcome> TrafficRun::outcomes() const {
   std::vector<VehicleOutcome> out;
   auto rel = [this](std::optional<SimTime> t) {
@@ -247,10 +258,14 @@ void TrafficRun::on_enter(VehicleId v, Position at) {
   moves_.push_back({v, t, t, std::nullopt, at});
 }
 
-void TrafficRun::on_depart(VehicleId v, Position /*from*/, Position /*to*/) { departed_at_[v.value] = scenario_time(); }
+void TrafficRun::on_depart(VehicleId v, Position from, Position to) {
+  departed_at_[v.value] = scenario_time();
+  moving_[v.value] = {from, to};
+}
 
 void TrafficRun::on_arrive(VehicleId v, Position from, Position at) {
   moves_.push_back({v, departed_at_[v.value], scenario_time(), from, at});
+  moving_[v.value].reset();
   if (v.value < guided_.size()) guided_[v.value]->arrived();
   if (v.value < self_nav_.size()) self_nav_[v.value]->on_arrive(v, from, at);
 }

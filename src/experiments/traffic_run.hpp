@@ -26,9 +26,10 @@ namespace afada {
 struct MoveRecord {
   VehicleId vehicle;
   double t_depart_s = 0.0;
-  double t_arrive_s = 0.0;
+  double t_arrive_s = 0.0;  // meaningless for a move still under way (below)
   std::optional<Position> from;
   std::optional<Position> to;
+  bool under_way = false;  // a move not finished when the run stopped
 };
 
 struct VehicleOutcome {
@@ -67,7 +68,11 @@ class TrafficRun final : private WorldObserver {
   const CellNetwork& network() const { return network_; }
   const SafetyMonitor& safety() const { return safety_; }
   const DeadlockMonitor& deadlocks() const { return deadlock_; }
+  // Moves, entries and leaves that ended, in the order they ended.
   const std::vector<MoveRecord>& moves() const { return moves_; }
+  // Moves still under way when the run stopped (under_way set), by departure time
+  // and vehicle: each holds both of its cells to the end.
+  std::vector<MoveRecord> unfinished_moves() const;
   const FailureProcess* failures() const { return failures_.get(); }
   std::vector<VehicleOutcome> outcomes() const;
   bool all_done() const;
@@ -103,6 +108,8 @@ class TrafficRun final : private WorldObserver {
   std::size_t not_started_ = 0;
   std::vector<std::unique_ptr<SelfNavVehicle>> self_nav_;
   std::vector<double> departed_at_;  // per vehicle, the start of its current move
+  // Per vehicle, the cells of its move under way, if any.
+  std::vector<std::optional<std::pair<Position, Position>>> moving_;
   std::vector<bool> finished_noted_;
   std::vector<MoveRecord> moves_;
   double warmup_s_ = 0.0;
