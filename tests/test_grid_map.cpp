@@ -2,8 +2,10 @@
 // (one-way exits and parking bays), the afada-format writer, and InputError messages
 // that name the source, the 1-based line and what was expected.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cstddef>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -779,6 +781,27 @@ TEST(GridMapErrors, NonexistentFile) {
   EXPECT_NE(f.what.find(path), std::string::npos) << f.what;
   EXPECT_NE(f.what.find("cannot open the map file"), std::string::npos) << f.what;
   EXPECT_THROW((void)GridMap::read(path), InputError);
+}
+
+// What cannot be a map file is refused before it is read: a folder (which used to
+// read as an empty file, "unexpected end of file"), a device or a pipe (/dev/zero
+// was read until memory ran out), and a file above the size limit.
+TEST(GridMapErrors, NotARegularFileOrTooLarge) {
+  const Failure folder = failure_of([] { (void)GridMap::read(AFADA_TEST_DATA_DIR); });
+  ASSERT_TRUE(folder.thrown);
+  EXPECT_NE(folder.what.find("is a folder, expected a map file"), std::string::npos) << folder.what;
+  const Failure device = failure_of([] { (void)GridMap::read("/dev/zero"); });
+  ASSERT_TRUE(device.thrown);
+  EXPECT_NE(device.what.find("/dev/zero: not a regular file"), std::string::npos) << device.what;
+  // A sparse file one byte over the limit: nothing of it is read.
+  const std::filesystem::path big =
+      std::filesystem::temp_directory_path() / ("afada-big-" + std::to_string(::getpid()) + ".map");
+  { std::ofstream(big) << "type octile\n"; }
+  std::filesystem::resize_file(big, (64U << 20U) + 1U);  // the documented 64 MiB
+  const Failure huge = failure_of([&] { (void)GridMap::read(big); });
+  std::filesystem::remove(big);
+  ASSERT_TRUE(huge.thrown);
+  EXPECT_NE(huge.what.find("larger than the limit of 64 MiB"), std::string::npos) << huge.what;
 }
 
 }  // namespace

@@ -207,6 +207,40 @@ TEST_F(PaperExperiment, MergeRefusesShardsThatDoNotMakeOneRun) {
   EXPECT_EQ(not_a_run.exit_code, 2);
 }
 
+// The merged outputs may not land in one of the shards they are read from (its
+// trials.csv and summary.json would be overwritten), however the folder is written.
+TEST_F(PaperExperiment, MergeRefusesToWriteIntoOneOfItsShards) {
+  ASSERT_EQ(paper("m1", "--shard 1/2", 1).exit_code, 0);
+  ASSERT_EQ(paper("m2", "--shard 2/2", 1).exit_code, 0);
+  const std::string before = slurp(dir_ / "m1" / "trials.csv");
+  for (const std::string& out :
+       {(dir_ / "m1").string(), (dir_ / "m1").string() + "/", (dir_ / "m2" / ".." / "m1").string()}) {
+    const CliResult r =
+        afada("experiment merge -q " + (dir_ / "m1").string() + " " + (dir_ / "m2").string() + " --out " + out);
+    EXPECT_EQ(r.exit_code, 2) << out << "\n" << r.output();
+    EXPECT_NE(r.err.find("--out"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("is one of the shards"), std::string::npos) << r.err;
+    EXPECT_EQ(slurp(dir_ / "m1" / "trials.csv"), before);
+  }
+}
+
+// A comma list with nothing in it is refused by the option's name, and the next
+// word on the command line is not taken for a value.
+TEST_F(PaperExperiment, AnEmptyListIsRefusedByName) {
+  for (const char* option : {"--loss", "--q", "--move-time"}) {
+    for (const char* value : {",", "0.1,", ",0.1", "0.1,,0.2", "''"}) {
+      const CliResult r =
+          afada(std::string("experiment loss ") + option + " " + value + " -q --out " + (dir_ / "o").string());
+      EXPECT_EQ(r.exit_code, 2) << option << " " << value << "\n" << r.output();
+      EXPECT_NE(r.err.find(std::string(option) + ": '"), std::string::npos) << option << " " << value << "\n" << r.err;
+      EXPECT_NE(r.err.find("separated by commas"), std::string::npos) << option << " " << value << "\n" << r.err;
+      EXPECT_EQ(r.err.find("Value -q"), std::string::npos) << option << " " << value << "\n" << r.err;
+      EXPECT_EQ(r.err.find("'-q'"), std::string::npos) << option << " " << value << "\n" << r.err;
+      EXPECT_FALSE(fs::exists(dir_ / "o"));
+    }
+  }
+}
+
 TEST_F(PaperExperiment, SummaryStatisticsAreMannWhitneyOfTheRows) {
   // A long move time so that failures happen and the two methods differ.
   ASSERT_EQ(paper("o", "--move-time 5", 8).exit_code, 0);

@@ -122,12 +122,18 @@ TEST_F(RoutingCli, BadOptionsAreRefusedBeforeAnythingIsWritten) {
            {"--crash 1,1@1e13", "times go up to"},
            {"--json /nonexistent/folder/r.json", "does not exist"},
            {"--json " + dir_.string(), "is a folder"},
+           {"--dump-tables " + map_ + "/t.csv", "'" + map_ + "' is not a folder"},
            {"--json " + json.string() + " --dump-tables " + json.string(), "already the target of another output"},
        }) {
     const CliResult r = afada("routing " + map_ + " " + c.args + (c.args.find("--json") == 0 ? "" : out));
     EXPECT_EQ(r.exit_code, 2) << c.args << " -> " << r.output();
     EXPECT_NE(r.output().find(c.says), std::string::npos) << c.args << " -> " << r.output();
     EXPECT_FALSE(fs::exists(json)) << c.args;
+  }
+  for (const char* device : {"/dev/zero", "/dev/null"}) {
+    const CliResult r = afada(std::string("routing ") + device + " -q");
+    EXPECT_EQ(r.exit_code, 2) << device << " -> " << r.output();
+    EXPECT_NE(r.err.find(std::string(device) + ": not a regular file"), std::string::npos) << r.err;
   }
   const CliResult missing = afada("routing " + (dir_ / "none.map").string());
   EXPECT_EQ(missing.exit_code, 2);

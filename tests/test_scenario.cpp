@@ -423,6 +423,15 @@ TEST(Scenario, MistakesNameTheLine) {
   }
 }
 
+// A folder given as the map, or a device as the scenario, is named for what it is
+// before anything is read.
+TEST(Scenario, AFolderOrADeviceIsNoFile) {
+  const Failure folder = failure_of("map: .\n" + kOneVehicle);
+  EXPECT_TRUE(mentions(folder, "is a folder, expected a map file")) << folder.what;
+  const Failure device = failure_of([] { read_scenario("/dev/zero"); });
+  EXPECT_TRUE(mentions(device, "/dev/zero: not a regular file")) << device.what;
+}
+
 TEST(Scenario, MissingMapFileIsNamed) {
   const Failure f = failure_of("map: nothere.map\n" + kOneVehicle);
   EXPECT_TRUE(mentions(f, "nothere.map")) << f.what;

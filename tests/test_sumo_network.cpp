@@ -165,5 +165,21 @@ TEST_F(SumoNetwork, CommandLine) {
   EXPECT_EQ(afada("net " + map + " --out " + (dir_ / "o2").string() + " --cell-size 0").exit_code, 2);
 }
 
+// A map without a single move between two cells makes no SUMO network (netconvert
+// fails on a network without edges): refused before anything is written, in words.
+TEST_F(SumoNetwork, AMapWithoutAMoveIsRefusedBeforeAnythingIsWritten) {
+  for (const auto& [name, text] :
+       std::vector<std::pair<std::string, std::string>>{{"one.map", "type octile\nheight 1\nwidth 1\nmap\n.\n"},
+                                                        {"apart.map", "type octile\nheight 1\nwidth 3\nmap\n.@.\n"},
+                                                        {"bays.map", "type afada\nheight 1\nwidth 2\nmap\nPP\n"}}) {
+    const auto out = dir_ / ("out-" + name);
+    const auto r = afada("net " + write(name, text) + " --out " + out.string());
+    EXPECT_EQ(r.exit_code, 2) << name << ": " << r.output();
+    EXPECT_NE(r.err.find(name + ": no move between two cells"), std::string::npos) << name << ": " << r.err;
+    EXPECT_EQ(r.err.find("netconvert"), std::string::npos) << name << ": " << r.err;
+    EXPECT_FALSE(std::filesystem::exists(out)) << name;
+  }
+}
+
 }  // namespace
 }  // namespace afada

@@ -9,7 +9,9 @@
 #include <cmath>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "core/rng.hpp"
 
@@ -29,6 +31,50 @@ inline CLI::Validator finite_range(double lo, double hi) {
       fmt::format("FLOAT in [{} - {}]", lo, hi));
 }
 
+// Numbers in [lo, hi] separated by commas, "0,0.1,0.2", or nullopt for anything
+// else (an empty item included: "0.1,," or ",").
+inline std::optional<std::vector<double>> parse_number_list(const std::string& text, double lo, double hi) {
+  std::vector<double> out;
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t comma = std::min(text.find(',', start), text.size());
+    double v = 0.0;
+    if (!CLI::detail::lexical_cast(text.substr(start, comma - start), v) || !std::isfinite(v) || v < lo || v > hi) {
+      return std::nullopt;
+    }
+    out.push_back(v);
+    if (comma == text.size()) return out;
+    start = comma + 1;
+  }
+}
+
+inline std::string join_numbers(const std::vector<double>& v) {
+  std::string s;
+  for (double x : v) s += (s.empty() ? "" : ",") + fmt::format("{}", x);
+  return s;
+}
+
+// A comma list of numbers in [lo, hi] given as one word: an empty item is refused
+// by the option's name (as a list of words, CLI11 took the next option, -q say, for
+// a value). `set` gets the list; the help shows `shown`, the default.
+inline CLI::Option* add_number_list_option(CLI::App* cmd, const std::string& name,
+                                           std::function<void(std::vector<double>)> set, const std::string& help,
+                                           double lo, double hi, const std::vector<double>& shown) {
+  CLI::Option* o = cmd->add_option_function<std::string>(
+      name, [set = std::move(set), lo, hi](const std::string& text) { set(*parse_number_list(text, lo, hi)); }, help);
+  o->check(CLI::Validator(
+      [lo, hi](std::string& text) -> std::string {
+        return parse_number_list(text, lo, hi)
+                   ? std::string()
+                   : fmt::format("'{}': expected numbers in [{}, {}] separated by commas, e.g. {},{}", text, lo, hi, lo,
+                                 hi);
+      },
+      ""));
+  o->type_name("LIST");
+  if (!shown.empty()) o->default_str(join_numbers(shown));
+  return o;
+}
+
 // A master seed, read by the one parser of core/rng.hpp (as a scenario's `seed:`);
 // `set` gets it.
 inline CLI::Option* add_seed_option(CLI::App* cmd, const std::string& name, std::function<void(std::uint64_t)> set,
@@ -39,7 +85,8 @@ inline CLI::Option* add_seed_option(CLI::App* cmd, const std::string& name, std:
       [](std::string& text) -> std::string {
         return parse_seed(text) ? std::string() : fmt::format("'{}': expected {}", text, seed_expectation());
       },
-      "SEED"));
+      ""));
+  o->type_name("SEED");
   return o;
 }
 

@@ -429,6 +429,16 @@ struct MergeOptions {
 
 int run_merge(const MergeOptions& o) {
   const auto wall_start = std::chrono::steady_clock::now();
+  // Writing into a shard would overwrite the files it is read from.
+  for (const std::string& d : o.dirs) {
+    std::error_code ec;
+    if (fs::equivalent(o.out_dir, d, ec)) {
+      throw InputError("--out", 0,
+                       fmt::format("{} is one of the shards it merges (its trials.csv and summary.json would be "
+                                   "overwritten): write the merged outputs to another folder",
+                                   o.out_dir));
+    }
+  }
   std::vector<ShardOutput> shards;
   for (const std::string& d : o.dirs) shards.push_back(read_shard(d));
   const MergedShards m = merge_shards(shards);
@@ -454,19 +464,18 @@ void add_trial_options(CLI::App* cmd, const std::shared_ptr<ExperimentOptions>& 
   cmd->add_option("--backend", p.backend, "world backend: grid (built in, fast) or sumo (libsumo)")
       ->check(CLI::IsMember({"grid", "sumo"}))
       ->capture_default_str();
-  cmd->add_option("--loss", p.losses, loss_help)->delimiter(',')->check(CLI::Range(0.0, 0.99))->capture_default_str();
-  cmd->add_option_function<std::vector<double>>(
-         "--move-time",
-         [o](const std::vector<double>& v) {
-           o->params.move_times_s = v;
-           o->move_time_given = true;
-         },
-         "grid backend: seconds per move from cell centre to centre, one or a comma list (a sweep); default 1")
-      ->delimiter(',')
-      ->check(CLI::Range(0.01, 3600.0));
-  cmd->add_option("--q", p.qs, "recovery probabilities per second, a comma list (the paper's 0.05,0.01)")
-      ->delimiter(',')
-      ->check(CLI::Range(0.0, 1.0));
+  add_number_list_option(
+      cmd, "--loss", [o](std::vector<double> v) { o->params.losses = std::move(v); }, loss_help, 0.0, 0.99, p.losses);
+  add_number_list_option(
+      cmd, "--move-time",
+      [o](std::vector<double> v) {
+        o->params.move_times_s = std::move(v);
+        o->move_time_given = true;
+      },
+      "grid backend: seconds per move from cell centre to centre, one or a comma list (a sweep); default 1", 0.01,
+      3600.0, {});
+  add_number_list_option(cmd, "--q", [o](std::vector<double> v) { o->params.qs = std::move(v); },
+                         "recovery probabilities per second, a comma list (the paper's 0.05,0.01)", 0.0, 1.0, {});
   cmd->add_option("--fields", p.fields, "fields, a comma list of scenarios/paper-FIELD.yaml names")->delimiter(',');
   add_seed_option(
       cmd, "--seed", [o](std::uint64_t s) { o->params.master_seed = s; },

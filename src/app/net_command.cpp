@@ -24,6 +24,7 @@ struct NetOptions {
 
 int run_net(const NetOptions& o) {
   const GridMap map = GridMap::read(o.map_file);
+  sumo::check_network_cells(map, o.map_file);
   create_output_folder(o.out_dir, "--out");
   sumo::NetworkOptions options;
   options.cell_size_m = o.cell_size_m;

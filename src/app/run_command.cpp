@@ -59,6 +59,8 @@ int run_scenario(const RunOptions& o) {
                      0, "this needs SUMO: use --backend sumo (or backend: sumo)");
   }
 
+  if (scenario.backend == "sumo") sumo::check_sumo_network(scenario);
+
   const std::filesystem::path dir(o.out_dir);
   create_output_folder(dir, "--out");
   OutputFiles out;

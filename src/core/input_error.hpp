@@ -2,6 +2,7 @@
 // source, the line where there is one, and what was expected.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <stdexcept>
 #include <string>
@@ -21,8 +22,14 @@ class InputError : public std::runtime_error {
   int line_;
 };
 
-// The whole content of a text file the user named; InputError "cannot open the
-// <what> file" if it cannot be read.
+// The largest input file read (maps, scenarios, .scen and route files): 64 MiB, far
+// above the largest map (4096 x 4096 cells, 17 MB of text).
+inline constexpr std::uintmax_t kMaxInputFileBytes = 64U << 20U;
+
+// The whole content of a text file the user named. InputError before anything is
+// read if it is not a regular file (a folder, a device such as /dev/zero, a pipe) or
+// is larger than kMaxInputFileBytes, and "cannot open the <what> file" if it cannot
+// be read.
 std::string read_input_file(const std::filesystem::path& file, const char* what);
 
 }  // namespace afada

@@ -11,7 +11,26 @@
 
 namespace afada {
 
+namespace {
+
+// The nearest of `path` and its parents that exists, if it is not a folder (a file
+// where a folder is wanted); empty otherwise.
+std::filesystem::path file_in_the_way(const std::filesystem::path& path) {
+  std::error_code ec;
+  for (std::filesystem::path p = path; !p.empty(); p = p.parent_path()) {
+    if (std::filesystem::exists(p, ec)) return std::filesystem::is_directory(p, ec) ? std::filesystem::path() : p;
+    if (p == p.parent_path()) break;
+  }
+  return {};
+}
+
+}  // namespace
+
 void create_output_folder(const std::filesystem::path& dir, const std::string& option) {
+  if (const auto file = file_in_the_way(dir); !file.empty()) {
+    throw InputError(option, 0,
+                     fmt::format("cannot create the folder {}: '{}' is not a folder", dir.string(), file.string()));
+  }
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) throw InputError(option, 0, fmt::format("cannot create the folder {}: {}", dir.string(), ec.message()));
@@ -31,6 +50,8 @@ void OutputFiles::reserve(const std::filesystem::path& path, const std::string& 
   };
   const auto folder = path.parent_path().empty() ? std::filesystem::path(".") : path.parent_path();
   std::error_code ec;
+  if (const auto file = file_in_the_way(folder); !file.empty())
+    fail(fmt::format("'{}' is not a folder", file.string()));
   if (!std::filesystem::is_directory(folder, ec)) fail(fmt::format("the folder '{}' does not exist", folder.string()));
   if (std::filesystem::is_directory(path, ec)) fail("is a folder, expected a file name");
   const auto canonical = std::filesystem::weakly_canonical(path, ec);

@@ -2,19 +2,33 @@
 
 #include <fmt/format.h>
 
+#include <set>
+
 #include "sumo/sumo_network.hpp"
 #include "sumo/sumo_pictures.hpp"
 
 namespace afada::sumo {
+
+namespace {
+std::set<Position> added_cells(const Scenario& s) {
+  std::set<Position> added;
+  for (const ScriptedEvent& e : s.events) {
+    if (e.kind == ScriptedEvent::Kind::Add) added.insert(e.cell);
+  }
+  return added;
+}
+}  // namespace
+
+void check_sumo_network(const Scenario& scenario) {
+  check_network_cells(NetworkCells(scenario.map, added_cells(scenario)), scenario.map_file.string());
+}
 
 TrafficRun::WorldFactory prepare_sumo(Scenario& scenario, const std::filesystem::path& dir, bool outputs,
                                       const std::shared_ptr<SumoBackend>& backend) {
   NetworkOptions net;
   net.cell_size_m = scenario.cell_size_m;
   SumoWorldParams& p = backend->params;
-  for (const ScriptedEvent& e : scenario.events) {
-    if (e.kind == ScriptedEvent::Kind::Add) p.added_cells.insert(e.cell);
-  }
+  p.added_cells = added_cells(scenario);
   const NetworkFiles files = write_network(NetworkCells(scenario.map, p.added_cells), net, dir, "network");
   p.net_file = files.net;
   p.cell_size_m = scenario.cell_size_m;

@@ -20,6 +20,10 @@ struct SumoBackend {
   SumoWorld* world = nullptr;  // set when the run creates it; owned by the run
 };
 
+// InputError unless the scenario's map (with the cells its events add) makes a
+// SUMO network: sumo::check_network_cells, for before any work.
+void check_sumo_network(const Scenario& scenario);
+
 // Writes DIR/network.{nod,edg,net}.xml for the scenario's map and cell size, sets
 // the scenario's protocol timing to SUMO's longest move, and returns the factory
 // for TrafficRun. With `outputs`, SUMO writes fcd.xml, tripinfo.xml, summary.xml,

@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <system_error>
 
+#include "core/input_error.hpp"
 #include "sumo/programs.hpp"
 
 namespace afada::sumo {
@@ -57,6 +58,20 @@ bool NetworkCells::can_move(Position p, Direction d) const {
   const Position q = step(p, d);
   if (!has(p) || !has(q)) return false;
   return GridMap::move_allowed(map_.spec_for_added_cell(p), map_.spec_for_added_cell(q), d);
+}
+
+void check_network_cells(const NetworkCells& cells, const std::string& source) {
+  const GridMap& map = cells.map();
+  for (int y = 0; y < map.height(); ++y) {
+    for (int x = 0; x < map.width(); ++x) {
+      for (Direction d : kDirections) {
+        if (cells.can_move({x, y}, d)) return;
+      }
+    }
+  }
+  throw InputError(source, 0,
+                   "no move between two cells (one cell alone, cells apart, or bays only): a SUMO network needs at "
+                   "least one edge");
 }
 
 std::string nodes_xml(const NetworkCells& cells, const NetworkOptions& o) {
@@ -116,6 +131,7 @@ void write_text(const std::filesystem::path& p, const std::string& text) {
 NetworkFiles write_network(const NetworkCells& cells, const NetworkOptions& o, const std::filesystem::path& dir,
                            const std::string& stem) {
   if (!(o.cell_size_m > 0.0)) throw std::invalid_argument("cell size must be positive");
+  check_network_cells(cells, cells.map().name());
   const NetworkFiles f{dir / (stem + ".nod.xml"), dir / (stem + ".edg.xml"), dir / (stem + ".net.xml")};
   // Built in a folder of its own with the final names (netconvert records them in
   // the net), then moved into place: nothing of a failed build is left behind.

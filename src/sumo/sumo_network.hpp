@@ -54,6 +54,11 @@ class NetworkCells {
   std::set<Position> added_;
 };
 
+// InputError naming `source` unless some two cells have a move between them:
+// netconvert builds no network without an edge (one cell alone, cells that do not
+// touch, or bays only, which never lead to bays).
+void check_network_cells(const NetworkCells& cells, const std::string& source);
+
 // Plain XML for netconvert.
 std::string nodes_xml(const NetworkCells& cells, const NetworkOptions& options);
 std::string edges_xml(const NetworkCells& cells, const NetworkOptions& options);
@@ -63,8 +68,9 @@ struct NetworkFiles {
 };
 
 // Writes DIR/<stem>.nod.xml, .edg.xml and .net.xml (netconvert run with the
-// options of DESIGN.md §3). Throws std::runtime_error with netconvert's output if
-// it fails or warns; nothing of a failed build is left behind.
+// options of DESIGN.md §3). Throws InputError (check_network_cells, before anything
+// is written) or std::runtime_error with netconvert's output if it fails or warns;
+// nothing of a failed build is left behind.
 NetworkFiles write_network(const NetworkCells& cells, const NetworkOptions& options, const std::filesystem::path& dir,
                            const std::string& stem);
 
