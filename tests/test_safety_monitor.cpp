@@ -103,12 +103,25 @@ TEST(SafetyMonitor, MovingIntoAFailedCellIsCaught) {
   s.settle();
   EXPECT_EQ(s.monitor->violations().size(), 1U);
   EXPECT_NE(s.monitor->violations()[0].what.find("failed"), std::string::npos);
-  // A cell that fails while a vehicle is on its way in is caught on arrival.
+  // A cell that fails while a vehicle is on its way in is seen on arrival: a
+  // fault of the floor, recorded apart, not an illegal move.
   s.move(1, Direction::West);
   failed = {{2, 0}};
   s.settle();
-  ASSERT_EQ(s.monitor->violations().size(), 2U);
-  EXPECT_NE(s.monitor->violations()[1].what.find("failed during the move"), std::string::npos);
+  EXPECT_EQ(s.monitor->violations().size(), 1U);
+  EXPECT_EQ(s.monitor->illegal_moves(), 1U);
+  ASSERT_EQ(s.monitor->faults().size(), 1U);
+  EXPECT_EQ(s.monitor->failed_during_move(), 1U);
+  EXPECT_EQ(s.monitor->count(SafetyViolation::Kind::FailedDuringMove), 1U);
+  EXPECT_EQ(s.monitor->faults()[0].kind, SafetyViolation::Kind::FailedDuringMove);
+  EXPECT_EQ(s.monitor->faults()[0].cell, (Position{2, 0}));
+  EXPECT_NE(s.monitor->faults()[0].what.find("failed during the move"), std::string::npos);
+  // One that starts into a failed cell is still illegal, and reported once.
+  failed = {{1, 0}};
+  s.move(1, Direction::West);
+  s.settle();
+  EXPECT_EQ(s.monitor->illegal_moves(), 2U);
+  EXPECT_EQ(s.monitor->failed_during_move(), 1U);
 }
 
 TEST(SafetyMonitor, VehiclesDrivenOffDifferentEdgesDoNotCollide) {

@@ -606,3 +606,37 @@ TEST(MovesCsv, MovesUnderWayAtTheEndHaveARowWithoutArrival) {
 
 }  // namespace
 }  // namespace afada
+
+namespace afada {
+namespace {
+
+// A scripted crash of the cell a vehicle is moving onto is a physical fault, not a
+// protocol error: it is counted apart (failed_during_move), and illegal_moves
+// keeps only moves that started into a cell already failed (never, here: a
+// vehicle looks before it moves).
+TEST(FailedDuringMove, ACrashUnderAnArrivingVehicleIsNoIllegalMove) {
+  std::size_t faults = 0;
+  for (int k = 2; k <= 14; ++k) {
+    const double crash_s = 0.25 * k;
+    Scenario s = parse_scenario("map: corridor-6.map\nduration_s: 30\nevents: [{t_s: " + std::to_string(crash_s) +
+                                    ", crash: [2, 0]}]\n"
+                                    "vehicles:\n  - {start: [0, 0], destinations: [[1, 0]]}\n"
+                                    "  - {start: [5, 0], destinations: [[2, 0]]}\n",
+                                "crash.yaml", AFADA_SOURCE_DIR "/networks");
+    TrafficRun run(s);
+    run.run();
+    const auto j = traffic_metrics(run, {});
+    const std::string what = "crash at " + std::to_string(crash_s) + " s";
+    EXPECT_EQ(j["illegal_moves"], 0) << what;
+    EXPECT_EQ(j["illegal_moves_by_kind"]["into_failed_cell"], 0) << what;
+    ASSERT_TRUE(j.contains("failed_during_move")) << what;
+    const std::size_t n = j["failed_during_move"]["moves"].get<std::size_t>();
+    EXPECT_EQ(n, j["failed_during_move"]["first"].size()) << what;
+    EXPECT_EQ(j["violations"].size(), 0U) << what;
+    faults += n;
+  }
+  EXPECT_GT(faults, 0U) << "some crash fell while the second vehicle was on its way onto (2,0)";
+}
+
+}  // namespace
+}  // namespace afada

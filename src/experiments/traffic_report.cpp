@@ -119,19 +119,26 @@ ordered_json traffic_metrics(const TrafficRun& run, const TrafficReportInfo& inf
   const SafetyMonitor& safety = run.safety();
   j["collisions"] = safety.collisions();
   j["illegal_moves"] = safety.illegal_moves();
-  // Of those: moves the floor does not allow, and moves onto a cell that was failed
-  // (or failed under the vehicle during the move, as a scripted crash can make it).
+  // Of those: moves the floor does not allow, and moves that started into a cell
+  // that was failed at that moment.
   j["illegal_moves_by_kind"] = {{"not_allowed", safety.count(SafetyViolation::Kind::IllegalMove)},
                                 {"into_failed_cell", safety.count(SafetyViolation::Kind::IntoFailedCell)}};
-  ordered_json violations = ordered_json::array();
-  for (const SafetyViolation& v : safety.violations()) {
-    if (violations.size() >= 100) break;  // the first 100 tell the story
-    violations.push_back({{"t_s", v.t_s - run.warmup_s()},
-                          {"vehicle", s.vehicles[v.vehicle.value].name},
-                          {"cell", position_json(v.cell)},
-                          {"what", v.what}});
-  }
-  j["violations"] = violations;
+  // The first 100 tell the story.
+  const auto first = [&](const std::vector<SafetyViolation>& list) {
+    ordered_json out = ordered_json::array();
+    for (const SafetyViolation& v : list) {
+      if (out.size() >= 100) break;
+      out.push_back({{"t_s", v.t_s - run.warmup_s()},
+                     {"vehicle", s.vehicles[v.vehicle.value].name},
+                     {"cell", position_json(v.cell)},
+                     {"what", v.what}});
+    }
+    return out;
+  };
+  j["violations"] = first(safety.violations());
+  // Not violations: moves onto a cell that failed while the vehicle was on its way
+  // in (a scripted crash), a fault of the floor rather than of the protocol.
+  j["failed_during_move"] = {{"moves", safety.failed_during_move()}, {"first", first(safety.faults())}};
 
   const DeadlockMonitor& dl = run.deadlocks();
   const DeadlockSummary dls = dl.summary();
@@ -276,6 +283,10 @@ std::string traffic_summary(const TrafficRun& run, const TrafficReportInfo& info
       "  collisions {}, illegal moves {}, deadlocks {} ({} open at end), stalled vehicles {}, no_progress {}\n",
       run.safety().collisions(), run.safety().illegal_moves(), dls.knots.size(), dls.open,
       run.deadlocks().stalls().vehicles, t.no_progress);
+  if (const std::size_t f = run.safety().failed_during_move(); f > 0) {
+    out += fmt::format(
+        "  moves onto a cell that failed during the move (a fault of the floor, not counted above): {}\n", f);
+  }
   return out;
 }
 

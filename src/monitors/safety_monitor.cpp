@@ -25,7 +25,8 @@ std::vector<VehicleId>& SafetyMonitor::holders(Position p) {
 }
 
 void SafetyMonitor::report(SafetyViolation::Kind k, VehicleId v, Position p, std::string what) {
-  violations_.push_back({k, to_seconds(clock_.now()), v, p, std::move(what)});
+  auto& list = k == SafetyViolation::Kind::FailedDuringMove ? faults_ : violations_;
+  list.push_back({k, to_seconds(clock_.now()), v, p, std::move(what)});
 }
 
 void SafetyMonitor::hold(VehicleId v, Position p) {
@@ -80,11 +81,12 @@ void SafetyMonitor::on_depart(VehicleId v, Position from, Position to) {
 
 void SafetyMonitor::on_arrive(VehicleId v, Position from, Position at) {
   release(v, from);
-  // A cell may fail while a vehicle is on its way in (a scripted crash, say); a
-  // move already reported at its departure is not reported twice.
+  // A cell may fail while a vehicle is on its way in (a scripted crash, say): a
+  // fault of the floor under a move that started into a working cell, recorded
+  // apart. A move already reported at its departure is not reported again.
   const bool reported = flagged_moves_.erase(v) != 0;
   if (!reported && floor_.has_cell(at) && floor_.is_failed(at)) {
-    report(SafetyViolation::Kind::IntoFailedCell, v, at,
+    report(SafetyViolation::Kind::FailedDuringMove, v, at,
            fmt::format("{} arrives on {}, which failed during the move", to_string(v), to_string(at)));
   }
 }
@@ -92,6 +94,7 @@ void SafetyMonitor::on_arrive(VehicleId v, Position from, Position at) {
 void SafetyMonitor::on_leave(VehicleId v, Position at) { release(v, at); }
 
 std::size_t SafetyMonitor::count(SafetyViolation::Kind k) const {
+  if (k == SafetyViolation::Kind::FailedDuringMove) return faults_.size();
   return static_cast<std::size_t>(
       std::count_if(violations_.begin(), violations_.end(), [k](const SafetyViolation& x) { return x.kind == k; }));
 }

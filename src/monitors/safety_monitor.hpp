@@ -1,7 +1,9 @@
 // Physical safety, checked from what the world reports and nothing else (never the
 // protocol's reservations): no cell ever holds two vehicles, a moving vehicle
 // holding both ends of its move; moves go only between adjacent cells of the floor,
-// in a direction the floor allows, and never into a failed cell.
+// in a direction the floor allows, and never start into a failed cell. A cell that
+// fails under a vehicle already on its way onto it (a scripted crash) is a physical
+// fault no protocol can prevent: it is recorded apart, not as a violation.
 #pragma once
 
 #include <functional>
@@ -22,6 +24,9 @@ struct SafetyViolation {
     Collision,       // a second vehicle on a held cell
     IllegalMove,     // not to an adjacent cell of the floor, against its exits, or from elsewhere
     IntoFailedCell,  // onto a cell that is failed (or crashed) at that moment
+    // Not a violation (faults() only): the cell failed while the vehicle was on its
+    // way onto it, after the move had started into a working cell.
+    FailedDuringMove,
   };
   Kind kind;
   double t_s;
@@ -54,10 +59,14 @@ class SafetyMonitor final : public WorldObserver {
     return h.empty() ? std::nullopt : std::optional<VehicleId>(h.front());
   }
 
+  // Collisions and illegal moves, in the order they happened.
   const std::vector<SafetyViolation>& violations() const { return violations_; }
+  // Moves onto a cell that failed during the move (Kind::FailedDuringMove).
+  const std::vector<SafetyViolation>& faults() const { return faults_; }
   std::size_t count(SafetyViolation::Kind k) const;
   std::size_t collisions() const { return count(SafetyViolation::Kind::Collision); }
   std::size_t illegal_moves() const;  // IllegalMove and IntoFailedCell
+  std::size_t failed_during_move() const { return faults_.size(); }
 
  private:
   void hold(VehicleId v, Position p);
@@ -72,6 +81,7 @@ class SafetyMonitor final : public WorldObserver {
   std::vector<std::vector<VehicleId>> holders_;          // who holds each grid slot
   std::map<Position, std::vector<VehicleId>> off_grid_;  // vehicles driven off the grid
   std::vector<SafetyViolation> violations_;
+  std::vector<SafetyViolation> faults_;
   std::set<VehicleId> flagged_moves_;  // moves reported as into a failed cell at departure
 };
 
