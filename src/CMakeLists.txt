@@ -12,6 +12,7 @@ add_library(afada_core
   core/block_pool.cpp
   core/channel.cpp
   core/output_files.cpp
+  core/memory_size.cpp
   cells/routing_table.cpp
   cells/connection_detector.cpp
   cells/cell.cpp

@@ -2,6 +2,7 @@
 // nothing written when a run cannot start.
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -138,6 +139,43 @@ TEST_F(RoutingCli, BadOptionsAreRefusedBeforeAnythingIsWritten) {
   const CliResult missing = afada("routing " + (dir_ / "none.map").string());
   EXPECT_EQ(missing.exit_code, 2);
   EXPECT_NE(missing.output().find("none.map"), std::string::npos);
+}
+
+// What cannot run is refused before any work, with the estimate and the limit: the
+// tables take 2 bytes per cell and map slot in every cell, so a 4096x4096 map (once
+// accepted, and then never done: a BFS from each of its 16.8 million cells for the
+// diameter alone) needs petabytes. --max-memory sets the limit (default: the
+// machine's memory).
+TEST_F(RoutingCli, WhatCannotRunIsRefusedWithTheEstimateAndTheLimit) {
+  {
+    std::ofstream big(dir_ / "big.map");
+    big << "type octile\nheight 4096\nwidth 4096\nmap\n";
+    const std::string row(4096, '.');
+    for (int y = 0; y < 4096; ++y) big << row << '\n';
+  }
+  const auto [status, output] = testing::shell("timeout 120 " + std::string(AFADA_BINARY) + " routing " +
+                                               (dir_ / "big.map").string() + " --until 1 -q");
+  ASSERT_TRUE(WIFEXITED(status)) << output;
+  EXPECT_EQ(WEXITSTATUS(status), 2) << output;  // not 124: refused at once
+  EXPECT_NE(output.find("big.map: 16777216 cells"), std::string::npos) << output;
+  EXPECT_NE(output.find("PB"), std::string::npos) << output;
+  EXPECT_NE(output.find("more than the limit of"), std::string::npos) << output;
+  EXPECT_NE(output.find("--max-memory"), std::string::npos) << output;
+
+  // room-32-32-4: 682 cells on 1024 slots, about 6.3 MB.
+  const auto json = dir_ / "r.json";
+  const CliResult small = afada("routing " + map_ + " --until 1 -q --max-memory 1M --json " + json.string());
+  EXPECT_EQ(small.exit_code, 2) << small.output();
+  EXPECT_NE(small.err.find("about 6.3 MB"), std::string::npos) << small.err;
+  EXPECT_NE(small.err.find("more than the limit of 1.0 MB (--max-memory)"), std::string::npos) << small.err;
+  EXPECT_FALSE(fs::exists(json));
+  const CliResult enough = afada("routing " + map_ + " --until 1 -q --max-memory 0.5G --json " + json.string());
+  EXPECT_EQ(enough.exit_code, 0) << enough.output();
+  for (const char* bad : {"0", "lots", "-1G", "1T5", "nan"}) {
+    const CliResult r = afada("routing " + map_ + " --until 1 -q --max-memory " + bad);
+    EXPECT_EQ(r.exit_code, 2) << bad << ": " << r.output();
+    EXPECT_NE(r.err.find("--max-memory"), std::string::npos) << bad << ": " << r.err;
+  }
 }
 
 }  // namespace

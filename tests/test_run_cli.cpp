@@ -356,6 +356,22 @@ TEST_F(RunBackend, SumoStepSetsSumosStepLength) {
   EXPECT_FALSE(std::filesystem::exists(dir_ / "bad" / "metrics.json"));
 }
 
+// A scenario whose map the routing cannot hold in memory is refused by the line
+// of its map, with the estimate and the limit, before anything runs or is written.
+TEST_F(RunCli, AMapTooLargeToRouteIsRefusedBeforeTheRun) {
+  const fs::path out = dir_ / "o";
+  const std::string yaml =
+      write("s.yaml", "name: tight\nmap: " + std::string(AFADA_SOURCE_DIR) +
+                          "/networks/room-32-32-4.map\nvehicles:\n  - {start: [1, 1], destinations: [[3, 3]]}\n");
+  const CliResult r = afada("run " + yaml + " --backend grid -q --max-memory 2M --out " + out.string());
+  EXPECT_EQ(r.exit_code, 2) << r.output();
+  EXPECT_NE(r.err.find("s.yaml:2: map: 682 cells"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("more than the limit of 2.0 MB (--max-memory)"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+  const CliResult ok = afada("run " + yaml + " --backend grid -q --max-memory 64M --out " + out.string());
+  EXPECT_EQ(ok.exit_code, 0) << ok.output();
+}
+
 // One parser for seeds, in every command and in the YAML: the range is
 // [0, 2^63 - 1], and anything else is refused by name rather than clamped or
 // wrapped (99999999999999999999 used to become 2^63 - 1 for run and experiment,

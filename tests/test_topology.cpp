@@ -214,6 +214,39 @@ TEST(Topology, DiameterMatchesReferenceBfsOnShippedMap) {
   EXPECT_EQ(t.move_count(), 2 * t.link_count());  // movingai maps are two-way
 }
 
+// On one-way maps too (directed, not strongly connected: the largest finite
+// distance), and on the parking demo with its bays.
+TEST(Topology, DiameterMatchesReferenceBfsOnOneWayMaps) {
+  for (const char* file : {AFADA_TEST_DATA_DIR "/features.map", AFADA_SOURCE_DIR "/parking/lot-50.map",
+                           AFADA_SOURCE_DIR "/networks/dynamic-10x6.map"}) {
+    const GridMap m = GridMap::read(file);
+    std::int32_t best = 0;
+    for (std::uint32_t v = 0; v < m.slot_count(); ++v) {
+      for (std::int32_t d : reference_bfs(m, m.position_of(CellId{v}))) best = std::max(best, d);
+    }
+    EXPECT_EQ(Topology(m).diameter(), best) << file;
+  }
+}
+
+// The diameter's BFS from every cell reports how far it is (for a progress line on
+// large maps), and ends at every cell done.
+TEST(Topology, DiameterReportsProgress) {
+  const GridMap m = GridMap::open_grid(40, 30);
+  const Topology t(m);
+  std::size_t calls = 0, last = 0;
+  bool rising = true;
+  const int d = t.diameter([&](std::size_t done, std::size_t total) {
+    EXPECT_EQ(total, 1200U);
+    rising = rising && done > last;
+    last = done;
+    ++calls;
+  });
+  EXPECT_EQ(d, 68);
+  EXPECT_GT(calls, 0U);
+  EXPECT_TRUE(rising);
+  EXPECT_EQ(last, 1200U);
+}
+
 TEST(Topology, DistancesMatchReferenceBfsOnOneWayMap) {
   const GridMap m = GridMap::read(AFADA_TEST_DATA_DIR "/features.map");
   const Topology t(m);

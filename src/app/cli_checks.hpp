@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "core/memory_size.hpp"
 #include "core/rng.hpp"
 
 namespace afada {
@@ -87,6 +88,27 @@ inline CLI::Option* add_seed_option(CLI::App* cmd, const std::string& name, std:
       },
       ""));
   o->type_name("SEED");
+  return o;
+}
+
+// --max-memory SIZE: the most the routing's estimated memory may be
+// (cells/cell_network.hpp), the machine's memory unless given.
+inline CLI::Option* add_memory_option(CLI::App* cmd, MemoryLimit& limit) {
+  CLI::Option* o = cmd->add_option_function<std::string>(
+      "--max-memory",
+      [&limit](const std::string& text) {
+        limit.bytes = *parse_memory_size(text);
+        limit.given = true;
+      },
+      "refuse a map whose routing would take more memory than SIZE, estimated before any work: bytes, or with K, "
+      "M, G, T (powers of 1000); default: this machine's memory");
+  o->check(CLI::Validator(
+      [](std::string& text) -> std::string {
+        return parse_memory_size(text) ? std::string()
+                                       : fmt::format("'{}': expected a size above 0 such as 8G, 512M or 64K", text);
+      },
+      ""));
+  o->type_name("SIZE");
   return o;
 }
 

@@ -287,6 +287,7 @@ struct CompareOptions {
   bool fixed_exits = false;  // afada vehicles keep the demand's exits (else: the one nearest the bay)
   std::string out_dir;
   bool quiet = false;
+  MemoryLimit max_memory;
 };
 
 struct CompareRow {
@@ -312,7 +313,7 @@ Scenario afada_scenario(const CompareOptions& o, const Demand& d, bool multi) {
   yaml += o.demand.routes_file.empty()
               ? fmt::format("rate_per_h: {}, duration_s: {}}}\n", o.demand.rate_per_h, o.demand.hours * 3600.0)
               : fmt::format("routes: '{}'}}\n", std::filesystem::absolute(o.demand.routes_file).string());
-  Scenario s = parse_scenario(yaml, "afada parking compare", lot.parent_path());
+  Scenario s = parse_scenario(yaml, "afada parking compare", lot.parent_path(), o.max_memory);
   s.backend = o.backend;
   return s;
 }
@@ -356,6 +357,7 @@ CompareRow afada_row(const CompareOptions& o, const Demand& d, Scenario s, bool 
 int run_compare(const CompareOptions& o) {
   // Every option is checked before any run, by its own name.
   const GridMap map = GridMap::read(o.demand.lot_file);
+  check_routing_memory(map, o.max_memory, o.demand.lot_file, 0, "");
   if (o.backend != "sumo" && o.backend != "grid") throw InputError("command line", 0, "--backend: sumo or grid");
   const Demand d = make_demand(o.demand, map);
   if (!std::isfinite(o.drain_s) || o.drain_s < 0.0 || d.end_s + o.drain_s > kMaxCompareTimeS) {
@@ -483,6 +485,7 @@ void add_compare_command(CLI::App& parking, int& exit_code) {
                 "afada vehicles leave by the demand's exits, as SUMO's do (default: by the exit the cells find "
                 "nearest the bay)");
   cmd->add_option("--out", o->out_dir, "folder: compare.md, compare.json, and each run's folder")->required();
+  add_memory_option(cmd, o->max_memory);
   cmd->add_flag("-q,--quiet", o->quiet, "print nothing but errors");
   cmd->callback([o, &exit_code] { exit_code = run_compare(*o); });
 }

@@ -3,6 +3,7 @@
 
 #include <unistd.h>
 
+#include <cstddef>
 #include <cstdio>
 
 namespace afada {
@@ -18,6 +19,10 @@ class ProgressLine {
 
   void operator()(double now_s, double limit_s) const {
     if (show_) std::fprintf(stderr, "\r  simulated %.0f s of at most %.0f s ", now_s, limit_s);
+  }
+  // A step before the run: "  the map's diameter: BFS from 1200 of 40000 cells".
+  void step(const char* what, std::size_t done, std::size_t total, const char* unit) const {
+    if (show_) std::fprintf(stderr, "\r  %s %zu of %zu %s ", what, done, total, unit);
   }
 
  private:

@@ -39,6 +39,7 @@ struct RoutingOptions {
   std::string json;
   bool one_thread = false;  // the recomputes on the calling thread, not a second one
   bool quiet = false;
+  MemoryLimit max_memory;
 };
 
 RoutingRunConfig build_config(const RoutingOptions& o, const GridMap& map) {
@@ -83,12 +84,21 @@ RoutingRunConfig build_config(const RoutingOptions& o, const GridMap& map) {
 int run_routing(const RoutingOptions& o) {
   const auto wall_start = std::chrono::steady_clock::now();
   const GridMap map = GridMap::read(o.map_file);
+  check_routing_memory(map, o.max_memory, o.map_file, 0, "");
   RoutingRunConfig config = build_config(o, map);
   OutputFiles out;
   if (!o.json.empty()) out.reserve(o.json, "--json");
   if (!o.dump_tables.empty()) out.reserve(o.dump_tables, "--dump-tables");
 
-  const MapStats stats = Topology(map).stats();
+  MapStats stats;
+  {
+    // A BFS from every cell: seconds on a large map.
+    const ProgressLine progress(o.quiet);
+    const Topology topology(map);
+    stats = topology.stats([&progress](std::size_t done, std::size_t total) {
+      progress.step("the map's diameter: BFS from", done, total, "cells");
+    });
+  }
   RoutingRun run(map, stats, std::move(config));
   {
     const ProgressLine progress(o.quiet);
@@ -170,6 +180,7 @@ void add_routing_command(CLI::App& app, int& exit_code) {
   cmd->add_flag("--one-thread", o->one_thread,
                 "recompute the cells' tables on the calling thread instead of beside the events on a second one; "
                 "the same results, slower on a machine with two cores or more");
+  add_memory_option(cmd, o->max_memory);
   cmd->add_flag("-q,--quiet", o->quiet, "print nothing but errors");
   cmd->callback([o, &exit_code] { exit_code = run_routing(*o); });
 }

@@ -32,11 +32,12 @@ struct RunOptions {
   double fcd_every_s = 0.0;    // > 0: fcd.xml only every so many seconds
   std::optional<double> sumo_step_s;
   bool one_thread = false;  // the cells' events after SUMO's step, not beside it
+  MemoryLimit max_memory;
 };
 
 int run_scenario(const RunOptions& o) {
   const auto wall_start = std::chrono::steady_clock::now();
-  Scenario scenario = read_scenario(o.scenario_file);
+  Scenario scenario = read_scenario(o.scenario_file, o.max_memory);
   if (o.seed) scenario.seed = *o.seed;
   if (o.sumo_step_s) {
     if (!whole_milliseconds(*o.sumo_step_s)) {
@@ -183,6 +184,7 @@ void add_run_command(CLI::App& app, int& exit_code) {
   cmd->add_flag("--one-thread", o->one_thread,
                 "with --backend sumo: run the cells' events after each SUMO step instead of beside it on a second "
                 "thread; the same results, slower on a machine with two cores or more");
+  add_memory_option(cmd, o->max_memory);
   cmd->add_flag("-q,--quiet", o->quiet, "print nothing but errors");
   cmd->callback([o, &exit_code] { exit_code = run_scenario(*o); });
 }

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "core/input_error.hpp"
 #include "core/topology.hpp"
 
 namespace afada {
@@ -12,6 +13,23 @@ namespace afada {
 std::uint16_t default_max_diameter(int map_diameter) {
   const long d = 2L * map_diameter + 2;
   return static_cast<std::uint16_t>(std::clamp(d, 4L, static_cast<long>(kMaxDiameterLimit)));
+}
+
+double routing_memory_estimate(const GridMap& map) {
+  constexpr double kTablesPerCell = 4.5;
+  return static_cast<double>(map.cell_count()) * static_cast<double>(map.slot_count()) *
+         static_cast<double>(sizeof(RouteWord)) * kTablesPerCell;
+}
+
+void check_routing_memory(const GridMap& map, const MemoryLimit& limit, const std::string& source, int line,
+                          const std::string& what) {
+  const double need = routing_memory_estimate(map);
+  if (need <= static_cast<double>(limit.bytes)) return;
+  throw InputError(
+      source, line,
+      fmt::format("{}{} cells on {} slots: routing them takes about {} (every cell keeps tables of {} "
+                  "bytes per slot), more than the limit of {}",
+                  what, map.cell_count(), map.slot_count(), memory_text(need), sizeof(RouteWord), limit.describe()));
 }
 
 CellNetwork::CellNetwork(const GridMap& map, const CellNetworkParams& params, EventQueue& queue)

@@ -12,6 +12,7 @@
 #include "core/channel.hpp"
 #include "core/event_queue.hpp"
 #include "core/grid_map.hpp"
+#include "core/memory_size.hpp"
 #include "worlds/world.hpp"
 
 namespace afada {
@@ -46,6 +47,19 @@ struct CellNetworkParams {
 // removed cells up to twice the original diameter stay representable while stale
 // entries still die out in O(diameter) rounds. At least 4, at most kMaxDiameterLimit (8190).
 std::uint16_t default_max_diameter(int map_diameter);
+
+// About the most memory routing on `map` takes, in bytes: every cell keeps tables of
+// one 2-byte word per map slot (cells/routing_table.hpp), its current one, up to two
+// retired and those still in flight, and the routing checker a copy of the truth of
+// the same size (monitors/routing_checker.hpp): 4.5 tables a cell in all, which
+// covers the peaks measured on open grids (4.2 to 4.4 at 64x64 and 100x100).
+double routing_memory_estimate(const GridMap& map);
+// InputError naming `source`, `line` and `what` (the map's role, "map: " in a
+// scenario, or empty) unless routing_memory_estimate(map) fits within `limit`:
+// checked before anything else is computed (a BFS from every cell for the
+// diameter, say) or allocated.
+void check_routing_memory(const GridMap& map, const MemoryLimit& limit, const std::string& source, int line,
+                          const std::string& what);
 
 // Besides the cells and their links, the floor senses vehicle bodies (from the
 // world's events) and carries the vehicle link: a vehicle talks to the cell it

@@ -31,21 +31,45 @@ Topology::Topology(const GridMap& map, const std::vector<bool>& present) : verte
       }
     }
   }
+  out_begin_.reserve(cells_.size() + 1);
+  out_.reserve(boost::num_edges(graph_));
+  for (std::size_t v = 0; v < cells_.size(); ++v) {
+    out_begin_.push_back(static_cast<std::uint32_t>(out_.size()));
+    for (auto [e, end] = boost::out_edges(v, graph_); e != end; ++e) {
+      out_.push_back(static_cast<std::uint32_t>(boost::target(*e, graph_)));
+    }
+  }
+  out_begin_.push_back(static_cast<std::uint32_t>(out_.size()));
+}
+
+std::int32_t Topology::hops_from_vertex(std::uint32_t source, std::vector<std::int32_t>& hop,
+                                        std::vector<std::uint32_t>& queue) const {
+  std::fill(hop.begin(), hop.end(), -1);
+  hop[source] = 0;
+  queue[0] = source;
+  std::size_t head = 0, tail = 1;
+  while (head < tail) {
+    const std::uint32_t u = queue[head++];
+    const std::int32_t next = hop[u] + 1;
+    for (std::uint32_t i = out_begin_[u]; i < out_begin_[u + 1]; ++i) {
+      const std::uint32_t w = out_[i];
+      if (hop[w] < 0) {
+        hop[w] = next;
+        queue[tail++] = w;
+      }
+    }
+  }
+  return hop[queue[tail - 1]];  // BFS order: the last reached is the farthest
 }
 
 std::vector<std::int32_t> Topology::distances_from(CellId source) const {
   std::vector<std::int32_t> by_slot(vertex_of_.size(), -1);
   const std::int64_t s = vertex_of(source);
   if (s < 0) return by_slot;
-  std::vector<std::int32_t> hop(cells_.size(), 0);
-  boost::breadth_first_search(
-      graph_, static_cast<std::size_t>(s),
-      boost::visitor(boost::make_bfs_visitor(boost::record_distances(
-          boost::make_iterator_property_map(hop.begin(), boost::get(boost::vertex_index, graph_)),
-          boost::on_tree_edge()))));
-  for (std::size_t v = 0; v < cells_.size(); ++v) {
-    if (v == static_cast<std::size_t>(s) || hop[v] > 0) by_slot[cells_[v].value] = hop[v];
-  }
+  std::vector<std::int32_t> hop(cells_.size());
+  std::vector<std::uint32_t> queue(cells_.size());
+  hops_from_vertex(static_cast<std::uint32_t>(s), hop, queue);
+  for (std::size_t v = 0; v < cells_.size(); ++v) by_slot[cells_[v].value] = hop[v];
   return by_slot;
 }
 
@@ -70,11 +94,16 @@ std::vector<CellId> Topology::shortest_path(CellId from, CellId to) const {
   return path;
 }
 
-int Topology::diameter() const {
-  int best = 0;
-  for (CellId c : cells_) {
-    const auto d = distances_from(c);
-    best = std::max(best, *std::max_element(d.begin(), d.end()));
+int Topology::diameter(const Progress& progress) const {
+  std::vector<std::int32_t> hop(cells_.size());
+  std::vector<std::uint32_t> queue(cells_.size());
+  std::int32_t best = 0;
+  const std::size_t n = cells_.size();
+  // About every 2^26 steps of BFS (a fraction of a second), and at the end.
+  const std::size_t every = std::max<std::size_t>(1, (std::size_t{1} << 26U) / (n + out_.size() + 1));
+  for (std::size_t v = 0; v < n; ++v) {
+    best = std::max(best, hops_from_vertex(static_cast<std::uint32_t>(v), hop, queue));
+    if (progress && ((v + 1) % every == 0 || v + 1 == n)) progress(v + 1, n);
   }
   return best;
 }

@@ -5,6 +5,7 @@
 
 #include <boost/graph/adjacency_list.hpp>
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "core/grid_map.hpp"
@@ -40,18 +41,32 @@ class Topology {
   // Hop distances from `source` to every slot (indexed by CellId); -1 when
   // unreachable or not present.
   std::vector<std::int32_t> distances_from(CellId source) const;
+  // The same from vertex `source`, by vertex, into `hop` (-1 unreached), with
+  // `queue` as scratch; both of vertex_count() entries, reused from call to call by
+  // callers that run many (monitors/routing_checker.cpp). Returns the largest.
+  std::int32_t hops_from_vertex(std::uint32_t source, std::vector<std::int32_t>& hop,
+                                std::vector<std::uint32_t>& queue) const;
 
   // A shortest path of moves from `from` to `to`, both ends included, or empty when
   // there is none. Deterministic: BFS in vertex and edge order.
   std::vector<CellId> shortest_path(CellId from, CellId to) const;
 
-  // Largest finite shortest-path length between any two cells (0 for <= 1 cell).
-  int diameter() const;
+  // Largest finite shortest-path length between any two cells (0 for <= 1 cell):
+  // exact, a BFS from every cell, so cells x moves steps. `progress(done, total)`,
+  // if given, hears of the sources done now and then, and at the end.
+  using Progress = std::function<void(std::size_t done, std::size_t total)>;
+  int diameter(const Progress& progress = {}) const;
 
-  MapStats stats() const { return {vertex_count(), link_count(), move_count(), diameter()}; }
+  MapStats stats(const Progress& progress = {}) const {
+    return {vertex_count(), link_count(), move_count(), diameter(progress)};
+  }
 
  private:
   MoveGraph graph_;
+  // The same out-edges as graph_, as one array (vertex v's in out_[out_begin_[v]],
+  // up to out_begin_[v + 1]), for the BFS of distances and the diameter.
+  std::vector<std::uint32_t> out_begin_;
+  std::vector<std::uint32_t> out_;
   std::vector<CellId> cells_;
   std::vector<std::int64_t> vertex_of_;
   std::size_t links_ = 0;

@@ -374,7 +374,8 @@ int second_document_line(const std::string& text, const YAML::Node& second) {
 
 bool whole_milliseconds(double seconds) { return std::abs(seconds * 1000.0 - std::round(seconds * 1000.0)) < 1e-6; }
 
-Scenario parse_scenario(const std::string& text, const std::string& source, const std::filesystem::path& base_dir) {
+Scenario parse_scenario(const std::string& text, const std::string& source, const std::filesystem::path& base_dir,
+                        const MemoryLimit& limit) {
   const Reader r(source);
   YAML::Node root;
   try {
@@ -397,6 +398,7 @@ Scenario parse_scenario(const std::string& text, const std::string& source, cons
   if (!root["map"]) throw InputError(source, 1, "scenario: 'map' (the map file) is required");
   s.map_file = base_dir / r.text(root["map"], "map");
   s.map = GridMap::read(s.map_file);
+  check_routing_memory(s.map, limit, source, root["map"].Mark().line + 1, "map: ");
   s.name = root["name"] ? r.text(root["name"], "name") : std::filesystem::path(source).stem().string();
   r.number_into(root, "cell_size_m", s.cell_size_m, 0.01, 1000.0);
   r.number_into(root, "sumo_step_s", s.sumo_step_s, 0.01, 1.0);
@@ -457,8 +459,8 @@ Scenario parse_scenario(const std::string& text, const std::string& source, cons
   return s;
 }
 
-Scenario read_scenario(const std::filesystem::path& file) {
-  return parse_scenario(read_input_file(file, "scenario"), file.string(), file.parent_path());
+Scenario read_scenario(const std::filesystem::path& file, const MemoryLimit& limit) {
+  return parse_scenario(read_input_file(file, "scenario"), file.string(), file.parent_path(), limit);
 }
 
 namespace {

@@ -13,6 +13,7 @@
 
 #include "cells/cell_network.hpp"
 #include "core/grid_map.hpp"
+#include "core/memory_size.hpp"
 #include "experiments/scripted_event.hpp"
 #include "parking/demand.hpp"
 #include "vehicles/guided_vehicle.hpp"
@@ -80,9 +81,12 @@ struct Scenario {
 };
 
 // Reads and checks a scenario; paths inside it are relative to its own folder.
-// Throws InputError (file, line, what was expected) on anything wrong.
-Scenario read_scenario(const std::filesystem::path& file);
-Scenario parse_scenario(const std::string& text, const std::string& source, const std::filesystem::path& base_dir);
+// Throws InputError (file, line, what was expected) on anything wrong, a map whose
+// routing would take more memory than `limit` included (checked as soon as the map
+// is read, before anything is computed from it).
+Scenario read_scenario(const std::filesystem::path& file, const MemoryLimit& limit = {});
+Scenario parse_scenario(const std::string& text, const std::string& source, const std::filesystem::path& base_dir,
+                        const MemoryLimit& limit = {});
 
 // Fills in what follows from other fields (D, the timing the vehicles and cells
 // share, the horizon of a protocol name) and checks the vehicles against the map.

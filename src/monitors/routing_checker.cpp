@@ -40,14 +40,17 @@ void RoutingChecker::set_live_cells(const std::vector<bool>& live) {
       }
     }
   }
+  // Row r is vertex r (both in slot order). One BFS per row over the live cells
+  // only, into buffers reused from row to row: the ground truth of a large floor
+  // is computed in seconds, not minutes.
   live_diameter_ = 0;
+  std::vector<std::int32_t> hop(topo.vertex_count());
+  std::vector<std::uint32_t> queue(topo.vertex_count());
   for (std::size_t r = 0; r < live_cells_.size(); ++r) {
-    const auto d = topo.distances_from(live_cells_[r]);
+    live_diameter_ = std::max(live_diameter_, topo.hops_from_vertex(static_cast<std::uint32_t>(r), hop, queue));
     std::uint16_t* row = &expected_[r * n];
-    for (std::size_t k = 0; k < n; ++k) {
-      if (d[k] < 0) continue;
-      live_diameter_ = std::max(live_diameter_, d[k]);
-      if (d[k] <= max_diameter_) row[k] = static_cast<std::uint16_t>(d[k]);
+    for (std::size_t v = 0; v < hop.size(); ++v) {
+      if (hop[v] >= 0 && hop[v] <= max_diameter_) row[live_cells_[v].value] = static_cast<std::uint16_t>(hop[v]);
     }
   }
 }
