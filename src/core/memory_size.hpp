@@ -21,7 +21,8 @@ std::optional<std::uint64_t> parse_memory_size(std::string_view text);
 std::string memory_text(double bytes);
 
 struct MemoryLimit {
-  std::uint64_t bytes = physical_memory_bytes();
+  // The machine's memory, or no limit where it cannot tell.
+  std::uint64_t bytes = physical_memory_bytes() > 0 ? physical_memory_bytes() : UINT64_MAX;
   bool given = false;  // by the user (--max-memory), else the machine's memory
   // "1.0 MB (--max-memory)", or "25.2 GB (this machine's memory; --max-memory sets another)".
   std::string describe() const;
