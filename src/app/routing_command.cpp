@@ -102,6 +102,7 @@ int run_routing(const RoutingOptions& o) {
   RoutingRun run(map, stats, std::move(config));
   {
     const ProgressLine progress(o.quiet);
+    progress.note("the ground truth: a BFS from every cell");  // seconds on a large map, before the first round
     run.run([&progress](double now, double horizon) { progress(now, horizon); });
   }
 

@@ -97,6 +97,7 @@ int run_scenario(const RunOptions& o) {
   }
   {
     const ProgressLine progress(o.quiet);
+    progress.note("warm-up: the cells route before the vehicles start");  // then the scenario's clock
     run.run([&progress](double now, double limit) { progress(now, limit); });
   }
 
