@@ -13,6 +13,7 @@ add_library(afada_core
   core/channel.cpp
   core/output_files.cpp
   core/child_process.cpp  # the one way to run another program
+  core/memory_size.cpp
   cells/routing_table.cpp
   cells/connection_detector.cpp
   cells/cell.cpp

@@ -6,6 +6,7 @@
 #include <iostream>
 #include <memory>
 
+#include "app/cli_checks.hpp"
 #include "core/input_error.hpp"
 #include "core/output_files.hpp"
 #include "sumo/sumo_network.hpp"
@@ -23,6 +24,7 @@ struct NetOptions {
 
 int run_net(const NetOptions& o) {
   const GridMap map = GridMap::read(o.map_file);
+  sumo::check_network_cells(map, o.map_file);
   create_output_folder(o.out_dir, "--out");
   sumo::NetworkOptions options;
   options.cell_size_m = o.cell_size_m;
@@ -46,7 +48,7 @@ void add_net_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--out", o->out_dir, "folder for MAP.nod.xml, MAP.edg.xml and MAP.net.xml (created if missing)")
       ->required();
   cmd->add_option("--cell-size", o->cell_size_m, "side of a cell in metres: the length of every edge")
-      ->check(CLI::Range(0.05, 1000.0))
+      ->check(finite_range(0.05, 1000.0))
       ->capture_default_str();
   cmd->add_flag("-q,--quiet", o->quiet, "print nothing but errors");
   cmd->callback([o, &exit_code] { exit_code = run_net(*o); });

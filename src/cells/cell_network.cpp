@@ -1,7 +1,11 @@
 #include "cells/cell_network.hpp"
 
-#include <algorithm>
+#include <fmt/format.h>
 
+#include <algorithm>
+#include <stdexcept>
+
+#include "core/input_error.hpp"
 #include "core/topology.hpp"
 
 namespace afada {
@@ -9,6 +13,23 @@ namespace afada {
 std::uint16_t default_max_diameter(int map_diameter) {
   const long d = 2L * map_diameter + 2;
   return static_cast<std::uint16_t>(std::clamp(d, 4L, static_cast<long>(kMaxDiameterLimit)));
+}
+
+double routing_memory_estimate(const GridMap& map) {
+  constexpr double kTablesPerCell = 4.5;
+  return static_cast<double>(map.cell_count()) * static_cast<double>(map.slot_count()) *
+         static_cast<double>(sizeof(RouteWord)) * kTablesPerCell;
+}
+
+void check_routing_memory(const GridMap& map, const MemoryLimit& limit, const std::string& source, int line,
+                          const std::string& what) {
+  const double need = routing_memory_estimate(map);
+  if (need <= static_cast<double>(limit.bytes)) return;
+  throw InputError(
+      source, line,
+      fmt::format("{}{} cells on {} slots: routing them takes about {} (every cell keeps tables of {} "
+                  "bytes per slot), more than the limit of {}",
+                  what, map.cell_count(), map.slot_count(), memory_text(need), sizeof(RouteWord), limit.describe()));
 }
 
 CellNetwork::CellNetwork(const GridMap& map, const CellNetworkParams& params, EventQueue& queue)
@@ -98,7 +119,17 @@ void CellNetwork::boot() {
   }
 }
 
+// The run-time changes check their preconditions themselves too: two sources of
+// changes that disagreed (the failure process and a script, say) would otherwise
+// touch a cell that is not there.
+void CellNetwork::require(Position p, bool ok, const char* change, const char* expected) const {
+  if (!ok) {
+    throw std::logic_error(fmt::format("CellNetwork::{}_cell {}: expected {} there", change, to_string(p), expected));
+  }
+}
+
 void CellNetwork::add_cell(Position p) {
+  require(p, map_.inside(p) && !is_present(map_.id_of(p)), "add", "no cell");
   plug_in(p);
   // The slot may have held a cell that promised its floor before it was removed.
   cells_[map_.id_of(p).value]->forget_promises();
@@ -106,6 +137,7 @@ void CellNetwork::add_cell(Position p) {
 }
 
 void CellNetwork::remove_cell(Position p) {
+  require(p, map_.inside(p) && is_present(map_.id_of(p)), "remove", "a cell");
   const CellId id = map_.id_of(p);
   for (Direction d : kDirections) {
     if (auto n = neighbour(p, d)) cells_[n->value]->on_physical_disconnect(opposite(d));
@@ -117,12 +149,14 @@ void CellNetwork::remove_cell(Position p) {
 }
 
 void CellNetwork::crash_cell(Position p) {
+  require(p, map_.inside(p) && is_live(map_.id_of(p)), "crash", "a working cell");
   const CellId id = map_.id_of(p);
   crashed_[id.value] = true;
   ++run_epoch_[id.value];
 }
 
 void CellNetwork::recover_cell(Position p) {
+  require(p, map_.inside(p) && is_present(map_.id_of(p)) && is_crashed(map_.id_of(p)), "recover", "a crashed cell");
   const CellId id = map_.id_of(p);
   crashed_[id.value] = false;
   ++run_epoch_[id.value];

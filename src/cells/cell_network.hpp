@@ -12,6 +12,7 @@
 #include "core/channel.hpp"
 #include "core/event_queue.hpp"
 #include "core/grid_map.hpp"
+#include "core/memory_size.hpp"
 #include "worlds/world.hpp"
 
 namespace afada {
@@ -47,6 +48,19 @@ struct CellNetworkParams {
 // entries still die out in O(diameter) rounds. At least 4, at most kMaxDiameterLimit (8190).
 std::uint16_t default_max_diameter(int map_diameter);
 
+// About the most memory routing on `map` takes, in bytes: every cell keeps tables of
+// one 2-byte word per map slot (cells/routing_table.hpp), its current one, up to two
+// retired and those still in flight, and the routing checker a copy of the truth of
+// the same size (monitors/routing_checker.hpp): 4.5 tables a cell in all, which
+// covers the peaks measured on open grids (4.2 to 4.4 at 64x64 and 100x100).
+double routing_memory_estimate(const GridMap& map);
+// InputError naming `source`, `line` and `what` (the map's role, "map: " in a
+// scenario, or empty) unless routing_memory_estimate(map) fits within `limit`:
+// checked before anything else is computed (a BFS from every cell for the
+// diameter, say) or allocated.
+void check_routing_memory(const GridMap& map, const MemoryLimit& limit, const std::string& source, int line,
+                          const std::string& what);
+
 // Besides the cells and their links, the floor senses vehicle bodies (from the
 // world's events) and carries the vehicle link: a vehicle talks to the cell it
 // stands on, or to the entry cell it waits at outside.
@@ -62,7 +76,9 @@ class CellNetwork final : public CellEnvironment, public WorldObserver, private 
   // recompute pipeline if the parameters ask for it; every table is up to date and
   // every change reported when it returns.
   void run_until(SimTime until);
-  // Run-time changes (the scripted events). Preconditions are checked by the caller.
+  // Run-time changes (the scripted events and the failure process): add where there
+  // is no cell, remove a cell, crash a working cell, recover a crashed one. The
+  // caller makes sure of it; anything else is a bug (std::logic_error).
   void add_cell(Position p);
   void remove_cell(Position p);
   void crash_cell(Position p);
@@ -147,6 +163,7 @@ class CellNetwork final : public CellEnvironment, public WorldObserver, private 
     std::optional<Position> entry;
   };
   void plug_in(Position p);
+  void require(Position p, bool ok, const char* change, const char* expected) const;
   std::optional<CellId> neighbour(Position p, Direction d) const;
 
   const GridMap& map_;
