@@ -9,54 +9,15 @@
 #include <fmt/format.h>
 
 #include <map>
-#include <set>
 
 #include "core/topology.hpp"
 #include "experiments/scenario.hpp"
 #include "experiments/traffic_run.hpp"
 #include "random_maps.hpp"
+#include "timeline.hpp"
 
 namespace afada {
 namespace {
-
-// Cells held by two vehicles at once, from the moves alone.
-std::size_t overlaps(const std::vector<MoveRecord>& moves) {
-  std::map<std::uint32_t, Position> at;
-  std::map<Position, std::vector<std::pair<double, double>>> held;  // [from, to) per cell, tagged below
-  std::map<Position, std::vector<std::uint32_t>> who;
-  std::map<std::uint32_t, double> since;
-  auto hold = [&](Position p, double from, double to, std::uint32_t v) {
-    held[p].push_back({from, to});
-    who[p].push_back(v);
-  };
-  for (const MoveRecord& m : moves) {
-    const std::uint32_t v = m.vehicle.value;
-    if (!m.from) {
-      at[v] = *m.to;
-      since[v] = m.t_arrive_s;
-      continue;
-    }
-    hold(*m.from, since[v], m.t_arrive_s, v);
-    if (!m.to) {
-      at.erase(v);
-      continue;
-    }
-    hold(*m.to, m.t_depart_s, m.t_arrive_s, v);
-    at[v] = *m.to;
-    since[v] = m.t_arrive_s;
-  }
-  for (const auto& [v, p] : at) hold(p, since[v], 1e18, v);
-  std::size_t n = 0;
-  for (auto& [cell, list] : held) {
-    const auto& ids = who[cell];
-    for (std::size_t i = 0; i < list.size(); ++i) {
-      for (std::size_t j = i + 1; j < list.size(); ++j) {
-        if (ids[i] != ids[j] && list[i].first < list[j].second && list[j].first < list[i].second) ++n;
-      }
-    }
-  }
-  return n;
-}
 
 Scenario with_rule(Scenario s) {
   s.network.reservation.tie_break = ReservationParams::TieBreak::Inherit;
@@ -86,7 +47,7 @@ VehicleSpec vehicle(const std::string& name, Position start, Position goal) {
 void expect_safe(const TrafficRun& run, const std::string& what) {
   EXPECT_EQ(run.safety().collisions(), 0U) << what;
   EXPECT_EQ(run.safety().illegal_moves(), 0U) << what;
-  EXPECT_EQ(overlaps(run.moves()), 0U) << what;
+  EXPECT_EQ(testing::overlaps_from_moves(run.moves()), 0U) << what;
 }
 
 TEST(Priority, OrdersByLevelThenAgeThenId) {

@@ -12,6 +12,7 @@
 #include "experiments/traffic_report.hpp"
 #include "experiments/traffic_run.hpp"
 #include "random_maps.hpp"
+#include "timeline.hpp"
 
 namespace afada {
 namespace {
@@ -24,44 +25,6 @@ Scenario base_scenario(GridMap map, std::uint64_t seed) {
   s.seed = seed;
   s.duration_s = 600.0;
   return s;
-}
-
-// An independent check of moves.csv's rows alone: rebuild who holds which cell
-// over time (a moving vehicle holds both ends) and count overlaps.
-std::size_t overlaps_from_moves(const std::vector<MoveRecord>& moves) {
-  struct Interval {
-    double from, to;
-    std::uint32_t vehicle;
-  };
-  std::map<Position, std::vector<Interval>> held;
-  std::map<std::uint32_t, std::pair<Position, double>> standing;  // since when
-  // Rows end in order; a row is a move that started at t_depart.
-  for (const MoveRecord& m : moves) {
-    const std::uint32_t v = m.vehicle.value;
-    if (!m.from) {  // entry
-      standing[v] = {*m.to, m.t_arrive_s};
-      continue;
-    }
-    const auto [at, since] = standing.at(v);
-    EXPECT_EQ(at, *m.from) << "a move starts where the vehicle is";
-    held[at].push_back({since, m.t_arrive_s, v});
-    if (!m.to) {
-      standing.erase(v);
-      continue;
-    }
-    held[*m.to].push_back({m.t_depart_s, m.t_arrive_s, v});
-    standing[v] = {*m.to, m.t_arrive_s};
-  }
-  for (const auto& [v, s] : standing) held[s.first].push_back({s.second, 1e18, v});
-  std::size_t overlaps = 0;
-  for (auto& [cell, list] : held) {
-    std::sort(list.begin(), list.end(), [](const Interval& a, const Interval& b) { return a.from < b.from; });
-    for (std::size_t i = 1; i < list.size(); ++i) {
-      // The same instant may end one hold and start the next.
-      if (list[i].from < list[i - 1].to && list[i].vehicle != list[i - 1].vehicle) ++overlaps;
-    }
-  }
-  return overlaps;
 }
 
 // `n` vehicles with distinct starts and distinct goals, all in one connected part.
@@ -131,7 +94,7 @@ TEST(TrafficRun, PropertyRandomMapsAndFaults) {
           "seed " + std::to_string(seed) + " loss " + std::to_string(f.loss) + " horizon " + std::to_string(f.horizon);
       EXPECT_EQ(run.safety().collisions(), 0U) << what;
       EXPECT_EQ(run.safety().illegal_moves(), 0U) << what;
-      EXPECT_EQ(overlaps_from_moves(run.moves()), 0U) << what;
+      EXPECT_EQ(testing::overlaps_from_moves(run.moves()), 0U) << what;
       const auto outcomes = run.outcomes();
       const bool explained = run.all_done() || !run.deadlocks().deadlocks().empty() ||
                              run.deadlocks().stalls().vehicles > 0 ||
@@ -160,7 +123,7 @@ TEST(TrafficRun, BrokenReservationIsCaughtBySafetyMonitor) {
   TrafficRun run(s);
   run.run();
   EXPECT_GT(run.safety().collisions(), 0U);
-  EXPECT_GT(overlaps_from_moves(run.moves()), 0U);
+  EXPECT_GT(testing::overlaps_from_moves(run.moves()), 0U);
   // The same scenario with the real protocol: none.
   s.network.reservation.grant_always = false;
   TrafficRun ok(s);
