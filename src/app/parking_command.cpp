@@ -307,6 +307,7 @@ struct CompareOptions {
   std::string backend = "sumo";
   double drain_s = 3600.0;
   bool fixed_exits = false;  // afada vehicles keep the demand's exits (else: the one nearest the bay)
+  std::string rule = "priority";  // the afada rows' traffic rule (a scenario's protocol.tie_break)
   std::string out_dir;
   bool quiet = false;
   MemoryLimit max_memory;
@@ -329,7 +330,7 @@ Scenario afada_scenario(const CompareOptions& o, const Demand& d, bool multi) {
   const std::filesystem::path lot = std::filesystem::absolute(o.demand.lot_file);
   std::string yaml = fmt::format("name: compare-{}\nmap: '{}'\nseed: {}\nduration_s: {}\n", multi ? "multi" : "single",
                                  lot.string(), o.demand.seed, d.end_s + o.drain_s);
-  yaml += fmt::format("protocol: {{reservation: {}}}\n", multi ? "multi" : "single");
+  yaml += fmt::format("protocol: {{reservation: {}, tie_break: {}}}\n", multi ? "multi" : "single", o.rule);
   yaml += fmt::format("parking: {{search: gradient, dwell: '{}', entry_choice: {}, exit_choice: {}, ", o.demand.dwell,
                       o.demand.entry_choice, o.fixed_exits ? o.demand.exit_choice : std::string("any"));
   yaml += o.demand.routes_file.empty()
@@ -352,6 +353,7 @@ CompareRow afada_row(const CompareOptions& o, const Demand& d, Scenario s, bool 
   run.run();
   CompareRow r;
   r.method = multi ? "afada multi-step" : "afada single-step";
+  if (o.rule != "priority") r.method += fmt::format(" ({})", o.rule);
   const nlohmann::ordered_json m = parking::parking_metrics(run);
   r.arrivals = m["arrivals"].get<std::size_t>();
   const auto outcomes = run.outcomes();
@@ -503,6 +505,11 @@ void add_compare_command(CLI::App& parking, int& exit_code) {
       ->check(CLI::IsMember({"grid", "sumo"}))
       ->capture_default_str();
   cmd->add_option("--drain", o->drain_s, "simulated time after the demand window, s")->capture_default_str();
+  cmd->add_option("--rule", o->rule,
+                  "traffic rule of the afada rows: priority, random (the paper's) or inherit (priority inheritance "
+                  "with bay booking, for two-way lots; README)")
+      ->check(CLI::IsMember({"priority", "random", "inherit"}))
+      ->capture_default_str();
   cmd->add_flag("--fixed-exits", o->fixed_exits,
                 "afada vehicles leave by the demand's exits, as SUMO's do (default: by the exit the cells find "
                 "nearest the bay)");
@@ -515,7 +522,7 @@ void add_compare_command(CLI::App& parking, int& exit_code) {
 }  // namespace
 
 void add_parking_command(CLI::App& app, int& exit_code) {
-  CLI::App* parking = app.add_subcommand("parking", "Parking lots for the automated-parking application (issue 6)");
+  CLI::App* parking = app.add_subcommand("parking", "Parking lots for the automated-parking application");
   parking->require_subcommand(1);
   add_generate_command(*parking, exit_code);
   add_demand_command(*parking, exit_code);
