@@ -1,5 +1,5 @@
-// Parking lots of any size for the automated-parking application (paper §VI-B-2,
-// issue 6), written in the afada map format (docs/map-format.md). Four layouts
+// Parking lots of any size for the automated-parking application (paper §VI-B-2),
+// written in the afada map format (docs/map-format.md). Four layouts
 // (parking/README.md has a picture and the bay formula of each):
 //
 //  - one-way (the default): rows of bays on both sides of one-way aisles,
