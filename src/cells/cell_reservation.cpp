@@ -136,18 +136,20 @@ void Cell::on_vehicle(const VehicleAsk& ask) {
     seek_bay(ask);
     return;
   }
-  for (CellId g : ask.goals) {
-    if (ask.seek != BaySearch::None) break;
-    if (g == id()) {
-      ahead_.reset();
-      Instruction i;
-      i.kind = Instruction::Kind::AtGoal;
-      i.seq = ask.seq;
-      i.goal = g;
-      occupant_parked_ = ask.goals.size() == 1;  // its last destination, as far as this cell knows
-      if (config_.is_bay) bay_car_ = hold_->vehicle;
-      instruct(i);
-      return;
+  // A vehicle still looking for a bay asks for none of its destinations yet.
+  if (ask.seek == BaySearch::None) {
+    for (CellId g : ask.goals) {
+      if (g == id()) {
+        ahead_.reset();
+        Instruction i;
+        i.kind = Instruction::Kind::AtGoal;
+        i.seq = ask.seq;
+        i.goal = g;
+        occupant_parked_ = ask.goals.size() == 1;  // its last destination, as far as this cell knows
+        if (config_.is_bay) bay_car_ = hold_->vehicle;
+        instruct(i);
+        return;
+      }
     }
   }
   // Multi-step: the cell ahead is already held for the request the vehicle came by.
