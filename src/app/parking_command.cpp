@@ -507,7 +507,7 @@ void add_compare_command(CLI::App& parking, int& exit_code) {
   cmd->add_option("--drain", o->drain_s, "simulated time after the demand window, s")->capture_default_str();
   cmd->add_option("--rule", o->rule,
                   "traffic rule of the afada rows: priority, random (the paper's) or inherit (priority inheritance "
-                  "with bay booking, for two-way lots; README)")
+                  "with bay booking, for two-way lots; docs/reservation-protocol.md)")
       ->check(CLI::IsMember({"priority", "random", "inherit"}))
       ->capture_default_str();
   cmd->add_flag("--fixed-exits", o->fixed_exits,

@@ -1,6 +1,6 @@
 // The reservation protocol of the paper's §III-B, run by every cell for the vehicle
 // on it and for vehicles that want to come in, made robust to lost, duplicated and
-// late messages and to crashes (README, "Reservation protocol").
+// late messages and to crashes (docs/reservation-protocol.md).
 //
 // The cell i under a vehicle r asks a neighbour j (next_i[g], or after a refusal a
 // random other one) to reserve itself for r; j grants when nothing is on its floor
@@ -41,7 +41,7 @@ namespace afada {
 // id, so that any two vehicles are ordered the same way by every cell. A vehicle
 // keeps its rank for as long as it works on one destination: the oldest unfinished
 // task is always the highest, which is what makes every task finish in the end
-// (README, "Why the cells do not deadlock").
+// (docs/reservation-protocol.md, "The inheritance rule").
 struct Priority {
   // 1: has a destination left, 0: none (resting at its last one, free to be
   // moved). Vehicles send 0 or 1; a higher level outranks whatever the age.
@@ -190,7 +190,7 @@ struct ReservationParams {
   // rule), or only the one of lower rank (priority: the higher vehicle id yields,
   // and everyone yields to a parked vehicle), so that two vehicles never both back off.
   // Inherit: no random choice; priority inheritance and backtracking run by the
-  // cells (Causal-PIBT, README "Why the cells do not deadlock"): a vehicle asked for
+  // cells (Causal-PIBT, docs/reservation-protocol.md, "The inheritance rule"): a vehicle asked for
   // its cell by a higher-ranked one takes that rank and moves out of the way,
   // pushing others in turn, onto cells not yet searched; a push with no way out is
   // reported back so the asker tries another way.

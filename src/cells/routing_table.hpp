@@ -2,7 +2,7 @@
 // Environment for Robot Navigation" (§III-A): dist_i (hop estimates to every cell id)
 // and next_i (the port towards it).
 //
-// Data layout, not semantics, is optimised here (README, "Routing internals"):
+// Data layout, not semantics, is optimised here (docs/routing.md):
 //  - one 16-bit word per key packs dist (13 bits) and next (3 bits), so that the
 //    paper's "first neighbour with a strictly shorter route wins" is a plain
 //    numeric minimum over (dist + 1) << 3 | port;

@@ -1,5 +1,5 @@
 // Memory for many equal blocks: the routing tables' word arrays, a few per cell and
-// all of one size (README, "Routing internals").
+// all of one size (docs/routing.md).
 //
 // Blocks are carved from chunks of memory mapped for the pool. Chunks double in
 // size, and from 2 MiB on the kernel is asked to back them with 2 MiB pages

@@ -1,6 +1,6 @@
 // A second thread for one job at a time, run beside the caller's own: the SUMO
 // world steps SUMO on the calling thread while the cells' events of the same step
-// run here (README, "Two cores"). The two jobs must not touch the same data, but
+// run here (docs/sumo-backend.md, "Two cores"). The two jobs must not touch the same data, but
 // for what they synchronise themselves (atomics); then the results are those of
 // running them one after the other.
 //

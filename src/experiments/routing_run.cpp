@@ -21,8 +21,8 @@ RoutingRun::RoutingRun(const GridMap& map, const MapStats& stats, RoutingRunConf
 double RoutingRun::auto_until_cap_s() const {
   const double last = config_.events.empty() ? 0.0 : config_.events.back().t_s;
   const auto& p = config_.network;
-  // Stale entries grow by about one every two rounds until they reach D (README,
-  // "Measured"); a lost table delays a hop by a round, and a hop never takes less
+  // Stale entries grow by about one every two rounds until they reach D (bench/results/
+  // measurements.md, "Measured"); a lost table delays a hop by a round, and a hop never takes less
   // than the latency. Twice that, plus slack (loss counted at most as 0.9).
   const double rounds = (4.0 * network_.max_diameter() + 20.0) / (1.0 - std::min(p.channel.loss, 0.9));
   const double round_s = p.routing_period_s + p.channel.latency_s + p.channel.latency_jitter_s;

@@ -14,7 +14,7 @@
 
 namespace afada::sumo {
 
-// The cell colours of the pictures (README, "Pictures"): a vacant bay is told
+// The cell colours of the pictures (docs/sumo-backend.md, "Pictures"): a vacant bay is told
 // apart from a free aisle cell, so that a lot's layout shows.
 enum class CellState { Absent, Free, VacantBay, Reserved, Occupied, Failed };
 Rgba cell_colour(CellState s);

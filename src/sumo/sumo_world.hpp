@@ -54,7 +54,7 @@ struct SumoWorldParams {
   // fast as the wall clock (1: real time, to watch in sumo-gui); 0: flat out.
   double realtime = 0.0;
   // The cells' events of each step run on a second thread while SUMO steps (the
-  // results are the same either way; README, "Two cores").
+  // results are the same either way; docs/sumo-backend.md, "Two cores").
   bool two_threads = true;
 };
 
