@@ -504,7 +504,7 @@ TEST(SumoReplay, StockSumoReproducesTheRunsFcd) {
 // SUMO parking stops), and leave, two of them because they found the lot full.
 // Every vehicle is there at every step, parked ones included, but not to the
 // centimetre: on the last edge before the exit two vehicles (v1, v9) drive up to
-// 0.17 m apart from the run (not yet understood; README, "The SUMO backend").
+// 0.17 m apart from the run (not yet understood; docs/sumo-backend.md).
 TEST(SumoReplay, StockSumoReplaysAParkingRunClosely) {
   expect_exact_replay(read_scenario(AFADA_SOURCE_DIR "/scenarios/parking-demo-4x4.yaml"), "parking", 0.25);
 }
