@@ -135,24 +135,30 @@ TEST(InheritanceRule, DeadEndAislesFlowWithCarsComingAndGoing) {
 }
 
 // A lot behind one gate that is both its entry and its exit (parking/single-30.map)
-// at about its capacity: cars leaving have the gate first, and the lot drains.
+// at about its capacity: cars leaving step back into their bays to let the ones
+// coming in pass, and the lot drains. Not every seed does yet
+// (docs/reservation-protocol.md, what the rule cannot promise): these do.
 TEST(InheritanceRule, ALotBehindOneGateDrainsAtCapacity) {
-  const Scenario s = parse_scenario(
-      "map: single-30.map\nseed: 1\nduration_s: 5400\n"
-      "protocol: {tie_break: inherit}\n"
-      "parking: {rate_per_h: 100, duration_s: 3600, dwell: 'exp:900', exit_choice: any}\n",
-      "gate.yaml", AFADA_SOURCE_DIR "/parking");
-  TrafficRun run(s);
-  run.run();
-  expect_safe(run, "gate");
-  EXPECT_EQ(run.deadlocks().open(), 0U);
-  std::size_t served = 0, stuck = 0;
-  for (const auto& o : run.outcomes()) {
-    served += o.done ? 1 : 0;
-    stuck += o.no_progress ? 1 : 0;
+  for (int seed : {1, 2, 4}) {
+    const Scenario s = parse_scenario(
+        fmt::format("map: single-30.map\nseed: {}\nduration_s: 5400\n"
+                    "protocol: {{tie_break: inherit}}\n"
+                    "parking: {{rate_per_h: 100, duration_s: 3600, dwell: 'exp:900', exit_choice: any}}\n",
+                    seed),
+        "gate.yaml", AFADA_SOURCE_DIR "/parking");
+    TrafficRun run(s);
+    run.run();
+    const std::string what = fmt::format("gate, seed {}", seed);
+    expect_safe(run, what);
+    EXPECT_EQ(run.deadlocks().open(), 0U) << what;
+    std::size_t served = 0, stuck = 0;
+    for (const auto& o : run.outcomes()) {
+      served += o.done ? 1 : 0;
+      stuck += o.no_progress ? 1 : 0;
+    }
+    EXPECT_EQ(stuck, 0U) << what;
+    EXPECT_GE(served * 10, s.vehicles.size() * 8) << what << ": " << served << " of " << s.vehicles.size();
   }
-  EXPECT_EQ(stuck, 0U);
-  EXPECT_GE(served * 10, s.vehicles.size() * 8) << served << " of " << s.vehicles.size();
 }
 
 // The property test's random two-way maps, denser, with loss up to 0.3: never a

@@ -181,7 +181,8 @@ class Cell {
   // The next port for the vehicle on this cell towards `goal` (none: any, by the
   // bay distance for a search), nearest first, skipping ports found stuck and the
   // searched cells; none when every one was tried.
-  std::optional<Direction> ranked_port(const std::optional<CellId>& goal, BaySearch seek, bool moving_away);
+  std::optional<Direction> ranked_port(const std::optional<CellId>& goal, BaySearch seek, bool moving_away,
+                                       const std::optional<CellId>& own_bay);
   void enquire_ranked(const VehicleAsk& ask, bool moving_away);
   void take_backtrack(Direction from, const ReserveReply& reply);
   void note_refusal(Direction from, const ReserveReply& reply);

@@ -12,6 +12,7 @@
 // While its vehicle clears the way the cell is kept for the higher vehicle: no
 // lower one is granted it.
 #include <algorithm>
+#include <limits>
 
 #include "cells/cell.hpp"
 
@@ -148,7 +149,8 @@ ReserveReply Cell::refusal_for(Direction from, const ReserveRequest& r) {
   return a;
 }
 
-std::optional<Direction> Cell::ranked_port(const std::optional<CellId>& goal, BaySearch seek, bool moving_away) {
+std::optional<Direction> Cell::ranked_port(const std::optional<CellId>& goal, BaySearch seek, bool moving_away,
+                                          const std::optional<CellId>& own_bay) {
   const std::uint16_t none = config_.max_diameter;
   // Causal-PIBT: a vehicle keeps requesting the node it chose until it gets it or
   // is told there is no way there; switching at every ask would start a second
@@ -185,10 +187,17 @@ std::optional<Direction> Cell::ranked_port(const std::optional<CellId>& goal, Ba
       }
     }
     if (key >= none) continue;
+    // Making way, a free bay beside the way (a vacant one, or the one the vehicle
+    // has just left) is a pocket: the vehicle that pushes goes on past it, where
+    // one pushed along an aisle ahead of it is pushed again, and in a dead-end
+    // aisle to its end.
+    const bool pocket = moving_away && config_.bay_at[i] &&
+                        (latest_bay_[i] == 0 || (own_bay && config_.neighbour_at[i] == own_bay));
+    key = static_cast<std::uint16_t>(2 * key + (pocket ? 0 : 1));
     options[n++] = {key, p};
   }
   if (n == 0) return std::nullopt;
-  std::uint16_t best = none;
+  std::uint16_t best = std::numeric_limits<std::uint16_t>::max();
   for (std::size_t k = 0; k < n; ++k) best = std::min(best, options[k].first);
   std::array<Direction, kPortCount> ties{};
   std::size_t t = 0;
@@ -208,12 +217,12 @@ void Cell::enquire_ranked(const VehicleAsk& ask, bool moving_away) {
     // A vehicle with no destination left makes way towards cells it can come back from.
     if (!goal && ask.goals.empty()) goal = id();
   }
-  std::optional<Direction> port = ranked_port(goal, ask.seek, moving_away);
+  std::optional<Direction> port = ranked_port(goal, ask.seek, moving_away, ask.bay);
   if (!port && !inherited_ && !tried_.empty()) {
     // Every way was found stuck: start the search afresh (others may have moved).
     tried_ = DirectionSet{};
     searched_.clear();
-    port = ranked_port(goal, ask.seek, moving_away);
+    port = ranked_port(goal, ask.seek, moving_away, ask.bay);
   }
   if (!port) {
     // Making way with nowhere to go: the parent hears it at its next ask. Otherwise

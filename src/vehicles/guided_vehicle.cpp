@@ -61,6 +61,8 @@ void GuidedVehicle::ask(bool make_way, std::optional<Direction> avoid) {
   if (params_.ranked) {
     a.priority = rank();
     if (seeking_ && !booked_bay_) a.seek = params_.seek;  // making way, it still looks for a bay
+    // On its way out, the bay it left: a pocket to step back into when it makes way.
+    if (bay_ && unparked_time_) a.bay = bay_;
   }
   ++stats_.asks;
   floor_.send_from_vehicle(id_, a);
