@@ -187,13 +187,17 @@ std::optional<Direction> Cell::ranked_port(const std::optional<CellId>& goal, Ba
       }
     }
     if (key >= none) continue;
-    // Making way, a free bay beside the way (a vacant one, or the one the vehicle
-    // has just left) is a pocket: the vehicle that pushes goes on past it, where
-    // one pushed along an aisle ahead of it is pushed again, and in a dead-end
-    // aisle to its end.
-    const bool pocket = moving_away && config_.bay_at[i] &&
-                        (latest_bay_[i] == 0 || (own_bay && config_.neighbour_at[i] == own_bay));
-    key = static_cast<std::uint16_t>(2 * key + (pocket ? 0 : 1));
+    // A free bay beside the way (a vacant one, or the one the vehicle has just
+    // left) is a pocket: the vehicle that pushes goes on past it, where one pushed
+    // along an aisle ahead of it is pushed again, and in a dead-end aisle to its
+    // end. Making way, a pocket comes first among ways equally far from the goal.
+    const bool pocket = config_.bay_at[i] && (latest_bay_[i] == 0 || (own_bay && config_.neighbour_at[i] == own_bay));
+    // Not making way, the ways one farther from the goal than this cell lead back
+    // through it (a bay, the rest of a dead end): they come after the ways nearer
+    // and after real detours, and among them a pocket first.
+    std::uint16_t rank_class = 0;
+    if (!moving_away && goal && key == table_.dist(*goal) + 1) rank_class = 1;
+    key = static_cast<std::uint16_t>((rank_class << 14U) | (2U * key + ((moving_away || rank_class) && pocket ? 0U : 1U)));
     options[n++] = {key, p};
   }
   if (n == 0) return std::nullopt;
