@@ -14,6 +14,8 @@ function(afada_test name)
 endfunction()
 
 afada_test(test_child_process)
+afada_test(test_output_folder)
+afada_test(test_interrupted_runs)
 afada_test(test_grid_map)
 afada_test(test_movingai_scen)
 afada_test(test_topology)

@@ -357,6 +357,8 @@ TEST_F(PaperExperiment, BadInputExitsTwoAndWritesNothing) {
       {"--loss 1.5", "--loss"},
       {"--shard 1/2 --only 3", "excludes"},
       {"--backend cars", "--backend"},
+      {"--max-memory 1K", "more than the limit of 1.0 KB (--max-memory)"},
+      {"--max-memory lots", "--max-memory"},
   };
   for (const auto& c : cases) {
     const CliResult r = paper("o", c.args);
@@ -370,6 +372,19 @@ TEST_F(PaperExperiment, BadInputExitsTwoAndWritesNothing) {
   EXPECT_EQ(merge_nothing.exit_code, 2);
   EXPECT_NE(merge_nothing.err.find("summary.json"), std::string::npos) << merge_nothing.err;
   EXPECT_FALSE(fs::exists(out));
+}
+
+// The routing's memory estimate holds each field's map to --max-memory before any
+// trial, as in `afada run`: the refusal names the field's file and the limit.
+TEST_F(PaperExperiment, MaxMemoryRefusesAFieldBeforeAnyTrial) {
+  const CliResult r = paper("o", "--fields two-loop --max-memory 20K", 1);
+  EXPECT_EQ(r.exit_code, 2) << r.output();
+  EXPECT_NE(r.err.find("paper-two-loop.yaml:"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("more than the limit of 20.0 KB (--max-memory)"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "o"));
+  const CliResult ok = paper("o", "--fields two-loop --max-memory 64M", 1);
+  EXPECT_EQ(ok.exit_code, 0) << ok.output();
+  EXPECT_TRUE(fs::exists(dir_ / "o" / "summary.json"));
 }
 
 TEST_F(PaperExperiment, SumoTrialsInChildProcessesEqualOneProcess) {

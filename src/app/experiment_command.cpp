@@ -140,6 +140,10 @@ std::vector<std::string> worker_args(const ExperimentOptions& o, const fs::path&
     a.emplace_back("--move-time");
     a.push_back(join(p.move_times_s));
   }
+  if (p.max_memory.given) {  // the machine's memory is the worker's default too
+    a.emplace_back("--max-memory");
+    a.push_back(std::to_string(p.max_memory.bytes));
+  }
   if (p.random_choice) {
     a.emplace_back("--random-choice");
     a.push_back(fmt::format("{}", *p.random_choice));
@@ -249,9 +253,10 @@ std::vector<std::size_t> parse_index_list(const std::string& text, std::size_t p
 }
 
 // --only ROW: that trial alone, with the full record of `afada run` besides its row.
-int run_only(const ExperimentOptions& o, const FieldScenario& field, const TrialSpec& t, const WorldMaker& maker) {
+int run_only(const ExperimentOptions& o, OutputFolder& folder, const FieldScenario& field, const TrialSpec& t,
+             const WorldMaker& maker) {
   const auto wall_start = std::chrono::steady_clock::now();
-  const fs::path dir(o.out_dir);
+  const fs::path& dir = folder.path();
   OutputFiles out;
   for (const char* f : {"trials.csv", "metrics.json", "moves.csv"}) out.reserve(dir / f, "--out");
   Scenario s = trial_scenario(field.scenario, t, o.params);
@@ -267,12 +272,13 @@ int run_only(const ExperimentOptions& o, const FieldScenario& field, const Trial
   out.add(dir / "metrics.json", traffic_metrics(run, info).dump(2) + "\n");
   out.add(dir / "moves.csv", moves_csv(run));
   out.commit();
+  folder.commit();
   if (!o.quiet) {
     std::cout << fmt::format("afada experiment {} --only {}: {}, q {}, loss {}, {}, rep {}, seed {}\n",
                              o.params.command, t.index, t.field, t.q, t.loss, controller_name(t.method), t.rep, t.seed);
     std::cout << fmt::format("  {}, {} steps, {} s simulated after a warm-up of {} s, {} cell failures\n",
                              r.done ? "done" : "NOT done (failed)", r.steps, r.sim_time_s, r.warmup_s, r.failures);
-    std::cout << fmt::format("  wrote {}, metrics.json and moves.csv\n", (dir / "trials.csv").string());
+    std::cout << fmt::format("  wrote {}, metrics.json and moves.csv\n", (folder.target() / "trials.csv").string());
   }
   return 0;
 }
@@ -291,8 +297,9 @@ void print_summary(const ExperimentOutputs& outputs, const fs::path& dir, double
                            outputs.plots.size());
 }
 
-void write_outputs(const fs::path& dir, const ExperimentOutputs& outputs, const ordered_json& wall) {
-  create_output_folder(dir, "--out");
+// Writes the outputs into `folder` and puts it in place.
+void write_outputs(OutputFolder& folder, const ExperimentOutputs& outputs, const ordered_json& wall) {
+  const fs::path& dir = folder.path();
   OutputFiles out;
   out.reserve(dir / "trials.csv", "--out");
   out.reserve(dir / "summary.json", "--out");
@@ -305,6 +312,7 @@ void write_outputs(const fs::path& dir, const ExperimentOutputs& outputs, const 
   out.add(dir / "summary.md", outputs.summary_md);
   for (const auto& [name, svg] : outputs.plots) out.add(dir / name, svg);
   out.commit();
+  folder.commit();
 }
 
 int run_experiment(ExperimentOptions& o) {
@@ -340,8 +348,10 @@ int run_experiment(ExperimentOptions& o) {
       if (in_shard(t.index, p.shard)) mine.push_back(t);
     }
   }
-  const fs::path dir(o.out_dir);
-  create_output_folder(dir, "--out");
+  // The outputs go into a scratch folder beside --out, put in its place when
+  // complete (src/core/output_files.hpp).
+  OutputFolder folder(o.out_dir, "--out");
+  const fs::path& dir = folder.path();
   std::optional<ScratchDir> scratch;
   WorldMaker maker;
   if (p.backend == "sumo") {
@@ -350,7 +360,7 @@ int run_experiment(ExperimentOptions& o) {
   }
   if (o.only) {
     const auto it = std::find_if(fields.begin(), fields.end(), [&](const auto& f) { return f.name == mine[0].field; });
-    return run_only(o, *it, mine[0], maker);
+    return run_only(o, folder, *it, mine[0], maker);
   }
   if (!o.worker_trials.empty()) {  // a child: rows only, and a line per trial for the parent's progress
     OutputFiles out;
@@ -360,6 +370,7 @@ int run_experiment(ExperimentOptions& o) {
     });
     out.add(dir / "trials.csv", trials_csv(rows, p.backend));
     out.commit();
+    folder.commit();
     return 0;
   }
   const ordered_json parameters = parameters_json(p, fields, maker);
@@ -378,12 +389,12 @@ int run_experiment(ExperimentOptions& o) {
   }
   const ExperimentOutputs outputs = experiment_outputs(parameters, p, rows);
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  write_outputs(dir, outputs,
+  write_outputs(folder, outputs,
                 {{"total_s", wall_s},
                  {"jobs", o.jobs},
                  {"processes", processes},
                  {"trials_per_s", static_cast<double>(rows.size()) / wall_s}});
-  if (!o.quiet) print_summary(outputs, dir, wall_s, rows.size());
+  if (!o.quiet) print_summary(outputs, o.out_dir, wall_s, rows.size());
   return 0;
 }
 
@@ -408,9 +419,11 @@ int run_merge(const MergeOptions& o) {
   std::vector<ShardOutput> shards;
   for (const std::string& d : o.dirs) shards.push_back(read_shard(d));
   const MergedShards m = merge_shards(shards);
+  OutputFolder folder(o.out_dir, "--out");
+  for (const std::string& d : o.dirs) folder.refuse_input_inside(d, "the shard");
   const ExperimentOutputs outputs = experiment_outputs(m.parameters, m.params, m.rows);
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  write_outputs(o.out_dir, outputs, {{"merge_s", wall_s}, {"shards", m.shards_wall_clock}});
+  write_outputs(folder, outputs, {{"merge_s", wall_s}, {"shards", m.shards_wall_clock}});
   if (!o.quiet) print_summary(outputs, o.out_dir, wall_s, m.rows.size());
   return 0;
 }
@@ -457,6 +470,7 @@ void add_trial_options(CLI::App* cmd, const std::shared_ptr<ExperimentOptions>& 
   cmd->add_option("--scenarios", p.scenario_dir, "folder of the paper-FIELD.yaml scenarios")
       ->check(CLI::ExistingDirectory)
       ->capture_default_str();
+  add_memory_option(cmd, p.max_memory);
   CLI::Option* shard = cmd->add_option("--shard", o->shard,
                                        "run only shard I of N (1-based): the trials with index % N == I - 1; "
                                        "`afada experiment merge` joins the shards");

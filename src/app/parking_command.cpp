@@ -5,11 +5,14 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <sstream>
 #include <memory>
 
 #include "app/cli_checks.hpp"
 #include "app/progress.hpp"
+#include "core/child_process.hpp"
 #include "core/input_error.hpp"
 #include "core/output_files.hpp"
 #include "parking/demand.hpp"
@@ -248,17 +251,28 @@ int run_native_command(NativeOptions o) {
   o.params.seed = o.demand.seed;
   parking::check_native_params(o.params);
   const Demand d = make_demand(o.demand, map);
-  const parking::NativeRun run{o.out_dir, std::filesystem::path(o.demand.lot_file).stem().string(), d.description,
-                               d.end_s};
+  // SUMO writes into a scratch folder beside --out, put in its place only when the
+  // run is complete and sound (src/core/output_files.hpp).
+  OutputFolder folder(o.out_dir, "--out");
+  folder.refuse_input_inside(o.demand.lot_file, "the lot");
+  const parking::NativeRun run{folder.path(), std::filesystem::path(o.demand.lot_file).stem().string(),
+                               d.description, d.end_s};
   const parking::NativeMetrics m = parking::run_native(map, o.demand.lot_file, d.arrivals, o.params, run);
+  if (!m.problem.empty()) {
+    // The folder goes with the scratch: --out keeps what it held. SUMO's last
+    // words say why.
+    std::ifstream in(folder.path() / "sumo.log", std::ios::binary);
+    std::ostringstream text;
+    text << in.rdbuf();
+    const std::string log = last_lines(text.str());
+    std::cerr << "afada parking native: " << m.problem << (log.empty() ? "" : "\nsumo.log ends:\n" + log) << '\n';
+    return 1;
+  }
+  folder.commit();
   if (!o.quiet) {
     std::cout << fmt::format("afada parking native {}: {} arrivals, {}\n", o.demand.lot_file, d.arrivals.size(),
                              d.description)
               << native_summary(m, o.out_dir);
-  }
-  if (!m.problem.empty()) {
-    std::cerr << "afada parking native: " << m.problem << '\n';
-    return 1;
   }
   return 0;
 }
@@ -397,8 +411,12 @@ int run_compare(const CompareOptions& o) {
   std::vector<Scenario> scenarios;
   for (const bool multi : {false, true}) scenarios.push_back(afada_scenario(o, d, multi));
 
-  const std::filesystem::path dir(o.out_dir);
-  create_output_folder(dir, "--out");
+  // The rows' folders and the table go into a scratch folder beside --out, put in
+  // its place when all four rows are done (src/core/output_files.hpp).
+  OutputFolder folder(o.out_dir, "--out");
+  folder.refuse_input_inside(o.demand.lot_file, "the lot");
+  const std::filesystem::path& dir = folder.path();
+  const std::filesystem::path& shown = folder.target();
   OutputFiles out;
   out.reserve(dir / "compare.md", "--out");
   out.reserve(dir / "compare.json", "--out");
@@ -487,9 +505,10 @@ int run_compare(const CompareOptions& o) {
   out.add(dir / "compare.md", md);
   out.add(dir / "compare.json", j.dump(2) + "\n");
   out.commit();
+  folder.commit();
   if (!o.quiet) {
     std::cout << md
-              << fmt::format("\nwrote {} and {}\n", (dir / "compare.md").string(), (dir / "compare.json").string());
+              << fmt::format("\nwrote {} and {}\n", (shown / "compare.md").string(), (shown / "compare.json").string());
   }
   return 0;
 }

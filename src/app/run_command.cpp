@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 
 #include "app/cli_checks.hpp"
 #include "app/progress.hpp"
@@ -62,8 +63,13 @@ int run_scenario(const RunOptions& o) {
 
   if (scenario.backend == "sumo") sumo::check_sumo_network(scenario);
 
-  const std::filesystem::path dir(o.out_dir);
-  create_output_folder(dir, "--out");
+  // Everything goes into a scratch folder beside --out, put in its place only when
+  // the run is complete (src/core/output_files.hpp): SUMO's own files too.
+  OutputFolder folder(o.out_dir, "--out");
+  folder.refuse_input_inside(o.scenario_file, "the scenario");
+  folder.refuse_input_inside(scenario.map_file, "the map");
+  const std::filesystem::path& dir = folder.path();
+  const std::filesystem::path& shown = folder.target();
   OutputFiles out;
   out.reserve(dir / "metrics.json", "--out");
   out.reserve(dir / "moves.csv", "--out");
@@ -91,10 +97,7 @@ int run_scenario(const RunOptions& o) {
   auto run_ptr = std::make_unique<TrafficRun>(std::move(scenario), factory);
   TrafficRun& run = *run_ptr;
   if (pictures || o.gui) sumo::show_cells(*sumo_backend, run.network());
-  if (pictures) {
-    std::filesystem::remove_all(dir / "frames");
-    sumo_backend->world->take_frames({shots.every_s, dir / "frames", shots.width, shots.height});
-  }
+  if (pictures) sumo_backend->world->take_frames({shots.every_s, dir / "frames", shots.width, shots.height});
   {
     const ProgressLine progress(o.quiet);
     progress.note("warm-up: the cells route before the vehicles start");  // then the scenario's clock
@@ -122,23 +125,23 @@ int run_scenario(const RunOptions& o) {
       traffic_summary(run, info) + (lot ? parking::parking_summary(metrics["parking"]) : std::string());
   run_ptr.reset();  // closes SUMO, which finishes its own files
   sumo_backend->world = nullptr;
+  std::optional<sumo::Pictures> frames;
+  if (pictures) frames = sumo::make_animation(dir, shots);
+  folder.commit();
   if (!o.quiet) {
     std::cout << summary << backend_line;
-    std::cout << fmt::format("  wrote {} and {}\n", (dir / "metrics.json").string(), (dir / "moves.csv").string());
+    std::cout << fmt::format("  wrote {} and {}\n", (shown / "metrics.json").string(), (shown / "moves.csv").string());
     if (lot) {
-      std::cout << fmt::format("  occupancy over time: {} and {}\n", (dir / "occupancy.csv").string(),
-                               (dir / "occupancy.svg").string());
+      std::cout << fmt::format("  occupancy over time: {} and {}\n", (shown / "occupancy.csv").string(),
+                               (shown / "occupancy.svg").string());
     }
     if (on_sumo) {
-      std::cout << fmt::format("  SUMO outputs, network and replay in {} (sumo-gui -c {})\n", dir.string(),
-                               (dir / "replay.sumocfg").string());
+      std::cout << fmt::format("  SUMO outputs, network and replay in {} (sumo-gui -c {})\n", shown.string(),
+                               (shown / "replay.sumocfg").string());
     }
-  }
-  if (pictures) {
-    const sumo::Pictures p = sumo::make_animation(dir, shots);
-    if (!o.quiet) {
-      std::cout << fmt::format("  pictures: {} frames in {}, animation {}\n", p.frames, (dir / "frames").string(),
-                               p.gif.string());
+    if (frames) {
+      std::cout << fmt::format("  pictures: {} frames in {}, animation {}\n", frames->frames,
+                               (shown / "frames").string(), (shown / frames->gif.filename()).string());
     }
   }
   return 0;

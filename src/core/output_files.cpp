@@ -1,12 +1,19 @@
 #include "core/output_files.hpp"
 
+#include <fcntl.h>
 #include <fmt/format.h>
+#include <sys/stat.h>
 
 #include <algorithm>
+#include <array>
+#include <cerrno>
+#include <cstdio>  // renameat2
+#include <cstring>
 #include <fstream>
 #include <stdexcept>
 #include <system_error>
 
+#include "core/child_process.hpp"
 #include "core/input_error.hpp"
 
 namespace afada {
@@ -105,6 +112,109 @@ void OutputFiles::commit() {
     }
   }
   targets_.clear();
+}
+
+// ---- OutputFolder ----------------------------------------------------------------
+
+namespace {
+
+// The files at the top of every folder an afada command writes: `run` and
+// `parking native` (metrics.json), `parking compare` (compare.json), `experiment`
+// (summary.json; trials.csv for one worker's or one trial's).
+constexpr std::array<const char*, 4> kOutputMarks{"metrics.json", "summary.json", "compare.json", "trials.csv"};
+
+}  // namespace
+
+bool is_afada_output_folder(const std::filesystem::path& dir) {
+  std::error_code ec;
+  return std::any_of(kOutputMarks.begin(), kOutputMarks.end(),
+                     [&](const char* f) { return std::filesystem::is_regular_file(dir / f, ec); });
+}
+
+OutputFolder::OutputFolder(const std::filesystem::path& target, const std::string& option) : target_(target) {
+  namespace fs = std::filesystem;
+  auto fail = [&](const std::string& why) {
+    throw InputError("command line", 0, fmt::format("{} {}: {}", option, target.string(), why));
+  };
+  if (target.empty()) fail("expected a folder name");
+  std::error_code ec;
+  resolved_ = fs::weakly_canonical(fs::absolute(target, ec), ec);
+  if (resolved_.filename().empty()) resolved_ = resolved_.parent_path();  // "out/"
+  if (ec || resolved_.filename().empty() || resolved_ == resolved_.root_path()) fail("cannot be replaced as a whole");
+  // A folder that holds the working folder cannot be put aside whole.
+  const fs::path cwd = fs::weakly_canonical(fs::current_path(ec), ec);
+  for (fs::path p = cwd; !p.empty(); p = p.parent_path()) {
+    if (p == resolved_) fail("holds the current folder: give a folder beside it or below it");
+    if (p == p.parent_path()) break;
+  }
+  if (fs::exists(resolved_, ec)) {
+    if (!fs::is_directory(resolved_, ec)) fail("is a file, expected a folder");
+    if (!fs::is_empty(resolved_, ec) && !is_afada_output_folder(resolved_)) {
+      fail(
+          "holds files that afada did not write (no metrics.json, summary.json, compare.json or trials.csv), and "
+          "an output folder is replaced whole: give a new or empty folder");
+    }
+  }
+  create_output_folder(resolved_.parent_path(), option);
+  try {
+    scratch_ = std::make_unique<ScratchDir>(resolved_.parent_path(),
+                                            fmt::format(".{}.partial-", resolved_.filename().string()));
+  } catch (const std::exception& e) {
+    fail(e.what());
+  }
+  // mkdtemp makes the folder for its owner alone; an output folder gets what
+  // mkdir would give it.
+  const mode_t mask = ::umask(0);
+  ::umask(mask);
+  fs::permissions(scratch_->path(), static_cast<fs::perms>(0777 & ~mask), ec);
+}
+
+OutputFolder::~OutputFolder() = default;
+
+void OutputFolder::refuse_input_inside(const std::filesystem::path& input, const std::string& what) const {
+  std::error_code ec;
+  const auto in = std::filesystem::weakly_canonical(std::filesystem::absolute(input, ec), ec);
+  for (std::filesystem::path p = in; !p.empty(); p = p.parent_path()) {
+    if (p == resolved_) {
+      throw InputError("command line", 0,
+                       fmt::format("--out {}: holds {} {}, and an output folder is replaced whole: write the "
+                                   "outputs to another folder",
+                                   target_.string(), what, input.string()));
+    }
+    if (p == p.parent_path()) break;
+  }
+}
+
+const std::filesystem::path& OutputFolder::path() const {
+  if (!scratch_) throw std::logic_error("OutputFolder::path after commit");
+  return scratch_->path();
+}
+
+void OutputFolder::commit() {
+  namespace fs = std::filesystem;
+  if (!scratch_) throw std::logic_error("OutputFolder::commit twice");
+  const fs::path& scratch = scratch_->path();
+  auto fail = [&](int err) {
+    throw std::runtime_error(
+        fmt::format("{}: cannot put the output folder in place ({})", target_.string(), std::strerror(err)));
+  };
+  std::error_code ec;
+  if (!fs::exists(resolved_, ec)) {
+    if (::rename(scratch.c_str(), resolved_.c_str()) != 0) fail(errno);
+  } else if (::renameat2(AT_FDCWD, scratch.c_str(), AT_FDCWD, resolved_.c_str(), RENAME_EXCHANGE) != 0) {
+    if (errno != EINVAL && errno != ENOSYS) fail(errno);
+    // No exchange on this file system: the old folder goes aside (a scratch folder
+    // of its own, removed with what it holds), then the new one in its place.
+    const ScratchDir aside(resolved_.parent_path(), fmt::format(".{}.old-", resolved_.filename().string()));
+    if (::rename(resolved_.c_str(), aside.path().c_str()) != 0) fail(errno);
+    if (::rename(scratch.c_str(), resolved_.c_str()) != 0) {
+      const int err = errno;
+      ::rename(aside.path().c_str(), resolved_.c_str());
+      fail(err);
+    }
+  }
+  // After an exchange the scratch name holds the previous folder: removed with it.
+  scratch_.reset();
 }
 
 }  // namespace afada

@@ -125,7 +125,7 @@ std::vector<FieldScenario> load_fields(const ExperimentParams& p) {
     }
     const std::string text = read_input_file(file, "scenario");
     FieldScenario f{name, file, fmt::format("{:016x}", fnv1a64(text)),
-                    parse_scenario(text, file.string(), file.parent_path())};
+                    parse_scenario(text, file.string(), file.parent_path(), p.max_memory)};
     if (!f.scenario.dynamics) {
       throw InputError(file.string(), 0, "the paper's experiment needs `dynamics` (the cells that fail and recover)");
     }

@@ -52,6 +52,9 @@ struct ExperimentParams {
   // the scenario's (0.5 by default).
   std::optional<double> random_choice;
   Shard shard;
+  // The most the routing's estimated memory may be on each field's map (--max-memory,
+  // core/memory_size.hpp), checked when the fields are loaded, before any trial.
+  MemoryLimit max_memory;
   nlohmann::ordered_json backend_details;  // what the backend says of itself (SUMO's vehicle), or null
 };
 
