@@ -58,3 +58,9 @@ if(AFADA_WITH_SUMO)
   afada_test(test_sumo_world)
   target_link_libraries(test_sumo_world PRIVATE afada_sumo)
 endif()
+
+# The scenario fuzzer (tests/scenario_fuzz.hpp): grid cases and a SUMO sample.
+if(AFADA_WITH_SUMO)
+  afada_test(test_fuzz)
+  target_link_libraries(test_fuzz PRIVATE afada_sumo)
+endif()

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
@@ -182,6 +184,32 @@ namespace {
 
 // SUMO is the default backend; `--backend grid` (or `backend: grid`) picks the grid.
 class RunBackend : public testing::CliTest {};
+
+// --out is replaced whole: a grid run into a folder a SUMO run used keeps none of
+// SUMO's files, and a folder of other files is refused before any work.
+TEST_F(RunBackend, AnOutputFolderIsReplacedWholeNeverMixed) {
+  const std::string scenario = std::string(AFADA_SOURCE_DIR) + "/scenarios/corridor-swap.yaml";
+  const auto out = dir_ / "o";
+  ASSERT_EQ(afada("run " + scenario + " -q --out " + out.string()).exit_code, 0);
+  ASSERT_TRUE(std::filesystem::exists(out / "fcd.xml"));
+  ASSERT_EQ(afada("run " + scenario + " -q --backend grid --out " + out.string()).exit_code, 0);
+  std::vector<std::string> files;
+  for (const auto& e : std::filesystem::directory_iterator(out)) files.push_back(e.path().filename().string());
+  std::sort(files.begin(), files.end());
+  EXPECT_EQ(files, (std::vector<std::string>{"metrics.json", "moves.csv"}));
+  for (const auto& e : std::filesystem::directory_iterator(dir_)) {
+    EXPECT_NE(e.path().filename().string()[0], '.') << e.path();  // no scratch folder left
+  }
+  const auto mine = dir_ / "mine";
+  std::filesystem::create_directories(mine);
+  std::ofstream(mine / "notes.txt") << "keep";
+  const CliResult r = afada("run " + scenario + " -q --backend grid --out " + mine.string());
+  EXPECT_EQ(r.exit_code, 2) << r.output();
+  EXPECT_NE(r.err.find("--out " + mine.string() + ": holds files that afada did not write"), std::string::npos)
+      << r.err;
+  EXPECT_EQ(testing::slurp(mine / "notes.txt"), "keep");
+  EXPECT_FALSE(std::filesystem::exists(mine / "metrics.json"));
+}
 
 TEST_F(RunBackend, SumoByDefaultGridOnRequest) {
   const std::string scenario = std::string(AFADA_SOURCE_DIR) + "/scenarios/corridor-swap.yaml";
