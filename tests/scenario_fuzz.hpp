@@ -168,12 +168,12 @@ inline FuzzCase make_fuzz_case(std::uint64_t seed, bool sumo) {
   }
 
   if (lot) {
-    y += fmt::format("parking: {{search: {}, rate_per_h: {}, duration_s: {}, dwell: '{}', entry_choice: {}, "
-                     "exit_choice: {}}}\n",
-                     d.chance(0.5) ? "gradient" : "greedy", d.between(30, 600), d.between(30, 200),
-                     d.pick(std::vector<std::string>{"fixed:20", "exp:40", "uniform:5:60", "lognormal:30:0.5"}),
-                     d.chance(0.5) ? "uniform" : "round-robin",
-                     d.pick(std::vector<std::string>{"uniform", "nearest", "any"}));
+    y += fmt::format(
+        "parking: {{search: {}, rate_per_h: {}, duration_s: {}, dwell: '{}', entry_choice: {}, "
+        "exit_choice: {}}}\n",
+        d.chance(0.5) ? "gradient" : "greedy", d.between(30, 600), d.between(30, 200),
+        d.pick(std::vector<std::string>{"fixed:20", "exp:40", "uniform:5:60", "lognormal:30:0.5"}),
+        d.chance(0.5) ? "uniform" : "round-robin", d.pick(std::vector<std::string>{"uniform", "nearest", "any"}));
     c.yaml = y;
     return c;
   }

@@ -77,8 +77,8 @@ class InterruptedRun : public testing::CliTest {
   // two (so that interrupts land in the middle of it); through TraCI at SUMO's
   // usual step, which is slower already.
   std::vector<std::string> run_args(const std::string& client = "") const {
-    std::vector<std::string> a{"afada", "run", std::string(AFADA_SOURCE_DIR) + "/scenarios/lossy-multistep.yaml",
-                               "-q", "--out", (dir_ / "o").string()};
+    std::vector<std::string> a{"afada", "run",   std::string(AFADA_SOURCE_DIR) + "/scenarios/lossy-multistep.yaml",
+                               "-q",    "--out", (dir_ / "o").string()};
     if (client.empty()) {
       a.insert(a.end(), {"--sumo-step", "0.05"});
     } else {
@@ -220,9 +220,8 @@ TEST_F(InterruptedRun, ASumoStartErrorLeavesThePreviousFolder) {
 
   // parking native: SUMO's run fails; the previous lot folder stays.
   const std::string lot = std::string(AFADA_SOURCE_DIR) + "/parking/lot-50.map";
-  const std::vector<std::string> native{"afada", "parking", "native", lot,  "--rate",
-                                        "60",    "--hours", "0.05",   "-q", "--out",
-                                        (dir_ / "n").string()};
+  const std::vector<std::string> native{
+      "afada", "parking", "native", lot, "--rate", "60", "--hours", "0.05", "-q", "--out", (dir_ / "n").string()};
   ChildProcess ok = start(native);
   ASSERT_EQ(ok.wait(), 0);
   const Snapshot lot_before = snapshot(dir_ / "n");

@@ -357,7 +357,7 @@ TEST_F(PaperExperiment, BadInputExitsTwoAndWritesNothing) {
       {"--loss 1.5", "--loss"},
       {"--shard 1/2 --only 3", "excludes"},
       {"--backend cars", "--backend"},
-      {"--max-memory 1K", "more than the limit of 1.0 KB (--max-memory)"},
+      {"--max-memory 1K", "more than the limit of 1.0 kB (--max-memory)"},
       {"--max-memory lots", "--max-memory"},
   };
   for (const auto& c : cases) {
@@ -377,10 +377,13 @@ TEST_F(PaperExperiment, BadInputExitsTwoAndWritesNothing) {
 // The routing's memory estimate holds each field's map to --max-memory before any
 // trial, as in `afada run`: the refusal names the field's file and the limit.
 TEST_F(PaperExperiment, MaxMemoryRefusesAFieldBeforeAnyTrial) {
-  const CliResult r = paper("o", "--fields two-loop --max-memory 20K", 1);
+  const CliResult r = paper("o", "--fields two-loop --max-memory 2K", 1);
   EXPECT_EQ(r.exit_code, 2) << r.output();
   EXPECT_NE(r.err.find("paper-two-loop.yaml:"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("more than the limit of 20.0 KB (--max-memory)"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("takes about 3.4 kB (every cell keeps tables of 2 bytes per slot), more than the limit of 2.0 "
+                       "kB (--max-memory)"),
+            std::string::npos)
+      << r.err;
   EXPECT_FALSE(fs::exists(dir_ / "o"));
   const CliResult ok = paper("o", "--fields two-loop --max-memory 64M", 1);
   EXPECT_EQ(ok.exit_code, 0) << ok.output();

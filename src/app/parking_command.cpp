@@ -7,8 +7,8 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <sstream>
 #include <memory>
+#include <sstream>
 
 #include "app/cli_checks.hpp"
 #include "app/progress.hpp"
@@ -255,8 +255,8 @@ int run_native_command(NativeOptions o) {
   // run is complete and sound (src/core/output_files.hpp).
   OutputFolder folder(o.out_dir, "--out");
   folder.refuse_input_inside(o.demand.lot_file, "the lot");
-  const parking::NativeRun run{folder.path(), std::filesystem::path(o.demand.lot_file).stem().string(),
-                               d.description, d.end_s};
+  const parking::NativeRun run{folder.path(), std::filesystem::path(o.demand.lot_file).stem().string(), d.description,
+                               d.end_s};
   const parking::NativeMetrics m = parking::run_native(map, o.demand.lot_file, d.arrivals, o.params, run);
   if (!m.problem.empty()) {
     // The folder goes with the scratch: --out keeps what it held. SUMO's last
@@ -320,7 +320,7 @@ struct CompareOptions {
   DemandOptions demand;
   std::string backend = "sumo";
   double drain_s = 3600.0;
-  bool fixed_exits = false;  // afada vehicles keep the demand's exits (else: the one nearest the bay)
+  bool fixed_exits = false;       // afada vehicles keep the demand's exits (else: the one nearest the bay)
   std::string rule = "priority";  // the afada rows' traffic rule (a scenario's protocol.tie_break)
   std::string out_dir;
   bool quiet = false;
