@@ -61,8 +61,9 @@ inline std::string cell(const Slot& s) { return fmt::format("[{}, {}]", s.x, s.y
 // cells. `sumo`: no one-way cells and fewer obstacles, so that netconvert gets a
 // network (check_network_cells) more often than not.
 inline std::string floor_map(Draw& d, bool sumo, std::vector<Slot>& cells, std::vector<Slot>& blocked) {
-  const int w = sumo ? d.between(3, 7) : d.between(2, 12);
-  const int h = sumo ? d.between(2, 6) : d.between(2, 10);
+  const bool big = !sumo && d.chance(0.2);
+  const int w = sumo ? d.between(3, 7) : d.between(2, big ? 20 : 10);
+  const int h = sumo ? d.between(2, 6) : d.between(2, big ? 16 : 8);
   const double p_block = d.real(0.0, sumo ? 0.15 : 0.3);
   const double p_one_way = sumo ? 0.0 : d.pick(std::vector<double>{0.0, 0.0, 0.05, 0.15});
   std::string grid;
@@ -125,7 +126,7 @@ inline FuzzCase make_fuzz_case(std::uint64_t seed, bool sumo) {
   y += fmt::format("backend: {}\n", sumo ? "sumo" : "grid");
   const bool self_nav = !lot && d.chance(0.15);
   if (self_nav) y += "controller: self_nav\n";
-  const double duration = sumo ? d.real(20, 60) : d.real(20, 240);
+  const double duration = sumo ? d.real(20, 60) : d.real(20, 300);
   y += fmt::format("duration_s: {}\n", duration);
   if (d.chance(0.2)) y += fmt::format("warmup_s: {}\n", d.between(0, 40));
 
@@ -182,7 +183,7 @@ inline FuzzCase make_fuzz_case(std::uint64_t seed, bool sumo) {
   // a cell and which of those an event crashed.
   std::set<Slot> present(cells.begin(), cells.end()), crashed, ever;
   std::vector<double> times;
-  const int n_events = d.chance(0.5) ? d.between(1, 5) : 0;
+  const int n_events = d.chance(0.6) ? d.between(1, 8) : 0;
   for (int i = 0; i < n_events; ++i) times.push_back(d.real(0, duration));
   std::sort(times.begin(), times.end());
   std::string events;
@@ -222,7 +223,7 @@ inline FuzzCase make_fuzz_case(std::uint64_t seed, bool sumo) {
   }
   // The self-nav baseline knows nothing of other vehicles (the paper's single robot):
   // one vehicle alone.
-  const int n = self_nav ? 1 : std::max(1, std::min(d.between(1, 8), static_cast<int>(cells.size()) / 2));
+  const int n = self_nav ? 1 : std::max(1, std::min(d.between(1, sumo ? 6 : 16), static_cast<int>(cells.size()) / 2));
   std::set<Slot> last_cells;
   y += "vehicles:\n";
   for (int i = 0; i < n; ++i) {
