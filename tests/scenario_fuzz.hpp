@@ -124,6 +124,10 @@ inline FuzzCase make_fuzz_case(std::uint64_t seed, bool sumo) {
   c.map_text = lot ? lot_map(d) : floor_map(d, sumo, cells, blocked);
   std::string y = fmt::format("name: fuzz-{}\nmap: fuzz.map\nseed: {}\n", seed, d.between(0, 1000000));
   y += fmt::format("backend: {}\n", sumo ? "sumo" : "grid");
+  if (sumo && d.chance(0.5)) {
+    y += fmt::format("cell_size_m: {}\nsumo_step_s: {}\n", d.between(5, 12),
+                     d.pick(std::vector<double>{0.05, 0.1, 0.2}));
+  }
   const bool self_nav = !lot && d.chance(0.15);
   if (self_nav) y += "controller: self_nav\n";
   const double duration = sumo ? d.real(20, 60) : d.real(20, 300);
@@ -139,6 +143,7 @@ inline FuzzCase make_fuzz_case(std::uint64_t seed, bool sumo) {
   if (d.chance(0.3)) y += fmt::format(", push: {}", d.chance(0.5) ? "true" : "false");
   if (tie == "inherit" && d.chance(0.5)) y += fmt::format(", inherit_s: {}", d.real(0.5, 4));
   if (d.chance(0.2)) y += fmt::format(", retry_wait_s: {}", d.real(0.2, 2));
+  if (lot && d.chance(0.4)) y += fmt::format(", book_bays: {}", d.chance(0.5) ? "true" : "false");
   y += "}\n";
   if (d.chance(0.3)) {
     const double heartbeat = d.real(1, 3);

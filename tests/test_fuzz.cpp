@@ -10,15 +10,20 @@
 //
 // A failing case prints its seed and keeps its files (fuzz.map and scenario.yaml)
 // under $AFADA_FUZZ_KEEP (default: the temp folder's afada-fuzz-failures/), so that
-// `afada run .../scenario.yaml --out X` reproduces it alone.
+// `afada run .../scenario.yaml --out X` reproduces it alone; a case that crashes
+// prints its seed and the folder it ran in, which the crash leaves in place.
 //
 // The environment sets the size: AFADA_FUZZ_CASES grid cases from seed
 // AFADA_FUZZ_SEED (default 1), AFADA_FUZZ_SUMO_CASES SUMO cases (scripts/soak.sh
 // runs thousands).
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -38,6 +43,10 @@
 #include "sumo/sumo_backend.hpp"
 #include "timeline.hpp"
 
+#if defined(__SANITIZE_ADDRESS__)
+#include <sanitizer/common_interface_defs.h>
+#endif
+
 namespace afada {
 namespace {
 
@@ -52,8 +61,8 @@ constexpr bool kSanitized = false;
 
 // The asan build runs each case some five times slower: fewer of them by default,
 // so that both builds together stay within a few minutes on two cores.
-constexpr std::uint64_t kGridCases = kSanitized ? 40 : 120;
-constexpr std::uint64_t kSumoCases = kSanitized ? 2 : 4;
+constexpr std::uint64_t kGridCases = kSanitized ? 150 : 400;
+constexpr std::uint64_t kSumoCases = kSanitized ? 3 : 6;
 
 std::uint64_t env_number(const char* name, std::uint64_t fallback) {
   const char* v = std::getenv(name);
@@ -138,6 +147,42 @@ Outcome run_case(const FuzzCase& c, const fs::path& dir, bool sumo) {
   return o;
 }
 
+// What a crash prints (a signal, or a sanitizer's report ending the process): the
+// case's seed and where its files are, written before the case runs, so that the
+// handler only hands the bytes to write().
+char g_crash_note[1024] = {};
+
+void write_crash_note() {
+  const ssize_t ignored = ::write(STDERR_FILENO, g_crash_note, std::strlen(g_crash_note));
+  (void)ignored;
+}
+
+#if defined(__SANITIZE_ADDRESS__)
+extern "C" void on_sanitizer_death() { write_crash_note(); }
+#else
+extern "C" void on_crash(int sig) {
+  write_crash_note();
+  ::signal(sig, SIG_DFL);
+  ::raise(sig);
+}
+#endif
+
+void note_case(const std::string& where, const fs::path& dir) {
+  static const bool installed = [] {
+#if defined(__SANITIZE_ADDRESS__)
+    // The sanitizers catch the signals themselves, report, then call this.
+    __sanitizer_set_death_callback(on_sanitizer_death);
+#else
+    for (const int sig : {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT}) ::signal(sig, on_crash);
+#endif
+    return true;
+  }();
+  (void)installed;
+  const std::string note = fmt::format("\n{} crashed; its files: {} (afada run {} --out OUT)\n", where, dir.string(),
+                                       (dir / "scenario.yaml").string());
+  std::snprintf(g_crash_note, sizeof g_crash_note, "%s", note.c_str());
+}
+
 fs::path keep_dir() {
   const char* v = std::getenv("AFADA_FUZZ_KEEP");
   return v != nullptr && *v != '\0' ? fs::path(v) : fs::temp_directory_path() / "afada-fuzz-failures";
@@ -153,6 +198,7 @@ void check_case(std::uint64_t seed, bool sumo, const fs::path& work, Tally& tall
   const FuzzCase c = testing::make_fuzz_case(seed, sumo);
   const std::string where = fmt::format("fuzz case seed {} ({}, {})", seed, c.kind, sumo ? "sumo" : "grid");
   const int failures_before = ::testing::UnitTest::GetInstance()->current_test_info()->result()->total_part_count();
+  note_case(where, work / "a");
   const Outcome a = run_case(c, work / "a", sumo);
   ++tally.cases;
   if (a.refused) {
