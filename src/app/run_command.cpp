@@ -157,8 +157,9 @@ void add_run_command(CLI::App& app, int& exit_code) {
       ->required()
       ->check(CLI::ExistingFile);
   cmd->add_option("--out", o->out_dir,
-                  "folder for metrics.json and moves.csv (created if missing); with the SUMO backend also the "
-                  "network, fcd.xml, tripinfo.xml, summary.xml, statistics.xml and collisions.xml")
+                  "folder for metrics.json and moves.csv; with the SUMO backend also the network, fcd.xml, "
+                  "tripinfo.xml, summary.xml, statistics.xml and collisions.xml. Written whole when the run is "
+                  "complete: it replaces an earlier afada output folder, never a folder of other files")
       ->required();
   add_seed_option(
       cmd, "--seed", [o](std::uint64_t s) { o->seed = s; }, "master seed; overrides the scenario's");
