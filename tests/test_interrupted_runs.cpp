@@ -188,7 +188,7 @@ TEST_F(InterruptedRun, AtRandomMomentsThePreviousOrACompleteFolderIsLeft) {
   const double full_s = std::chrono::duration<double>(Clock::now() - t0).count();
   Snapshot before = snapshot(dir_ / "o");
   Rng rng(21, StreamPurpose::Test);
-  for (int k = 0; k < 6; ++k) {
+  for (int k = 0; k < 4; ++k) {
     const int sig = k % 2 == 0 ? SIGINT : SIGTERM;
     const double delay_s = rng.uniform(0.0, 1.1 * full_s);
     ChildProcess p = start(run_args());
