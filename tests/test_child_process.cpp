@@ -359,7 +359,14 @@ class SpawnCli : public testing::CliTest {
       std::this_thread::sleep_for(10ms);
     }
     if (afada.try_wait()) return {-1, {}};
-    below = descendants(afada.pid());
+    // The script's `mv` may not have been reaped yet on a loaded machine: read the
+    // tree once only the shells and their sleeps are left in it.
+    const auto is_mv = [](pid_t p) { return slurp(fs::path("/proc") / std::to_string(p) / "comm") == "mv\n"; };
+    for (int i = 0; i < 300; ++i) {
+      below = descendants(afada.pid());
+      if (std::none_of(below.begin(), below.end(), is_mv)) break;
+      std::this_thread::sleep_for(10ms);
+    }
     ::kill(afada.pid(), SIGINT);
     return {afada.wait(), below};
   }
