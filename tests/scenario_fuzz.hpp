@@ -57,17 +57,9 @@ struct Slot {
 
 inline std::string cell(const Slot& s) { return fmt::format("[{}, {}]", s.x, s.y); }
 
-// A random floor: obstacles, a few one-way cells, may-fail cells; at least two
-// cells. `sumo`: no one-way cells and fewer obstacles, so that netconvert gets a
-// network (check_network_cells) more often than not.
-inline std::string floor_map(Draw& d, bool sumo, std::vector<Slot>& cells, std::vector<Slot>& blocked) {
-  const bool big = !sumo && d.chance(0.2);
-  const int w = sumo ? d.between(3, 7) : d.between(2, big ? 20 : 10);
-  const int h = sumo ? d.between(2, 6) : d.between(2, big ? 16 : 8);
-  const double p_block = d.real(0.0, sumo ? 0.15 : 0.3);
-  const double p_one_way = sumo ? 0.0 : d.pick(std::vector<double>{0.0, 0.0, 0.05, 0.15});
-  std::string grid;
-  std::string directives;
+// One drawing of a floor of w x h slots.
+inline void fill_floor(Draw& d, int w, int h, double p_block, double p_one_way, std::vector<Slot>& cells,
+                       std::vector<Slot>& blocked, std::string& grid, std::string& directives) {
   for (int y = 0; y < h; ++y) {
     for (int x = 0; x < w; ++x) {
       if (d.chance(p_block)) {
@@ -80,6 +72,27 @@ inline std::string floor_map(Draw& d, bool sumo, std::vector<Slot>& cells, std::
       if (d.chance(0.2)) directives += fmt::format("may-fail {} {}\n", x, y);
     }
     grid += '\n';
+  }
+}
+
+// A random floor: obstacles, a few one-way cells, may-fail cells; at least two
+// cells. `sumo`: no one-way cells and fewer obstacles, so that netconvert gets a
+// network (check_network_cells) more often than not.
+inline std::string floor_map(Draw& d, bool sumo, std::vector<Slot>& cells, std::vector<Slot>& blocked) {
+  const bool big = !sumo && d.chance(0.2);
+  const int w = sumo ? d.between(3, 7) : d.between(2, big ? 20 : 10);
+  const int h = sumo ? d.between(2, 6) : d.between(2, big ? 16 : 8);
+  const double p_block = d.real(0.0, sumo ? 0.15 : 0.3);
+  const double p_one_way = sumo ? 0.0 : d.pick(std::vector<double>{0.0, 0.0, 0.05, 0.15});
+  std::string grid;
+  std::string directives;
+  // Drawn again until it has two cells: a vehicle needs somewhere to go.
+  for (int attempt = 0; cells.size() < 2; ++attempt) {
+    cells.clear();
+    blocked.clear();
+    grid.clear();
+    directives.clear();
+    fill_floor(d, w, h, attempt < 3 ? p_block : 0.0, p_one_way, cells, blocked, grid, directives);
   }
   return fmt::format("type afada\nheight {}\nwidth {}\nmap\n{}{}", h, w, grid, directives);
 }
