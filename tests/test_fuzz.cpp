@@ -30,6 +30,7 @@
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -193,27 +194,42 @@ struct Tally {
   std::string first_refusal;
 };
 
+// The checks of one case's two runs (in the same folder: metrics.json names the
+// map's path).
+void compare(const Outcome& a, const Outcome& b, const std::string& where) {
+  EXPECT_EQ(a.collisions, 0U) << where << ": collisions";
+  EXPECT_EQ(a.illegal_moves, 0U) << where << ": illegal moves";
+  EXPECT_EQ(a.our_oracle, 0U) << where << ": our oracle";
+  EXPECT_EQ(a.sumo_collisions, 0U) << where << ": sumo collisions";
+  EXPECT_EQ(testing::overlaps_from_moves(parse_moves(a.moves_csv)), 0U) << where << ": the timeline of moves.csv";
+  EXPECT_TRUE(a.moves_csv == b.moves_csv) << where << ": moves.csv differs between two runs";
+  EXPECT_TRUE(a.metrics == b.metrics) << where << ": metrics.json differs between two runs";
+}
+
 // One case: run twice, check, and keep its files if anything failed.
 void check_case(std::uint64_t seed, bool sumo, const fs::path& work, Tally& tally) {
   const FuzzCase c = testing::make_fuzz_case(seed, sumo);
   const std::string where = fmt::format("fuzz case seed {} ({}, {})", seed, c.kind, sumo ? "sumo" : "grid");
   const int failures_before = ::testing::UnitTest::GetInstance()->current_test_info()->result()->total_part_count();
   note_case(where, work / "a");
-  const Outcome a = run_case(c, work / "a", sumo);
+  // Anything but bad input that ends a run (an exception) fails the case.
+  const auto run = [&]() -> std::optional<Outcome> {
+    try {
+      return run_case(c, work / "a", sumo);
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << where << ": the run threw: " << e.what();
+      return std::nullopt;
+    }
+  };
+  const std::optional<Outcome> first = run();
   ++tally.cases;
-  if (a.refused) {
+  if (first && first->refused) {
     ++tally.refused;
-    if (tally.first_refusal.empty()) tally.first_refusal = where + ": " + a.refusal;
+    if (tally.first_refusal.empty()) tally.first_refusal = where + ": " + first->refusal;
     return;
   }
-  EXPECT_EQ(a.collisions, 0U) << where << ": collisions";
-  EXPECT_EQ(a.illegal_moves, 0U) << where << ": illegal moves";
-  EXPECT_EQ(a.our_oracle, 0U) << where << ": our oracle";
-  EXPECT_EQ(a.sumo_collisions, 0U) << where << ": sumo collisions";
-  EXPECT_EQ(testing::overlaps_from_moves(parse_moves(a.moves_csv)), 0U) << where << ": the timeline of moves.csv";
-  const Outcome b = run_case(c, work / "a", sumo);  // the same folder: metrics.json names the map's path
-  EXPECT_TRUE(a.moves_csv == b.moves_csv) << where << ": moves.csv differs between two runs";
-  EXPECT_TRUE(a.metrics == b.metrics) << where << ": metrics.json differs between two runs";
+  const std::optional<Outcome> second = first ? run() : std::nullopt;
+  if (first && second) compare(*first, *second, where);
   if (::testing::UnitTest::GetInstance()->current_test_info()->result()->total_part_count() != failures_before) {
     const fs::path keep = keep_dir() / fmt::format("seed-{}-{}", seed, sumo ? "sumo" : "grid");
     fs::create_directories(keep);

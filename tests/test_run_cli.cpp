@@ -185,6 +185,24 @@ namespace {
 // SUMO is the default backend; `--backend grid` (or `backend: grid`) picks the grid.
 class RunBackend : public testing::CliTest {};
 
+// SUMO stands a car at the end of an edge into its cell: a start that no move
+// leads into is refused before any work on SUMO, by the vehicle's line, and runs
+// on the grid (found by the fuzzer: it was a logic error thrown after the network
+// was built).
+TEST_F(RunBackend, AStartNoMoveLeadsIntoIsRefusedOnSumo) {
+  write("island.map", "type afada\nheight 2\nwidth 3\nmap\n..@\n@@.\n");
+  const std::string yaml =
+      write("s.yaml",
+            "map: island.map\nduration_s: 5\nvehicles:\n  - {start: [0, 0], destinations: [[1, 0]]}\n"
+            "  - {start: [2, 1], destinations: [[2, 1]]}\n");
+  const CliResult r = afada("run " + yaml + " -q --out " + (dir_ / "o").string());
+  EXPECT_EQ(r.exit_code, 2) << r.output();
+  EXPECT_NE(r.err.find("s.yaml:5: vehicle v1: start (2,1): no move leads into this cell"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "o"));
+  const CliResult grid = afada("run " + yaml + " -q --backend grid --out " + (dir_ / "o").string());
+  EXPECT_EQ(grid.exit_code, 0) << grid.output();
+}
+
 // --out is replaced whole: a grid run into a folder a SUMO run used keeps none of
 // SUMO's files, and a folder of other files is refused before any work.
 TEST_F(RunBackend, AnOutputFolderIsReplacedWholeNeverMixed) {

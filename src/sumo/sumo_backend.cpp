@@ -2,8 +2,10 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <set>
 
+#include "core/input_error.hpp"
 #include "sumo/sumo_network.hpp"
 #include "sumo/sumo_pictures.hpp"
 
@@ -20,7 +22,21 @@ std::set<Position> added_cells(const Scenario& s) {
 }  // namespace
 
 void check_sumo_network(const Scenario& scenario) {
-  check_network_cells(NetworkCells(scenario.map, added_cells(scenario)), scenario.map_file.string());
+  const NetworkCells cells(scenario.map, added_cells(scenario));
+  check_network_cells(cells, scenario.map_file.string());
+  // SUMO places a car at the end of an edge into its start (SumoWorld::enter): a
+  // start no move leads into (every neighbour blocked, or one-way away from it) has
+  // no lane to stand on.
+  for (const VehicleSpec& v : scenario.vehicles) {
+    const bool reached = std::any_of(kDirections.begin(), kDirections.end(),
+                                     [&](Direction d) { return cells.can_move(step(v.start, d), opposite(d)); });
+    if (!reached) {
+      throw InputError(scenario.source, v.line,
+                       fmt::format("vehicle {}: start {}: no move leads into this cell, so SUMO has no lane to place "
+                                   "the car on (the grid backend can: --backend grid)",
+                                   v.name, to_string(v.start)));
+    }
+  }
 }
 
 TrafficRun::WorldFactory prepare_sumo(Scenario& scenario, const std::filesystem::path& dir, bool outputs,
