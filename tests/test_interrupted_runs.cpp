@@ -71,6 +71,14 @@ std::vector<std::string> processes_mentioning(const std::string& text) {
   return out;
 }
 
+// Seeded random moments to interrupt a run at; fewer in the asan build, whose
+// afada runs SUMO some five times slower.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr int kRandomMoments = 2;
+#else
+constexpr int kRandomMoments = 4;
+#endif
+
 class InterruptedRun : public testing::CliTest {
  protected:
   // A shipped scenario on libsumo, stretched by a finer SUMO step to a second or
@@ -188,7 +196,7 @@ TEST_F(InterruptedRun, AtRandomMomentsThePreviousOrACompleteFolderIsLeft) {
   const double full_s = std::chrono::duration<double>(Clock::now() - t0).count();
   Snapshot before = snapshot(dir_ / "o");
   Rng rng(21, StreamPurpose::Test);
-  for (int k = 0; k < 4; ++k) {
+  for (int k = 0; k < kRandomMoments; ++k) {
     const int sig = k % 2 == 0 ? SIGINT : SIGTERM;
     const double delay_s = rng.uniform(0.0, 1.1 * full_s);
     ChildProcess p = start(run_args());
