@@ -216,13 +216,21 @@ void GuidedVehicle::reached(CellId goal) {
     seeking_ = false;
     bay_ = goal;
     parked_time_ = queue_.now();
-  } else if (params_.any_one) {
-    destinations_.clear();
   } else {
-    const auto it = std::find(destinations_.begin(), destinations_.end(), goal);
-    if (it != destinations_.end()) destinations_.erase(it);
+    ++goals_reached_;
+    if (params_.any_one) {
+      destinations_.clear();
+    } else {
+      const auto it = std::find(destinations_.begin(), destinations_.end(), goal);
+      if (it != destinations_.end()) destinations_.erase(it);
+    }
+    if (destinations_.empty() && next_goal_) {
+      if (const std::optional<CellId> next = next_goal_(id_, goal)) destinations_.push_back(*next);
+    }
   }
-  task_since_ = queue_.now() + from_seconds(params_.dwell_s);  // the next task begins after the stay
+  // The next task begins after the stay: a new destination ranks as a new task
+  // (the youngest), as PIBT resets an agent's priority at each goal.
+  task_since_ = queue_.now() + from_seconds(params_.dwell_s);
   if (!destinations_.empty()) {
     if (params_.dwell_s > 0.0) {
       dwell_until_ = queue_.now() + from_seconds(params_.dwell_s);

@@ -57,6 +57,9 @@ class GuidedVehicle final : public VehicleEndpoint, private EventHandler {
   using Sight = std::function<bool(VehicleId, std::optional<Direction>)>;
   // Told when the vehicle starts or stops waiting for the neighbour at a port.
   using WaitObserver = std::function<void(VehicleId, std::optional<Direction>)>;
+  // Lifelong runs: asked for a new destination each time the vehicle reaches its
+  // last one (`reached`); none, and the vehicle is done there.
+  using NextGoal = std::function<std::optional<CellId>(VehicleId, CellId reached)>;
 
   GuidedVehicle(VehicleId id, World& world, CellNetwork& floor, EventQueue& queue, Sight sight,
                 std::vector<CellId> destinations, const GuidedVehicleParams& params, std::uint64_t seed);
@@ -70,12 +73,18 @@ class GuidedVehicle final : public VehicleEndpoint, private EventHandler {
 
   void on_instruction(const Instruction& instruction) override;
   void set_wait_observer(WaitObserver o) { wait_observer_ = std::move(o); }
+  void set_next_goal(NextGoal f) { next_goal_ = std::move(f); }
 
   VehicleId id() const { return id_; }
   Phase phase() const { return phase_; }
   bool done() const { return phase_ == Phase::Finished || phase_ == Phase::Left; }
   std::size_t destinations_left() const { return destinations_.size(); }
   std::uint64_t steps() const { return steps_; }
+  // Destinations reached (a bay found by a search is none of them).
+  std::uint64_t goals_reached() const { return goals_reached_; }
+  // The rank it asks with under the inheritance rule: a vehicle with work left
+  // ranks by when it was given the destination it heads for, the oldest first.
+  Priority rank() const;
   std::optional<SimTime> entered_at() const { return entered_at_; }
   std::optional<SimTime> done_at() const { return done_at_; }
   // When it last made progress: entered, reached a destination, or came to the end
@@ -104,7 +113,6 @@ class GuidedVehicle final : public VehicleEndpoint, private EventHandler {
   void handle_enter(const Instruction& i);
   void reached(CellId goal);
   void waiting_for(std::optional<Direction> d);
-  Priority rank() const;
 
   VehicleId id_;
   World& world_;
@@ -115,6 +123,7 @@ class GuidedVehicle final : public VehicleEndpoint, private EventHandler {
   GuidedVehicleParams params_;
   Rng rng_;
   WaitObserver wait_observer_;
+  NextGoal next_goal_;
 
   Phase phase_ = Phase::NotYet;
   std::optional<Position> entry_;
@@ -135,6 +144,7 @@ class GuidedVehicle final : public VehicleEndpoint, private EventHandler {
   std::optional<SimTime> dwell_until_;
   std::uint64_t generation_ = 0;  // voids timers set before the latest change
   std::uint64_t steps_ = 0;
+  std::uint64_t goals_reached_ = 0;
   std::optional<SimTime> entered_at_;
   std::optional<SimTime> done_at_;
   std::optional<SimTime> progress_at_;
