@@ -22,6 +22,7 @@ enum class StreamPurpose : std::uint64_t {
   Reservation = 7,  // the cells' random choice of a neighbour after a refusal
   Vehicle = 8,      // a vehicle's random waits, one stream per vehicle
   Scenario = 9,     // scenario generation (e.g. vehicles drawn from a .scen file)
+  Lifelong = 10,    // a lifelong vehicle's new goals, one stream per vehicle
   Test = 99,
 };
 

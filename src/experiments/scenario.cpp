@@ -253,8 +253,9 @@ void read_events(const Reader& r, const YAML::Node& n, Scenario& s) {
 void read_vehicles(const Reader& r, const YAML::Node& n, Scenario& s) {
   if (!n.IsSequence()) r.fail(n, "vehicles: expected a list of vehicles");
   for (const YAML::Node& v : n) {
-    r.check_keys(v, "vehicles",
-                 {"name", "start", "destinations", "order", "enter_s", "outside", "leave", "dwell_s", "park"});
+    r.check_keys(
+        v, "vehicles",
+        {"name", "start", "destinations", "order", "enter_s", "outside", "leave", "dwell_s", "park", "lifelong"});
     VehicleSpec spec;
     spec.line = v.Mark().line + 1;
     spec.name = v["name"] ? r.text(v["name"], "name") : fmt::format("v{}", s.vehicles.size());
@@ -279,6 +280,7 @@ void read_vehicles(const Reader& r, const YAML::Node& n, Scenario& s) {
     r.number_into(v, "dwell_s", spec.dwell_s, 0.0, 1e9);
     if (const YAML::Node o = v["outside"]) spec.from_outside = r.boolean(o, "outside");
     if (const YAML::Node l = v["leave"]) spec.leave_at_end = r.boolean(l, "leave");
+    if (const YAML::Node l = v["lifelong"]) spec.lifelong = r.boolean(l, "lifelong");
     if (spec.enter_s > 0.0) spec.from_outside = true;  // a vehicle that comes later must be let in
     s.vehicles.push_back(spec);
   }
@@ -344,11 +346,13 @@ void read_parking(const Reader& r, const YAML::Node& n, Scenario& s, const std::
 }
 
 void read_scen(const Reader& r, const YAML::Node& n, Scenario& s, const std::filesystem::path& base) {
-  r.check_keys(n, "scen", {"file", "agents"});
+  r.check_keys(n, "scen", {"file", "agents", "lifelong"});
   if (!n["file"] || !n["agents"]) r.fail(n, "scen: needs file and agents");
   const std::filesystem::path file = base / r.text(n["file"], "file");
+  // 0 agents: the cells alone for duration_s, what routing costs a run by itself.
   std::size_t agents = 0;
-  r.integer_into(n, "agents", agents, 1, 100000);
+  r.integer_into(n, "agents", agents, 0, 100000);
+  const bool lifelong = n["lifelong"] && r.boolean(n["lifelong"], "lifelong");
   const MovingAiScen scen = MovingAiScen::read(file);
   std::size_t task = 0;
   for (const ScenTask& t : scen.first(agents, s.map)) {
@@ -356,6 +360,7 @@ void read_scen(const Reader& r, const YAML::Node& n, Scenario& s, const std::fil
     v.name = fmt::format("a{}", task++);  // agent i of the instance takes task i
     v.start = t.start;
     v.destinations = {t.goal};
+    v.lifelong = lifelong;
     v.line = n.Mark().line + 1;
     s.vehicles.push_back(v);
   }
@@ -460,7 +465,7 @@ Scenario parse_scenario(const std::string& text, const std::string& source, cons
   if (const YAML::Node n = root["vehicles"]) read_vehicles(r, n, s);
   if (const YAML::Node n = root["scen"]) read_scen(r, n, s, base_dir);
   if (const YAML::Node n = root["parking"]) read_parking(r, n, s, base_dir);
-  if (s.vehicles.empty()) {
+  if (s.vehicles.empty() && !root["scen"]) {
     throw InputError(source, 1, "scenario: no vehicles (give 'vehicles', 'scen' or a 'parking' demand)");
   }
   s.events = validate_events(s.map, std::move(s.events), source);
@@ -534,7 +539,24 @@ void finalize_scenario(Scenario& s) {
       throw InputError(s.source, v.line,
                        fmt::format("vehicle {}: park needs controller afada (the cells find bays)", v.name));
     }
-    if (!v.leave_at_end && !v.destinations.empty()) {
+    if (v.lifelong) {
+      // It never ends its trip (it neither leaves nor stays), and the run, not a
+      // lot's demand, gives it its goals for the cells to guide it to.
+      const char* clash = nullptr;
+      if (v.leave_at_end) {
+        clash = "leave: true (it never ends its trip)";
+      } else if (v.any_one) {
+        clash = "order: one (it never ends its trip)";
+      } else if (v.park != BaySearch::None) {
+        clash = "park (a lot's car looks for a bay, not for goals)";
+      } else if (s.controller != Controller::Afada) {
+        clash = "controller self_nav (the cells guide lifelong vehicles)";
+      }
+      if (clash) {
+        throw InputError(s.source, v.line, fmt::format("vehicle {}: lifelong does not go with {}", v.name, clash));
+      }
+    }
+    if (!v.leave_at_end && !v.lifelong && !v.destinations.empty()) {
       // Where it may end and stay: its last destination, or any, in any order.
       std::set<Position> finals{v.destinations.back()};
       if (v.any_order || v.any_one) finals.insert(v.destinations.begin(), v.destinations.end());

@@ -34,6 +34,10 @@ struct VehicleSpec {
   int line = 0;                      // where the scenario file gave it
   bool any_one = false;              // order `one`: reaching any one destination ends the trip (a lot's exits)
   BaySearch park = BaySearch::None;  // parks in a vacant bay it finds with the cells, before its destinations
+  // Lifelong (the League of Robot Runners' setting): at its last destination it is
+  // given a new one, a random cell of the map it can reach and come back from, and
+  // so on until the run's duration_s; it is never done.
+  bool lifelong = false;
 };
 
 enum class Controller { Afada, SelfNav };

@@ -106,6 +106,43 @@ ordered_json parameters_json(const TrafficRun& run) {
   return p;
 }
 
+// Messages of the reservation protocol, the vehicle link and bay booking: what
+// vehicles cost (routing and heartbeats run whether they move or not).
+std::uint64_t protocol_messages(const CellNetwork& net) {
+  std::uint64_t n = 0;
+  for (std::size_t k = 0; k < kMessageKindCount; ++k) {
+    const auto kind = static_cast<MessageKind>(k);
+    if (kind != MessageKind::Heartbeat && kind != MessageKind::RoutingTable) n += net.counts(kind).sent;
+  }
+  return n;
+}
+
+// The League of Robot Runners' figures of a lifelong run: goals reached in the
+// scenario's time (the run's end, after the warm-up), per second and per agent,
+// and per move time, the nearest thing the grid has to a synchronous step.
+ordered_json lifelong_json(const TrafficRun& run, const std::vector<VehicleOutcome>& outcomes, std::size_t agents) {
+  std::uint64_t goals = 0, moves = 0;
+  for (std::size_t i = 0; i < outcomes.size(); ++i) {
+    if (run.scenario().vehicles[i].lifelong) goals += outcomes[i].goals;
+    moves += outcomes[i].steps;
+  }
+  const double t = run.end_s();
+  const double per_s = t > 0.0 ? static_cast<double>(goals) / t : 0.0;
+  const std::uint64_t msgs = protocol_messages(run.network());
+  return {
+      {"agents", agents},
+      {"duration_s", t},
+      {"goals_reached", goals},
+      {"goals_per_s", per_s},
+      {"goals_per_s_per_agent", agents > 0 ? ordered_json(per_s / static_cast<double>(agents)) : ordered_json(nullptr)},
+      {"move_time_s", run.scenario().world.move_duration_s},
+      {"goals_per_move_time", per_s * run.scenario().world.move_duration_s},
+      {"moves", moves},
+      {"protocol_messages", msgs},
+      {"messages_per_move",
+       moves > 0 ? ordered_json(static_cast<double>(msgs) / static_cast<double>(moves)) : ordered_json(nullptr)}};
+}
+
 }  // namespace
 
 ordered_json traffic_metrics(const TrafficRun& run, const TrafficReportInfo& info) {
@@ -188,6 +225,7 @@ ordered_json traffic_metrics(const TrafficRun& run, const TrafficReportInfo& inf
       v["made_way"] = o.protocol->made_way;
       if (o.protocol->gave_up > 0) v["gave_up"] = o.protocol->gave_up;
     }
+    if (s.vehicles[vehicles.size()].lifelong) v["goals"] = o.goals;
     if (o.bay) {
       v["bay"] = {o.bay->x, o.bay->y};
       v["parked_s"] = optional_json(o.parked_s);
@@ -214,6 +252,11 @@ ordered_json traffic_metrics(const TrafficRun& run, const TrafficReportInfo& inf
   }
   msgs["total"] = counts_json(total);
   j["messages"] = msgs;
+  if (const std::size_t lifelong = static_cast<std::size_t>(
+          std::count_if(s.vehicles.begin(), s.vehicles.end(), [](const VehicleSpec& v) { return v.lifelong; }));
+      lifelong > 0 || (s.vehicles.empty() && !s.scen_file.empty())) {
+    j["lifelong"] = lifelong_json(run, outcomes, lifelong);
+  }
   const ReservationCounters& rc = net.reservation_stats();
   j["reservation"] = {{"requests", rc.requests},
                       {"grants", rc.grants},
@@ -284,6 +327,18 @@ std::string traffic_summary(const TrafficRun& run, const TrafficReportInfo& info
   out += fmt::format("  done {}/{}{}, sum of steps {}\n", t.done, outcomes.size(),
                      t.done == outcomes.size() ? fmt::format(", makespan {:.1f} s", t.makespan_s) : std::string(),
                      t.steps);
+  std::uint64_t goals = 0;
+  std::size_t lifelong = 0;
+  for (std::size_t i = 0; i < outcomes.size(); ++i) {
+    if (!s.vehicles[i].lifelong) continue;
+    goals += outcomes[i].goals;
+    ++lifelong;
+  }
+  if (lifelong > 0 && run.end_s() > 0.0) {
+    const double per_s = static_cast<double>(goals) / run.end_s();
+    out += fmt::format("  lifelong: {} goals reached, {:.3f} per second, {:.5f} per second per vehicle\n", goals, per_s,
+                       per_s / static_cast<double>(lifelong));
+  }
   const DeadlockSummary dls = run.deadlocks().summary();
   out += fmt::format(
       "  collisions {}, illegal moves {}, deadlocks {} ({} open at end), stalled vehicles {}, no_progress {}\n",

@@ -14,6 +14,34 @@ FloorTruth floor_of(const CellNetwork& net) {
           [&net, &map](Position p) { return map.inside(p) && net.is_crashed(map.id_of(p)); }};
 }
 
+// The cells a vehicle at `start` can reach and come back from, in map order.
+std::vector<CellId> mutually_reachable(const GridMap& map, Position start) {
+  const auto search = [&map, start](bool forward) {
+    std::vector<bool> seen(map.slot_count(), false);
+    std::vector<Position> frontier{start};
+    seen[map.id_of(start).value] = true;
+    while (!frontier.empty()) {
+      const Position p = frontier.back();
+      frontier.pop_back();
+      for (Direction d : kDirections) {
+        const Position q = step(p, d);
+        if (!map.has_cell(q) || seen[map.id_of(q).value]) continue;
+        if (forward ? !map.can_move(p, d) : !map.can_move(q, opposite(d))) continue;
+        seen[map.id_of(q).value] = true;
+        frontier.push_back(q);
+      }
+    }
+    return seen;
+  };
+  const std::vector<bool> there = search(true);
+  const std::vector<bool> back = search(false);
+  std::vector<CellId> out;
+  for (std::uint32_t c = 0; c < there.size(); ++c) {
+    if (there[c] && back[c]) out.push_back(CellId{c});
+  }
+  return out;
+}
+
 }  // namespace
 
 TrafficRun::TrafficRun(Scenario scenario, const WorldFactory& make_world)
@@ -90,6 +118,7 @@ void TrafficRun::start_vehicles() {
     GuidedVehicle* v = guided_.back().get();
     const auto k = static_cast<std::uint32_t>(guided_.size() - 1);
     ++not_started_;
+    if (spec.lifelong) v->set_next_goal(next_goal_for(i));
     v->set_wait_observer([this](VehicleId who, std::optional<Direction> d) {
       const auto pose = world_->pose(who);
       deadlock_.set_wanted(who, pose && d ? std::optional<Position>(step(pose->at, *d)) : std::nullopt);
@@ -106,6 +135,30 @@ void TrafficRun::start_vehicles() {
       });
     }
   }
+}
+
+// Each lifelong vehicle draws from a stream of its own, in the order it reaches its
+// goals, so a seed gives the same goals whatever the others do (and the same for
+// another traffic rule): uniform over the cells it can reach and come back from,
+// other than the one it stands on.
+GuidedVehicle::NextGoal TrafficRun::next_goal_for(std::size_t vehicle) {
+  const GridMap& map = scenario_.map;
+  if (pool_of_.empty()) pool_of_.assign(map.slot_count(), -1);
+  const Position start = scenario_.vehicles[vehicle].start;
+  std::int32_t& pool = pool_of_[map.id_of(start).value];
+  if (pool < 0) {
+    goal_pools_.push_back(mutually_reachable(map, start));
+    pool = static_cast<std::int32_t>(goal_pools_.size() - 1);
+    for (CellId c : goal_pools_.back()) pool_of_[c.value] = pool;
+  }
+  const std::vector<CellId>* cells = &goal_pools_[static_cast<std::size_t>(pool)];
+  return [cells, rng = Rng(scenario_.seed, StreamPurpose::Lifelong, vehicle)](
+             VehicleId, CellId reached) mutable -> std::optional<CellId> {
+    if (cells->size() < 2) return std::nullopt;  // nowhere else to go
+    CellId next = reached;
+    while (next == reached) next = (*cells)[rng.below(cells->size())];
+    return next;
+  };
 }
 
 // A scripted change of a cell the failure process draws for takes it out of the
@@ -161,7 +214,7 @@ void TrafficRun::run(const std::function<void(double, double)>& progress) {
   while (queue_.now() < end) {
     world_->run_until(queue_, std::min(end, queue_.now() + slice));
     note_finished();
-    if (all_done()) break;
+    if (all_done() && !scenario_.vehicles.empty()) break;  // the cells alone run their whole time
     if (progress && scenario_time() >= next_progress) {
       progress(scenario_time(), scenario_.duration_s);
       next_progress += 10.0;
@@ -234,6 +287,7 @@ std::vector<VehicleOutcome> TrafficRun::outcomes() const {
       o.done_s = rel(v.done_at());
       o.destinations_left = v.destinations_left();
       o.protocol = v.stats();
+      o.goals = v.goals_reached();
       if (v.bay()) o.bay = scenario_.map.position_of(*v.bay());
       o.parked_s = rel(v.parked_at());
       o.unparked_s = rel(v.unparked_at());

@@ -40,6 +40,7 @@ struct VehicleOutcome {
   std::optional<double> done_s;  // when its last destination was reached
   std::size_t destinations_left = 0;
   std::optional<GuidedVehicleStats> protocol;  // AFADA vehicles only
+  std::uint64_t goals = 0;                     // destinations reached (AFADA vehicles)
   // Parking (VehicleSpec::park): the bay it found, when it parked and set off again.
   std::optional<Position> bay;
   std::optional<double> parked_s;
@@ -74,6 +75,8 @@ class TrafficRun final : private WorldObserver {
   // and vehicle: each holds both of its cells to the end.
   std::vector<MoveRecord> unfinished_moves() const;
   const FailureProcess* failures() const { return failures_.get(); }
+  // The AFADA vehicle of index `i` once started (else null).
+  const GuidedVehicle* guided(std::size_t i) const { return i < guided_.size() ? guided_[i].get() : nullptr; }
   std::vector<VehicleOutcome> outcomes() const;
   bool all_done() const;
   double warmup_s() const { return warmup_s_; }
@@ -87,6 +90,8 @@ class TrafficRun final : private WorldObserver {
   void apply(const ScriptedEvent& e);
   void note_finished();
   void started(std::uint32_t k);
+  // Lifelong vehicles: a new destination for the one that reached `reached`.
+  GuidedVehicle::NextGoal next_goal_for(std::size_t vehicle);
   double scenario_time() const { return to_seconds(queue_.now()) - warmup_s_; }
 
   void on_enter(VehicleId v, Position at) override;
@@ -112,6 +117,10 @@ class TrafficRun final : private WorldObserver {
   std::vector<std::optional<std::pair<Position, Position>>> moving_;
   std::vector<bool> finished_noted_;
   std::vector<MoveRecord> moves_;
+  // Lifelong goals: the cells mutually reachable with a vehicle's start, one list
+  // per such component of the map, and which list each cell is in (-1: none yet).
+  std::vector<std::vector<CellId>> goal_pools_;
+  std::vector<std::int32_t> pool_of_;
   double warmup_s_ = 0.0;
   bool warmup_converged_ = false;
 };
