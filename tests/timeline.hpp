@@ -40,6 +40,10 @@ inline std::size_t overlaps_from_moves(const std::vector<MoveRecord>& moves) {
       continue;
     }
     held[*m.to].push_back({m.t_depart_s, until, v});
+    if (m.under_way) {  // both its cells are held to the end already
+      standing.erase(v);
+      continue;
+    }
     standing[v] = {*m.to, m.t_arrive_s};
   }
   for (const auto& [v, s] : standing) held[s.first].push_back({s.second, kForever, v});
