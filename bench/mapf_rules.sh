@@ -5,8 +5,10 @@
 # seeds 1-3 (the seed draws the cells' phases and the protocol's random choices;
 # the tasks are the .scen file's), on the grid backend with an hour's limit.
 # Prints a Markdown table: agents at their goals, makespan when all are, sum of
-# steps, collisions, wall time.
+# steps, collisions, wall time. Maps whose .scen has fewer tasks than AGENTS are
+# skipped.
 # Usage: bench/mapf_rules.sh [AGENTS] [SEEDS...]   (AFADA_BIN=path to use another build)
+#        MAPS=random-32-32-10 RULES=inherit bench/mapf_rules.sh 400 1 2 3   (some maps, one rule)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 agents="${1:-100}"
@@ -19,9 +21,12 @@ tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
 echo "| map | seed | rule | done | makespan (s) | sum of steps | collisions | wall (s) |"
 echo "|---|---|---|---|---|---|---|---|"
-for map in random-32-32-10 room-32-32-4 maze-32-32-2 den312d warehouse-10-20-10-2-1; do
+read -r -a maps <<<"${MAPS:-random-32-32-10 room-32-32-4 maze-32-32-2 den312d warehouse-10-20-10-2-1}"
+read -r -a rules <<<"${RULES:-priority inherit}"
+for map in "${maps[@]}"; do
+  (($(wc -l <"networks/$map-random-1.scen") - 1 >= agents)) || continue
   for seed in "${seeds[@]}"; do
-    for rule in priority inherit; do
+    for rule in "${rules[@]}"; do
       f="$tmp/$map-$seed-$rule.yaml"
       cat >"$f" <<YAML
 name: $map-$agents-$rule
