@@ -5,6 +5,8 @@
 // goal ranks as a new task, and bad keys are refused with their line.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
 #include <string>
 
 #include "core/input_error.hpp"
@@ -131,6 +133,33 @@ TEST(Lifelong, GoalsAreReassignedCountedAndSafe) {
   EXPECT_EQ(l["moves"].get<std::uint64_t>(), m["sum_of_steps"].get<std::uint64_t>());
   EXPECT_GT(l["messages_per_move"].get<double>(), 2.0) << "at least an ask, a request, a reply and an instruction";
   for (const auto& v : m["vehicles"]) EXPECT_TRUE(v.contains("goals"));
+}
+
+// Goals are drawn only where the vehicle can go: on a map of two rooms with no way
+// between them, each vehicle keeps reaching goals in its own room (a goal in the
+// other would leave it waiting for good).
+TEST(Lifelong, GoalsStayInTheVehiclesOwnPartOfTheMap) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "afada-test-lifelong";
+  std::filesystem::create_directories(dir);
+  {
+    std::ofstream map(dir / "two-rooms.map");
+    map << "type octile\nheight 3\nwidth 7\nmap\n...@...\n...@...\n...@...\n";
+  }
+  TrafficRun run(
+      parse_scenario("map: two-rooms.map\nbackend: grid\nduration_s: 120\n"
+                     "protocol: {reservation: single, tie_break: inherit}\nvehicles:\n"
+                     "  - {start: [0, 0], destinations: [[2, 2]], lifelong: true}\n"
+                     "  - {start: [1, 1], destinations: [[0, 2]], lifelong: true}\n"
+                     "  - {start: [6, 0], destinations: [[4, 2]], lifelong: true}\n",
+                     "rooms.yaml", dir));
+  run.run();
+  for (const VehicleOutcome& o : run.outcomes()) EXPECT_GE(o.goals, 10U) << o.name;
+  for (const MoveRecord& m : run.moves()) {
+    ASSERT_TRUE(m.to);
+    EXPECT_EQ(m.to->x < 3, m.vehicle.value < 2) << "vehicle " << m.vehicle.value << " left its room";
+  }
+  EXPECT_EQ(run.safety().collisions(), 0U);
+  std::filesystem::remove_all(dir);
 }
 
 // A new goal is a new task: the vehicle's rank (the inheritance rule's) dates from

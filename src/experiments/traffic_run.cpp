@@ -143,16 +143,14 @@ void TrafficRun::start_vehicles() {
 // other than the one it stands on.
 GuidedVehicle::NextGoal TrafficRun::next_goal_for(std::size_t vehicle) {
   const GridMap& map = scenario_.map;
-  if (pool_of_.empty()) pool_of_.assign(map.slot_count(), -1);
+  if (goal_pool_of_.empty()) goal_pool_of_.resize(map.slot_count());
   const Position start = scenario_.vehicles[vehicle].start;
-  std::int32_t& pool = pool_of_[map.id_of(start).value];
-  if (pool < 0) {
-    goal_pools_.push_back(mutually_reachable(map, start));
-    pool = static_cast<std::int32_t>(goal_pools_.size() - 1);
-    for (CellId c : goal_pools_.back()) pool_of_[c.value] = pool;
+  auto& pool = goal_pool_of_[map.id_of(start).value];
+  if (!pool) {
+    pool = std::make_shared<const std::vector<CellId>>(mutually_reachable(map, start));
+    for (CellId c : *pool) goal_pool_of_[c.value] = pool;
   }
-  const std::vector<CellId>* cells = &goal_pools_[static_cast<std::size_t>(pool)];
-  return [cells, rng = Rng(scenario_.seed, StreamPurpose::Lifelong, vehicle)](
+  return [cells = pool, rng = Rng(scenario_.seed, StreamPurpose::Lifelong, vehicle)](
              VehicleId, CellId reached) mutable -> std::optional<CellId> {
     if (cells->size() < 2) return std::nullopt;  // nowhere else to go
     CellId next = reached;

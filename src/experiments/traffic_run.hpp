@@ -118,9 +118,8 @@ class TrafficRun final : private WorldObserver {
   std::vector<bool> finished_noted_;
   std::vector<MoveRecord> moves_;
   // Lifelong goals: the cells mutually reachable with a vehicle's start, one list
-  // per such component of the map, and which list each cell is in (-1: none yet).
-  std::vector<std::vector<CellId>> goal_pools_;
-  std::vector<std::int32_t> pool_of_;
+  // per such component of the map (shared by the vehicles in it), by cell.
+  std::vector<std::shared_ptr<const std::vector<CellId>>> goal_pool_of_;
   double warmup_s_ = 0.0;
   bool warmup_converged_ = false;
 };
