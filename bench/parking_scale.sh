@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Macro benchmark of the scale run (issue 6): scenarios/parking-lot-1000.yaml, the
+# Macro benchmark of the scale run: scenarios/parking-lot-1000.yaml, the
 # 1,006-bay lot with four hours of Poisson demand (750 vehicles an hour, seed 1,
 # exponential dwell of mean 75 minutes) on libsumo, FCD every 60 s, SUMO step
 # 0.1 s (the scenario's); then SUMO's own parking search on the same lot and the
@@ -13,7 +13,7 @@
 # With --repeat N the pair is run N times, afada and native alternating, so that
 # both meet the same phases of a noisy machine; a row per pair, then the median
 # of the N ratios (each pair's own) and the ratio of the fastest runs. Last, each
-# of the issue's three targets against the median of the runs, and afada's time in
+# of the three targets against the median of the runs, and afada's time in
 # and outside SUMO's step over native's wall time (why the last two targets pull
 # against each other).
 # Usage: bench/parking_scale.sh [--repeat N] [--sumo-step S]   (another step length for afada)

@@ -41,7 +41,7 @@ done
 python3 - "$tmp" "$repeat" "$threads" <<'PY'
 import json, statistics, sys
 d, repeat, threads = sys.argv[1], int(sys.argv[2]), sys.argv[3]
-targets = {64: 1.0, 100: 10.0}  # seconds (issue 2)
+targets = {64: 1.0, 100: 10.0}  # seconds
 print(f"| floor | threads | runs | each run (s) | median (s) | range (s) | under the target | yardstick median (s) | × the yardstick | target |")
 print("|---|---|---|---|---|---|---|---|---|---|")
 for side, target in targets.items():

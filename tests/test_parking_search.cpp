@@ -1,4 +1,4 @@
-// Parking search by the cells (issue 6, §3): vehicles that know no map find vacant
+// Parking search by the cells: vehicles that know no map find vacant
 // bays, greedily as the paper's demo does or down the cells' distance to the
 // nearest vacant bay; the distance field is checked against an independent BFS.
 #include <fmt/format.h>

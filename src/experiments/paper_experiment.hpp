@@ -1,4 +1,4 @@
-// The paper's evaluation (§V, issue 5): one robot's round trips s -> g -> s on the
+// The paper's evaluation (§V): one robot's round trips s -> g -> s on the
 // paper's fields while the may-fail cells fail (p per second, when free) and recover
 // (q), AFADA against the self-nav baseline (§V-B), a number of repetitions per
 // condition, compared by the two-tailed Mann–Whitney U test over the finished trials

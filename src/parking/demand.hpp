@@ -1,4 +1,4 @@
-// Demand for a parking lot (issue 6): vehicles that arrive at the lot's entries,
+// Demand for a parking lot: vehicles that arrive at the lot's entries,
 // stay in a bay for a dwell time and leave by an exit. Drawn from a Poisson
 // process of a given rate, or read from a SUMO route file (<vehicle>, <trip>,
 // <flow> with SUMO 1.15's own flow semantics), as one list sorted by time that the

@@ -1,4 +1,4 @@
-// What a parking run measured (issue 6, §5), from the run's vehicles alone: each
+// What a parking run measured, from the run's vehicles alone: each
 // one's arrival at its entry, entry, parking, leaving its bay and leaving the lot.
 // Arrivals = served + unserved (gave up, left without a bay) + queued outside +
 // inside at the end, always.

@@ -1,4 +1,4 @@
-// The SUMO-native parking baseline (issue 6): the same lot and the same arrivals
+// The SUMO-native parking baseline: the same lot and the same arrivals
 // (parking/demand.hpp) simulated by SUMO's own machinery only, with no afada
 // control: a parkingArea per bay, trips from entry to exit that park for their
 // dwell, SUMO's parking search (rerouters with parkingAreaReroute, DESIGN.md §3)

@@ -1,4 +1,4 @@
-// SUMO networks from afada and movingai maps (issue 4, §1): every cell is a
+// SUMO networks from afada and movingai maps: every cell is a
 // junction at its centre, every allowed move between neighbours a one-lane edge
 // whose length is the cell size, one-way cells give one-way edges and bays are
 // dead ends that can be left again. Written as plain XML (.nod.xml, .edg.xml) and

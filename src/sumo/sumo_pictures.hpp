@@ -1,4 +1,4 @@
-// Pictures of a SUMO run (issue 4, §5). The run itself drives a sumo-gui through
+// Pictures of a SUMO run. The run itself drives a sumo-gui through
 // libtraci (headless under xvfb-run for frames, or on the user's display for
 // --gui), with every cell drawn as a square coloured by its state; sumo-gui saves a
 // PNG every few simulated seconds and ImageMagick's convert makes the frames an

@@ -1,4 +1,4 @@
-// The SUMO world backend (issue 4, §2): the World interface carried out by SUMO
+// The SUMO world backend: the World interface carried out by SUMO
 // vehicles through libsumo, in process. A vehicle at rest on a cell is held by a
 // stop at the end of an edge into that cell's junction; a move to a neighbour
 // extends its route by exactly that edge, sets a stop at its end and resumes; it
