@@ -92,7 +92,7 @@ else:
     fastest = min(walls["afada"]) / min(walls["native"])
     print(f'afada / SUMO native wall time, {repeat} alternated pairs: {", ".join(f"{r:.2f}" for r in ratios)}; '
           f'median {statistics.median(ratios):.2f}; fastest runs {min(walls["afada"]):.1f} s / {min(walls["native"]):.1f} s = {fastest:.2f}')
-# The issue's targets, judged by the median of the runs (a single run on this class
+# The targets, judged by the median of the runs (a single run on this class
 # of machine swings by a fifth or more), with how many runs met each.
 def judge(name, values, target, at_least, shown):
     med = statistics.median(values)

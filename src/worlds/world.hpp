@@ -1,4 +1,4 @@
-// The physical world the protocol moves vehicles in (the vehicles issue, §1): start a
+// The physical world the protocol moves vehicles in: start a
 // move from a cell to a neighbour, be told of the arrival, ask where a vehicle
 // physically is. GridWorld implements it here, the SUMO backend later; protocol
 // code talks to this interface only.
