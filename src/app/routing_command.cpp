@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <charconv>
 #include <chrono>
 #include <iostream>
 #include <memory>
@@ -40,7 +41,22 @@ struct RoutingOptions {
   bool one_thread = false;  // the recomputes on the calling thread, not a second one
   bool quiet = false;
   MemoryLimit max_memory;
+  std::string destinations = "all";  // all, or how many cells to route to (drawn from the seed)
 };
+
+// --destinations: nullopt for all, else the count (1 up to the map's cells).
+std::optional<std::size_t> destination_count(const RoutingOptions& o, const GridMap& map) {
+  if (o.destinations == "all") return std::nullopt;
+  std::size_t n = 0;
+  const char* end = o.destinations.data() + o.destinations.size();
+  const auto [ptr, ec] = std::from_chars(o.destinations.data(), end, n);
+  if (ec != std::errc() || ptr != end || n == 0 || n > map.cell_count()) {
+    throw InputError("command line", 0,
+                     fmt::format("--destinations {}: expected all or a whole number of cells from 1 to the map's {}",
+                                 o.destinations, map.cell_count()));
+  }
+  return n;
+}
 
 RoutingRunConfig build_config(const RoutingOptions& o, const GridMap& map) {
   RoutingRunConfig c;
@@ -84,14 +100,21 @@ RoutingRunConfig build_config(const RoutingOptions& o, const GridMap& map) {
 int run_routing(const RoutingOptions& o) {
   const auto wall_start = std::chrono::steady_clock::now();
   const GridMap map = GridMap::read(o.map_file);
-  check_routing_memory(map, o.max_memory, o.map_file, 0, "");
+  const std::optional<std::size_t> destinations = destination_count(o, map);
+  check_routing_memory(map, o.max_memory, o.map_file, 0, "", destinations);
   RoutingRunConfig config = build_config(o, map);
+  if (destinations) config.network.destinations = random_destinations(map, *destinations, o.seed);
   OutputFiles out;
   if (!o.json.empty()) out.reserve(o.json, "--json");
   if (!o.dump_tables.empty()) out.reserve(o.dump_tables, "--dump-tables");
 
   MapStats stats;
-  {
+  if (destinations) {
+    // Restricted tables need no diameter (D comes from the routes to the
+    // destinations), which is a BFS from every cell: minutes on a large map.
+    const Topology topology(map);
+    stats = {topology.vertex_count(), topology.link_count(), topology.move_count(), -1};
+  } else {
     // A BFS from every cell: seconds on a large map.
     const ProgressLine progress(o.quiet);
     const Topology topology(map);
@@ -102,7 +125,8 @@ int run_routing(const RoutingOptions& o) {
   RoutingRun run(map, stats, std::move(config));
   {
     const ProgressLine progress(o.quiet);
-    progress.note("the ground truth: a BFS from every cell");  // seconds on a large map, before the first round
+    // Seconds on a large map, before the first round.
+    progress.note(destinations ? "the ground truth: a BFS to every destination" : "the ground truth: a BFS from every cell");
     run.run([&progress](double now, double horizon) { progress(now, horizon); });
   }
 
@@ -181,6 +205,10 @@ void add_routing_command(CLI::App& app, int& exit_code) {
   cmd->add_flag("--one-thread", o->one_thread,
                 "recompute the cells' tables on the calling thread instead of beside the events on a second one; "
                 "the same results, slower on a machine with two cores or more");
+  cmd->add_option("--destinations", o->destinations,
+                  "route to all cells, or to N cells of the map drawn from the seed: only those advertise "
+                  "themselves, the others relay (destination-restricted tables, docs/routing.md)")
+      ->capture_default_str();
   add_memory_option(cmd, o->max_memory);
   cmd->add_flag("-q,--quiet", o->quiet, "print nothing but errors");
   cmd->callback([o, &exit_code] { exit_code = run_routing(*o); });

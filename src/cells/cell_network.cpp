@@ -15,27 +15,42 @@ std::uint16_t default_max_diameter(int map_diameter) {
   return static_cast<std::uint16_t>(std::clamp(d, 4L, static_cast<long>(kMaxDiameterLimit)));
 }
 
-double routing_memory_estimate(const GridMap& map) {
+std::uint16_t default_max_diameter(const GridMap& map, const std::optional<std::vector<CellId>>& destinations) {
+  const Topology topology(map);
+  return default_max_diameter(destinations ? topology.longest_route_to(*destinations) : topology.diameter());
+}
+
+double routing_memory_estimate(const GridMap& map, std::optional<std::size_t> destinations) {
   constexpr double kTablesPerCell = 4.5;
-  return static_cast<double>(map.cell_count()) * static_cast<double>(map.slot_count()) *
-         static_cast<double>(sizeof(RouteWord)) * kTablesPerCell;
+  constexpr double kCellBytes = 0.0;
+  const double words = destinations ? static_cast<double>(*destinations) + 1.0 : static_cast<double>(map.slot_count());
+  return static_cast<double>(map.cell_count()) *
+         (words * static_cast<double>(sizeof(RouteWord)) * kTablesPerCell + kCellBytes);
 }
 
 void check_routing_memory(const GridMap& map, const MemoryLimit& limit, const std::string& source, int line,
-                          const std::string& what) {
-  const double need = routing_memory_estimate(map);
+                          const std::string& what, std::optional<std::size_t> destinations) {
+  const double need = routing_memory_estimate(map, destinations);
   if (need <= static_cast<double>(limit.bytes)) return;
+  if (destinations) {
+    throw InputError(source, line,
+                     fmt::format("{}{} cells routing to {} destinations: that takes about {} (every cell keeps "
+                                 "tables of {} bytes per destination), more than the limit of {}",
+                                 what, map.cell_count(), *destinations, memory_text(need), sizeof(RouteWord),
+                                 limit.describe()));
+  }
   throw InputError(
       source, line,
       fmt::format("{}{} cells on {} slots: routing them takes about {} (every cell keeps tables of {} "
-                  "bytes per slot), more than the limit of {}",
+                  "bytes per slot), more than the limit of {}; routes to only the destinations used need less "
+                  "(docs/routing.md, \"Destination-restricted tables\")",
                   what, map.cell_count(), map.slot_count(), memory_text(need), sizeof(RouteWord), limit.describe()));
 }
 
 CellNetwork::CellNetwork(const GridMap& map, const CellNetworkParams& params, EventQueue& queue)
     : map_(map),
       params_(params),
-      max_diameter_(params.max_diameter != 0 ? params.max_diameter : default_max_diameter(Topology(map).diameter())),
+      max_diameter_(params.max_diameter != 0 ? params.max_diameter : default_max_diameter(map, params.destinations)),
       queue_(queue),
       channel_(queue, params.channel, params.seed),
       reservation_channel_(queue, params.channel, params.seed, 1),
@@ -48,6 +63,7 @@ CellNetwork::CellNetwork(const GridMap& map, const CellNetworkParams& params, Ev
       covered_(map.slot_count(), 0),
       protocol_rng_(params.seed, StreamPurpose::Reservation) {
   workspace_.use_grid_order(map.width(), map.height());
+  if (params.destinations) workspace_.restrict_keys(static_cast<std::uint32_t>(map.slot_count()), *params.destinations);
   if (params.routing_threads == 2) {
     // Help once a 32nd of the floor's rounds (a few hundred microseconds of work on
     // a large floor), between 16 and 256, is queued; hand over from 16 rounds on
@@ -72,7 +88,7 @@ CellConfig CellNetwork::config_for(Position p) const {
     c.exit_at[index(d)] = map_.inside(q) && map_.spec_for_added_cell(q).exit;
   }
   c.is_bay = spec.kind == CellKind::Bay;
-  c.key_count = static_cast<std::uint32_t>(map_.slot_count());
+  c.key_count = workspace_.key_count();
   c.max_diameter = max_diameter_;
   c.routing_period = from_seconds(params_.routing_period_s);
   c.heartbeat_period = from_seconds(params_.heartbeat_period_s);

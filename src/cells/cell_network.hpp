@@ -41,6 +41,11 @@ struct CellNetworkParams {
   // (cells/recompute_pipeline.hpp), for runs driven by CellNetwork::run_until on a
   // floor without vehicles. The same results as 1.
   int routing_threads = 1;
+  // The ids the tables keep routes to: none, every cell id (Algorithm 1 as the
+  // paper has it); else only these (destination-restricted tables,
+  // docs/routing.md): only these cells advertise themselves, the others relay.
+  // Ids, not cells: a destination may be a cell added at run time.
+  std::optional<std::vector<CellId>> destinations;
 };
 
 // D when none is given: twice the map's diameter plus 2, so that routes around
@@ -48,18 +53,25 @@ struct CellNetworkParams {
 // entries still die out in O(diameter) rounds. At least 4, at most kMaxDiameterLimit (8190).
 std::uint16_t default_max_diameter(int map_diameter);
 
+// D of destination-restricted tables when none is given: default_max_diameter of
+// the longest route from any cell to one of `destinations` (one BFS each, where the
+// map's diameter takes one from every cell), which is what D bounds for them.
+std::uint16_t default_max_diameter(const GridMap& map, const std::optional<std::vector<CellId>>& destinations);
+
 // About the most memory routing on `map` takes, in bytes: every cell keeps tables of
-// one 2-byte word per map slot (cells/routing_table.hpp), its current one, up to two
-// retired and those still in flight, and the routing checker a copy of the truth of
-// the same size (monitors/routing_checker.hpp): 4.5 tables a cell in all, which
-// covers the peaks measured on open grids (4.2 to 4.4 at 64x64 and 100x100).
-double routing_memory_estimate(const GridMap& map);
+// one 2-byte word per map slot (cells/routing_table.hpp), or per destination and
+// one more with `destinations` of them, its current one, up to two retired and
+// those still in flight, and the routing checker a copy of the truth of the same
+// size (monitors/routing_checker.hpp): 4.5 tables a cell in all, which covers the
+// peaks measured on open grids (4.2 to 4.4 at 64x64 and 100x100); and what every
+// cell takes whatever its tables (kCellBytes), which dominates small key sets.
+double routing_memory_estimate(const GridMap& map, std::optional<std::size_t> destinations = std::nullopt);
 // InputError naming `source`, `line` and `what` (the map's role, "map: " in a
-// scenario, or empty) unless routing_memory_estimate(map) fits within `limit`:
-// checked before anything else is computed (a BFS from every cell for the
-// diameter, say) or allocated.
+// scenario, or empty) unless routing_memory_estimate(map, destinations) fits
+// within `limit`: checked before anything else is computed (a BFS from every cell
+// for the diameter, say) or allocated.
 void check_routing_memory(const GridMap& map, const MemoryLimit& limit, const std::string& source, int line,
-                          const std::string& what);
+                          const std::string& what, std::optional<std::size_t> destinations = std::nullopt);
 
 // Besides the cells and their links, the floor senses vehicle bodies (from the
 // world's events) and carries the vehicle link: a vehicle talks to the cell it
@@ -96,6 +108,9 @@ class CellNetwork final : public CellEnvironment, public WorldObserver, private 
   std::uint16_t max_diameter() const { return max_diameter_; }
   const Channel& channel() const { return channel_; }
   std::uint64_t table_changes() const { return table_changes_; }
+  // The ids the tables route to, increasing (every id unless params().destinations).
+  const std::vector<std::uint32_t>& route_keys() const { return workspace_.keys_by_id(); }
+  bool restricted() const { return params_.destinations.has_value(); }
 
   // The vehicle side: the world whose vehicles the floor senses (this network adds
   // itself as its observer), and each vehicle's end of the link.

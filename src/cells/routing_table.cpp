@@ -37,25 +37,58 @@ void TableWorkspace::use_grid_order(int width, int height) {
   for (std::uint32_t s = 0; s < n; ++s) slot_of_id_[id_of_slot_[s]] = s;
 }
 
+void TableWorkspace::restrict_keys(std::uint32_t id_count, const std::vector<CellId>& keys) {
+  if (words_) throw std::logic_error("TableWorkspace::restrict_keys: tables already made");
+  if (slot_of_id_.empty()) {
+    slot_of_id_.resize(id_count);
+    id_of_slot_.resize(id_count);
+    for (std::uint32_t k = 0; k < id_count; ++k) slot_of_id_[k] = id_of_slot_[k] = k;
+  }
+  if (slot_of_id_.size() != id_count) throw std::invalid_argument("TableWorkspace: id space differs from the order's");
+  std::vector<bool> key(id_count, false);
+  for (CellId k : keys) {
+    if (k.value >= id_count) throw std::invalid_argument("TableWorkspace::restrict_keys: key outside the id space");
+    key[k.value] = true;
+  }
+  std::vector<std::uint32_t> order;
+  for (const std::uint32_t id : id_of_slot_) {
+    if (key[id]) order.push_back(id);
+  }
+  id_of_slot_ = std::move(order);
+  const auto absent = static_cast<std::uint32_t>(id_of_slot_.size());
+  slot_of_id_.assign(id_count, absent);
+  for (std::uint32_t s = 0; s < absent; ++s) slot_of_id_[id_of_slot_[s]] = s;
+  keys_by_id_.clear();
+  for (std::uint32_t id = 0; id < id_count; ++id) {
+    if (key[id]) keys_by_id_.push_back(id);
+  }
+  restricted_ = true;
+}
+
 void TableWorkspace::ensure_order(std::uint32_t key_count) {
   if (slot_of_id_.empty()) {
     slot_of_id_.resize(key_count);
     id_of_slot_.resize(key_count);
     for (std::uint32_t k = 0; k < key_count; ++k) slot_of_id_[k] = id_of_slot_[k] = k;
   }
-  if (slot_of_id_.size() != key_count)
+  if (id_of_slot_.size() != key_count)
     throw std::invalid_argument("RoutingTable: key space differs from the workspace's");
-  if (published_.size() < key_count) published_.resize(key_count, 0);
-  if (!words_) words_ = std::make_unique<BlockPool>(key_count * sizeof(RouteWord));
+  if (keys_by_id_.empty() && !restricted_) {
+    keys_by_id_.resize(key_count);
+    for (std::uint32_t k = 0; k < key_count; ++k) keys_by_id_[k] = k;
+  }
+  if (published_.size() < slot_of_id_.size()) published_.resize(slot_of_id_.size(), 0);
+  if (!words_) words_ = std::make_unique<BlockPool>(word_count() * sizeof(RouteWord));
 }
 
 RoutingTable::RoutingTable(CellId self, std::uint32_t key_count, std::uint16_t max_diameter, TableWorkspace& workspace)
     : self_(self), key_count_(key_count), max_diameter_(max_diameter), ws_(&workspace) {
-  if (self.value >= key_count) throw std::invalid_argument("RoutingTable: self id outside the key space");
   if (max_diameter == 0 || max_diameter > kMaxDiameterLimit) {
     throw std::invalid_argument("RoutingTable: max diameter must be in 1..8190");
   }
   ws_->ensure_order(key_count);
+  if (self.value >= ws_->id_count()) throw std::invalid_argument("RoutingTable: self id outside the id space");
+  word_count_ = ws_->word_count();
   self_slot_ = ws_->slot_of(self.value);
   reset_empty();
 }
@@ -63,8 +96,8 @@ RoutingTable::RoutingTable(CellId self, std::uint32_t key_count, std::uint16_t m
 std::uint8_t RoutingTable::next(CellId k) const { return word_next(current_->words[ws_->slot_of(k.value)]); }
 
 void RoutingTable::export_tables(std::vector<std::uint16_t>& dist, std::vector<std::uint8_t>& next) const {
-  dist.resize(key_count_);
-  next.resize(key_count_);
+  dist.assign(ws_->id_count(), kNoRoute);
+  next.assign(ws_->id_count(), kNextNone);
   const RouteWord* w = current_->words.data();
   for (std::uint32_t s = 0; s < key_count_; ++s) {
     const std::uint32_t id = ws_->id_of(s);
@@ -77,7 +110,7 @@ const SnapshotPtr& TableWorkspace::empty_snapshot() {
   if (!empty_) {
     SnapshotBuffer s = new_snapshot();
     s->version = take_version();
-    s->words.assign(slot_of_id_.size(), kAbsentWord);
+    s->words.assign(word_count(), kAbsentWord);
     empty_ = std::move(s);
   }
   return empty_;
@@ -100,8 +133,9 @@ SnapshotPtr RoutingTable::garbage_snapshot(std::uint32_t key_count, std::uint16_
   workspace.ensure_order(key_count);
   SnapshotBuffer s = workspace.new_snapshot();
   s->version = workspace.take_version();
-  s->words.assign(key_count, kAbsentWord);
-  for (std::uint32_t k = 0; k < key_count; ++k) {  // drawn in id order: the garbage is the same in any storage order
+  s->words.assign(workspace.word_count(), kAbsentWord);
+  // Drawn in id order: the garbage is the same in any storage order.
+  for (const std::uint32_t k : workspace.keys_by_id()) {
     if (rng.below(2) == 0) continue;
     const auto d = std::min<std::uint64_t>(rng.below(2ULL * max_diameter + 2), kMaxDiameterLimit);
     s->words[workspace.slot_of(k)] = pack(d, rng.below(kPortCount + 1));
@@ -224,13 +258,14 @@ bool RoutingTable::recompute_full(const PortInputs& inputs) {
   need_full_ = false;
   SnapshotBuffer s = fresh_snapshot();
   std::pmr::vector<RouteWord>& w = s->words;
-  w.assign(key_count_, kAbsentWord);
+  w.assign(word_count_, kAbsentWord);
   for (std::uint8_t p = 0; p < kPortCount; ++p) {
     if (!inputs[p]) continue;
     const RouteWord* in = inputs[p]->words.data();
     for (std::uint32_t k = 0; k < key_count_; ++k) w[k] = std::min(w[k], offer(in[k], p));
   }
-  w[self_slot_] = kSelfWord;  // line 3: dist_i[i] = 0, next_i[i] = i (no offer beats it)
+  // Line 3: dist_i[i] = 0, next_i[i] = i (no offer beats it), if i is a key.
+  if (self_slot_ < key_count_) w[self_slot_] = kSelfWord;
 
   s->changes.clear();
   const RouteWord* old = current_->words.data();
@@ -301,7 +336,7 @@ SnapshotBuffer RoutingTable::fresh_snapshot() {
 }
 
 void RoutingTable::publish(SnapshotBuffer s, std::uint32_t present) {
-  s->version = ws_->take_version_of(self_slot_);
+  s->version = ws_->take_version_of(self_);
   s->base_version = current_->version;
   s->diff_valid = true;
   s->present = present;

@@ -1,6 +1,7 @@
 // A cell's routing state for Algorithm 1 of Kameyama et al., "Active Modular
-// Environment for Robot Navigation" (§III-A): dist_i (hop estimates to every cell id)
-// and next_i (the port towards it).
+// Environment for Robot Navigation" (§III-A): dist_i (hop estimates to every cell id,
+// or only to the destinations a scenario uses, TableWorkspace::restrict_keys) and
+// next_i (the port towards it).
 //
 // Data layout, not semantics, is optimised here (docs/routing.md):
 //  - one 16-bit word per key packs dist (13 bits) and next (3 bits), so that the
@@ -95,16 +96,31 @@ class TableWorkspace {
   // The next version a cell at storage index `slot` publishes: only that cell's
   // recompute takes it, so cells on two threads never take the same counter. It
   // survives the cell (a cell plugged in again goes on from where it stopped).
-  std::uint64_t take_version_of(std::uint32_t slot) {
-    return static_cast<std::uint64_t>(slot + 1) << 32U | ++published_[slot];
+  // Indexed by the cell's id, not its slot: a cell that is no key has none.
+  std::uint64_t take_version_of(CellId cell) {
+    return static_cast<std::uint64_t>(cell.value + 1) << 32U | ++published_[cell.value];
   }
 
   // Stores the keys of a width x height grid in Morton (Z) order, so that the keys
   // of nearby cells, which change together as routes spread, share cache lines.
   // A storage permutation only: no result depends on it. Identity if never set.
   void use_grid_order(int width, int height);
+  // Destination-restricted tables (docs/routing.md): of the `id_count` ids only
+  // `keys` are keys, in the order use_grid_order set (identity if it was not
+  // called). Algorithm 1 treats every key on its own, so each key's entries are
+  // exactly those of the full tables; the other ids have no entry anywhere. Their
+  // slot_of() is the slot after the keys, which every table holds absent, so that
+  // a lookup of any id needs no test. Before any table is made.
+  void restrict_keys(std::uint32_t id_count, const std::vector<CellId>& keys);
   std::uint32_t slot_of(std::uint32_t id) const { return slot_of_id_[id]; }
   std::uint32_t id_of(std::uint32_t slot) const { return id_of_slot_[slot]; }
+  bool is_key(std::uint32_t id) const { return slot_of_id_[id] < id_of_slot_.size(); }
+  std::uint32_t key_count() const { return static_cast<std::uint32_t>(id_of_slot_.size()); }
+  std::uint32_t id_count() const { return static_cast<std::uint32_t>(slot_of_id_.size()); }
+  // Words of one table: the keys, and the always-absent one of restricted tables.
+  std::uint32_t word_count() const { return key_count() + (restricted_ ? 1U : 0U); }
+  // The keys in increasing id order (every id when not restricted).
+  const std::vector<std::uint32_t>& keys_by_id() const { return keys_by_id_; }
 
   // Where the tables' word arrays live: a pool of blocks of exactly one table's
   // words (core/block_pool.hpp), set up with the key space. Everything allocated
@@ -119,7 +135,7 @@ class TableWorkspace {
   // A snapshot with room for one table's words in word_memory(), none filled in.
   SnapshotBuffer new_snapshot() {
     auto s = SnapshotBuffer(new RouteSnapshot(word_memory()));
-    s->words.reserve(slot_of_id_.size());
+    s->words.reserve(word_count());
     return s;
   }
 
@@ -131,7 +147,9 @@ class TableWorkspace {
   std::uint64_t next_version_ = 1;
   std::vector<std::uint32_t> slot_of_id_;
   std::vector<std::uint32_t> id_of_slot_;
-  std::vector<std::uint32_t> published_;  // per storage index: versions taken by its cell
+  std::vector<std::uint32_t> keys_by_id_;
+  bool restricted_ = false;
+  std::vector<std::uint32_t> published_;  // per cell id: versions taken by its cell
   std::unique_ptr<BlockPool> words_;
   SnapshotPtr empty_;  // after words_, whose block it holds (destroyed first)
 };
@@ -168,12 +186,15 @@ class RoutingTable {
 
   // The table as it stands: what the next broadcast (line 2) sends.
   const SnapshotPtr& published() const { return current_; }
+  // Of any cell id: an id that is no key has no route (kNoRoute, kNextNone).
   std::uint16_t dist(CellId k) const { return word_dist(current_->words[ws_->slot_of(k.value)]); }
   std::uint8_t next(CellId k) const;
-  // dist and next of every key, in the plain encodings above (for checkers).
+  // dist and next of every cell id, in the plain encodings above (for checkers);
+  // ids that are no key are absent.
   void export_tables(std::vector<std::uint16_t>& dist, std::vector<std::uint8_t>& next) const;
   // The CellId stored at a storage index (RouteChange::key).
   CellId id_at(std::uint32_t slot) const { return CellId{ws_->id_of(slot)}; }
+  // Keys: storage indices 0 to key_count() - 1.
   std::uint32_t key_count() const { return key_count_; }
   std::uint16_t max_diameter() const { return max_diameter_; }
   CellId self() const { return self_; }
@@ -205,8 +226,9 @@ class RoutingTable {
   void retire(SnapshotBuffer s);
 
   CellId self_;
-  std::uint32_t self_slot_ = 0;  // storage index of self_
+  std::uint32_t self_slot_ = 0;  // storage index of self_ (key_count_ or more: self_ is no key)
   std::uint32_t key_count_;
+  std::uint32_t word_count_ = 0;  // TableWorkspace::word_count()
   std::uint16_t max_diameter_;
   TableWorkspace* ws_;
 

@@ -40,10 +40,40 @@ Topology::Topology(const GridMap& map, const std::vector<bool>& present) : verte
     }
   }
   out_begin_.push_back(static_cast<std::uint32_t>(out_.size()));
+  // The same edges reversed, for distances to a vertex (in_ of v: the vertices with an edge to v).
+  in_begin_.assign(cells_.size() + 1, 0);
+  for (const std::uint32_t w : out_) ++in_begin_[w + 1];
+  for (std::size_t v = 0; v < cells_.size(); ++v) in_begin_[v + 1] += in_begin_[v];
+  in_.resize(out_.size());
+  std::vector<std::uint32_t> fill(in_begin_.begin(), in_begin_.end() - 1);
+  for (std::uint32_t v = 0; v < cells_.size(); ++v) {
+    for (std::uint32_t i = out_begin_[v]; i < out_begin_[v + 1]; ++i) in_[fill[out_[i]]++] = v;
+  }
 }
 
 std::int32_t Topology::hops_from_vertex(std::uint32_t source, std::vector<std::int32_t>& hop,
                                         std::vector<std::uint32_t>& queue) const {
+  return bfs(out_begin_, out_, source, hop, queue);
+}
+
+std::int32_t Topology::hops_to_vertex(std::uint32_t target, std::vector<std::int32_t>& hop,
+                                      std::vector<std::uint32_t>& queue) const {
+  return bfs(in_begin_, in_, target, hop, queue);
+}
+
+int Topology::longest_route_to(const std::vector<CellId>& targets) const {
+  std::vector<std::int32_t> hop(cells_.size());
+  std::vector<std::uint32_t> queue(cells_.size());
+  std::int32_t best = 0;
+  for (const CellId t : targets) {
+    const std::int64_t v = vertex_of(t);
+    if (v >= 0) best = std::max(best, hops_to_vertex(static_cast<std::uint32_t>(v), hop, queue));
+  }
+  return best;
+}
+
+std::int32_t Topology::bfs(const std::vector<std::uint32_t>& begin, const std::vector<std::uint32_t>& edges,
+                           std::uint32_t source, std::vector<std::int32_t>& hop, std::vector<std::uint32_t>& queue) {
   std::fill(hop.begin(), hop.end(), -1);
   hop[source] = 0;
   queue[0] = source;
@@ -51,8 +81,8 @@ std::int32_t Topology::hops_from_vertex(std::uint32_t source, std::vector<std::i
   while (head < tail) {
     const std::uint32_t u = queue[head++];
     const std::int32_t next = hop[u] + 1;
-    for (std::uint32_t i = out_begin_[u]; i < out_begin_[u + 1]; ++i) {
-      const std::uint32_t w = out_[i];
+    for (std::uint32_t i = begin[u]; i < begin[u + 1]; ++i) {
+      const std::uint32_t w = edges[i];
       if (hop[w] < 0) {
         hop[w] = next;
         queue[tail++] = w;

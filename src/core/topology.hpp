@@ -46,6 +46,13 @@ class Topology {
   // callers that run many (monitors/routing_checker.cpp). Returns the largest.
   std::int32_t hops_from_vertex(std::uint32_t source, std::vector<std::int32_t>& hop,
                                 std::vector<std::uint32_t>& queue) const;
+  // Hop distances from every vertex to vertex `target` (BFS over the reversed
+  // moves), the same way.
+  std::int32_t hops_to_vertex(std::uint32_t target, std::vector<std::int32_t>& hop,
+                              std::vector<std::uint32_t>& queue) const;
+  // The longest shortest route from any cell to one of `targets` (those present):
+  // the diameter as seen by tables restricted to these destinations, one BFS each.
+  int longest_route_to(const std::vector<CellId>& targets) const;
 
   // A shortest path of moves from `from` to `to`, both ends included, or empty when
   // there is none. Deterministic: BFS in vertex and edge order.
@@ -67,6 +74,10 @@ class Topology {
   // up to out_begin_[v + 1]), for the BFS of distances and the diameter.
   std::vector<std::uint32_t> out_begin_;
   std::vector<std::uint32_t> out_;
+  std::vector<std::uint32_t> in_begin_;  // the same edges reversed
+  std::vector<std::uint32_t> in_;
+  static std::int32_t bfs(const std::vector<std::uint32_t>& begin, const std::vector<std::uint32_t>& edges,
+                          std::uint32_t source, std::vector<std::int32_t>& hop, std::vector<std::uint32_t>& queue);
   std::vector<CellId> cells_;
   std::vector<std::int64_t> vertex_of_;
   std::size_t links_ = 0;

@@ -38,11 +38,22 @@ nlohmann::ordered_json routing_report(const RoutingRun& run, const RoutingReport
   j["cells"] = stats.cells;
   j["links"] = stats.links;
   j["moves"] = stats.moves;
-  j["diameter"] = stats.diameter;
+  // Restricted tables never need the map's diameter (a BFS from every cell).
+  j["diameter"] = net.restricted() ? ordered_json(nullptr) : ordered_json(stats.diameter);
+  if (net.restricted()) {
+    ordered_json d = ordered_json::array();
+    for (const std::uint32_t k : net.route_keys()) {
+      const Position c = map.position_of(CellId{k});
+      d.push_back(ordered_json::array({c.x, c.y}));
+    }
+    j["destinations"] = {{"count", net.route_keys().size()}, {"cells", d}};
+  }
   j["seed"] = p.seed;
   j["parameters"] = {
       {"max_diameter", net.max_diameter()},
-      {"max_diameter_source", info.max_diameter_defaulted ? "default: 2 * diameter + 2" : "--max-diameter"},
+      {"max_diameter_source", !info.max_diameter_defaulted ? "--max-diameter"
+                              : net.restricted()         ? "default: 2 * (longest route to a destination) + 2"
+                                                         : "default: 2 * diameter + 2"},
       {"routing_period_s", p.routing_period_s},
       {"heartbeat_period_s", p.heartbeat_period_s},
       {"heartbeat_timeout_s", p.heartbeat_timeout_s},
@@ -100,7 +111,7 @@ std::string routing_tables_csv(const CellNetwork& network) {
     if (!network.is_live(id)) continue;
     const RoutingTable& t = network.cell(id)->routing();
     const Position c = map.position_of(id);
-    for (std::uint32_t k = 0; k < map.slot_count(); ++k) {
+    for (const std::uint32_t k : network.route_keys()) {
       const std::uint16_t d = t.dist(CellId{k});
       if (d == kNoRoute) continue;
       const Position dest = map.position_of(CellId{k});
@@ -116,9 +127,12 @@ std::string routing_summary(const RoutingRun& run, const RoutingReportInfo& info
   const MapStats& stats = run.map_stats();
   const auto& p = run.config().network;
   const auto& net = run.network();
-  std::string s = fmt::format("afada routing {}: {} cells, {} links, {} moves, diameter {}, D = {}{}\n",
-                              run.map().name(), stats.cells, stats.links, stats.moves, stats.diameter,
-                              net.max_diameter(), info.max_diameter_defaulted ? " (default)" : "");
+  const std::string shape =
+      net.restricted() ? fmt::format("routes to {} destinations only", net.route_keys().size())
+                       : fmt::format("diameter {}", stats.diameter);
+  std::string s = fmt::format("afada routing {}: {} cells, {} links, {} moves, {}, D = {}{}\n", run.map().name(),
+                              stats.cells, stats.links, stats.moves, shape, net.max_diameter(),
+                              info.max_diameter_defaulted ? " (default)" : "");
   s += fmt::format(
       "  seed {}, round every {} s, heartbeat {} s / timeout {} s, latency {} s (+{} jitter), loss {}, "
       "duplication {}{}\n",
@@ -130,8 +144,10 @@ std::string routing_summary(const RoutingRun& run, const RoutingReportInfo& info
     if (o.converged_after_s) {
       const double rounds = *o.converged_after_s / p.routing_period_s;
       result = fmt::format("converged after {:.1f} s = {:.1f} rounds", *o.converged_after_s, rounds);
-      if (o.kind == "start" && o.live_diameter > 0)
-        result += fmt::format(" ({:.2f} rounds per hop of diameter)", rounds / o.live_diameter);
+      if (o.kind == "start" && o.live_diameter > 0) {
+        result += fmt::format(" ({:.2f} rounds per hop of {})", rounds / o.live_diameter,
+                              net.restricted() ? "the longest route" : "diameter");
+      }
     }
     if (o.relapses > 0) {
       result += fmt::format("; first correct after {:.1f} s, then wrong again {} times for {:.1f} s in all",

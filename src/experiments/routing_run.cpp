@@ -2,17 +2,37 @@
 
 #include <algorithm>
 
+#include "core/rng.hpp"
+
 namespace afada {
 
-RoutingRunConfig with_defaults(RoutingRunConfig config, const MapStats& stats) {
-  if (config.network.max_diameter == 0) config.network.max_diameter = default_max_diameter(stats.diameter);
+RoutingRunConfig with_defaults(RoutingRunConfig config, const MapStats& stats, const GridMap& map) {
+  auto& n = config.network;
+  if (n.max_diameter == 0) {
+    n.max_diameter = n.destinations ? default_max_diameter(map, n.destinations) : default_max_diameter(stats.diameter);
+  }
   return config;
+}
+
+std::vector<CellId> random_destinations(const GridMap& map, std::size_t count, std::uint64_t seed) {
+  std::vector<CellId> cells;
+  for (std::uint32_t v = 0; v < map.slot_count(); ++v) {
+    if (map.has_cell(map.position_of(CellId{v}))) cells.push_back(CellId{v});
+  }
+  count = std::min(count, cells.size());
+  Rng rng(seed, StreamPurpose::Destinations);
+  for (std::size_t i = 0; i < count; ++i) {  // a partial Fisher-Yates shuffle
+    std::swap(cells[i], cells[i + rng.below(cells.size() - i)]);
+  }
+  cells.resize(count);
+  std::sort(cells.begin(), cells.end(), [](CellId a, CellId b) { return a.value < b.value; });
+  return cells;
 }
 
 RoutingRun::RoutingRun(const GridMap& map, const MapStats& stats, RoutingRunConfig config)
     : map_(map),
       stats_(stats),
-      config_(with_defaults(std::move(config), stats)),
+      config_(with_defaults(std::move(config), stats, map)),
       network_(map_, config_.network, queue_),
       tracker_(network_) {
   network_.set_table_observer([this](CellId c, SimTime at) { tracker_.table_changed(c, at); });

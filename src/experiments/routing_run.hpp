@@ -25,8 +25,13 @@ struct RoutingRunConfig {
   std::optional<double> until_s;
 };
 
-// The config with its defaults filled in from the map (D when 0).
-RoutingRunConfig with_defaults(RoutingRunConfig config, const MapStats& stats);
+// The config with its defaults filled in from the map (D when 0: from the map's
+// diameter, or with restricted destinations from the longest route to one).
+RoutingRunConfig with_defaults(RoutingRunConfig config, const MapStats& stats, const GridMap& map);
+
+// `count` distinct cells of the map drawn uniformly from `seed`, by increasing id:
+// destinations for restricted tables (CellNetworkParams::destinations).
+std::vector<CellId> random_destinations(const GridMap& map, std::size_t count, std::uint64_t seed);
 
 struct EventOutcome {
   std::string kind;              // "start", "add", "remove", "crash", "recover"
@@ -42,7 +47,8 @@ struct EventOutcome {
 
 class RoutingRun {
  public:
-  // `stats` are the map's own figures (Topology(map).stats()).
+  // `stats` are the map's own figures (Topology(map).stats(); the diameter is
+  // not needed with restricted destinations).
   RoutingRun(const GridMap& map, const MapStats& stats, RoutingRunConfig config);
 
   // `progress(now_s, horizon_s)` is called about once per simulated routing period.

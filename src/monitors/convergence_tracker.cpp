@@ -7,7 +7,7 @@ namespace afada {
 
 ConvergenceTracker::ConvergenceTracker(const CellNetwork& network)
     : network_(network),
-      checker_(network.map(), network.max_diameter()),
+      checker_(network.map(), network.max_diameter(), network.params().destinations),
       wrong_(network.map().slot_count(), false),
       wrong_entries_(network.map().slot_count(), 0),
       seen_version_(network.map().slot_count(), 0) {}
@@ -40,9 +40,12 @@ ConvergenceTracker::Window ConvergenceTracker::window() const {
 void ConvergenceTracker::recheck(CellId cell, SimTime now) {
   std::uint32_t wrong = 0;
   if (network_.is_live(cell)) {
+    // Key by key: an id that is no key has no entry anywhere (TableWorkspace::restrict_keys).
     const RoutingTable& t = network_.cell(cell)->routing();
-    t.export_tables(dist_, next_);
-    for (std::uint32_t k = 0; k < dist_.size(); ++k) wrong += !checker_.entry_ok(cell, k, dist_[k], next_[k]);
+    const RouteWord* words = t.published()->words.data();
+    for (std::uint32_t slot = 0; slot < t.key_count(); ++slot) {
+      wrong += !checker_.entry_ok(cell, t.id_at(slot).value, word_dist(words[slot]), word_next(words[slot]));
+    }
     seen_version_[cell.value] = t.published()->version;
   }
   wrong_entries_[cell.value] = wrong;

@@ -55,8 +55,6 @@ class ConvergenceTracker {
   std::optional<SimTime> converged_since_;
   Window window_;
   SimTime wrong_since_{0};
-  std::vector<std::uint16_t> dist_;  // scratch: the table under check
-  std::vector<std::uint8_t> next_;
 };
 
 }  // namespace afada
