@@ -1,6 +1,7 @@
 // Vehicles guided by cells, end to end on the grid world: property tests over
 // random maps and faults, a protocol broken on purpose, a head-on deadlock, the
 // paper's reconfigurable-environment demo, and the shared failure process.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <map>
@@ -55,7 +56,7 @@ void add_random_vehicles(Scenario& s, std::size_t n, Rng& rng) {
   std::set<Position> starts, goals;
   for (std::size_t i = 0; i < n; ++i) {
     VehicleSpec v;
-    v.name = "v" + std::to_string(i);
+    v.name = fmt::format("v{}", i);  // not "v" + to_string(i): GCC 12's -Wrestrict misfires on it at -O3
     v.start = draw(starts);
     v.destinations = {draw(goals)};
     s.vehicles.push_back(v);

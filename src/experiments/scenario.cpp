@@ -163,7 +163,7 @@ void read_protocol(const Reader& r, const YAML::Node& n, Scenario& s) {
 }
 
 void read_routing(const Reader& r, const YAML::Node& n, Scenario& s) {
-  r.check_keys(n, "routing", {"period_s", "heartbeat_s", "timeout_s", "max_diameter", "recovery"});
+  r.check_keys(n, "routing", {"period_s", "heartbeat_s", "timeout_s", "max_diameter", "recovery", "destinations"});
   CellNetworkParams& p = s.network;
   r.number_into(n, "period_s", p.routing_period_s, 0.001, 3600.0);
   r.number_into(n, "heartbeat_s", p.heartbeat_period_s, 0.001, 3600.0);
@@ -181,8 +181,12 @@ void read_routing(const Reader& r, const YAML::Node& n, Scenario& s) {
         n["timeout_s"] ? n["timeout_s"] : n["heartbeat_s"],
         fmt::format("routing: timeout_s {} must exceed heartbeat_s {}", p.heartbeat_timeout_s, p.heartbeat_period_s));
   }
-  // The cells guide a vehicle only to cells fewer than D moves away.
-  if (p.max_diameter != 0) {
+  if (const YAML::Node d = n["destinations"]) {
+    s.route_used_destinations = r.choice<bool>(d, "destinations", {{"all", false}, {"used", true}});
+  }
+  // The cells guide a vehicle only to cells fewer than D moves away. With
+  // `destinations: used`, checked once the vehicles are known (check_destinations).
+  if (p.max_diameter != 0 && !s.route_used_destinations) {
     const int diameter = Topology(s.map).diameter();
     if (p.max_diameter <= diameter) {
       r.fail(n["max_diameter"],
@@ -362,7 +366,45 @@ void read_scen(const Reader& r, const YAML::Node& n, Scenario& s, const std::fil
   s.scen_file = file.string();
 }
 
+// `destinations: used`: the memory the restricted tables take, and D against the
+// longest route to a destination (where `all` compares it with the map's diameter,
+// a BFS from every cell), once the vehicles are read.
+void check_destinations(const Reader& r, const YAML::Node& root, Scenario& s, const MemoryLimit& limit) {
+  std::vector<CellId> keys = scenario_destinations(s);
+  const YAML::Node d = root["routing"]["destinations"];
+  check_routing_memory(s.map, limit, s.source, d.Mark().line + 1, "routing: destinations: used: ", keys.size());
+  const std::uint16_t max_diameter = s.network.max_diameter;
+  if (max_diameter != 0) {
+    const int longest = Topology(s.map).longest_route_to(keys);
+    if (max_diameter <= longest) {
+      r.fail(root["routing"]["max_diameter"],
+             fmt::format("routing: max_diameter {} must exceed the longest route to a destination, {} (the cells "
+                         "route only to cells fewer than D moves away; 0 is the default, {})",
+                         max_diameter, longest, default_max_diameter(longest)));
+    }
+  }
+  s.network.destinations = std::move(keys);
+}
+
 }  // namespace
+
+std::vector<CellId> scenario_destinations(const Scenario& s) {
+  std::vector<bool> key(s.map.slot_count(), false);
+  bool parks = false;
+  for (const VehicleSpec& v : s.vehicles) {
+    for (const Position& d : v.destinations) key[s.map.id_of(d).value] = true;
+    parks |= v.park != BaySearch::None;
+  }
+  for (std::uint32_t id = 0; id < s.map.slot_count() && parks; ++id) {
+    const Position p = s.map.position_of(CellId{id});
+    if (s.map.has_cell(p) && s.map.at(p).kind == CellKind::Bay) key[id] = true;
+  }
+  std::vector<CellId> keys;
+  for (std::uint32_t id = 0; id < s.map.slot_count(); ++id) {
+    if (key[id]) keys.push_back(CellId{id});
+  }
+  return keys;
+}
 
 namespace {
 
@@ -407,7 +449,11 @@ Scenario parse_scenario(const std::string& text, const std::string& source, cons
   if (!root["map"]) throw InputError(source, 1, "scenario: 'map' (the map file) is required");
   s.map_file = base_dir / r.text(root["map"], "map");
   s.map = GridMap::read(s.map_file);
-  check_routing_memory(s.map, limit, source, root["map"].Mark().line + 1, "map: ");
+  // Restricted tables are judged once their destinations are known (check_destinations).
+  const YAML::Node used = root["routing"] && root["routing"].IsMap() ? root["routing"]["destinations"] : YAML::Node();
+  if (!used || !used.IsScalar() || used.as<std::string>() != "used") {
+    check_routing_memory(s.map, limit, source, root["map"].Mark().line + 1, "map: ");
+  }
   s.name = root["name"] ? r.text(root["name"], "name") : std::filesystem::path(source).stem().string();
   r.number_into(root, "cell_size_m", s.cell_size_m, 0.01, 1000.0);
   r.number_into(root, "sumo_step_s", s.sumo_step_s, 0.01, 1.0);
@@ -465,6 +511,7 @@ Scenario parse_scenario(const std::string& text, const std::string& source, cons
   }
   s.events = validate_events(s.map, std::move(s.events), source);
   finalize_scenario(s);
+  if (s.route_used_destinations) check_destinations(r, root, s, limit);
   return s;
 }
 

@@ -78,7 +78,17 @@ struct Scenario {
     bool any_exit = false;         // exit_choice `any`: the exit nearest to its bay, as the cells find it
   };
   std::optional<Parking> parking;
+  // `routing: {destinations: used}`: the tables route only to the cells the
+  // vehicles ask routes to (scenario_destinations), in network.destinations.
+  bool route_used_destinations = false;
 };
+
+// The cells a scenario's vehicles and cells ask routes to, by increasing id: every
+// vehicle destination (a lot's exits included), and every bay of the map when a
+// vehicle parks (a booked bay is driven to, and BayFreed is routed to its bay).
+// The entries and the parking gradient need none: a vehicle waits outside its
+// entry, and the distance to a vacant bay is a vector of its own.
+std::vector<CellId> scenario_destinations(const Scenario& s);
 
 // Reads and checks a scenario; paths inside it are relative to its own folder.
 // Throws InputError (file, line, what was expected) on anything wrong, a map whose

@@ -75,6 +75,11 @@ ordered_json parameters_json(const TrafficRun& run) {
                   {"timeout_s", n.heartbeat_timeout_s},
                   {"max_diameter", run.network().max_diameter()},
                   {"recovery", recovery_name(n.recovery)}};
+  // Only when restricted, so that the metrics of every other scenario stay as they were.
+  if (s.route_used_destinations) {
+    p["routing"]["destinations"] = "used";
+    p["routing"]["destination_count"] = run.network().route_keys().size();
+  }
   p["channel"] = channel_json(n.channel);
   p["vehicle_link"] = channel_json(n.vehicle_link);
   ordered_json slow = ordered_json::array();

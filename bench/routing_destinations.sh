@@ -1,0 +1,57 @@
+#!/usr/bin/env bash
+# Full tables against destination-restricted ones (docs/routing.md): whole routing
+# runs from empty on open grids and on movingai's Berlin_1_256, with every cell a
+# destination (where the full tables still fit) and with 8 to 64 destinations drawn
+# from the seed. Prints a Markdown table: the tables' memory estimate, the peak
+# resident memory of the process (/usr/bin/time), simulated convergence time and
+# wall time, and whether the routing checker found every table correct.
+# Usage: bench/routing_destinations.sh [BUILD_DIR] [--quick]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+build="${1:-build/release}"
+quick="${2:-}"
+afada="$build/bin/afada"
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+
+grid() {  # an open W x H movingai map
+  local w=$1 h=$2 f="$tmp/open-$1x$2.map"
+  { echo "type octile"; echo "height $h"; echo "width $w"; echo "map"
+    for ((y = 0; y < h; y++)); do printf '%*s\n' "$w" '' | tr ' ' '.'; done; } > "$f"
+  echo "$f"
+}
+
+row() {  # label, map, destinations (all or N), afada routing options...
+  local label=$1 map=$2 dest=$3; shift 3
+  /usr/bin/time -f '%M' -o "$tmp/rss" "$afada" routing "$map" -q --json "$tmp/r.json" \
+    --destinations "$dest" --max-memory 20G "$@"
+  python3 - "$tmp/r.json" "$tmp/rss" "$label" "$dest" <<'PY'
+import json, sys
+r = json.load(open(sys.argv[1]))
+rss_mb = int(open(sys.argv[2]).read().split()[-1]) / 1000
+label, dest = sys.argv[3], sys.argv[4]
+cells = r["cells"]
+keys = cells if dest == "all" else int(dest)
+words = r["map"]["width"] * r["map"]["height"] if dest == "all" else keys + 1
+estimate_mb = cells * words * 2 * 4.5 / 1e6
+start = r["events"][0]
+after = start["converged_after_s"]
+conv = "not converged" if after is None else f'{after:.0f} s = {after / r["parameters"]["routing_period_s"]:.0f} rounds'
+ok = "yes" if r["final"]["tables_correct"] else "NO"
+print(f'| {label} | {cells:,} | {dest} | {r["parameters"]["max_diameter"]} | {estimate_mb:,.1f} | {rss_mb:,.1f} | '
+      f'{conv} | {r["wall_clock"]["seconds"]:.1f} | {ok} |')
+PY
+}
+
+berlin=/work/shared/data/movingai/Berlin_1_256.map
+[ -f "$berlin" ] || berlin=networks/Berlin_1_256.map
+
+echo "| floor | cells | destinations | D | tables estimate MB | peak RSS MB | converged from empty after | wall s | checker: all correct |"
+echo "|---|---|---|---|---|---|---|---|---|"
+m64=$(grid 64 64)
+for d in all 64 8; do row "open 64x64" "$m64" $d; done
+if [ "$quick" != "--quick" ]; then
+  m128=$(grid 128 128)
+  for d in all 64 8; do row "open 128x128" "$m128" $d; done
+fi
+for d in 64 8; do row "Berlin_1_256" "$berlin" $d; done
