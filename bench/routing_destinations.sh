@@ -43,8 +43,7 @@ print(f'| {label} | {cells:,} | {dest} | {r["parameters"]["max_diameter"]} | {es
 PY
 }
 
-berlin=/work/shared/data/movingai/Berlin_1_256.map
-[ -f "$berlin" ] || berlin=networks/Berlin_1_256.map
+berlin=networks/Berlin_1_256.map
 
 echo "| floor | cells | destinations | D | tables estimate MB | peak RSS MB | converged from empty after | wall s | checker: all correct |"
 echo "|---|---|---|---|---|---|---|---|---|"

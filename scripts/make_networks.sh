@@ -10,6 +10,8 @@ tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
 mkdir -p networks/sumo
 for map in networks/*.map; do
+  # 47,540 cells that only destination-restricted routing runs use (networks/SOURCES.md).
+  [ "$(basename "$map")" = Berlin_1_256.map ] && continue
   build/release/bin/afada net "$map" --out "$tmp" -q
   stem="$(basename "$map" .map)"
   mv "$tmp/$stem.net.xml" "networks/sumo/$stem.net.xml"

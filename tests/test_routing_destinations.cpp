@@ -262,7 +262,10 @@ TEST(RoutingDestinations, TheScenarioKeyIsCheckedWithItsLine) {
 // with its destinations only, and the refusal of the full tables says so.
 TEST(RoutingDestinations, TheMemoryEstimateCountsTheDestinations) {
   const GridMap map = GridMap::read(std::filesystem::path(AFADA_SOURCE_DIR) / "networks" / "den312d.map");
-  EXPECT_NEAR(routing_memory_estimate(map, 9) / routing_memory_estimate(map), 10.0 / static_cast<double>(map.slot_count()), 1e-3);
+  // One destination more: one word more in each of 4.5 tables a cell.
+  EXPECT_DOUBLE_EQ(routing_memory_estimate(map, 9) - routing_memory_estimate(map, 8),
+                   static_cast<double>(map.cell_count()) * 2 * 4.5);
+  EXPECT_LT(routing_memory_estimate(map, 9), routing_memory_estimate(map) / 10);
   MemoryLimit limit;
   limit.bytes = 20'000'000;
   limit.given = true;

@@ -22,10 +22,17 @@ std::uint16_t default_max_diameter(const GridMap& map, const std::optional<std::
 
 double routing_memory_estimate(const GridMap& map, std::optional<std::size_t> destinations) {
   constexpr double kTablesPerCell = 4.5;
-  constexpr double kCellBytes = 0.0;
-  const double words = destinations ? static_cast<double>(*destinations) + 1.0 : static_cast<double>(map.slot_count());
-  return static_cast<double>(map.cell_count()) *
-         (words * static_cast<double>(sizeof(RouteWord)) * kTablesPerCell + kCellBytes);
+  const auto cells = static_cast<double>(map.cell_count());
+  if (!destinations) {
+    return cells * static_cast<double>(map.slot_count()) * static_cast<double>(sizeof(RouteWord)) * kTablesPerCell;
+  }
+  // The cell, its detector, snapshot headers, timers and messages in flight, which
+  // the measured peaks of full tables include: the peak resident memory of
+  // Berlin_1_256 with 8 destinations is 4.2 kB a cell
+  // (bench/results/routing-destinations.md), of which its tables take 81 bytes.
+  constexpr double kCellBytes = 4000.0;
+  const double words = static_cast<double>(*destinations) + 1.0;
+  return cells * (words * static_cast<double>(sizeof(RouteWord)) * kTablesPerCell + kCellBytes);
 }
 
 void check_routing_memory(const GridMap& map, const MemoryLimit& limit, const std::string& source, int line,

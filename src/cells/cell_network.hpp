@@ -59,12 +59,13 @@ std::uint16_t default_max_diameter(int map_diameter);
 std::uint16_t default_max_diameter(const GridMap& map, const std::optional<std::vector<CellId>>& destinations);
 
 // About the most memory routing on `map` takes, in bytes: every cell keeps tables of
-// one 2-byte word per map slot (cells/routing_table.hpp), or per destination and
-// one more with `destinations` of them, its current one, up to two retired and
-// those still in flight, and the routing checker a copy of the truth of the same
-// size (monitors/routing_checker.hpp): 4.5 tables a cell in all, which covers the
-// peaks measured on open grids (4.2 to 4.4 at 64x64 and 100x100); and what every
-// cell takes whatever its tables (kCellBytes), which dominates small key sets.
+// one 2-byte word per map slot (cells/routing_table.hpp), its current one, up to two
+// retired and those still in flight, and the routing checker a copy of the truth of
+// the same size (monitors/routing_checker.hpp): 4.5 tables a cell in all, which
+// covers the peaks measured on open grids (4.2 to 4.4 at 64x64 and 100x100). With
+// `destinations` (restricted tables) a table has one word per destination and one
+// more, and what every cell takes besides its tables, measured on their own peaks
+// and negligible beside full tables, is added: it dominates small key sets.
 double routing_memory_estimate(const GridMap& map, std::optional<std::size_t> destinations = std::nullopt);
 // InputError naming `source`, `line` and `what` (the map's role, "map: " in a
 // scenario, or empty) unless routing_memory_estimate(map, destinations) fits
