@@ -4,7 +4,9 @@
 # destination (where the full tables still fit) and with 8 to 64 destinations drawn
 # from the seed. Prints a Markdown table: the tables' memory estimate, the peak
 # resident memory of the process (/usr/bin/time), simulated convergence time and
-# wall time, and whether the routing checker found every table correct.
+# wall time, and whether the routing checker found every table correct. The first
+# row, a 2x2 floor, is what the process takes with no floor to speak of (the
+# binary's libraries, SUMO's among them).
 # Usage: bench/routing_destinations.sh [BUILD_DIR] [--quick]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -32,8 +34,12 @@ rss_mb = int(open(sys.argv[2]).read().split()[-1]) / 1000
 label, dest = sys.argv[3], sys.argv[4]
 cells = r["cells"]
 keys = cells if dest == "all" else int(dest)
-words = r["map"]["width"] * r["map"]["height"] if dest == "all" else keys + 1
-estimate_mb = cells * words * 2 * 4.5 / 1e6
+# routing_memory_estimate (cells/cell_network.hpp): 4.5 tables of 2-byte words a
+# cell, and with restricted tables 4 kB a cell besides.
+if dest == "all":
+    estimate_mb = cells * r["map"]["width"] * r["map"]["height"] * 2 * 4.5 / 1e6
+else:
+    estimate_mb = cells * ((keys + 1) * 2 * 4.5 + 4000) / 1e6
 start = r["events"][0]
 after = start["converged_after_s"]
 conv = "not converged" if after is None else f'{after:.0f} s = {after / r["parameters"]["routing_period_s"]:.0f} rounds'
@@ -47,6 +53,7 @@ berlin=networks/Berlin_1_256.map
 
 echo "| floor | cells | destinations | D | tables estimate MB | peak RSS MB | converged from empty after | wall s | checker: all correct |"
 echo "|---|---|---|---|---|---|---|---|---|"
+row "open 2x2 (the process alone)" "$(grid 2 2)" 1
 m64=$(grid 64 64)
 for d in all 64 8; do row "open 64x64" "$m64" $d; done
 if [ "$quick" != "--quick" ]; then

@@ -27,9 +27,10 @@ double routing_memory_estimate(const GridMap& map, std::optional<std::size_t> de
     return cells * static_cast<double>(map.slot_count()) * static_cast<double>(sizeof(RouteWord)) * kTablesPerCell;
   }
   // The cell, its detector, snapshot headers, timers and messages in flight, which
-  // the measured peaks of full tables include: the peak resident memory of
-  // Berlin_1_256 with 8 destinations is 4.2 kB a cell
-  // (bench/results/routing-destinations.md), of which its tables take 81 bytes.
+  // the measured peaks of full tables include: above what the process takes on a
+  // 2x2 floor, Berlin_1_256 peaks at 2.7 kB a cell with 8 destinations and 3.4 kB
+  // with 64, of which the tables take 81 and 585 bytes
+  // (bench/results/routing-destinations.md).
   constexpr double kCellBytes = 4000.0;
   const double words = static_cast<double>(*destinations) + 1.0;
   return cells * (words * static_cast<double>(sizeof(RouteWord)) * kTablesPerCell + kCellBytes);
