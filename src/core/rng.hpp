@@ -22,7 +22,7 @@ enum class StreamPurpose : std::uint64_t {
   Reservation = 7,  // the cells' random choice of a neighbour after a refusal
   Vehicle = 8,      // a vehicle's random waits, one stream per vehicle
   Scenario = 9,     // scenario generation (e.g. vehicles drawn from a .scen file)
-  Destinations = 10,  // the destinations drawn for restricted tables (afada routing --destinations N)
+  Destinations = 11,  // the destinations drawn for restricted tables (afada routing --destinations N)
   Test = 99,
 };
 
