@@ -28,7 +28,7 @@ double routing_memory_estimate(const GridMap& map, std::optional<std::size_t> de
   }
   // The cell, its detector, snapshot headers, timers and messages in flight, which
   // the measured peaks of full tables include: above what the process takes on a
-  // 2x2 floor, Berlin_1_256 peaks at 2.7 kB a cell with 8 destinations and 3.4 kB
+  // 2x2 floor, Berlin_1_256 peaks at 2.9 kB a cell with 8 destinations and 3.5 kB
   // with 64, of which the tables take 81 and 585 bytes
   // (bench/results/routing-destinations.md).
   constexpr double kCellBytes = 4000.0;
