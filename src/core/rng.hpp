@@ -23,6 +23,7 @@ enum class StreamPurpose : std::uint64_t {
   Vehicle = 8,      // a vehicle's random waits, one stream per vehicle
   Scenario = 9,     // scenario generation (e.g. vehicles drawn from a .scen file)
   Lifelong = 10,    // a lifelong vehicle's new goals, one stream per vehicle
+  Destinations = 11,  // the destinations drawn for restricted tables (afada routing --destinations N)
   Test = 99,
 };
 
