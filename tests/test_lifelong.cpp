@@ -84,6 +84,9 @@ TEST(Lifelong, BadKeysAreRefusedWithTheirLine) {
       {"map: open-8x8.map\ncontroller: self_nav\nvehicles:\n  - {start: [0, 0], destinations: [[3, 3]], lifelong: "
        "true}\n",
        4, "vehicle v0: lifelong does not go with controller self_nav"},
+      {"map: open-8x8.map\nrouting: {destinations: used}\nvehicles:\n  - {start: [0, 0], destinations: [[3, 3]], "
+       "lifelong: true}\n",
+       2, "destinations: used does not go with lifelong vehicles"},
   };
   for (const Case& c : cases) {
     const Failure f = failure_of(c.yaml);

@@ -375,8 +375,16 @@ void read_scen(const Reader& r, const YAML::Node& n, Scenario& s, const std::fil
 // longest route to a destination (where `all` compares it with the map's diameter,
 // a BFS from every cell), once the vehicles are read.
 void check_destinations(const Reader& r, const YAML::Node& root, Scenario& s, const MemoryLimit& limit) {
-  std::vector<CellId> keys = scenario_destinations(s);
   const YAML::Node d = root["routing"]["destinations"];
+  // A lifelong vehicle's goals are drawn during the run, anywhere on the floor.
+  for (const VehicleSpec& v : s.vehicles) {
+    if (v.lifelong) {
+      r.fail(d, fmt::format("routing: destinations: used does not go with lifelong vehicles ({} draws its goals "
+                            "during the run, anywhere: they need `all`)",
+                            v.name));
+    }
+  }
+  std::vector<CellId> keys = scenario_destinations(s);
   check_routing_memory(s.map, limit, s.source, d.Mark().line + 1, "routing: destinations: used: ", keys.size());
   const std::uint16_t max_diameter = s.network.max_diameter;
   if (max_diameter != 0) {
