@@ -16,12 +16,8 @@ afada="$build/bin/afada"
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 
-grid() {  # an open W x H movingai map
-  local w=$1 h=$2 f="$tmp/open-$1x$2.map"
-  { echo "type octile"; echo "height $h"; echo "width $w"; echo "map"
-    for ((y = 0; y < h; y++)); do printf '%*s\n' "$w" '' | tr ' ' '.'; done; } > "$f"
-  echo "$f"
-}
+# shellcheck source=bench/open_grid.sh
+source bench/open_grid.sh
 
 row() {  # label, map, destinations (all or N), afada routing options...
   local label=$1 map=$2 dest=$3; shift 3
@@ -53,11 +49,11 @@ berlin=networks/Berlin_1_256.map
 
 echo "| floor | cells | destinations | D | tables estimate MB | peak RSS MB | converged from empty after | wall s | checker: all correct |"
 echo "|---|---|---|---|---|---|---|---|---|"
-row "open 2x2 (the process alone)" "$(grid 2 2)" 1
-m64=$(grid 64 64)
+row "open 2x2 (the process alone)" "$(open_grid 2 2)" 1
+m64=$(open_grid 64 64)
 for d in all 64 8; do row "open 64x64" "$m64" $d; done
 if [ "$quick" != "--quick" ]; then
-  m128=$(grid 128 128)
+  m128=$(open_grid 128 128)
   for d in all 64 8; do row "open 128x128" "$m128" $d; done
 fi
 for d in 64 8; do row "Berlin_1_256" "$berlin" $d; done

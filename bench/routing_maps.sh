@@ -11,12 +11,8 @@ afada="$build/bin/afada"
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 
-grid() {  # an open W x H movingai map
-  local w=$1 h=$2 f="$tmp/open-$1x$2.map"
-  { echo "type octile"; echo "height $h"; echo "width $w"; echo "map"
-    for ((y = 0; y < h; y++)); do printf '%*s\n' "$w" '' | tr ' ' '.'; done; } > "$f"
-  echo "$f"
-}
+# shellcheck source=bench/open_grid.sh
+source bench/open_grid.sh
 
 row() {  # label, map, afada routing options...
   local label=$1 map=$2; shift 2
@@ -48,8 +44,8 @@ PY
 
 echo "| run | cells | diameter | D | convergence after each event | messages | wall s |"
 echo "|---|---|---|---|---|---|---|"
-row "open 32x32" "$(grid 32 32)"
-row "open 64x64" "$(grid 64 64)"
+row "open 32x32" "$(open_grid 32 32)"
+row "open 64x64" "$(open_grid 64 64)"
 for m in random-32-32-10 room-32-32-4 maze-32-32-2 den312d; do row "$m" "networks/$m.map"; done
 r=networks/random-32-32-10.map
 row "random-32-32-10, loss 0.1" $r --loss 0.1
@@ -62,6 +58,6 @@ row "random-32-32-10, crash, recover (corrupt)" $r --crash 16,16@300 --recover 1
 row "random-32-32-10, remove, add back" $r --remove 16,16@300 --add 16,16@900
 row "random-32-32-10, remove with D = 70" $r --remove 16,16@300 --max-diameter 70
 if [ "$quick" != "--quick" ]; then
-  row "open 100x100" "$(grid 100 100)"
+  row "open 100x100" "$(open_grid 100 100)"
   row "warehouse-10-20-10-2-1" networks/warehouse-10-20-10-2-1.map
 fi

@@ -10,6 +10,7 @@
 
 #include "experiments/routing_report.hpp"
 #include "random_maps.hpp"
+#include "routing_checks.hpp"
 
 namespace afada {
 namespace {
@@ -37,21 +38,7 @@ void expect_next_hop_property(const CellNetwork& net) {
   }
 }
 
-// Wrong live cells by a fresh checker looking at whole tables (not the tracker's
-// incremental bookkeeping).
-std::size_t wrong_cells_by_full_check(const CellNetwork& net) {
-  RoutingChecker fresh(net.map(), net.max_diameter());
-  fresh.set_live_cells(net.live_mask());
-  std::size_t wrong = 0;
-  std::vector<std::uint16_t> dist;
-  std::vector<std::uint8_t> next;
-  for (std::uint32_t v = 0; v < net.map().slot_count(); ++v) {
-    if (!net.is_live(CellId{v})) continue;
-    net.cell(CellId{v})->routing().export_tables(dist, next);
-    wrong += fresh.find_error(CellId{v}, dist, next).has_value();
-  }
-  return wrong;
-}
+using testing::wrong_cells_by_full_check;
 
 void expect_converged(const RoutingRun& run, const std::string& what) {
   for (const EventOutcome& o : run.outcomes()) {

@@ -19,6 +19,7 @@
 #include "experiments/scenario.hpp"
 #include "experiments/traffic_run.hpp"
 #include "random_maps.hpp"
+#include "routing_checks.hpp"
 
 namespace afada {
 namespace {
@@ -27,20 +28,7 @@ RoutingRun make_run(const GridMap& map, RoutingRunConfig config) {
   return RoutingRun(map, Topology(map).stats(), std::move(config));
 }
 
-// A fresh checker over whole tables (not the tracker's incremental bookkeeping).
-std::size_t wrong_cells_by_full_check(const CellNetwork& net) {
-  RoutingChecker fresh(net.map(), net.max_diameter(), net.params().destinations);
-  fresh.set_live_cells(net.live_mask());
-  std::size_t wrong = 0;
-  std::vector<std::uint16_t> dist;
-  std::vector<std::uint8_t> next;
-  for (std::uint32_t v = 0; v < net.map().slot_count(); ++v) {
-    if (!net.is_live(CellId{v})) continue;
-    net.cell(CellId{v})->routing().export_tables(dist, next);
-    wrong += fresh.find_error(CellId{v}, dist, next).has_value();
-  }
-  return wrong;
-}
+using testing::wrong_cells_by_full_check;
 
 // A random cell of the map at least one step from the border, for events.
 Position inner_cell(const GridMap& map, Rng& rng) {

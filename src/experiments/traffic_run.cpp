@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "core/topology.hpp"
 #include "monitors/convergence_tracker.hpp"
 
 namespace afada {
@@ -16,29 +17,17 @@ FloorTruth floor_of(const CellNetwork& net) {
 
 // The cells a vehicle at `start` can reach and come back from, in map order.
 std::vector<CellId> mutually_reachable(const GridMap& map, Position start) {
-  const auto search = [&map, start](bool forward) {
-    std::vector<bool> seen(map.slot_count(), false);
-    std::vector<Position> frontier{start};
-    seen[map.id_of(start).value] = true;
-    while (!frontier.empty()) {
-      const Position p = frontier.back();
-      frontier.pop_back();
-      for (Direction d : kDirections) {
-        const Position q = step(p, d);
-        if (!map.has_cell(q) || seen[map.id_of(q).value]) continue;
-        if (forward ? !map.can_move(p, d) : !map.can_move(q, opposite(d))) continue;
-        seen[map.id_of(q).value] = true;
-        frontier.push_back(q);
-      }
-    }
-    return seen;
-  };
-  const std::vector<bool> there = search(true);
-  const std::vector<bool> back = search(false);
+  const Topology topology(map);
+  const auto source = static_cast<std::uint32_t>(topology.vertex_of(map.id_of(start)));
+  std::vector<std::int32_t> there(topology.vertex_count(), -1), back(topology.vertex_count(), -1);
+  std::vector<std::uint32_t> queue(topology.vertex_count());
+  topology.hops_from_vertex(source, there, queue);
+  topology.hops_to_vertex(source, back, queue);
   std::vector<CellId> out;
-  for (std::uint32_t c = 0; c < there.size(); ++c) {
-    if (there[c] && back[c]) out.push_back(CellId{c});
+  for (std::uint32_t v = 0; v < topology.vertex_count(); ++v) {
+    if (there[v] >= 0 && back[v] >= 0) out.push_back(topology.cell_of(v));
   }
+  std::sort(out.begin(), out.end(), [](CellId a, CellId b) { return a.value < b.value; });
   return out;
 }
 
