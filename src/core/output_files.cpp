@@ -123,6 +123,15 @@ namespace {
 // (summary.json; trials.csv for one worker's or one trial's).
 constexpr std::array<const char*, 4> kOutputMarks{"metrics.json", "summary.json", "compare.json", "trials.csv"};
 
+// Whether `folder` is `path` or one of its parents (both canonical).
+bool within(const std::filesystem::path& path, const std::filesystem::path& folder) {
+  for (std::filesystem::path p = path; !p.empty(); p = p.parent_path()) {
+    if (p == folder) return true;
+    if (p == p.parent_path()) break;
+  }
+  return false;
+}
+
 }  // namespace
 
 bool is_afada_output_folder(const std::filesystem::path& dir) {
@@ -143,10 +152,7 @@ OutputFolder::OutputFolder(const std::filesystem::path& target, const std::strin
   if (ec || resolved_.filename().empty() || resolved_ == resolved_.root_path()) fail("cannot be replaced as a whole");
   // A folder that holds the working folder cannot be put aside whole.
   const fs::path cwd = fs::weakly_canonical(fs::current_path(ec), ec);
-  for (fs::path p = cwd; !p.empty(); p = p.parent_path()) {
-    if (p == resolved_) fail("holds the current folder: give a folder beside it or below it");
-    if (p == p.parent_path()) break;
-  }
+  if (within(cwd, resolved_)) fail("holds the current folder: give a folder beside it or below it");
   if (fs::exists(resolved_, ec)) {
     if (!fs::is_directory(resolved_, ec)) fail("is a file, expected a folder");
     if (!fs::is_empty(resolved_, ec) && !is_afada_output_folder(resolved_)) {
@@ -174,14 +180,11 @@ OutputFolder::~OutputFolder() = default;
 void OutputFolder::refuse_input_inside(const std::filesystem::path& input, const std::string& what) const {
   std::error_code ec;
   const auto in = std::filesystem::weakly_canonical(std::filesystem::absolute(input, ec), ec);
-  for (std::filesystem::path p = in; !p.empty(); p = p.parent_path()) {
-    if (p == resolved_) {
-      throw InputError("command line", 0,
-                       fmt::format("--out {}: holds {} {}, and an output folder is replaced whole: write the "
-                                   "outputs to another folder",
-                                   target_.string(), what, input.string()));
-    }
-    if (p == p.parent_path()) break;
+  if (within(in, resolved_)) {
+    throw InputError("command line", 0,
+                     fmt::format("--out {}: holds {} {}, and an output folder is replaced whole: write the "
+                                 "outputs to another folder",
+                                 target_.string(), what, input.string()));
   }
 }
 
