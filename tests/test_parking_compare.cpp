@@ -37,23 +37,29 @@ TEST_F(ParkingCompare, FourRowsFromOneDemand) {
   EXPECT_TRUE(std::filesystem::exists(out / "afada-single" / "metrics.json"));
 }
 
-// --rule inherit on a comb lot (two-way dead-end aisles): the afada rows say their
-// rule, and neither leaves a knot or a stuck vehicle, where the default rule locks
-// this lot up.
+// The default rule (inherit) on a comb lot (two-way dead-end aisles): neither afada
+// row leaves a knot or a stuck vehicle (the priority rule locks this lot up within
+// an hour: docs/reservation-protocol.md); a row of another rule says its rule.
 TEST_F(ParkingCompare, TheInheritanceRuleOnACombLot) {
   const std::string lot = std::string(AFADA_SOURCE_DIR) + "/parking/comb-48.map";
   const auto out = dir_ / "comb";
   const auto r = afada("parking compare " + lot + " --rate 150 --hours 0.5 --dwell exp:600 --drain 1800 " +
-                       "--backend grid --rule inherit -q --out " + out.string());
+                       "--backend grid -q --out " + out.string());
   ASSERT_EQ(r.exit_code, 0) << r.output();
   const auto j = nlohmann::json::parse(testing::slurp(out / "compare.json"));
   ASSERT_EQ(j["rows"].size(), 4U);
-  EXPECT_EQ(j["rows"][0]["method"], "afada single-step (inherit)");
-  EXPECT_EQ(j["rows"][1]["method"], "afada multi-step (inherit)");
   for (int k = 0; k < 2; ++k) {
     EXPECT_EQ(j["rows"][k]["jams"], "0 deadlocks, 0 stuck") << k;
     EXPECT_GE(j["rows"][k]["served"].get<std::size_t>() * 10, j["rows"][k]["arrivals"].get<std::size_t>() * 9) << k;
   }
+  const auto old = dir_ / "comb-priority";
+  ASSERT_EQ(afada("parking compare " + lot + " --rate 150 --hours 0.5 --dwell exp:600 --drain 1800 " +
+                  "--backend grid --rule priority -q --out " + old.string())
+                .exit_code,
+            0);
+  const auto p = nlohmann::json::parse(testing::slurp(old / "compare.json"));
+  EXPECT_EQ(p["rows"][0]["method"], "afada single-step (priority)");
+  EXPECT_EQ(p["rows"][1]["method"], "afada multi-step (priority)");
   EXPECT_EQ(afada("parking compare " + lot + " --rate 60 --rule fastest --out " + (dir_ / "z").string()).exit_code,
             2);
 }

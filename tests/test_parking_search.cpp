@@ -21,7 +21,8 @@ namespace afada {
 namespace {
 
 std::string demo(const std::string& search, int vehicles) {
-  std::string y = "map: demo-4x4.map\nseed: 3\nduration_s: 900\nvehicles:\n";
+  // The priority rule, without booking: vehicles come in and search.
+  std::string y = "map: demo-4x4.map\nseed: 3\nduration_s: 900\nprotocol: {tie_break: priority}\nvehicles:\n";
   for (int i = 0; i < vehicles; ++i) {
     y += "  - {start: [1, 3], enter_s: " + std::to_string(6 * i + 1) + ", park: " + search +
          ", dwell_s: " + std::to_string(60 + 10 * i) + ", destinations: [[2, 3]], order: one, leave: true}\n";
@@ -174,7 +175,7 @@ std::size_t most_at_once(const std::vector<std::pair<double, std::optional<doubl
 // standing in a bay) and from who is in the world at the end.
 TEST(ParkingLot, DemandFromTheSeedAndMetricsThatAddUp) {
   const std::string yaml =
-      "map: lot-50.map\nduration_s: 1800\n"
+      "map: lot-50.map\nduration_s: 1800\nprotocol: {tie_break: priority}\n"
       "parking: {search: gradient, rate_per_h: 900, duration_s: 1800, dwell: 'exp:600'}\n";
   const Scenario a = parse_scenario("seed: 4\n" + yaml, "lot.yaml", AFADA_SOURCE_DIR "/parking");
   const Scenario b = parse_scenario("seed: 4\n" + yaml, "lot.yaml", AFADA_SOURCE_DIR "/parking");
@@ -298,13 +299,14 @@ TEST(ParkingLot, DemandFromTheSeedAndMetricsThatAddUp) {
   EXPECT_NE(parking::occupancy_svg(run).find("<svg"), std::string::npos);
 }
 
-// Leaving by the exit nearest the entry at a high load jams the lot for good. The
+// Leaving by the exit nearest the entry at a high load jams the lot for good under
+// the priority rule (the inheritance rule's lot flows: test_inheritance_rule.cpp). The
 // vehicles in it try one cell, then another (the cells send them round after a
 // refusal), so no one wait-for cycle lasts; the monitor still finds the knot, and
 // the vehicles it names did not move while it stood (checked on the moves list).
 TEST(ParkingLot, AGridlockIsReportedAsADeadlockWithTheVehiclesCaughtInIt) {
   const Scenario s = parse_scenario(
-      "map: lot-200.map\nseed: 1\nduration_s: 2700\n"
+      "map: lot-200.map\nseed: 1\nduration_s: 2700\nprotocol: {tie_break: priority}\n"
       "parking: {rate_per_h: 900, duration_s: 1800, dwell: 'exp:900', exit_choice: nearest}\n",
       "lot.yaml", AFADA_SOURCE_DIR "/parking");
   TrafficRun run(s);

@@ -141,6 +141,8 @@ TEST(TrafficRun, HeadOnCorridorDeadlockIsReported) {
   s.vehicles = {{"east", {0, 0}, {{5, 0}}, false, 0.0, false, false, 0.0, 0},
                 {"west", {5, 0}, {{0, 0}}, false, 0.0, false, false, 0.0, 0}};
   s.duration_s = 120.0;
+  s.network.reservation.tie_break = ReservationParams::TieBreak::Priority;  // the old rule: nose to nose
+  s.network.reservation.book_bays = false;
   finalize_scenario(s);
   TrafficRun run(s);
   run.run();

@@ -316,12 +316,15 @@ void add_native_command(CLI::App& parking, int& exit_code) {
 // scenario's duration_s).
 constexpr double kMaxCompareTimeS = 1e9;
 
+// The afada rows' rule unless --rule says otherwise: the default of every scenario.
+const std::string kDefaultRule = tie_break_name(ReservationParams{}.tie_break);
+
 struct CompareOptions {
   DemandOptions demand;
   std::string backend = "sumo";
   double drain_s = 3600.0;
   bool fixed_exits = false;       // afada vehicles keep the demand's exits (else: the one nearest the bay)
-  std::string rule = "priority";  // the afada rows' traffic rule (a scenario's protocol.tie_break)
+  std::string rule = kDefaultRule;  // the afada rows' traffic rule (a scenario's protocol.tie_break)
   std::string out_dir;
   bool quiet = false;
   MemoryLimit max_memory;
@@ -367,7 +370,7 @@ CompareRow afada_row(const CompareOptions& o, const Demand& d, Scenario s, bool 
   run.run();
   CompareRow r;
   r.method = multi ? "afada multi-step" : "afada single-step";
-  if (o.rule != "priority") r.method += fmt::format(" ({})", o.rule);
+  if (o.rule != kDefaultRule) r.method += fmt::format(" ({})", o.rule);
   const nlohmann::ordered_json m = parking::parking_metrics(run);
   r.arrivals = m["arrivals"].get<std::size_t>();
   const auto outcomes = run.outcomes();
@@ -525,8 +528,8 @@ void add_compare_command(CLI::App& parking, int& exit_code) {
       ->capture_default_str();
   cmd->add_option("--drain", o->drain_s, "simulated time after the demand window, s")->capture_default_str();
   cmd->add_option("--rule", o->rule,
-                  "traffic rule of the afada rows: priority, random (the paper's) or inherit (priority inheritance "
-                  "with bay booking, for two-way lots; docs/reservation-protocol.md)")
+                  "traffic rule of the afada rows: inherit (priority inheritance with bay booking, the default; "
+                  "docs/reservation-protocol.md), priority, or random (the paper's)")
       ->check(CLI::IsMember({"priority", "random", "inherit"}))
       ->capture_default_str();
   cmd->add_flag("--fixed-exits", o->fixed_exits,

@@ -66,6 +66,7 @@ struct CellConfig {
   std::uint32_t key_count = 0;
   std::uint16_t max_diameter = 0;         // D of Algorithm 1
   bool is_bay = false;                    // this cell is a parking bay
+  bool is_exit = false;                   // vehicles leave the system from this cell
   std::array<bool, kPortCount> bay_at{};  // the neighbour at port p is one
   // The cell wired to port p, if any (a link knows what it is plugged into); the
   // inheritance rule names searched cells by id.

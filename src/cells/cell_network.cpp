@@ -96,6 +96,7 @@ CellConfig CellNetwork::config_for(Position p) const {
     c.exit_at[index(d)] = map_.inside(q) && map_.spec_for_added_cell(q).exit;
   }
   c.is_bay = spec.kind == CellKind::Bay;
+  c.is_exit = spec.exit;
   c.key_count = workspace_.key_count();
   c.max_diameter = max_diameter_;
   c.routing_period = from_seconds(params_.routing_period_s);

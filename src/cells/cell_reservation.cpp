@@ -487,6 +487,14 @@ void Cell::admit(const VehicleAsk& ask) {
       Instruction m;  // a parked vehicle on the entry: let the newcomer in
       m.kind = Instruction::Kind::MakeWay;
       instruct(m);
+      // Under the inheritance rule the cell is then kept for the newcomer, or the
+      // vehicle that stepped off would come straight back before it asks again. Not
+      // on an exit: a vehicle parked there is on its way out of the system anyway,
+      // and the vehicles inside heading out keep their turn.
+      if (inherit_rule() && !config_.is_exit && !claimed) {
+        const Priority p = ask.priority.value_or(Priority{1, env_.now().count(), ask.vehicle.value});
+        claim_ = Claim{p, ask.vehicle, env_.now() + from_seconds(rp.inherit_s)};
+      }
     }
     return;
   }

@@ -189,12 +189,12 @@ struct ReservationParams {
   // Who takes that random choice when two vehicles meet: both (random, the paper's
   // rule), or only the one of lower rank (priority: the higher vehicle id yields,
   // and everyone yields to a parked vehicle), so that two vehicles never both back off.
-  // Inherit: no random choice; priority inheritance and backtracking run by the
+  // Inherit (the default): no random choice; priority inheritance and backtracking run by the
   // cells (Causal-PIBT, docs/reservation-protocol.md, "The inheritance rule"): a vehicle asked for
   // its cell by a higher-ranked one takes that rank and moves out of the way,
   // pushing others in turn, onto cells not yet searched; a push with no way out is
   // reported back so the asker tries another way.
-  enum class TieBreak { Random, Priority, Inherit } tie_break = TieBreak::Priority;
+  enum class TieBreak { Random, Priority, Inherit } tie_break = TieBreak::Inherit;
   // Under priority, a cell that refuses a higher-ranked vehicle asks its own vehicle,
   // if that one is waiting too, to step aside (as a parked vehicle always is).
   bool push = true;
@@ -205,9 +205,9 @@ struct ReservationParams {
   // of that vehicle.
   double inherit_s = 2.0;
   // Parking: an entry admits a vehicle that looks for a bay only with a vacant bay
-  // booked for it (BookRequest), which then keeps itself for that vehicle for at
+  // booked for it (BookRequest; on by default, as it goes with the inheritance rule), which then keeps itself for that vehicle for at
   // most booking_lease_s; the vehicle drives to it as to a destination.
-  bool book_bays = false;
+  bool book_bays = true;
   double booking_lease_s = 1800.0;
   // A bay whose car has left it is let again when that car is out of the system
   // (BayFreed), or after this long without word of it.
