@@ -58,6 +58,34 @@ TEST_P(ParkingSearch, EveryVehicleParksInADistinctBayOrLeavesUnservedWhenTheLotI
 
 INSTANTIATE_TEST_SUITE_P(Searches, ParkingSearch, testing::Values("greedy", "gradient"));
 
+// With booking (the default rule), the two cars that find the 4x4 demo full wait
+// outside, and the first is let in as soon as a car is out: the lot's exit, which
+// no move leads back from, tells the bay through its neighbours.
+TEST(ParkingBooking, ABayIsLetAgainAsSoonAsItsCarIsOut) {
+  std::string y = "map: demo-4x4.map\nseed: 3\nduration_s: 900\nvehicles:\n";
+  for (int i = 0; i < 10; ++i) {
+    y += "  - {start: [1, 3], enter_s: " + std::to_string(6 * i + 1) +
+         ", park: gradient, dwell_s: 60, destinations: [[2, 3]], order: one, leave: true}\n";
+  }
+  const Scenario s = parse_scenario(y, "park.yaml", AFADA_SOURCE_DIR "/parking");
+  ASSERT_TRUE(s.network.reservation.book_bays);
+  TrafficRun run(s);
+  run.run();
+  EXPECT_TRUE(run.all_done());
+  EXPECT_EQ(run.safety().collisions(), 0U);
+  std::vector<double> entered, left;
+  for (const MoveRecord& m : run.moves()) {
+    if (!m.from) entered.push_back(m.t_arrive_s);
+    if (!m.to) left.push_back(m.t_arrive_s);
+  }
+  std::sort(entered.begin(), entered.end());
+  std::sort(left.begin(), left.end());
+  ASSERT_EQ(entered.size(), 10U);
+  ASSERT_EQ(left.size(), 10U);
+  EXPECT_LT(entered[8], left[0] + 10.0);  // the ninth car: soon after the first left
+  EXPECT_GT(entered[8], left[0]);         // and not before: eight bays
+}
+
 // The cells' distance to the nearest vacant bay equals a BFS over the moves the
 // map allows, through non-bay cells, from the bays nobody stands on or is promised.
 TEST(ParkingSearch, BayDistanceIsTheBfsDistanceToTheNearestVacantBay) {

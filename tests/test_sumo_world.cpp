@@ -615,6 +615,26 @@ namespace {
 // In the pictures a lot's layout shows: a vacant bay is drawn apart from a free
 // aisle cell, and a bay with a vehicle on it as occupied. Every state has a colour
 // of its own.
+// A long run's animation takes every k-th frame: 450 frames give a GIF of 150.
+TEST(SumoPictures, ALongRunsAnimationTakesEveryKthFrame) {
+  const auto dir = std::filesystem::temp_directory_path() / "afada-many-frames";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir / "frames");
+  const auto [made, said] = testing::shell("convert -size 8x8 xc:red " + (dir / "frames" / "frame_00000.png").string());
+  ASSERT_EQ(made, 0) << said;
+  for (int k = 1; k < 450; ++k) {
+    std::filesystem::copy_file(dir / "frames" / "frame_00000.png", dir / "frames" / fmt::format("frame_{:05d}.png", k));
+  }
+  sumo::PictureOptions o;
+  o.gif_width = 8;
+  const sumo::Pictures p = sumo::make_animation(dir, o);
+  EXPECT_EQ(p.frames, 450U);
+  const auto [status, frames] = testing::shell("identify -format '%n\\n' " + p.gif.string() + " | head -1");
+  ASSERT_EQ(status, 0) << frames;
+  EXPECT_EQ(std::stoul(frames), 150U);  // every third, as 450 > 2 x 200
+  std::filesystem::remove_all(dir);
+}
+
 TEST(SumoPictures, VacantBaysAreToldApartFromAisles) {
   // Two vehicles of the paper's demo, stopped while the first is parked (it dwells
   // 60 s) and the second still on its way.

@@ -112,8 +112,16 @@ void Cell::on_bay_freed(BayFreed f) {
     return;
   }
   const std::uint8_t next = table_.next(f.bay);
-  if (next >= kPortCount || ++f.hops >= config_.max_diameter) return;  // no route: the bay's wait ends it
-  env_.broadcast(id(), DirectionSet::only(static_cast<Direction>(next)), f);
+  const bool origin = f.hops == 0;
+  if (++f.hops >= config_.max_diameter) return;
+  if (next < kPortCount) {
+    env_.broadcast(id(), DirectionSet::only(static_cast<Direction>(next)), f);
+  } else if (origin) {
+    // No way from here to the bay (an exit that vehicles only leave by): the
+    // neighbours that have one pass it on. A cell further on without a route drops
+    // it, and the bay's wait ends it.
+    env_.broadcast(id(), DirectionSet::all(), f);
+  }
 }
 
 }  // namespace afada

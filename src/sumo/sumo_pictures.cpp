@@ -70,9 +70,12 @@ Pictures make_animation(const std::filesystem::path& dir, const PictureOptions& 
     }
   }
   std::sort(names.begin(), names.end());
+  // ImageMagick holds every frame in memory and Debian's policy caps that: a long
+  // run's animation takes every k-th frame, each shown k times as long.
+  const std::size_t every = (names.size() + kMaxAnimationFrames - 1) / kMaxAnimationFrames;
   ChildSpec convert;
-  convert.argv = {"convert", "-delay", std::to_string(o.frame_delay_cs), "-loop", "0"};
-  for (const std::string& name : names) convert.argv.push_back("frames/" + name);
+  convert.argv = {"convert", "-delay", std::to_string(o.frame_delay_cs * static_cast<int>(every)), "-loop", "0"};
+  for (std::size_t k = 0; k < names.size(); k += every) convert.argv.push_back("frames/" + names[k]);
   convert.argv.insert(convert.argv.end(),
                       {"-resize", fmt::format("{}x{}", o.gif_width, o.gif_width), "-layers", "Optimize", "run.gif"});
   convert.cwd = dir;

@@ -37,7 +37,10 @@ struct Pictures {
   std::filesystem::path gif;
 };
 
-// DIR/frames/frame_NNNNN.png -> DIR/run.gif. Throws std::runtime_error if there is
+// The most frames an animation holds; a longer run's takes every k-th frame.
+inline constexpr std::size_t kMaxAnimationFrames = 200;
+
+// DIR/frames/frame_NNNNN.png -> DIR/run.gif (at most kMaxAnimationFrames of them). Throws std::runtime_error if there is
 // no frame, ChildError (core/child_process.hpp) with the end of convert's output if
 // it fails.
 Pictures make_animation(const std::filesystem::path& dir, const PictureOptions& options);
