@@ -47,6 +47,8 @@ add_library(afada_core
   stats/mann_whitney.cpp
   experiments/box_plot.cpp
   experiments/paper_experiment.cpp
+  experiments/step_attribution.cpp
+  experiments/heat_map.cpp
   sumo/programs.cpp
   sumo/sumo_network.cpp  # writes XML and runs netconvert; no libsumo
   sumo/sumo_pictures.cpp  # runs sumo-gui and convert; no libsumo

@@ -50,6 +50,8 @@ afada_test(test_parking_compare)
 afada_test(test_mann_whitney)
 afada_test(test_paper_fields)
 afada_test(test_paper_experiment)
+afada_test(test_step_attribution)
+afada_test(test_suspicion)
 
 if(AFADA_WITH_SUMO)
   afada_test(test_sumo_session)

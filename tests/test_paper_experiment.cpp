@@ -81,7 +81,9 @@ TEST_F(PaperExperiment, TrialsCsvHasOneRowPerTrialInPlanOrderWithSharedSeeds) {
   ASSERT_EQ(lines.size(), 1U + 2 * 2 * 2 * 2);
   EXPECT_EQ(
       lines[0],
-      "index,field,q,method,rep,seed,backend,loss,move_time_s,done,steps,sim_time_s,warmup_s,failures,violations");
+      "index,field,q,method,rep,seed,backend,loss,move_time_s,timeout_s,suspect_after_s,done,steps,sim_time_s,"
+      "warmup_s,failures,violations,optimal,lost_detour,lost_approach,lost_new_failure,lost_stale,lost_disconnected,"
+      "lost_other,wait_s,wait_disconnected_s");
   std::map<std::string, std::string> seed_of;  // field/q/rep -> seed
   std::set<std::string> seeds;
   std::size_t index = 0;
@@ -94,7 +96,7 @@ TEST_F(PaperExperiment, TrialsCsvHasOneRowPerTrialInPlanOrderWithSharedSeeds) {
       for (const std::string& method : methods) {
         for (const std::string& rep : reps) {
           const auto c = cells_of(lines[1 + index]);
-          ASSERT_EQ(c.size(), 15U) << lines[1 + index];
+          ASSERT_EQ(c.size(), 26U) << lines[1 + index];
           EXPECT_EQ(c[0], std::to_string(index));
           EXPECT_EQ(c[1], field);
           EXPECT_EQ(c[2], q);
@@ -103,9 +105,14 @@ TEST_F(PaperExperiment, TrialsCsvHasOneRowPerTrialInPlanOrderWithSharedSeeds) {
           EXPECT_EQ(c[6], "grid");
           EXPECT_EQ(c[7], "0");
           EXPECT_EQ(c[8], "1");
-          EXPECT_EQ(c[9], "true") << "a trial failed without message loss: " << lines[1 + index];
-          EXPECT_EQ(c[14], "0") << "a safety violation: " << lines[1 + index];
-          EXPECT_EQ(std::stoull(c[10]) % 2, 0U) << "round trips on a grid take an even number of steps";
+          EXPECT_EQ(c[9], "") << "the scenario's timeout";
+          EXPECT_EQ(c[10], "0") << "suspicion off by default";
+          EXPECT_EQ(c[11], "true") << "a trial failed without message loss: " << lines[1 + index];
+          EXPECT_EQ(c[16], "0") << "a safety violation: " << lines[1 + index];
+          EXPECT_EQ(std::stoull(c[12]) % 2, 0U) << "round trips on a grid take an even number of steps";
+          std::uint64_t lost = 0;
+          for (std::size_t k = 18; k <= 23; ++k) lost += std::stoull(c[k]);
+          EXPECT_EQ(std::stoull(c[17]) + lost, std::stoull(c[12])) << "optimum + steps lost: " << lines[1 + index];
           const std::string key = field + "/" + q + "/" + rep;
           if (method == "afada") {
             seed_of[key] = c[5];
@@ -280,10 +287,10 @@ TEST_F(PaperExperiment, ARowIsReproducedAloneFromItsSeed) {
   std::size_t most_failures = 1;
   std::size_t most_steps = 1;
   for (std::size_t i = 1; i < lines.size(); ++i) {
-    if (std::stoul(cells_of(lines[i])[13]) > std::stoul(cells_of(lines[most_failures])[13])) most_failures = i;
-    if (std::stoul(cells_of(lines[i])[10]) > std::stoul(cells_of(lines[most_steps])[10])) most_steps = i;
+    if (std::stoul(cells_of(lines[i])[15]) > std::stoul(cells_of(lines[most_failures])[15])) most_failures = i;
+    if (std::stoul(cells_of(lines[i])[12]) > std::stoul(cells_of(lines[most_steps])[12])) most_steps = i;
   }
-  ASSERT_GT(std::stoul(cells_of(lines[most_failures])[13]), 0U) << "no trial saw a failure";
+  ASSERT_GT(std::stoul(cells_of(lines[most_failures])[15]), 0U) << "no trial saw a failure";
   for (std::size_t line : {std::size_t{1}, most_failures, most_steps}) {
     const std::string row = cells_of(lines[line])[0];
     const std::string out = "only-" + row;
@@ -292,7 +299,7 @@ TEST_F(PaperExperiment, ARowIsReproducedAloneFromItsSeed) {
     ASSERT_EQ(alone.size(), 2U);
     EXPECT_EQ(alone[1], lines[line]);
     const nlohmann::json metrics = nlohmann::json::parse(slurp(dir_ / out / "metrics.json"));
-    EXPECT_EQ(std::to_string(metrics["sum_of_steps"].get<std::uint64_t>()), cells_of(lines[line])[10]);
+    EXPECT_EQ(std::to_string(metrics["sum_of_steps"].get<std::uint64_t>()), cells_of(lines[line])[12]);
     EXPECT_TRUE(fs::exists(dir_ / out / "moves.csv"));
   }
 }
@@ -305,7 +312,7 @@ TEST_F(PaperExperiment, AnAfadaRowAtTheScenarioDefaultsIsAnAfadaRunWithItsSeed) 
                             " --out " + (dir_ / "run").string());
   ASSERT_EQ(r.exit_code, 0) << r.output();
   const nlohmann::json metrics = nlohmann::json::parse(slurp(dir_ / "run" / "metrics.json"));
-  EXPECT_EQ(std::to_string(metrics["sum_of_steps"].get<std::uint64_t>()), row[10]);
+  EXPECT_EQ(std::to_string(metrics["sum_of_steps"].get<std::uint64_t>()), row[12]);
 }
 
 TEST_F(PaperExperiment, SelfNavIgnoresMessageLossAndFacesTheSameFailures) {
@@ -406,7 +413,7 @@ TEST_F(PaperExperiment, SumoTrialsInChildProcessesEqualOneProcess) {
     const auto c = cells_of(lines[i]);
     EXPECT_EQ(c[6], "sumo");
     EXPECT_EQ(c[8], "") << "SUMO decides its own move times";
-    EXPECT_EQ(c[9], "true") << lines[i];
+    EXPECT_EQ(c[11], "true") << lines[i];
   }
 }
 
@@ -450,12 +457,13 @@ TEST(TrialsCsv, ReadsBackToTheSameBytesAndNamesTheBadLine) {
     r.steps = 24 + 2 * t.index;
     r.sim_time_s = 30.256099999999996 + static_cast<double>(t.index);
     r.warmup_s = 18;
+    r.attribution = {24, r.steps, 2, 0, 4, 0, 2 * t.index, 0, 1.25, 0.5};
     rows.push_back(r);
   }
   const std::string csv = trials_csv(rows, "grid");
   EXPECT_EQ(trials_csv(parse_trials_csv(csv, "t.csv"), "grid"), csv);
   try {
-    parse_trials_csv(csv + "8,simple-loop,0.05,afada,1,1,grid,0,1,maybe,24,1,1,0,0\n", "t.csv");
+    parse_trials_csv(csv + "8,simple-loop,0.05,afada,1,1,grid,0,1,,0,maybe,24,1,1,0,0,24,0,0,0,0,0,0,0,0\n", "t.csv");
     FAIL() << "a bad done value was read";
   } catch (const InputError& e) {
     EXPECT_EQ(e.line(), static_cast<int>(rows.size()) + 2);

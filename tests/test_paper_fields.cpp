@@ -34,6 +34,11 @@ struct Field {
   std::vector<Position> may_fail;   // in reading order (row by row)
   std::vector<Pair> disconnecting;  // every pair of may-fail cells whose failure cuts s from g
   bool never_disconnected;          // s and g stay connected with all may-fail cells failed
+  // No may-fail cell borders s or g: a robot that sees only adjacent cells steps
+  // towards a failed one before it sees it (§V: "moves approaching failed cells
+  // result in unnecessary steps"). The revisited fields; not today's simple-loop
+  // and two-bridge.
+  bool approach_costs = false;
 };
 
 void PrintTo(const Field& f, std::ostream* os) { *os << f.file; }
@@ -140,6 +145,15 @@ TEST_P(PaperFields, DisconnectingPairs) {
   EXPECT_EQ(connected(map_, s_, g_, mf), f.never_disconnected);
 }
 
+TEST_P(PaperFields, MayFailCellsBorderATargetOnlyInTodaysFields) {
+  const Field& f = GetParam();
+  bool borders = false;
+  for (Position p : may_fail()) {
+    borders = borders || *distance(map_, s_, p, {}) < 2 || *distance(map_, g_, p, {}) < 2;
+  }
+  EXPECT_EQ(!borders, f.approach_costs);
+}
+
 INSTANTIATE_TEST_SUITE_P(
     Paper, PaperFields,
     ::testing::Values(
@@ -154,7 +168,10 @@ INSTANTIATE_TEST_SUITE_P(
               32,
               {{2, 0}, {0, 2}, {4, 2}, {2, 4}},
               {{{2, 0}, {0, 2}}, {{4, 2}, {2, 4}}},
-              false}),
+              false,
+              true},
+        Field{"simple-loop-revisited.map", 10, 3, 4, 4, 24, 36, {{2, 0}}, {}, true, true},
+        Field{"two-bridge-revisited.map", 12, 3, 6, 6, 36, 36, {{2, 0}, {2, 2}}, {{{2, 0}, {2, 2}}}, false, true}),
     [](const ::testing::TestParamInfo<Field>& param_info) {
       std::string n;
       for (const char* c = param_info.param.file; *c != '.'; ++c)

@@ -140,6 +140,12 @@ std::vector<std::string> worker_args(const ExperimentOptions& o, const fs::path&
     a.emplace_back("--move-time");
     a.push_back(join(p.move_times_s));
   }
+  if (!p.timeouts_s.empty()) {
+    a.emplace_back("--timeout");
+    a.push_back(join(p.timeouts_s));
+  }
+  a.emplace_back("--suspect-after");
+  a.push_back(join(p.suspect_after_s));
   if (p.max_memory.given) {  // the machine's memory is the worker's default too
     a.emplace_back("--max-memory");
     a.push_back(std::to_string(p.max_memory.bytes));
@@ -318,10 +324,13 @@ void write_outputs(OutputFolder& folder, const ExperimentOutputs& outputs, const
 int run_experiment(ExperimentOptions& o) {
   const auto wall_start = std::chrono::steady_clock::now();
   ExperimentParams& p = o.params;
+  p.fields = expand_field_sets(p.fields);
   check_unique(p.fields, "--fields");
   check_unique(p.qs, "--q");
   check_unique(p.losses, "--loss");
   check_unique(p.move_times_s, "--move-time");
+  check_unique(p.timeouts_s, "--timeout");
+  check_unique(p.suspect_after_s, "--suspect-after");
   if (!o.shard.empty()) p.shard = parse_shard(o.shard, "--shard");
   if (p.backend == "sumo") {
     if (o.move_time_given) {
@@ -451,11 +460,24 @@ void add_trial_options(CLI::App* cmd, const std::shared_ptr<ExperimentOptions>& 
         o->params.move_times_s = std::move(v);
         o->move_time_given = true;
       },
-      "grid backend: seconds per move from cell centre to centre, one or a comma list (a sweep); default 1", 0.01,
+      "grid backend: seconds per move from cell centre to centre, one or a comma list (a sweep); default 1 "
+      "(sensitivity: 1,2,5,10)", 0.01,
       3600.0, {});
+  add_number_list_option(
+      cmd, "--timeout", [o](std::vector<double> v) { o->params.timeouts_s = std::move(v); },
+      "heartbeat timeouts (routing.timeout_s), one or a comma list (a sweep), each above the scenario's heartbeat_s "
+      "(3 s); default: the scenario's (10 s, the prototype's; sensitivity: 4,10,20)",
+      0.01, 3600.0, {});
+  add_number_list_option(
+      cmd, "--suspect-after", [o](std::vector<double> v) { o->params.suspect_after_s = std::move(v); },
+      "routing.suspect_after_s, one or a comma list (a sweep): a cell routes around a neighbour silent this long, "
+      "or that left a reservation unanswered, until it answers; 0: off, the paper's detection (default)",
+      0.0, 3600.0, o->params.suspect_after_s);
   add_number_list_option(cmd, "--q", [o](std::vector<double> v) { o->params.qs = std::move(v); },
                          "recovery probabilities per second, a comma list (the paper's 0.05,0.01)", 0.0, 1.0, {});
-  cmd->add_option("--fields", p.fields, "fields, a comma list of scenarios/paper-FIELD.yaml names")->delimiter(',');
+  cmd->add_option("--fields", p.fields, "fields, a comma list of scenarios/paper-FIELD.yaml names; `paper` stands for today's three "
+                  "(simple-loop,two-bridge,two-loop, the default), `revisited` for simple-loop-revisited,"
+                  "two-bridge-revisited,two-loop (docs/paper-fields.md)")->delimiter(',');
   add_seed_option(
       cmd, "--seed", [o](std::uint64_t s) { o->params.master_seed = s; },
       "master seed: every trial's seed is derived from it, the field, q and rep (default 1)");
@@ -502,6 +524,17 @@ void add_experiment_command(CLI::App& app, int& exit_code) {
   CLI::App* l = exp->add_subcommand("loss", "The paper's experiment over a message-loss sweep (default 0 to 0.3)");
   add_trial_options(l, loss, "message losses of the sweep, cell channel and vehicle link alike");
   l->callback([loss, &exit_code] { exit_code = run_experiment(*loss); });
+
+  auto sens = std::make_shared<ExperimentOptions>();
+  sens->params.command = "sensitivity";
+  sens->params.move_times_s = {1.0, 2.0, 5.0, 10.0};
+  sens->params.timeouts_s = {4.0, 10.0, 20.0};
+  CLI::App* s = exp->add_subcommand(
+      "sensitivity",
+      "The paper's experiment over move time x heartbeat timeout x q (default 1,2,5,10 s x 4,10,20 s x 0.05,0.01), "
+      "with a heat map of AFADA's advantage per field (advantage-FIELD.svg)");
+  add_trial_options(s, sens, "message loss, cell channel and vehicle link alike; a comma list is a sweep");
+  s->callback([sens, &exit_code] { exit_code = run_experiment(*sens); });
 
   auto merge = std::make_shared<MergeOptions>();
   CLI::App* m = exp->add_subcommand("merge", "Join the shards of one experiment into the outputs of one whole run");

@@ -55,7 +55,7 @@ std::size_t wire_bytes(const Instruction& m) { return kHeaderBytes + 1 + 4 + 1 +
 Cell::Cell(const CellConfig& config, CellEnvironment& env, TableWorkspace& workspace)
     : env_(env),
       bay_dist_(config.max_diameter),
-      detector_(config.heartbeat_timeout),
+      detector_(config.heartbeat_timeout, config.suspect_after),
       config_(config),
       workspace_(workspace),
       table_(config.id, config.key_count, config.max_diameter, workspace) {
@@ -100,9 +100,14 @@ void Cell::on_timer(TimerKind kind) {
 void Cell::routing_round() {
   const DirectionSet up = ports_where(&ConnectionDetector::is_up);
   if (!up.empty()) env_.broadcast(id(), up, RoutingMessage{table_.published(), bay_dist_});
-  DirectionSet ports;  // the ports whose latest table is an input
+  recompute_if_changed();
+  recompute_bay_dist();
+}
+
+void Cell::recompute_if_changed() {
+  DirectionSet ports;  // the ports whose latest table is an input (up, and not suspected)
   for (Direction p : kDirections) {
-    if (detector_.is_up(p) && config_.may_route_via[index(p)] && latest_[index(p)]) ports.insert(p);
+    if (detector_.is_usable(p) && config_.may_route_via[index(p)] && latest_[index(p)]) ports.insert(p);
   }
   // The same tables as last round give the same table (the common case once
   // converged): nothing to copy, nothing to recompute, and nothing of the table
@@ -117,7 +122,18 @@ void Cell::routing_round() {
     inputs_changed_ = false;
     input_ports_ = ports;
   }
-  recompute_bay_dist();
+}
+
+void Cell::suspect_neighbour(Direction port) {
+  if (detector_.suspect(port)) reroute_now();
+}
+
+void Cell::reroute_now() {
+  const SnapshotPtr before = table_.published();
+  recompute_if_changed();
+  if (table_.published() == before) return;
+  const DirectionSet up = ports_where(&ConnectionDetector::is_up);
+  if (!up.empty()) env_.broadcast(id(), up, RoutingMessage{table_.published(), bay_dist_});
 }
 
 bool Cell::vacant_bay() const {
@@ -169,6 +185,8 @@ void Cell::timeout_check() {
     }
   }
   if (c.check_at) env_.set_timer(id(), *c.check_at, TimerKind::HeartbeatTimeout);
+  // Suspicion: a neighbour silent for a while is routed around at once.
+  if (!c.suspected.empty() || (detector_.suspicion_on() && !c.went_down.empty())) reroute_now();
 }
 
 void Cell::on_message(Direction from, const CellMessage& message) {
@@ -182,7 +200,11 @@ void Cell::on_message(Direction from, const CellMessage& message) {
       }
       latest_bay_[index(from)] = std::min(r->bay_dist, config_.max_diameter);
     }
-  } else if (const auto* q = std::get_if<ReserveRequest>(&message)) {
+  }
+  // Suspicion: a suspected neighbour that speaks again is routed through at once,
+  // and a new table is used at once.
+  if (h.cleared || (detector_.suspicion_on() && inputs_changed_)) reroute_now();
+  if (const auto* q = std::get_if<ReserveRequest>(&message)) {
     on_reserve_request(from, *q);
   } else if (const auto* a = std::get_if<ReserveReply>(&message)) {
     on_reserve_reply(from, *a);
@@ -214,6 +236,13 @@ void Cell::corrupt(Rng& rng) {
   corrupt_neighbour_copies(rng);  // and inputs_changed_: the table must be rebuilt
   // The belief "up" must be confirmed by a heartbeat within the timeout, like any.
   env_.set_timer(id(), detector_.assume_up(env_.now()), TimerKind::HeartbeatTimeout);
+  if (detector_.suspicion_on()) {  // and a garbage belief in which neighbours are gone
+    DirectionSet s;
+    for (Direction d : kDirections) {
+      if (rng.bernoulli(0.5)) s.insert(d);
+    }
+    detector_.assume_suspected(s);
+  }
   env_.table_changed(id());
 }
 

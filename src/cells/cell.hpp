@@ -76,6 +76,9 @@ struct CellConfig {
   SimDuration heartbeat_period{3'000'000};
   SimDuration heartbeat_phase{0};
   SimDuration heartbeat_timeout{10'000'000};
+  // Suspicion (cells/connection_detector.hpp): a neighbour silent this long, or that
+  // left a reservation unanswered, is routed around at once; 0: off (the paper's).
+  SimDuration suspect_after{0};
   ReservationParams reservation;
 };
 
@@ -200,6 +203,18 @@ class Cell {
   std::optional<Direction> down_bay_gradient(std::optional<Direction> except);
 
   void routing_round();
+  // Algorithm 1, lines 3-8, from the usable ports' latest tables, when they or the
+  // ports changed since the last recompute.
+  void recompute_if_changed();
+  // Evidence that the neighbour at `port` is gone (an unanswered reservation):
+  // with suspicion on, it is routed around from now on, until it is heard again.
+  void suspect_neighbour(Direction port);
+  // With suspicion on, a change of the inputs between rounds (a neighbour suspected
+  // or heard again, a new table received) is recomputed at once, and a changed
+  // table is told to the neighbours at once (a triggered update): a route that went
+  // bad is replaced within message delays, not rounds, so no transient loop lasts
+  // as long as a move.
+  void reroute_now();
   bool vacant_bay() const;
   void recompute_bay_dist();
   void seek_bay(const VehicleAsk& ask);

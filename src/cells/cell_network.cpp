@@ -10,6 +10,20 @@
 
 namespace afada {
 
+std::optional<std::string> detection_timing_problem(const CellNetworkParams& p) {
+  if (p.heartbeat_timeout_s <= p.heartbeat_period_s) {
+    return fmt::format("timeout_s {} must exceed heartbeat_s {}", p.heartbeat_timeout_s, p.heartbeat_period_s);
+  }
+  const double quiet = std::min(p.routing_period_s, p.heartbeat_period_s);
+  if (p.suspect_after_s != 0.0 && (p.suspect_after_s <= quiet || p.suspect_after_s >= p.heartbeat_timeout_s)) {
+    return fmt::format(
+        "suspect_after_s {} must be 0 (off) or above the shorter of period_s and heartbeat_s ({}: a live "
+        "neighbour is that long silent) and below timeout_s {}",
+        p.suspect_after_s, quiet, p.heartbeat_timeout_s);
+  }
+  return std::nullopt;
+}
+
 std::uint16_t default_max_diameter(int map_diameter) {
   const long d = 2L * map_diameter + 2;
   return static_cast<std::uint16_t>(std::clamp(d, 4L, static_cast<long>(kMaxDiameterLimit)));
@@ -101,6 +115,7 @@ CellConfig CellNetwork::config_for(Position p) const {
   c.routing_period = from_seconds(params_.routing_period_s);
   c.heartbeat_period = from_seconds(params_.heartbeat_period_s);
   c.heartbeat_timeout = from_seconds(params_.heartbeat_timeout_s);
+  c.suspect_after = from_seconds(params_.suspect_after_s);
   c.reservation = params_.reservation;
   // Each cell's own clock phase, from the seed: cells are not in lock-step.
   Rng phase(params_.seed, StreamPurpose::TimerPhase, c.id.value);
@@ -263,8 +278,11 @@ void CellNetwork::deliver(std::size_t slot) {
     // The link must still exist and the receiver be the same running cell.
     const bool ok = link_epoch_[d.from.value] == d.link_from && link_epoch_[c.to.value] == c.link_to &&
                     run_epoch_[c.to.value] == c.run_to && !crashed_[c.to.value] && cells_[c.to.value];
-    if (ok && pipeline_ && d.kind != MessageKind::RoutingTable && d.kind != MessageKind::Heartbeat) {
-      pipeline_->settle(c.to);  // the reservation protocol reads the table
+    // The reservation protocol reads the table; with suspicion any message may
+    // rebuild it (a suspected neighbour heard again).
+    if (ok && pipeline_ &&
+        ((d.kind != MessageKind::RoutingTable && d.kind != MessageKind::Heartbeat) || params_.suspect_after_s > 0)) {
+      pipeline_->settle(c.to);
     }
     if (ok) cells_[c.to.value]->on_message(opposite(c.port), d.message);
     (this->*channel_of(d.kind)).record_arrival(d.kind, ok);
@@ -281,7 +299,9 @@ void CellNetwork::fire_timer(std::uint64_t a, std::uint64_t run) {
   // A timer of an earlier life of the cell (before a crash or removal) is void.
   if (run_epoch_[owner] != run || !cells_[owner] || crashed_[owner]) return;
   // A round rebuilds the table, a reservation reads it; heartbeats never look at it.
-  if (pipeline_ && (kind == TimerKind::RoutingRound || kind == TimerKind::Reservation)) {
+  // With suspicion, a timeout check may rebuild it too (a neighbour suspected).
+  if (pipeline_ && (kind == TimerKind::RoutingRound || kind == TimerKind::Reservation ||
+                    (kind == TimerKind::HeartbeatTimeout && params_.suspect_after_s > 0))) {
     pipeline_->settle(CellId{owner});
   }
   cells_[owner]->on_timer(kind);

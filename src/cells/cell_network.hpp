@@ -5,6 +5,8 @@
 
 #include <functional>
 #include <memory>
+#include <optional>
+#include <string>
 #include <vector>
 
 #include "cells/cell.hpp"
@@ -30,6 +32,10 @@ struct CellNetworkParams {
   double routing_period_s = 2.0;      // Algorithm 1 period (the prototype's 2 s)
   double heartbeat_period_s = 3.0;    // the prototype's 3 s
   double heartbeat_timeout_s = 10.0;  // the prototype's 10 s
+  // Suspicion (cells/connection_detector.hpp): a neighbour silent this long, or that
+  // left a reservation unanswered, is routed around at once until it is heard
+  // again; between the routing or heartbeat period and the timeout. 0: off (the paper's).
+  double suspect_after_s = 0.0;
   std::uint16_t max_diameter = 0;     // D; 0 = default_max_diameter(map)
   ChannelParams channel;              // cell to cell (routing, heartbeats, reservations)
   ChannelParams vehicle_link;         // vehicle to the cell under it and back
@@ -47,6 +53,13 @@ struct CellNetworkParams {
   // Ids, not cells: a destination may be a cell added at run time.
   std::optional<std::vector<CellId>> destinations;
 };
+
+// What is wrong with the timing of connection detection, if anything: the timeout
+// must exceed the heartbeat period (else a live neighbour is dropped between two
+// heartbeats), and suspect_after_s, when on, must lie above the shorter of the
+// routing and heartbeat periods (the longest a live neighbour is silent without
+// loss) and below the timeout.
+std::optional<std::string> detection_timing_problem(const CellNetworkParams& p);
 
 // D when none is given: twice the map's diameter plus 2, so that routes around
 // removed cells up to twice the original diameter stay representable while stale

@@ -229,7 +229,7 @@ std::optional<std::pair<Direction, bool>> Cell::choose_port(CellId goal) {
   std::size_t n = 0;
   bool back = false;
   for (Direction p : kDirections) {
-    if (p == best || !detector_.is_up(p) || !config_.may_route_via[index(p)] ||
+    if (p == best || !detector_.is_usable(p) || !config_.may_route_via[index(p)] ||
         neighbour_dist(p, goal) >= config_.max_diameter) {
       continue;
     }
@@ -528,6 +528,7 @@ void Cell::reservation_check() {
   ReservationCounters& counters = env_.reservation_counters();
   if (ahead_ && ahead_->pending && now >= ahead_->reply_by && hold_) {
     ++counters.reply_timeouts;
+    suspect_neighbour(ahead_->port);  // suspicion on: routed around from now on (cell.cpp)
     resolve_ahead(ReserveReply{.vehicle = hold_->vehicle, .seq = ahead_->seq});
   }
   const bool covered = env_.floor_covered(id());

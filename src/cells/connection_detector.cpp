@@ -22,6 +22,15 @@ ConnectionDetector::Heard ConnectionDetector::heard(Direction p, SimTime now) {
   port.last_heard = now;
   h.came_up = !port.up;
   port.up = true;
+  if (suspicion_on()) {
+    h.cleared = port.suspected;
+    port.suspected = false;
+    if (!check_at_ || deadline(port) < *check_at_) {
+      check_at_ = deadline(port);
+      h.check_at = check_at_;
+    }
+    return h;
+  }
   if (!check_pending_) {
     check_pending_ = true;
     h.check_at = now + timeout_;
@@ -30,6 +39,7 @@ ConnectionDetector::Heard ConnectionDetector::heard(Direction p, SimTime now) {
 }
 
 ConnectionDetector::Checked ConnectionDetector::check(SimTime now) {
+  if (suspicion_on()) return check_suspicion(now);
   Checked c;
   check_pending_ = false;
   std::optional<SimTime> next;
@@ -51,17 +61,58 @@ ConnectionDetector::Checked ConnectionDetector::check(SimTime now) {
   return c;
 }
 
+ConnectionDetector::Checked ConnectionDetector::check_suspicion(SimTime now) {
+  Checked c;
+  if (!check_at_ || now != *check_at_) return c;  // a check replaced by an earlier one
+  check_at_.reset();
+  for (Direction d : kDirections) {
+    Port& port = ports_[index(d)];
+    if (!port.up) continue;
+    if (now >= port.last_heard + timeout_) {
+      port.up = false;
+      port.suspected = false;
+      c.went_down.insert(d);
+      continue;
+    }
+    if (!port.suspected && now >= port.last_heard + suspect_after_) {
+      port.suspected = true;
+      c.suspected.insert(d);
+    }
+    if (!check_at_ || deadline(port) < *check_at_) check_at_ = deadline(port);
+  }
+  c.check_at = check_at_;
+  return c;
+}
+
+bool ConnectionDetector::suspect(Direction p) {
+  Port& port = ports_[index(p)];
+  if (!suspicion_on() || !port.up || port.suspected) return false;
+  port.suspected = true;
+  return true;
+}
+
 void ConnectionDetector::restart() {
-  for (Port& port : ports_) port = Port{port.physical, false, SimTime{0}};
+  for (Port& port : ports_) port = Port{port.physical, false, SimTime{0}, false};
   check_pending_ = false;
+  check_at_.reset();
 }
 
 SimTime ConnectionDetector::assume_up(SimTime now) {
   for (Port& port : ports_) {
-    if (port.physical) port = Port{true, true, now};
+    if (port.physical) port = Port{true, true, now, false};
   }
   check_pending_ = true;
-  return now + timeout_;
+  if (!suspicion_on()) return now + timeout_;
+  check_at_ = now + suspect_after_;
+  return *check_at_;
+}
+
+void ConnectionDetector::assume_suspected(DirectionSet s) {
+  if (!suspicion_on()) return;
+  for (Direction d : kDirections) {
+    Port& port = ports_[index(d)];
+    port.suspected = port.up && s.contains(d);
+  }
 }
 
 }  // namespace afada

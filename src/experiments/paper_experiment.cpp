@@ -16,6 +16,7 @@
 #include "core/rng.hpp"
 #include "core/topology.hpp"
 #include "experiments/box_plot.hpp"
+#include "experiments/heat_map.hpp"
 #include "experiments/routing_report.hpp"
 #include "stats/mann_whitney.hpp"
 
@@ -27,7 +28,10 @@ using nlohmann::ordered_json;
 
 constexpr std::uint64_t kSeedMask = (std::uint64_t{1} << 48U) - 1U;
 constexpr const char* kCsvHeader =
-    "index,field,q,method,rep,seed,backend,loss,move_time_s,done,steps,sim_time_s,warmup_s,failures,violations";
+    "index,field,q,method,rep,seed,backend,loss,move_time_s,timeout_s,suspect_after_s,done,steps,sim_time_s,warmup_s,"
+    "failures,violations,optimal,lost_detour,lost_approach,lost_new_failure,lost_stale,lost_disconnected,lost_other,"
+    "wait_s,wait_disconnected_s";
+constexpr std::size_t kCsvColumns = 26;
 
 std::uint64_t fnv1a64(std::string_view text) {
   std::uint64_t h = 0xcbf29ce484222325ULL;
@@ -87,15 +91,22 @@ std::vector<TrialSpec> plan_trials(const ExperimentParams& p) {
   std::vector<std::optional<double>> moves;
   for (double m : p.move_times_s) moves.emplace_back(m);
   if (moves.empty()) moves.emplace_back(std::nullopt);
+  std::vector<std::optional<double>> timeouts;
+  for (double m : p.timeouts_s) timeouts.emplace_back(m);
+  if (timeouts.empty()) timeouts.emplace_back(std::nullopt);
   std::vector<TrialSpec> plan;
   for (const std::string& field : p.fields) {
     for (double q : p.qs) {
       for (double loss : p.losses) {
         for (const auto& move : moves) {
-          for (Controller method : {Controller::Afada, Controller::SelfNav}) {
-            for (std::size_t rep = 1; rep <= p.reps; ++rep) {
-              plan.push_back(
-                  {plan.size(), field, q, loss, move, method, rep, trial_seed(p.master_seed, field, q, rep)});
+          for (const auto& timeout : timeouts) {
+            for (double suspect : p.suspect_after_s) {
+              for (Controller method : {Controller::Afada, Controller::SelfNav}) {
+                for (std::size_t rep = 1; rep <= p.reps; ++rep) {
+                  plan.push_back({plan.size(), field, q, loss, move, timeout, suspect, method, rep,
+                                  trial_seed(p.master_seed, field, q, rep)});
+                }
+              }
             }
           }
         }
@@ -103,6 +114,20 @@ std::vector<TrialSpec> plan_trials(const ExperimentParams& p) {
     }
   }
   return plan;
+}
+
+std::vector<std::string> expand_field_sets(const std::vector<std::string>& names) {
+  std::vector<std::string> out;
+  for (const std::string& n : names) {
+    if (n == "paper") {
+      out.insert(out.end(), {"simple-loop", "two-bridge", "two-loop"});
+    } else if (n == "revisited") {
+      out.insert(out.end(), {"simple-loop-revisited", "two-bridge-revisited", "two-loop"});
+    } else {
+      out.push_back(n);
+    }
+  }
+  return out;
 }
 
 std::vector<FieldScenario> load_fields(const ExperimentParams& p) {
@@ -130,6 +155,21 @@ std::vector<FieldScenario> load_fields(const ExperimentParams& p) {
       throw InputError(file.string(), 0, "the paper's experiment needs `dynamics` (the cells that fail and recover)");
     }
     if (f.scenario.vehicles.empty()) throw InputError(file.string(), 0, "the scenario has no vehicle");
+    // Every timeout and suspicion of the sweep must make sense with the field's timing.
+    std::vector<std::optional<double>> timeouts(p.timeouts_s.begin(), p.timeouts_s.end());
+    if (timeouts.empty()) timeouts.emplace_back(std::nullopt);
+    for (const auto& timeout : timeouts) {
+      for (double suspect : p.suspect_after_s) {
+        CellNetworkParams n = f.scenario.network;
+        if (timeout) n.heartbeat_timeout_s = *timeout;
+        n.suspect_after_s = suspect;
+        if (const auto problem = detection_timing_problem(n)) {
+          throw InputError(suspect != 0.0 && problem->rfind("suspect", 0) == 0 ? "--suspect-after" : "--timeout", 0,
+                           fmt::format("{} (field {}: heartbeat_s {}, period_s {})", *problem, name,
+                                       n.heartbeat_period_s, n.routing_period_s));
+        }
+      }
+    }
     out.push_back(std::move(f));
   }
   return out;
@@ -145,6 +185,8 @@ Scenario trial_scenario(const Scenario& field, const TrialSpec& t, const Experim
   s.network.channel.loss = t.loss;
   s.network.vehicle_link.loss = t.loss;
   if (t.move_time_s) s.world.move_duration_s = *t.move_time_s;
+  if (t.timeout_s) s.network.heartbeat_timeout_s = *t.timeout_s;
+  s.network.suspect_after_s = t.suspect_after_s;
   if (p.random_choice) s.network.reservation.random_choice = *p.random_choice;
   finalize_scenario(s);  // the seeds and the timing that follow from the above
   return s;
@@ -168,6 +210,26 @@ TrialResult trial_result(const TrafficRun& run, const TrialSpec& t) {
         std::count_if(f->history().begin(), f->history().end(), [](const FailureEvent& e) { return e.failed; }));
   }
   r.violations = run.safety().collisions() + run.safety().illegal_moves();
+  // The robot's trace against the live map: its moves and the failures, both in
+  // scenario time. The paper's task has one robot.
+  const Scenario& s = run.scenario();
+  if (!s.vehicles.empty()) {
+    std::vector<MoveRecord> moves;
+    for (const MoveRecord& m : run.moves()) {
+      if (m.vehicle.value == 0) moves.push_back(m);
+    }
+    std::vector<FailureEvent> failures;
+    if (const FailureProcess* f = run.failures()) {
+      for (FailureEvent e : f->history()) {
+        e.t_s -= run.warmup_s();
+        failures.push_back(e);
+      }
+    }
+    const VehicleSpec& v = s.vehicles.front();
+    r.attribution = attribute_steps(s.map, v.start, v.destinations, moves, failures, r.sim_time_s);
+    r.attribution.wait_s = micro(r.attribution.wait_s);
+    r.attribution.wait_disconnected_s = micro(r.attribution.wait_disconnected_s);
+  }
   return r;
 }
 
@@ -225,10 +287,15 @@ std::string trials_csv(const std::vector<TrialResult>& rows, const std::string& 
   std::string out = std::string(kCsvHeader) + "\n";
   for (const TrialResult& r : rows) {
     const TrialSpec& t = r.spec;
-    out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", t.index, t.field, num(t.q),
+    const StepAttribution& a = r.attribution;
+    out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},", t.index, t.field, num(t.q),
                        controller_name(t.method), t.rep, t.seed, backend, num(t.loss),
-                       t.move_time_s ? num(*t.move_time_s) : std::string(), r.done ? "true" : "false", r.steps,
-                       num(r.sim_time_s), num(r.warmup_s), r.failures, r.violations);
+                       t.move_time_s ? num(*t.move_time_s) : std::string(),
+                       t.timeout_s ? num(*t.timeout_s) : std::string(), num(t.suspect_after_s),
+                       r.done ? "true" : "false", r.steps, num(r.sim_time_s), num(r.warmup_s), r.failures,
+                       r.violations);
+    out += fmt::format("{},{},{},{},{},{},{},{},{}\n", a.optimal_steps, a.detour, a.approach, a.new_failure, a.stale,
+                       a.disconnected, a.other, num(a.wait_s), num(a.wait_disconnected_s));
   }
   return out;
 }
@@ -277,8 +344,9 @@ std::vector<TrialResult> parse_trials_csv(const std::string& text, const std::st
   std::vector<TrialResult> rows;
   for (int n = 2; std::getline(in, line); ++n) {
     std::vector<std::string> cells = split(line, ',');
-    if (cells.size() != 15) {
-      throw InputError(source, n, fmt::format("expected 15 comma-separated values, got {}", cells.size()));
+    if (cells.size() != kCsvColumns) {
+      throw InputError(source, n,
+                       fmt::format("expected {} comma-separated values, got {}", kCsvColumns, cells.size()));
     }
     const CsvRow c(source, n, std::move(cells));
     TrialResult r;
@@ -298,13 +366,26 @@ std::vector<TrialResult> parse_trials_csv(const std::string& text, const std::st
     if (c.text(6) != "grid" && c.text(6) != "sumo") c.fail("backend", "grid or sumo", c.text(6));
     t.loss = c.real(7, "loss");
     if (!c.text(8).empty()) t.move_time_s = c.real(8, "move_time_s");
-    if (c.text(9) != "true" && c.text(9) != "false") c.fail("done", "true or false", c.text(9));
-    r.done = c.text(9) == "true";
-    r.steps = c.integer<std::uint64_t>(10, "steps");
-    r.sim_time_s = c.real(11, "sim_time_s");
-    r.warmup_s = c.real(12, "warmup_s");
-    r.failures = c.integer<std::size_t>(13, "failures");
-    r.violations = c.integer<std::size_t>(14, "violations");
+    if (!c.text(9).empty()) t.timeout_s = c.real(9, "timeout_s");
+    t.suspect_after_s = c.real(10, "suspect_after_s");
+    if (c.text(11) != "true" && c.text(11) != "false") c.fail("done", "true or false", c.text(11));
+    r.done = c.text(11) == "true";
+    r.steps = c.integer<std::uint64_t>(12, "steps");
+    r.sim_time_s = c.real(13, "sim_time_s");
+    r.warmup_s = c.real(14, "warmup_s");
+    r.failures = c.integer<std::size_t>(15, "failures");
+    r.violations = c.integer<std::size_t>(16, "violations");
+    StepAttribution& a = r.attribution;
+    a.steps = r.steps;
+    a.optimal_steps = c.integer<std::uint64_t>(17, "optimal");
+    a.detour = c.integer<std::uint64_t>(18, "lost_detour");
+    a.approach = c.integer<std::uint64_t>(19, "lost_approach");
+    a.new_failure = c.integer<std::uint64_t>(20, "lost_new_failure");
+    a.stale = c.integer<std::uint64_t>(21, "lost_stale");
+    a.disconnected = c.integer<std::uint64_t>(22, "lost_disconnected");
+    a.other = c.integer<std::uint64_t>(23, "lost_other");
+    a.wait_s = c.real(24, "wait_s");
+    a.wait_disconnected_s = c.real(25, "wait_disconnected_s");
     rows.push_back(std::move(r));
   }
   return rows;
@@ -402,11 +483,13 @@ ordered_json parameters_json(const ExperimentParams& p, const std::vector<FieldS
   j["loss"] = p.losses;
   j["loss_applies_to"] = {"channel", "vehicle_link"};
   j["move_time_s"] = p.move_times_s;
+  j["timeout_s"] = p.timeouts_s;
+  j["suspect_after_s"] = p.suspect_after_s;
   j["methods"] = {"afada", "self_nav"};
   j["reps"] = p.reps;
   j["master_seed"] = p.master_seed;
   j["time_limit_s"] = p.time_limit_s;
-  j["trial_order"] = "field, q, loss, move_time_s, method (afada, self_nav), rep; index from 0";
+  j["trial_order"] = "field, q, loss, move_time_s, timeout_s, suspect_after_s, method (afada, self_nav), rep; index from 0";
   j["seed_rule"] =
       "derive_seed(master_seed, Scenario, fnv1a64(\"<field>/<q>/<rep>\")) mod 2^48, the same for both methods";
   j["shard_rule"] = "shard I/N (1-based) runs the trials with index % N == I - 1";
@@ -423,6 +506,8 @@ ExperimentParams params_from_json(const ordered_json& j, const std::string& sour
     p.qs = j.at("q").get<std::vector<double>>();
     p.losses = j.at("loss").get<std::vector<double>>();
     p.move_times_s = j.at("move_time_s").get<std::vector<double>>();
+    p.timeouts_s = j.at("timeout_s").get<std::vector<double>>();
+    p.suspect_after_s = j.at("suspect_after_s").get<std::vector<double>>();
     p.reps = j.at("reps").get<std::size_t>();
     p.master_seed = j.at("master_seed").get<std::uint64_t>();
     p.time_limit_s = j.at("time_limit_s").get<double>();
@@ -441,15 +526,20 @@ struct Condition {
   double q = 0.0;
   double loss = 0.0;
   std::optional<double> move_time_s;
+  std::optional<double> timeout_s;
+  double suspect_after_s = 0.0;
   bool has(const TrialSpec& t) const {
-    return t.field == field && t.q == q && t.loss == loss && t.move_time_s == move_time_s;
+    return t.field == field && t.q == q && t.loss == loss && t.move_time_s == move_time_s &&
+           t.timeout_s == timeout_s && t.suspect_after_s == suspect_after_s;
   }
 };
 
 std::vector<Condition> conditions_of(const std::vector<TrialSpec>& plan) {
   std::vector<Condition> out;
   for (const TrialSpec& t : plan) {
-    if (out.empty() || !out.back().has(t)) out.push_back({t.field, t.q, t.loss, t.move_time_s});
+    if (out.empty() || !out.back().has(t)) {
+      out.push_back({t.field, t.q, t.loss, t.move_time_s, t.timeout_s, t.suspect_after_s});
+    }
   }
   return out;
 }
@@ -457,9 +547,38 @@ std::vector<Condition> conditions_of(const std::vector<TrialSpec>& plan) {
 // Steps of the finished trials, and how many there were in all, of one method.
 struct Sample {
   std::vector<double> steps;
+  std::vector<StepAttribution> lost;  // of the finished trials, in the same order
   std::size_t trials = 0;
   std::size_t failed() const { return trials - steps.size(); }
 };
+
+// The mean steps lost per finished trial, by category (step_attribution.hpp).
+struct LostMeans {
+  double optimal = 0, detour = 0, approach = 0, new_failure = 0, stale = 0, disconnected = 0, other = 0;
+  double wait_s = 0, wait_disconnected_s = 0;
+};
+
+LostMeans lost_means(const Sample& s) {
+  LostMeans m;
+  if (s.lost.empty()) return m;
+  for (const StepAttribution& a : s.lost) {
+    m.optimal += static_cast<double>(a.optimal_steps);
+    m.detour += static_cast<double>(a.detour);
+    m.approach += static_cast<double>(a.approach);
+    m.new_failure += static_cast<double>(a.new_failure);
+    m.stale += static_cast<double>(a.stale);
+    m.disconnected += static_cast<double>(a.disconnected);
+    m.other += static_cast<double>(a.other);
+    m.wait_s += a.wait_s;
+    m.wait_disconnected_s += a.wait_disconnected_s;
+  }
+  const auto n = static_cast<double>(s.lost.size());
+  for (double* v : {&m.optimal, &m.detour, &m.approach, &m.new_failure, &m.stale, &m.disconnected, &m.other,
+                    &m.wait_s, &m.wait_disconnected_s}) {
+    *v /= n;
+  }
+  return m;
+}
 
 ordered_json sample_json(const Sample& s) {
   ordered_json j = {{"trials", s.trials}, {"done", s.steps.size()}, {"failed", s.failed()}};
@@ -477,6 +596,16 @@ ordered_json sample_json(const Sample& s) {
   j["min"] = v.front();
   j["max"] = v.back();
   j["mean"] = sum / static_cast<double>(v.size());
+  const LostMeans m = lost_means(s);
+  j["lost_mean"] = {{"optimal", m.optimal},
+                    {"detour", m.detour},
+                    {"approach", m.approach},
+                    {"new_failure", m.new_failure},
+                    {"stale", m.stale},
+                    {"disconnected", m.disconnected},
+                    {"other", m.other},
+                    {"wait_s", m.wait_s},
+                    {"wait_disconnected_s", m.wait_disconnected_s}};
   return j;
 }
 
@@ -511,6 +640,7 @@ Compared compare(const Condition& c, const std::vector<TrialResult>& rows) {
     ++s.trials;
     if (!r.done) continue;
     s.steps.push_back(static_cast<double>(r.steps));
+    s.lost.push_back(r.attribution);
     (afada ? afada_by_rep : self_nav_by_rep)[r.spec.rep] = static_cast<double>(r.steps);
   }
   double sum = 0.0;
@@ -536,6 +666,8 @@ ordered_json compared_json(const Compared& c) {
                     {"q", c.condition.q},
                     {"loss", c.condition.loss},
                     {"move_time_s", c.condition.move_time_s ? ordered_json(*c.condition.move_time_s) : nullptr},
+                    {"timeout_s", c.condition.timeout_s ? ordered_json(*c.condition.timeout_s) : nullptr},
+                    {"suspect_after_s", c.condition.suspect_after_s},
                     {"afada", sample_json(c.afada)},
                     {"self_nav", sample_json(c.self_nav)},
                     {"paired",
@@ -579,10 +711,40 @@ std::string list_text(const std::vector<double>& v, const char* unit) {
   return s + unit;
 }
 
+// The columns that tell the conditions apart beyond field and q: those the run sweeps.
+struct SweptColumns {
+  bool loss = false, move = false, timeout = false, suspect = false;
+  explicit SweptColumns(const ExperimentParams& p)
+      : loss(p.losses.size() > 1),
+        move(p.move_times_s.size() > 1),
+        timeout(p.timeouts_s.size() > 1),
+        suspect(p.suspect_after_s.size() > 1) {}
+  std::string header() const {
+    std::string h;
+    if (loss) h += " loss |";
+    if (move) h += " move time (s) |";
+    if (timeout) h += " timeout (s) |";
+    if (suspect) h += " suspect after (s) |";
+    return h;
+  }
+  std::string rule_text() const {
+    std::string r;
+    for (int i = 0; i < loss + move + timeout + suspect; ++i) r += "---|";
+    return r;
+  }
+  std::string cells(const Condition& c) const {
+    std::string m;
+    if (loss) m += fmt::format(" {} |", num(c.loss));
+    if (move) m += fmt::format(" {} |", c.move_time_s ? num(*c.move_time_s) : "–");
+    if (timeout) m += fmt::format(" {} |", c.timeout_s ? num(*c.timeout_s) : "–");
+    if (suspect) m += fmt::format(" {} |", c.suspect_after_s > 0 ? num(c.suspect_after_s) : "off");
+    return m;
+  }
+};
+
 std::string summary_markdown(const std::string& command, const ExperimentParams& p, const std::vector<Compared>& table,
                              const ordered_json& parameters, std::size_t violations, std::size_t trials) {
-  const bool by_loss = p.losses.size() > 1;
-  const bool by_move = p.move_times_s.size() > 1;
+  const SweptColumns swept(p);
   std::set<double> ps;
   for (const auto& f : parameters.at("fields")) ps.insert(f.at("p").get<double>());
   std::string md = fmt::format("# afada experiment {}\n\n", command);
@@ -596,30 +758,25 @@ std::string summary_markdown(const std::string& command, const ExperimentParams&
       "second.\n\n",
       ps.size() == 1 ? num(*ps.begin()) : std::string("as each field's scenario says"));
   md += fmt::format(
-      "Backend {}; move time {}; message loss {} (cell channel and vehicle link); {} repetitions per "
-      "condition and method; master seed {}; time limit {} s: a trial not done by then has failed.\n\n",
+      "Backend {}; move time {}; message loss {} (cell channel and vehicle link); heartbeat timeout {}; suspicion "
+      "{}; {} repetitions per condition and method; master seed {}; time limit {} s: a trial not done by then has "
+      "failed.\n\n",
       p.backend, p.move_times_s.empty() ? std::string("SUMO's") : list_text(p.move_times_s, " s per cell"),
-      list_text(p.losses, ""), p.reps, p.master_seed, num(p.time_limit_s));
+      list_text(p.losses, ""), p.timeouts_s.empty() ? std::string("the scenario's") : list_text(p.timeouts_s, " s"),
+      list_text(p.suspect_after_s, " s (0: off, the paper's detection)"), p.reps, p.master_seed,
+      num(p.time_limit_s));
   md +=
       "n1 and n2 count the finished AFADA and self-nav trials; U and P are the two-tailed Mann–Whitney U test "
       "over them (exact without ties below 50 per sample, else the normal approximation with tie and continuity "
       "corrections); P one-tailed is for \"AFADA takes fewer steps\". Both methods of a repetition share its seed, "
       "hence the failure process: the last column counts the repetitions where AFADA took fewer and more steps "
       "than self-nav, of those both finished.\n\n";
-  md += "| field | q |";
-  if (by_loss) md += " loss |";
-  if (by_move) md += " move time (s) |";
-  md +=
-      " AFADA median | self-nav median | U | n1 | n2 | P | P one-tailed | AFADA failed | self-nav failed | AFADA fewer "
-      "/ more (paired) |\n";
-  md += "|---|---|";
-  if (by_loss) md += "---|";
-  if (by_move) md += "---|";
-  md += "---|---|---|---|---|---|---|---|---|---|\n";
+  md += "| field | q |" + swept.header() +
+        " AFADA median | self-nav median | U | n1 | n2 | P | P one-tailed | AFADA failed | self-nav failed | AFADA "
+        "fewer / more (paired) |\n";
+  md += "|---|---|" + swept.rule_text() + "---|---|---|---|---|---|---|---|---|---|\n";
   for (const Compared& c : table) {
-    md += fmt::format("| {} | {} |", c.condition.field, num(c.condition.q));
-    if (by_loss) md += fmt::format(" {} |", num(c.condition.loss));
-    if (by_move) md += fmt::format(" {} |", c.condition.move_time_s ? num(*c.condition.move_time_s) : "–");
+    md += fmt::format("| {} | {} |", c.condition.field, num(c.condition.q)) + swept.cells(c.condition);
     const auto u = c.test ? std::optional<double>(c.test->u) : std::nullopt;
     md += fmt::format(" {} | {} | {} | {} | {} | {} | {} | {} of {} | {} of {} | {} / {} of {} |\n",
                       cell_or_dash(median_of(c.afada), "{:g}"), cell_or_dash(median_of(c.self_nav), "{:g}"),
@@ -627,6 +784,32 @@ std::string summary_markdown(const std::string& command, const ExperimentParams&
                       c.test ? p_text(c.test->p) : "–", c.test ? p_text(c.p_one_tailed) : "–", c.afada.failed(),
                       c.afada.trials, c.self_nav.failed(), c.self_nav.trials, c.paired.afada_fewer, c.paired.afada_more,
                       c.paired.pairs);
+  }
+  md +=
+      "\n## Where the steps above the optimum went\n\n"
+      "Mean steps per finished trial, from each robot's moves against BFS distances on the whole and on the live "
+      "map (experiments/step_attribution.hpp): detour (the way round a failed cell), approach (turning back from "
+      "a cell already failed when the robot stepped towards it), new failure (turning back from one that failed "
+      "after), stale (a detour for a cell correct again), disconnected (moving while the destination was cut "
+      "off), other (no failure explains it: the protocol's random choice, a routing loop). They add up to the "
+      "mean steps minus the optimum. Waiting costs no step: its seconds, and those while cut off, are apart.\n\n";
+  md += "| field | q |" + swept.header() +
+        " method | mean steps | optimum | detour | approach | new failure | stale | disconnected | other | wait (s) "
+        "| of which cut off (s) |\n";
+  md += "|---|---|" + swept.rule_text() + "---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const Compared& c : table) {
+    for (const auto& [name, sample] : {std::pair<const char*, const Sample*>{"AFADA", &c.afada},
+                                       std::pair<const char*, const Sample*>{"self-nav", &c.self_nav}}) {
+      if (sample->steps.empty()) continue;
+      double mean = 0;
+      for (double v : sample->steps) mean += v;
+      mean /= static_cast<double>(sample->steps.size());
+      const LostMeans m = lost_means(*sample);
+      md += fmt::format("| {} | {} |", c.condition.field, num(c.condition.q)) + swept.cells(c.condition);
+      md += fmt::format(" {} | {:.2f} | {:g} | {:.2f} | {:.2f} | {:.2f} | {:.2f} | {:.2f} | {:.2f} | {:.1f} | {:.1f} |\n",
+                        name, mean, m.optimal, m.detour, m.approach, m.new_failure, m.stale, m.disconnected, m.other,
+                        m.wait_s, m.wait_disconnected_s);
+    }
   }
   md += fmt::format("\nSafety: {} collisions or illegal moves in {} trials.\n", violations, trials);
   return md;
@@ -642,11 +825,76 @@ std::string plot_of_field(const std::string& field, const ExperimentParams& p, c
     std::string label = "q = " + num(c.condition.q);
     if (p.losses.size() > 1) label += ", loss " + num(c.condition.loss);
     if (p.move_times_s.size() > 1 && c.condition.move_time_s) label += ", " + num(*c.condition.move_time_s) + " s";
+    if (p.timeouts_s.size() > 1 && c.condition.timeout_s) label += ", timeout " + num(*c.condition.timeout_s);
+    if (p.suspect_after_s.size() > 1) {
+      label += c.condition.suspect_after_s > 0 ? ", suspect " + num(c.condition.suspect_after_s) : ", paper";
+    }
     spec.groups.push_back({label,
                            {{"AFADA", "#4c72b0", c.afada.steps, note(c.afada)},
                             {"self-nav", "#dd8452", c.self_nav.steps, note(c.self_nav)}}});
   }
   return box_plot_svg(spec);
+}
+
+// AFADA's advantage (self-nav's median minus AFADA's: above zero AFADA takes fewer
+// steps) over move time (columns) and heartbeat timeout (rows), one panel per q
+// (and loss and suspicion, when swept).
+std::string advantage_map_of_field(const std::string& field, const ExperimentParams& p,
+                                   const std::vector<Compared>& table) {
+  HeatMapSpec spec;
+  spec.title = fmt::format("{}: AFADA's advantage in steps (self-nav median - AFADA median), {} backend", field,
+                           p.backend);
+  spec.x_label = "move time per cell (s)";
+  spec.y_label = "heartbeat timeout (s)";
+  spec.legend =
+      "blue: AFADA fewer steps, orange: more; first line: median difference (mean paired difference); "
+      "second: two-tailed Mann-Whitney P; heavy frame: P < 0.05";
+  spec.scale = 4.0;
+  std::vector<std::optional<double>> moves(p.move_times_s.begin(), p.move_times_s.end());
+  if (moves.empty()) moves.emplace_back(std::nullopt);
+  std::vector<std::optional<double>> timeouts(p.timeouts_s.begin(), p.timeouts_s.end());
+  if (timeouts.empty()) timeouts.emplace_back(std::nullopt);
+  for (double q : p.qs) {
+    for (double loss : p.losses) {
+      for (double suspect : p.suspect_after_s) {
+        HeatPanel panel;
+        panel.title = "q = " + num(q);
+        if (p.losses.size() > 1) panel.title += ", loss " + num(loss);
+        if (p.suspect_after_s.size() > 1) {
+          panel.title += suspect > 0 ? ", suspect after " + num(suspect) + " s" : ", paper's detection";
+        }
+        for (const auto& m : moves) panel.columns.push_back(m ? num(*m) : "SUMO");
+        for (const auto& t : timeouts) {
+          panel.rows.push_back(t ? num(*t) : "scenario's");
+          std::vector<std::optional<HeatCell>> row;
+          for (const auto& m : moves) {
+            const Condition want{field, q, loss, m, t, suspect};
+            const auto it = std::find_if(table.begin(), table.end(), [&](const Compared& c) {
+              const Condition& k = c.condition;
+              return k.field == want.field && k.q == want.q && k.loss == want.loss &&
+                     k.move_time_s == want.move_time_s && k.timeout_s == want.timeout_s &&
+                     k.suspect_after_s == want.suspect_after_s;
+            });
+            const auto a = it != table.end() ? median_of(it->afada) : std::nullopt;
+            const auto b = it != table.end() ? median_of(it->self_nav) : std::nullopt;
+            if (!a || !b || !it->test) {
+              row.emplace_back(std::nullopt);
+              continue;
+            }
+            HeatCell cell;
+            cell.value = *b - *a;
+            cell.line1 = fmt::format("{:+g} ({:+.1f})", cell.value, -it->paired.mean_difference);
+            cell.line2 = "P " + p_text(it->test->p);
+            cell.marked = it->test->p < 0.05;
+            row.push_back(cell);
+          }
+          panel.cells.push_back(std::move(row));
+        }
+        spec.panels.push_back(std::move(panel));
+      }
+    }
+  }
+  return heat_map_svg(spec);
 }
 
 }  // namespace
@@ -679,6 +927,11 @@ ExperimentOutputs experiment_outputs(const ordered_json& parameters, const Exper
       {"afada_failed", all_afada.failed()}, {"self_nav_failed", all_self_nav.failed()}, {"violations", violations}};
   out.summary_md = summary_markdown(p.command, p, table, parameters, violations, rows.size());
   for (const std::string& f : p.fields) out.plots.emplace_back("steps-" + f + ".svg", plot_of_field(f, p, table));
+  if (p.command == "sensitivity") {
+    for (const std::string& f : p.fields) {
+      out.plots.emplace_back("advantage-" + f + ".svg", advantage_map_of_field(f, p, table));
+    }
+  }
   return out;
 }
 
@@ -710,6 +963,7 @@ std::optional<std::string> first_difference(const ordered_json& a, const ordered
 
 bool same_spec(const TrialSpec& a, const TrialSpec& b) {
   return a.index == b.index && a.field == b.field && a.q == b.q && a.loss == b.loss && a.move_time_s == b.move_time_s &&
+         a.timeout_s == b.timeout_s && a.suspect_after_s == b.suspect_after_s &&
          a.method == b.method && a.rep == b.rep && a.seed == b.seed;
 }
 

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "experiments/scenario.hpp"
+#include "experiments/step_attribution.hpp"
 #include "experiments/traffic_run.hpp"
 
 namespace afada {
@@ -43,6 +44,13 @@ struct ExperimentParams {
   // Grid backend: seconds a move takes from one cell centre to the next (the shipped
   // scenarios' world.move_time_s). SUMO decides its own: empty there.
   std::vector<double> move_times_s = {1.0};
+  // Heartbeat timeouts (routing.timeout_s) of a sweep; empty: the scenario's (the
+  // prototype's 10 s).
+  std::vector<double> timeouts_s;
+  // routing.suspect_after_s of a sweep: 0 is the paper's detection (a neighbour is
+  // dropped after the timeout), > 0 lets a cell route around a neighbour silent for
+  // that long, or that left a reservation unanswered, at once (cells/suspicion.hpp).
+  std::vector<double> suspect_after_s = {0.0};
   std::size_t reps = 30;  // the paper's 30 repetitions per condition and method
   std::uint64_t master_seed = 1;
   std::string backend = "grid";  // grid | sumo
@@ -65,6 +73,8 @@ struct TrialSpec {
   double q = 0.0;
   double loss = 0.0;
   std::optional<double> move_time_s;  // grid only
+  std::optional<double> timeout_s;    // none: the scenario's
+  double suspect_after_s = 0.0;       // 0: off
   Controller method = Controller::Afada;
   std::size_t rep = 1;  // 1-based
   std::uint64_t seed = 0;
@@ -78,6 +88,7 @@ struct TrialResult {
   double warmup_s = 0.0;       // routing alone before the robot started
   std::size_t failures = 0;    // cell failures the failure process drew
   std::size_t violations = 0;  // collisions and illegal moves the safety monitor saw (never expected)
+  StepAttribution attribution; // why the robot took the steps above the optimum (from its trace)
 };
 
 // The seed of repetition `rep` of `field` at recovery probability `q`, shared by both
@@ -86,9 +97,14 @@ struct TrialResult {
 // shortest decimal that reads back exactly, kept below 2^48 (exact in spreadsheets).
 std::uint64_t trial_seed(std::uint64_t master, std::string_view field, double q, std::size_t rep);
 
-// Every trial in index order: field, q, loss, move time, method (afada, self_nav),
-// rep; the shard is not applied.
+// Every trial in index order: field, q, loss, move time, timeout, suspicion, method
+// (afada, self_nav), rep; the shard is not applied.
 std::vector<TrialSpec> plan_trials(const ExperimentParams& p);
+
+// The named sets of fields in a --fields list, expanded in place: "paper" (today's
+// simple-loop, two-bridge, two-loop) and "revisited" (simple-loop-revisited,
+// two-bridge-revisited, two-loop: docs/paper-fields.md); other names stay.
+std::vector<std::string> expand_field_sets(const std::vector<std::string>& names);
 
 struct FieldScenario {
   std::string name;
@@ -121,8 +137,10 @@ std::vector<TrialResult> run_trials(const std::vector<FieldScenario>& fields, co
                                     const ExperimentParams& p, unsigned jobs, const WorldMaker& make_world,
                                     const std::function<void(const TrialResult&)>& on_done);
 
-// trials.csv: header index,field,q,method,rep,seed,backend,loss,move_time_s,done,steps,
-// sim_time_s,warmup_s,failures,violations; one row per trial in index order; numbers
+// trials.csv: header index,field,q,method,rep,seed,backend,loss,move_time_s,timeout_s,
+// suspect_after_s,done,steps,sim_time_s,warmup_s,failures,violations,optimal,lost_detour,
+// lost_approach,lost_new_failure,lost_stale,lost_disconnected,lost_other,wait_s,
+// wait_disconnected_s; one row per trial in index order; numbers
 // as the shortest decimals that read back exactly, so that reading and writing again
 // gives the same bytes.
 std::string trials_csv(const std::vector<TrialResult>& rows, const std::string& backend);

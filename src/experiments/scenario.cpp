@@ -163,11 +163,13 @@ void read_protocol(const Reader& r, const YAML::Node& n, Scenario& s) {
 }
 
 void read_routing(const Reader& r, const YAML::Node& n, Scenario& s) {
-  r.check_keys(n, "routing", {"period_s", "heartbeat_s", "timeout_s", "max_diameter", "recovery", "destinations"});
+  r.check_keys(n, "routing",
+               {"period_s", "heartbeat_s", "timeout_s", "suspect_after_s", "max_diameter", "recovery", "destinations"});
   CellNetworkParams& p = s.network;
   r.number_into(n, "period_s", p.routing_period_s, 0.001, 3600.0);
   r.number_into(n, "heartbeat_s", p.heartbeat_period_s, 0.001, 3600.0);
   r.number_into(n, "timeout_s", p.heartbeat_timeout_s, 0.001, 3600.0);
+  r.number_into(n, "suspect_after_s", p.suspect_after_s, 0.0, 3600.0);
   r.integer_into(n, "max_diameter", p.max_diameter, 0, kMaxDiameterLimit);
   if (const YAML::Node m = n["recovery"]) {
     p.recovery = r.choice<RecoveryState>(
@@ -176,10 +178,10 @@ void read_routing(const Reader& r, const YAML::Node& n, Scenario& s) {
   }
   // A neighbour silent for less than a heartbeat period would be dropped between
   // two heartbeats, and the warm-up would never converge.
-  if (p.heartbeat_timeout_s <= p.heartbeat_period_s) {
-    r.fail(
-        n["timeout_s"] ? n["timeout_s"] : n["heartbeat_s"],
-        fmt::format("routing: timeout_s {} must exceed heartbeat_s {}", p.heartbeat_timeout_s, p.heartbeat_period_s));
+  if (const auto problem = detection_timing_problem(p)) {
+    const bool suspicion = problem->rfind("suspect", 0) == 0;
+    r.fail(suspicion ? n["suspect_after_s"] : (n["timeout_s"] ? n["timeout_s"] : n["heartbeat_s"]),
+           "routing: " + *problem);
   }
   if (const YAML::Node d = n["destinations"]) {
     s.route_used_destinations = r.choice<bool>(d, "destinations", {{"all", false}, {"used", true}});

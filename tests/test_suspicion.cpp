@@ -1,0 +1,142 @@
+// Suspicion (cells/connection_detector.hpp, routing.suspect_after_s): a cell routes
+// around a neighbour that has gone silent for a while, or left a reservation
+// unanswered, at once, and takes it back when it is heard again; routing still
+// converges to the BFS tables from any state.
+#include <gtest/gtest.h>
+
+#include <utility>
+
+#include "cells/cell_network.hpp"
+#include "experiments/routing_run.hpp"
+#include "monitors/convergence_tracker.hpp"
+#include "random_maps.hpp"
+#include "routing_checks.hpp"
+
+namespace afada {
+namespace {
+
+using testing::wrong_cells_by_full_check;
+
+SimTime at(double s) { return from_seconds(s); }
+
+TEST(SuspicionDetector, OffItBehavesAsBefore) {
+  ConnectionDetector d(from_seconds(10.0));
+  d.physical_connect(Direction::East);
+  const auto h = d.heard(Direction::East, at(1));
+  EXPECT_TRUE(h.came_up);
+  EXPECT_EQ(h.check_at, at(11));
+  EXPECT_FALSE(d.suspect(Direction::East)) << "no suspicion unless it is on";
+  EXPECT_TRUE(d.is_usable(Direction::East));
+  EXPECT_TRUE(d.check(at(11)).went_down.contains(Direction::East));
+}
+
+TEST(SuspicionDetector, ASilentNeighbourIsSuspectedThenDroppedAtTheTimeout) {
+  ConnectionDetector d(from_seconds(10.0), from_seconds(2.5));
+  d.physical_connect(Direction::East);
+  const auto h = d.heard(Direction::East, at(1));
+  ASSERT_EQ(h.check_at, at(3.5));
+  const auto c = d.check(at(3.5));
+  EXPECT_TRUE(c.suspected.contains(Direction::East));
+  EXPECT_TRUE(c.went_down.empty());
+  EXPECT_TRUE(d.is_up(Direction::East)) << "still up: its table is kept";
+  EXPECT_FALSE(d.is_usable(Direction::East));
+  ASSERT_EQ(c.check_at, at(11));
+  EXPECT_TRUE(d.check(at(11)).went_down.contains(Direction::East));
+  EXPECT_FALSE(d.is_suspected(Direction::East));
+}
+
+TEST(SuspicionDetector, ANeighbourHeardAgainIsClearedAndAnEarlierCheckReplacesALaterOne) {
+  ConnectionDetector d(from_seconds(10.0), from_seconds(2.5));
+  d.physical_connect(Direction::North);
+  d.heard(Direction::North, at(0));
+  EXPECT_TRUE(d.suspect(Direction::North)) << "an unanswered reservation";
+  EXPECT_FALSE(d.suspect(Direction::North)) << "suspected once";
+  EXPECT_TRUE(d.check(at(2.5)).suspected.empty()) << "already suspected";  // next check: the timeout, at 10
+  const auto h = d.heard(Direction::North, at(4));
+  EXPECT_TRUE(h.cleared);
+  EXPECT_TRUE(d.is_usable(Direction::North));
+  ASSERT_EQ(h.check_at, at(6.5)) << "earlier than the pending check at 10";
+  EXPECT_TRUE(d.check(at(10)).suspected.empty()) << "the check it replaced is void";
+  EXPECT_TRUE(d.check(at(6.5)).suspected.contains(Direction::North));
+}
+
+// A floor of cells alone, as in test_routing_convergence.cpp.
+struct Floor {
+  Floor(const GridMap& m, double suspect_after_s) : map(m), net(map, params(suspect_after_s), queue), tracker(net) {
+    net.set_table_observer([this](CellId c, SimTime t) { tracker.table_changed(c, t); });
+    net.boot();
+    tracker.topology_changed();
+  }
+  static CellNetworkParams params(double suspect_after_s) {
+    CellNetworkParams p;
+    p.suspect_after_s = suspect_after_s;
+    return p;
+  }
+  void run_to(double t_s) { queue.run_until(from_seconds(t_s)); }
+  const ConnectionDetector& detector(Position p) const { return net.cell(map.id_of(p))->connections(); }
+  GridMap map;
+  EventQueue queue;
+  CellNetwork net;
+  ConvergenceTracker tracker;
+};
+
+TEST(Suspicion, ACrashedNeighbourIsRoutedAroundWithinOneRoundAndTakenBackWhenItAnswers) {
+  for (const double suspect : {0.0, 2.5}) {
+    Floor f(GridMap::open_grid(5, 5), suspect);
+    f.run_to(100);
+    ASSERT_EQ(wrong_cells_by_full_check(f.net), 0U);
+    f.net.crash_cell({2, 2});
+    // Its neighbours last heard it at most a routing period (2 s) before the crash:
+    // suspected by 2.5 s after, then one more round.
+    f.run_to(100 + 2.5 + 2.0);
+    if (suspect > 0) {
+      EXPECT_EQ(wrong_cells_by_full_check(f.net), 0U) << "every table is the BFS of the live floor";
+      EXPECT_TRUE(f.detector({2, 1}).is_up(Direction::South)) << "not dropped before the timeout";
+      EXPECT_TRUE(f.detector({2, 1}).is_suspected(Direction::South));
+    } else {
+      EXPECT_GT(wrong_cells_by_full_check(f.net), 0U) << "without suspicion: routed through until the timeout";
+    }
+    if (suspect == 0) continue;
+    f.net.recover_cell({2, 2});  // before the 10 s timeout
+    f.run_to(105 + 2.0);
+    EXPECT_EQ(wrong_cells_by_full_check(f.net), 0U) << "suspect " << suspect;
+    EXPECT_FALSE(f.detector({2, 1}).is_suspected(Direction::South));
+    EXPECT_EQ(f.net.cell(f.map.id_of({2, 1}))->routing().next(f.map.id_of({2, 3})),
+              static_cast<std::uint8_t>(index(Direction::South)))
+        << "routed through the recovered cell again";
+  }
+}
+
+TEST(Suspicion, RoutingStillSelfStabilizesFromCorruptedStateWithSuspicionOn) {
+  for (std::uint64_t seed = 1; seed <= 8; ++seed) {
+    const GridMap map = testing::random_map(500 + seed, 10, 8, 0.2, 0.1);
+    RoutingRunConfig c;
+    c.network.seed = seed;
+    c.network.corrupt_start = true;
+    c.network.suspect_after_s = 2.5;
+    c.network.recovery = seed % 2 == 0 ? RecoveryState::Corrupt : RecoveryState::Keep;
+    Position victim{5, 4};
+    while (!map.has_cell(victim)) ++victim.x;
+    c.events = {{ScriptedEvent::Kind::Crash, victim, 200.0}, {ScriptedEvent::Kind::Recover, victim, 204.0}};
+    RoutingRun run(map, Topology(map).stats(), c);
+    run.run();
+    for (const EventOutcome& o : run.outcomes()) {
+      EXPECT_TRUE(o.converged_after_s.has_value()) << map.name() << ": " << o.kind << " at " << o.t_s;
+    }
+    EXPECT_TRUE(run.tracker().converged()) << map.name();
+    EXPECT_EQ(wrong_cells_by_full_check(run.network()), 0U) << map.name();
+  }
+}
+
+TEST(Suspicion, TheScenarioKeyIsCheckedAgainstTheTiming) {
+  CellNetworkParams p;
+  p.suspect_after_s = 2.5;
+  EXPECT_FALSE(detection_timing_problem(p).has_value());
+  p.suspect_after_s = 1.5;  // a live neighbour is silent for up to the routing period, 2 s
+  EXPECT_TRUE(detection_timing_problem(p).has_value());
+  p.suspect_after_s = 10.0;  // not below the timeout
+  EXPECT_TRUE(detection_timing_problem(p).has_value());
+}
+
+}  // namespace
+}  // namespace afada
