@@ -445,6 +445,60 @@ TEST(BoxPlot, TheSameDataGiveTheSameSvg) {
   EXPECT_EQ(svg.substr(svg.size() - 7), "</svg>\n");
 }
 
+TEST_F(PaperExperiment, SuspicionAndTimeoutAreSweptAndRecorded) {
+  const CliResult r = paper("o", "--fields two-loop --q 0.01 --timeout 5 --suspect-after 0,2.5", 2);
+  ASSERT_EQ(r.exit_code, 0) << r.output();
+  const auto rows = parse_trials_csv(slurp(dir_ / "o" / "trials.csv"), "trials.csv");
+  ASSERT_EQ(rows.size(), 2U * 2 * 2);
+  for (const TrialResult& t : rows) {
+    EXPECT_EQ(t.spec.timeout_s, 5.0);
+    EXPECT_TRUE(t.done);
+    EXPECT_EQ(t.attribution.optimal_steps + t.attribution.lost(), t.steps) << t.spec.index;
+  }
+  EXPECT_EQ(rows[0].spec.suspect_after_s, 0.0);
+  EXPECT_EQ(rows[4].spec.suspect_after_s, 2.5);
+  EXPECT_EQ(rows[0].spec.seed, rows[4].spec.seed) << "both detections face the same failures";
+  const nlohmann::json s = nlohmann::json::parse(slurp(dir_ / "o" / "summary.json"));
+  EXPECT_EQ(s["parameters"]["suspect_after_s"], nlohmann::json::array({0.0, 2.5}));
+  EXPECT_EQ(s["conditions"][1]["suspect_after_s"], 2.5);
+  EXPECT_TRUE(s["conditions"][0]["afada"].contains("lost_mean"));
+  const std::string md = slurp(dir_ / "o" / "summary.md");
+  EXPECT_NE(md.find("| suspect after (s) |"), std::string::npos) << md;
+  EXPECT_NE(md.find("Where the steps above the optimum went"), std::string::npos) << md;
+}
+
+TEST_F(PaperExperiment, BadDetectionTimingIsRefusedByOptionBeforeAnythingIsWritten) {
+  const struct {
+    const char* args;
+    const char* option;
+  } cases[] = {{"--suspect-after 1.5", "--suspect-after"},  // a live neighbour is silent up to 2 s
+               {"--suspect-after 10", "--suspect-after"},   // not below the timeout
+               {"--timeout 2", "--timeout"},                // not above the heartbeat period
+               {"--timeout 5 --suspect-after 6", "--suspect-after"}};
+  for (const auto& c : cases) {
+    const CliResult r = paper("bad", std::string("--fields two-loop ") + c.args, 1);
+    EXPECT_EQ(r.exit_code, 2) << c.args << "\n" << r.output();
+    EXPECT_NE(r.err.find(c.option), std::string::npos) << c.args << "\n" << r.err;
+    EXPECT_FALSE(fs::exists(dir_ / "bad")) << c.args;
+  }
+}
+
+TEST_F(PaperExperiment, NamedFieldSetsExpandAndSensitivityDrawsHeatMaps) {
+  EXPECT_EQ(expand_field_sets({"revisited"}),
+            (std::vector<std::string>{"simple-loop-revisited", "two-bridge-revisited", "two-loop"}));
+  EXPECT_EQ(expand_field_sets({"paper", "simple-loop-revisited"}),
+            (std::vector<std::string>{"simple-loop", "two-bridge", "two-loop", "simple-loop-revisited"}));
+  const CliResult r = afada("experiment sensitivity -q --scenarios " + kScenarios +
+                            " --fields two-bridge-revisited --reps 2 --move-time 1,5 --timeout 5,10 --out " +
+                            (dir_ / "s").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output();
+  const std::string svg = slurp(dir_ / "s" / "advantage-two-bridge-revisited.svg");
+  EXPECT_NE(svg.find("<svg"), std::string::npos);
+  EXPECT_NE(svg.find("heartbeat timeout (s)"), std::string::npos);
+  EXPECT_EQ(lines_of(slurp(dir_ / "s" / "trials.csv")).size(), 1U + 2 * 2 * 2 * 2 * 2);
+  EXPECT_NE(paper("dup", "--fields paper,two-loop", 1).err.find("given twice"), std::string::npos);
+}
+
 TEST(TrialsCsv, ReadsBackToTheSameBytesAndNamesTheBadLine) {
   ExperimentParams p;
   p.fields = {"simple-loop"};
@@ -489,3 +543,4 @@ TEST(TrialSeeds, DependOnFieldQAndRepOnly) {
 
 }  // namespace
 }  // namespace afada
+

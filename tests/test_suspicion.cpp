@@ -7,6 +7,8 @@
 #include <utility>
 
 #include "cells/cell_network.hpp"
+#include "core/input_error.hpp"
+#include "experiments/scenario.hpp"
 #include "experiments/routing_run.hpp"
 #include "monitors/convergence_tracker.hpp"
 #include "random_maps.hpp"
@@ -125,6 +127,21 @@ TEST(Suspicion, RoutingStillSelfStabilizesFromCorruptedStateWithSuspicionOn) {
     }
     EXPECT_TRUE(run.tracker().converged()) << map.name();
     EXPECT_EQ(wrong_cells_by_full_check(run.network()), 0U) << map.name();
+  }
+}
+
+TEST(Suspicion, TheScenarioKeyIsReadAndABadValueNamesItsLine) {
+  const std::filesystem::path scenarios = std::filesystem::path(AFADA_SOURCE_DIR) / "scenarios";
+  const std::string head = "map: ../networks/two-loop.map\nvehicles:\n  - {name: r, start: s, destinations: [g]}\n";
+  const Scenario s = parse_scenario(head + "routing: {suspect_after_s: 2.5}\n", "s.yaml", scenarios);
+  EXPECT_EQ(s.network.suspect_after_s, 2.5);
+  EXPECT_EQ(parse_scenario(head, "s.yaml", scenarios).network.suspect_after_s, 0.0) << "off by default";
+  try {
+    parse_scenario(head + "routing:\n  period_s: 2\n  suspect_after_s: 1\n", "s.yaml", scenarios);
+    FAIL() << "a suspicion shorter than a live neighbour's silence was taken";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.line(), 6) << e.what();
+    EXPECT_NE(std::string(e.what()).find("suspect_after_s"), std::string::npos) << e.what();
   }
 }
 

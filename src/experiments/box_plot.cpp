@@ -128,18 +128,22 @@ BoxStats box_stats(std::vector<double> values) {
   return b;
 }
 
-std::string box_plot_svg(const BoxPlotSpec& spec) {
-  double width = kLeft + kRight;
-  for (const BoxGroup& g : spec.groups) width += kSlotW * static_cast<double>(g.series.size()) + kGroupGap;
-  const double height = kTop + kPlotH + kBottom;
-  const Axis a = axis_for(spec);
-  std::string svg = fmt::format(
+std::string svg_header(double width, double height, const std::string& title) {
+  return fmt::format(
       "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
       "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{0}\" height=\"{1}\" viewBox=\"0 0 {0} {1}\" "
       "font-family=\"sans-serif\" font-size=\"11\">\n"
       "<rect width=\"{0}\" height=\"{1}\" fill=\"#fff\"/>\n"
       "<text x=\"{2}\" y=\"22\" text-anchor=\"middle\" font-size=\"14\">{3}</text>\n",
-      px(width), px(height), px(width / 2), xml_escape(spec.title));
+      px(width), px(height), px(width / 2), xml_escape(title));
+}
+
+std::string box_plot_svg(const BoxPlotSpec& spec) {
+  double width = kLeft + kRight;
+  for (const BoxGroup& g : spec.groups) width += kSlotW * static_cast<double>(g.series.size()) + kGroupGap;
+  const double height = kTop + kPlotH + kBottom;
+  const Axis a = axis_for(spec);
+  std::string svg = svg_header(width, height, spec.title);
   // Grid lines and tick labels, then the y axis label.
   for (double v = a.lo; v <= a.hi + a.step / 2; v += a.step) {
     svg += fmt::format("<line x1=\"{0}\" y1=\"{2}\" x2=\"{1}\" y2=\"{2}\" stroke=\"#ddd\"/>\n", px(kLeft),

@@ -50,4 +50,8 @@ struct BoxPlotSpec {
 
 std::string box_plot_svg(const BoxPlotSpec& spec);
 
+// The opening of the plots' SVG documents (box plots, experiments/heat_map.hpp): the
+// root element, a white background and the title centred on top; pixels as "%.1f".
+std::string svg_header(double width, double height, const std::string& title);
+
 }  // namespace afada

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "core/xml_text.hpp"
+#include "experiments/box_plot.hpp"
 
 namespace afada {
 
@@ -41,13 +42,7 @@ std::string heat_map_svg(const HeatMapSpec& spec) {
     plot_h = std::max(plot_h, kCellH * static_cast<double>(p.rows.size()));
   }
   const double height = kTop + plot_h + kBottom;
-  std::string svg = fmt::format(
-      "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
-      "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{0}\" height=\"{1}\" viewBox=\"0 0 {0} {1}\" "
-      "font-family=\"sans-serif\" font-size=\"11\">\n"
-      "<rect width=\"{0}\" height=\"{1}\" fill=\"#fff\"/>\n"
-      "<text x=\"{2}\" y=\"22\" text-anchor=\"middle\" font-size=\"14\">{3}</text>\n",
-      px(width), px(height), px(width / 2), xml_escape(spec.title));
+  std::string svg = svg_header(width, height, spec.title);
   svg += fmt::format("<text x=\"16\" y=\"{0}\" text-anchor=\"middle\" transform=\"rotate(-90 16 {0})\">{1}</text>\n",
                      px(kTop + plot_h / 2), xml_escape(spec.y_label));
   double x0 = kLeft;

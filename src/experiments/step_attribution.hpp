@@ -3,9 +3,11 @@
 // end times), against BFS distances on the whole map and on the live map of the
 // moment. Nothing the cells or the robot believe is consulted.
 //
-// On a grid every move changes the whole-map distance to the current destination by
-// exactly one, so steps - optimum = 2 x the moves that went away from it. Each such
-// move is put in one category by what the live map said when it started:
+// A move from a to b costs 1 + F(b) - F(a) steps over the optimum, F being the whole
+// map's distance to the current destination: over a trip these telescope to steps -
+// optimum. On a grid without one-way cells a move costs 0 towards the destination
+// and 2 away from it. Each move that costs is put in one category by what the live
+// map said when it started:
 //  - disconnected: the destination was unreachable on the live map;
 //  - detour: a failed cell lay on every shortest way and the move was on a live
 //    shortest way, not retracing the robot's own way (the failure's own cost);
@@ -19,7 +21,8 @@
 //  - other: on no live shortest way, and no failure explains it (the protocol's
 //    random choice, a routing loop).
 // So detour + approach + new_failure + stale + disconnected + other = steps -
-// optimum for a robot that reached every destination (docs/paper-evaluation.md).
+// optimum for a robot that reached every destination (for one that did not: steps
+// minus the whole-map distance it made good; docs/paper-evaluation.md).
 // Waiting costs no step; its time is reported apart.
 #pragma once
 
