@@ -47,6 +47,7 @@ add_library(afada_core
   stats/mann_whitney.cpp
   experiments/box_plot.cpp
   experiments/paper_experiment.cpp
+  experiments/paper_summary.cpp
   experiments/step_attribution.cpp
   experiments/heat_map.cpp
   sumo/programs.cpp

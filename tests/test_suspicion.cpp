@@ -9,6 +9,7 @@
 #include "cells/cell_network.hpp"
 #include "core/input_error.hpp"
 #include "experiments/scenario.hpp"
+#include "experiments/traffic_run.hpp"
 #include "experiments/routing_run.hpp"
 #include "monitors/convergence_tracker.hpp"
 #include "random_maps.hpp"
@@ -128,6 +129,32 @@ TEST(Suspicion, RoutingStillSelfStabilizesFromCorruptedStateWithSuspicionOn) {
     EXPECT_TRUE(run.tracker().converged()) << map.name();
     EXPECT_EQ(wrong_cells_by_full_check(run.network()), 0U) << map.name();
   }
+}
+
+// The reservation hook (cell_reservation.cpp): a request the neighbour leaves
+// unanswered suspects it at once, long before it has been silent for
+// suspect_after_s (9 s here).
+TEST(Suspicion, AnUnansweredReservationSendsTheRobotRoundAtOnce) {
+  const std::filesystem::path scenarios = std::filesystem::path(AFADA_SOURCE_DIR) / "scenarios";
+  const std::string yaml =
+      "map: ../networks/simple-loop.map\n"
+      "routing: {suspect_after_s: 9}\n"
+      "protocol: {random_choice: 0}\n"
+      "events:\n  - {t_s: 0, crash: [1, 0]}\n"
+      "vehicles:\n  - {name: r, start: s, destinations: [g]}\n";
+  Scenario sc = parse_scenario(yaml, "s.yaml", scenarios);
+  finalize_scenario(sc);
+  TrafficRun run(std::move(sc));
+  run.run();
+  ASSERT_TRUE(run.all_done());
+  std::vector<MoveRecord> moves;
+  for (const MoveRecord& m : run.moves()) {
+    if (m.from && m.to) moves.push_back(m);
+  }
+  ASSERT_FALSE(moves.empty());
+  EXPECT_EQ(*moves.front().to, (Position{0, 1})) << "round the bottom";
+  EXPECT_LT(moves.front().t_depart_s, 3.0) << "after the reply timeout and a retry, not after the silence";
+  EXPECT_EQ(moves.size(), 6U);
 }
 
 TEST(Suspicion, TheScenarioKeyIsReadAndABadValueNamesItsLine) {
