@@ -15,9 +15,7 @@
 #include "core/input_error.hpp"
 #include "core/rng.hpp"
 #include "core/topology.hpp"
-#include "experiments/box_plot.hpp"
 #include "experiments/routing_report.hpp"
-#include "stats/mann_whitney.hpp"
 
 namespace afada {
 
@@ -27,7 +25,10 @@ using nlohmann::ordered_json;
 
 constexpr std::uint64_t kSeedMask = (std::uint64_t{1} << 48U) - 1U;
 constexpr const char* kCsvHeader =
-    "index,field,q,method,rep,seed,backend,loss,move_time_s,done,steps,sim_time_s,warmup_s,failures,violations";
+    "index,field,q,method,rep,seed,backend,loss,move_time_s,timeout_s,suspect_after_s,done,steps,sim_time_s,warmup_s,"
+    "failures,violations,optimal,lost_detour,lost_approach,lost_new_failure,lost_stale,lost_disconnected,lost_other,"
+    "wait_s,wait_disconnected_s";
+constexpr std::size_t kCsvColumns = 26;
 
 std::uint64_t fnv1a64(std::string_view text) {
   std::uint64_t h = 0xcbf29ce484222325ULL;
@@ -87,15 +88,22 @@ std::vector<TrialSpec> plan_trials(const ExperimentParams& p) {
   std::vector<std::optional<double>> moves;
   for (double m : p.move_times_s) moves.emplace_back(m);
   if (moves.empty()) moves.emplace_back(std::nullopt);
+  std::vector<std::optional<double>> timeouts;
+  for (double m : p.timeouts_s) timeouts.emplace_back(m);
+  if (timeouts.empty()) timeouts.emplace_back(std::nullopt);
   std::vector<TrialSpec> plan;
   for (const std::string& field : p.fields) {
     for (double q : p.qs) {
       for (double loss : p.losses) {
         for (const auto& move : moves) {
-          for (Controller method : {Controller::Afada, Controller::SelfNav}) {
-            for (std::size_t rep = 1; rep <= p.reps; ++rep) {
-              plan.push_back(
-                  {plan.size(), field, q, loss, move, method, rep, trial_seed(p.master_seed, field, q, rep)});
+          for (const auto& timeout : timeouts) {
+            for (double suspect : p.suspect_after_s) {
+              for (Controller method : {Controller::Afada, Controller::SelfNav}) {
+                for (std::size_t rep = 1; rep <= p.reps; ++rep) {
+                  plan.push_back({plan.size(), field, q, loss, move, timeout, suspect, method, rep,
+                                  trial_seed(p.master_seed, field, q, rep)});
+                }
+              }
             }
           }
         }
@@ -103,6 +111,20 @@ std::vector<TrialSpec> plan_trials(const ExperimentParams& p) {
     }
   }
   return plan;
+}
+
+std::vector<std::string> expand_field_sets(const std::vector<std::string>& names) {
+  std::vector<std::string> out;
+  for (const std::string& n : names) {
+    if (n == "paper") {
+      out.insert(out.end(), {"simple-loop", "two-bridge", "two-loop"});
+    } else if (n == "revisited") {
+      out.insert(out.end(), {"simple-loop-revisited", "two-bridge-revisited", "two-loop"});
+    } else {
+      out.push_back(n);
+    }
+  }
+  return out;
 }
 
 std::vector<FieldScenario> load_fields(const ExperimentParams& p) {
@@ -130,6 +152,21 @@ std::vector<FieldScenario> load_fields(const ExperimentParams& p) {
       throw InputError(file.string(), 0, "the paper's experiment needs `dynamics` (the cells that fail and recover)");
     }
     if (f.scenario.vehicles.empty()) throw InputError(file.string(), 0, "the scenario has no vehicle");
+    // Every timeout and suspicion of the sweep must make sense with the field's timing.
+    std::vector<std::optional<double>> timeouts(p.timeouts_s.begin(), p.timeouts_s.end());
+    if (timeouts.empty()) timeouts.emplace_back(std::nullopt);
+    for (const auto& timeout : timeouts) {
+      for (double suspect : p.suspect_after_s) {
+        CellNetworkParams n = f.scenario.network;
+        if (timeout) n.heartbeat_timeout_s = *timeout;
+        n.suspect_after_s = suspect;
+        if (const auto problem = detection_timing_problem(n)) {
+          throw InputError(suspect != 0.0 && problem->rfind("suspect", 0) == 0 ? "--suspect-after" : "--timeout", 0,
+                           fmt::format("{} (field {}: heartbeat_s {}, period_s {})", *problem, name,
+                                       n.heartbeat_period_s, n.routing_period_s));
+        }
+      }
+    }
     out.push_back(std::move(f));
   }
   return out;
@@ -145,6 +182,8 @@ Scenario trial_scenario(const Scenario& field, const TrialSpec& t, const Experim
   s.network.channel.loss = t.loss;
   s.network.vehicle_link.loss = t.loss;
   if (t.move_time_s) s.world.move_duration_s = *t.move_time_s;
+  if (t.timeout_s) s.network.heartbeat_timeout_s = *t.timeout_s;
+  s.network.suspect_after_s = t.suspect_after_s;
   if (p.random_choice) s.network.reservation.random_choice = *p.random_choice;
   finalize_scenario(s);  // the seeds and the timing that follow from the above
   return s;
@@ -168,6 +207,26 @@ TrialResult trial_result(const TrafficRun& run, const TrialSpec& t) {
         std::count_if(f->history().begin(), f->history().end(), [](const FailureEvent& e) { return e.failed; }));
   }
   r.violations = run.safety().collisions() + run.safety().illegal_moves();
+  // The robot's trace against the live map: its moves and the failures, both in
+  // scenario time. The paper's task has one robot.
+  const Scenario& s = run.scenario();
+  if (!s.vehicles.empty()) {
+    std::vector<MoveRecord> moves;
+    for (const MoveRecord& m : run.moves()) {
+      if (m.vehicle.value == 0) moves.push_back(m);
+    }
+    std::vector<FailureEvent> failures;
+    if (const FailureProcess* f = run.failures()) {
+      for (FailureEvent e : f->history()) {
+        e.t_s -= run.warmup_s();
+        failures.push_back(e);
+      }
+    }
+    const VehicleSpec& v = s.vehicles.front();
+    r.attribution = attribute_steps(s.map, v.start, v.destinations, moves, failures, r.sim_time_s);
+    r.attribution.wait_s = micro(r.attribution.wait_s);
+    r.attribution.wait_disconnected_s = micro(r.attribution.wait_disconnected_s);
+  }
   return r;
 }
 
@@ -225,10 +284,15 @@ std::string trials_csv(const std::vector<TrialResult>& rows, const std::string& 
   std::string out = std::string(kCsvHeader) + "\n";
   for (const TrialResult& r : rows) {
     const TrialSpec& t = r.spec;
-    out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", t.index, t.field, num(t.q),
+    const StepAttribution& a = r.attribution;
+    out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},", t.index, t.field, num(t.q),
                        controller_name(t.method), t.rep, t.seed, backend, num(t.loss),
-                       t.move_time_s ? num(*t.move_time_s) : std::string(), r.done ? "true" : "false", r.steps,
-                       num(r.sim_time_s), num(r.warmup_s), r.failures, r.violations);
+                       t.move_time_s ? num(*t.move_time_s) : std::string(),
+                       t.timeout_s ? num(*t.timeout_s) : std::string(), num(t.suspect_after_s),
+                       r.done ? "true" : "false", r.steps, num(r.sim_time_s), num(r.warmup_s), r.failures,
+                       r.violations);
+    out += fmt::format("{},{},{},{},{},{},{},{},{}\n", a.optimal_steps, a.detour, a.approach, a.new_failure, a.stale,
+                       a.disconnected, a.other, num(a.wait_s), num(a.wait_disconnected_s));
   }
   return out;
 }
@@ -277,8 +341,9 @@ std::vector<TrialResult> parse_trials_csv(const std::string& text, const std::st
   std::vector<TrialResult> rows;
   for (int n = 2; std::getline(in, line); ++n) {
     std::vector<std::string> cells = split(line, ',');
-    if (cells.size() != 15) {
-      throw InputError(source, n, fmt::format("expected 15 comma-separated values, got {}", cells.size()));
+    if (cells.size() != kCsvColumns) {
+      throw InputError(source, n,
+                       fmt::format("expected {} comma-separated values, got {}", kCsvColumns, cells.size()));
     }
     const CsvRow c(source, n, std::move(cells));
     TrialResult r;
@@ -298,13 +363,26 @@ std::vector<TrialResult> parse_trials_csv(const std::string& text, const std::st
     if (c.text(6) != "grid" && c.text(6) != "sumo") c.fail("backend", "grid or sumo", c.text(6));
     t.loss = c.real(7, "loss");
     if (!c.text(8).empty()) t.move_time_s = c.real(8, "move_time_s");
-    if (c.text(9) != "true" && c.text(9) != "false") c.fail("done", "true or false", c.text(9));
-    r.done = c.text(9) == "true";
-    r.steps = c.integer<std::uint64_t>(10, "steps");
-    r.sim_time_s = c.real(11, "sim_time_s");
-    r.warmup_s = c.real(12, "warmup_s");
-    r.failures = c.integer<std::size_t>(13, "failures");
-    r.violations = c.integer<std::size_t>(14, "violations");
+    if (!c.text(9).empty()) t.timeout_s = c.real(9, "timeout_s");
+    t.suspect_after_s = c.real(10, "suspect_after_s");
+    if (c.text(11) != "true" && c.text(11) != "false") c.fail("done", "true or false", c.text(11));
+    r.done = c.text(11) == "true";
+    r.steps = c.integer<std::uint64_t>(12, "steps");
+    r.sim_time_s = c.real(13, "sim_time_s");
+    r.warmup_s = c.real(14, "warmup_s");
+    r.failures = c.integer<std::size_t>(15, "failures");
+    r.violations = c.integer<std::size_t>(16, "violations");
+    StepAttribution& a = r.attribution;
+    a.steps = r.steps;
+    a.optimal_steps = c.integer<std::uint64_t>(17, "optimal");
+    a.detour = c.integer<std::uint64_t>(18, "lost_detour");
+    a.approach = c.integer<std::uint64_t>(19, "lost_approach");
+    a.new_failure = c.integer<std::uint64_t>(20, "lost_new_failure");
+    a.stale = c.integer<std::uint64_t>(21, "lost_stale");
+    a.disconnected = c.integer<std::uint64_t>(22, "lost_disconnected");
+    a.other = c.integer<std::uint64_t>(23, "lost_other");
+    a.wait_s = c.real(24, "wait_s");
+    a.wait_disconnected_s = c.real(25, "wait_disconnected_s");
     rows.push_back(std::move(r));
   }
   return rows;
@@ -402,11 +480,13 @@ ordered_json parameters_json(const ExperimentParams& p, const std::vector<FieldS
   j["loss"] = p.losses;
   j["loss_applies_to"] = {"channel", "vehicle_link"};
   j["move_time_s"] = p.move_times_s;
+  j["timeout_s"] = p.timeouts_s;
+  j["suspect_after_s"] = p.suspect_after_s;
   j["methods"] = {"afada", "self_nav"};
   j["reps"] = p.reps;
   j["master_seed"] = p.master_seed;
   j["time_limit_s"] = p.time_limit_s;
-  j["trial_order"] = "field, q, loss, move_time_s, method (afada, self_nav), rep; index from 0";
+  j["trial_order"] = "field, q, loss, move_time_s, timeout_s, suspect_after_s, method (afada, self_nav), rep; index from 0";
   j["seed_rule"] =
       "derive_seed(master_seed, Scenario, fnv1a64(\"<field>/<q>/<rep>\")) mod 2^48, the same for both methods";
   j["shard_rule"] = "shard I/N (1-based) runs the trials with index % N == I - 1";
@@ -423,6 +503,8 @@ ExperimentParams params_from_json(const ordered_json& j, const std::string& sour
     p.qs = j.at("q").get<std::vector<double>>();
     p.losses = j.at("loss").get<std::vector<double>>();
     p.move_times_s = j.at("move_time_s").get<std::vector<double>>();
+    p.timeouts_s = j.at("timeout_s").get<std::vector<double>>();
+    p.suspect_after_s = j.at("suspect_after_s").get<std::vector<double>>();
     p.reps = j.at("reps").get<std::size_t>();
     p.master_seed = j.at("master_seed").get<std::uint64_t>();
     p.time_limit_s = j.at("time_limit_s").get<double>();
@@ -430,256 +512,6 @@ ExperimentParams params_from_json(const ordered_json& j, const std::string& sour
     throw InputError(source, 0, fmt::format("not the summary of an afada experiment: {}", e.what()));
   }
   return p;
-}
-
-// ---- summary -----------------------------------------------------------------------
-
-namespace {
-
-struct Condition {
-  std::string field;
-  double q = 0.0;
-  double loss = 0.0;
-  std::optional<double> move_time_s;
-  bool has(const TrialSpec& t) const {
-    return t.field == field && t.q == q && t.loss == loss && t.move_time_s == move_time_s;
-  }
-};
-
-std::vector<Condition> conditions_of(const std::vector<TrialSpec>& plan) {
-  std::vector<Condition> out;
-  for (const TrialSpec& t : plan) {
-    if (out.empty() || !out.back().has(t)) out.push_back({t.field, t.q, t.loss, t.move_time_s});
-  }
-  return out;
-}
-
-// Steps of the finished trials, and how many there were in all, of one method.
-struct Sample {
-  std::vector<double> steps;
-  std::size_t trials = 0;
-  std::size_t failed() const { return trials - steps.size(); }
-};
-
-ordered_json sample_json(const Sample& s) {
-  ordered_json j = {{"trials", s.trials}, {"done", s.steps.size()}, {"failed", s.failed()}};
-  if (s.steps.empty()) {
-    for (const char* k : {"median", "q1", "q3", "min", "max", "mean"}) j[k] = nullptr;
-    return j;
-  }
-  std::vector<double> v = s.steps;
-  std::sort(v.begin(), v.end());
-  double sum = 0;
-  for (double x : v) sum += x;
-  j["median"] = quantile_sorted(v, 0.5);
-  j["q1"] = quantile_sorted(v, 0.25);
-  j["q3"] = quantile_sorted(v, 0.75);
-  j["min"] = v.front();
-  j["max"] = v.back();
-  j["mean"] = sum / static_cast<double>(v.size());
-  return j;
-}
-
-// The two methods of one rep share a seed, hence a failure process: AFADA's steps
-// minus self-nav's, over the reps where both finished.
-struct Paired {
-  std::size_t pairs = 0;
-  std::size_t afada_fewer = 0;
-  std::size_t afada_more = 0;
-  double mean_difference = 0.0;
-};
-
-struct Compared {
-  Condition condition;
-  Sample afada;
-  Sample self_nav;
-  Paired paired;
-  std::optional<MannWhitneyResult> test;  // when both have finished trials
-  // P of a result at least this extreme towards "AFADA takes fewer steps": p / 2 when
-  // AFADA's ranks are the lower, else 1 - p / 2 (the null distribution is symmetric).
-  double p_one_tailed = 1.0;
-};
-
-Compared compare(const Condition& c, const std::vector<TrialResult>& rows) {
-  Compared out{c, {}, {}, {}, std::nullopt, 1.0};
-  std::map<std::size_t, double> afada_by_rep;
-  std::map<std::size_t, double> self_nav_by_rep;
-  for (const TrialResult& r : rows) {
-    if (!c.has(r.spec)) continue;
-    const bool afada = r.spec.method == Controller::Afada;
-    Sample& s = afada ? out.afada : out.self_nav;
-    ++s.trials;
-    if (!r.done) continue;
-    s.steps.push_back(static_cast<double>(r.steps));
-    (afada ? afada_by_rep : self_nav_by_rep)[r.spec.rep] = static_cast<double>(r.steps);
-  }
-  double sum = 0.0;
-  for (const auto& [rep, a] : afada_by_rep) {
-    const auto it = self_nav_by_rep.find(rep);
-    if (it == self_nav_by_rep.end()) continue;
-    ++out.paired.pairs;
-    out.paired.afada_fewer += a < it->second ? 1 : 0;
-    out.paired.afada_more += a > it->second ? 1 : 0;
-    sum += a - it->second;
-  }
-  if (out.paired.pairs > 0) out.paired.mean_difference = sum / static_cast<double>(out.paired.pairs);
-  if (!out.afada.steps.empty() && !out.self_nav.steps.empty()) {
-    out.test = mann_whitney_u(out.afada.steps, out.self_nav.steps);
-    const double mean = static_cast<double>(out.test->n1 * out.test->n2) / 2.0;
-    out.p_one_tailed = out.test->u1 < mean ? out.test->p / 2.0 : 1.0 - out.test->p / 2.0;
-  }
-  return out;
-}
-
-ordered_json compared_json(const Compared& c) {
-  ordered_json j = {{"field", c.condition.field},
-                    {"q", c.condition.q},
-                    {"loss", c.condition.loss},
-                    {"move_time_s", c.condition.move_time_s ? ordered_json(*c.condition.move_time_s) : nullptr},
-                    {"afada", sample_json(c.afada)},
-                    {"self_nav", sample_json(c.self_nav)},
-                    {"paired",
-                     {{"pairs", c.paired.pairs},
-                      {"afada_fewer", c.paired.afada_fewer},
-                      {"afada_more", c.paired.afada_more},
-                      {"mean_difference", c.paired.mean_difference}}}};
-  if (c.test) {
-    const MannWhitneyResult& m = *c.test;
-    j["mann_whitney"] = {{"u", m.u},
-                         {"u1", m.u1},
-                         {"n1", m.n1},
-                         {"n2", m.n2},
-                         {"z", m.z},
-                         {"p", m.p},
-                         {"p_one_tailed_afada_fewer", c.p_one_tailed},
-                         {"exact", m.exact},
-                         {"ties", m.ties}};
-  } else {
-    j["mann_whitney"] = nullptr;
-  }
-  return j;
-}
-
-std::string cell_or_dash(const std::optional<double>& v, const char* format) {
-  return v ? fmt::format(fmt::runtime(format), *v) : std::string("–");
-}
-
-std::optional<double> median_of(const Sample& s) {
-  if (s.steps.empty()) return std::nullopt;
-  std::vector<double> v = s.steps;
-  std::sort(v.begin(), v.end());
-  return quantile_sorted(v, 0.5);
-}
-
-std::string p_text(double p) { return p < 0.001 ? std::string("< 0.001") : fmt::format("{:.3f}", p); }
-
-std::string list_text(const std::vector<double>& v, const char* unit) {
-  std::string s;
-  for (double x : v) s += (s.empty() ? "" : ", ") + num(x);
-  return s + unit;
-}
-
-std::string summary_markdown(const std::string& command, const ExperimentParams& p, const std::vector<Compared>& table,
-                             const ordered_json& parameters, std::size_t violations, std::size_t trials) {
-  const bool by_loss = p.losses.size() > 1;
-  const bool by_move = p.move_times_s.size() > 1;
-  std::set<double> ps;
-  for (const auto& f : parameters.at("fields")) ps.insert(f.at("p").get<double>());
-  std::string md = fmt::format("# afada experiment {}\n\n", command);
-  if (!p.shard.whole()) {
-    md += fmt::format("**Shard {}/{}: only its trials; `afada experiment merge` gives the whole table.**\n\n",
-                      p.shard.index, p.shard.count);
-  }
-  md += fmt::format(
-      "Steps of the robot over its round trips (fewer is better), AFADA (cells guide a map-less robot) against "
-      "self-nav (the robot's own map, §V-B), per field and recovery probability q; failure probability p = {} per "
-      "second.\n\n",
-      ps.size() == 1 ? num(*ps.begin()) : std::string("as each field's scenario says"));
-  md += fmt::format(
-      "Backend {}; move time {}; message loss {} (cell channel and vehicle link); {} repetitions per "
-      "condition and method; master seed {}; time limit {} s: a trial not done by then has failed.\n\n",
-      p.backend, p.move_times_s.empty() ? std::string("SUMO's") : list_text(p.move_times_s, " s per cell"),
-      list_text(p.losses, ""), p.reps, p.master_seed, num(p.time_limit_s));
-  md +=
-      "n1 and n2 count the finished AFADA and self-nav trials; U and P are the two-tailed Mann–Whitney U test "
-      "over them (exact without ties below 50 per sample, else the normal approximation with tie and continuity "
-      "corrections); P one-tailed is for \"AFADA takes fewer steps\". Both methods of a repetition share its seed, "
-      "hence the failure process: the last column counts the repetitions where AFADA took fewer and more steps "
-      "than self-nav, of those both finished.\n\n";
-  md += "| field | q |";
-  if (by_loss) md += " loss |";
-  if (by_move) md += " move time (s) |";
-  md +=
-      " AFADA median | self-nav median | U | n1 | n2 | P | P one-tailed | AFADA failed | self-nav failed | AFADA fewer "
-      "/ more (paired) |\n";
-  md += "|---|---|";
-  if (by_loss) md += "---|";
-  if (by_move) md += "---|";
-  md += "---|---|---|---|---|---|---|---|---|---|\n";
-  for (const Compared& c : table) {
-    md += fmt::format("| {} | {} |", c.condition.field, num(c.condition.q));
-    if (by_loss) md += fmt::format(" {} |", num(c.condition.loss));
-    if (by_move) md += fmt::format(" {} |", c.condition.move_time_s ? num(*c.condition.move_time_s) : "–");
-    const auto u = c.test ? std::optional<double>(c.test->u) : std::nullopt;
-    md += fmt::format(" {} | {} | {} | {} | {} | {} | {} | {} of {} | {} of {} | {} / {} of {} |\n",
-                      cell_or_dash(median_of(c.afada), "{:g}"), cell_or_dash(median_of(c.self_nav), "{:g}"),
-                      cell_or_dash(u, "{:.1f}"), c.afada.steps.size(), c.self_nav.steps.size(),
-                      c.test ? p_text(c.test->p) : "–", c.test ? p_text(c.p_one_tailed) : "–", c.afada.failed(),
-                      c.afada.trials, c.self_nav.failed(), c.self_nav.trials, c.paired.afada_fewer, c.paired.afada_more,
-                      c.paired.pairs);
-  }
-  md += fmt::format("\nSafety: {} collisions or illegal moves in {} trials.\n", violations, trials);
-  return md;
-}
-
-std::string plot_of_field(const std::string& field, const ExperimentParams& p, const std::vector<Compared>& table) {
-  BoxPlotSpec spec;
-  spec.title = fmt::format("{}: steps of the finished trials ({} backend)", field, p.backend);
-  spec.y_label = "steps";
-  auto note = [](const Sample& s) { return fmt::format("n={}, {} failed", s.steps.size(), s.failed()); };
-  for (const Compared& c : table) {
-    if (c.condition.field != field) continue;
-    std::string label = "q = " + num(c.condition.q);
-    if (p.losses.size() > 1) label += ", loss " + num(c.condition.loss);
-    if (p.move_times_s.size() > 1 && c.condition.move_time_s) label += ", " + num(*c.condition.move_time_s) + " s";
-    spec.groups.push_back({label,
-                           {{"AFADA", "#4c72b0", c.afada.steps, note(c.afada)},
-                            {"self-nav", "#dd8452", c.self_nav.steps, note(c.self_nav)}}});
-  }
-  return box_plot_svg(spec);
-}
-
-}  // namespace
-
-ExperimentOutputs experiment_outputs(const ordered_json& parameters, const ExperimentParams& p,
-                                     const std::vector<TrialResult>& rows) {
-  ExperimentOutputs out;
-  out.trials_csv = trials_csv(rows, p.backend);
-  std::vector<Compared> table;
-  for (const Condition& c : conditions_of(plan_trials(p))) table.push_back(compare(c, rows));
-  std::size_t violations = 0;
-  Sample all_afada;
-  Sample all_self_nav;
-  for (const Compared& c : table) {
-    all_afada.trials += c.afada.trials;
-    all_self_nav.trials += c.self_nav.trials;
-    all_afada.steps.insert(all_afada.steps.end(), c.afada.steps.begin(), c.afada.steps.end());
-    all_self_nav.steps.insert(all_self_nav.steps.end(), c.self_nav.steps.begin(), c.self_nav.steps.end());
-  }
-  for (const TrialResult& r : rows) violations += r.violations;
-  ordered_json& j = out.summary;
-  j["command"] = "experiment " + p.command;
-  j["parameters"] = parameters;
-  j["shard"] = {{"index", p.shard.index}, {"count", p.shard.count}};
-  j["trials"] = rows.size();
-  ordered_json conditions = ordered_json::array();
-  for (const Compared& c : table) conditions.push_back(compared_json(c));
-  j["conditions"] = conditions;
-  j["totals"] = {
-      {"afada_failed", all_afada.failed()}, {"self_nav_failed", all_self_nav.failed()}, {"violations", violations}};
-  out.summary_md = summary_markdown(p.command, p, table, parameters, violations, rows.size());
-  for (const std::string& f : p.fields) out.plots.emplace_back("steps-" + f + ".svg", plot_of_field(f, p, table));
-  return out;
 }
 
 // ---- merge -------------------------------------------------------------------------
@@ -710,6 +542,7 @@ std::optional<std::string> first_difference(const ordered_json& a, const ordered
 
 bool same_spec(const TrialSpec& a, const TrialSpec& b) {
   return a.index == b.index && a.field == b.field && a.q == b.q && a.loss == b.loss && a.move_time_s == b.move_time_s &&
+         a.timeout_s == b.timeout_s && a.suspect_after_s == b.suspect_after_s &&
          a.method == b.method && a.rep == b.rep && a.seed == b.seed;
 }
 
