@@ -9,6 +9,7 @@ map: ../networks/simple-loop-revisited.map
 seed: 1
 duration_s: 3600
 controller: afada
+protocol: {tie_break: priority}  # as in the evaluation so far; one robot meets no other
 dynamics: {p: 0.01, q: 0.05, cells: map}
 vehicles:
   - {name: robot, start: s, destinations: [g, s, g, s, g, s]}

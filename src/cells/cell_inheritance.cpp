@@ -156,7 +156,7 @@ std::optional<Direction> Cell::ranked_port(const std::optional<CellId>& goal, Ba
   // is told there is no way there; switching at every ask would start a second
   // search beside the first.
   const std::vector<CellId>& searched = inherited_ ? inherited_->searched : searched_;
-  if (head_ && !tried_.contains(*head_) && detector_.is_up(*head_) && !(inherited_ && *head_ == inherited_->parent) &&
+  if (head_ && !tried_.contains(*head_) && detector_.is_usable(*head_) && !(inherited_ && *head_ == inherited_->parent) &&
       !(config_.neighbour_at[index(*head_)] && contains(searched, *config_.neighbour_at[index(*head_)]))) {
     return head_;
   }
@@ -165,7 +165,7 @@ std::optional<Direction> Cell::ranked_port(const std::optional<CellId>& goal, Ba
   std::size_t n = 0;
   for (Direction p : kDirections) {
     const auto i = index(p);
-    if (!detector_.is_up(p) || !config_.may_route_via[i] || tried_.contains(p)) continue;
+    if (!detector_.is_usable(p) || !config_.may_route_via[i] || tried_.contains(p)) continue;
     if (inherited_ && p == inherited_->parent) continue;
     if (config_.neighbour_at[i] && contains(searched, *config_.neighbour_at[i])) continue;
     // Making way, never onto a way out that is not the vehicle's own: it would
