@@ -44,7 +44,13 @@ add_library(afada_core
   parking/parking_report.cpp
   parking/demand.cpp  # reads SUMO route files with expat
   parking/sumo_native.cpp  # writes SUMO files and runs the sumo program; no libsumo
+  parking/capacity_rule.cpp
+  parking/capacity_study.cpp
+  parking/capacity_table.cpp
+  parking/capacity_plot.cpp
+  parking/capacity_runner.cpp  # worker processes of afada for --jobs
   stats/mann_whitney.cpp
+  stats/summary.cpp
   experiments/box_plot.cpp
   experiments/paper_experiment.cpp
   sumo/programs.cpp
@@ -70,7 +76,7 @@ if(AFADA_WITH_SUMO)
 endif()
 
 add_executable(afada app/main.cpp app/routing_command.cpp app/run_command.cpp app/net_command.cpp app/parking_command.cpp
-  app/experiment_command.cpp)
+  app/capacity_command.cpp app/experiment_command.cpp)
 target_link_libraries(afada PRIVATE afada_core CLI11::CLI11 afada_options)
 if(AFADA_WITH_SUMO)
   target_link_libraries(afada PRIVATE afada_sumo)

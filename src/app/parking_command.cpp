@@ -10,11 +10,13 @@
 #include <memory>
 #include <sstream>
 
+#include "app/capacity_command.hpp"
 #include "app/cli_checks.hpp"
 #include "app/progress.hpp"
 #include "core/child_process.hpp"
 #include "core/input_error.hpp"
 #include "core/output_files.hpp"
+#include "parking/capacity_study.hpp"
 #include "parking/demand.hpp"
 #include "parking/lot_generator.hpp"
 #include "parking/parking_report.hpp"
@@ -321,7 +323,7 @@ struct CompareOptions {
   std::string backend = "sumo";
   double drain_s = 3600.0;
   bool fixed_exits = false;       // afada vehicles keep the demand's exits (else: the one nearest the bay)
-  std::string rule = "priority";  // the afada rows' traffic rule (a scenario's protocol.tie_break)
+  std::string rule = parking::kDefaultAfadaRule;  // the afada rows' traffic rule (a scenario's protocol.tie_break)
   std::string out_dir;
   bool quiet = false;
   MemoryLimit max_memory;
@@ -547,6 +549,7 @@ void add_parking_command(CLI::App& app, int& exit_code) {
   add_demand_command(*parking, exit_code);
   add_native_command(*parking, exit_code);
   add_compare_command(*parking, exit_code);
+  add_capacity_commands(*parking, exit_code);
 }
 
 }  // namespace afada

@@ -120,8 +120,10 @@ namespace {
 
 // The files at the top of every folder an afada command writes: `run` and
 // `parking native` (metrics.json), `parking compare` (compare.json), `experiment`
-// (summary.json; trials.csv for one worker's or one trial's).
-constexpr std::array<const char*, 4> kOutputMarks{"metrics.json", "summary.json", "compare.json", "trials.csv"};
+// (summary.json; trials.csv for one worker's or one trial's), `parking capacity`
+// (capacity.json).
+constexpr std::array<const char*, 5> kOutputMarks{"metrics.json", "summary.json", "compare.json", "trials.csv",
+                                                  "capacity.json"};
 
 // Whether `folder` is `path` or one of its parents (both canonical).
 bool within(const std::filesystem::path& path, const std::filesystem::path& folder) {
@@ -157,7 +159,7 @@ OutputFolder::OutputFolder(const std::filesystem::path& target, const std::strin
     if (!fs::is_directory(resolved_, ec)) fail("is a file, expected a folder");
     if (!fs::is_empty(resolved_, ec) && !is_afada_output_folder(resolved_)) {
       fail(
-          "holds files that afada did not write (no metrics.json, summary.json, compare.json or trials.csv), and "
+          "holds files that afada did not write (no metrics.json, summary.json, compare.json, trials.csv or capacity.json), and "
           "an output folder is replaced whole: give a new or empty folder");
     }
   }

@@ -50,7 +50,7 @@ class ScratchDir;
 //
 // An existing target is replaced whole if it is empty or an afada output folder
 // (it holds one of the files every such command writes at its top: metrics.json,
-// summary.json, compare.json or trials.csv); a folder holding other files is
+// summary.json, compare.json, trials.csv or capacity.json); a folder holding other files is
 // refused (InputError naming `option`), so a command never deletes files it did not
 // write. Construct it after the input checks and before any work: the checks of the
 // target are part of them.

@@ -326,26 +326,7 @@ void read_parking(const Reader& r, const YAML::Node& n, Scenario& s, const std::
   } else {
     arrivals = parking::poisson_arrivals(p.demand, ports);
   }
-  const int line = n.Mark().line + 1;
-  for (const parking::Arrival& a : arrivals) {
-    VehicleSpec v;
-    v.name = a.id;
-    v.start = ports.entries[static_cast<std::size_t>(a.entry)];
-    // Its exit, or with exit_choice `any` the one the cells find nearest to its bay.
-    if (p.any_exit) {
-      v.destinations = ports.exits;
-      v.any_one = true;
-    } else {
-      v.destinations = {ports.exits[static_cast<std::size_t>(a.exit)]};
-    }
-    v.enter_s = a.t_s;
-    v.from_outside = true;
-    v.leave_at_end = true;
-    v.dwell_s = a.dwell_s;
-    v.park = p.search;
-    v.line = line;
-    s.vehicles.push_back(v);
-  }
+  for (VehicleSpec& v : parking_vehicles(p, ports, arrivals, n.Mark().line + 1)) s.vehicles.push_back(std::move(v));
   s.parking = p;
 }
 
@@ -644,6 +625,31 @@ void finalize_scenario(Scenario& s) {
       }
     }
   }
+}
+
+std::vector<VehicleSpec> parking_vehicles(const Scenario::Parking& p, const parking::LotPorts& ports,
+                                          const std::vector<parking::Arrival>& arrivals, int line) {
+  std::vector<VehicleSpec> out;
+  for (const parking::Arrival& a : arrivals) {
+    VehicleSpec v;
+    v.name = a.id;
+    v.start = ports.entries[static_cast<std::size_t>(a.entry)];
+    // Its exit, or with exit_choice `any` the one the cells find nearest to its bay.
+    if (p.any_exit) {
+      v.destinations = ports.exits;
+      v.any_one = true;
+    } else {
+      v.destinations = {ports.exits[static_cast<std::size_t>(a.exit)]};
+    }
+    v.enter_s = a.t_s;
+    v.from_outside = true;
+    v.leave_at_end = true;
+    v.dwell_s = a.dwell_s;
+    v.park = p.search;
+    v.line = line;
+    out.push_back(v);
+  }
+  return out;
 }
 
 }  // namespace afada

@@ -87,6 +87,13 @@ struct Scenario {
   bool route_used_destinations = false;
 };
 
+// A lot's vehicles from its demand's arrivals: each waits outside its entry from its
+// arrival time, looks for a bay with the cells (p.search), dwells, and leaves by its
+// exit (any exit, the one the cells find nearest its bay, with p.any_exit). `line`:
+// where a scenario file gave the demand (0: none).
+std::vector<VehicleSpec> parking_vehicles(const Scenario::Parking& p, const parking::LotPorts& ports,
+                                          const std::vector<parking::Arrival>& arrivals, int line = 0);
+
 // The cells a scenario's vehicles and cells ask routes to, by increasing id: every
 // vehicle destination (a lot's exits included), and every bay of the map when a
 // vehicle parks (a booked bay is driven to, and BayFreed is routed to its bay).
