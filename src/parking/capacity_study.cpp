@@ -82,7 +82,8 @@ CapacityRow afada_row(const StudyLot& lot, const CapacityRunSpec& t, const Capac
   for (const VehicleSpec& v : run.scenario().vehicles) r.arrivals += v.enter_s < end_s ? 1 : 0;
   for (const VehicleOutcome& v : run.outcomes()) {
     if (v.bay && v.done && v.done_s && *v.done_s < end_s) ++r.served_in_window;
-    stuck += v.no_progress ? 1 : 0;
+    // Stuck inside the lot: one still waiting outside is the queue's, not a jam.
+    stuck += v.no_progress && v.entered_s ? 1 : 0;
   }
   r.served_per_h = static_cast<double>(r.served_in_window) / p.hours;
   const auto& over = m["occupancy"]["over_time"];
