@@ -9,7 +9,8 @@ preset="${1:-release}"
 packages=(g++ cmake ninja-build pkg-config
           sumo sumo-tools xvfb xauth imagemagick python3 python3-matplotlib
           libboost-graph-dev libfmt-dev nlohmann-json3-dev libcli11-dev libyaml-cpp-dev libexpat1-dev
-          libgtest-dev libgmock-dev libbenchmark-dev)
+          libgtest-dev libgmock-dev libbenchmark-dev
+          slurm-wlm munge parallel)  # capacity studies on a cluster (docs/capacity.md) and their tests
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

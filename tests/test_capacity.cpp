@@ -3,8 +3,8 @@
 // bytes for any split, --jobs giving the same bytes, a resumed study equal to an
 // uninterrupted one, a run reproduced by `parking compare`, and bad options and
 // mismatched shards refused before anything is written.
-#include <gtest/gtest.h>
 #include <fmt/format.h>
+#include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
 
@@ -25,7 +25,7 @@ const std::string kStudy = kLot +
                            " --rates 60:300:120 --seeds 2 --methods afada,afada-multi --hours 0.2 --dwell exp:600 "
                            "--backend grid -q";
 
-const std::vector<std::string> kOutputs = {"runs.csv",  "capacity.json", "capacity.md", "entered.svg",
+const std::vector<std::string> kOutputs = {"runs.csv",   "capacity.json", "capacity.md", "entered.svg",
                                            "served.svg", "queue.svg",     "search.svg"};
 
 class Capacity : public testing::CliTest {
@@ -79,8 +79,16 @@ TEST_F(Capacity, OneRowPerRunAndASummary) {
   const std::string md = testing::slurp(out / "capacity.md");
   EXPECT_NE(md.find("| afada single-step (priority) |"), std::string::npos) << md;
   EXPECT_NE(md.find("![served per hour](served.svg)"), std::string::npos);
+  // Every row of the table by rate has the columns of its header.
+  const auto bars = [](const std::string& line) { return std::count(line.begin(), line.end(), '|'); };
+  const std::size_t header = md.find("| demand/h |");
+  ASSERT_NE(header, std::string::npos);
+  const long columns = bars(md.substr(header, md.find('\n', header) - header));
+  for (std::size_t at = md.find("\n| 60 |"); at != std::string::npos; at = md.find("\n| ", at + 1)) {
+    EXPECT_EQ(bars(md.substr(at + 1, md.find('\n', at + 1) - at - 1)), columns) << md.substr(at, 80);
+  }
   const std::string svg = testing::slurp(out / "served.svg");
-  EXPECT_NE(svg.find("demand (served = arrivals)"), std::string::npos);
+  EXPECT_NE(svg.find("demand (arrivals per hour)"), std::string::npos);
   EXPECT_NE(svg.find("<polygon"), std::string::npos);  // the seed spread
   EXPECT_NE(svg.find("afada multi-step"), std::string::npos);
 }
@@ -185,8 +193,8 @@ TEST_F(Capacity, BadOptionsAreRefusedBeforeAnythingIsWritten) {
         std::string(" --rates 100 --seeds 0"), std::string(" --rates 100 --methods afada,bogus"),
         std::string(" --rates 100 --methods afada,afada"), std::string(" --rates 100 --hours 0"),
         std::string(" --rates 100 --shard 3/2"), std::string(" --rates 100 --rule fastest"),
-        std::string(" --rates 100 --dwell exp:-1"), std::string(" --rates 100 --hours 0.01"), std::string(" --rates 100 --jobs 0"),
-        std::string(" --rates 100 " + kLot)}) {
+        std::string(" --rates 100 --dwell exp:-1"), std::string(" --rates 100 --hours 0.01"),
+        std::string(" --rates 100 --jobs 0"), std::string(" --rates 100 " + kLot)}) {
     const auto r = afada("parking capacity " + base + bad);
     EXPECT_NE(r.exit_code, 0) << bad;
     EXPECT_FALSE(r.err.empty()) << bad;

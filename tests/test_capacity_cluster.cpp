@@ -44,9 +44,9 @@ TEST_F(CapacityCluster, GnuParallelShardsMergeToOneRun) {
     GTEST_SKIP() << "GNU parallel is missing: install Debian's parallel (scripts/setup.sh)";
   }
   const fs::path out = dir_ / "par";
-  const auto [status, output] = testing::shell("AFADA=" + std::string(AFADA_BINARY) + " bash " + kSource +
-                                               "/scripts/capacity_parallel.sh 3 " + out.string() + " --jobs 2 -- " +
-                                               kStudy);
+  const auto [status, output] =
+      testing::shell("AFADA=" + std::string(AFADA_BINARY) + " bash " + kSource + "/scripts/capacity_parallel.sh 3 " +
+                     out.string() + " --jobs 2 -- " + kStudy);
   ASSERT_EQ(exit_status(status), 0) << output;
   expect_same(one_process(), out);
   for (int i = 1; i <= 3; ++i) EXPECT_TRUE(fs::exists(out.string() + ".shards/" + std::to_string(i) + "/runs.csv"));
@@ -54,10 +54,10 @@ TEST_F(CapacityCluster, GnuParallelShardsMergeToOneRun) {
 
 TEST_F(CapacityCluster, SlurmArrayShardsMergeToOneRun) {
   const fs::path out = dir_ / "slurm";
-  const auto [status, output] = testing::shell(
-      "bash " + kSource + "/tests/slurm_single_node.sh " + (dir_ / "cluster").string() + " -- env AFADA=" +
-      std::string(AFADA_BINARY) + " bash " + kSource + "/scripts/capacity_slurm.sh submit 3 " + out.string() +
-      " --wait -- " + kStudy);
+  const auto [status, output] =
+      testing::shell("bash " + kSource + "/tests/slurm_single_node.sh " + (dir_ / "cluster").string() +
+                     " -- env AFADA=" + std::string(AFADA_BINARY) + " bash " + kSource +
+                     "/scripts/capacity_slurm.sh submit 3 " + out.string() + " --wait -- " + kStudy);
   if (exit_status(status) == 77) GTEST_SKIP() << output;
   ASSERT_EQ(exit_status(status), 0) << output;
   EXPECT_NE(output.find("merge: job"), std::string::npos) << output;

@@ -83,9 +83,10 @@ void print_capacity(const parking::CapacityOutputs& o, const std::string& shown)
   const std::size_t from = md.find("## Capacity");
   const std::size_t to = md.find("\n\n", md.find("|---", from));
   if (from != std::string::npos) std::cout << md.substr(from + 13, to - from - 13) << "\n";
-  std::cout << fmt::format("wrote {}: runs.csv, capacity.json, capacity.md, entered.svg, served.svg, queue.svg, search.svg, "
-                           "wall_clock.json\n",
-                           shown);
+  std::cout << fmt::format(
+      "wrote {}: runs.csv, capacity.json, capacity.md, entered.svg, served.svg, queue.svg, search.svg, "
+      "wall_clock.json\n",
+      shown);
 }
 
 int run_capacity(CapacityOptions& o) {
@@ -128,8 +129,8 @@ int run_capacity(CapacityOptions& o) {
                                  s.total, work.string());
         resumed_shown = s.resumed;
       }
-      line.note(fmt::format("runs {}/{} done, {} unbounded, {} failed, {} left", s.done, s.total, s.unbounded,
-                            s.errors, duration_text(s.left_s)));
+      line.note(fmt::format("runs {}/{} done, {} unbounded, {} failed, {} left", s.done, s.total, s.unbounded, s.errors,
+                            duration_text(s.left_s)));
     };
     parking::run_study(p, lots, mine, work, runner);
   }
@@ -190,9 +191,10 @@ int run_merge(const MergeOptions& o) {
     shard_walls.push_back({{"dir", d}, {"wall_clock", w}});
   }
   const parking::CapacityOutputs outputs = parking::capacity_outputs(m.parameters, m.params, m.rows);
-  const ordered_json wall = {{"merge_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count()},
-                             {"shards", shard_walls},
-                             {"note", "wall clock, not deterministic"}};
+  const ordered_json wall = {
+      {"merge_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count()},
+      {"shards", shard_walls},
+      {"note", "wall clock, not deterministic"}};
   write_outputs(folder, outputs, wall);
   if (!o.quiet) print_capacity(outputs, o.out_dir);
   return 0;
@@ -219,11 +221,11 @@ void add_capacity_commands(CLI::App& parking, int& exit_code) {
   cmd->add_option("--methods", o->methods, "comma-separated: afada (single-step), afada-multi, native (SUMO's own)")
       ->delimiter(',')
       ->default_str("afada,native");
-  cmd->add_option("--dwell", o->params.dwell, "dwell in a bay: fixed:S, exp:MEAN, uniform:MIN:MAX, lognormal:MEAN:SIGMA")
+  cmd->add_option("--dwell", o->params.dwell,
+                  "dwell in a bay: fixed:S, exp:MEAN, uniform:MIN:MAX, lognormal:MEAN:SIGMA")
       ->capture_default_str();
   cmd->add_option("--hours", o->params.hours, "the demand window, hours")->capture_default_str();
-  cmd->add_option("--drain", o->params.drain_s,
-                  "simulated after the window, s (every measure is of the window)")
+  cmd->add_option("--drain", o->params.drain_s, "simulated after the window, s (every measure is of the window)")
       ->capture_default_str();
   cmd->add_option("--backend", o->params.backend, "world of the afada runs: sumo (libsumo) or grid; native is SUMO")
       ->check(CLI::IsMember({"grid", "sumo"}))
@@ -242,7 +244,8 @@ void add_capacity_commands(CLI::App& parking, int& exit_code) {
                   "from it (default: OUT.work)");
   cmd->add_flag("--keep-work", o->keep_work, "keep the work folder after the outputs are written");
   cmd->add_option("--out", o->out_dir,
-                  "folder: runs.csv, capacity.json, capacity.md, entered.svg, served.svg, queue.svg, search.svg, wall_clock.json")
+                  "folder: runs.csv, capacity.json, capacity.md, entered.svg, served.svg, queue.svg, search.svg, "
+                  "wall_clock.json")
       ->required();
   cmd->add_flag("-q,--quiet", o->quiet, "print nothing but errors");
   cmd->callback([o, &exit_code] { exit_code = run_capacity(*o); });
@@ -250,7 +253,9 @@ void add_capacity_commands(CLI::App& parking, int& exit_code) {
   auto m = std::make_shared<MergeOptions>();
   CLI::App* merge = parking.add_subcommand(
       "capacity-merge", "Join the shards of one capacity study into the outputs of one whole run (same bytes)");
-  merge->add_option("DIR", m->dirs, "the shards' --out folders, all of them")->required()->check(CLI::ExistingDirectory);
+  merge->add_option("DIR", m->dirs, "the shards' --out folders, all of them")
+      ->required()
+      ->check(CLI::ExistingDirectory);
   merge->add_option("--out", m->out_dir, "folder for the merged outputs")->required();
   merge->add_flag("-q,--quiet", m->quiet, "print nothing but errors");
   merge->callback([m, &exit_code] { exit_code = run_merge(*m); });

@@ -16,7 +16,7 @@ constexpr double kLeft = 70;
 constexpr double kTop = 40;
 constexpr double kPlotW = 520;
 constexpr double kPlotH = 300;
-constexpr double kLegendW = 200;
+constexpr double kLegendW = 290;
 constexpr double kBottom = 50;
 
 // Colour-blind-safe (Okabe and Ito), one per curve, in order.
@@ -86,8 +86,8 @@ std::string curve_plot_svg(const CurvePlotSpec& spec) {
   for (double v = xa.lo; v <= xa.hi + 1e-9 * xa.hi; v += xa.step) {
     svg += fmt::format("<line x1=\"{0}\" y1=\"{1}\" x2=\"{0}\" y2=\"{2}\" stroke=\"#ddd\"/>\n", px(X(v)), px(kTop),
                        px(kTop + kPlotH));
-    svg += fmt::format("<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">{}</text>\n", px(X(v)),
-                       px(kTop + kPlotH + 16), tick_label(v));
+    svg += fmt::format("<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">{}</text>\n", px(X(v)), px(kTop + kPlotH + 16),
+                       tick_label(v));
   }
   svg += fmt::format("<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"none\" stroke=\"#333\"/>\n", px(kLeft),
                      px(kTop), px(kPlotW), px(kPlotH));
@@ -100,11 +100,13 @@ std::string curve_plot_svg(const CurvePlotSpec& spec) {
   if (spec.demand_line) {
     const double top = std::min(xa.hi, ya.hi);
     svg += fmt::format(
-        "<line x1=\"{}\" y1=\"{}\" x2=\"{}\" y2=\"{}\" stroke=\"#888\" stroke-dasharray=\"2 3\" stroke-width=\"1.5\"/>\n",
+        "<line x1=\"{}\" y1=\"{}\" x2=\"{}\" y2=\"{}\" stroke=\"#888\" stroke-dasharray=\"2 3\" "
+        "stroke-width=\"1.5\"/>\n",
         px(X(xa.lo)), px(Y(xa.lo)), px(X(top)), px(Y(top)));
     svg += fmt::format(
-        "<line x1=\"{0}\" y1=\"{1}\" x2=\"{2}\" y2=\"{1}\" stroke=\"#888\" stroke-dasharray=\"2 3\" stroke-width=\"1.5\"/>"
-        "<text x=\"{3}\" y=\"{4}\">demand (served = arrivals)</text>\n",
+        "<line x1=\"{0}\" y1=\"{1}\" x2=\"{2}\" y2=\"{1}\" stroke=\"#888\" stroke-dasharray=\"2 3\" "
+        "stroke-width=\"1.5\"/>"
+        "<text x=\"{3}\" y=\"{4}\">demand (arrivals per hour)</text>\n",
         px(legend_x), px(legend_y), px(legend_x + 24), px(legend_x + 30), px(legend_y + 4));
     legend_y += 18;
   }
@@ -122,8 +124,8 @@ std::string curve_plot_svg(const CurvePlotSpec& spec) {
     line.pop_back();
     const std::string dash = c.dashed ? " stroke-dasharray=\"6 3\"" : "";
     svg += fmt::format("<polygon points=\"{}\" fill=\"{}\" fill-opacity=\"0.18\" stroke=\"none\"/>\n", band, colour);
-    svg += fmt::format("<polyline points=\"{}\" fill=\"none\" stroke=\"{}\" stroke-width=\"2\"{}/>\n", line, colour,
-                       dash);
+    svg +=
+        fmt::format("<polyline points=\"{}\" fill=\"none\" stroke=\"{}\" stroke-width=\"2\"{}/>\n", line, colour, dash);
     for (const CurvePoint& p : c.points) {
       svg += fmt::format("<circle cx=\"{}\" cy=\"{}\" r=\"3\" fill=\"{}\"/>\n", px(X(p.x)), px(Y(p.median)), colour);
     }

@@ -81,9 +81,10 @@ CapacityDecision decide_capacity(const std::vector<RunVerdict>& runs) {
     d.decided = d.capacity_per_h
                     ? fmt::format("every run bounded up to {}/h; at {}/h {} of {} runs grew or gridlocked",
                                   *d.capacity_per_h, *d.first_unbounded_per_h, bad, all)
-                    : fmt::format("already at the lowest rate studied, {}/h, {} of {} runs grew or gridlocked: the "
-                                  "capacity is below it",
-                                  *d.first_unbounded_per_h, bad, all);
+                    : fmt::format(
+                          "already at the lowest rate studied, {}/h, {} of {} runs grew or gridlocked: the "
+                          "capacity is below it",
+                          *d.first_unbounded_per_h, bad, all);
   }
   return d;
 }
@@ -93,7 +94,8 @@ std::string rule_text(const CapacityRule& rule) {
       "A run's entry queue (vehicles waiting outside, sampled every minute of the demand window) grows when its "
       "least-squares slope over the last {:g}% of the window exceeds {:g}% of the demand rate and its mean there is "
       "at least {:g} vehicles and {:g}% of the arrivals the window expects (rate x window), or when that mean is at "
-      "least {:g}% of those arrivals whatever its slope (a backlog). A run is gridlocked when a knot is still open or a vehicle stuck at the end (afada), "
+      "least {:g}% of those arrivals whatever its slope (a backlog). A run is gridlocked when a knot is still open or "
+      "a vehicle stuck at the end (afada), "
       "or when SUMO teleported a vehicle (native). A run is bounded when neither. The capacity of a method is the "
       "highest demand rate at which, and at every lower rate studied, every seed's run is bounded.",
       rule.last_part * 100.0, rule.growth_share * 100.0, rule.min_queue, rule.min_queue_share * 100.0,

@@ -21,9 +21,9 @@ namespace afada::parking {
 //   server at load 1.3 shows one below growth_share in a few seeds in a hundred,
 //   tests/test_capacity_rule.cpp).
 struct CapacityRule {
-  double growth_share = 0.05;     // vehicles per hour per vehicle per hour of demand
-  double min_queue = 2.0;         // vehicles
-  double min_queue_share = 0.025; // an overload of 10% leaves about 7.5% of the arrivals outside by then
+  double growth_share = 0.05;      // vehicles per hour per vehicle per hour of demand
+  double min_queue = 2.0;          // vehicles
+  double min_queue_share = 0.025;  // an overload of 10% leaves about 7.5% of the arrivals outside by then
   double backlog_share = 0.1;
   double last_part = 0.25;
 };

@@ -22,9 +22,7 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::ordered_json;
 
-fs::path row_file(const fs::path& dir, std::size_t index) {
-  return dir / "rows" / fmt::format("{}.csv", index);
-}
+fs::path row_file(const fs::path& dir, std::size_t index) { return dir / "rows" / fmt::format("{}.csv", index); }
 
 void write_whole(const fs::path& file, const std::string& text) {
   const fs::path tmp = file.string() + ".tmp";
@@ -61,9 +59,9 @@ void check_work_folder(const fs::path& dir, const ordered_json& plan) {
   const fs::path file = dir / "plan.json";
   if (!fs::exists(file, ec)) {
     if (!fs::is_empty(dir, ec)) {
-      throw InputError("--work", 0,
-                       fmt::format("{} holds files but no plan.json: not the work folder of a capacity study",
-                                   dir.string()));
+      throw InputError(
+          "--work", 0,
+          fmt::format("{} holds files but no plan.json: not the work folder of a capacity study", dir.string()));
     }
     return;
   }
@@ -200,9 +198,10 @@ void run_study(const CapacityParams& p, const std::vector<StudyLot>& lots, const
     }
   }
   if (!failure.empty()) {
-    throw std::runtime_error(fmt::format("{}; the {} finished runs are kept in {}: run the same command again to "
-                                         "resume",
-                                         failure, progress.done, work.string()));
+    throw std::runtime_error(
+        fmt::format("{}; the {} finished runs are kept in {}: run the same command again to "
+                    "resume",
+                    failure, progress.done, work.string()));
   }
 }
 

@@ -32,8 +32,8 @@ double parse_number(const std::string& text, const std::string& option, const st
     used = 0;
   }
   if (text.empty() || used != text.size() || !std::isfinite(v)) {
-    throw InputError(option, 0, fmt::format("'{}' in '{}' is not a number (expected FROM:TO:STEP, e.g. 100:600:100)",
-                                            text, whole));
+    throw InputError(
+        option, 0, fmt::format("'{}' in '{}' is not a number (expected FROM:TO:STEP, e.g. 100:600:100)", text, whole));
   }
   return v;
 }
@@ -113,14 +113,14 @@ CapacityRow native_row(const StudyLot& lot, const CapacityRunSpec& t, const Capa
   np.drain_s = p.drain_s;
   // A minute past the window at least: SUMO's summary then has the sample at its end.
   np.until_s = def.duration_s + std::max(p.drain_s, 60.0);
-  const NativeMetrics n = run_native(lot.map, lot.file, arrivals, np,
-                                     {dir, fs::path(lot.file).stem().string(),
-                                      fmt::format("Poisson {}/h for {} h, dwell {}, seed {}", t.rate_per_h, p.hours,
-                                                  p.dwell, t.seed),
-                                      def.duration_s});
+  const NativeMetrics n =
+      run_native(lot.map, lot.file, arrivals, np,
+                 {dir, fs::path(lot.file).stem().string(),
+                  fmt::format("Poisson {}/h for {} h, dwell {}, seed {}", t.rate_per_h, p.hours, p.dwell, t.seed),
+                  def.duration_s});
   if (!n.problem.empty()) {
-    throw std::runtime_error(fmt::format("run {} (native, {}, {}/h, seed {}): {}", t.index, lot.file, t.rate_per_h,
-                                         t.seed, n.problem));
+    throw std::runtime_error(
+        fmt::format("run {} (native, {}, {}/h, seed {}): {}", t.index, lot.file, t.rate_per_h, t.seed, n.problem));
   }
   CapacityRow r;
   r.spec = t;
@@ -141,12 +141,9 @@ CapacityRow native_row(const StudyLot& lot, const CapacityRunSpec& t, const Capa
 
 std::string to_string(CapacityMethod m) {
   switch (m) {
-    case CapacityMethod::Afada:
-      return "afada";
-    case CapacityMethod::AfadaMulti:
-      return "afada-multi";
-    case CapacityMethod::Native:
-      return "native";
+    case CapacityMethod::Afada: return "afada";
+    case CapacityMethod::AfadaMulti: return "afada-multi";
+    case CapacityMethod::Native: return "native";
   }
   return "?";
 }
@@ -173,9 +170,9 @@ std::vector<double> parse_rates(const std::string& text, const std::string& opti
   const double to = parts.size() == 3 ? parse_number(parts[1], option, text) : from;
   const double step = parts.size() == 3 ? parse_number(parts[2], option, text) : 1.0;
   if (from <= 0.0 || to > kMaxRatePerH || to < from || step <= 0.0) {
-    throw InputError(option, 0,
-                     fmt::format("'{}': expected 0 < FROM <= TO <= {} vehicles per hour and STEP > 0", text,
-                                 kMaxRatePerH));
+    throw InputError(
+        option, 0,
+        fmt::format("'{}': expected 0 < FROM <= TO <= {} vehicles per hour and STEP > 0", text, kMaxRatePerH));
   }
   const double count = std::floor((to - from) / step + 1e-9) + 1.0;
   if (count > static_cast<double>(kMaxRates)) {
@@ -193,8 +190,10 @@ void check_capacity_params(const CapacityParams& p) {
   if (p.lots.empty()) throw InputError("LOT", 0, "give at least one lot");
   for (std::size_t i = 0; i < p.lots.size(); ++i) {
     if (p.lots[i].find_first_of(",\"\n\r") != std::string::npos) {
-      throw InputError("LOT", 0, fmt::format("'{}': a lot's file name may not hold a comma, quote or newline "
-                                             "(it is a column of runs.csv)", p.lots[i]));
+      throw InputError("LOT", 0,
+                       fmt::format("'{}': a lot's file name may not hold a comma, quote or newline "
+                                   "(it is a column of runs.csv)",
+                                   p.lots[i]));
     }
     for (std::size_t j = i + 1; j < p.lots.size(); ++j) {
       if (p.lots[i] == p.lots[j]) throw InputError("LOT", 0, fmt::format("{} is given twice", p.lots[i]));
@@ -213,9 +212,9 @@ void check_capacity_params(const CapacityParams& p) {
   (void)parse_dwell(p.dwell, "--dwell");
   if (!std::isfinite(p.hours) || p.hours <= 0.0 || p.hours > 1000.0 ||
       std::abs(p.hours * 60.0 - std::round(p.hours * 60.0)) > 1e-9) {
-    throw InputError("--hours", 0,
-                     fmt::format("{}: expected hours above 0, at most 1000, in whole minutes (e.g. 0.25, 1, 1.5)",
-                                 p.hours));
+    throw InputError(
+        "--hours", 0,
+        fmt::format("{}: expected hours above 0, at most 1000, in whole minutes (e.g. 0.25, 1, 1.5)", p.hours));
   }
   if (!std::isfinite(p.drain_s) || p.drain_s < 0.0 || p.drain_s > 1e6) {
     throw InputError("--drain", 0, fmt::format("{}: expected seconds from 0 to 1e6", p.drain_s));
@@ -304,7 +303,8 @@ CapacityRow run_capacity_run(const StudyLot& lot, const CapacityRunSpec& t, cons
                              const fs::path& dir, const CapacityWorldMaker& make_world) {
   const auto wall0 = std::chrono::steady_clock::now();
   fs::create_directories(dir);
-  CapacityRow r = t.method == CapacityMethod::Native ? native_row(lot, t, p, dir) : afada_row(lot, t, p, dir, make_world);
+  CapacityRow r =
+      t.method == CapacityMethod::Native ? native_row(lot, t, p, dir) : afada_row(lot, t, p, dir, make_world);
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return r;
 }

@@ -38,10 +38,10 @@ std::string to_string(CapacityMethod m);  // "afada", "afada-multi", "native"
 CapacityMethod parse_capacity_method(const std::string& text, const std::string& option);
 
 struct CapacityParams {
-  std::vector<std::string> lots;   // the lots' map files, as given (relative to the working folder)
-  std::vector<double> rates_per_h; // demand rates, increasing (parse_rates)
-  std::size_t seeds = 3;           // runs per lot, rate and method
-  std::uint64_t first_seed = 1;    // repetition k (1-based) has seed first_seed + k - 1, for every rate and method
+  std::vector<std::string> lots;    // the lots' map files, as given (relative to the working folder)
+  std::vector<double> rates_per_h;  // demand rates, increasing (parse_rates)
+  std::size_t seeds = 3;            // runs per lot, rate and method
+  std::uint64_t first_seed = 1;     // repetition k (1-based) has seed first_seed + k - 1, for every rate and method
   std::vector<CapacityMethod> methods = {CapacityMethod::Afada, CapacityMethod::Native};
   std::string dwell = "exp:1800";  // parking/demand.hpp's dwell forms
   double hours = 1.0;              // the demand window, hours (> 0, whole minutes: the queue is sampled each minute)
@@ -74,7 +74,7 @@ struct CapacityRunSpec {
 std::vector<CapacityRunSpec> plan_capacity_runs(const CapacityParams& p);
 
 struct StudyLot {
-  std::string file;         // as given
+  std::string file;  // as given
   GridMap map;
   std::string fingerprint;  // FNV-1a 64 of the file's bytes, hex: shards and resumed runs must have read the same
 };

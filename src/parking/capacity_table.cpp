@@ -21,7 +21,8 @@ namespace fs = std::filesystem;
 using nlohmann::ordered_json;
 
 constexpr const char* kHeader =
-    "index,lot,rate_per_h,rep,seed,method,backend,rule,arrivals,served_in_window,served_per_h,entered_per_h,queue_mean,queue_max,"
+    "index,lot,rate_per_h,rep,seed,method,backend,rule,arrivals,served_in_window,served_per_h,entered_per_h,queue_mean,"
+    "queue_max,"
     "queue_end,queue_slope_per_h,growing,search_mean_s,search_median_s,knots,open_knots,stuck,teleports,gridlocked";
 constexpr std::size_t kColumns = 24;
 constexpr double kSampleEveryS = 60.0;  // parking_report.hpp's and sumo_native's timeline: one sample a minute
@@ -121,12 +122,9 @@ Cell cell_of(double rate, std::vector<const CapacityRow*> runs) {
 
 std::string method_label(CapacityMethod m, const CapacityParams& p) {
   switch (m) {
-    case CapacityMethod::Afada:
-      return fmt::format("afada single-step ({})", p.rule);
-    case CapacityMethod::AfadaMulti:
-      return fmt::format("afada multi-step ({})", p.rule);
-    case CapacityMethod::Native:
-      return "SUMO native";
+    case CapacityMethod::Afada: return fmt::format("afada single-step ({})", p.rule);
+    case CapacityMethod::AfadaMulti: return fmt::format("afada multi-step ({})", p.rule);
+    case CapacityMethod::Native: return "SUMO native";
   }
   return "?";
 }
@@ -145,11 +143,12 @@ std::string runs_csv(const std::vector<CapacityRow>& rows, const CapacityParams&
   std::string out = std::string(kHeader) + (with_wall ? ",wall_s\n" : "\n");
   for (const CapacityRow& r : rows) {
     const CapacityRunSpec& t = r.spec;
-    out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}", t.index,
-                       p.lots[t.lot], t.rate_per_h, t.rep, t.seed, to_string(t.method), backend_of(t, p), rule_of(t, p),
-                       r.arrivals, r.served_in_window, r.served_per_h, r.entered_per_h, r.queue_mean, r.queue_max, r.queue_end, r.queue_slope_per_h,
-                       r.growing ? 1 : 0, opt(r.search_mean_s), opt(r.search_median_s), opt(r.knots),
-                       opt(r.open_knots), opt(r.stuck), opt(r.teleports), r.gridlocked ? 1 : 0);
+    out +=
+        fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}", t.index, p.lots[t.lot],
+                    t.rate_per_h, t.rep, t.seed, to_string(t.method), backend_of(t, p), rule_of(t, p), r.arrivals,
+                    r.served_in_window, r.served_per_h, r.entered_per_h, r.queue_mean, r.queue_max, r.queue_end,
+                    r.queue_slope_per_h, r.growing ? 1 : 0, opt(r.search_mean_s), opt(r.search_median_s), opt(r.knots),
+                    opt(r.open_knots), opt(r.stuck), opt(r.teleports), r.gridlocked ? 1 : 0);
     out += with_wall ? fmt::format(",{}\n", r.wall_s) : "\n";
   }
   return out;
@@ -184,8 +183,8 @@ std::vector<CapacityRow> parse_runs_csv(const std::string& text, const std::stri
     const bool as_planned = f[1] == p.lots[t.lot] && r.number(f[2], "rate_per_h") == t.rate_per_h &&
                             r.count(f[3], "rep") == t.rep && r.count(f[4], "seed") == t.seed &&
                             f[5] == to_string(t.method) && f[6] == backend_of(t, p) && f[7] == rule_of(t, p);
-    if (!as_planned) r.fail(fmt::format("run {} is not this study's run {} (lot, rate, seed, method or rule)", index,
-                                        index));
+    if (!as_planned)
+      r.fail(fmt::format("run {} is not this study's run {} (lot, rate, seed, method or rule)", index, index));
     c.arrivals = r.count(f[8], "arrivals");
     c.served_in_window = r.count(f[9], "served_in_window");
     c.served_per_h = r.number(f[10], "served_per_h");
@@ -280,18 +279,26 @@ CapacityOutputs capacity_outputs(const ordered_json& parameters, const CapacityP
       "|---|---|---|---|---|\n";
   std::string details;
   CurvePlotSpec served{"Served per hour against demand (parked and left within the window)",
-                       "demand, vehicles per hour", "served per hour", {}, true};
+                       "demand, vehicles per hour",
+                       "served per hour",
+                       {},
+                       true};
   CurvePlotSpec entered{"Let in per hour against demand", "demand, vehicles per hour", "entered per hour", {}, true};
-  CurvePlotSpec queue{"Entry queue against demand", "demand, vehicles per hour",
-                      "vehicles waiting outside (time mean)", {}, false};
-  CurvePlotSpec search{"Time to find a bay against demand", "demand, vehicles per hour",
-                       "time to find a bay, s (median of the run)", {}, false};
+  CurvePlotSpec queue{
+      "Entry queue against demand", "demand, vehicles per hour", "vehicles waiting outside (time mean)", {}, false};
+  CurvePlotSpec search{"Time to find a bay against demand",
+                       "demand, vehicles per hour",
+                       "time to find a bay, s (median of the run)",
+                       {},
+                       false};
   for (std::size_t lot = 0; lot < p.lots.size(); ++lot) {
     ordered_json methods = ordered_json::array();
-    details += fmt::format("\n## {}\n\n| demand/h | method | runs | served/h | entry queue mean | entry queue max | "
-                           "growing | time to find a bay, s | knots / stuck / teleports | gridlocked |\n"
-                           "|---|---|---|---|---|---|---|---|---|---|---|\n",
-                           p.lots[lot]);
+    details += fmt::format(
+        "\n## {}\n\n| demand/h | method | runs | entered/h | served/h | entry queue mean | "
+        "entry queue max | growing | time to find a bay, s | knots / stuck / teleports | gridlocked "
+        "|\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|\n",
+        p.lots[lot]);
     std::string lot_rows;
     std::map<double, std::string> by_rate;  // the detail rows of every method, rate by rate
     for (std::size_t mi = 0; mi < p.methods.size(); ++mi) {
@@ -325,13 +332,13 @@ CapacityOutputs capacity_outputs(const ordered_json& parameters, const CapacityP
                          {"stuck", c.stuck},
                          {"teleports", c.teleports},
                          {"gridlocked_runs", c.gridlocked}});
-        by_rate[rate] += fmt::format(
-            "| {} | {} | {} | {} | {} | {} | {} | {}/{} | {} | {} / {} / {} | {}/{} |\n", rate,
-            method_label(m, p), runs.size(), range_md(c.entered, "{:.0f}"), range_md(c.served, "{:.0f}"), range_md(c.queue_mean, "{:.1f}"),
-            range_md(c.queue_max, "{:.0f}"), c.growing, runs.size(), range_md(c.search, "{:.0f}"),
-            m == CapacityMethod::Native ? "-" : std::to_string(c.knots),
-            m == CapacityMethod::Native ? "-" : std::to_string(c.stuck),
-            m == CapacityMethod::Native ? std::to_string(c.teleports) : "-", c.gridlocked, runs.size());
+        by_rate[rate] +=
+            fmt::format("| {} | {} | {} | {} | {} | {} | {} | {}/{} | {} | {} / {} / {} | {}/{} |\n", rate,
+                        method_label(m, p), runs.size(), range_md(c.entered, "{:.0f}"), range_md(c.served, "{:.0f}"),
+                        range_md(c.queue_mean, "{:.1f}"), range_md(c.queue_max, "{:.0f}"), c.growing, runs.size(),
+                        range_md(c.search, "{:.0f}"), m == CapacityMethod::Native ? "-" : std::to_string(c.knots),
+                        m == CapacityMethod::Native ? "-" : std::to_string(c.stuck),
+                        m == CapacityMethod::Native ? std::to_string(c.teleports) : "-", c.gridlocked, runs.size());
       }
       const CapacityDecision d = decide_capacity(verdicts);
       const auto num = [](const std::optional<double>& v) { return v ? ordered_json(*v) : ordered_json(nullptr); };
@@ -342,13 +349,12 @@ CapacityOutputs capacity_outputs(const ordered_json& parameters, const CapacityP
                          {"first_unbounded_per_h", num(d.first_unbounded_per_h)},
                          {"decided", d.decided},
                          {"rates", rates}});
-      const std::string cap = !d.capacity_per_h ? fmt::format("< {}", *d.first_unbounded_per_h)
+      const std::string cap = !d.capacity_per_h         ? fmt::format("< {}", *d.first_unbounded_per_h)
                               : d.first_unbounded_per_h ? fmt::format("{}", *d.capacity_per_h)
                                                         : fmt::format("≥ {}", *d.capacity_per_h);
-      const std::string at =
-          d.capacity_per_h
-              ? fmt::format("{:.0f}, {:.0f}", medians[*d.capacity_per_h].first, medians[*d.capacity_per_h].second)
-              : "-";
+      const std::string at = d.capacity_per_h ? fmt::format("{:.0f}, {:.0f}", medians[*d.capacity_per_h].first,
+                                                            medians[*d.capacity_per_h].second)
+                                              : "-";
       table += fmt::format("| {} | {} | {} | {} | {} |\n", p.lots[lot], method_label(m, p), cap, at, d.decided);
       served.curves.push_back(cs);
       entered.curves.push_back(ce);
@@ -376,8 +382,9 @@ CapacityOutputs capacity_outputs(const ordered_json& parameters, const CapacityP
       "drain {} s.\n\n**Rule.** {}\n\n## Capacity\n\n{}",
       rows.size(), fmt::join(p.rates_per_h, ", "), p.hours, p.dwell, p.seeds, p.first_seed, p.backend, p.rule,
       p.drain_s, rule_text(p.capacity_rule), table);
-  md += "\n![let in per hour](entered.svg) ![served per hour](served.svg) ![entry queue](queue.svg) ![time to find a "
-        "bay](search.svg)\n";
+  md +=
+      "\n![let in per hour](entered.svg) ![served per hour](served.svg) ![entry queue](queue.svg) ![time to find a "
+      "bay](search.svg)\n";
   md += "\nEach cell: median over the seeds [min–max].\n" + details;
   o.capacity_md = md;
   o.plots = {{"entered.svg", curve_plot_svg(entered)},
@@ -414,8 +421,8 @@ MergedCapacity merge_capacity_shards(const std::vector<CapacityShard>& shards) {
     const std::string name = (s.dir / "capacity.json").string();
     if (s.capacity["parameters"] != first.capacity["parameters"]) {
       throw InputError(name, 0,
-                       fmt::format("{} and {} are not shards of one study: their parameters differ",
-                                   first.dir.string(), s.dir.string()));
+                       fmt::format("{} and {} are not shards of one study: their parameters differ", first.dir.string(),
+                                   s.dir.string()));
     }
     std::size_t index = 0, n = 0;
     try {
@@ -435,8 +442,9 @@ MergedCapacity merge_capacity_shards(const std::vector<CapacityShard>& shards) {
                                    index, n, first.dir.string(), count));
     }
     if (by_index[index] != nullptr) {
-      throw InputError(name, 0, fmt::format("shard {}/{} given twice: {} and {}", index, count,
-                                            by_index[index]->dir.string(), s.dir.string()));
+      throw InputError(name, 0,
+                       fmt::format("shard {}/{} given twice: {} and {}", index, count, by_index[index]->dir.string(),
+                                   s.dir.string()));
     }
     by_index[index] = &s;
   }
@@ -466,8 +474,7 @@ MergedCapacity merge_capacity_shards(const std::vector<CapacityShard>& shards) {
   }
   for (std::size_t k = 0; k < plan.size(); ++k) {
     if (found[k] == nullptr) {
-      throw InputError("capacity-merge", 0,
-                       fmt::format("run {} is missing from shard {}/{}", k, k % count + 1, count));
+      throw InputError("capacity-merge", 0, fmt::format("run {} is missing from shard {}/{}", k, k % count + 1, count));
     }
     m.rows.push_back(*found[k]);
   }
