@@ -25,20 +25,6 @@ constexpr double kGroupGap = 30;  // between groups
 // 0.1 px is below what anyone sees and keeps the text short and stable.
 std::string px(double v) { return fmt::format("{:.1f}", v); }
 
-std::string tick_label(double v) {
-  return std::abs(v - std::round(v)) < 1e-9 ? fmt::format("{:.0f}", v) : fmt::format("{:g}", v);
-}
-
-// A tick step of 1, 2 or 5 times a power of ten giving at most ~8 ticks.
-double tick_step(double span) {
-  const double raw = span / 8.0;
-  const double base = std::pow(10.0, std::floor(std::log10(raw)));
-  for (double m : {1.0, 2.0, 5.0, 10.0}) {
-    if (m * base >= raw) return m * base;
-  }
-  return 10.0 * base;
-}
-
 struct Axis {
   double lo = 0;
   double hi = 1;
@@ -94,6 +80,19 @@ void draw_box(std::string& svg, const Axis& a, double cx, const BoxSeries& s) {
 }
 
 }  // namespace
+
+std::string tick_label(double v) {
+  return std::abs(v - std::round(v)) < 1e-9 ? fmt::format("{:.0f}", v) : fmt::format("{:g}", v);
+}
+
+double tick_step(double span, double ticks) {
+  const double raw = span / ticks;
+  const double base = std::pow(10.0, std::floor(std::log10(raw)));
+  for (double m : {1.0, 2.0, 5.0, 10.0}) {
+    if (m * base >= raw) return m * base;
+  }
+  return 10.0 * base;
+}
 
 double quantile_sorted(const std::vector<double>& sorted, double p) {
   if (sorted.empty()) throw std::invalid_argument("quantile of no values");

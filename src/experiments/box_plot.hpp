@@ -50,4 +50,10 @@ struct BoxPlotSpec {
 
 std::string box_plot_svg(const BoxPlotSpec& spec);
 
+// The axes of afada's SVG plots (this one and parking/capacity_plot.hpp): a tick
+// step of 1, 2 or 5 times a power of ten giving at most ~`ticks` ticks over
+// `span`, and a tick's label (a whole number without decimals).
+double tick_step(double span, double ticks = 8.0);
+std::string tick_label(double v);
+
 }  // namespace afada

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "core/xml_text.hpp"
+#include "experiments/box_plot.hpp"
 
 namespace afada::parking {
 
@@ -25,19 +26,6 @@ constexpr const char* kColours[] = {"#0072b2", "#d55e00", "#009e73", "#cc79a7",
 
 std::string px(double v) { return fmt::format("{:.1f}", v); }
 
-std::string tick_label(double v) {
-  return std::abs(v - std::round(v)) < 1e-9 ? fmt::format("{:.0f}", v) : fmt::format("{:g}", v);
-}
-
-double tick_step(double span) {
-  const double raw = span / 6.0;
-  const double base = std::pow(10.0, std::floor(std::log10(raw)));
-  for (double m : {1.0, 2.0, 5.0, 10.0}) {
-    if (m * base >= raw) return m * base;
-  }
-  return 10.0 * base;
-}
-
 struct Axis {
   double lo = 0.0, hi = 1.0, step = 1.0;
 };
@@ -45,7 +33,7 @@ struct Axis {
 // From 0 (every quantity here is a count, a rate or a time) to a round top.
 Axis axis_to(double top) {
   Axis a;
-  a.step = tick_step(std::max(top, 1.0));
+  a.step = tick_step(std::max(top, 1.0), 6.0);
   a.hi = std::max(a.step, std::ceil(top / a.step) * a.step);
   return a;
 }

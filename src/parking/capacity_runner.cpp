@@ -35,8 +35,6 @@ void write_whole(const fs::path& file, const std::string& text) {
   fs::rename(tmp, file);
 }
 
-bool is_unbounded(const CapacityRow& r) { return r.growing || r.gridlocked; }
-
 std::optional<CapacityRow> stored_row(const fs::path& dir, std::size_t index, const CapacityParams& p) {
   const fs::path file = row_file(dir, index);
   std::error_code ec;
@@ -115,93 +113,132 @@ CapacityRow run_into_work(const CapacityParams& p, const std::vector<StudyLot>& 
   return r;
 }
 
+namespace {
+
+// The runs' progress and the first failure, reported after each run.
+class Tally {
+ public:
+  Tally(const StudyRunner& runner, std::size_t total) : runner_(runner) { progress_.total = total; }
+  void resumed(const CapacityRow& r) {
+    ++progress_.resumed;
+    count(r);
+  }
+  void start(std::size_t to_run) {
+    to_run_ = to_run;
+    start_ = std::chrono::steady_clock::now();
+    report();
+  }
+  void done(const CapacityRow& r) {
+    count(r);
+    report();
+  }
+  void failed(std::string why) {
+    ++progress_.errors;
+    if (failure_.empty()) failure_ = std::move(why);
+    report();
+  }
+  bool failing() const { return !failure_.empty(); }
+  const std::string& failure() const { return failure_; }
+  std::size_t finished() const { return progress_.done; }
+
+ private:
+  void count(const CapacityRow& r) {
+    ++progress_.done;
+    progress_.unbounded += r.growing || r.gridlocked ? 1 : 0;
+  }
+  // The time left at the pace of the runs this process ran.
+  void report() {
+    const std::size_t ran = progress_.done - progress_.resumed;
+    if (ran > 0) {
+      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+      progress_.left_s = elapsed / static_cast<double>(ran) * static_cast<double>(to_run_ - ran - progress_.errors);
+    }
+    if (runner_.progress) runner_.progress(progress_);
+  }
+  const StudyRunner& runner_;
+  StudyProgress progress_;
+  std::size_t to_run_ = 0;
+  std::chrono::steady_clock::time_point start_;
+  std::string failure_;
+};
+
+// In this process, one after the other; the first failure stops the study.
+void run_here(const CapacityParams& p, const std::vector<StudyLot>& lots, const std::deque<CapacityRunSpec>& todo,
+              const fs::path& work, const StudyRunner& runner, Tally& tally) {
+  for (const CapacityRunSpec& t : todo) {
+    try {
+      tally.done(run_into_work(p, lots, t, work, runner.make_world));
+    } catch (const std::exception& e) {
+      tally.failed(fmt::format("run {} failed: {}", t.index, e.what()));
+      return;
+    }
+  }
+}
+
+// Up to runner.jobs worker processes at once, one run each; after a failure no new
+// one starts, and those under way finish.
+void run_in_workers(const CapacityParams& p, std::deque<CapacityRunSpec> todo, const fs::path& work,
+                    const StudyRunner& runner, Tally& tally) {
+  struct Live {
+    CapacityRunSpec spec;
+    std::unique_ptr<ChildProcess> child;
+  };
+  std::vector<Live> live;
+  while (!todo.empty() || !live.empty()) {
+    while (!tally.failing() && !todo.empty() && live.size() < runner.jobs) {
+      ChildSpec spec;
+      spec.argv = runner.worker_argv(todo.front().index);
+      spec.program = "/proc/self/exe";
+      live.push_back({todo.front(), std::make_unique<ChildProcess>(spec)});
+      todo.pop_front();
+    }
+    if (live.empty()) break;
+    bool ended = false;
+    for (auto it = live.begin(); it != live.end();) {
+      const std::optional<int> status = it->child->try_wait();
+      if (!status) {
+        ++it;
+        continue;
+      }
+      ended = true;
+      const std::optional<CapacityRow> row = stored_row(work, it->spec.index, p);  // as the worker stored it
+      if (*status == 0 && row) {
+        tally.done(*row);
+      } else {
+        tally.failed(fmt::format("run {} failed in its worker process ({}); see its message above", it->spec.index,
+                                 *status > 128 ? std::string("killed") : fmt::format("exit {}", *status)));
+      }
+      it = live.erase(it);
+    }
+    if (!ended) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+}
+
+}  // namespace
+
 void run_study(const CapacityParams& p, const std::vector<StudyLot>& lots, const std::vector<CapacityRunSpec>& runs,
                const fs::path& work, const StudyRunner& runner) {
   const std::map<std::size_t, CapacityRow> finished = finished_runs(work, p);
-  StudyProgress progress;
-  progress.total = runs.size();
+  Tally tally(runner, runs.size());
   std::deque<CapacityRunSpec> todo;
   for (const CapacityRunSpec& t : runs) {
     const auto it = finished.find(t.index);
     if (it == finished.end()) {
       todo.push_back(t);
-      continue;
+    } else {
+      tally.resumed(it->second);
     }
-    ++progress.resumed;
-    ++progress.done;
-    progress.unbounded += is_unbounded(it->second) ? 1 : 0;
   }
-  const std::size_t to_run = todo.size();
-  const auto start = std::chrono::steady_clock::now();
-  const auto report = [&] {
-    const std::size_t ran = progress.done - progress.resumed;
-    if (ran > 0) {
-      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      progress.left_s = elapsed / static_cast<double>(ran) * static_cast<double>(to_run - ran - progress.errors);
-    }
-    if (runner.progress) runner.progress(progress);
-  };
-  report();
-  std::string failure;
+  tally.start(todo.size());
   if (runner.jobs <= 1) {
-    for (const CapacityRunSpec& t : todo) {
-      try {
-        const CapacityRow r = run_into_work(p, lots, t, work, runner.make_world);
-        ++progress.done;
-        progress.unbounded += is_unbounded(r) ? 1 : 0;
-      } catch (const std::exception& e) {
-        ++progress.errors;
-        failure = fmt::format("run {} failed: {}", t.index, e.what());
-        report();
-        break;
-      }
-      report();
-    }
+    run_here(p, lots, todo, work, runner, tally);
   } else {
-    struct Live {
-      CapacityRunSpec spec;
-      std::unique_ptr<ChildProcess> child;
-    };
-    std::vector<Live> live;
-    while (!todo.empty() || !live.empty()) {
-      while (failure.empty() && !todo.empty() && live.size() < runner.jobs) {
-        ChildSpec spec;
-        spec.argv = runner.worker_argv(todo.front().index);
-        spec.program = "/proc/self/exe";
-        live.push_back({todo.front(), std::make_unique<ChildProcess>(spec)});
-        todo.pop_front();
-      }
-      if (live.empty()) break;
-      bool ended = false;
-      for (auto it = live.begin(); it != live.end();) {
-        const std::optional<int> status = it->child->try_wait();
-        if (!status) {
-          ++it;
-          continue;
-        }
-        ended = true;
-        const std::optional<CapacityRow> row = stored_row(work, it->spec.index, p);  // as the worker stored it
-        if (*status != 0 || !row) {
-          ++progress.errors;
-          if (failure.empty()) {
-            failure = fmt::format("run {} failed in its worker process ({}); see its message above", it->spec.index,
-                                  *status > 128 ? std::string("killed") : fmt::format("exit {}", *status));
-          }
-        } else {
-          ++progress.done;
-          progress.unbounded += is_unbounded(*row) ? 1 : 0;
-        }
-        report();
-        it = live.erase(it);
-      }
-      if (!ended) std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
+    run_in_workers(p, std::move(todo), work, runner, tally);
   }
-  if (!failure.empty()) {
+  if (tally.failing()) {
     throw std::runtime_error(
-        fmt::format("{}; the {} finished runs are kept in {}: run the same command again to "
-                    "resume",
-                    failure, progress.done, work.string()));
+        fmt::format("{}; the {} finished runs are kept in {}: run the same command again to resume", tally.failure(),
+                    tally.finished(), work.string()));
   }
 }
 

@@ -262,6 +262,100 @@ CapacityParams capacity_params_from_json(const ordered_json& j, const std::strin
   return p;
 }
 
+namespace {
+
+// One lot and method of a study: its part of capacity.json, its row of the capacity
+// table, its rows of the table by rate, and its four curves.
+struct MethodSummary {
+  ordered_json json;
+  std::string capacity_row;
+  std::map<double, std::string> rate_rows;
+  Curve served, entered, queue, search;
+};
+
+std::string rate_row(double rate, CapacityMethod m, const CapacityParams& p, const Cell& c) {
+  const bool native = m == CapacityMethod::Native;
+  return fmt::format("| {} | {} | {} | {} | {} | {} | {} | {}/{} | {} | {} / {} / {} | {}/{} |\n", rate,
+                     method_label(m, p), c.runs.size(), range_md(c.entered, "{:.0f}"), range_md(c.served, "{:.0f}"),
+                     range_md(c.queue_mean, "{:.1f}"), range_md(c.queue_max, "{:.0f}"), c.growing, c.runs.size(),
+                     range_md(c.search, "{:.0f}"), native ? "-" : std::to_string(c.knots),
+                     native ? "-" : std::to_string(c.stuck), native ? std::to_string(c.teleports) : "-", c.gridlocked,
+                     c.runs.size());
+}
+
+ordered_json rate_json(double rate, const Cell& c) {
+  return {{"rate_per_h", rate},
+          {"runs", c.runs.size()},
+          {"served_per_h", range_json(c.served)},
+          {"entered_per_h", range_json(c.entered)},
+          {"entry_queue_mean", range_json(c.queue_mean)},
+          {"entry_queue_max", range_json(c.queue_max)},
+          {"growing_runs", c.growing},
+          {"search_median_s", range_json(c.search)},
+          {"knots", c.knots},
+          {"stuck", c.stuck},
+          {"teleports", c.teleports},
+          {"gridlocked_runs", c.gridlocked}};
+}
+
+MethodSummary summarize_method(std::size_t lot, CapacityMethod m, const CapacityParams& p,
+                               const std::map<double, std::vector<const CapacityRow*>>& by_rate) {
+  MethodSummary s;
+  s.served.label = s.entered.label = s.queue.label = s.search.label =
+      p.lots.size() > 1 ? fmt::format("{}: {}", lot_name(p.lots[lot]), method_label(m, p)) : method_label(m, p);
+  s.served.dashed = s.entered.dashed = s.queue.dashed = s.search.dashed = m == CapacityMethod::Native;
+  ordered_json rates = ordered_json::array();
+  std::vector<RunVerdict> verdicts;
+  std::map<double, std::pair<double, double>> medians;  // entered, served
+  for (const auto& [rate, runs] : by_rate) {
+    const Cell c = cell_of(rate, runs);
+    for (const CapacityRow* r : runs) verdicts.push_back({rate, r->growing, r->gridlocked});
+    medians[rate] = {c.entered.median, c.served.median};
+    s.served.points.push_back({rate, c.served.median, c.served.min, c.served.max});
+    s.entered.points.push_back({rate, c.entered.median, c.entered.min, c.entered.max});
+    s.queue.points.push_back({rate, c.queue_mean.median, c.queue_mean.min, c.queue_mean.max});
+    if (c.search.n > 0) s.search.points.push_back({rate, c.search.median, c.search.min, c.search.max});
+    rates.push_back(rate_json(rate, c));
+    s.rate_rows[rate] = rate_row(rate, m, p, c);
+  }
+  const CapacityDecision d = decide_capacity(verdicts);
+  const auto num = [](const std::optional<double>& v) { return v ? ordered_json(*v) : ordered_json(nullptr); };
+  s.json = {{"method", to_string(m)},
+            {"label", method_label(m, p)},
+            {"capacity_per_h", num(d.capacity_per_h)},
+            {"reached", d.first_unbounded_per_h.has_value()},
+            {"first_unbounded_per_h", num(d.first_unbounded_per_h)},
+            {"decided", d.decided},
+            {"rates", rates}};
+  const std::string cap = !d.capacity_per_h         ? fmt::format("< {}", *d.first_unbounded_per_h)
+                          : d.first_unbounded_per_h ? fmt::format("{}", *d.capacity_per_h)
+                                                    : fmt::format("≥ {}", *d.capacity_per_h);
+  const std::string at = d.capacity_per_h ? fmt::format("{:.0f}, {:.0f}", medians[*d.capacity_per_h].first,
+                                                        medians[*d.capacity_per_h].second)
+                                          : "-";
+  s.capacity_row = fmt::format("| {} | {} | {} | {} | {} |\n", p.lots[lot], method_label(m, p), cap, at, d.decided);
+  return s;
+}
+
+std::string study_md(const CapacityParams& p, std::size_t runs, const std::string& table, const std::string& details) {
+  std::string md = "# afada parking capacity\n\n";
+  if (!p.shard.whole()) {
+    md += fmt::format("**Shard {}/{}: only its runs; `afada parking capacity-merge` gives the whole study.**\n\n",
+                      p.shard.index, p.shard.count);
+  }
+  md += fmt::format(
+      "{} runs: demand {} vehicles/h for {} h (Poisson, dwell {}), {} seeds from {}, afada on {} with rule {}, "
+      "drain {} s.\n\n**Rule.** {}\n\n## Capacity\n\n{}",
+      runs, fmt::join(p.rates_per_h, ", "), p.hours, p.dwell, p.seeds, p.first_seed, p.backend, p.rule, p.drain_s,
+      rule_text(p.capacity_rule), table);
+  md +=
+      "\n![let in per hour](entered.svg) ![served per hour](served.svg) ![entry queue](queue.svg) ![time to find a "
+      "bay](search.svg)\n";
+  return md + "\nEach cell: median over the seeds [min–max].\n" + details;
+}
+
+}  // namespace
+
 CapacityOutputs capacity_outputs(const ordered_json& parameters, const CapacityParams& p,
                                  const std::vector<CapacityRow>& rows) {
   CapacityOutputs o;
@@ -278,19 +372,13 @@ CapacityOutputs capacity_outputs(const ordered_json& parameters, const CapacityP
       "| lot | method | capacity, vehicles/h | there: entered/h, served/h (medians) | how it was decided |\n"
       "|---|---|---|---|---|\n";
   std::string details;
-  CurvePlotSpec served{"Served per hour against demand (parked and left within the window)",
-                       "demand, vehicles per hour",
-                       "served per hour",
-                       {},
-                       true};
-  CurvePlotSpec entered{"Let in per hour against demand", "demand, vehicles per hour", "entered per hour", {}, true};
-  CurvePlotSpec queue{
-      "Entry queue against demand", "demand, vehicles per hour", "vehicles waiting outside (time mean)", {}, false};
-  CurvePlotSpec search{"Time to find a bay against demand",
-                       "demand, vehicles per hour",
-                       "time to find a bay, s (median of the run)",
-                       {},
-                       false};
+  const char* demand = "demand, vehicles per hour";
+  CurvePlotSpec served{
+      "Served per hour against demand (parked and left within the window)", demand, "served per hour", {}, true};
+  CurvePlotSpec entered{"Let in per hour against demand", demand, "entered per hour", {}, true};
+  CurvePlotSpec queue{"Entry queue against demand", demand, "vehicles waiting outside (time mean)", {}, false};
+  CurvePlotSpec search{
+      "Time to find a bay against demand", demand, "time to find a bay, s (median of the run)", {}, false};
   for (std::size_t lot = 0; lot < p.lots.size(); ++lot) {
     ordered_json methods = ordered_json::array();
     details += fmt::format(
@@ -299,67 +387,18 @@ CapacityOutputs capacity_outputs(const ordered_json& parameters, const CapacityP
         "|\n"
         "|---|---|---|---|---|---|---|---|---|---|---|\n",
         p.lots[lot]);
-    std::string lot_rows;
-    std::map<double, std::string> by_rate;  // the detail rows of every method, rate by rate
+    std::map<double, std::string> by_rate;  // the rows of every method, rate by rate
     for (std::size_t mi = 0; mi < p.methods.size(); ++mi) {
       const auto it = groups.find({lot, mi});
       if (it == groups.end()) continue;
-      const CapacityMethod m = p.methods[mi];
-      ordered_json rates = ordered_json::array();
-      std::vector<RunVerdict> verdicts;
-      Curve cs, ce, cq, ct;
-      cs.label = ce.label = cq.label = ct.label =
-          p.lots.size() > 1 ? fmt::format("{}: {}", lot_name(p.lots[lot]), method_label(m, p)) : method_label(m, p);
-      cs.dashed = ce.dashed = cq.dashed = ct.dashed = m == CapacityMethod::Native;
-      std::map<double, std::pair<double, double>> medians;  // entered, served
-      for (const auto& [rate, runs] : it->second) {
-        const Cell c = cell_of(rate, runs);
-        for (const CapacityRow* r : runs) verdicts.push_back({rate, r->growing, r->gridlocked});
-        medians[rate] = {c.entered.median, c.served.median};
-        cs.points.push_back({rate, c.served.median, c.served.min, c.served.max});
-        ce.points.push_back({rate, c.entered.median, c.entered.min, c.entered.max});
-        cq.points.push_back({rate, c.queue_mean.median, c.queue_mean.min, c.queue_mean.max});
-        if (c.search.n > 0) ct.points.push_back({rate, c.search.median, c.search.min, c.search.max});
-        rates.push_back({{"rate_per_h", rate},
-                         {"runs", runs.size()},
-                         {"served_per_h", range_json(c.served)},
-                         {"entered_per_h", range_json(c.entered)},
-                         {"entry_queue_mean", range_json(c.queue_mean)},
-                         {"entry_queue_max", range_json(c.queue_max)},
-                         {"growing_runs", c.growing},
-                         {"search_median_s", range_json(c.search)},
-                         {"knots", c.knots},
-                         {"stuck", c.stuck},
-                         {"teleports", c.teleports},
-                         {"gridlocked_runs", c.gridlocked}});
-        by_rate[rate] +=
-            fmt::format("| {} | {} | {} | {} | {} | {} | {} | {}/{} | {} | {} / {} / {} | {}/{} |\n", rate,
-                        method_label(m, p), runs.size(), range_md(c.entered, "{:.0f}"), range_md(c.served, "{:.0f}"),
-                        range_md(c.queue_mean, "{:.1f}"), range_md(c.queue_max, "{:.0f}"), c.growing, runs.size(),
-                        range_md(c.search, "{:.0f}"), m == CapacityMethod::Native ? "-" : std::to_string(c.knots),
-                        m == CapacityMethod::Native ? "-" : std::to_string(c.stuck),
-                        m == CapacityMethod::Native ? std::to_string(c.teleports) : "-", c.gridlocked, runs.size());
-      }
-      const CapacityDecision d = decide_capacity(verdicts);
-      const auto num = [](const std::optional<double>& v) { return v ? ordered_json(*v) : ordered_json(nullptr); };
-      methods.push_back({{"method", to_string(m)},
-                         {"label", method_label(m, p)},
-                         {"capacity_per_h", num(d.capacity_per_h)},
-                         {"reached", d.first_unbounded_per_h.has_value()},
-                         {"first_unbounded_per_h", num(d.first_unbounded_per_h)},
-                         {"decided", d.decided},
-                         {"rates", rates}});
-      const std::string cap = !d.capacity_per_h         ? fmt::format("< {}", *d.first_unbounded_per_h)
-                              : d.first_unbounded_per_h ? fmt::format("{}", *d.capacity_per_h)
-                                                        : fmt::format("≥ {}", *d.capacity_per_h);
-      const std::string at = d.capacity_per_h ? fmt::format("{:.0f}, {:.0f}", medians[*d.capacity_per_h].first,
-                                                            medians[*d.capacity_per_h].second)
-                                              : "-";
-      table += fmt::format("| {} | {} | {} | {} | {} |\n", p.lots[lot], method_label(m, p), cap, at, d.decided);
-      served.curves.push_back(cs);
-      entered.curves.push_back(ce);
-      queue.curves.push_back(cq);
-      search.curves.push_back(ct);
+      MethodSummary s = summarize_method(lot, p.methods[mi], p, it->second);
+      for (const auto& [rate, text] : s.rate_rows) by_rate[rate] += text;
+      methods.push_back(std::move(s.json));
+      table += s.capacity_row;
+      served.curves.push_back(std::move(s.served));
+      entered.curves.push_back(std::move(s.entered));
+      queue.curves.push_back(std::move(s.queue));
+      search.curves.push_back(std::move(s.search));
     }
     for (const auto& [rate, text] : by_rate) details += text;
     lots.push_back({{"file", p.lots[lot]}, {"methods", methods}});
@@ -372,21 +411,7 @@ CapacityOutputs capacity_outputs(const ordered_json& parameters, const CapacityP
                 {"statistics", "median, min and max over the seeds' runs; median as src/stats/summary.hpp defines it"},
                 {"lots", lots},
                 {"note", "wall-clock times are in wall_clock.json, apart: they differ from run to run"}};
-  std::string md = "# afada parking capacity\n\n";
-  if (!p.shard.whole()) {
-    md += fmt::format("**Shard {}/{}: only its runs; `afada parking capacity-merge` gives the whole study.**\n\n",
-                      p.shard.index, p.shard.count);
-  }
-  md += fmt::format(
-      "{} runs: demand {} vehicles/h for {} h (Poisson, dwell {}), {} seeds from {}, afada on {} with rule {}, "
-      "drain {} s.\n\n**Rule.** {}\n\n## Capacity\n\n{}",
-      rows.size(), fmt::join(p.rates_per_h, ", "), p.hours, p.dwell, p.seeds, p.first_seed, p.backend, p.rule,
-      p.drain_s, rule_text(p.capacity_rule), table);
-  md +=
-      "\n![let in per hour](entered.svg) ![served per hour](served.svg) ![entry queue](queue.svg) ![time to find a "
-      "bay](search.svg)\n";
-  md += "\nEach cell: median over the seeds [min–max].\n" + details;
-  o.capacity_md = md;
+  o.capacity_md = study_md(p, rows.size(), table, details);
   o.plots = {{"entered.svg", curve_plot_svg(entered)},
              {"served.svg", curve_plot_svg(served)},
              {"queue.svg", curve_plot_svg(queue)},
