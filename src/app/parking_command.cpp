@@ -10,11 +10,13 @@
 #include <memory>
 #include <sstream>
 
+#include "app/capacity_command.hpp"
 #include "app/cli_checks.hpp"
 #include "app/progress.hpp"
 #include "core/child_process.hpp"
 #include "core/input_error.hpp"
 #include "core/output_files.hpp"
+#include "parking/capacity_study.hpp"
 #include "parking/demand.hpp"
 #include "parking/lot_generator.hpp"
 #include "parking/parking_report.hpp"
@@ -316,15 +318,12 @@ void add_native_command(CLI::App& parking, int& exit_code) {
 // scenario's duration_s).
 constexpr double kMaxCompareTimeS = 1e9;
 
-// The afada rows' rule unless --rule says otherwise: the default of every scenario.
-const std::string kDefaultRule = tie_break_name(ReservationParams{}.tie_break);
-
 struct CompareOptions {
   DemandOptions demand;
   std::string backend = "sumo";
   double drain_s = 3600.0;
   bool fixed_exits = false;       // afada vehicles keep the demand's exits (else: the one nearest the bay)
-  std::string rule = kDefaultRule;  // the afada rows' traffic rule (a scenario's protocol.tie_break)
+  std::string rule = parking::default_afada_rule();  // the afada rows' traffic rule (a scenario's protocol.tie_break)
   std::string out_dir;
   bool quiet = false;
   MemoryLimit max_memory;
@@ -370,7 +369,7 @@ CompareRow afada_row(const CompareOptions& o, const Demand& d, Scenario s, bool 
   run.run();
   CompareRow r;
   r.method = multi ? "afada multi-step" : "afada single-step";
-  if (o.rule != kDefaultRule) r.method += fmt::format(" ({})", o.rule);
+  if (o.rule != parking::default_afada_rule()) r.method += fmt::format(" ({})", o.rule);
   const nlohmann::ordered_json m = parking::parking_metrics(run);
   r.arrivals = m["arrivals"].get<std::size_t>();
   const auto outcomes = run.outcomes();
@@ -550,6 +549,7 @@ void add_parking_command(CLI::App& app, int& exit_code) {
   add_demand_command(*parking, exit_code);
   add_native_command(*parking, exit_code);
   add_compare_command(*parking, exit_code);
+  add_capacity_commands(*parking, exit_code);
 }
 
 }  // namespace afada

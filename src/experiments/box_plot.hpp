@@ -54,4 +54,10 @@ std::string box_plot_svg(const BoxPlotSpec& spec);
 // root element, a white background and the title centred on top; pixels as "%.1f".
 std::string svg_header(double width, double height, const std::string& title);
 
+// The axes of afada's SVG plots (this one and parking/capacity_plot.hpp): a tick
+// step of 1, 2 or 5 times a power of ten giving at most ~`ticks` ticks over
+// `span`, and a tick's label (a whole number without decimals).
+double tick_step(double span, double ticks = 8.0);
+std::string tick_label(double v);
+
 }  // namespace afada
