@@ -63,7 +63,7 @@ TEST_F(Capacity, OneRowPerRunAndASummary) {
   const auto j = nlohmann::json::parse(testing::slurp(out / "capacity.json"));
   EXPECT_EQ(j["runs"], 12);
   EXPECT_EQ(j["parameters"]["rates_per_h"], (std::vector<double>{60, 180, 300}));
-  EXPECT_EQ(j["parameters"]["rule"], "priority");
+  EXPECT_EQ(j["parameters"]["rule"], "inherit");
   ASSERT_EQ(j["lots"].size(), 1U);
   ASSERT_EQ(j["lots"][0]["methods"].size(), 2U);
   for (const auto& m : j["lots"][0]["methods"]) {
@@ -77,7 +77,7 @@ TEST_F(Capacity, OneRowPerRunAndASummary) {
     }
   }
   const std::string md = testing::slurp(out / "capacity.md");
-  EXPECT_NE(md.find("| afada single-step (priority) |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| afada single-step (inherit) |"), std::string::npos) << md;
   EXPECT_NE(md.find("![served per hour](served.svg)"), std::string::npos);
   // Every row of the table by rate has the columns of its header.
   const auto bars = [](const std::string& line) { return std::count(line.begin(), line.end(), '|'); };

@@ -8,6 +8,7 @@
 #include <set>
 #include <vector>
 
+#include "core/hash.hpp"
 #include "experiments/routing_report.hpp"
 #include "random_maps.hpp"
 #include "routing_checks.hpp"
@@ -389,9 +390,7 @@ TEST(RoutingConvergence, GoldenDeterminismHash) {
   RoutingRun run = make_run(map, c);
   run.run();
   const std::string text = report_without_wall_clock(run) + routing_tables_csv(run.network());
-  std::uint64_t h = 1469598103934665603ULL;  // FNV-1a
-  for (unsigned char ch : text) h = (h ^ ch) * 1099511628211ULL;
-  EXPECT_EQ(h, 10567149132581784202ULL) << "golden hash";
+  EXPECT_EQ(fnv1a64(text), 10567149132581784202ULL) << "golden hash";
 }
 
 }  // namespace

@@ -12,6 +12,7 @@
 #include <sstream>
 #include <thread>
 
+#include "core/hash.hpp"
 #include "core/input_error.hpp"
 #include "core/rng.hpp"
 #include "core/topology.hpp"
@@ -30,14 +31,6 @@ constexpr const char* kCsvHeader =
     "wait_s,wait_disconnected_s";
 constexpr std::size_t kCsvColumns = 26;
 
-std::uint64_t fnv1a64(std::string_view text) {
-  std::uint64_t h = 0xcbf29ce484222325ULL;
-  for (unsigned char c : text) {
-    h ^= c;
-    h *= 0x100000001b3ULL;
-  }
-  return h;
-}
 
 // The shortest decimal that reads back as the same double ("0.05", "1", "50.3").
 std::string num(double v) { return fmt::format("{}", v); }
@@ -146,7 +139,7 @@ std::vector<FieldScenario> load_fields(const ExperimentParams& p) {
                       file.string(), p.scenario_dir.string(), list.empty() ? "none" : list));
     }
     const std::string text = read_input_file(file, "scenario");
-    FieldScenario f{name, file, fmt::format("{:016x}", fnv1a64(text)),
+    FieldScenario f{name, file, fnv1a64_hex(text),
                     parse_scenario(text, file.string(), file.parent_path(), p.max_memory)};
     if (!f.scenario.dynamics) {
       throw InputError(file.string(), 0, "the paper's experiment needs `dynamics` (the cells that fail and recover)");

@@ -9,6 +9,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "core/hash.hpp"
 #include "core/input_error.hpp"
 #include "parking/demand.hpp"
 #include "parking/parking_report.hpp"
@@ -239,14 +240,6 @@ std::vector<CapacityRunSpec> plan_capacity_runs(const CapacityParams& p) {
   return plan;
 }
 
-std::string fnv1a64_hex(const std::string& bytes) {
-  std::uint64_t h = 0xcbf29ce484222325ULL;
-  for (const char c : bytes) {
-    h ^= static_cast<unsigned char>(c);
-    h *= 0x100000001b3ULL;
-  }
-  return fmt::format("{:016x}", h);
-}
 
 std::vector<StudyLot> load_lots(const CapacityParams& p) {
   std::vector<StudyLot> lots;

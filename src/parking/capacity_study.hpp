@@ -81,7 +81,6 @@ struct StudyLot {
 // Reads every lot and checks what its runs need (entries, exits; for the native
 // method bays SUMO can reach); InputError naming the file.
 std::vector<StudyLot> load_lots(const CapacityParams& p);
-std::string fnv1a64_hex(const std::string& bytes);
 
 // What one run measured; all of it in runs.csv but the wall clock.
 struct CapacityRow {
