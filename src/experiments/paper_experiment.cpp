@@ -72,6 +72,45 @@ Shard parse_shard(const std::string& text, const std::string& option) {
 
 bool in_shard(std::size_t trial_index, const Shard& shard) { return trial_index % shard.count == shard.index - 1; }
 
+std::vector<std::size_t> order_shards(const std::vector<ShardLabel>& shards, const std::string& command) {
+  std::size_t count = 0;
+  std::vector<std::optional<std::size_t>> at;  // at[k]: the position of shard k
+  for (std::size_t pos = 0; pos < shards.size(); ++pos) {
+    const ShardLabel& s = shards[pos];
+    std::size_t index = 0;
+    std::size_t n = 0;
+    try {
+      index = s.shard.at("index").get<std::size_t>();
+      n = s.shard.at("count").get<std::size_t>();
+    } catch (const nlohmann::json::exception& e) {
+      throw InputError(s.file, 0, fmt::format("shard: {}", e.what()));
+    }
+    if (n == 0 || index == 0 || index > n) throw InputError(s.file, 0, "shard: expected 1 <= index <= count");
+    if (count == 0) {
+      count = n;
+      at.assign(n + 1, std::nullopt);
+    } else if (n != count) {
+      throw InputError(s.file, 0,
+                       fmt::format("{} is shard {}/{} but {} is one of {}: not shards of one split", s.dir.string(),
+                                   index, n, shards.front().dir.string(), count));
+    }
+    if (at[index]) {
+      throw InputError(s.file, 0,
+                       fmt::format("shard {}/{} given twice: {} and {}", index, count, shards[*at[index]].dir.string(),
+                                   s.dir.string()));
+    }
+    at[index] = pos;
+  }
+  std::vector<std::size_t> order;
+  for (std::size_t k = 1; k <= count; ++k) {
+    if (!at[k]) {
+      throw InputError(command, 0, fmt::format("shard {}/{} is missing: give all {} shard folders", k, count, count));
+    }
+    order.push_back(*at[k]);
+  }
+  return order;
+}
+
 std::uint64_t trial_seed(std::uint64_t master, std::string_view field, double q, std::size_t rep) {
   const std::string key = fmt::format("{}/{}/{}", field, num(q), rep);
   return derive_seed(master, StreamPurpose::Scenario, fnv1a64(key)) & kSeedMask;
@@ -575,10 +614,8 @@ MergedShards merge_shards(const std::vector<ShardOutput>& shards) {
   if (shards.empty()) throw InputError("merge", 0, "no shard folders given");
   const ShardOutput& first = shards.front();
   const std::string src = (first.dir / "summary.json").string();
-  std::vector<const ShardOutput*> by_index;
-  std::size_t count = 0;
+  std::vector<ShardLabel> labels;
   for (const ShardOutput& s : shards) {
-    const std::string name = (s.dir / "summary.json").string();
     for (const char* key : {"command", "parameters"}) {
       if (auto d =
               first_difference(first.summary.value(key, ordered_json()), s.summary.value(key, ordered_json()), key)) {
@@ -587,35 +624,12 @@ MergedShards merge_shards(const std::vector<ShardOutput>& shards) {
             fmt::format("{} and {} are not shards of one run: {} differ", first.dir.string(), s.dir.string(), *d));
       }
     }
-    std::size_t index = 0;
-    std::size_t n = 0;
-    try {
-      index = s.summary.at("shard").at("index").get<std::size_t>();
-      n = s.summary.at("shard").at("count").get<std::size_t>();
-    } catch (const nlohmann::json::exception& e) {
-      throw InputError(name, 0, fmt::format("shard: {}", e.what()));
-    }
-    if (n == 0 || index == 0 || index > n) throw InputError(name, 0, "shard: expected 1 <= index <= count");
-    if (count == 0) {
-      count = n;
-      by_index.assign(n + 1, nullptr);
-    } else if (n != count) {
-      throw InputError("merge", 0,
-                       fmt::format("{} is shard {}/{} but {} is one of {}: not shards of one split", s.dir.string(),
-                                   index, n, first.dir.string(), count));
-    }
-    if (by_index[index] != nullptr) {
-      throw InputError("merge", 0,
-                       fmt::format("shard {}/{} given twice: {} and {}", index, count, by_index[index]->dir.string(),
-                                   s.dir.string()));
-    }
-    by_index[index] = &s;
+    labels.push_back({s.dir, (s.dir / "summary.json").string(), s.summary.value("shard", ordered_json::object())});
   }
-  for (std::size_t i = 1; i <= count; ++i) {
-    if (by_index[i] == nullptr) {
-      throw InputError("merge", 0, fmt::format("shard {}/{} is missing: give all {} shard folders", i, count, count));
-    }
-  }
+  const std::vector<std::size_t> order = order_shards(labels, "merge");
+  const std::size_t count = order.size();
+  std::vector<const ShardOutput*> by_index(count + 1, nullptr);
+  for (std::size_t k = 1; k <= count; ++k) by_index[k] = &shards[order[k - 1]];
   MergedShards m;
   m.parameters = first.summary.at("parameters");
   m.params = params_from_json(m.parameters, src);

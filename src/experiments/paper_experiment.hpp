@@ -35,6 +35,18 @@ struct Shard {
 Shard parse_shard(const std::string& text, const std::string& option);
 bool in_shard(std::size_t trial_index, const Shard& shard);
 
+// One shard folder as a merge sees it: its folder, the file its "shard" object
+// ({"index": I, "count": N}) was read from, and that object.
+struct ShardLabel {
+  std::filesystem::path dir;
+  std::string file;
+  nlohmann::ordered_json shard;
+};
+// The shards of one split in order: for k = 1..N, the position among `shards` of
+// shard k/N. InputError (naming the file, or `command` for a missing shard) unless
+// every shard of one N is there exactly once.
+std::vector<std::size_t> order_shards(const std::vector<ShardLabel>& shards, const std::string& command);
+
 struct ExperimentParams {
   std::string command = "paper";  // the subcommand: "paper" or "loss" (their defaults differ)
   std::vector<std::string> fields = {"simple-loop", "two-bridge", "two-loop"};

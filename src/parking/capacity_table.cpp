@@ -440,8 +440,7 @@ CapacityShard read_capacity_shard(const fs::path& dir) {
 MergedCapacity merge_capacity_shards(const std::vector<CapacityShard>& shards) {
   if (shards.empty()) throw InputError("capacity-merge", 0, "no shard folders given");
   const CapacityShard& first = shards.front();
-  std::size_t count = 0;
-  std::vector<const CapacityShard*> by_index;
+  std::vector<ShardLabel> labels;
   for (const CapacityShard& s : shards) {
     const std::string name = (s.dir / "capacity.json").string();
     if (s.capacity["parameters"] != first.capacity["parameters"]) {
@@ -449,36 +448,12 @@ MergedCapacity merge_capacity_shards(const std::vector<CapacityShard>& shards) {
                        fmt::format("{} and {} are not shards of one study: their parameters differ", first.dir.string(),
                                    s.dir.string()));
     }
-    std::size_t index = 0, n = 0;
-    try {
-      index = s.capacity.at("shard").at("index").get<std::size_t>();
-      n = s.capacity.at("shard").at("count").get<std::size_t>();
-    } catch (const nlohmann::json::exception& e) {
-      throw InputError(name, 0, fmt::format("shard: {}", e.what()));
-    }
-    if (n == 0 || index == 0 || index > n) throw InputError(name, 0, "shard: expected 1 <= index <= count");
-    if (count == 0) {
-      count = n;
-      by_index.assign(n + 1, nullptr);
-    }
-    if (n != count) {
-      throw InputError(name, 0,
-                       fmt::format("{} is shard {}/{} but {} is one of {}: not shards of one split", s.dir.string(),
-                                   index, n, first.dir.string(), count));
-    }
-    if (by_index[index] != nullptr) {
-      throw InputError(name, 0,
-                       fmt::format("shard {}/{} given twice: {} and {}", index, count, by_index[index]->dir.string(),
-                                   s.dir.string()));
-    }
-    by_index[index] = &s;
+    labels.push_back({s.dir, name, s.capacity.value("shard", nlohmann::ordered_json::object())});
   }
-  for (std::size_t i = 1; i <= count; ++i) {
-    if (by_index[i] == nullptr) {
-      throw InputError("capacity-merge", 0,
-                       fmt::format("shard {}/{} is missing: give all {} shard folders", i, count, count));
-    }
-  }
+  const std::vector<std::size_t> order = order_shards(labels, "capacity-merge");
+  const std::size_t count = order.size();
+  std::vector<const CapacityShard*> by_index(count + 1, nullptr);
+  for (std::size_t k = 1; k <= count; ++k) by_index[k] = &shards[order[k - 1]];
   MergedCapacity m;
   m.parameters = first.capacity["parameters"];
   m.params = capacity_params_from_json(m.parameters, (first.dir / "capacity.json").string());
