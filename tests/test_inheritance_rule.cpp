@@ -8,9 +8,14 @@
 
 #include <fmt/format.h>
 
+#include <filesystem>
+#include <fstream>
 #include <map>
 
+#include <unistd.h>
+
 #include "core/topology.hpp"
+#include "parking/lot_generator.hpp"
 #include "experiments/scenario.hpp"
 #include "experiments/traffic_run.hpp"
 #include "random_maps.hpp"
@@ -207,6 +212,60 @@ TEST(InheritanceRule, PropertyDenseRandomMapsAndFaults) {
     }
   }
   EXPECT_GE(done * 10, runs * 9) << done << " of " << runs << " runs finished";
+}
+
+// Generated lots of every shape with two-way traffic (two-way aisles, mixed, a
+// comb of dead ends, one gate for both ways), small and loaded, under the default
+// rule with message loss up to 0.3 on both links: never a collision, an illegal
+// move or an overlap in the timeline rebuilt from the moves; without loss no knot
+// is open at the end and most of the demand is served.
+TEST(InheritanceRule, PropertyGeneratedTwoWayLotsWithLoss) {
+  struct Shape {
+    parking::LotLayout layout;
+    parking::LotAccess access;
+    int aisles, bays_per_side;
+  };
+  const std::vector<Shape> shapes{{parking::LotLayout::TwoWay, parking::LotAccess::Separate, 3, 4},
+                                  {parking::LotLayout::Mixed, parking::LotAccess::Separate, 2, 5},
+                                  {parking::LotLayout::Comb, parking::LotAccess::Separate, 3, 3},
+                                  {parking::LotLayout::TwoWay, parking::LotAccess::Single, 2, 3}};
+  const auto dir = std::filesystem::temp_directory_path() / ("afada-lots-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  for (std::size_t k = 0; k < shapes.size(); ++k) {
+    parking::LotDef def;
+    def.layout = shapes[k].layout;
+    def.access = shapes[k].access;
+    def.aisles = shapes[k].aisles;
+    def.bays_per_side = shapes[k].bays_per_side;
+    parking::check_lot_def(def);
+    const int bays = parking::lot_size(def).bays;
+    const auto file = dir / fmt::format("lot-{}.map", k);
+    std::ofstream(file) << parking::lot_map_text(def);
+    for (const double loss : {0.0, 0.1, 0.3}) {
+      for (int seed = 1; seed <= 2; ++seed) {
+        // About a bay's worth of arrivals every two minutes of dwell: near the lot's capacity.
+        const Scenario s = parse_scenario(
+            fmt::format("map: {}\nseed: {}\nduration_s: 2400\n"
+                        "channel: {{loss: {}}}\nvehicle_link: {{loss: {}}}\n"
+                        "parking: {{rate_per_h: {}, duration_s: 900, dwell: 'exp:300', exit_choice: any}}\n",
+                        file.string(), seed, loss, loss, bays * 8),
+            "lot.yaml", dir);
+        TrafficRun run(s);
+        run.run();
+        const std::string what =
+            fmt::format("{} {} lot, loss {}, seed {}", parking::to_string(def.layout), parking::to_string(def.access),
+                        loss, seed);
+        expect_safe(run, what);
+        if (loss == 0.0) {
+          EXPECT_EQ(run.deadlocks().open(), 0U) << what;
+          std::size_t served = 0;
+          for (const auto& o : run.outcomes()) served += o.done ? 1 : 0;
+          EXPECT_GE(served * 10, s.vehicles.size() * 7) << what << ": " << served << " of " << s.vehicles.size();
+        }
+      }
+    }
+  }
+  std::filesystem::remove_all(dir);
 }
 
 // The same scenario and seed give the same moves, byte for byte.
