@@ -15,9 +15,9 @@
 #include <unistd.h>
 
 #include "core/topology.hpp"
-#include "parking/lot_generator.hpp"
 #include "experiments/scenario.hpp"
 #include "experiments/traffic_run.hpp"
+#include "parking/lot_generator.hpp"
 #include "random_maps.hpp"
 #include "timeline.hpp"
 
