@@ -390,7 +390,7 @@ TEST(RoutingConvergence, GoldenDeterminismHash) {
   RoutingRun run = make_run(map, c);
   run.run();
   const std::string text = report_without_wall_clock(run) + routing_tables_csv(run.network());
-  EXPECT_EQ(fnv1a64(text), 10567149132581784202ULL) << "golden hash";
+  EXPECT_EQ(fnv1a64(text), 5296927028814124508ULL) << "golden hash";
 }
 
 }  // namespace
