@@ -5,6 +5,9 @@
 #include <vector>
 
 #include "cells/cell_network.hpp"
+#include "core/event_queue.hpp"
+#include "core/sim_time.hpp"
+#include "monitors/convergence_tracker.hpp"
 #include "monitors/routing_checker.hpp"
 
 namespace afada::testing {
@@ -24,5 +27,20 @@ inline std::size_t wrong_cells_by_full_check(const CellNetwork& net) {
   }
   return wrong;
 }
+
+// A floor of cells alone, with its convergence tracker, for timing questions.
+struct Floor {
+  explicit Floor(const GridMap& m, CellNetworkParams p = {}) : map(m), net(map, p, queue), tracker(net) {
+    net.set_table_observer([this](CellId c, SimTime at) { tracker.table_changed(c, at); });
+    net.boot();
+    tracker.topology_changed();
+  }
+  void run_to(double t_s) { queue.run_until(from_seconds(t_s)); }
+  const ConnectionDetector& detector(Position p) const { return net.cell(map.id_of(p))->connections(); }
+  GridMap map;
+  EventQueue queue;
+  CellNetwork net;
+  ConvergenceTracker tracker;
+};
 
 }  // namespace afada::testing

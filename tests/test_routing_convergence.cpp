@@ -146,20 +146,7 @@ TEST(RoutingConvergence, SelfStabilizesFromCorruptedState) {
   }
 }
 
-// Direct access to the floor for timing questions.
-struct Floor {
-  explicit Floor(const GridMap& m, CellNetworkParams p = {}) : map(m), net(map, p, queue), tracker(net) {
-    net.set_table_observer([this](CellId c, SimTime at) { tracker.table_changed(c, at); });
-    net.boot();
-    tracker.topology_changed();
-  }
-  void run_to(double t_s) { queue.run_until(from_seconds(t_s)); }
-  const ConnectionDetector& detector(Position p) const { return net.cell(map.id_of(p))->connections(); }
-  GridMap map;
-  EventQueue queue;
-  CellNetwork net;
-  ConvergenceTracker tracker;
-};
+using testing::Floor;
 
 TEST(RoutingConvergence, TrackerAgreesWithAFullCheckThroughoutFaultyRuns) {
   for (std::uint64_t seed = 1; seed <= 6; ++seed) {

@@ -63,29 +63,17 @@ TEST(SuspicionDetector, ANeighbourHeardAgainIsClearedAndAnEarlierCheckReplacesAL
   EXPECT_TRUE(d.check(at(6.5)).suspected.contains(Direction::North));
 }
 
-// A floor of cells alone, as in test_routing_convergence.cpp.
-struct Floor {
-  Floor(const GridMap& m, double suspect_after_s) : map(m), net(map, params(suspect_after_s), queue), tracker(net) {
-    net.set_table_observer([this](CellId c, SimTime t) { tracker.table_changed(c, t); });
-    net.boot();
-    tracker.topology_changed();
-  }
-  static CellNetworkParams params(double suspect_after_s) {
-    CellNetworkParams p;
-    p.suspect_after_s = suspect_after_s;
-    return p;
-  }
-  void run_to(double t_s) { queue.run_until(from_seconds(t_s)); }
-  const ConnectionDetector& detector(Position p) const { return net.cell(map.id_of(p))->connections(); }
-  GridMap map;
-  EventQueue queue;
-  CellNetwork net;
-  ConvergenceTracker tracker;
-};
+using testing::Floor;
+
+CellNetworkParams suspecting(double suspect_after_s) {
+  CellNetworkParams p;
+  p.suspect_after_s = suspect_after_s;
+  return p;
+}
 
 TEST(Suspicion, ACrashedNeighbourIsRoutedAroundWithinOneRoundAndTakenBackWhenItAnswers) {
   for (const double suspect : {0.0, 2.5}) {
-    Floor f(GridMap::open_grid(5, 5), suspect);
+    Floor f(GridMap::open_grid(5, 5), suspecting(suspect));
     f.run_to(100);
     ASSERT_EQ(wrong_cells_by_full_check(f.net), 0U);
     f.net.crash_cell({2, 2});

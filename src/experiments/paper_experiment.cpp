@@ -15,6 +15,7 @@
 #include "core/hash.hpp"
 #include "core/input_error.hpp"
 #include "core/rng.hpp"
+#include "core/split.hpp"
 #include "core/topology.hpp"
 #include "experiments/routing_report.hpp"
 
@@ -34,21 +35,6 @@ constexpr std::size_t kCsvColumns = 26;
 
 // The shortest decimal that reads back as the same double ("0.05", "1", "50.3").
 std::string num(double v) { return fmt::format("{}", v); }
-
-std::vector<std::string> split(const std::string& s, char sep) {
-  std::vector<std::string> parts;
-  std::string cur;
-  for (char c : s) {
-    if (c == sep) {
-      parts.push_back(cur);
-      cur.clear();
-    } else {
-      cur += c;
-    }
-  }
-  parts.push_back(cur);
-  return parts;
-}
 
 ordered_json position_json(Position p) { return ordered_json::array({p.x, p.y}); }
 

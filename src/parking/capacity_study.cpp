@@ -11,6 +11,7 @@
 
 #include "core/hash.hpp"
 #include "core/input_error.hpp"
+#include "core/split.hpp"
 #include "parking/demand.hpp"
 #include "parking/parking_report.hpp"
 #include "parking/sumo_native.hpp"
@@ -157,13 +158,7 @@ CapacityMethod parse_capacity_method(const std::string& text, const std::string&
 }
 
 std::vector<double> parse_rates(const std::string& text, const std::string& option) {
-  std::vector<std::string> parts;
-  std::size_t start = 0;
-  for (std::size_t colon = text.find(':'); colon != std::string::npos; colon = text.find(':', start)) {
-    parts.push_back(text.substr(start, colon - start));
-    start = colon + 1;
-  }
-  parts.push_back(text.substr(start));
+  const std::vector<std::string> parts = split(text, ':');
   if (parts.size() != 1 && parts.size() != 3) {
     throw InputError(option, 0, fmt::format("'{}': expected FROM:TO:STEP (e.g. 100:600:100) or one rate", text));
   }

@@ -10,6 +10,7 @@
 #include <set>
 
 #include "core/input_error.hpp"
+#include "core/split.hpp"
 #include "parking/capacity_plot.hpp"
 #include "stats/summary.hpp"
 
@@ -37,17 +38,6 @@ std::string backend_of(const CapacityRunSpec& t, const CapacityParams& p) {
 }
 std::string rule_of(const CapacityRunSpec& t, const CapacityParams& p) {
   return t.method == CapacityMethod::Native ? "" : p.rule;
-}
-
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> out;
-  std::size_t start = 0;
-  for (std::size_t c = line.find(','); c != std::string::npos; c = line.find(',', start)) {
-    out.push_back(line.substr(start, c - start));
-    start = c + 1;
-  }
-  out.push_back(line.substr(start));
-  return out;
 }
 
 struct CsvReader {
@@ -171,7 +161,7 @@ std::vector<CapacityRow> parse_runs_csv(const std::string& text, const std::stri
       if (!with_wall && row != kHeader) r.fail("not the header of a capacity study's runs.csv");
       continue;
     }
-    const std::vector<std::string> f = split(row);
+    const std::vector<std::string> f = split(row, ',');
     if (f.size() != kColumns + (with_wall ? 1 : 0)) {
       r.fail(fmt::format("{} columns, expected {}", f.size(), kColumns + (with_wall ? 1 : 0)));
     }
