@@ -73,7 +73,12 @@ if(AFADA_WITH_SUMO)
     sumo/sumo_api_libsumo.cpp  # libsumo's namespace
     sumo/sumo_api_traci.cpp  # libtraci's (the same headers with LIBTRACI defined)
     sumo/sumo_session.cpp
+    sumo/sumo_world_params.cpp
     sumo/sumo_world.cpp
+    sumo/footprint_oracle.cpp
+    sumo/sumo_gui_view.cpp
+    sumo/replay_recorder.cpp
+    sumo/step_profiler.cpp
     sumo/sumo_backend.cpp)
   target_link_libraries(afada_sumo PUBLIC afada_core SUMO::libsumocpp SUMO::libtracicpp PRIVATE afada_options)
 endif()

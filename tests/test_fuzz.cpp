@@ -125,11 +125,10 @@ Outcome run_case(const FuzzCase& c, const fs::path& dir, bool sumo) {
     o.refusal = e.what();
     return o;
   }
-  auto backend = std::make_shared<sumo::SumoBackend>();
   TrafficRun::WorldFactory factory;
   if (sumo) {
     fs::create_directories(dir / "sumo");
-    factory = sumo::prepare_sumo(s, dir / "sumo", true, backend);
+    factory = sumo::prepare_sumo(s, dir / "sumo", true);
   }
   TrafficRun run(std::move(s), factory);
   run.run();
@@ -141,9 +140,9 @@ Outcome run_case(const FuzzCase& c, const fs::path& dir, bool sumo) {
   o.moves_csv = moves_csv(run);
   o.collisions = run.safety().collisions();
   o.illegal_moves = run.safety().illegal_moves();
-  if (backend->world != nullptr) {
-    o.our_oracle = backend->world->overlaps().size();
-    o.sumo_collisions = backend->world->sumo_collisions();
+  if (const sumo::SumoWorld* w = sumo::sumo_world(run)) {
+    o.our_oracle = w->oracle().overlaps().size();
+    o.sumo_collisions = w->oracle().sumo_collisions();
   }
   return o;
 }

@@ -24,7 +24,8 @@ namespace {
 
 struct SumoRun {
   std::unique_ptr<TrafficRun> run;
-  std::shared_ptr<sumo::SumoBackend> backend = std::make_shared<sumo::SumoBackend>();
+  sumo::SumoWorldParams params;
+  sumo::SumoWorld& world() const { return *sumo::sumo_world(*run); }  // the run's
 };
 
 class SumoWorldTest : public testing::CliTest {
@@ -36,7 +37,7 @@ class SumoWorldTest : public testing::CliTest {
   // there was no collision, and that SUMO refused nothing.
   SumoRun on_sumo(Scenario s, bool outputs = false) {
     SumoRun r;
-    auto factory = sumo::prepare_sumo(s, dir_, outputs, r.backend);
+    auto factory = sumo::prepare_sumo(s, dir_, outputs, r.params);
     r.run = std::make_unique<TrafficRun>(s, factory);
     r.run->run();
     return r;
@@ -59,10 +60,10 @@ TEST_F(SumoWorldTest, OneVehicleRoundTripVisitsTheSameCellsAsOnTheGrid) {
   ASSERT_TRUE(sumo.run->all_done());
   EXPECT_EQ(visits(*sumo.run, 0), visits(grid, 0));
   EXPECT_EQ(sumo.run->safety().collisions(), 0U);
-  EXPECT_TRUE(sumo.backend->world->overlaps().empty());
-  EXPECT_EQ(sumo.backend->world->sumo_collisions(), 0U);
-  EXPECT_EQ(sumo.backend->world->sumo_errors(), 0U) << sumo.backend->world->error_messages().front();
-  EXPECT_EQ(sumo.backend->world->vanished(), 0U);
+  EXPECT_TRUE(sumo.world().oracle().overlaps().empty());
+  EXPECT_EQ(sumo.world().oracle().sumo_collisions(), 0U);
+  EXPECT_EQ(sumo.world().sumo_errors(), 0U) << sumo.world().error_messages().front();
+  EXPECT_EQ(sumo.world().vanished(), 0U);
   // A SUMO move takes its physics' time, not the grid's second.
   const auto& m = sumo.run->moves();
   EXPECT_GT(m[1].t_arrive_s - m[1].t_depart_s, 2.0);
@@ -84,7 +85,7 @@ TEST_F(SumoWorldTest, ALongerStepKeepsTheRoute) {
   SumoRun coarse = on_sumo(s);
   ASSERT_TRUE(coarse.run->all_done());
   EXPECT_EQ(visits(*coarse.run, 0), fine_visits);
-  EXPECT_DOUBLE_EQ(coarse.backend->world->sumo_time_s() * 2.0, std::round(coarse.backend->world->sumo_time_s() * 2.0));
+  EXPECT_DOUBLE_EQ(coarse.world().sumo_time_s() * 2.0, std::round(coarse.world().sumo_time_s() * 2.0));
   for (const MoveRecord& m : coarse.run->moves()) {
     const double t = m.t_arrive_s + coarse.run->warmup_s();  // SUMO's clock
     EXPECT_NEAR(t * 2.0, std::round(t * 2.0), 1e-6) << "a move ends between two steps";
@@ -99,9 +100,9 @@ TEST_F(SumoWorldTest, TwoVehiclesCrossAJunctionOneAfterTheOther) {
                        "  - {name: ns, start: [3, 0], destinations: [[3, 6]]}\n"));
   EXPECT_TRUE(r.run->all_done());
   EXPECT_EQ(r.run->safety().collisions(), 0U);
-  EXPECT_TRUE(r.backend->world->overlaps().empty());
-  EXPECT_EQ(r.backend->world->sumo_collisions(), 0U);
-  EXPECT_EQ(r.backend->world->sumo_errors(), 0U);
+  EXPECT_TRUE(r.world().oracle().overlaps().empty());
+  EXPECT_EQ(r.world().oracle().sumo_collisions(), 0U);
+  EXPECT_EQ(r.world().sumo_errors(), 0U);
 }
 
 TEST_F(SumoWorldTest, TwoWayTrafficInACorridorWithAPassingBay) {
@@ -111,8 +112,8 @@ TEST_F(SumoWorldTest, TwoWayTrafficInACorridorWithAPassingBay) {
                        "  - {name: west, start: [6, 1], destinations: [[0, 1]]}\n"));
   EXPECT_TRUE(r.run->all_done());
   EXPECT_EQ(r.run->safety().collisions(), 0U);
-  EXPECT_TRUE(r.backend->world->overlaps().empty());
-  EXPECT_EQ(r.backend->world->sumo_errors(), 0U);
+  EXPECT_TRUE(r.world().oracle().overlaps().empty());
+  EXPECT_EQ(r.world().sumo_errors(), 0U);
 }
 
 TEST_F(SumoWorldTest, ABayIsVisitedAndLeftOnTheParkingDemo) {
@@ -128,12 +129,12 @@ TEST_F(SumoWorldTest, ABayIsVisitedAndLeftOnTheParkingDemo) {
   const auto v = visits(*r.run, 0);
   EXPECT_NE(std::find(v.begin(), v.end(), Position{0, 1}), v.end());
   EXPECT_EQ(v.back(), (Position{2, 3}));
-  EXPECT_EQ(r.backend->world->sumo_errors(), 0U);
+  EXPECT_EQ(r.world().sumo_errors(), 0U);
   EXPECT_EQ(r.run->safety().illegal_moves(), 0U);
-  EXPECT_TRUE(r.backend->world->overlaps().empty());
+  EXPECT_TRUE(r.world().oracle().overlaps().empty());
   // In the bay it is parked off the lane (a SUMO parking stop; the replay says so
   // too); everywhere else it stops on the lane.
-  r.backend->world->write_replay(dir_, "network.net.xml");
+  r.world().replay().write(dir_, "network.net.xml");
   const auto stops = testing::elements(testing::slurp(dir_ / "replay.rou.xml"), "stop");
   ASSERT_EQ(stops.size(), v.size());  // one per cell it came to, the start included
   for (const std::string& stop : stops) {
@@ -159,7 +160,7 @@ TEST_F(SumoWorldTest, BrokenReservationMakesOurOracleFireOnSumo) {
   s.network.reservation.grant_always = true;
   SumoRun r = on_sumo(s);
   EXPECT_GT(r.run->safety().collisions(), 0U);
-  EXPECT_FALSE(r.backend->world->overlaps().empty()) << "the footprint oracle must see it in SUMO's state";
+  EXPECT_FALSE(r.world().oracle().overlaps().empty()) << "the footprint oracle must see it in SUMO's state";
 }
 
 // Our oracle reads again, each step, only the vehicles SUMO says may have moved
@@ -175,7 +176,7 @@ TEST_F(SumoWorldTest, OurOracleSeesWhatEveryVehicleInTheFcdShows) {
   Scenario s = scenario(yaml);
   s.network.reservation.grant_always = true;
   SumoRun r = on_sumo(s, true);
-  const std::vector<sumo::SumoSafetyEvent> seen = r.backend->world->overlaps();
+  const std::vector<sumo::SumoSafetyEvent> seen = r.world().oracle().overlaps();
   r.run.reset();  // closes SUMO, which finishes fcd.xml
   const sumo::SumoWorldParams params;
   const auto cell_of = [](const std::string& junction) {  // "c3_4"
@@ -342,7 +343,7 @@ TEST_F(SumoWorldTest, MovesStraightOnKeepTheRouteSumoHas) {
   EXPECT_EQ(cells, (std::vector<Position>{{1, 0}, {2, 0}, {3, 0}, {4, 0}, {5, 0}, {6, 0}, {5, 0}}));
   EXPECT_EQ(world.routes_set(), 3U);
   EXPECT_EQ(world.sumo_errors(), 0U) << world.error_messages().front();
-  EXPECT_TRUE(world.overlaps().empty());
+  EXPECT_TRUE(world.oracle().overlaps().empty());
 }
 
 // A vehicle that leaves SUMO and comes back is read afresh: the oracle keeps
@@ -361,8 +362,8 @@ TEST_F(SumoWorldTest, AVehicleThatLeavesAndComesBackIsReadAfresh) {
   world.enter(VehicleId{0}, {2, 0});
   world.run_until(queue, from_seconds(3.0));
   EXPECT_EQ(world.sumo_errors(), 0U) << world.error_messages().front();
-  EXPECT_TRUE(world.overlaps().empty()) << world.overlaps().front().first << " and " << world.overlaps().front().second
-                                        << " in " << to_string(world.overlaps().front().cell);
+  EXPECT_TRUE(world.oracle().overlaps().empty()) << world.oracle().overlaps().front().first << " and " << world.oracle().overlaps().front().second
+                                        << " in " << to_string(world.oracle().overlaps().front().cell);
 }
 
 // What an arrival sets off at once (an event at the arrival's own time) is sent to
@@ -420,17 +421,16 @@ TEST(SumoScenarios, ShippedScenariosAreCollisionFreeOnBothOracles) {
     const auto dir = std::filesystem::temp_directory_path() / ("afada-sumo-scenario-" + std::string(name));
     std::filesystem::create_directories(dir);
     Scenario s = read_scenario(std::string(AFADA_SOURCE_DIR) + "/scenarios/" + name + ".yaml");
-    auto backend = std::make_shared<sumo::SumoBackend>();
-    auto factory = sumo::prepare_sumo(s, dir, false, backend);
+    auto factory = sumo::prepare_sumo(s, dir, false);
     TrafficRun run(s, factory);
     run.run();
     EXPECT_EQ(run.safety().collisions(), 0U) << name;
     EXPECT_EQ(run.safety().illegal_moves(), 0U) << name;
-    EXPECT_TRUE(backend->world->overlaps().empty()) << name;
-    EXPECT_EQ(backend->world->sumo_collisions(), 0U) << name;
-    EXPECT_EQ(backend->world->sumo_errors(), 0U)
-        << name << ": " << (backend->world->error_messages().empty() ? "" : backend->world->error_messages()[0]);
-    EXPECT_EQ(backend->world->vanished(), 0U) << name;
+    EXPECT_TRUE(sumo::sumo_world(run)->oracle().overlaps().empty()) << name;
+    EXPECT_EQ(sumo::sumo_world(run)->oracle().sumo_collisions(), 0U) << name;
+    EXPECT_EQ(sumo::sumo_world(run)->sumo_errors(), 0U)
+        << name << ": " << (sumo::sumo_world(run)->error_messages().empty() ? "" : sumo::sumo_world(run)->error_messages()[0]);
+    EXPECT_EQ(sumo::sumo_world(run)->vanished(), 0U) << name;
     std::filesystem::remove_all(dir);
   }
 }
@@ -467,12 +467,11 @@ void expect_exact_replay(Scenario s, const std::string& name, double tolerance_m
   const auto dir = std::filesystem::temp_directory_path() / ("afada-sumo-replay-" + name);
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
-  auto backend = std::make_shared<sumo::SumoBackend>();
   {
-    TrafficRun run(s, sumo::prepare_sumo(s, dir, true, backend));
+    TrafficRun run(s, sumo::prepare_sumo(s, dir, true));
     run.run();
     ASSERT_TRUE(run.all_done());
-    backend->world->write_replay(dir, "network.net.xml");
+    sumo::sumo_world(run)->replay().write(dir, "network.net.xml");
   }  // SUMO closes and finishes fcd.xml
   const auto [status, said] = testing::shell("cd " + dir.string() +
                                              " && SUMO_HOME=/usr/share/sumo sumo -c replay.sumocfg "
@@ -539,12 +538,12 @@ TEST_F(SumoWorldTest, LibtraciDrivesTheSameRunAsLibsumo) {
   std::string moves[2], fcd[2];
   for (int traci = 0; traci < 2; ++traci) {
     SumoRun r;
-    if (traci == 1) r.backend->params.session = sumo::SessionOptions{sumo::Client::Traci, "sumo", {}, {}};
-    auto factory = sumo::prepare_sumo(s, dir_, true, r.backend);
+    if (traci == 1) r.params.session = sumo::SessionOptions{sumo::Client::Traci, "sumo", {}, {}};
+    auto factory = sumo::prepare_sumo(s, dir_, true, r.params);
     r.run = std::make_unique<TrafficRun>(s, factory);
     r.run->run();
     ASSERT_TRUE(r.run->all_done());
-    EXPECT_EQ(r.backend->world->sumo_errors(), 0U);
+    EXPECT_EQ(r.world().sumo_errors(), 0U);
     moves[traci] = moves_csv(*r.run);
     r.run.reset();  // closes SUMO, which finishes fcd.xml
     fcd[traci] = testing::slurp(dir_ / "fcd.xml");
@@ -564,19 +563,19 @@ TEST(SumoPictures, HeadlessFramesWithCellsColouredByState) {
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   Scenario s = read_scenario(AFADA_SOURCE_DIR "/scenarios/corridor-swap.yaml");
-  auto backend = std::make_shared<sumo::SumoBackend>();
   sumo::PictureOptions o;
   o.every_s = 10.0;
-  backend->params.session = sumo::gui_session(true, o);
+  sumo::SumoWorldParams params;
+  params.session = sumo::gui_session(true, o);
   std::size_t frames = 0;
   {
-    TrafficRun run(s, sumo::prepare_sumo(s, dir, false, backend));
-    sumo::show_cells(*backend, run.network());
-    backend->world->take_frames({o.every_s, dir / "frames", o.width, o.height});
+    TrafficRun run(s, sumo::prepare_sumo(s, dir, false, params));
+    sumo::show_cells(*sumo::sumo_world(run), run.network());
+    sumo::sumo_world(run)->view().take_frames({o.every_s, dir / "frames", o.width, o.height});
     run.run();
     ASSERT_TRUE(run.all_done());
-    EXPECT_EQ(backend->world->sumo_errors(), 0U) << backend->world->error_messages().front();
-    frames = backend->world->frames_taken();
+    EXPECT_EQ(sumo::sumo_world(run)->sumo_errors(), 0U) << sumo::sumo_world(run)->error_messages().front();
+    frames = sumo::sumo_world(run)->view().frames_taken();
   }
   EXPECT_GE(frames, 3U);
   const sumo::Pictures p = sumo::make_animation(dir, o);
@@ -685,9 +684,8 @@ TEST(SumoTools, SumosOwnToolsReadOurOutputs) {
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   Scenario s = read_scenario(AFADA_SOURCE_DIR "/scenarios/corridor-swap.yaml");
-  auto backend = std::make_shared<sumo::SumoBackend>();
   {
-    TrafficRun run(s, sumo::prepare_sumo(s, dir, true, backend));
+    TrafficRun run(s, sumo::prepare_sumo(s, dir, true));
     run.run();
   }
   const std::string env = "cd " + dir.string() + " && SUMO_HOME=/usr/share/sumo PYTHONPATH=/usr/share/sumo/tools ";

@@ -39,9 +39,9 @@ struct CapacityOptions {
 // One SUMO world per afada run; a worker process (one of --jobs) uses one thread.
 parking::CapacityWorldMaker sumo_maker(bool two_threads) {
   return [two_threads](Scenario& s, const fs::path& dir) {
-    auto backend = std::make_shared<sumo::SumoBackend>();
-    backend->params.two_threads = two_threads;
-    return sumo::prepare_sumo(s, dir, false, backend);
+    sumo::SumoWorldParams params;
+    params.two_threads = two_threads;
+    return sumo::prepare_sumo(s, dir, false, params);
   };
 }
 

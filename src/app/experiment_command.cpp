@@ -80,9 +80,9 @@ void check_unique(const std::vector<T>& v, const char* option) {
 // A worker process, one of --jobs of them, uses one thread: the cores are taken.
 WorldMaker sumo_world_maker(const fs::path& dir, bool two_threads) {
   return [dir, two_threads](Scenario& s) {
-    auto backend = std::make_shared<sumo::SumoBackend>();
-    backend->params.two_threads = two_threads;
-    return sumo::prepare_sumo(s, dir, false, backend);
+    sumo::SumoWorldParams params;
+    params.two_threads = two_threads;
+    return sumo::prepare_sumo(s, dir, false, params);
   };
 }
 

@@ -362,9 +362,8 @@ Scenario afada_scenario(const CompareOptions& o, const Demand& d, bool multi) {
 CompareRow afada_row(const CompareOptions& o, const Demand& d, Scenario s, bool multi, const std::filesystem::path& dir,
                      OutputFiles& out) {
   const auto wall0 = std::chrono::steady_clock::now();
-  auto backend = std::make_shared<sumo::SumoBackend>();
   TrafficRun::WorldFactory factory;
-  if (o.backend == "sumo") factory = sumo::prepare_sumo(s, dir, false, backend);
+  if (o.backend == "sumo") factory = sumo::prepare_sumo(s, dir, false);
   TrafficRun run(std::move(s), factory);
   run.run();
   CompareRow r;
@@ -386,8 +385,8 @@ CompareRow afada_row(const CompareOptions& o, const Demand& d, Scenario s, bool 
   for (const VehicleOutcome& v : outcomes) stuck += v.no_progress ? 1 : 0;
   r.jams = fmt::format("{} deadlocks, {} stuck", run.deadlocks().deadlocks().size(), stuck);
   r.collisions = fmt::format("{}", run.safety().collisions());
-  if (backend->world != nullptr) {
-    r.collisions += fmt::format(" / {} / {}", backend->world->overlaps().size(), backend->world->sumo_collisions());
+  if (const sumo::SumoWorld* w = sumo::sumo_world(run)) {
+    r.collisions += fmt::format(" / {} / {}", w->oracle().overlaps().size(), w->oracle().sumo_collisions());
   }
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   out.add(dir / "metrics.json", nlohmann::ordered_json{{"parking", m}}.dump(2) + "\n");

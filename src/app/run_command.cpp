@@ -80,24 +80,26 @@ int run_scenario(const RunOptions& o) {
   }
 
   // The SUMO backend writes its network and SUMO's own outputs into DIR as it runs.
-  auto sumo_backend = std::make_shared<sumo::SumoBackend>();
+  sumo::SumoWorldParams sumo_params;
   TrafficRun::WorldFactory factory;
   // Pictures and --gui: the same run drives sumo-gui through libtraci.
   sumo::PictureOptions shots;
   shots.every_s = o.screenshots_s;
-  sumo_backend->params.fcd_period_s = o.fcd_every_s;
-  sumo_backend->params.two_threads = !o.one_thread;
+  sumo_params.fcd_period_s = o.fcd_every_s;
+  sumo_params.two_threads = !o.one_thread;
   if (pictures || o.gui) {
-    sumo_backend->params.session = sumo::gui_session(!o.gui, shots);
-    if (o.gui) sumo_backend->params.realtime = 1.0;
+    sumo_params.session = sumo::gui_session(!o.gui, shots);
+    if (o.gui) sumo_params.realtime = 1.0;
   } else if (o.traci) {
-    sumo_backend->params.session.client = sumo::Client::Traci;
+    sumo_params.session.client = sumo::Client::Traci;
   }
-  if (scenario.backend == "sumo") factory = sumo::prepare_sumo(scenario, dir, true, sumo_backend);
+  if (scenario.backend == "sumo") factory = sumo::prepare_sumo(scenario, dir, true, sumo_params);
   auto run_ptr = std::make_unique<TrafficRun>(std::move(scenario), factory);
   TrafficRun& run = *run_ptr;
-  if (pictures || o.gui) sumo::show_cells(*sumo_backend, run.network());
-  if (pictures) sumo_backend->world->take_frames({shots.every_s, dir / "frames", shots.width, shots.height});
+  sumo::SumoWorld* const sumo_world = sumo::sumo_world(run);  // the run's, null on the grid
+  const bool on_sumo = sumo_world != nullptr;
+  if (pictures || o.gui) sumo::show_cells(*sumo_world, run.network());
+  if (pictures) sumo_world->view().take_frames({shots.every_s, dir / "frames", shots.width, shots.height});
   {
     const ProgressLine progress(o.quiet);
     progress.note("warm-up: the cells route before the vehicles start");  // then the scenario's clock
@@ -106,10 +108,9 @@ int run_scenario(const RunOptions& o) {
 
   TrafficReportInfo info;
   info.scenario_file = o.scenario_file;
-  const bool on_sumo = sumo_backend->world != nullptr;
-  if (on_sumo) info.backend = sumo::backend_report(*sumo_backend, run.warmup_s());
+  if (on_sumo) info.backend = sumo::backend_report(*sumo_world, run.warmup_s());
   info.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  if (on_sumo) info.wall_extra = sumo::backend_wall_report(*sumo_backend, info.wall_seconds);
+  if (on_sumo) info.wall_extra = sumo_world->wall_table(info.wall_seconds);
   nlohmann::ordered_json metrics = traffic_metrics(run, info);
   if (lot) {
     metrics["parking"] = parking::parking_metrics(run);
@@ -119,12 +120,11 @@ int run_scenario(const RunOptions& o) {
   out.add(dir / "metrics.json", metrics.dump(2) + "\n");
   out.add(dir / "moves.csv", moves_csv(run));
   out.commit();
-  const std::string backend_line = on_sumo ? sumo::backend_summary(*sumo_backend) : std::string();
-  if (on_sumo) sumo_backend->world->write_replay(dir, "network.net.xml");
+  const std::string backend_line = on_sumo ? sumo::backend_summary(*sumo_world) : std::string();
+  if (on_sumo) sumo_world->replay().write(dir, "network.net.xml");
   const std::string summary =
       traffic_summary(run, info) + (lot ? parking::parking_summary(metrics["parking"]) : std::string());
   run_ptr.reset();  // closes SUMO, which finishes its own files
-  sumo_backend->world = nullptr;
   std::optional<sumo::Pictures> frames;
   if (pictures) frames = sumo::make_animation(dir, shots);
   folder.commit();

@@ -66,6 +66,7 @@ class TrafficRun final : private WorldObserver {
 
   const Scenario& scenario() const { return scenario_; }
   const World& world() const { return *world_; }
+  World& world() { return *world_; }  // the app's pictures draw on a SUMO world
   const CellNetwork& network() const { return network_; }
   const SafetyMonitor& safety() const { return safety_; }
   const DeadlockMonitor& deadlocks() const { return deadlock_; }

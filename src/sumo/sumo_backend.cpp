@@ -40,10 +40,9 @@ void check_sumo_network(const Scenario& scenario) {
 }
 
 TrafficRun::WorldFactory prepare_sumo(Scenario& scenario, const std::filesystem::path& dir, bool outputs,
-                                      const std::shared_ptr<SumoBackend>& backend) {
+                                      SumoWorldParams p) {
   NetworkOptions net;
   net.cell_size_m = scenario.cell_size_m;
-  SumoWorldParams& p = backend->params;
   p.added_cells = added_cells(scenario);
   const NetworkFiles files = write_network(NetworkCells(scenario.map, p.added_cells), net, dir, "network");
   p.net_file = files.net;
@@ -55,12 +54,11 @@ TrafficRun::WorldFactory prepare_sumo(Scenario& scenario, const std::filesystem:
   scenario.backend = "sumo";
   scenario.network.reservation.timing.move_time_max_s = move_time_bound_s(p);
   scenario.vehicle.timing = scenario.network.reservation.timing;
-  return [backend](EventQueue& /*queue*/, const Scenario& s) {
-    auto world = std::make_unique<SumoWorld>(s.map, backend->params);
-    backend->world = world.get();
-    return world;
-  };
+  return [p](EventQueue& /*queue*/, const Scenario& s) { return std::make_unique<SumoWorld>(s.map, p); };
 }
+
+SumoWorld* sumo_world(TrafficRun& run) { return dynamic_cast<SumoWorld*>(&run.world()); }
+const SumoWorld* sumo_world(const TrafficRun& run) { return dynamic_cast<const SumoWorld*>(&run.world()); }
 
 CellState cell_state(const CellNetwork& network, Position p) {
   const CellId id = network.map().id_of(p);
@@ -72,57 +70,37 @@ CellState cell_state(const CellNetwork& network, Position p) {
   return CellState::Free;
 }
 
-void show_cells(const SumoBackend& backend, const CellNetwork& network) {
-  backend.world->paint_cells([&network](Position p) { return cell_colour(cell_state(network, p)); });
+void show_cells(SumoWorld& world, const CellNetwork& network) {
+  world.view().paint_cells([&network](Position p) { return cell_colour(cell_state(network, p)); });
 }
 
-nlohmann::ordered_json backend_report(const SumoBackend& backend, double warmup_s) {
-  const SumoWorld& w = *backend.world;
+nlohmann::ordered_json backend_report(const SumoWorld& w, double warmup_s) {
+  const SumoWorldParams& p = w.params();
   nlohmann::ordered_json overlaps = nlohmann::ordered_json::array();
-  for (const auto& e : w.overlaps()) {
+  for (const auto& e : w.oracle().overlaps()) {
     if (overlaps.size() >= 100) break;  // the first 100 tell the story
     overlaps.push_back({{"t_s", e.t_s - warmup_s}, {"cell", {e.cell.x, e.cell.y}}, {"vehicles", {e.first, e.second}}});
   }
   return {{"name", "sumo"},
-          {"client", to_string(backend.params.session.client)},
-          {"program", backend.params.session.client == Client::Libsumo ? "sumo" : backend.params.session.program},
-          {"step_s", backend.params.step_s},
-          {"vehicle_length_m", backend.params.length_m},
-          {"max_speed_mps", backend.params.max_speed_mps},
-          {"move_time_bound_s", move_time_bound_s(backend.params)},
+          {"client", to_string(p.session.client)},
+          {"program", p.session.client == Client::Libsumo ? "sumo" : p.session.program},
+          {"step_s", p.step_s},
+          {"vehicle_length_m", p.length_m},
+          {"max_speed_mps", p.max_speed_mps},
+          {"move_time_bound_s", w.move_time_bound_s()},
           {"steps", w.steps()},
           {"routes_set", w.routes_set()},
-          {"collisions_our_oracle", w.overlaps().size()},
-          {"collisions_sumo", w.sumo_collisions()},
+          {"collisions_our_oracle", w.oracle().overlaps().size()},
+          {"collisions_sumo", w.oracle().sumo_collisions()},
           {"overlaps", overlaps},
           {"sumo_errors", w.error_messages()},
           {"vanished", w.vanished()},
           {"vehicle_steps", w.vehicle_steps()}};
 }
 
-nlohmann::ordered_json backend_wall_report(const SumoBackend& backend, double wall_s) {
-  const SumoWorld& w = *backend.world;
-  const double scenario_s = w.wall_since_scenario_s();
-  return {{"threads", backend.params.two_threads ? 2 : 1},
-          {"in_sumo_step_s", w.wall_in_step_s()},
-          {"events_beside_sumo_step_s", w.wall_beside_step_s()},
-          {"vehicle_steps_per_s", static_cast<double>(w.vehicle_steps()) / wall_s},
-          {"share_outside_sumo_step", 1.0 - w.wall_in_step_s() / wall_s},
-          {"outside_sumo_step_s",
-           {{"events", w.outside_step().events_s},
-            {"waiting_for_events", w.outside_step().waiting_s},
-            {"sumo_commands", w.outside_step().sumo_commands_s},
-            {"oracle", w.outside_step().oracle_s},
-            {"arrivals_and_pictures", w.outside_step().arrivals_s}}},
-          {"after_warmup_s", scenario_s},
-          {"share_outside_sumo_step_after_warmup",
-           scenario_s > 0.0 ? 1.0 - w.wall_in_step_since_scenario_s() / scenario_s : 0.0}};
-}
-
-std::string backend_summary(const SumoBackend& backend) {
-  const SumoWorld& w = *backend.world;
+std::string backend_summary(const SumoWorld& w) {
   return fmt::format("  SUMO: our footprint oracle {} collisions, SUMO's {}; {} SUMO errors, {} vanished\n",
-                     w.overlaps().size(), w.sumo_collisions(), w.sumo_errors(), w.vanished());
+                     w.oracle().overlaps().size(), w.oracle().sumo_collisions(), w.sumo_errors(), w.vanished());
 }
 
 }  // namespace afada::sumo

@@ -61,6 +61,13 @@ bool NetworkCells::can_move(Position p, Direction d) const {
   return GridMap::move_allowed(map_.spec_for_added_cell(p), map_.spec_for_added_cell(q), d);
 }
 
+bool NetworkCells::has_edge(Position from, Position to) const {
+  for (Direction d : kDirections) {
+    if (step(from, d) == to) return can_move(from, d);
+  }
+  return false;
+}
+
 void check_network_cells(const NetworkCells& cells, const std::string& source) {
   const GridMap& map = cells.map();
   for (int y = 0; y < map.height(); ++y) {

@@ -49,6 +49,8 @@ class NetworkCells {
   bool has(Position p) const { return map_.has_cell(p) || added_.count(p) > 0; }
   // Whether the move from `p` in direction `d` is allowed (both cells there).
   bool can_move(Position p, Direction d) const;
+  // Whether the network has the edge from -> to (it has one for each allowed move).
+  bool has_edge(Position from, Position to) const;
 
  private:
   const GridMap& map_;
