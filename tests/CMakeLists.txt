@@ -67,6 +67,14 @@ if(AFADA_WITH_SUMO)
   target_link_libraries(test_sumo_world PRIVATE afada_sumo)
 endif()
 
+# The SUMO world's parts apart from SUMO (tests/fake_sumo_api.hpp).
+if(AFADA_WITH_SUMO)
+  foreach(t test_footprint_oracle test_replay_recorder test_sumo_gui_view test_step_profiler)
+    afada_test(${t})
+    target_link_libraries(${t} PRIVATE afada_sumo)
+  endforeach()
+endif()
+
 # The scenario fuzzer (tests/scenario_fuzz.hpp): grid cases and a SUMO sample.
 if(AFADA_WITH_SUMO)
   afada_test(test_fuzz)
