@@ -250,6 +250,28 @@ TEST(SumoOracle, KnowsTheEdgeFromTheLastReadOnlyWhileReadsComeCloseEnough) {
   EXPECT_FALSE(sumo::reads_less_than_an_edge_apart(p)) << "4 m a step";
 }
 
+// The protocol timing follows the world's longest move, set once: SUMO's, once the
+// backend is prepared, and still SUMO's if the scenario is finalized again.
+TEST_F(SumoWorldTest, TheProtocolAssumesSumosLongestMove) {
+  Scenario s = scenario("map: corridor-6.map\nvehicles:\n  - {start: [0, 0], destinations: [[5, 0]]}\n");
+  EXPECT_DOUBLE_EQ(s.network.reservation.timing.move_time_max_s, 1.0);  // the grid's second
+  sumo::SumoWorldParams p;
+  p.two_threads = false;
+  const auto factory = sumo::prepare_sumo(s, dir_, false, p);
+  p.cell_size_m = s.cell_size_m;
+  p.step_s = s.sumo_step_s;
+  const double bound = sumo::move_time_bound_s(p);
+  EXPECT_GT(bound, 2.0);
+  EXPECT_DOUBLE_EQ(s.network.reservation.timing.move_time_max_s, bound);
+  EXPECT_DOUBLE_EQ(s.vehicle.timing.move_time_max_s, bound);
+  s.seed = 9;
+  finalize_scenario(s);
+  EXPECT_DOUBLE_EQ(s.network.reservation.timing.move_time_max_s, bound);
+  EXPECT_DOUBLE_EQ(s.vehicle.timing.move_time_max_s, bound);
+  TrafficRun run(s, factory);
+  EXPECT_DOUBLE_EQ(sumo::sumo_world(run)->move_time_bound_s(), bound);
+}
+
 TEST_F(SumoWorldTest, SumoWritesItsOutputs) {
   SumoRun r = on_sumo(scenario("map: corridor-6.map\nduration_s: 120\nvehicles:\n"
                                "  - {start: [0, 0], destinations: [[5, 0]]}\n"),

@@ -538,15 +538,31 @@ void check_timing(const Scenario& s) {
   }
 }
 
+// The grid's longest move: its slowest cell's move time, plus jitter.
+double grid_move_time_bound_s(const Scenario& s) {
+  double slowest = s.world.move_duration_s;
+  for (const auto& [p, t] : s.cell_move_time_s) slowest = std::max(slowest, t);
+  return slowest + s.world.move_jitter_s;
+}
+
+// The vehicles and the cells agree on one timing; the longest move is the world's.
+void derive_protocol_timing(Scenario& s) {
+  s.network.reservation.timing.move_time_max_s = s.world_move_time_bound_s.value_or(grid_move_time_bound_s(s));
+  s.vehicle.timing = s.network.reservation.timing;
+}
+
 }  // namespace
+
+void set_world_move_time_bound(Scenario& s, double bound_s) {
+  s.world_move_time_bound_s = bound_s;
+  derive_protocol_timing(s);
+}
 
 void finalize_scenario(Scenario& s) {
   check_timing(s);
   s.network.seed = s.seed;
   s.world.seed = s.seed;
   if (s.dynamics) s.dynamics->seed = s.seed;
-  // The vehicles and the cells agree on one timing; the longest move is the world's.
-  double slowest = s.world.move_duration_s;
   if (!s.cell_move_time_s.empty()) {
     const double base = s.world.move_duration_s;
     s.world.duration_of = [times = s.cell_move_time_s, base](Position from, Position to) {
@@ -556,10 +572,8 @@ void finalize_scenario(Scenario& s) {
       };
       return 0.5 * (time_of(from) + time_of(to));
     };
-    for (const auto& [p, t] : s.cell_move_time_s) slowest = std::max(slowest, t);
   }
-  s.network.reservation.timing.move_time_max_s = slowest + s.world.move_jitter_s;
-  s.vehicle.timing = s.network.reservation.timing;
+  derive_protocol_timing(s);
   s.vehicle.ranked = s.network.reservation.tie_break == ReservationParams::TieBreak::Inherit;
   // A cell that is there at the start, or is added by an event.
   std::set<Position> added;

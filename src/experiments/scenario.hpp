@@ -63,6 +63,10 @@ struct Scenario {
   std::optional<double> warmup_s;
   CellNetworkParams network;
   GridWorldParams world;
+  // The longest move of a world with a physics of its own (SUMO's, reported by the
+  // SUMO backend through set_world_move_time_bound); none: the grid's, its slowest
+  // move time plus jitter. The protocol timing assumes it (finalize_scenario).
+  std::optional<double> world_move_time_bound_s;
   // Cells slower (or faster) than world.move_duration_s: a move takes the mean of
   // its two cells' times (half a cell on each side).
   std::map<Position, double> cell_move_time_s;
@@ -112,5 +116,9 @@ Scenario parse_scenario(const std::string& text, const std::string& source, cons
 // Fills in what follows from other fields (D, the timing the vehicles and cells
 // share, the horizon of a protocol name) and checks the vehicles against the map.
 void finalize_scenario(Scenario& s);
+
+// The world the scenario runs in reports its longest move: the protocol timing
+// assumes it from now on, in place of the grid's.
+void set_world_move_time_bound(Scenario& s, double bound_s);
 
 }  // namespace afada

@@ -50,10 +50,8 @@ TrafficRun::WorldFactory prepare_sumo(Scenario& scenario, const std::filesystem:
   p.step_s = scenario.sumo_step_s;
   p.length_m = std::min(p.length_m, 0.4 * scenario.cell_size_m);  // at rest within its half of the cell
   if (outputs) p.output_dir = dir;
-  // The cells and vehicles must assume SUMO's longest move, not the grid's.
   scenario.backend = "sumo";
-  scenario.network.reservation.timing.move_time_max_s = move_time_bound_s(p);
-  scenario.vehicle.timing = scenario.network.reservation.timing;
+  set_world_move_time_bound(scenario, move_time_bound_s(p));  // the cells and vehicles assume SUMO's longest move
   return [p](EventQueue& /*queue*/, const Scenario& s) { return std::make_unique<SumoWorld>(s.map, p); };
 }
 
