@@ -1,6 +1,6 @@
 find_package(benchmark REQUIRED)
 add_executable(bench_routing bench_routing.cpp)
-target_link_libraries(bench_routing PRIVATE afada_core benchmark::benchmark afada_options)
+target_link_libraries(bench_routing PRIVATE afada_monitors benchmark::benchmark afada_options)
 add_executable(bench_traffic bench_traffic.cpp)
-target_link_libraries(bench_traffic PRIVATE afada_core benchmark::benchmark afada_options)
+target_link_libraries(bench_traffic PRIVATE afada_sim benchmark::benchmark afada_options)
 target_compile_definitions(bench_traffic PRIVATE AFADA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -8,7 +8,7 @@
 #include <algorithm>
 #include <chrono>
 
-#include "experiments/traffic_run.hpp"
+#include "sim/traffic_run.hpp"
 
 namespace afada {
 namespace {

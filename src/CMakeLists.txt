@@ -1,5 +1,9 @@
-# afada_core: everything that does not need SUMO (maps, topology, time, channel,
-# cells, worlds, monitors, experiments). Most tests link only this.
+# One library per layer, each linking only the layers below it (docs/architecture.md;
+# tests/test_layers.cpp checks the includes against the same order). From the bottom:
+# core, stats, worlds, cells, vehicles, monitors, sumo_files, sim, parking,
+# experiments, sumo (the only code that links libsumo and libtraci), app.
+
+# afada_core: maps, topology, time, the channel, output files, child processes, shards.
 add_library(afada_core
   core/ids.cpp
   core/rng.cpp
@@ -14,6 +18,28 @@ add_library(afada_core
   core/output_files.cpp
   core/child_process.cpp  # the one way to run another program
   core/memory_size.cpp
+  core/shard.cpp)
+target_include_directories(afada_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(afada_core
+  PUBLIC Boost::graph fmt::fmt nlohmann_json::nlohmann_json Threads::Threads
+  PRIVATE afada_options)
+
+# afada_stats: the statistics of the evaluations and their box plots.
+add_library(afada_stats
+  stats/mann_whitney.cpp
+  stats/summary.cpp
+  stats/box_plot.cpp)
+target_link_libraries(afada_stats PUBLIC afada_core PRIVATE afada_options)
+
+# afada_worlds: the World interface, the built-in grid backend, the failure process.
+add_library(afada_worlds
+  worlds/world.cpp
+  worlds/grid_world.cpp
+  worlds/failure_process.cpp)
+target_link_libraries(afada_worlds PUBLIC afada_core PRIVATE afada_options)
+
+# afada_cells: the protocol's cells (routing, reservation, inheritance).
+add_library(afada_cells
   cells/routing_table.cpp
   cells/connection_detector.cpp
   cells/cell.cpp
@@ -21,50 +47,65 @@ add_library(afada_core
   cells/recompute_pipeline.cpp
   cells/cell_reservation.cpp
   cells/cell_inheritance.cpp
-  cells/cell_booking.cpp
+  cells/cell_booking.cpp)
+target_link_libraries(afada_cells PUBLIC afada_worlds PRIVATE afada_options)
+
+# afada_vehicles: the guided vehicle and the self-nav baseline.
+add_library(afada_vehicles
+  vehicles/self_nav_vehicle.cpp
+  vehicles/guided_vehicle.cpp)
+target_link_libraries(afada_vehicles PUBLIC afada_cells PRIVATE afada_options)
+
+# afada_monitors: the checkers that judge a run from the world's events and the tables.
+add_library(afada_monitors
   monitors/routing_checker.cpp
   monitors/convergence_tracker.cpp
   monitors/safety_monitor.cpp
-  monitors/deadlock_monitor.cpp
-  worlds/world.cpp
-  worlds/grid_world.cpp
-  worlds/failure_process.cpp
-  vehicles/self_nav_vehicle.cpp
-  vehicles/guided_vehicle.cpp
-  experiments/scripted_event.cpp
-  experiments/routing_run.cpp
-  experiments/routing_report.cpp
-  experiments/scenario.cpp
-  experiments/traffic_run.cpp
-  experiments/traffic_report.cpp
+  monitors/deadlock_monitor.cpp)
+target_link_libraries(afada_monitors PUBLIC afada_cells PRIVATE afada_options)
+
+# afada_sumo_files: SUMO's files and programs; no libsumo.
+add_library(afada_sumo_files
+  sumo_files/programs.cpp
+  sumo_files/sumo_network.cpp)  # writes XML and runs netconvert
+target_link_libraries(afada_sumo_files PUBLIC afada_core PRIVATE afada_options)
+
+# afada_sim: what every run needs: the scenario (and a lot's demand), the traffic
+# and routing runs, their reports, scripted events.
+add_library(afada_sim
+  sim/scripted_event.cpp
+  sim/routing_run.cpp
+  sim/routing_report.cpp
+  sim/demand.cpp  # reads SUMO route files with expat
+  sim/scenario.cpp
+  sim/traffic_run.cpp
+  sim/traffic_report.cpp)
+target_link_libraries(afada_sim
+  PUBLIC afada_monitors afada_vehicles afada_sumo_files
+  PRIVATE yaml-cpp EXPAT::EXPAT afada_options)
+
+# afada_parking: generated lots, the SUMO-native baseline, the capacity study.
+add_library(afada_parking
   parking/lot_generator.cpp
   parking/lot_layouts.cpp
   parking/lot_aisles.cpp
   parking/lot_comb.cpp
   parking/parking_report.cpp
-  parking/demand.cpp  # reads SUMO route files with expat
   parking/sumo_native.cpp  # writes SUMO files and runs the sumo program; no libsumo
   parking/capacity_rule.cpp
   parking/capacity_study.cpp
   parking/capacity_table.cpp
   parking/capacity_plot.cpp
-  parking/capacity_runner.cpp  # worker processes of afada for --jobs
-  stats/mann_whitney.cpp
-  stats/summary.cpp
-  experiments/box_plot.cpp
+  parking/capacity_runner.cpp)  # worker processes of afada for --jobs
+target_link_libraries(afada_parking PUBLIC afada_sim afada_stats PRIVATE afada_options)
+
+# afada_experiments: the paper's evaluation (§V).
+add_library(afada_experiments
   experiments/paper_experiment.cpp
   experiments/paper_summary.cpp
   experiments/step_attribution.cpp
-  experiments/heat_map.cpp
-  sumo/programs.cpp
-  sumo/sumo_network.cpp  # writes XML and runs netconvert; no libsumo
-  sumo/sumo_pictures.cpp  # runs sumo-gui and convert; no libsumo
-)
-target_include_directories(afada_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(afada_core
-  PUBLIC Boost::graph fmt::fmt nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE yaml-cpp EXPAT::EXPAT
-  PRIVATE afada_options)
+  experiments/heat_map.cpp)
+target_link_libraries(afada_experiments PUBLIC afada_sim afada_stats PRIVATE afada_options)
 
 # afada_sumo: the SUMO adapter, the only code that links libsumo and libtraci.
 if(AFADA_WITH_SUMO)
@@ -73,14 +114,15 @@ if(AFADA_WITH_SUMO)
     sumo/sumo_api_libsumo.cpp  # libsumo's namespace
     sumo/sumo_api_traci.cpp  # libtraci's (the same headers with LIBTRACI defined)
     sumo/sumo_session.cpp
+    sumo/sumo_pictures.cpp  # drives sumo-gui through libtraci, runs convert
     sumo/sumo_world.cpp
     sumo/sumo_backend.cpp)
-  target_link_libraries(afada_sumo PUBLIC afada_core SUMO::libsumocpp SUMO::libtracicpp PRIVATE afada_options)
+  target_link_libraries(afada_sumo PUBLIC afada_sim SUMO::libsumocpp SUMO::libtracicpp PRIVATE afada_options)
 endif()
 
 add_executable(afada app/main.cpp app/routing_command.cpp app/run_command.cpp app/net_command.cpp app/parking_command.cpp
   app/capacity_command.cpp app/experiment_command.cpp)
-target_link_libraries(afada PRIVATE afada_core CLI11::CLI11 afada_options)
+target_link_libraries(afada PRIVATE afada_parking afada_experiments CLI11::CLI11 afada_options)
 if(AFADA_WITH_SUMO)
   target_link_libraries(afada PRIVATE afada_sumo)
 endif()

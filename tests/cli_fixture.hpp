@@ -69,6 +69,7 @@ class CliTest : public ::testing::Test {
     return (dir_ / name).string();
   }
 
+#ifdef AFADA_BINARY  // defined for the tests that run the binary (tests/CMakeLists.txt)
   // Runs `afada ARGS` (a shell command line) and collects what it printed.
   CliResult afada(const std::string& args) {
     const fs::path err = dir_ / "stderr.txt";
@@ -85,6 +86,7 @@ class CliTest : public ::testing::Test {
     fs::remove(err);
     return r;
   }
+#endif
 
   fs::path dir_;
 };

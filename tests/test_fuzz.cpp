@@ -37,10 +37,10 @@
 
 #include "cli_fixture.hpp"
 #include "core/input_error.hpp"
-#include "experiments/scenario.hpp"
-#include "experiments/traffic_report.hpp"
-#include "experiments/traffic_run.hpp"
 #include "scenario_fuzz.hpp"
+#include "sim/scenario.hpp"
+#include "sim/traffic_report.hpp"
+#include "sim/traffic_run.hpp"
 #include "sumo/sumo_backend.hpp"
 #include "timeline.hpp"
 

@@ -15,10 +15,10 @@
 #include <unistd.h>
 
 #include "core/topology.hpp"
-#include "experiments/scenario.hpp"
-#include "experiments/traffic_run.hpp"
 #include "parking/lot_generator.hpp"
 #include "random_maps.hpp"
+#include "sim/scenario.hpp"
+#include "sim/traffic_run.hpp"
 #include "timeline.hpp"
 
 namespace afada {

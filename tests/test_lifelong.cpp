@@ -10,8 +10,8 @@
 #include <string>
 
 #include "core/input_error.hpp"
-#include "experiments/traffic_report.hpp"
-#include "experiments/traffic_run.hpp"
+#include "sim/traffic_report.hpp"
+#include "sim/traffic_run.hpp"
 #include "timeline.hpp"
 
 namespace afada {

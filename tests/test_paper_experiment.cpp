@@ -14,8 +14,8 @@
 
 #include "cli_fixture.hpp"
 #include "core/input_error.hpp"
-#include "experiments/box_plot.hpp"
 #include "experiments/paper_experiment.hpp"
+#include "stats/box_plot.hpp"
 #include "stats/mann_whitney.hpp"
 
 namespace afada {

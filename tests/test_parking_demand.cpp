@@ -1,4 +1,4 @@
-// Parking demand (parking/demand.hpp): one seed gives one list and another seed
+// Parking demand (sim/demand.hpp): one seed gives one list and another seed
 // another; Poisson arrivals at the asked rate and dwell distributions with the
 // asked means, within three standard errors over large samples; SUMO route files
 // read as SUMO 1.15 reads them (flows compared with what `sumo` itself departs);
@@ -15,7 +15,7 @@
 
 #include "cli_fixture.hpp"
 #include "core/input_error.hpp"
-#include "parking/demand.hpp"
+#include "sim/demand.hpp"
 #include "xml_lines.hpp"
 
 namespace afada::parking {

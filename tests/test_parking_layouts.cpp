@@ -17,8 +17,8 @@
 #include "cli_fixture.hpp"
 #include "core/input_error.hpp"
 #include "core/topology.hpp"
-#include "experiments/scenario.hpp"
 #include "parking/lot_generator.hpp"
+#include "sim/scenario.hpp"
 
 namespace afada {
 namespace {

@@ -20,7 +20,7 @@
 #include "cli_fixture.hpp"
 #include "core/input_error.hpp"
 #include "parking/sumo_native.hpp"
-#include "sumo/sumo_network.hpp"
+#include "sumo_files/sumo_network.hpp"
 #include "xml_lines.hpp"
 
 namespace afada::parking {

@@ -13,9 +13,9 @@
 #include <vector>
 
 #include "core/input_error.hpp"
-#include "experiments/scenario.hpp"
-#include "experiments/traffic_run.hpp"
 #include "parking/parking_report.hpp"
+#include "sim/scenario.hpp"
+#include "sim/traffic_run.hpp"
 
 namespace afada {
 namespace {

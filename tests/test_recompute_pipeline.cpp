@@ -9,9 +9,9 @@
 
 #include "cells/recompute_pipeline.hpp"
 #include "core/topology.hpp"
-#include "experiments/routing_report.hpp"
-#include "experiments/routing_run.hpp"
 #include "random_maps.hpp"
+#include "sim/routing_report.hpp"
+#include "sim/routing_run.hpp"
 #include "worlds/grid_world.hpp"
 
 namespace afada {

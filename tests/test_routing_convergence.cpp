@@ -9,9 +9,9 @@
 #include <vector>
 
 #include "core/hash.hpp"
-#include "experiments/routing_report.hpp"
 #include "random_maps.hpp"
 #include "routing_checks.hpp"
+#include "sim/routing_report.hpp"
 
 namespace afada {
 namespace {

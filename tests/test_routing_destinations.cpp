@@ -15,11 +15,11 @@
 #include "cli_fixture.hpp"
 #include "core/input_error.hpp"
 #include "core/topology.hpp"
-#include "experiments/routing_report.hpp"
-#include "experiments/scenario.hpp"
-#include "experiments/traffic_run.hpp"
 #include "random_maps.hpp"
 #include "routing_checks.hpp"
+#include "sim/routing_report.hpp"
+#include "sim/scenario.hpp"
+#include "sim/traffic_run.hpp"
 
 namespace afada {
 namespace {

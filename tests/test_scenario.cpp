@@ -10,7 +10,7 @@
 
 #include "core/input_error.hpp"
 #include "core/movingai_scen.hpp"
-#include "experiments/scenario.hpp"
+#include "sim/scenario.hpp"
 
 namespace afada {
 namespace {

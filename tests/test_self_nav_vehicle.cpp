@@ -4,6 +4,7 @@
 
 #include <set>
 
+#include "monitors/safety_monitor.hpp"
 #include "vehicles/self_nav_vehicle.hpp"
 #include "worlds/failure_process.hpp"
 #include "worlds/grid_world.hpp"

@@ -10,7 +10,7 @@
 
 #include "cli_fixture.hpp"
 #include "core/topology.hpp"
-#include "sumo/sumo_network.hpp"
+#include "sumo_files/sumo_network.hpp"
 #include "xml_lines.hpp"
 
 namespace afada {

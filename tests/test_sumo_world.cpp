@@ -13,8 +13,8 @@
 #include <tuple>
 
 #include "cli_fixture.hpp"
-#include "experiments/traffic_report.hpp"
-#include "experiments/traffic_run.hpp"
+#include "sim/traffic_report.hpp"
+#include "sim/traffic_run.hpp"
 #include "sumo/sumo_backend.hpp"
 #include "sumo/sumo_pictures.hpp"
 #include "xml_lines.hpp"

@@ -8,12 +8,12 @@
 
 #include "cells/cell_network.hpp"
 #include "core/input_error.hpp"
-#include "experiments/scenario.hpp"
-#include "experiments/traffic_run.hpp"
-#include "experiments/routing_run.hpp"
 #include "monitors/convergence_tracker.hpp"
 #include "random_maps.hpp"
 #include "routing_checks.hpp"
+#include "sim/routing_run.hpp"
+#include "sim/scenario.hpp"
+#include "sim/traffic_run.hpp"
 
 namespace afada {
 namespace {

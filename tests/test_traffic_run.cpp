@@ -10,9 +10,9 @@
 
 #include "core/input_error.hpp"
 #include "core/topology.hpp"
-#include "experiments/traffic_report.hpp"
-#include "experiments/traffic_run.hpp"
 #include "random_maps.hpp"
+#include "sim/traffic_report.hpp"
+#include "sim/traffic_run.hpp"
 #include "timeline.hpp"
 
 namespace afada {

@@ -8,7 +8,7 @@
 #include <map>
 #include <vector>
 
-#include "experiments/traffic_run.hpp"
+#include "sim/traffic_run.hpp"
 
 namespace afada::testing {
 

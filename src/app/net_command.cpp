@@ -9,7 +9,7 @@
 #include "app/cli_checks.hpp"
 #include "core/input_error.hpp"
 #include "core/output_files.hpp"
-#include "sumo/sumo_network.hpp"
+#include "sumo_files/sumo_network.hpp"
 
 namespace afada {
 

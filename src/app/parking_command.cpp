@@ -17,12 +17,12 @@
 #include "core/input_error.hpp"
 #include "core/output_files.hpp"
 #include "parking/capacity_study.hpp"
-#include "parking/demand.hpp"
 #include "parking/lot_generator.hpp"
 #include "parking/parking_report.hpp"
 #include "parking/sumo_native.hpp"
+#include "sim/demand.hpp"
 #include "sumo/sumo_backend.hpp"
-#include "sumo/sumo_network.hpp"
+#include "sumo_files/sumo_network.hpp"
 
 namespace afada {
 

@@ -12,7 +12,7 @@
 #include "core/input_error.hpp"
 #include "core/output_files.hpp"
 #include "core/topology.hpp"
-#include "experiments/routing_report.hpp"
+#include "sim/routing_report.hpp"
 
 namespace afada {
 

@@ -12,8 +12,8 @@
 #include "app/progress.hpp"
 #include "core/input_error.hpp"
 #include "core/output_files.hpp"
-#include "experiments/traffic_report.hpp"
 #include "parking/parking_report.hpp"
+#include "sim/traffic_report.hpp"
 #include "sumo/sumo_backend.hpp"
 #include "sumo/sumo_pictures.hpp"
 

@@ -6,7 +6,7 @@
 #include <cmath>
 
 #include "core/xml_text.hpp"
-#include "experiments/box_plot.hpp"
+#include "stats/box_plot.hpp"
 
 namespace afada {
 

@@ -1,7 +1,7 @@
 // Heat maps as SVG for the sensitivity of the paper's finding (docs/paper-evaluation.md):
 // panels of a table of cells, each coloured by a signed value on a diverging scale
 // (blue above zero, orange below, white at zero) with two short lines of text.
-// Written by hand in the box plots' style (experiments/box_plot.hpp): the same data
+// Written by hand in the box plots' style (stats/box_plot.hpp): the same data
 // give the same bytes.
 #pragma once
 

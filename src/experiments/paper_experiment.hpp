@@ -18,34 +18,12 @@
 #include <utility>
 #include <vector>
 
-#include "experiments/scenario.hpp"
+#include "core/shard.hpp"
 #include "experiments/step_attribution.hpp"
-#include "experiments/traffic_run.hpp"
+#include "sim/scenario.hpp"
+#include "sim/traffic_run.hpp"
 
 namespace afada {
-
-// A part of the trials, to spread a sweep over machines: shard I of N (1-based) runs
-// the trials whose index (0-based, the `index` column) satisfies index % N == I - 1.
-struct Shard {
-  std::size_t index = 1;
-  std::size_t count = 1;
-  bool whole() const { return count == 1; }
-};
-// "I/N" with 1 <= I <= N; InputError naming `option` otherwise.
-Shard parse_shard(const std::string& text, const std::string& option);
-bool in_shard(std::size_t trial_index, const Shard& shard);
-
-// One shard folder as a merge sees it: its folder, the file its "shard" object
-// ({"index": I, "count": N}) was read from, and that object.
-struct ShardLabel {
-  std::filesystem::path dir;
-  std::string file;
-  nlohmann::ordered_json shard;
-};
-// The shards of one split in order: for k = 1..N, the position among `shards` of
-// shard k/N. InputError (naming the file, or `command` for a missing shard) unless
-// every shard of one N is there exactly once.
-std::vector<std::size_t> order_shards(const std::vector<ShardLabel>& shards, const std::string& command);
 
 struct ExperimentParams {
   std::string command = "paper";  // the subcommand: "paper" or "loss" (their defaults differ)

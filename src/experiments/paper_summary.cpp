@@ -7,9 +7,9 @@
 #include <map>
 #include <set>
 
-#include "experiments/box_plot.hpp"
 #include "experiments/heat_map.hpp"
 #include "experiments/paper_experiment.hpp"
+#include "stats/box_plot.hpp"
 #include "stats/mann_whitney.hpp"
 
 namespace afada {

@@ -30,7 +30,7 @@
 #include <vector>
 
 #include "core/grid_map.hpp"
-#include "experiments/traffic_run.hpp"
+#include "sim/traffic_run.hpp"
 #include "worlds/failure_process.hpp"
 
 namespace afada {

@@ -6,7 +6,6 @@
 // fault no protocol can prevent: it is recorded apart, not as a violation.
 #pragma once
 
-#include <functional>
 #include <map>
 #include <optional>
 #include <set>
@@ -15,6 +14,7 @@
 
 #include "core/event_queue.hpp"
 #include "core/grid_map.hpp"
+#include "worlds/floor_truth.hpp"
 #include "worlds/world.hpp"
 
 namespace afada {
@@ -33,12 +33,6 @@ struct SafetyViolation {
   VehicleId vehicle;
   Position cell;
   std::string what;  // for a person: "v2 enters (3,4) held by v1"
-};
-
-// What the monitor asks of the floor at the moment of a move (physical truth).
-struct FloorTruth {
-  std::function<bool(Position)> has_cell;   // a cell is plugged in here
-  std::function<bool(Position)> is_failed;  // it is failed or crashed
 };
 
 class SafetyMonitor final : public WorldObserver {

@@ -1,5 +1,5 @@
 // Curves against demand as SVG, written by afada itself (as the box plots of
-// experiments/box_plot.hpp): one line per series through its medians, its spread
+// stats/box_plot.hpp): one line per series through its medians, its spread
 // over seeds (minimum to maximum) as a band, and optionally the demand line y = x.
 #pragma once
 

@@ -12,9 +12,9 @@
 #include "core/hash.hpp"
 #include "core/input_error.hpp"
 #include "core/split.hpp"
-#include "parking/demand.hpp"
 #include "parking/parking_report.hpp"
 #include "parking/sumo_native.hpp"
+#include "sim/demand.hpp"
 
 namespace afada::parking {
 

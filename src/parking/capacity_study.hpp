@@ -17,10 +17,10 @@
 #include <vector>
 
 #include "core/grid_map.hpp"
-#include "experiments/paper_experiment.hpp"
-#include "experiments/scenario.hpp"
-#include "experiments/traffic_run.hpp"
+#include "core/shard.hpp"
 #include "parking/capacity_rule.hpp"
+#include "sim/scenario.hpp"
+#include "sim/traffic_run.hpp"
 
 namespace afada::parking {
 
@@ -43,13 +43,13 @@ struct CapacityParams {
   std::size_t seeds = 3;            // runs per lot, rate and method
   std::uint64_t first_seed = 1;     // repetition k (1-based) has seed first_seed + k - 1, for every rate and method
   std::vector<CapacityMethod> methods = {CapacityMethod::Afada, CapacityMethod::Native};
-  std::string dwell = "exp:1800";  // parking/demand.hpp's dwell forms
+  std::string dwell = "exp:1800";  // sim/demand.hpp's dwell forms
   double hours = 1.0;              // the demand window, hours (> 0, whole minutes: the queue is sampled each minute)
   double drain_s = 0.0;            // simulated after the window (the measures are of the window)
   std::string backend = "sumo";    // world of the afada runs: sumo or grid; native is always SUMO
   std::string rule = default_afada_rule();  // afada runs: priority, random or inherit
   CapacityRule capacity_rule;
-  Shard shard;  // this process's part of the plan (experiments/paper_experiment.hpp's rule)
+  Shard shard;  // this process's part of the plan (core/shard.hpp)
 };
 
 // "FROM:TO:STEP" (FROM, FROM + STEP, ... up to TO) or one rate "R", vehicles per

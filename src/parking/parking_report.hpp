@@ -7,7 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "experiments/traffic_run.hpp"
+#include "sim/traffic_run.hpp"
 
 namespace afada::parking {
 

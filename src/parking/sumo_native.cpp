@@ -19,8 +19,8 @@
 #include "core/output_files.hpp"
 #include "core/rng.hpp"
 #include "core/xml_text.hpp"
-#include "sumo/programs.hpp"
-#include "sumo/sumo_network.hpp"
+#include "sumo_files/programs.hpp"
+#include "sumo_files/sumo_network.hpp"
 
 namespace afada::parking {
 

@@ -1,5 +1,5 @@
 // The SUMO-native parking baseline: the same lot and the same arrivals
-// (parking/demand.hpp) simulated by SUMO's own machinery only, with no afada
+// (sim/demand.hpp) simulated by SUMO's own machinery only, with no afada
 // control: a parkingArea per bay, trips from entry to exit that park for their
 // dwell, SUMO's parking search (rerouters with parkingAreaReroute, DESIGN.md §3)
 // for a vehicle whose bay is taken, SUMO's own right of way at junctions. It runs
@@ -16,7 +16,7 @@
 #include <vector>
 
 #include "core/grid_map.hpp"
-#include "parking/demand.hpp"
+#include "sim/demand.hpp"
 
 namespace afada::parking {
 

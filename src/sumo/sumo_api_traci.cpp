@@ -17,8 +17,8 @@
 #include <thread>
 
 #include "core/child_process.hpp"
-#include "sumo/programs.hpp"
 #include "sumo/sumo_api_calls.hpp"
+#include "sumo_files/programs.hpp"
 
 namespace afada::sumo {
 

@@ -6,8 +6,8 @@
 #include <set>
 
 #include "core/input_error.hpp"
-#include "sumo/sumo_network.hpp"
 #include "sumo/sumo_pictures.hpp"
+#include "sumo_files/sumo_network.hpp"
 
 namespace afada::sumo {
 

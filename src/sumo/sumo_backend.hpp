@@ -9,7 +9,7 @@
 #include <string>
 
 #include "cells/cell_network.hpp"
-#include "experiments/traffic_run.hpp"
+#include "sim/traffic_run.hpp"
 #include "sumo/sumo_pictures.hpp"
 #include "sumo/sumo_world.hpp"
 

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "sumo/programs.hpp"
+#include "sumo_files/programs.hpp"
 
 namespace afada::sumo {
 

@@ -13,7 +13,7 @@
 #include <thread>
 #include <utility>
 
-#include "sumo/sumo_network.hpp"
+#include "sumo_files/sumo_network.hpp"
 
 namespace afada::sumo {
 

@@ -28,8 +28,8 @@
 #include "core/grid_map.hpp"
 #include "core/side_thread.hpp"
 #include "sumo/sumo_api.hpp"
-#include "sumo/sumo_network.hpp"
 #include "sumo/sumo_session.hpp"
+#include "sumo_files/sumo_network.hpp"
 #include "worlds/world.hpp"
 
 namespace afada::sumo {

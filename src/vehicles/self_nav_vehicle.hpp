@@ -19,7 +19,7 @@
 
 #include "core/event_queue.hpp"
 #include "core/grid_map.hpp"
-#include "monitors/safety_monitor.hpp"
+#include "worlds/floor_truth.hpp"
 #include "worlds/world.hpp"
 
 namespace afada {

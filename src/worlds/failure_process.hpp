@@ -7,7 +7,7 @@
 // so two runs with the same seed (AFADA and self-nav, say) see the same random
 // process: a vehicle can only mask a failure, never shift the draws of others.
 //
-// Scripted changes of the same cells (experiments/traffic_run.cpp) take a cell out
+// Scripted changes of the same cells (sim/traffic_run.cpp) take a cell out
 // of the process's hands: a removed cell, or one a script crashed, neither fails
 // nor recovers by the process until the script adds or recovers it again, and it
 // comes back correct. Its draws go on meanwhile (and are ignored), so the other

@@ -12,8 +12,8 @@
 #include "cells/cell_network.hpp"
 #include "core/event_queue.hpp"
 #include "core/topology.hpp"
-#include "experiments/scripted_event.hpp"
 #include "monitors/convergence_tracker.hpp"
+#include "sim/scripted_event.hpp"
 
 namespace afada {
 

@@ -1,4 +1,4 @@
-#include "experiments/box_plot.hpp"
+#include "stats/box_plot.hpp"
 
 #include <fmt/format.h>
 

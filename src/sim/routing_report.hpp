@@ -5,7 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "experiments/routing_run.hpp"
+#include "sim/routing_run.hpp"
 
 namespace afada {
 

@@ -1,4 +1,4 @@
-#include "experiments/scenario.hpp"
+#include "sim/scenario.hpp"
 
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>

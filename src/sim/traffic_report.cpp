@@ -1,10 +1,10 @@
-#include "experiments/traffic_report.hpp"
+#include "sim/traffic_report.hpp"
 
 #include <fmt/format.h>
 
 #include <algorithm>
 
-#include "experiments/routing_report.hpp"
+#include "sim/routing_report.hpp"
 
 namespace afada {
 

@@ -12,9 +12,9 @@
 
 #include "cells/cell_network.hpp"
 #include "core/event_queue.hpp"
-#include "experiments/scenario.hpp"
 #include "monitors/deadlock_monitor.hpp"
 #include "monitors/safety_monitor.hpp"
+#include "sim/scenario.hpp"
 #include "vehicles/guided_vehicle.hpp"
 #include "vehicles/self_nav_vehicle.hpp"
 #include "worlds/failure_process.hpp"

@@ -1,4 +1,4 @@
-#include "experiments/scripted_event.hpp"
+#include "sim/scripted_event.hpp"
 
 #include <fmt/format.h>
 

@@ -1,4 +1,4 @@
-#include "sumo/sumo_network.hpp"
+#include "sumo_files/sumo_network.hpp"
 
 #include <fmt/format.h>
 
@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "core/input_error.hpp"
-#include "sumo/programs.hpp"
+#include "sumo_files/programs.hpp"
 
 namespace afada::sumo {
 

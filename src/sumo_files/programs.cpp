@@ -1,4 +1,4 @@
-#include "sumo/programs.hpp"
+#include "sumo_files/programs.hpp"
 
 #include <cstdlib>
 #include <utility>

@@ -1,4 +1,4 @@
-#include "experiments/routing_report.hpp"
+#include "sim/routing_report.hpp"
 
 #include <fmt/format.h>
 

@@ -1,4 +1,4 @@
-#include "experiments/routing_run.hpp"
+#include "sim/routing_run.hpp"
 
 #include <algorithm>
 

@@ -1,4 +1,4 @@
-#include "parking/demand.hpp"
+#include "sim/demand.hpp"
 
 #include <expat.h>
 #include <fmt/format.h>
@@ -13,7 +13,7 @@
 #include <numbers>
 
 #include "core/input_error.hpp"
-#include "sumo/sumo_network.hpp"
+#include "sumo_files/sumo_network.hpp"
 
 namespace afada::parking {
 

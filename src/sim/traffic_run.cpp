@@ -1,4 +1,4 @@
-#include "experiments/traffic_run.hpp"
+#include "sim/traffic_run.hpp"
 
 #include <algorithm>
 
