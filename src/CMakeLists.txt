@@ -78,6 +78,7 @@ add_library(afada_sim
   sim/routing_report.cpp
   sim/demand.cpp  # reads SUMO route files with expat
   sim/scenario.cpp
+  sim/scenario_parking.cpp
   sim/traffic_run.cpp
   sim/traffic_report.cpp)
 target_link_libraries(afada_sim
@@ -102,6 +103,7 @@ target_link_libraries(afada_parking PUBLIC afada_sim afada_stats PRIVATE afada_o
 # afada_experiments: the paper's evaluation (§V).
 add_library(afada_experiments
   experiments/paper_experiment.cpp
+  experiments/paper_merge.cpp
   experiments/paper_summary.cpp
   experiments/step_attribution.cpp
   experiments/heat_map.cpp)

@@ -22,6 +22,7 @@
 #include "core/input_error.hpp"
 #include "core/output_files.hpp"
 #include "experiments/paper_experiment.hpp"
+#include "experiments/paper_merge.hpp"
 #include "sim/traffic_report.hpp"
 #include "sumo/sumo_backend.hpp"
 

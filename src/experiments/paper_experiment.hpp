@@ -155,22 +155,4 @@ struct ExperimentOutputs {
 ExperimentOutputs experiment_outputs(const nlohmann::ordered_json& parameters, const ExperimentParams& p,
                                      const std::vector<TrialResult>& rows);
 
-// One shard's output folder, read back for `afada experiment merge`.
-struct ShardOutput {
-  std::filesystem::path dir;
-  nlohmann::ordered_json summary;
-  std::vector<TrialResult> rows;
-};
-ShardOutput read_shard(const std::filesystem::path& dir);
-
-struct MergedShards {
-  nlohmann::ordered_json parameters;
-  ExperimentParams params;  // shard 1/1
-  std::vector<TrialResult> rows;
-  nlohmann::ordered_json shards_wall_clock;  // each shard's, in shard order
-};
-// Checks that the shards are all N of one run (same command and parameters, each
-// index once) and that their rows are exactly the plan's; InputError otherwise.
-MergedShards merge_shards(const std::vector<ShardOutput>& shards);
-
 }  // namespace afada

@@ -1,0 +1,32 @@
+// `afada experiment merge`: the output folders of the N shards of one paper
+// experiment (core/shard.hpp) read back and checked against the plan, so that the
+// merged outputs are those one whole run would have written (docs/paper-evaluation.md).
+#pragma once
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <vector>
+
+#include "experiments/paper_experiment.hpp"
+
+namespace afada {
+
+// One shard's output folder, read back for `afada experiment merge`.
+struct ShardOutput {
+  std::filesystem::path dir;
+  nlohmann::ordered_json summary;
+  std::vector<TrialResult> rows;
+};
+ShardOutput read_shard(const std::filesystem::path& dir);
+
+struct MergedShards {
+  nlohmann::ordered_json parameters;
+  ExperimentParams params;  // shard 1/1
+  std::vector<TrialResult> rows;
+  nlohmann::ordered_json shards_wall_clock;  // each shard's, in shard order
+};
+// Checks that the shards are all N of one run (same command and parameters, each
+// index once) and that their rows are exactly the plan's; InputError otherwise.
+MergedShards merge_shards(const std::vector<ShardOutput>& shards);
+
+}  // namespace afada
