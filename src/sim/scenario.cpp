@@ -13,6 +13,7 @@
 #include "core/movingai_scen.hpp"
 #include "core/rng.hpp"
 #include "core/topology.hpp"
+#include "sim/scenario_reader.hpp"
 
 namespace afada {
 
@@ -20,103 +21,7 @@ std::string_view controller_name(Controller c) { return c == Controller::Afada ?
 
 namespace {
 
-// Reads typed fields out of YAML nodes; every error names the file and the line.
-class Reader {
- public:
-  explicit Reader(std::string source) : source_(std::move(source)) {}
-
-  [[noreturn]] void fail(const YAML::Node& n, const std::string& what) const {
-    throw InputError(source_, n.Mark().line >= 0 ? n.Mark().line + 1 : 0, what);
-  }
-
-  // A mapping whose keys must all be among `allowed` (typos are errors, not defaults).
-  void check_keys(const YAML::Node& n, const char* where, std::initializer_list<const char*> allowed) const {
-    if (!n.IsMap()) fail(n, fmt::format("{}: expected a mapping (key: value lines)", where));
-    std::set<std::string> seen;
-    for (const auto& kv : n) {
-      const auto key = kv.first.as<std::string>();
-      if (!seen.insert(key).second) fail(kv.first, fmt::format("{}: '{}' is given twice", where, key));
-      if (std::none_of(allowed.begin(), allowed.end(), [&](const char* a) { return key == a; })) {
-        std::string list;
-        for (const char* a : allowed) list += fmt::format("{}{}", list.empty() ? "" : ", ", a);
-        fail(kv.first, fmt::format("{}: unknown key '{}' (expected one of: {})", where, key, list));
-      }
-    }
-  }
-
-  double number(const YAML::Node& n, const char* key, double lo, double hi) const {
-    double v = 0.0;
-    try {
-      v = n.as<double>();
-    } catch (const YAML::Exception&) {
-      fail(n, fmt::format("{}: expected a number", key));
-    }
-    if (!std::isfinite(v) || v < lo || v > hi) fail(n, fmt::format("{}: expected a number in [{}, {}]", key, lo, hi));
-    return v;
-  }
-  void number_into(const YAML::Node& parent, const char* key, double& out, double lo, double hi) const {
-    if (const YAML::Node n = parent[key]) out = number(n, key, lo, hi);
-  }
-  template <class Int>
-  void integer_into(const YAML::Node& parent, const char* key, Int& out, long long lo, long long hi) const {
-    const YAML::Node n = parent[key];
-    if (!n) return;
-    long long v = 0;
-    try {
-      v = n.as<long long>();
-    } catch (const YAML::Exception&) {
-      fail(n, fmt::format("{}: expected a whole number", key));
-    }
-    if (v < lo || v > hi) fail(n, fmt::format("{}: expected a whole number in [{}, {}]", key, lo, hi));
-    out = static_cast<Int>(v);
-  }
-  std::string text(const YAML::Node& n, const char* key) const {
-    if (!n.IsScalar()) fail(n, fmt::format("{}: expected a word or a string", key));
-    return n.as<std::string>();
-  }
-  bool boolean(const YAML::Node& n, const char* key) const {
-    try {
-      return n.as<bool>();
-    } catch (const YAML::Exception&) {
-      fail(n, fmt::format("{}: expected true or false", key));
-    }
-  }
-  template <class T>
-  T choice(const YAML::Node& n, const char* key, const std::map<std::string, T>& options) const {
-    const std::string v = text(n, key);
-    const auto it = options.find(v);
-    if (it == options.end()) {
-      std::string list;
-      for (const auto& [k, _] : options) list += fmt::format("{}{}", list.empty() ? "" : ", ", k);
-      fail(n, fmt::format("{}: '{}' is not one of: {}", key, v, list));
-    }
-    return it->second;
-  }
-  // A cell: [x, y] or the name of a named cell of the map.
-  Position cell(const YAML::Node& n, const char* key, const GridMap& map) const {
-    Position p;
-    if (n.IsScalar()) {
-      const auto name = n.as<std::string>();
-      const auto q = map.named(name);
-      if (!q) fail(n, fmt::format("{}: the map has no cell named '{}'", key, name));
-      p = *q;
-    } else if (n.IsSequence() && n.size() == 2) {
-      p.x = static_cast<int>(number(n[0], key, 0, 1e6));
-      p.y = static_cast<int>(number(n[1], key, 0, 1e6));
-      if (n[0].as<double>() != p.x || n[1].as<double>() != p.y) fail(n, fmt::format("{}: expected whole x and y", key));
-    } else {
-      fail(n, fmt::format("{}: expected [x, y] or a cell name", key));
-    }
-    if (!map.inside(p))
-      fail(n, fmt::format("{}: {} is outside the {}x{} map", key, to_string(p), map.width(), map.height()));
-    return p;
-  }
-
- private:
-  std::string source_;
-};
-
-void read_channel(const Reader& r, const YAML::Node& n, const char* where, ChannelParams& c) {
+void read_channel(const YamlReader& r, const YAML::Node& n, const char* where, ChannelParams& c) {
   r.check_keys(n, where, {"latency_s", "jitter_s", "loss", "duplication"});
   r.number_into(n, "latency_s", c.latency_s, 0.0, 60.0);
   r.number_into(n, "jitter_s", c.latency_jitter_s, 0.0, 60.0);
@@ -124,7 +29,7 @@ void read_channel(const Reader& r, const YAML::Node& n, const char* where, Chann
   r.number_into(n, "duplication", c.duplication, 0.0, 1.0);
 }
 
-void read_protocol(const Reader& r, const YAML::Node& n, Scenario& s) {
+void read_protocol(const YamlReader& r, const YAML::Node& n, Scenario& s) {
   r.check_keys(n, "protocol",
                {"reservation", "horizon", "random_choice", "tie_break", "push", "use_window_s", "hop_s", "margin_s",
                 "reply_timeout_s", "release_fallback_s", "inherit_s", "book_bays", "booking_lease_s", "bay_release_wait_s",
@@ -162,7 +67,7 @@ void read_protocol(const Reader& r, const YAML::Node& n, Scenario& s) {
   r.number_into(n, "retry_wait_s", s.vehicle.retry_wait_s, 0.001, 600.0);
 }
 
-void read_routing(const Reader& r, const YAML::Node& n, Scenario& s) {
+void read_routing(const YamlReader& r, const YAML::Node& n, Scenario& s) {
   r.check_keys(n, "routing",
                {"period_s", "heartbeat_s", "timeout_s", "suspect_after_s", "max_diameter", "recovery", "destinations"});
   CellNetworkParams& p = s.network;
@@ -199,7 +104,7 @@ void read_routing(const Reader& r, const YAML::Node& n, Scenario& s) {
   }
 }
 
-void read_dynamics(const Reader& r, const YAML::Node& n, Scenario& s) {
+void read_dynamics(const YamlReader& r, const YAML::Node& n, Scenario& s) {
   r.check_keys(n, "dynamics", {"p", "q", "period_s", "cells"});
   FailureParams f;
   r.number_into(n, "p", f.p, 0.0, 1.0);
@@ -231,7 +136,7 @@ void read_dynamics(const Reader& r, const YAML::Node& n, Scenario& s) {
   s.dynamics = f;
 }
 
-void read_events(const Reader& r, const YAML::Node& n, Scenario& s) {
+void read_events(const YamlReader& r, const YAML::Node& n, Scenario& s) {
   if (!n.IsSequence()) r.fail(n, "events: expected a list of {t_s: T, add|remove|crash|recover: [x, y]}");
   const std::map<std::string, ScriptedEvent::Kind> kinds{{"add", ScriptedEvent::Kind::Add},
                                                          {"remove", ScriptedEvent::Kind::Remove},
@@ -256,7 +161,7 @@ void read_events(const Reader& r, const YAML::Node& n, Scenario& s) {
   }
 }
 
-void read_vehicles(const Reader& r, const YAML::Node& n, Scenario& s) {
+void read_vehicles(const YamlReader& r, const YAML::Node& n, Scenario& s) {
   if (!n.IsSequence()) r.fail(n, "vehicles: expected a list of vehicles");
   for (const YAML::Node& v : n) {
     r.check_keys(
@@ -292,47 +197,7 @@ void read_vehicles(const Reader& r, const YAML::Node& n, Scenario& s) {
   }
 }
 
-// The lot's vehicles from its demand: each waits outside its entry from its
-// arrival time, looks for a bay with the cells, dwells, and leaves by its exit.
-void read_parking(const Reader& r, const YAML::Node& n, Scenario& s, const std::filesystem::path& base) {
-  r.check_keys(n, "parking", {"search", "rate_per_h", "duration_s", "dwell", "entry_choice", "exit_choice", "routes"});
-  Scenario::Parking p;
-  p.demand.seed = s.seed;
-  if (const YAML::Node k = n["search"]) {
-    p.search = r.choice<BaySearch>(k, "search", {{"greedy", BaySearch::Greedy}, {"gradient", BaySearch::Gradient}});
-  }
-  r.number_into(n, "rate_per_h", p.demand.rate_per_h, 1e-6, 1e7);
-  r.number_into(n, "duration_s", p.demand.duration_s, 0.001, 1e9);
-  const auto parked = [&r](const YAML::Node& node, const char* key, auto parse) {
-    try {
-      return parse(r.text(node, key), key);
-    } catch (const InputError& e) {
-      r.fail(node, e.what());
-    }
-  };
-  if (const YAML::Node d = n["dwell"]) p.demand.dwell = parked(d, "dwell", parking::parse_dwell);
-  if (const YAML::Node e = n["entry_choice"])
-    p.demand.entry_choice = parked(e, "entry_choice", parking::parse_entry_choice);
-  if (const YAML::Node e = n["exit_choice"]) {
-    if (e.IsScalar() && e.as<std::string>() == "any") {
-      p.any_exit = true;
-    } else {
-      p.demand.exit_choice = parked(e, "exit_choice", parking::parse_exit_choice);
-    }
-  }
-  const parking::LotPorts ports = parking::lot_ports(s.map, s.map_file.string());
-  std::vector<parking::Arrival> arrivals;
-  if (const YAML::Node f = n["routes"]) {
-    p.routes = base / r.text(f, "routes");
-    arrivals = parking::read_route_file(p.routes, p.demand, ports);
-  } else {
-    arrivals = parking::poisson_arrivals(p.demand, ports);
-  }
-  for (VehicleSpec& v : parking_vehicles(p, ports, arrivals, n.Mark().line + 1)) s.vehicles.push_back(std::move(v));
-  s.parking = p;
-}
-
-void read_scen(const Reader& r, const YAML::Node& n, Scenario& s, const std::filesystem::path& base) {
+void read_scen(const YamlReader& r, const YAML::Node& n, Scenario& s, const std::filesystem::path& base) {
   r.check_keys(n, "scen", {"file", "agents", "lifelong"});
   if (!n["file"] || !n["agents"]) r.fail(n, "scen: needs file and agents");
   const std::filesystem::path file = base / r.text(n["file"], "file");
@@ -357,7 +222,7 @@ void read_scen(const Reader& r, const YAML::Node& n, Scenario& s, const std::fil
 // `destinations: used`: the memory the restricted tables take, and D against the
 // longest route to a destination (where `all` compares it with the map's diameter,
 // a BFS from every cell), once the vehicles are read.
-void check_destinations(const Reader& r, const YAML::Node& root, Scenario& s, const MemoryLimit& limit) {
+void check_destinations(const YamlReader& r, const YAML::Node& root, Scenario& s, const MemoryLimit& limit) {
   const YAML::Node d = root["routing"]["destinations"];
   // A lifelong vehicle's goals are drawn during the run, anywhere on the floor.
   for (const VehicleSpec& v : s.vehicles) {
@@ -417,40 +282,24 @@ int second_document_line(const std::string& text, const YAML::Node& second) {
   return node_line == INT_MAX ? 0 : node_line;
 }
 
-}  // namespace
-
-bool whole_milliseconds(double seconds) { return std::abs(seconds * 1000.0 - std::round(seconds * 1000.0)) < 1e-6; }
-
-Scenario parse_scenario(const std::string& text, const std::string& source, const std::filesystem::path& base_dir,
-                        const MemoryLimit& limit) {
-  const Reader r(source);
-  YAML::Node root;
+// The one YAML document of `text`: a second (after ---) would be ignored silently.
+YAML::Node load_document(const std::string& text, const std::string& source) {
   try {
-    // One document: a second (after ---) would be ignored silently.
     const std::vector<YAML::Node> documents = YAML::LoadAll(text);
     if (documents.size() > 1) {
       throw InputError(source, second_document_line(text, documents[1]),
                        "a second YAML document (after ---): a scenario is one document");
     }
-    if (!documents.empty()) root = documents.front();
+    if (!documents.empty()) return documents.front();
   } catch (const YAML::ParserException& e) {
     throw InputError(source, e.mark.line + 1, fmt::format("not valid YAML: {}", e.msg));
   }
-  r.check_keys(
-      root, "scenario",
-      {"name", "map", "cell_size_m", "sumo_step_s", "seed", "backend", "controller", "duration_s", "warmup_s",
-       "protocol", "routing", "channel", "vehicle_link", "world", "dynamics", "events", "vehicles", "scen", "parking"});
-  Scenario s;
-  s.source = source;
-  if (!root["map"]) throw InputError(source, 1, "scenario: 'map' (the map file) is required");
-  s.map_file = base_dir / r.text(root["map"], "map");
-  s.map = GridMap::read(s.map_file);
-  // Restricted tables are judged once their destinations are known (check_destinations).
-  const YAML::Node used = root["routing"] && root["routing"].IsMap() ? root["routing"]["destinations"] : YAML::Node();
-  if (!used || !used.IsScalar() || used.as<std::string>() != "used") {
-    check_routing_memory(s.map, limit, source, root["map"].Mark().line + 1, "map: ");
-  }
-  s.name = root["name"] ? r.text(root["name"], "name") : std::filesystem::path(source).stem().string();
+  return YAML::Node();
+}
+
+// The scenario's own scalars: name, sizes, seed, backend, controller and times.
+void read_top_level(const YamlReader& r, const YAML::Node& root, Scenario& s) {
+  s.name = root["name"] ? r.text(root["name"], "name") : std::filesystem::path(s.source).stem().string();
   r.number_into(root, "cell_size_m", s.cell_size_m, 0.01, 1000.0);
   r.number_into(root, "sumo_step_s", s.sumo_step_s, 0.01, 1.0);
   if (!whole_milliseconds(s.sumo_step_s)) {
@@ -477,26 +326,54 @@ Scenario parse_scenario(const std::string& text, const std::string& source, cons
       s.warmup_s = r.number(w, "warmup_s", 0.0, 1e9);
     }
   }
+}
+
+// `world:` the grid backend's move times, and those of single cells.
+void read_world(const YamlReader& r, const YAML::Node& n, Scenario& s) {
+  r.check_keys(n, "world", {"move_time_s", "jitter_s", "cells"});
+  r.number_into(n, "move_time_s", s.world.move_duration_s, 0.001, 3600.0);
+  r.number_into(n, "jitter_s", s.world.move_jitter_s, 0.0, 3600.0);
+  if (const YAML::Node cells = n["cells"]) {
+    if (!cells.IsSequence()) r.fail(cells, "world.cells: expected a list of {cell: [x, y], move_time_s: T}");
+    for (const YAML::Node& c : cells) {
+      r.check_keys(c, "world.cells", {"cell", "move_time_s"});
+      if (!c["cell"] || !c["move_time_s"]) r.fail(c, "world.cells: each entry needs cell and move_time_s");
+      const Position p = r.cell(c["cell"], "world.cells", s.map);
+      if (!s.cell_move_time_s.emplace(p, r.number(c["move_time_s"], "move_time_s", 0.001, 3600.0)).second) {
+        r.fail(c, fmt::format("world.cells: {} is listed twice", to_string(p)));
+      }
+    }
+  }
+}
+
+}  // namespace
+
+bool whole_milliseconds(double seconds) { return std::abs(seconds * 1000.0 - std::round(seconds * 1000.0)) < 1e-6; }
+
+Scenario parse_scenario(const std::string& text, const std::string& source, const std::filesystem::path& base_dir,
+                        const MemoryLimit& limit) {
+  const YamlReader r(source);
+  const YAML::Node root = load_document(text, source);
+  r.check_keys(
+      root, "scenario",
+      {"name", "map", "cell_size_m", "sumo_step_s", "seed", "backend", "controller", "duration_s", "warmup_s",
+       "protocol", "routing", "channel", "vehicle_link", "world", "dynamics", "events", "vehicles", "scen", "parking"});
+  Scenario s;
+  s.source = source;
+  if (!root["map"]) throw InputError(source, 1, "scenario: 'map' (the map file) is required");
+  s.map_file = base_dir / r.text(root["map"], "map");
+  s.map = GridMap::read(s.map_file);
+  // Restricted tables are judged once their destinations are known (check_destinations).
+  const YAML::Node used = root["routing"] && root["routing"].IsMap() ? root["routing"]["destinations"] : YAML::Node();
+  if (!used || !used.IsScalar() || used.as<std::string>() != "used") {
+    check_routing_memory(s.map, limit, source, root["map"].Mark().line + 1, "map: ");
+  }
+  read_top_level(r, root, s);
   if (const YAML::Node n = root["protocol"]) read_protocol(r, n, s);
   if (const YAML::Node n = root["routing"]) read_routing(r, n, s);
   if (const YAML::Node n = root["channel"]) read_channel(r, n, "channel", s.network.channel);
   if (const YAML::Node n = root["vehicle_link"]) read_channel(r, n, "vehicle_link", s.network.vehicle_link);
-  if (const YAML::Node n = root["world"]) {
-    r.check_keys(n, "world", {"move_time_s", "jitter_s", "cells"});
-    r.number_into(n, "move_time_s", s.world.move_duration_s, 0.001, 3600.0);
-    r.number_into(n, "jitter_s", s.world.move_jitter_s, 0.0, 3600.0);
-    if (const YAML::Node cells = n["cells"]) {
-      if (!cells.IsSequence()) r.fail(cells, "world.cells: expected a list of {cell: [x, y], move_time_s: T}");
-      for (const YAML::Node& c : cells) {
-        r.check_keys(c, "world.cells", {"cell", "move_time_s"});
-        if (!c["cell"] || !c["move_time_s"]) r.fail(c, "world.cells: each entry needs cell and move_time_s");
-        const Position p = r.cell(c["cell"], "world.cells", s.map);
-        if (!s.cell_move_time_s.emplace(p, r.number(c["move_time_s"], "move_time_s", 0.001, 3600.0)).second) {
-          r.fail(c, fmt::format("world.cells: {} is listed twice", to_string(p)));
-        }
-      }
-    }
-  }
+  if (const YAML::Node n = root["world"]) read_world(r, n, s);
   if (const YAML::Node n = root["dynamics"]) read_dynamics(r, n, s);
   if (const YAML::Node n = root["events"]) read_events(r, n, s);
   if (const YAML::Node n = root["vehicles"]) read_vehicles(r, n, s);
@@ -540,12 +417,14 @@ void check_timing(const Scenario& s) {
 
 }  // namespace
 
-void finalize_scenario(Scenario& s) {
-  check_timing(s);
+namespace {
+
+// One seed for every stream, and the one timing the vehicles and the cells share:
+// the longest move is the world's.
+void share_seed_and_timing(Scenario& s) {
   s.network.seed = s.seed;
   s.world.seed = s.seed;
   if (s.dynamics) s.dynamics->seed = s.seed;
-  // The vehicles and the cells agree on one timing; the longest move is the world's.
   double slowest = s.world.move_duration_s;
   if (!s.cell_move_time_s.empty()) {
     const double base = s.world.move_duration_s;
@@ -561,97 +440,96 @@ void finalize_scenario(Scenario& s) {
   s.network.reservation.timing.move_time_max_s = slowest + s.world.move_jitter_s;
   s.vehicle.timing = s.network.reservation.timing;
   s.vehicle.ranked = s.network.reservation.tie_break == ReservationParams::TieBreak::Inherit;
-  // A cell that is there at the start, or is added by an event.
-  std::set<Position> added;
-  for (const ScriptedEvent& e : s.events) {
-    if (e.kind == ScriptedEvent::Kind::Add) added.insert(e.cell);
+}
+
+// What a vehicle asks of the controller, and a lifelong one of the rest of its spec.
+void check_vehicle_kind(const Scenario& s, const VehicleSpec& v) {
+  if (v.park != BaySearch::None && s.controller != Controller::Afada) {
+    throw InputError(s.source, v.line,
+                     fmt::format("vehicle {}: park needs controller afada (the cells find bays)", v.name));
   }
-  std::map<Position, std::string> placed;
-  std::map<Position, std::string> resting;  // where vehicles that stay end up
-  std::set<std::string> names;
-  for (const VehicleSpec& v : s.vehicles) {
-    if (!names.insert(v.name).second) {
-      throw InputError(s.source, v.line, fmt::format("two vehicles are named '{}'", v.name));
+  if (!v.lifelong) return;
+  // It never ends its trip (it neither leaves nor stays), and the run, not a
+  // lot's demand, gives it its goals for the cells to guide it to.
+  const char* clash = nullptr;
+  if (v.leave_at_end) {
+    clash = "leave: true (it never ends its trip)";
+  } else if (v.any_one) {
+    clash = "order: one (it never ends its trip)";
+  } else if (v.park != BaySearch::None) {
+    clash = "park (a lot's car looks for a bay, not for goals)";
+  } else if (s.controller != Controller::Afada) {
+    clash = "controller self_nav (the cells guide lifelong vehicles)";
+  }
+  if (clash) throw InputError(s.source, v.line, fmt::format("vehicle {}: lifelong does not go with {}", v.name, clash));
+}
+
+// Where a vehicle starts and goes: cells of the map (or added by an event), and no
+// two vehicles starting on one cell, or ending and staying on one.
+class VehiclePlaces {
+ public:
+  explicit VehiclePlaces(const Scenario& s) : s_(s) {
+    for (const ScriptedEvent& e : s.events) {
+      if (e.kind == ScriptedEvent::Kind::Add) added_.insert(e.cell);
     }
-    if (v.park != BaySearch::None && s.controller != Controller::Afada) {
-      throw InputError(s.source, v.line,
-                       fmt::format("vehicle {}: park needs controller afada (the cells find bays)", v.name));
-    }
-    if (v.lifelong) {
-      // It never ends its trip (it neither leaves nor stays), and the run, not a
-      // lot's demand, gives it its goals for the cells to guide it to.
-      const char* clash = nullptr;
-      if (v.leave_at_end) {
-        clash = "leave: true (it never ends its trip)";
-      } else if (v.any_one) {
-        clash = "order: one (it never ends its trip)";
-      } else if (v.park != BaySearch::None) {
-        clash = "park (a lot's car looks for a bay, not for goals)";
-      } else if (s.controller != Controller::Afada) {
-        clash = "controller self_nav (the cells guide lifelong vehicles)";
-      }
-      if (clash) {
-        throw InputError(s.source, v.line, fmt::format("vehicle {}: lifelong does not go with {}", v.name, clash));
-      }
-    }
+  }
+
+  void check(const VehicleSpec& v) {
     if (!v.leave_at_end && !v.lifelong && !v.destinations.empty()) {
       // Where it may end and stay: its last destination, or any, in any order.
       std::set<Position> finals{v.destinations.back()};
       if (v.any_order || v.any_one) finals.insert(v.destinations.begin(), v.destinations.end());
       for (Position f : finals) {
-        const auto [it, fresh] = resting.emplace(f, v.name);
+        const auto [it, fresh] = resting_.emplace(f, v.name);
         if (!fresh) {
-          throw InputError(s.source, v.line,
+          throw InputError(s_.source, v.line,
                            fmt::format("vehicles {} and {} may both end, and stay, on {}: one of them could never "
                                        "finish",
                                        it->second, v.name, to_string(f)));
         }
       }
     }
-    if (!s.map.has_cell(v.start)) {
-      throw InputError(s.source, v.line,
+    if (!s_.map.has_cell(v.start)) {
+      throw InputError(s_.source, v.line,
                        fmt::format("vehicle {}: start {} is not a cell of the map", v.name, to_string(v.start)));
     }
     for (const Position& d : v.destinations) {
-      if (!s.map.has_cell(d) && added.count(d) == 0) {
-        throw InputError(s.source, v.line,
+      if (!s_.map.has_cell(d) && added_.count(d) == 0) {
+        throw InputError(s_.source, v.line,
                          fmt::format("vehicle {}: destination {} is not a cell of the map, nor added by an event",
                                      v.name, to_string(d)));
       }
     }
     if (!v.from_outside && v.enter_s == 0.0) {
-      const auto [it, fresh] = placed.emplace(v.start, v.name);
+      const auto [it, fresh] = placed_.emplace(v.start, v.name);
       if (!fresh) {
-        throw InputError(s.source, v.line,
+        throw InputError(s_.source, v.line,
                          fmt::format("vehicles {} and {} both start on {}", it->second, v.name, to_string(v.start)));
       }
     }
   }
-}
 
-std::vector<VehicleSpec> parking_vehicles(const Scenario::Parking& p, const parking::LotPorts& ports,
-                                          const std::vector<parking::Arrival>& arrivals, int line) {
-  std::vector<VehicleSpec> out;
-  for (const parking::Arrival& a : arrivals) {
-    VehicleSpec v;
-    v.name = a.id;
-    v.start = ports.entries[static_cast<std::size_t>(a.entry)];
-    // Its exit, or with exit_choice `any` the one the cells find nearest to its bay.
-    if (p.any_exit) {
-      v.destinations = ports.exits;
-      v.any_one = true;
-    } else {
-      v.destinations = {ports.exits[static_cast<std::size_t>(a.exit)]};
+ private:
+  const Scenario& s_;
+  std::set<Position> added_;  // a cell that is there at the start, or is added by an event
+  std::map<Position, std::string> placed_;
+  std::map<Position, std::string> resting_;  // where vehicles that stay end up
+};
+
+}  // namespace
+
+void finalize_scenario(Scenario& s) {
+  check_timing(s);
+  share_seed_and_timing(s);
+  VehiclePlaces places(s);
+  std::set<std::string> names;
+  for (const VehicleSpec& v : s.vehicles) {
+    if (!names.insert(v.name).second) {
+      throw InputError(s.source, v.line, fmt::format("two vehicles are named '{}'", v.name));
     }
-    v.enter_s = a.t_s;
-    v.from_outside = true;
-    v.leave_at_end = true;
-    v.dwell_s = a.dwell_s;
-    v.park = p.search;
-    v.line = line;
-    out.push_back(v);
+    check_vehicle_kind(s, v);
+    places.check(v);
   }
-  return out;
 }
 
 }  // namespace afada
