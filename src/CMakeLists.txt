@@ -79,6 +79,7 @@ add_library(afada_sim
   sim/demand.cpp  # reads SUMO route files with expat
   sim/scenario.cpp
   sim/scenario_parking.cpp
+  sim/scenario_finalize.cpp
   sim/traffic_run.cpp
   sim/traffic_report.cpp)
 target_link_libraries(afada_sim
