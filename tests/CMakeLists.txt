@@ -18,6 +18,9 @@ function(afada_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
+# The layer order of src/ (docs/architecture.md): reads the tree, links no layer.
+afada_test(test_layers)
+
 # The tests of the `afada` command alone link no layer.
 set(cli_only fmt::fmt nlohmann_json::nlohmann_json)
 
