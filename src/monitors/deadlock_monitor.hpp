@@ -1,4 +1,5 @@
-// Deadlocks and stalls, observed from outside the protocol (DESIGN.md §4).
+// Deadlocks and stalls, observed from outside the protocol (docs/architecture.md,
+// "DeadlockMonitor").
 //  - A waiting vehicle wants the cells it has asked for since it last moved: the
 //    cells ahead of it that it was refused. Any one of them would do (an OR-wait: a
 //    cell may send it on by another way after a refusal, a searcher tries several
@@ -8,8 +9,9 @@
 //    wants is held by another vehicle of the set, every vehicle of which waits for
 //    every other (a strongly connected set that no edge leaves). Vehicles queued
 //    behind a knot are caught in it but not part of it. With one want per vehicle a
-//    knot is a cycle of DESIGN.md. A knot that lasts at least T_dl is counted once,
-//    with its duration, and "open" if it still stands at the end.
+//    knot is a plain cycle, each vehicle waiting for the next. A knot that lasts at
+//    least T_dl is counted once, with its duration, and "open" if it still stands at
+//    the end.
 //  - A vehicle with work left that has not started a move for `stall_s` (300 s,
 //    SUMO's default teleport threshold) is stalled.
 // What a vehicle waits for is told by the vehicle side (set_wanted); who holds a

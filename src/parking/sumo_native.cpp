@@ -528,7 +528,7 @@ void write_file(const std::filesystem::path& p, const std::string& text) {
 }
 
 // The lot's network with the chosen junction type, built by netconvert as
-// sumo::write_network builds afada's (DESIGN.md §3); returns the .net.xml name.
+// sumo::write_network builds afada's (README.md, "afada net"); returns the .net.xml name.
 std::string write_native_network(const GridMap& map, const NativeLot& lot, const NativeParams& p,
                                  const NativeRun& run) {
   sumo::NetworkOptions options;

@@ -1,11 +1,11 @@
 // The SUMO-native parking baseline: the same lot and the same arrivals
 // (sim/demand.hpp) simulated by SUMO's own machinery only, with no afada
 // control: a parkingArea per bay, trips from entry to exit that park for their
-// dwell, SUMO's parking search (rerouters with parkingAreaReroute, DESIGN.md §3)
-// for a vehicle whose bay is taken, SUMO's own right of way at junctions. It runs
-// the `sumo` program in a child process (never libsumo: the Debian 1.15 build has
-// aborted in parking runs) and reads SUMO's outputs into the metrics of DESIGN.md
-// §4. docs/parking-native.md describes every choice and the measured numbers.
+// dwell, SUMO's parking search (rerouters with parkingAreaReroute) for a vehicle
+// whose bay is taken, SUMO's own right of way at junctions. It runs the `sumo`
+// program in a child process (never libsumo: the Debian 1.15 build has aborted in
+// parking runs) and reads SUMO's outputs into metrics.json. docs/parking-native.md
+// describes every choice, the metrics and the measured numbers.
 #pragma once
 
 #include <cstdint>

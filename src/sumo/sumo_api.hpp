@@ -1,5 +1,5 @@
 // The part of SUMO's API that afada uses, behind one interface with two clients
-// (DESIGN.md §3): libsumo runs SUMO inside this process (fast; no GUI), libtraci
+// (docs/sumo-backend.md, "libsumo or libtraci"): libsumo runs SUMO inside this process (fast; no GUI), libtraci
 // talks to a separate `sumo` or `sumo-gui` over a TraCI socket (to watch a run
 // live, or to take pictures with cells coloured). libsumo and libtraci share their
 // header files and differ only in namespace, so each client is compiled in a

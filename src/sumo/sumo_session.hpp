@@ -1,7 +1,8 @@
-// The one owner of the running SUMO simulation (DESIGN.md §3): starts SUMO with a
-// command line through a client (libsumo in this process, or libtraci with `sumo`
-// or `sumo-gui` as a child process), steps it, and closes it when destroyed. Every
-// other use of SUMO goes through the SUMO adapter in this folder.
+// The one owner of the running SUMO simulation (docs/sumo-backend.md, "libsumo or
+// libtraci"): starts SUMO with a command line through a client (libsumo in this
+// process, or libtraci with `sumo` or `sumo-gui` as a child process), steps it,
+// and closes it when destroyed. Every other use of SUMO goes through the SUMO
+// adapter in this folder.
 #pragma once
 
 #include <memory>

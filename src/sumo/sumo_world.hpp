@@ -2,7 +2,7 @@
 // vehicles through libsumo, in process. A vehicle at rest on a cell is held by a
 // stop at the end of an edge into that cell's junction; a move to a neighbour
 // extends its route by exactly that edge, sets a stop at its end and resumes; it
-// has arrived when SUMO says it stopped there (DESIGN.md §3). Teleporting is off.
+// has arrived when SUMO says it stopped there (docs/sumo-backend.md). Teleporting is off.
 //
 // It also watches SUMO's own state for safety, apart from the world's events:
 // after every step, each vehicle's body (edge, lane position, length) gives the

@@ -2,7 +2,7 @@
 // junction at its centre, every allowed move between neighbours a one-lane edge
 // whose length is the cell size, one-way cells give one-way edges and bays are
 // dead ends that can be left again. Written as plain XML (.nod.xml, .edg.xml) and
-// built into a .net.xml by SUMO's own netconvert (DESIGN.md §3), with turnarounds
+// built into a .net.xml by SUMO's own netconvert (README.md, "afada net"), with turnarounds
 // everywhere (by default netconvert leaves them out at "geometry-like" junctions,
 // where a robot or a car leaving a bay must turn round too): every edge into a
 // junction connects to every edge out of it. This part needs the netconvert
@@ -69,7 +69,7 @@ struct NetworkFiles {
 };
 
 // Writes DIR/<stem>.nod.xml, .edg.xml and .net.xml (netconvert run with the
-// options of DESIGN.md §3). Throws InputError (check_network_cells, before anything
+// options README.md's "afada net" lists). Throws InputError (check_network_cells, before anything
 // is written) or std::runtime_error with netconvert's output if it fails or warns;
 // nothing of a failed build is left behind.
 NetworkFiles write_network(const NetworkCells& cells, const NetworkOptions& options, const std::filesystem::path& dir,

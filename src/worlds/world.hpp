@@ -1,7 +1,7 @@
 // The physical world the protocol moves vehicles in: start a
 // move from a cell to a neighbour, be told of the arrival, ask where a vehicle
-// physically is. GridWorld implements it here, the SUMO backend later; protocol
-// code talks to this interface only.
+// physically is. GridWorld implements it here, SumoWorld on SUMO
+// (src/sumo/sumo_world.hpp); protocol code talks to this interface only.
 //
 // A world is physics, not policy: it carries out any move it is told to, even an
 // illegal one, so that the monitors (which watch the same events) can catch it.
