@@ -13,7 +13,9 @@ add_library(afada_core
   core/channel.cpp
   core/output_files.cpp
   core/child_process.cpp  # the one way to run another program
+  core/interrupt_handler.cpp
   core/memory_size.cpp
+  core/xml_reader.cpp  # expat
   cells/routing_table.cpp
   cells/connection_detector.cpp
   cells/cell.cpp
@@ -44,6 +46,7 @@ add_library(afada_core
   parking/parking_report.cpp
   parking/demand.cpp  # reads SUMO route files with expat
   parking/sumo_native.cpp  # writes SUMO files and runs the sumo program; no libsumo
+  parking/native_outputs.cpp
   parking/capacity_rule.cpp
   parking/capacity_study.cpp
   parking/capacity_table.cpp

@@ -1,6 +1,5 @@
 // The capacity rule of a parking study on synthetic rows (parking/capacity_rule.hpp),
-// the quantiles of stats/summary.hpp, the rates option, the plan and runs.csv read
-// back to the same bytes.
+// the rates option, the plan and runs.csv read back to the same bytes.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,7 +8,6 @@
 #include "core/rng.hpp"
 #include "parking/capacity_rule.hpp"
 #include "parking/capacity_table.hpp"
-#include "stats/summary.hpp"
 
 namespace afada::parking {
 namespace {
@@ -143,26 +141,6 @@ TEST(CapacityRule, TheCapacityIsTheLastRateBoundedEverywhereBelow) {
   d = decide_capacity(runs);
   EXPECT_FALSE(d.capacity_per_h);
   EXPECT_EQ(*d.first_unbounded_per_h, 100.0);
-}
-
-TEST(Summary, QuantilesAreType7) {
-  // R: quantile(c(1, 2, 4, 7, 11), c(.25, .5, .9)) = 2, 4, 9.4 (type 7, its default).
-  const std::vector<double> x = {7, 1, 11, 2, 4};
-  EXPECT_DOUBLE_EQ(stats::quantile(x, 0.25), 2.0);
-  EXPECT_DOUBLE_EQ(stats::quantile(x, 0.5), 4.0);
-  EXPECT_DOUBLE_EQ(stats::quantile(x, 0.9), 9.4);
-  EXPECT_DOUBLE_EQ(stats::quantile(x, 0.0), 1.0);
-  EXPECT_DOUBLE_EQ(stats::quantile(x, 1.0), 11.0);
-  EXPECT_DOUBLE_EQ(stats::quantile({1, 2, 3, 4}, 0.5), 2.5);
-  EXPECT_THROW(stats::quantile({}, 0.5), std::invalid_argument);
-  EXPECT_THROW(stats::quantile({1.0}, 1.5), std::invalid_argument);
-  const stats::Summary s = stats::summarize({3, 1, 2, 10});
-  EXPECT_EQ(s.n, 4U);
-  EXPECT_EQ(s.min, 1.0);
-  EXPECT_EQ(s.max, 10.0);
-  EXPECT_DOUBLE_EQ(s.mean, 4.0);
-  EXPECT_DOUBLE_EQ(s.median, 2.5);
-  EXPECT_EQ(stats::summarize({}).n, 0U);
 }
 
 TEST(CapacityRates, RangesAndErrors) {

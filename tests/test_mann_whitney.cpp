@@ -16,9 +16,12 @@
 
 #include "core/rng.hpp"
 #include "stats/mann_whitney.hpp"
+#include "stats/summary.hpp"
 
 namespace afada {
 namespace {
+
+using stats::median;
 
 // ---- Oracles that share nothing with the implementation (no ranks, no recurrence) ----
 

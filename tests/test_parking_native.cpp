@@ -263,8 +263,8 @@ TEST_F(NativeRunTest, TwentyVehiclesOnLot50AreAllServed) {
   expect_consistent_outputs(dir_, m, "lot-50.map");
   EXPECT_EQ(m.served, m.arrivals);  // a light load, an hour to drain: everybody parks and leaves
   EXPECT_EQ(m.inside_at_end + m.queued_at_end + m.arrived_without_parking, 0);
-  EXPECT_EQ(m.search_s.count, m.arrivals);
-  EXPECT_EQ(m.exit_s.count, m.arrivals);
+  EXPECT_EQ(m.search_s.n, static_cast<std::size_t>(m.arrivals));
+  EXPECT_EQ(m.exit_s.n, static_cast<std::size_t>(m.arrivals));
   EXPECT_GT(m.search_s.mean, 0.0);
   EXPECT_LE(m.max_parked, 54);
   EXPECT_EQ(m.teleports, 0);

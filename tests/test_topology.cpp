@@ -147,6 +147,27 @@ TEST(Topology, OneWayEdgesAreDirected) {
   EXPECT_EQ(t.diameter(), 2);
 }
 
+TEST(Topology, DistancesToAndNeighboursFollowTheMoves) {
+  // ">>." : (0)->(1), (1)->(2), (2)->(1).
+  const GridMap m = afada_map({">>."});
+  const Topology t(m);
+  EXPECT_EQ(t.distances_to(id(m, 0, 0)), (std::vector<std::int32_t>{0, -1, -1}));
+  EXPECT_EQ(t.distances_to(id(m, 2, 0)), (std::vector<std::int32_t>{2, 1, 0}));
+  EXPECT_EQ(t.moves_out_of(id(m, 1, 0)), (std::vector<CellId>{id(m, 2, 0)}));
+  EXPECT_EQ(t.moves_into(id(m, 1, 0)), (std::vector<CellId>{id(m, 0, 0), id(m, 2, 0)}));
+  EXPECT_TRUE(t.moves_into(id(m, 0, 0)).empty());
+}
+
+TEST(Topology, AMoveFilterLeavesMovesOut) {
+  // An open row of four without the moves between x = 1 and x = 2 (both ways).
+  const GridMap m = afada_map({"...."});
+  const Topology t(m, {}, [](Position a, Position b) { return std::min(a.x, b.x) != 1; });
+  EXPECT_EQ(t.move_count(), 4U);
+  EXPECT_EQ(t.link_count(), 3U);  // the cells still talk: only the moves are gone
+  EXPECT_EQ(t.distances_from(id(m, 0, 0)), (std::vector<std::int32_t>{0, 1, -1, -1}));
+  EXPECT_EQ(t.distances_to(id(m, 3, 0)), (std::vector<std::int32_t>{-1, -1, 1, 0}));
+}
+
 TEST(Topology, EveryEdgeIsAnAllowedMove) {
   const GridMap m = GridMap::read(AFADA_TEST_DATA_DIR "/features.map");
   const Topology t(m);

@@ -379,7 +379,7 @@ CompareRow afada_row(const CompareOptions& o, const Demand& d, Scenario s, bool 
     if (v.bay && v.done && v.done_s && *v.done_s < d.end_s) ++in_window;
   }
   r.served_per_h = static_cast<double>(in_window) / (d.end_s / 3600.0);
-  if (m["time_to_find_bay"]["n"].get<std::size_t>() > 0) r.search_mean_s = m["time_to_find_bay"]["mean_s"];
+  if (m["time_to_find_bay_s"]["n"].get<std::size_t>() > 0) r.search_mean_s = m["time_to_find_bay_s"]["mean"];
   r.queue_mean = m["entry_queue"]["mean"].get<double>();
   r.queue_max = m["entry_queue"]["max"].get<double>();
   std::size_t stuck = 0;
@@ -443,7 +443,7 @@ int run_compare(const CompareOptions& o) {
   native.arrivals = static_cast<std::size_t>(n.arrivals);
   native.served = static_cast<std::size_t>(n.served);
   native.served_per_h = n.throughput_per_h;
-  if (n.search_s.count > 0) native.search_mean_s = n.search_s.mean;
+  if (n.search_s.n > 0) native.search_mean_s = n.search_s.mean;
   native.queue_mean = n.mean_waiting_to_enter;
   native.queue_max = n.max_waiting_to_enter;
   native.jams = fmt::format("{} teleports", n.teleports);

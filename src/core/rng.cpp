@@ -1,6 +1,8 @@
 #include "core/rng.hpp"
 
 #include <charconv>
+#include <cmath>
+#include <numbers>
 
 namespace afada {
 
@@ -17,6 +19,14 @@ std::uint64_t derive_seed(std::uint64_t master, StreamPurpose purpose, std::uint
   std::uint64_t h = splitmix64(master);
   h = splitmix64(h ^ static_cast<std::uint64_t>(purpose));
   return splitmix64(h ^ index);
+}
+
+double Rng::exponential(double mean) { return -mean * std::log1p(-uniform01()); }
+
+double Rng::standard_normal() {
+  const double u1 = 1.0 - uniform01();  // (0, 1]
+  const double u2 = uniform01();
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
 }
 
 std::optional<std::uint64_t> parse_seed(std::string_view text) {

@@ -53,6 +53,10 @@ class Rng {
   // Uniform integer in [0, n), n > 0, without modulo bias (rejection sampling).
   std::uint64_t below(std::uint64_t n);
   bool bernoulli(double p) { return p > 0.0 && uniform01() < p; }
+  // Exponential with the given mean (> 0), by inversion of one uniform01().
+  double exponential(double mean);
+  // Standard normal by Box-Muller, one of the pair (two uniform01() draws).
+  double standard_normal();
 
  private:
   std::mt19937_64 engine_;  // the engine's output sequence is fixed by the standard

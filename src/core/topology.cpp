@@ -6,7 +6,8 @@
 
 namespace afada {
 
-Topology::Topology(const GridMap& map, const std::vector<bool>& present) : vertex_of_(map.slot_count(), -1) {
+Topology::Topology(const GridMap& map, const std::vector<bool>& present, const MoveFilter& keep)
+    : vertex_of_(map.slot_count(), -1) {
   auto is_present = [&](Position p) {
     if (!map.inside(p)) return false;
     return present.empty() ? map.has_cell(p) : static_cast<bool>(present[map.id_of(p).value]);
@@ -25,7 +26,7 @@ Topology::Topology(const GridMap& map, const std::vector<bool>& present) : verte
       if (!is_present(q)) continue;
       if (d == Direction::East || d == Direction::South) ++links_;
       // A cell added where the map has none moves like an open cell.
-      if (GridMap::move_allowed(map.spec_for_added_cell(p), map.spec_for_added_cell(q), d)) {
+      if (GridMap::move_allowed(map.spec_for_added_cell(p), map.spec_for_added_cell(q), d) && (!keep || keep(p, q))) {
         boost::add_edge(static_cast<std::size_t>(vertex_of(id)), static_cast<std::size_t>(vertex_of(map.id_of(q))),
                         graph_);
       }
@@ -92,16 +93,49 @@ std::int32_t Topology::bfs(const std::vector<std::uint32_t>& begin, const std::v
   return hop[queue[tail - 1]];  // BFS order: the last reached is the farthest
 }
 
+namespace {
+
+// Hops by slot from hops by vertex (-1 for the slots without a cell).
+std::vector<std::int32_t> by_slot(const std::vector<CellId>& cells, std::size_t slots,
+                                  const std::vector<std::int32_t>& hop) {
+  std::vector<std::int32_t> out(slots, -1);
+  for (std::size_t v = 0; v < cells.size(); ++v) out[cells[v].value] = hop[v];
+  return out;
+}
+
+}  // namespace
+
 std::vector<std::int32_t> Topology::distances_from(CellId source) const {
-  std::vector<std::int32_t> by_slot(vertex_of_.size(), -1);
   const std::int64_t s = vertex_of(source);
-  if (s < 0) return by_slot;
+  if (s < 0) return std::vector<std::int32_t>(vertex_of_.size(), -1);
   std::vector<std::int32_t> hop(cells_.size());
   std::vector<std::uint32_t> queue(cells_.size());
   hops_from_vertex(static_cast<std::uint32_t>(s), hop, queue);
-  for (std::size_t v = 0; v < cells_.size(); ++v) by_slot[cells_[v].value] = hop[v];
-  return by_slot;
+  return by_slot(cells_, vertex_of_.size(), hop);
 }
+
+std::vector<std::int32_t> Topology::distances_to(CellId target) const {
+  const std::int64_t t = vertex_of(target);
+  if (t < 0) return std::vector<std::int32_t>(vertex_of_.size(), -1);
+  std::vector<std::int32_t> hop(cells_.size());
+  std::vector<std::uint32_t> queue(cells_.size());
+  hops_to_vertex(static_cast<std::uint32_t>(t), hop, queue);
+  return by_slot(cells_, vertex_of_.size(), hop);
+}
+
+std::vector<CellId> Topology::adjacent(const std::vector<std::uint32_t>& begin, const std::vector<std::uint32_t>& edges,
+                                      CellId id) const {
+  std::vector<CellId> out;
+  const std::int64_t v = vertex_of(id);
+  if (v < 0) return out;
+  const auto u = static_cast<std::size_t>(v);
+  for (std::uint32_t i = begin[u]; i < begin[u + 1]; ++i) out.push_back(cells_[edges[i]]);
+  return out;
+}
+
+std::vector<CellId> Topology::moves_out_of(CellId id) const { return adjacent(out_begin_, out_, id); }
+
+std::vector<CellId> Topology::moves_into(CellId id) const { return adjacent(in_begin_, in_, id); }
 
 std::vector<CellId> Topology::shortest_path(CellId from, CellId to) const {
   const std::int64_t s = vertex_of(from);

@@ -24,9 +24,12 @@ struct MapStats {
 
 class Topology {
  public:
+  // Keeps a move from one present cell to the next (e.g. a lot without the moves
+  // through its bays); empty keeps every move the map allows.
+  using MoveFilter = std::function<bool(Position from, Position to)>;
   // `present[id]` says whether the slot currently holds a working cell; empty means
   // "exactly the map's cells".
-  explicit Topology(const GridMap& map, const std::vector<bool>& present = {});
+  explicit Topology(const GridMap& map, const std::vector<bool>& present = {}, const MoveFilter& keep = {});
 
   const MoveGraph& graph() const { return graph_; }
   std::size_t vertex_count() const { return cells_.size(); }
@@ -41,6 +44,12 @@ class Topology {
   // Hop distances from `source` to every slot (indexed by CellId); -1 when
   // unreachable or not present.
   std::vector<std::int32_t> distances_from(CellId source) const;
+  // Hop distances from every slot to `target`, the same way.
+  std::vector<std::int32_t> distances_to(CellId target) const;
+  // The cells one move leaves `id` for, and those one move comes into it from, in
+  // CellId order (empty when `id` is not present).
+  std::vector<CellId> moves_out_of(CellId id) const;
+  std::vector<CellId> moves_into(CellId id) const;
   // The same from vertex `source`, by vertex, into `hop` (-1 unreached), with
   // `queue` as scratch; both of vertex_count() entries, reused from call to call by
   // callers that run many (monitors/routing_checker.cpp). Returns the largest.
@@ -78,6 +87,9 @@ class Topology {
   std::vector<std::uint32_t> in_;
   static std::int32_t bfs(const std::vector<std::uint32_t>& begin, const std::vector<std::uint32_t>& edges,
                           std::uint32_t source, std::vector<std::int32_t>& hop, std::vector<std::uint32_t>& queue);
+  // The cells of the edges of `id` in (begin, edges), in vertex order.
+  std::vector<CellId> adjacent(const std::vector<std::uint32_t>& begin, const std::vector<std::uint32_t>& edges,
+                               CellId id) const;
   std::vector<CellId> cells_;
   std::vector<std::int64_t> vertex_of_;
   std::size_t links_ = 0;

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "core/xml_text.hpp"
+#include "stats/summary.hpp"
 
 namespace afada {
 
@@ -94,25 +95,15 @@ double tick_step(double span, double ticks) {
   return 10.0 * base;
 }
 
-double quantile_sorted(const std::vector<double>& sorted, double p) {
-  if (sorted.empty()) throw std::invalid_argument("quantile of no values");
-  const double h = (static_cast<double>(sorted.size()) - 1.0) * p;
-  const auto i = static_cast<std::size_t>(std::floor(h));
-  if (i + 1 >= sorted.size()) return sorted.back();
-  return sorted[i] + (h - static_cast<double>(i)) * (sorted[i + 1] - sorted[i]);
-}
-
 BoxStats box_stats(std::vector<double> values) {
   if (values.empty()) throw std::invalid_argument("box_stats: no values");
-  if (std::any_of(values.begin(), values.end(), [](double v) { return std::isnan(v); })) {
-    throw std::invalid_argument("box_stats: NaN");
-  }
+  const stats::Summary s = stats::summarize(values);  // throws on NaN
   std::sort(values.begin(), values.end());
   BoxStats b;
-  b.n = values.size();
-  b.q1 = quantile_sorted(values, 0.25);
-  b.median = quantile_sorted(values, 0.5);
-  b.q3 = quantile_sorted(values, 0.75);
+  b.n = s.n;
+  b.q1 = s.q1;
+  b.median = s.median;
+  b.q3 = s.q3;
   const double reach = 1.5 * (b.q3 - b.q1);
   b.whisker_low = b.q1;
   b.whisker_high = b.q3;

@@ -24,11 +24,9 @@ struct BoxStats {
   std::vector<double> outliers;  // ascending
 };
 
-// Throws std::invalid_argument for no values or NaN.
+// Quartiles by stats::quantile (src/stats/summary.hpp). Throws std::invalid_argument
+// for no values or NaN.
 BoxStats box_stats(std::vector<double> values);
-
-// Type-7 quantile of sorted values, p in [0, 1].
-double quantile_sorted(const std::vector<double>& sorted, double p);
 
 struct BoxSeries {
   std::string label;           // under the box, e.g. "AFADA"

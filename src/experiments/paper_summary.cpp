@@ -11,6 +11,7 @@
 #include "experiments/heat_map.hpp"
 #include "experiments/paper_experiment.hpp"
 #include "stats/mann_whitney.hpp"
+#include "stats/summary.hpp"
 
 namespace afada {
 
@@ -90,16 +91,13 @@ ordered_json sample_json(const Sample& s) {
     for (const char* k : {"median", "q1", "q3", "min", "max", "mean"}) j[k] = nullptr;
     return j;
   }
-  std::vector<double> v = s.steps;
-  std::sort(v.begin(), v.end());
-  double sum = 0;
-  for (double x : v) sum += x;
-  j["median"] = quantile_sorted(v, 0.5);
-  j["q1"] = quantile_sorted(v, 0.25);
-  j["q3"] = quantile_sorted(v, 0.75);
-  j["min"] = v.front();
-  j["max"] = v.back();
-  j["mean"] = sum / static_cast<double>(v.size());
+  const stats::Summary t = stats::summarize(s.steps);
+  j["median"] = t.median;
+  j["q1"] = t.q1;
+  j["q3"] = t.q3;
+  j["min"] = t.min;
+  j["max"] = t.max;
+  j["mean"] = t.mean;
   const LostMeans m = lost_means(s);
   j["lost_mean"] = {{"optimal", m.optimal},
                     {"detour", m.detour},
@@ -202,9 +200,7 @@ std::string cell_or_dash(const std::optional<double>& v, const char* format) {
 
 std::optional<double> median_of(const Sample& s) {
   if (s.steps.empty()) return std::nullopt;
-  std::vector<double> v = s.steps;
-  std::sort(v.begin(), v.end());
-  return quantile_sorted(v, 0.5);
+  return stats::median(s.steps);
 }
 
 std::string p_text(double p) { return p < 0.001 ? std::string("< 0.001") : fmt::format("{:.3f}", p); }

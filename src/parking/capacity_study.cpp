@@ -94,10 +94,10 @@ CapacityRow afada_row(const StudyLot& lot, const CapacityRunSpec& t, const Capac
     q.push_back({over["t_s"][i].get<double>(), over["queued"][i].get<double>()});
   }
   apply_queue(q, p, t.rate_per_h, r);
-  const auto& find = m["time_to_find_bay"];
+  const auto& find = m["time_to_find_bay_s"];
   if (find["n"].get<std::size_t>() > 0) {
-    r.search_mean_s = find["mean_s"].get<double>();
-    r.search_median_s = find["median_s"].get<double>();
+    r.search_mean_s = find["mean"].get<double>();
+    r.search_median_s = find["median"].get<double>();
   }
   r.knots = run.deadlocks().deadlocks().size();
   r.open_knots = run.deadlocks().open();
@@ -130,7 +130,7 @@ CapacityRow native_row(const StudyLot& lot, const CapacityRunSpec& t, const Capa
   r.served_per_h = n.throughput_per_h;
   r.served_in_window = static_cast<std::size_t>(std::llround(n.throughput_per_h * p.hours));
   apply_queue(native_queue(dir / "timeline.csv"), p, t.rate_per_h, r);
-  if (n.search_s.count > 0) {
+  if (n.search_s.n > 0) {
     r.search_mean_s = n.search_s.mean;
     r.search_median_s = n.search_s.median;
   }

@@ -72,11 +72,6 @@ struct CsvReader {
   }
 };
 
-ordered_json range_json(const stats::Summary& s) {
-  if (s.n == 0) return nullptr;
-  return {{"median", s.median}, {"min", s.min}, {"max", s.max}, {"mean", s.mean}};
-}
-
 // The runs of one lot, method and rate.
 struct Cell {
   double rate = 0.0;
@@ -276,12 +271,12 @@ std::string rate_row(double rate, CapacityMethod m, const CapacityParams& p, con
 ordered_json rate_json(double rate, const Cell& c) {
   return {{"rate_per_h", rate},
           {"runs", c.runs.size()},
-          {"served_per_h", range_json(c.served)},
-          {"entered_per_h", range_json(c.entered)},
-          {"entry_queue_mean", range_json(c.queue_mean)},
-          {"entry_queue_max", range_json(c.queue_max)},
+          {"served_per_h", stats::to_json(c.served)},
+          {"entered_per_h", stats::to_json(c.entered)},
+          {"entry_queue_mean", stats::to_json(c.queue_mean)},
+          {"entry_queue_max", stats::to_json(c.queue_max)},
           {"growing_runs", c.growing},
-          {"search_median_s", range_json(c.search)},
+          {"search_median_s", stats::to_json(c.search)},
           {"knots", c.knots},
           {"stuck", c.stuck},
           {"teleports", c.teleports},

@@ -1,6 +1,5 @@
 #include "parking/demand.hpp"
 
-#include <expat.h>
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -10,9 +9,9 @@
 #include <exception>
 #include <limits>
 #include <map>
-#include <numbers>
 
 #include "core/input_error.hpp"
+#include "core/xml_reader.hpp"
 #include "sumo/sumo_network.hpp"
 
 namespace afada::parking {
@@ -51,14 +50,6 @@ std::vector<std::string_view> split(std::string_view s, char sep) {
     if (next == std::string_view::npos) return out;
     at = next + 1;
   }
-}
-
-double exponential(Rng& rng, double mean) { return -mean * std::log1p(-rng.uniform01()); }
-
-double standard_normal(Rng& rng) {          // Box-Muller, one of the pair
-  const double u1 = 1.0 - rng.uniform01();  // (0, 1]
-  const double u2 = rng.uniform01();
-  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
 }
 
 }  // namespace
@@ -122,10 +113,10 @@ double draw_dwell_s(const DwellSpec& d, Rng& rng) {
   double s = 0.0;
   switch (d.kind) {
     case DwellKind::Fixed: s = d.mean_s; break;
-    case DwellKind::Exponential: s = exponential(rng, d.mean_s); break;
+    case DwellKind::Exponential: s = rng.exponential(d.mean_s); break;
     case DwellKind::Uniform: s = rng.uniform(d.min_s, d.max_s); break;
     case DwellKind::Lognormal:
-      s = std::exp(std::log(d.mean_s) - d.sigma * d.sigma / 2.0 + d.sigma * standard_normal(rng));
+      s = std::exp(std::log(d.mean_s) - d.sigma * d.sigma / 2.0 + d.sigma * rng.standard_normal());
       break;
   }
   return round_ms(s);
@@ -208,8 +199,8 @@ std::vector<Arrival> poisson_arrivals(const DemandDef& def, const LotPorts& port
   Rng headways(def.seed, StreamPurpose::Scenario, kHeadwayStream);
   const double mean_headway_s = 3600.0 / def.rate_per_h;
   std::vector<Arrival> out;
-  for (double t = exponential(headways, mean_headway_s); t < def.duration_s;
-       t += exponential(headways, mean_headway_s)) {
+  for (double t = headways.exponential(mean_headway_s); t < def.duration_s;
+       t += headways.exponential(mean_headway_s)) {
     if (round_ms(t) >= def.duration_s) break;
     out.push_back({fmt::format("v{}", out.size()), round_ms(t), -1, -1, -1.0});
   }
@@ -436,8 +427,8 @@ class RouteFileReader {
       if (!rate || *rate <= 0.0) {
         fail(r.line, fmt::format("{}: period=\"{}\": expected exp(RATE), RATE > 0 per second", what(), period));
       }
-      for (double s = ms_to_s(w.begin_ms) + exponential(flows_, 1.0 / *rate); to_ms(s) < until && !full(w, t);
-           s += exponential(flows_, 1.0 / *rate)) {
+      for (double s = ms_to_s(w.begin_ms) + flows_.exponential(1.0 / *rate); to_ms(s) < until && !full(w, t);
+           s += flows_.exponential(1.0 / *rate)) {
         if (t.size() >= kMaxFlowDepartures) fail(r.line, fmt::format("{}: more than 10 million departures", what()));
         t.push_back(to_ms(s));
       }
@@ -508,73 +499,6 @@ std::string arrivals_csv(const std::vector<Arrival>& arrivals, const LotPorts& p
                        sumo::junction_id(ports.exits[static_cast<std::size_t>(a.exit)]));
   }
   return out;
-}
-
-// ---- XML -----------------------------------------------------------------------
-
-std::optional<std::string_view> XmlElement::get(std::string_view name) const {
-  for (const char** a = attributes_; *a != nullptr; a += 2) {
-    if (name == a[0]) return std::string_view(a[1]);
-  }
-  return std::nullopt;
-}
-
-namespace {
-
-struct XmlContext {
-  XML_Parser parser;
-  const std::function<void(const XmlElement&)>& open;
-  const std::function<void(std::string_view)>& close;
-  std::exception_ptr error;  // thrown by a callback: kept until expat has returned (it is C)
-};
-
-void XMLCALL on_open(void* data, const XML_Char* name, const XML_Char** attributes) {
-  auto* c = static_cast<XmlContext*>(data);
-  try {
-    c->open(XmlElement(name, attributes, static_cast<int>(XML_GetCurrentLineNumber(c->parser))));
-  } catch (...) {
-    c->error = std::current_exception();
-    XML_StopParser(c->parser, XML_FALSE);
-  }
-}
-
-void XMLCALL on_close(void* data, const XML_Char* name) {
-  auto* c = static_cast<XmlContext*>(data);
-  if (!c->close) return;
-  try {
-    c->close(name);
-  } catch (...) {
-    c->error = std::current_exception();
-    XML_StopParser(c->parser, XML_FALSE);
-  }
-}
-
-}  // namespace
-
-void read_xml(const std::string& xml, const std::string& source, const std::function<void(const XmlElement&)>& open,
-              const std::function<void(std::string_view)>& close) {
-  XML_Parser parser = XML_ParserCreate(nullptr);
-  if (parser == nullptr) throw std::bad_alloc();
-  XmlContext context{parser, open, close, nullptr};
-  XML_SetUserData(parser, &context);
-  XML_SetElementHandler(parser, on_open, on_close);
-  constexpr std::size_t kChunk = 1U << 28U;
-  XML_Status status = XML_STATUS_OK;
-  for (std::size_t at = 0; status == XML_STATUS_OK;) {
-    const std::size_t n = std::min(kChunk, xml.size() - at);
-    const bool last = at + n == xml.size();
-    status = XML_Parse(parser, xml.data() + at, static_cast<int>(n), last ? XML_TRUE : XML_FALSE);
-    at += n;
-    if (last) break;
-  }
-  const int line = static_cast<int>(XML_GetCurrentLineNumber(parser));
-  const XML_Error code = XML_GetErrorCode(parser);
-  XML_ParserFree(parser);
-  if (context.error) std::rethrow_exception(context.error);
-  if (status != XML_STATUS_OK) {
-    const char* message = XML_ErrorString(code);  // nullptr for XML_ERROR_NONE
-    throw InputError(source, line, fmt::format("not well-formed XML: {}", message != nullptr ? message : "?"));
-  }
 }
 
 }  // namespace afada::parking

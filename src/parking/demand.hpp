@@ -111,27 +111,4 @@ std::vector<Arrival> read_route_file(const std::filesystem::path& file, const De
 // (entry/exit as indices from 0; the cells as SUMO junction ids "c<x>_<y>").
 std::string arrivals_csv(const std::vector<Arrival>& arrivals, const LotPorts& ports);
 
-// ---- SUMO's XML, element by element --------------------------------------------
-
-// One opening tag: its name, its attributes and its 1-based line.
-class XmlElement {
- public:
-  XmlElement(std::string_view tag, const char** attributes, int line)
-      : tag_(tag), attributes_(attributes), line_(line) {}
-  std::string_view tag() const { return tag_; }
-  int line() const { return line_; }
-  std::optional<std::string_view> get(std::string_view name) const;
-
- private:
-  std::string_view tag_;
-  const char** attributes_;  // name, value, name, value, ..., nullptr (expat's layout)
-  int line_;
-};
-
-// Reads `xml` with expat, calling `open` for every opening tag and `close` (if
-// given) with the name of every closing one. Throws InputError(source, line, ...)
-// for XML that is not well-formed; exceptions from the callbacks pass through.
-void read_xml(const std::string& xml, const std::string& source, const std::function<void(const XmlElement&)>& open,
-              const std::function<void(std::string_view)>& close = {});
-
 }  // namespace afada::parking

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/xml_text.hpp"
+#include "stats/summary.hpp"
 
 namespace afada::parking {
 
@@ -75,20 +76,6 @@ std::vector<std::pair<double, Counts>> series_of(const std::vector<Stay>& all, d
     out.emplace_back(t, counts_at(all, t));
   }
   return out;
-}
-
-ordered_json summary_of(std::vector<double> v) {
-  if (v.empty()) return {{"n", 0}, {"mean_s", nullptr}, {"median_s", nullptr}, {"p95_s", nullptr}};
-  std::sort(v.begin(), v.end());
-  double sum = 0.0;
-  for (double x : v) sum += x;
-  const auto at = [&v](double q) {  // nearest rank
-    const auto k = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size())));
-    return v[std::clamp<std::size_t>(k, 1, v.size()) - 1];
-  };
-  const std::size_t n = v.size();
-  const double median = n % 2 == 1 ? v[n / 2] : (v[n / 2 - 1] + v[n / 2]) / 2.0;
-  return {{"n", n}, {"mean_s", sum / static_cast<double>(n)}, {"median_s", median}, {"p95_s", at(0.95)}};
 }
 
 }  // namespace
@@ -185,8 +172,8 @@ ordered_json parking_metrics(const TrafficRun& run) {
       {"balance_holds", t.arrivals == t.served + t.unserved + t.queued + t.inside},
       {"throughput_per_h", {{"entered", per_h(t.entered)}, {"parked", per_h(t.parked)}, {"served", per_h(t.served)}}},
       {"entry_queue", {{"mean", end > 0 ? area / end : 0.0}, {"max", longest}}},
-      {"time_to_find_bay", summary_of(search)},
-      {"time_bay_to_exit", summary_of(to_exit)},
+      {"time_to_find_bay_s", stats::to_json(stats::summarize(search))},
+      {"time_bay_to_exit_s", stats::to_json(stats::summarize(to_exit))},
       {"occupancy",
        {{"peak", t.peak_occupancy},
         {"peak_share", t.bays > 0 ? static_cast<double>(t.peak_occupancy) / static_cast<double>(t.bays) : 0.0},
@@ -261,7 +248,7 @@ std::string occupancy_svg(const TrafficRun& run, double every_s) {
 
 std::string parking_summary(const ordered_json& m) {
   const auto secs = [](const ordered_json& j) {
-    return j["n"].get<std::size_t>() == 0 ? std::string("-") : fmt::format("{:.1f} s", j["mean_s"].get<double>());
+    return j["n"].get<std::size_t>() == 0 ? std::string("-") : fmt::format("{:.1f} s", j["mean"].get<double>());
   };
   return fmt::format(
       "  parking: {} arrivals, {} served ({:.0f} per hour), {} left unserved, {} queued and {} inside at the end\n"
@@ -271,7 +258,7 @@ std::string parking_summary(const ordered_json& m) {
       m["unserved"].get<std::size_t>(), m["queued_at_end"].get<std::size_t>(), m["inside_at_end"].get<std::size_t>(),
       m["bays"].get<std::size_t>(), m["occupancy"]["peak"].get<std::size_t>(),
       100 * m["occupancy"]["peak_share"].get<double>(), m["entry_queue"]["mean"].get<double>(),
-      m["entry_queue"]["max"].get<long>(), secs(m["time_to_find_bay"]), secs(m["time_bay_to_exit"]));
+      m["entry_queue"]["max"].get<long>(), secs(m["time_to_find_bay_s"]), secs(m["time_bay_to_exit_s"]));
 }
 
 }  // namespace afada::parking

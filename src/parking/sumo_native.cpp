@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <deque>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -18,6 +17,8 @@
 #include "core/input_error.hpp"
 #include "core/output_files.hpp"
 #include "core/rng.hpp"
+#include "core/topology.hpp"
+#include "parking/native_outputs.hpp"
 #include "core/xml_text.hpp"
 #include "sumo/programs.hpp"
 #include "sumo/sumo_network.hpp"
@@ -31,52 +32,19 @@ constexpr std::uint64_t kSumoSeedStream = 0x5041524B00000011ULL;
 constexpr const char* kType = "car";
 const std::set<std::string> kJunctionTypes{"priority", "unregulated", "right_before_left", "allway_stop"};
 
-// The directed move graph, cells by CellId.
-struct Moves {
-  std::vector<std::vector<std::uint32_t>> out, in;
-};
-
 // The afada network's moves; without `bay_from`, all of them; with it (indexed by
 // CellId, the bay's parking cell), a bay only by the edge pair to and from that cell.
-Moves moves_of(const GridMap& map, const std::vector<std::optional<Position>>* bay_from = nullptr) {
-  Moves g{std::vector<std::vector<std::uint32_t>>(map.slot_count()),
-          std::vector<std::vector<std::uint32_t>>(map.slot_count())};
-  const auto keep = [&](Position a, Position b) {
-    if (bay_from == nullptr) return true;
+Topology moves_of(const GridMap& map, const std::vector<std::optional<Position>>* bay_from = nullptr) {
+  if (bay_from == nullptr) return Topology(map);
+  return Topology(map, {}, [&map, bay_from](Position a, Position b) {
     const auto& fa = (*bay_from)[map.id_of(a).value];
     const auto& fb = (*bay_from)[map.id_of(b).value];
     return (!fa || *fa == b) && (!fb || *fb == a);
-  };
-  for (int y = 0; y < map.height(); ++y) {
-    for (int x = 0; x < map.width(); ++x) {
-      for (const Direction d : kDirections) {
-        const Position a{x, y}, b = step(a, d);
-        if (!map.has_cell(a) || !map.has_cell(b) || !map.can_move(a, d) || !keep(a, b)) continue;
-        g.out[map.id_of(a).value].push_back(map.id_of(b).value);
-        g.in[map.id_of(b).value].push_back(map.id_of(a).value);
-      }
-    }
-  }
-  return g;
-}
-
-// Moves from `source` to every cell (-1: unreachable), along the edges or against them.
-std::vector<int> distances(const std::vector<std::vector<std::uint32_t>>& adjacency, std::uint32_t source) {
-  std::vector<int> d(adjacency.size(), -1);
-  std::deque<std::uint32_t> queue{source};
-  d[source] = 0;
-  while (!queue.empty()) {
-    const std::uint32_t u = queue.front();
-    queue.pop_front();
-    for (const std::uint32_t v : adjacency[u]) {
-      if (d[v] < 0) d[v] = d[u] + 1, queue.push_back(v);
-    }
-  }
-  return d;
+  });
 }
 
 // Bay indices by distance from a cell (ties in reading order), at most `k`.
-std::vector<int> nearest_bays(const std::vector<int>& dist, const NativeLot& lot, const GridMap& map, std::size_t k) {
+std::vector<int> nearest_bays(const std::vector<std::int32_t>& dist, const NativeLot& lot, const GridMap& map, std::size_t k) {
   std::vector<int> order;
   for (std::size_t i = 0; i < lot.bays.size(); ++i) {
     if (dist[map.id_of(lot.bays[i].cell).value] >= 0) order.push_back(static_cast<int>(i));
@@ -124,16 +92,16 @@ namespace {
 
 // Every bay and the cell whose edge into it holds its parkingArea: the first of
 // its neighbours in reading order that can enter it.
-std::vector<NativeBay> bays_of(const GridMap& map, const Moves& all, const std::string& source) {
+std::vector<NativeBay> bays_of(const GridMap& map, const Topology& all, const std::string& source) {
   std::vector<NativeBay> bays;
   for (int y = 0; y < map.height(); ++y) {
     for (int x = 0; x < map.width(); ++x) {
       if (!map.has_cell({x, y}) || map.at({x, y}).kind != CellKind::Bay) continue;
-      const auto& in = all.in[map.id_of({x, y}).value];
+      const std::vector<CellId> in = all.moves_into(map.id_of({x, y}));
       if (in.empty()) {
         throw InputError(source, 0, fmt::format("bay {} cannot be entered from any cell", to_string(Position{x, y})));
       }
-      bays.push_back({{x, y}, map.position_of(CellId{*std::min_element(in.begin(), in.end())})});
+      bays.push_back({{x, y}, map.position_of(in.front())});  // CellId order
     }
   }
   if (bays.empty()) throw InputError(source, 0, "the lot has no bay (grid character P)");
@@ -141,11 +109,12 @@ std::vector<NativeBay> bays_of(const GridMap& map, const Moves& all, const std::
 }
 
 // Every bay reachable from every entry and reaching every exit; the bay nearest each entry.
-void check_reachable(const GridMap& map, const Moves& g, const std::string& source, NativeLot& lot) {
+void check_reachable(const GridMap& map, const Topology& g, const std::string& source, NativeLot& lot) {
   for (const auto& [cells, forward, what] : {std::tuple{&lot.ports.entries, true, "reached from entry"},
                                              std::tuple{&lot.ports.exits, false, "left to exit"}}) {
     for (const Position port : *cells) {
-      const std::vector<int> d = distances(forward ? g.out : g.in, map.id_of(port).value);
+      const CellId at = map.id_of(port);
+      const std::vector<std::int32_t> d = forward ? g.distances_from(at) : g.distances_to(at);
       for (const NativeBay& b : lot.bays) {
         if (d[map.id_of(b.cell).value] < 0) {
           throw InputError(source, 0, fmt::format("bay {} cannot be {} {}", to_string(b.cell), what, to_string(port)));
@@ -161,25 +130,27 @@ void check_reachable(const GridMap& map, const Moves& g, const std::string& sour
 NativeLot native_lot(const GridMap& map, const std::string& source, const NativeParams& p) {
   NativeLot lot;
   lot.ports = lot_ports(map, source);
-  const Moves all = moves_of(map);
+  const Topology all = moves_of(map);
   lot.bays = bays_of(map, all, source);
   std::vector<std::optional<Position>> bay_from(map.slot_count());
   for (const NativeBay& b : lot.bays) bay_from[map.id_of(b.cell).value] = b.from;
-  const Moves g = p.through_bays ? all : moves_of(map, &bay_from);
-  for (std::uint32_t a = 0; a < all.out.size(); ++a) {
-    for (const std::uint32_t b : all.out[a]) {
-      if (std::find(g.out[a].begin(), g.out[a].end(), b) == g.out[a].end()) {
-        lot.dropped_edges.insert(sumo::edge_id(map.position_of(CellId{a}), map.position_of(CellId{b})));
+  const Topology g = p.through_bays ? moves_of(map) : moves_of(map, &bay_from);
+  for (std::uint32_t a = 0; a < map.slot_count(); ++a) {
+    const std::vector<CellId> kept = g.moves_out_of(CellId{a});
+    for (const CellId b : all.moves_out_of(CellId{a})) {
+      if (std::find(kept.begin(), kept.end(), b) == kept.end()) {
+        lot.dropped_edges.insert(sumo::edge_id(map.position_of(CellId{a}), map.position_of(b)));
       }
     }
   }
   check_reachable(map, g, source, lot);
   const auto k = static_cast<std::size_t>(std::max(p.alternatives, 1));
-  for (std::uint32_t c = 0; c < g.in.size(); ++c) {
-    if (g.in[c].empty()) continue;
-    NativeSearch s{map.position_of(CellId{c}), {}, nearest_bays(distances(g.out, c), lot, map, k)};
+  for (std::uint32_t c = 0; c < map.slot_count(); ++c) {
+    const std::vector<CellId> into = g.moves_into(CellId{c});
+    if (into.empty()) continue;
+    NativeSearch s{map.position_of(CellId{c}), {}, nearest_bays(g.distances_from(CellId{c}), lot, map, k)};
     if (s.bays.empty()) continue;  // an exit: no bay is reachable from it
-    for (const std::uint32_t from : g.in[c]) s.from.push_back(map.position_of(CellId{from}));
+    for (const CellId from : into) s.from.push_back(map.position_of(from));
     lot.search.push_back(std::move(s));
   }
   return lot;
@@ -292,231 +263,6 @@ std::string native_config_xml(const std::string& net_file, const NativeParams& p
       seed);
 }
 
-// ---- SUMO's outputs --------------------------------------------------------------
-
-namespace {
-
-double attr_double(const XmlElement& e, std::string_view name, double fallback = 0.0) {
-  const auto v = e.get(name);
-  if (!v) return fallback;
-  try {
-    return std::stod(std::string(*v));
-  } catch (const std::exception&) {
-    return fallback;
-  }
-}
-
-int attr_int(const XmlElement& e, std::string_view name) { return static_cast<int>(std::lround(attr_double(e, name))); }
-
-std::string file_text(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  if (!in) throw std::runtime_error(fmt::format("{} is missing", p.string()));
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-SampleStats stats_of(std::vector<double> v) {
-  SampleStats s;
-  if (v.empty()) return s;
-  std::sort(v.begin(), v.end());
-  s.count = static_cast<int>(v.size());
-  double sum = 0.0;
-  for (const double x : v) sum += x;
-  s.mean = sum / static_cast<double>(v.size());
-  // Nearest rank: the smallest value with at least that share of the sample at or below it.
-  const auto rank = [&](double q) {
-    return v[static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size()))) - 1];
-  };
-  s.median = rank(0.5);
-  s.p95 = rank(0.95);
-  s.max = v.back();
-  return s;
-}
-
-struct Trip {
-  double depart_s = -1.0, depart_delay_s = 0.0, arrival_s = -1.0;
-  int reroutes = 0;
-};
-
-struct SummaryStep {
-  double t_s = 0.0;
-  int waiting = 0, running = 0;
-};
-
-struct Outputs {
-  std::map<std::string, Trip> trips;
-  std::vector<Stay> stays;
-  std::vector<SummaryStep> summary;
-  std::string log;  // sumo.log
-};
-
-Outputs read_outputs(const std::filesystem::path& dir, NativeMetrics& m) {
-  Outputs o;
-  read_xml(file_text(dir / "tripinfo.xml"), (dir / "tripinfo.xml").string(), [&](const XmlElement& e) {
-    if (e.tag() != "tripinfo") return;
-    const std::string_view vaporized = e.get("vaporized").value_or("");
-    o.trips[std::string(e.get("id").value_or(""))] = {attr_double(e, "depart", -1.0), attr_double(e, "departDelay"),
-                                                      vaporized == "end" ? -1.0 : attr_double(e, "arrival", -1.0),
-                                                      std::max(0, attr_int(e, "rerouteNo") - 1)};
-  });
-  o.stays = read_stays(file_text(dir / "stops.xml"), (dir / "stops.xml").string());
-  read_xml(file_text(dir / "summary.xml"), (dir / "summary.xml").string(), [&](const XmlElement& e) {
-    if (e.tag() == "step")
-      o.summary.push_back({attr_double(e, "time"), attr_int(e, "waiting"), attr_int(e, "running")});
-  });
-  read_xml(file_text(dir / "statistics.xml"), (dir / "statistics.xml").string(), [&](const XmlElement& e) {
-    if (e.tag() == "vehicles") {
-      m.inserted = attr_int(e, "inserted");
-      m.inside_at_end = attr_int(e, "running");
-      m.queued_at_end = attr_int(e, "waiting") + m.arrivals - attr_int(e, "loaded");
-    } else if (e.tag() == "teleports") {
-      m.teleports = attr_int(e, "total");
-      m.teleports_jam = attr_int(e, "jam");
-      m.teleports_yield = attr_int(e, "yield");
-      m.teleports_wrong_lane = attr_int(e, "wrongLane");
-    } else if (e.tag() == "safety") {
-      m.collisions = attr_int(e, "collisions");
-    }
-  });
-  o.log = file_text(dir / "sumo.log");
-  return o;
-}
-
-// Occupied bays at the start of every minute, with SUMO's count of vehicles
-// waiting to enter and in the lot: timeline.csv.
-std::string timeline_csv(const Outputs& o, double end_s) {
-  std::vector<double> starts, ends;
-  for (const Stay& s : o.stays) {
-    starts.push_back(s.start_s);
-    ends.push_back(s.end_s < 0 ? end_s : s.end_s);
-  }
-  std::sort(starts.begin(), starts.end());
-  std::sort(ends.begin(), ends.end());
-  std::string out = "t_s,parked,waiting_to_enter,in_lot\n";
-  std::size_t si = 0, ei = 0, step = 0;
-  for (double t = 0.0; t <= end_s; t += 60.0) {
-    while (si < starts.size() && starts[si] <= t) ++si;
-    while (ei < ends.size() && ends[ei] <= t) ++ei;
-    while (step + 1 < o.summary.size() && o.summary[step + 1].t_s <= t) ++step;
-    const SummaryStep s = o.summary.empty() ? SummaryStep{} : o.summary[step];
-    out += fmt::format("{:.0f},{},{},{}\n", t, si - ei, s.waiting, s.running);
-  }
-  return out;
-}
-
-// Occupied bays over time from the stays: the maximum, and time-averages over the
-// demand window [0, until) and its second half (after the lot has filled).
-void occupancy(const std::vector<Stay>& stays, double end_s, double until_s, NativeMetrics& m) {
-  std::vector<std::pair<double, int>> events;
-  for (const Stay& s : stays) {
-    events.emplace_back(s.start_s, +1);
-    events.emplace_back(s.end_s < 0 ? end_s : s.end_s, -1);
-  }
-  std::sort(events.begin(), events.end());  // a departure (-1) before an arrival at the same time
-  const auto mean_over = [&](double from, double to) {
-    int now = 0;
-    double area = 0.0, last = from;
-    for (const auto& [t, change] : events) {
-      const double clipped = std::clamp(t, from, to);
-      area += now * (clipped - last);
-      last = clipped;
-      now += change;
-    }
-    area += now * (to - last);
-    return to > from ? area / (to - from) : 0.0;
-  };
-  int now = 0;
-  for (const auto& e : events) m.max_parked = std::max(m.max_parked, now += e.second);
-  m.mean_parked = mean_over(0.0, until_s);
-  m.mean_parked_second_half = mean_over(until_s / 2.0, until_s);
-}
-
-}  // namespace
-
-std::vector<Stay> read_stays(const std::string& xml, const std::string& source) {
-  std::vector<Stay> stays;
-  read_xml(xml, source, [&](const XmlElement& e) {
-    if (e.tag() != "stopinfo" || !e.get("parkingArea")) return;
-    stays.push_back({std::string(e.get("id").value_or("")), std::string(*e.get("parkingArea")),
-                     attr_double(e, "started"), attr_double(e, "ended", -1.0)});
-  });
-  return stays;
-}
-
-std::vector<std::pair<Stay, Stay>> overlapping_stays(std::vector<Stay> stays) {
-  std::sort(stays.begin(), stays.end(), [](const Stay& a, const Stay& b) {
-    return std::tie(a.parking_area, a.start_s) < std::tie(b.parking_area, b.start_s);
-  });
-  std::vector<std::pair<Stay, Stay>> out;
-  for (std::size_t i = 1; i < stays.size(); ++i) {
-    const Stay& a = stays[i - 1];
-    const Stay& b = stays[i];
-    // Stays are half-open [start, end): a vehicle may take a bay the moment another leaves it.
-    if (a.parking_area == b.parking_area && (a.end_s < 0 || b.start_s < a.end_s)) out.emplace_back(a, b);
-  }
-  return out;
-}
-
-namespace {
-
-// The metrics from what SUMO wrote (counts from statistic-output already in `m`).
-void summarise(const Outputs& o, double demand_end_s, NativeMetrics& m) {
-  m.demand_end_s = demand_end_s;
-  m.end_s = o.summary.empty() ? 0.0 : o.summary.back().t_s;
-  std::map<std::string, const Stay*> stay_of;
-  for (const Stay& s : o.stays) {
-    stay_of.emplace(s.vehicle, &s);
-    if (s.end_s < 0) ++m.parked_at_end;
-  }
-  std::vector<double> search, exit, delay, reroutes;
-  int served_in_window = 0, served_in_second_half = 0;
-  for (const auto& [id, t] : o.trips) {
-    delay.push_back(t.depart_delay_s);
-    reroutes.push_back(t.reroutes);
-    const auto s = stay_of.find(id);
-    if (s != stay_of.end()) search.push_back(s->second->start_s - t.depart_s);
-    if (t.arrival_s < 0) continue;
-    if (s == stay_of.end()) {
-      ++m.arrived_without_parking;
-      continue;
-    }
-    ++m.served;
-    exit.push_back(t.arrival_s - s->second->end_s);
-    if (t.arrival_s < demand_end_s) ++served_in_window;
-    if (t.arrival_s < demand_end_s && t.arrival_s >= demand_end_s / 2.0) ++served_in_second_half;
-  }
-  m.search_s = stats_of(search);
-  m.exit_s = stats_of(exit);
-  m.depart_delay_s = stats_of(delay);
-  m.reroutes = stats_of(reroutes);
-  m.throughput_per_h = demand_end_s > 0 ? served_in_window / (demand_end_s / 3600.0) : 0.0;
-  m.throughput_per_h_second_half = demand_end_s > 0 ? served_in_second_half / (demand_end_s / 7200.0) : 0.0;
-  double waiting_sum = 0.0;
-  for (const SummaryStep& s : o.summary) {
-    m.max_waiting_to_enter = std::max(m.max_waiting_to_enter, s.waiting);
-    waiting_sum += s.waiting;
-  }
-  m.mean_waiting_to_enter = o.summary.empty() ? 0.0 : waiting_sum / static_cast<double>(o.summary.size());
-  occupancy(o.stays, m.end_s, demand_end_s, m);
-  m.bay_overlaps = static_cast<int>(overlapping_stays(o.stays).size());
-  m.accounts = m.arrivals == m.served + m.arrived_without_parking + m.inside_at_end + m.queued_at_end;
-  for (std::size_t at = o.log.find("Warning:"); at != std::string::npos; at = o.log.find("Warning:", at + 1)) {
-    ++m.sumo_warnings;
-  }
-}
-
-}  // namespace
-
-NativeMetrics read_native_outputs(const std::filesystem::path& dir, const std::vector<Arrival>& arrivals, int bays,
-                                  double demand_end_s) {
-  NativeMetrics m;
-  m.arrivals = static_cast<int>(arrivals.size());
-  m.bays = bays;
-  summarise(read_outputs(dir, m), demand_end_s, m);
-  return m;
-}
-
 // ---- the run ---------------------------------------------------------------------
 
 namespace {
@@ -555,10 +301,6 @@ std::string write_native_network(const GridMap& map, const NativeLot& lot, const
   return f.net.filename().string();
 }
 
-nlohmann::json stats_json(const SampleStats& s) {
-  return {{"count", s.count}, {"mean", s.mean}, {"median", s.median}, {"p95", s.p95}, {"max", s.max}};
-}
-
 nlohmann::json metrics_json(const NativeMetrics& m, const NativeParams& p, const NativeRun& run,
                             const std::string& lot) {
   return {
@@ -594,10 +336,10 @@ nlohmann::json metrics_json(const NativeMetrics& m, const NativeParams& p, const
         {"accounts", m.accounts}}},
       {"throughput_per_h", m.throughput_per_h},
       {"throughput_per_h_second_half", m.throughput_per_h_second_half},
-      {"search_s", stats_json(m.search_s)},
-      {"exit_s", stats_json(m.exit_s)},
-      {"depart_delay_s", stats_json(m.depart_delay_s)},
-      {"parking_reroutes", stats_json(m.reroutes)},
+      {"time_to_find_bay_s", stats::to_json(m.search_s)},
+      {"time_bay_to_exit_s", stats::to_json(m.exit_s)},
+      {"depart_delay_s", stats::to_json(m.depart_delay_s)},
+      {"parking_reroutes", stats::to_json(m.reroutes)},
       {"waiting_to_enter", {{"max", m.max_waiting_to_enter}, {"mean", m.mean_waiting_to_enter}}},
       {"occupancy",
        {{"max_parked", m.max_parked},
@@ -659,7 +401,7 @@ NativeMetrics run_native(const GridMap& map, const std::string& lot_source, cons
   m.wall_s = wall_s;
   std::string timeline;
   try {
-    const Outputs o = read_outputs(run.dir, m);
+    const NativeOutputs o = read_outputs(run.dir, m);
     summarise(o, run.demand_end_s, m);
     timeline = timeline_csv(o, m.end_s);
   } catch (const std::exception& e) {

@@ -17,6 +17,7 @@
 
 #include "core/grid_map.hpp"
 #include "parking/demand.hpp"
+#include "stats/summary.hpp"
 
 namespace afada::parking {
 
@@ -113,11 +114,6 @@ std::vector<Stay> read_stays(const std::string& stop_output_xml, const std::stri
 // a bay holds one vehicle). Independent of SUMO's own bookkeeping.
 std::vector<std::pair<Stay, Stay>> overlapping_stays(std::vector<Stay> stays);
 
-struct SampleStats {
-  int count = 0;
-  double mean = 0.0, median = 0.0, p95 = 0.0, max = 0.0;
-};
-
 struct NativeMetrics {
   int arrivals = 0;                 // vehicles in the demand
   int inserted = 0;                 // entered the lot (SUMO inserted them)
@@ -129,10 +125,10 @@ struct NativeMetrics {
   bool accounts = false;          // arrivals == served + arrived_without_parking + inside_at_end + queued_at_end
   double throughput_per_h = 0.0;  // services completed in [0, demand end) per hour of it
   double throughput_per_h_second_half = 0.0;  // the same over [demand end / 2, demand end): the lot filled
-  SampleStats search_s;                       // insertion to the start of the parking stop
-  SampleStats exit_s;                         // end of the parking stop to leaving by the exit
-  SampleStats depart_delay_s;                 // tripinfo departDelay: waiting at the entry to be inserted
-  SampleStats reroutes;                       // parking-search reroutes per inserted vehicle (rerouteNo - 1)
+  stats::Summary search_s;        // insertion to the start of the parking stop
+  stats::Summary exit_s;          // end of the parking stop to leaving by the exit
+  stats::Summary depart_delay_s;  // tripinfo departDelay: waiting at the entry to be inserted
+  stats::Summary reroutes;        // parking-search reroutes per inserted vehicle (rerouteNo - 1)
   int max_waiting_to_enter = 0;               // summary-output `waiting`, maximum over time
   double mean_waiting_to_enter = 0.0;
   int max_parked = 0;                    // occupied bays, maximum over time

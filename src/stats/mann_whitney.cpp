@@ -7,6 +7,8 @@
 #include <string>
 #include <utility>
 
+#include "stats/summary.hpp"
+
 namespace afada {
 namespace {
 
@@ -102,17 +104,6 @@ double mann_whitney_p_exact(double u, std::size_t n1, std::size_t n2) {
   return std::min(1.0, 2.0 * cdf);
 }
 
-double median(std::vector<double> v) {
-  if (v.empty()) throw std::invalid_argument("median of an empty sample");
-  require_no_nan(v, "median: sample");
-  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-  std::nth_element(v.begin(), mid, v.end());
-  if (v.size() % 2 == 1) return *mid;
-  // Even count: the lower middle is the largest value before mid.
-  const double lower = *std::max_element(v.begin(), mid);
-  return lower + (*mid - lower) / 2.0;
-}
-
 MannWhitneyResult mann_whitney_u(std::span<const double> a, std::span<const double> b) {
   if (a.empty() || b.empty()) throw std::invalid_argument("Mann-Whitney U test: both samples must be non-empty");
   require_no_nan(a, "Mann-Whitney U test: sample a");
@@ -155,8 +146,8 @@ MannWhitneyResult mann_whitney_u(std::span<const double> a, std::span<const doub
   r.z = normal_z(r.u1, r.n1, r.n2, r.tie_term);
   r.exact = !r.ties && r.n1 < kMannWhitneyExactBelow && r.n2 < kMannWhitneyExactBelow;
   r.p = r.exact ? mann_whitney_p_exact(r.u, r.n1, r.n2) : two_tailed_normal_p(r.z);
-  r.median1 = median(std::vector<double>(a.begin(), a.end()));
-  r.median2 = median(std::vector<double>(b.begin(), b.end()));
+  r.median1 = stats::median(std::vector<double>(a.begin(), a.end()));
+  r.median2 = stats::median(std::vector<double>(b.begin(), b.end()));
   return r;
 }
 

@@ -62,8 +62,4 @@ double mann_whitney_p_normal(double u, std::size_t n1, std::size_t n2, double ti
 // 0, n1 n2 > 10,000, or u is outside [0, n1 n2].
 double mann_whitney_p_exact(double u, std::size_t n1, std::size_t n2);
 
-// Median (mean of the two middle values for an even count). Throws std::invalid_argument
-// for an empty vector or NaN.
-double median(std::vector<double> v);
-
 }  // namespace afada
