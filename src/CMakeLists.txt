@@ -17,12 +17,14 @@ add_library(afada_core
   core/channel.cpp
   core/output_files.cpp
   core/child_process.cpp  # the one way to run another program
+  core/interrupt_handler.cpp
   core/memory_size.cpp
+  core/xml_reader.cpp  # expat
   core/shard.cpp)
 target_include_directories(afada_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(afada_core
   PUBLIC Boost::graph fmt::fmt nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE afada_options)
+  PRIVATE EXPAT::EXPAT afada_options)
 
 # afada_stats: the statistics of the evaluations and their box plots.
 add_library(afada_stats
@@ -94,6 +96,7 @@ add_library(afada_parking
   parking/lot_comb.cpp
   parking/parking_report.cpp
   parking/sumo_native.cpp  # writes SUMO files and runs the sumo program; no libsumo
+  parking/native_outputs.cpp
   parking/capacity_rule.cpp
   parking/capacity_study.cpp
   parking/capacity_table.cpp
