@@ -9,7 +9,7 @@
 #include "core/grid_map.hpp"
 #include "fake_sumo_api.hpp"
 #include "sumo/footprint_oracle.hpp"
-#include "sumo/sumo_network.hpp"
+#include "sumo_files/sumo_network.hpp"
 
 namespace afada {
 namespace {

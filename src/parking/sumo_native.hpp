@@ -1,11 +1,11 @@
 // The SUMO-native parking baseline: the same lot and the same arrivals
-// (parking/demand.hpp) simulated by SUMO's own machinery only, with no afada
+// (sim/demand.hpp) simulated by SUMO's own machinery only, with no afada
 // control: a parkingArea per bay, trips from entry to exit that park for their
-// dwell, SUMO's parking search (rerouters with parkingAreaReroute, DESIGN.md §3)
-// for a vehicle whose bay is taken, SUMO's own right of way at junctions. It runs
-// the `sumo` program in a child process (never libsumo: the Debian 1.15 build has
-// aborted in parking runs) and reads SUMO's outputs into the metrics of DESIGN.md
-// §4. docs/parking-native.md describes every choice and the measured numbers.
+// dwell, SUMO's parking search (rerouters with parkingAreaReroute) for a vehicle
+// whose bay is taken, SUMO's own right of way at junctions. It runs the `sumo`
+// program in a child process (never libsumo: the Debian 1.15 build has aborted in
+// parking runs) and reads SUMO's outputs into metrics.json. docs/parking-native.md
+// describes every choice, the metrics and the measured numbers.
 #pragma once
 
 #include <cstdint>
@@ -16,7 +16,8 @@
 #include <vector>
 
 #include "core/grid_map.hpp"
-#include "parking/demand.hpp"
+#include "sim/demand.hpp"
+#include "stats/summary.hpp"
 
 namespace afada::parking {
 
@@ -113,11 +114,6 @@ std::vector<Stay> read_stays(const std::string& stop_output_xml, const std::stri
 // a bay holds one vehicle). Independent of SUMO's own bookkeeping.
 std::vector<std::pair<Stay, Stay>> overlapping_stays(std::vector<Stay> stays);
 
-struct SampleStats {
-  int count = 0;
-  double mean = 0.0, median = 0.0, p95 = 0.0, max = 0.0;
-};
-
 struct NativeMetrics {
   int arrivals = 0;                 // vehicles in the demand
   int inserted = 0;                 // entered the lot (SUMO inserted them)
@@ -129,10 +125,10 @@ struct NativeMetrics {
   bool accounts = false;          // arrivals == served + arrived_without_parking + inside_at_end + queued_at_end
   double throughput_per_h = 0.0;  // services completed in [0, demand end) per hour of it
   double throughput_per_h_second_half = 0.0;  // the same over [demand end / 2, demand end): the lot filled
-  SampleStats search_s;                       // insertion to the start of the parking stop
-  SampleStats exit_s;                         // end of the parking stop to leaving by the exit
-  SampleStats depart_delay_s;                 // tripinfo departDelay: waiting at the entry to be inserted
-  SampleStats reroutes;                       // parking-search reroutes per inserted vehicle (rerouteNo - 1)
+  stats::Summary search_s;        // insertion to the start of the parking stop
+  stats::Summary exit_s;          // end of the parking stop to leaving by the exit
+  stats::Summary depart_delay_s;  // tripinfo departDelay: waiting at the entry to be inserted
+  stats::Summary reroutes;        // parking-search reroutes per inserted vehicle (rerouteNo - 1)
   int max_waiting_to_enter = 0;               // summary-output `waiting`, maximum over time
   double mean_waiting_to_enter = 0.0;
   int max_parked = 0;                    // occupied bays, maximum over time

@@ -16,7 +16,7 @@
 
 #include "core/ids.hpp"
 #include "sumo/sumo_api.hpp"
-#include "sumo/sumo_network.hpp"
+#include "sumo_files/sumo_network.hpp"
 #include "sumo/sumo_world_params.hpp"
 
 namespace afada::sumo {

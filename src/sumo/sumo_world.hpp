@@ -30,9 +30,9 @@
 #include "sumo/step_profiler.hpp"
 #include "sumo/sumo_api.hpp"
 #include "sumo/sumo_gui_view.hpp"
-#include "sumo/sumo_network.hpp"
 #include "sumo/sumo_session.hpp"
 #include "sumo/sumo_world_params.hpp"
+#include "sumo_files/sumo_network.hpp"
 #include "worlds/world.hpp"
 
 namespace afada::sumo {
