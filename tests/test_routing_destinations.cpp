@@ -157,7 +157,7 @@ Scenario shipped(const std::string& name, const std::string& extra, const std::s
   std::string text = read_text(file);
   if (!replace.empty()) text.replace(text.find(replace), replace.size(), with);
   Scenario s = parse_scenario(text + extra, file.string(), file.parent_path());
-  s.backend = "grid";
+  s.backend = Backend::Grid;
   return s;
 }
 

@@ -58,7 +58,9 @@ TEST(Scenario, MinimalScenarioGetsTheDefaults) {
   EXPECT_DOUBLE_EQ(s.cell_size_m, 8.0);
   EXPECT_DOUBLE_EQ(s.sumo_step_s, 0.1);
   EXPECT_EQ(s.seed, 1U);
-  EXPECT_EQ(s.backend, "grid");
+  EXPECT_EQ(s.backend, Backend::Grid);
+  for (const Backend b : {Backend::Grid, Backend::Sumo}) EXPECT_EQ(parse_backend(backend_name(b), "--backend"), b);
+  EXPECT_THROW(parse_backend("carla", "--backend"), InputError);
   EXPECT_EQ(s.controller, Controller::Afada);
   EXPECT_DOUBLE_EQ(s.duration_s, 3600.0);
   EXPECT_FALSE(s.warmup_s.has_value());  // until routing has converged

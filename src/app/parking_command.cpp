@@ -353,7 +353,7 @@ Scenario afada_scenario(const CompareOptions& o, const Demand& d, bool multi) {
               ? fmt::format("rate_per_h: {}, duration_s: {}}}\n", o.demand.rate_per_h, o.demand.hours * 3600.0)
               : fmt::format("routes: '{}'}}\n", std::filesystem::absolute(o.demand.routes_file).string());
   Scenario s = parse_scenario(yaml, "afada parking compare", lot.parent_path(), o.max_memory);
-  s.backend = o.backend;
+  s.backend = parse_backend(o.backend, "--backend");
   return s;
 }
 

@@ -48,20 +48,20 @@ int run_scenario(const RunOptions& o) {
   }
   // SUMO is the default backend (this build has it); the grid when asked for.
   if (!o.backend.empty()) {
-    scenario.backend = o.backend;
+    scenario.backend = parse_backend(o.backend, "--backend");
   } else if (!scenario.backend_given) {
-    scenario.backend = "sumo";
+    scenario.backend = Backend::Sumo;
   }
   finalize_scenario(scenario);
   const bool pictures = o.screenshots_s > 0.0;
-  if ((pictures || o.gui || o.traci) && scenario.backend != "sumo") {
+  if ((pictures || o.gui || o.traci) && scenario.backend != Backend::Sumo) {
     throw InputError(pictures ? "--screenshots"
                      : o.gui  ? "--gui"
                               : "--traci",
                      0, "this needs SUMO: use --backend sumo (or backend: sumo)");
   }
 
-  if (scenario.backend == "sumo") sumo::check_sumo_network(scenario);
+  if (scenario.backend == Backend::Sumo) sumo::check_sumo_network(scenario);
 
   // Everything goes into a scratch folder beside --out, put in its place only when
   // the run is complete (src/core/output_files.hpp): SUMO's own files too.
@@ -93,7 +93,7 @@ int run_scenario(const RunOptions& o) {
   } else if (o.traci) {
     sumo_params.session.client = sumo::Client::Traci;
   }
-  if (scenario.backend == "sumo") factory = sumo::prepare_sumo(scenario, dir, true, sumo_params);
+  if (scenario.backend == Backend::Sumo) factory = sumo::prepare_sumo(scenario, dir, true, sumo_params);
   auto run_ptr = std::make_unique<TrafficRun>(std::move(scenario), factory);
   TrafficRun& run = *run_ptr;
   sumo::SumoWorld* const sumo_world = sumo::sumo_world(run);  // the run's, null on the grid

@@ -136,7 +136,7 @@ std::vector<FieldScenario> load_fields(const ExperimentParams& p) {
 Scenario trial_scenario(const Scenario& field, const TrialSpec& t, const ExperimentParams& p) {
   Scenario s = field;
   s.seed = t.seed;
-  s.backend = p.backend;
+  s.backend = parse_backend(p.backend, "--backend");
   s.controller = t.method;
   s.duration_s = p.time_limit_s;
   s.dynamics->q = t.q;

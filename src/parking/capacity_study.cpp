@@ -267,7 +267,7 @@ Scenario capacity_scenario(const StudyLot& lot, const CapacityRunSpec& t, const 
   s.map_file = fs::absolute(lot.file);
   s.map = lot.map;
   s.seed = t.seed;
-  s.backend = p.backend;
+  s.backend = parse_backend(p.backend, "--backend");
   s.backend_given = true;
   s.duration_s = p.hours * 3600.0 + p.drain_s;
   ReservationParams& rp = s.network.reservation;

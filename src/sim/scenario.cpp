@@ -19,6 +19,15 @@ namespace afada {
 
 std::string_view controller_name(Controller c) { return c == Controller::Afada ? "afada" : "self_nav"; }
 
+std::string_view backend_name(Backend b) { return b == Backend::Grid ? "grid" : "sumo"; }
+
+Backend parse_backend(std::string_view name, const std::string& source, int line) {
+  for (const Backend b : {Backend::Grid, Backend::Sumo}) {
+    if (name == backend_name(b)) return b;
+  }
+  throw InputError(source, line, fmt::format("backend: expected grid or sumo, not '{}'", name));
+}
+
 namespace {
 
 void read_channel(const YamlReader& r, const YAML::Node& n, const char* where, ChannelParams& c) {
@@ -311,7 +320,7 @@ void read_top_level(const YamlReader& r, const YAML::Node& root, Scenario& s) {
     s.seed = *seed;
   }
   if (const YAML::Node b = root["backend"]) {
-    s.backend = r.choice<std::string>(b, "backend", {{"grid", "grid"}, {"sumo", "sumo"}});
+    s.backend = r.choice<Backend>(b, "backend", {{"grid", Backend::Grid}, {"sumo", Backend::Sumo}});
     s.backend_given = true;
   }
   if (const YAML::Node c = root["controller"]) {

@@ -43,6 +43,13 @@ struct VehicleSpec {
 enum class Controller { Afada, SelfNav };
 std::string_view controller_name(Controller c);  // "afada", "self_nav"
 
+// The world a run moves its vehicles in: the built-in grid, or SUMO (libsumo or
+// libtraci; sumo/sumo_backend.hpp).
+enum class Backend { Grid, Sumo };
+std::string_view backend_name(Backend b);  // "grid", "sumo": as scenarios, options and outputs spell it
+// The backend `name` spells; InputError(source, line) saying what is expected otherwise.
+Backend parse_backend(std::string_view name, const std::string& source, int line = 0);
+
 // Whether `seconds` is a whole number of milliseconds (SUMO's clock resolution).
 bool whole_milliseconds(double seconds);
 
@@ -54,8 +61,8 @@ struct Scenario {
   double cell_size_m = 8.0;  // as `afada net` (a car-sized cell)
   double sumo_step_s = 0.1;  // SUMO's step length on the SUMO backend
   std::uint64_t seed = 1;
-  std::string backend = "grid";  // grid (built in) or sumo (libsumo)
-  bool backend_given = false;    // the file named one (else `afada run` picks SUMO)
+  Backend backend = Backend::Grid;
+  bool backend_given = false;  // the file named one (else `afada run` picks SUMO)
   Controller controller = Controller::Afada;
   double duration_s = 3600.0;  // time limit after warm-up
   // Before the vehicles start: routing runs until every table is correct (none),

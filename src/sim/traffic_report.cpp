@@ -47,7 +47,7 @@ ordered_json parameters_json(const TrafficRun& run) {
   const CellNetworkParams& n = s.network;
   const ReservationParams& r = n.reservation;
   ordered_json p;
-  p["backend"] = s.backend;
+  p["backend"] = backend_name(s.backend);
   p["controller"] = controller_name(s.controller);
   p["cell_size_m"] = s.cell_size_m;
   p["sumo_step_s"] = s.sumo_step_s;
@@ -326,7 +326,8 @@ std::string traffic_summary(const TrafficRun& run, const TrafficReportInfo& info
                                 s.map_file.filename().string(), s.map.width(), s.map.height(), s.seed);
   out +=
       fmt::format("  {} vehicles, controller {}, reservation {} (horizon {}), backend {}\n", outcomes.size(),
-                  controller_name(s.controller), r.horizon == 1 ? "single-step" : "multi-step", r.horizon, s.backend);
+                  controller_name(s.controller), r.horizon == 1 ? "single-step" : "multi-step", r.horizon,
+                  backend_name(s.backend));
   out += fmt::format("  warm-up {:.1f} s ({}), then {:.1f} s simulated\n", run.warmup_s(),
                      run.warmup_converged() ? "routing converged" : "routing NOT converged", run.end_s());
   out += fmt::format("  done {}/{}{}, sum of steps {}\n", t.done, outcomes.size(),

@@ -28,9 +28,7 @@ void check_sumo_network(const Scenario& scenario) {
   // start no move leads into (every neighbour blocked, or one-way away from it) has
   // no lane to stand on.
   for (const VehicleSpec& v : scenario.vehicles) {
-    const bool reached = std::any_of(kDirections.begin(), kDirections.end(),
-                                     [&](Direction d) { return cells.can_move(step(v.start, d), opposite(d)); });
-    if (!reached) {
+    if (!cells.edge_into(v.start)) {
       throw InputError(scenario.source, v.line,
                        fmt::format("vehicle {}: start {}: no move leads into this cell, so SUMO has no lane to place "
                                    "the car on (the grid backend can: --backend grid)",
@@ -50,7 +48,7 @@ TrafficRun::WorldFactory prepare_sumo(Scenario& scenario, const std::filesystem:
   p.step_s = scenario.sumo_step_s;
   p.length_m = std::min(p.length_m, 0.4 * scenario.cell_size_m);  // at rest within its half of the cell
   if (outputs) p.output_dir = dir;
-  scenario.backend = "sumo";
+  scenario.backend = Backend::Sumo;
   set_world_move_time_bound(scenario, move_time_bound_s(p));  // the cells and vehicles assume SUMO's longest move
   return [p](EventQueue& /*queue*/, const Scenario& s) { return std::make_unique<SumoWorld>(s.map, p); };
 }

@@ -63,21 +63,12 @@ void SumoWorld::note_error(const std::string& what) {
   errors_.push_back(fmt::format("t={:.1f} s: {}", sumo_time_s(), what));
 }
 
-// A vehicle at rest on a cell stands at the end of an edge into its junction.
-std::optional<std::string> SumoWorld::edge_into(Position cell) const {
-  for (Direction d : kDirections) {
-    const Position from = step(cell, d);
-    if (cells_.can_move(from, opposite(d))) return edge_id(from, cell);
-  }
-  return std::nullopt;
-}
-
 void SumoWorld::enter(VehicleId v, Position at) {
   if (v.value < cars_.size() && cars_[v.value].present) {
     throw std::logic_error(fmt::format("SumoWorld::enter: {} is already in the world", to_string(v)));
   }
   while (cars_.size() <= v.value) cars_.emplace_back();  // a deque: the cars in it stay where they are
-  const auto edge = edge_into(at);
+  const auto edge = cells_.edge_into(at);
   if (!edge) throw std::logic_error(fmt::format("SumoWorld::enter: no edge leads into {}", to_string(at)));
   Car& c = cars_[v.value] = Car{};
   c.present = true;

@@ -98,7 +98,6 @@ class SumoWorld final : public World {
     std::size_t on = 0;
   };
   Car& car(VehicleId v, const char* what);
-  std::optional<std::string> edge_into(Position cell) const;
   void insert(VehicleId v, Position at, const std::string& edge);
   bool try_command(VehicleId v, Car& c);
   void send_move(VehicleId v, Car& c, const std::string& next, bool bay, double now);

@@ -61,6 +61,14 @@ bool NetworkCells::can_move(Position p, Direction d) const {
   return GridMap::move_allowed(map_.spec_for_added_cell(p), map_.spec_for_added_cell(q), d);
 }
 
+std::optional<std::string> NetworkCells::edge_into(Position cell) const {
+  for (Direction d : kDirections) {
+    const Position from = step(cell, d);
+    if (can_move(from, opposite(d))) return edge_id(from, cell);
+  }
+  return std::nullopt;
+}
+
 bool NetworkCells::has_edge(Position from, Position to) const {
   for (Direction d : kDirections) {
     if (step(from, d) == to) return can_move(from, d);

@@ -51,6 +51,9 @@ class NetworkCells {
   bool can_move(Position p, Direction d) const;
   // Whether the network has the edge from -> to (it has one for each allowed move).
   bool has_edge(Position from, Position to) const;
+  // The first edge into `cell`'s junction (a vehicle at rest on a cell stands at the
+  // end of one); none if no move leads into it.
+  std::optional<std::string> edge_into(Position cell) const;
 
  private:
   const GridMap& map_;
