@@ -2,9 +2,10 @@
 // paper's fields while the may-fail cells fail (p per second, when free) and recover
 // (q), AFADA against the self-nav baseline (§V-B), a number of repetitions per
 // condition, compared by the two-tailed Mann–Whitney U test over the finished trials
-// (§V-C). Here: the plan of the trials (their order, their seeds, sharding), running
-// them (on threads for the grid backend), and their table and summary: trials.csv,
-// summary.json, summary.md and one box plot per field (docs/paper-evaluation.md).
+// (§V-C). Here: the plan of the trials (their order, their seeds, their shard,
+// core/shard.hpp), running them (on threads for the grid backend), and their table
+// and summary: trials.csv, summary.json, summary.md and one box plot per field
+// (docs/paper-evaluation.md). The merge of shards is experiments/paper_merge.hpp.
 #pragma once
 
 #include <cstddef>

@@ -74,10 +74,11 @@ ShardOutput read_shard(const std::filesystem::path& dir) {
   return s;
 }
 
-MergedShards merge_shards(const std::vector<ShardOutput>& shards) {
-  if (shards.empty()) throw InputError("merge", 0, "no shard folders given");
+namespace {
+
+// The shards' labels, once each has the first one's command and parameters.
+std::vector<ShardLabel> labels_of_one_run(const std::vector<ShardOutput>& shards) {
   const ShardOutput& first = shards.front();
-  const std::string src = (first.dir / "summary.json").string();
   std::vector<ShardLabel> labels;
   for (const ShardOutput& s : shards) {
     for (const char* key : {"command", "parameters"}) {
@@ -90,7 +91,16 @@ MergedShards merge_shards(const std::vector<ShardOutput>& shards) {
     }
     labels.push_back({s.dir, (s.dir / "summary.json").string(), s.summary.value("shard", ordered_json::object())});
   }
-  const std::vector<std::size_t> order = order_shards(labels, "merge");
+  return labels;
+}
+
+}  // namespace
+
+MergedShards merge_shards(const std::vector<ShardOutput>& shards) {
+  if (shards.empty()) throw InputError("merge", 0, "no shard folders given");
+  const ShardOutput& first = shards.front();
+  const std::string src = (first.dir / "summary.json").string();
+  const std::vector<std::size_t> order = order_shards(labels_of_one_run(shards), "merge");
   const std::size_t count = order.size();
   std::vector<const ShardOutput*> by_index(count + 1, nullptr);
   for (std::size_t k = 1; k <= count; ++k) by_index[k] = &shards[order[k - 1]];
