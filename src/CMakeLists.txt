@@ -78,7 +78,7 @@ add_library(afada_sim
   sim/scripted_event.cpp
   sim/routing_run.cpp
   sim/routing_report.cpp
-  sim/demand.cpp  # reads SUMO route files with expat
+  sim/demand.cpp  # Poisson arrivals, or a SUMO route file read with core/xml_reader.hpp
   sim/scenario.cpp
   sim/scenario_parking.cpp
   sim/scenario_finalize.cpp
@@ -86,7 +86,7 @@ add_library(afada_sim
   sim/traffic_report.cpp)
 target_link_libraries(afada_sim
   PUBLIC afada_monitors afada_vehicles afada_sumo_files
-  PRIVATE yaml-cpp EXPAT::EXPAT afada_options)
+  PRIVATE yaml-cpp afada_options)
 
 # afada_parking: generated lots, the SUMO-native baseline, the capacity study.
 add_library(afada_parking

@@ -30,7 +30,7 @@ std::optional<std::size_t> layer_of(const std::string& folder) {
 struct Include {
   std::string file;    // relative to src/, e.g. "sim/scenario.hpp"
   int line = 0;        // 1-based
-  std::string target;  // as written, e.g. "parking/demand.hpp"
+  std::string target;  // as written, e.g. "cells/cell_network.hpp"
 };
 
 // What is wrong with `includes`, one message each: a file outside every layer, an
