@@ -22,6 +22,25 @@ struct Shard {
 Shard parse_shard(const std::string& text, const std::string& option);
 bool in_shard(std::size_t trial_index, const Shard& shard);
 
+// One shard's --out folder read back for a merge: the folder, its JSON record (the
+// experiment's summary.json, the capacity study's capacity.json: "parameters",
+// "shard" and the rest) and its rows.
+template <class Row>
+struct ShardFolder {
+  std::filesystem::path dir;
+  nlohmann::ordered_json record;
+  std::vector<Row> rows;
+};
+
+// The shards of one plan put together: the parameters they share, read back, and
+// every row of the plan in index order.
+template <class Params, class Row>
+struct MergedPlan {
+  nlohmann::ordered_json parameters;
+  Params params;  // shard 1/1
+  std::vector<Row> rows;
+};
+
 // One shard folder as a merge sees it: its folder, the file its "shard" object
 // ({"index": I, "count": N}) was read from, and that object.
 struct ShardLabel {

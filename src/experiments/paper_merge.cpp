@@ -55,16 +55,16 @@ ShardOutput read_shard(const std::filesystem::path& dir) {
   const std::filesystem::path summary = dir / "summary.json";
   const std::filesystem::path trials = dir / "trials.csv";
   try {
-    s.summary = ordered_json::parse(read_input_file(summary, "summary"));
+    s.record = ordered_json::parse(read_input_file(summary, "summary"));
   } catch (const nlohmann::json::parse_error& e) {
     throw InputError(summary.string(), 0, fmt::format("not JSON: {}", e.what()));
   }
-  if (!s.summary.is_object() || !s.summary.contains("parameters") || !s.summary.contains("shard")) {
+  if (!s.record.is_object() || !s.record.contains("parameters") || !s.record.contains("shard")) {
     throw InputError(summary.string(), 0, "not the summary of an afada experiment (no parameters or shard)");
   }
   const std::string text = read_input_file(trials, "trials");
   s.rows = parse_trials_csv(text, trials.string());
-  const ExperimentParams p = params_from_json(s.summary["parameters"], summary.string());
+  const ExperimentParams p = params_from_json(s.record["parameters"], summary.string());
   if (trials_csv(s.rows, p.backend) != text) {
     throw InputError(trials.string(), 0,
                      fmt::format("does not read back as afada writes it (edited, or not from the {} backend its "
@@ -83,13 +83,13 @@ std::vector<ShardLabel> labels_of_one_run(const std::vector<ShardOutput>& shards
   for (const ShardOutput& s : shards) {
     for (const char* key : {"command", "parameters"}) {
       if (auto d =
-              first_difference(first.summary.value(key, ordered_json()), s.summary.value(key, ordered_json()), key)) {
+              first_difference(first.record.value(key, ordered_json()), s.record.value(key, ordered_json()), key)) {
         throw InputError(
             "merge", 0,
             fmt::format("{} and {} are not shards of one run: {} differ", first.dir.string(), s.dir.string(), *d));
       }
     }
-    labels.push_back({s.dir, (s.dir / "summary.json").string(), s.summary.value("shard", ordered_json::object())});
+    labels.push_back({s.dir, (s.dir / "summary.json").string(), s.record.value("shard", ordered_json::object())});
   }
   return labels;
 }
@@ -105,13 +105,13 @@ MergedShards merge_shards(const std::vector<ShardOutput>& shards) {
   std::vector<const ShardOutput*> by_index(count + 1, nullptr);
   for (std::size_t k = 1; k <= count; ++k) by_index[k] = &shards[order[k - 1]];
   MergedShards m;
-  m.parameters = first.summary.at("parameters");
+  m.parameters = first.record.at("parameters");
   m.params = params_from_json(m.parameters, src);
   // get_ref, not value(): the same type_error for a command that is no string, and
   // no false -Wnull-dereference from GCC's inlining of value() into this function.
-  const auto command = first.summary.find("command");
+  const auto command = first.record.find("command");
   m.params.command =
-      (command == first.summary.end() ? std::string("experiment paper") : command->get_ref<const std::string&>())
+      (command == first.record.end() ? std::string("experiment paper") : command->get_ref<const std::string&>())
           .substr(11);
   const std::vector<TrialSpec> plan = plan_trials(m.params);
   std::vector<const TrialResult*> found(plan.size(), nullptr);
@@ -119,7 +119,7 @@ MergedShards merge_shards(const std::vector<ShardOutput>& shards) {
   m.shards_wall_clock = ordered_json::array();
   for (std::size_t i = 1; i <= count; ++i) {
     const ShardOutput& s = *by_index[i];
-    m.shards_wall_clock.push_back(s.summary.value("wall_clock", ordered_json()));
+    m.shards_wall_clock.push_back(s.record.value("wall_clock", ordered_json()));
     const std::string csv = (s.dir / "trials.csv").string();
     for (const TrialResult& r : s.rows) {
       const std::size_t k = r.spec.index;

@@ -7,22 +7,16 @@
 #include <nlohmann/json.hpp>
 #include <vector>
 
+#include "core/shard.hpp"
 #include "experiments/paper_experiment.hpp"
 
 namespace afada {
 
 // One shard's output folder, read back for `afada experiment merge`.
-struct ShardOutput {
-  std::filesystem::path dir;
-  nlohmann::ordered_json summary;
-  std::vector<TrialResult> rows;
-};
+using ShardOutput = ShardFolder<TrialResult>;  // the record: summary.json
 ShardOutput read_shard(const std::filesystem::path& dir);
 
-struct MergedShards {
-  nlohmann::ordered_json parameters;
-  ExperimentParams params;  // shard 1/1
-  std::vector<TrialResult> rows;
+struct MergedShards : MergedPlan<ExperimentParams, TrialResult> {
   nlohmann::ordered_json shards_wall_clock;  // each shard's, in shard order
 };
 // Checks that the shards are all N of one run (same command and parameters, each

@@ -409,14 +409,14 @@ CapacityShard read_capacity_shard(const fs::path& dir) {
   s.dir = dir;
   const fs::path json = dir / "capacity.json";
   try {
-    s.capacity = ordered_json::parse(read_input_file(json, "shard's capacity.json"));
+    s.record = ordered_json::parse(read_input_file(json, "shard's capacity.json"));
   } catch (const nlohmann::json::parse_error& e) {
     throw InputError(json.string(), 0, fmt::format("not valid JSON: {}", e.what()));
   }
-  if (!s.capacity.is_object() || !s.capacity.contains("parameters") || !s.capacity.contains("shard")) {
+  if (!s.record.is_object() || !s.record.contains("parameters") || !s.record.contains("shard")) {
     throw InputError(json.string(), 0, "not the capacity.json of an afada capacity study (no parameters or shard)");
   }
-  CapacityParams p = capacity_params_from_json(s.capacity["parameters"], json.string());
+  CapacityParams p = capacity_params_from_json(s.record["parameters"], json.string());
   const fs::path csv = dir / "runs.csv";
   s.rows = parse_runs_csv(read_input_file(csv, "shard's runs.csv"), csv.string(), p);
   return s;
@@ -428,19 +428,19 @@ MergedCapacity merge_capacity_shards(const std::vector<CapacityShard>& shards) {
   std::vector<ShardLabel> labels;
   for (const CapacityShard& s : shards) {
     const std::string name = (s.dir / "capacity.json").string();
-    if (s.capacity["parameters"] != first.capacity["parameters"]) {
+    if (s.record["parameters"] != first.record["parameters"]) {
       throw InputError(name, 0,
                        fmt::format("{} and {} are not shards of one study: their parameters differ", first.dir.string(),
                                    s.dir.string()));
     }
-    labels.push_back({s.dir, name, s.capacity.value("shard", nlohmann::ordered_json::object())});
+    labels.push_back({s.dir, name, s.record.value("shard", nlohmann::ordered_json::object())});
   }
   const std::vector<std::size_t> order = order_shards(labels, "capacity-merge");
   const std::size_t count = order.size();
   std::vector<const CapacityShard*> by_index(count + 1, nullptr);
   for (std::size_t k = 1; k <= count; ++k) by_index[k] = &shards[order[k - 1]];
   MergedCapacity m;
-  m.parameters = first.capacity["parameters"];
+  m.parameters = first.record["parameters"];
   m.params = capacity_params_from_json(m.parameters, (first.dir / "capacity.json").string());
   const std::vector<CapacityRunSpec> plan = plan_capacity_runs(m.params);
   std::vector<const CapacityRow*> found(plan.size(), nullptr);

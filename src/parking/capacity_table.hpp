@@ -12,6 +12,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/shard.hpp"
 #include "parking/capacity_study.hpp"
 
 namespace afada::parking {
@@ -43,18 +44,10 @@ CapacityOutputs capacity_outputs(const nlohmann::ordered_json& parameters, const
                                  const std::vector<CapacityRow>& rows);
 
 // One shard's --out folder, read back for `afada parking capacity-merge`.
-struct CapacityShard {
-  std::filesystem::path dir;
-  nlohmann::ordered_json capacity;
-  std::vector<CapacityRow> rows;
-};
+using CapacityShard = ShardFolder<CapacityRow>;
 CapacityShard read_capacity_shard(const std::filesystem::path& dir);
 
-struct MergedCapacity {
-  nlohmann::ordered_json parameters;
-  CapacityParams params;  // shard 1/1
-  std::vector<CapacityRow> rows;
-};
+using MergedCapacity = MergedPlan<CapacityParams, CapacityRow>;
 // Checks that the shards are all N of one study (same parameters, each shard
 // once) and that their rows are the plan's, each run once; InputError otherwise.
 MergedCapacity merge_capacity_shards(const std::vector<CapacityShard>& shards);
