@@ -16,12 +16,15 @@ add_library(afada_core
   core/memory_size.cpp
   cells/routing_table.cpp
   cells/connection_detector.cpp
+  cells/cell_messages.cpp
+  cells/cell_routing.cpp
   cells/cell.cpp
   cells/cell_network.cpp
   cells/recompute_pipeline.cpp
   cells/cell_reservation.cpp
+  cells/cell_reservation_asks.cpp
   cells/cell_inheritance.cpp
-  cells/cell_booking.cpp
+  cells/bay_booking.cpp
   monitors/routing_checker.cpp
   monitors/convergence_tracker.cpp
   monitors/safety_monitor.cpp

@@ -44,7 +44,7 @@ struct MessageCounts {
   std::uint64_t duplicated = 0;     // extra copies made by the duplication model
   std::uint64_t delivered = 0;      // handed to a live receiver
   std::uint64_t undeliverable = 0;  // arrived at a removed or crashed cell
-  std::uint64_t bytes_sent = 0;     // wire bytes of `sent` (the sender's model, e.g. wire_bytes() in cells/cell.hpp)
+  std::uint64_t bytes_sent = 0;     // wire bytes of `sent` (the sender's model, e.g. wire_bytes() in cells/cell_messages.hpp)
   MessageCounts& operator+=(const MessageCounts& o);
 };
 
