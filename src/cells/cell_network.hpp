@@ -11,6 +11,7 @@
 
 #include "cells/cell.hpp"
 #include "cells/recompute_pipeline.hpp"
+#include "cells/vehicle_link.hpp"
 #include "core/channel.hpp"
 #include "core/event_queue.hpp"
 #include "core/grid_map.hpp"
@@ -18,15 +19,6 @@
 #include "worlds/world.hpp"
 
 namespace afada {
-
-// A vehicle's end of the vehicle link: what the cell under it tells it.
-class VehicleEndpoint {
- public:
-  virtual void on_instruction(const Instruction& instruction) = 0;
-
- protected:
-  ~VehicleEndpoint() = default;
-};
 
 struct CellNetworkParams {
   double routing_period_s = 2.0;      // Algorithm 1 period (the prototype's 2 s)
@@ -90,7 +82,7 @@ void check_routing_memory(const GridMap& map, const MemoryLimit& limit, const st
 // Besides the cells and their links, the floor senses vehicle bodies (from the
 // world's events) and carries the vehicle link: a vehicle talks to the cell it
 // stands on, or to the entry cell it waits at outside.
-class CellNetwork final : public CellEnvironment, public WorldObserver, private EventHandler {
+class CellNetwork final : public CellEnvironment, public VehicleLink, public WorldObserver, private EventHandler {
  public:
   CellNetwork(const GridMap& map, const CellNetworkParams& params, EventQueue& queue);
   CellNetwork(const CellNetwork&) = delete;
@@ -129,10 +121,9 @@ class CellNetwork final : public CellEnvironment, public WorldObserver, private 
   // The vehicle side: the world whose vehicles the floor senses (this network adds
   // itself as its observer), and each vehicle's end of the link.
   void attach_world(World& world);
-  void attach_vehicle(VehicleId v, VehicleEndpoint& endpoint, std::optional<Position> entry = std::nullopt);
-  // Where a vehicle outside the system waits to enter (its asks go to that cell).
-  void set_entry(VehicleId v, Position entry);
-  void send_from_vehicle(VehicleId v, const VehicleAsk& ask);
+  void attach_vehicle(VehicleId v, VehicleEndpoint& endpoint, std::optional<Position> entry) override;
+  void set_entry(VehicleId v, Position entry) override;
+  void send_from_vehicle(VehicleId v, const VehicleAsk& ask) override;
   const Channel& vehicle_channel() const { return vehicle_channel_; }
   const Channel& reservation_channel() const { return reservation_channel_; }
   // Counts of one message kind, from whichever channel carries it.

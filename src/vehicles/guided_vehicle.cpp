@@ -5,18 +5,18 @@
 
 namespace afada {
 
-GuidedVehicle::GuidedVehicle(VehicleId id, World& world, CellNetwork& floor, EventQueue& queue, Sight sight,
+GuidedVehicle::GuidedVehicle(VehicleId id, World& world, VehicleLink& link, EventQueue& queue, Sight sight,
                              std::vector<CellId> destinations, const GuidedVehicleParams& params, std::uint64_t seed)
     : id_(id),
       world_(world),
-      floor_(floor),
+      link_(link),
       queue_(queue),
       sight_(std::move(sight)),
       destinations_(std::move(destinations)),
       params_(params),
       rng_(seed, StreamPurpose::Vehicle, id.value),
       seeking_(params.seek != BaySearch::None) {
-  floor_.attach_vehicle(id_, *this);
+  link_.attach_vehicle(id_, *this, std::nullopt);
 }
 
 void GuidedVehicle::place(Position at) {
@@ -30,7 +30,7 @@ void GuidedVehicle::place(Position at) {
 void GuidedVehicle::arrive_outside(Position entry) {
   if (phase_ != Phase::NotYet) throw std::logic_error("GuidedVehicle::arrive_outside: already started");
   entry_ = entry;
-  floor_.set_entry(id_, entry);
+  link_.set_entry(id_, entry);
   phase_ = Phase::Outside;
   progress_at_ = queue_.now();  // arriving counts: a vehicle never let in shows as making no progress
   ask();
@@ -65,7 +65,7 @@ void GuidedVehicle::ask(bool make_way, std::optional<Direction> avoid) {
     if (bay_ && unparked_time_) a.bay = bay_;
   }
   ++stats_.asks;
-  floor_.send_from_vehicle(id_, a);
+  link_.send_from_vehicle(id_, a);
   queue_.schedule_at(queue_.now() + from_seconds(params_.ask_timeout_s), *this, AskTimeout, generation_);
 }
 
@@ -203,7 +203,7 @@ void GuidedVehicle::arrived() {
     notice.vehicle = id_;
     notice.seq = seq_;
     notice.notice_only = true;
-    floor_.send_from_vehicle(id_, notice);
+    link_.send_from_vehicle(id_, notice);
     retry_later(true);
     return;
   }
@@ -251,7 +251,7 @@ void GuidedVehicle::reached(CellId goal) {
     a.seq = ++seq_;
     a.leaving = true;
     if (params_.ranked && bay_) a.bay = bay_;
-    floor_.send_from_vehicle(id_, a);
+    link_.send_from_vehicle(id_, a);
     world_.leave(id_);
     phase_ = Phase::Left;
   }

@@ -2,7 +2,9 @@
 // knows its destinations (cell ids, in order or in any order) and talks only to
 // the cell under it: "how do I get to g?", then "move to your neighbour at port
 // p", "wait", or "you are at g". On arriving it asks the new cell, which so learns
-// it is there (step 7 of the paper's protocol).
+// it is there (step 7 of the paper's protocol). The cell side is reached over the
+// vehicle link (cells/vehicle_link.hpp): the floor in a run, a fake in
+// tests/test_guided_vehicle.cpp.
 //
 // Its part in the protocol's safety (cells/reservation.hpp, rules 2): it starts a
 // move only on an instruction answering its newest ask, only before the deadline
@@ -15,7 +17,8 @@
 #include <optional>
 #include <vector>
 
-#include "cells/cell_network.hpp"
+#include "cells/reservation.hpp"
+#include "cells/vehicle_link.hpp"
 #include "core/event_queue.hpp"
 #include "core/rng.hpp"
 #include "worlds/world.hpp"
@@ -61,7 +64,7 @@ class GuidedVehicle final : public VehicleEndpoint, private EventHandler {
   // last one (`reached`); none, and the vehicle is done there.
   using NextGoal = std::function<std::optional<CellId>(VehicleId, CellId reached)>;
 
-  GuidedVehicle(VehicleId id, World& world, CellNetwork& floor, EventQueue& queue, Sight sight,
+  GuidedVehicle(VehicleId id, World& world, VehicleLink& link, EventQueue& queue, Sight sight,
                 std::vector<CellId> destinations, const GuidedVehicleParams& params, std::uint64_t seed);
 
   // Stands on `at` from now (a vehicle placed at the start) and asks.
@@ -116,7 +119,7 @@ class GuidedVehicle final : public VehicleEndpoint, private EventHandler {
 
   VehicleId id_;
   World& world_;
-  CellNetwork& floor_;
+  VehicleLink& link_;
   EventQueue& queue_;
   Sight sight_;
   std::vector<CellId> destinations_;
