@@ -44,12 +44,15 @@ target_link_libraries(afada_worlds PUBLIC afada_core PRIVATE afada_options)
 add_library(afada_cells
   cells/routing_table.cpp
   cells/connection_detector.cpp
+  cells/cell_messages.cpp
+  cells/cell_routing.cpp
   cells/cell.cpp
   cells/cell_network.cpp
   cells/recompute_pipeline.cpp
   cells/cell_reservation.cpp
+  cells/cell_reservation_asks.cpp
   cells/cell_inheritance.cpp
-  cells/cell_booking.cpp)
+  cells/bay_booking.cpp)
 target_link_libraries(afada_cells PUBLIC afada_worlds PRIVATE afada_options)
 
 # afada_vehicles: the guided vehicle and the self-nav baseline.
