@@ -42,10 +42,42 @@ Totals totals_of(const std::vector<VehicleOutcome>& outcomes) {
   return t;
 }
 
+ordered_json protocol_json(const Scenario& s) {
+  const ReservationParams& r = s.network.reservation;
+  return {{"reservation", r.horizon == 1 ? "single" : "multi"},
+          {"horizon", r.horizon},
+          {"random_choice", r.random_choice},
+          {"tie_break", tie_break_name(r.tie_break)},
+          {"push", r.push},
+          {"use_window_s", r.timing.use_window_s},
+          {"move_time_max_s", r.timing.move_time_max_s},
+          {"hop_s", r.timing.hop_s},
+          {"margin_s", r.timing.margin_s},
+          {"reply_timeout_s", r.reply_timeout_s},
+          {"release_fallback_s", r.release_fallback_s},
+          {"inherit_s", r.inherit_s},
+          {"book_bays", r.book_bays},
+          {"booking_lease_s", r.booking_lease_s},
+          {"bay_release_wait_s", r.bay_release_wait_s},
+          {"ask_timeout_s", s.vehicle.ask_timeout_s},
+          {"retry_wait_s", s.vehicle.retry_wait_s}};
+}
+
+ordered_json parking_json(const Scenario::Parking& lot) {
+  const parking::DemandDef& d = lot.demand;
+  return {{"search", lot.search == BaySearch::Greedy ? "greedy" : "gradient"},
+          {"routes", lot.routes.empty() ? ordered_json(nullptr) : ordered_json(lot.routes)},
+          {"rate_per_h", d.rate_per_h},
+          {"duration_s", d.duration_s},
+          {"dwell", parking::dwell_text(d.dwell)},
+          {"entry_choice", parking::to_string(d.entry_choice)},
+          {"exit_choice", lot.any_exit ? std::string("any") : parking::to_string(d.exit_choice)},
+          {"seed", d.seed}};
+}
+
 ordered_json parameters_json(const TrafficRun& run) {
   const Scenario& s = run.scenario();
   const CellNetworkParams& n = s.network;
-  const ReservationParams& r = n.reservation;
   ordered_json p;
   p["backend"] = s.backend;
   p["controller"] = controller_name(s.controller);
@@ -53,23 +85,7 @@ ordered_json parameters_json(const TrafficRun& run) {
   p["sumo_step_s"] = s.sumo_step_s;
   p["duration_s"] = s.duration_s;
   p["warmup"] = s.warmup_s ? ordered_json(*s.warmup_s) : ordered_json("converged");
-  p["protocol"] = {{"reservation", r.horizon == 1 ? "single" : "multi"},
-                   {"horizon", r.horizon},
-                   {"random_choice", r.random_choice},
-                   {"tie_break", tie_break_name(r.tie_break)},
-                   {"push", r.push},
-                   {"use_window_s", r.timing.use_window_s},
-                   {"move_time_max_s", r.timing.move_time_max_s},
-                   {"hop_s", r.timing.hop_s},
-                   {"margin_s", r.timing.margin_s},
-                   {"reply_timeout_s", r.reply_timeout_s},
-                   {"release_fallback_s", r.release_fallback_s},
-                   {"inherit_s", r.inherit_s},
-                   {"book_bays", r.book_bays},
-                   {"booking_lease_s", r.booking_lease_s},
-                   {"bay_release_wait_s", r.bay_release_wait_s},
-                   {"ask_timeout_s", s.vehicle.ask_timeout_s},
-                   {"retry_wait_s", s.vehicle.retry_wait_s}};
+  p["protocol"] = protocol_json(s);
   p["routing"] = {{"period_s", n.routing_period_s},
                   {"heartbeat_s", n.heartbeat_period_s},
                   {"timeout_s", n.heartbeat_timeout_s},
@@ -97,17 +113,7 @@ ordered_json parameters_json(const TrafficRun& run) {
     events.push_back({{"t_s", e.t_s}, {"kind", kind_name(e.kind)}, {"cell", position_json(e.cell)}});
   }
   p["events"] = events;
-  if (s.parking) {
-    const parking::DemandDef& d = s.parking->demand;
-    p["parking"] = {{"search", s.parking->search == BaySearch::Greedy ? "greedy" : "gradient"},
-                    {"routes", s.parking->routes.empty() ? ordered_json(nullptr) : ordered_json(s.parking->routes)},
-                    {"rate_per_h", d.rate_per_h},
-                    {"duration_s", d.duration_s},
-                    {"dwell", parking::dwell_text(d.dwell)},
-                    {"entry_choice", parking::to_string(d.entry_choice)},
-                    {"exit_choice", s.parking->any_exit ? std::string("any") : parking::to_string(d.exit_choice)},
-                    {"seed", d.seed}};
-  }
+  if (s.parking) p["parking"] = parking_json(*s.parking);
   return p;
 }
 
@@ -148,6 +154,143 @@ ordered_json lifelong_json(const TrafficRun& run, const std::vector<VehicleOutco
        moves > 0 ? ordered_json(static_cast<double>(msgs) / static_cast<double>(moves)) : ordered_json(nullptr)}};
 }
 
+// The first 100 violations (or faults) tell the story.
+ordered_json first_violations(const TrafficRun& run, const std::vector<SafetyViolation>& list) {
+  ordered_json out = ordered_json::array();
+  for (const SafetyViolation& v : list) {
+    if (out.size() >= 100) break;
+    out.push_back({{"t_s", v.t_s - run.warmup_s()},
+                   {"vehicle", run.scenario().vehicles[v.vehicle.value].name},
+                   {"cell", position_json(v.cell)},
+                   {"what", v.what}});
+  }
+  return out;
+}
+
+// collisions, illegal_moves (of those: moves the floor does not allow, and moves
+// that started into a cell that was failed at that moment), violations, and
+// failed_during_move: not violations, but moves onto a cell that failed while the
+// vehicle was on its way in (a scripted crash), a fault of the floor rather than of
+// the protocol.
+void add_safety(ordered_json& j, const TrafficRun& run) {
+  const SafetyMonitor& safety = run.safety();
+  j["collisions"] = safety.collisions();
+  j["illegal_moves"] = safety.illegal_moves();
+  j["illegal_moves_by_kind"] = {{"not_allowed", safety.count(SafetyViolation::Kind::IllegalMove)},
+                                {"into_failed_cell", safety.count(SafetyViolation::Kind::IntoFailedCell)}};
+  j["violations"] = first_violations(run, safety.violations());
+  j["failed_during_move"] = {{"moves", safety.failed_during_move()}, {"first", first_violations(run, safety.faults())}};
+}
+
+ordered_json deadlocks_json(const TrafficRun& run) {
+  const DeadlockSummary dls = run.deadlocks().summary();
+  ordered_json knots = ordered_json::array();
+  for (const DeadlockRecord& d : dls.knots) {
+    ordered_json names = ordered_json::array();
+    for (VehicleId v : d.vehicles) names.push_back(run.scenario().vehicles[v.value].name);
+    knots.push_back({{"vehicles", names},
+                     {"caught", d.caught},
+                     {"start_s", d.start_s - run.warmup_s()},
+                     {"end_s", d.end_s ? ordered_json(*d.end_s - run.warmup_s()) : ordered_json(nullptr)}});
+  }
+  return {{"detected", dls.knots.size()},
+          {"open_at_end", dls.open},
+          {"total_s", dls.total_s},
+          {"min_duration_s", DeadlockParams{}.min_duration_s},
+          {"knots", knots}};
+}
+
+ordered_json stalled_json(const TrafficRun& run) {
+  const StallSummary st = run.deadlocks().stalls();
+  return {{"vehicles", st.vehicles},
+          {"episodes", st.episodes},
+          {"longest_s", st.longest_s},
+          {"threshold_s", DeadlockParams{}.stall_s}};
+}
+
+ordered_json vehicle_json(const VehicleOutcome& o, const VehicleSpec& spec) {
+  ordered_json v{{"name", o.name},
+                 {"steps", o.steps},
+                 {"done", o.done},
+                 {"entered_s", optional_json(o.entered_s)},
+                 {"completion_s", optional_json(o.done_s)},
+                 {"destinations_left", o.destinations_left},
+                 {"no_progress", o.no_progress}};
+  if (o.protocol) {
+    v["asks"] = o.protocol->asks;
+    v["ask_timeouts"] = o.protocol->ask_timeouts;
+    v["waits"] = o.protocol->waits;
+    v["stale_answers"] = o.protocol->stale_answers;
+    v["missed_deadlines"] = o.protocol->missed_deadlines;
+    v["seen_failed"] = o.protocol->seen_failed;
+    v["made_way"] = o.protocol->made_way;
+    if (o.protocol->gave_up > 0) v["gave_up"] = o.protocol->gave_up;
+  }
+  if (spec.lifelong) v["goals"] = o.goals;
+  if (o.bay) {
+    v["bay"] = {o.bay->x, o.bay->y};
+    v["parked_s"] = optional_json(o.parked_s);
+    v["unparked_s"] = optional_json(o.unparked_s);
+  }
+  return v;
+}
+
+// no_progress, all_done, done, vehicle_count, makespan_s, sum_of_steps, vehicles.
+void add_vehicles(ordered_json& j, const TrafficRun& run, const std::vector<VehicleOutcome>& outcomes) {
+  const Totals totals = totals_of(outcomes);
+  j["no_progress"] = totals.no_progress;
+  ordered_json vehicles = ordered_json::array();
+  for (std::size_t i = 0; i < outcomes.size(); ++i) vehicles.push_back(vehicle_json(outcomes[i], run.scenario().vehicles[i]));
+  const bool all_done = totals.done == outcomes.size();
+  j["all_done"] = all_done;
+  j["done"] = totals.done;
+  j["vehicle_count"] = outcomes.size();
+  j["makespan_s"] = all_done ? ordered_json(totals.makespan_s) : ordered_json(nullptr);
+  j["sum_of_steps"] = totals.steps;
+  j["vehicles"] = vehicles;
+}
+
+ordered_json messages_json(const CellNetwork& net) {
+  ordered_json msgs;
+  MessageCounts total;
+  for (std::size_t k = 0; k < kMessageKindCount; ++k) {
+    const auto kind = static_cast<MessageKind>(k);
+    const MessageCounts& c = net.counts(kind);
+    msgs[std::string(message_kind_name(kind))] = counts_json(c);
+    total += c;
+  }
+  msgs["total"] = counts_json(total);
+  return msgs;
+}
+
+ordered_json reservation_json(const ReservationCounters& rc) {
+  return {{"requests", rc.requests},
+          {"grants", rc.grants},
+          {"refusals", rc.refusals},
+          {"reply_timeouts", rc.reply_timeouts},
+          {"lease_expiries", rc.lease_expiries},
+          {"superseded", rc.superseded},
+          {"release_fallbacks", rc.release_fallbacks},
+          {"quiet_refusals", rc.quiet_refusals},
+          {"stale_asks", rc.stale_asks},
+          {"inheritances", rc.inheritances},
+          {"backtracks", rc.backtracks}};
+}
+
+ordered_json failures_json(const FailureProcess& f) {
+  std::size_t fails = 0;
+  for (const FailureEvent& e : f.history()) fails += e.failed ? 1 : 0;
+  return {{"failed", fails}, {"recovered", f.history().size() - fails}};
+}
+
+ordered_json wall_clock_json(const TrafficReportInfo& info) {
+  ordered_json w = {{"note", "not deterministic; excluded from comparisons"}, {"seconds", info.wall_seconds}};
+  if (!info.wall_extra.is_null()) {
+    for (const auto& [k, v] : info.wall_extra.items()) w[k] = v;
+  }
+  return w;
+}
+
 }  // namespace
 
 ordered_json traffic_metrics(const TrafficRun& run, const TrafficReportInfo& info) {
@@ -161,130 +304,22 @@ ordered_json traffic_metrics(const TrafficRun& run, const TrafficReportInfo& inf
   j["warmup_s"] = run.warmup_s();
   j["warmup_converged"] = run.warmup_converged();
   j["end_s"] = run.end_s();
-
-  const SafetyMonitor& safety = run.safety();
-  j["collisions"] = safety.collisions();
-  j["illegal_moves"] = safety.illegal_moves();
-  // Of those: moves the floor does not allow, and moves that started into a cell
-  // that was failed at that moment.
-  j["illegal_moves_by_kind"] = {{"not_allowed", safety.count(SafetyViolation::Kind::IllegalMove)},
-                                {"into_failed_cell", safety.count(SafetyViolation::Kind::IntoFailedCell)}};
-  // The first 100 tell the story.
-  const auto first = [&](const std::vector<SafetyViolation>& list) {
-    ordered_json out = ordered_json::array();
-    for (const SafetyViolation& v : list) {
-      if (out.size() >= 100) break;
-      out.push_back({{"t_s", v.t_s - run.warmup_s()},
-                     {"vehicle", s.vehicles[v.vehicle.value].name},
-                     {"cell", position_json(v.cell)},
-                     {"what", v.what}});
-    }
-    return out;
-  };
-  j["violations"] = first(safety.violations());
-  // Not violations: moves onto a cell that failed while the vehicle was on its way
-  // in (a scripted crash), a fault of the floor rather than of the protocol.
-  j["failed_during_move"] = {{"moves", safety.failed_during_move()}, {"first", first(safety.faults())}};
-
-  const DeadlockMonitor& dl = run.deadlocks();
-  const DeadlockSummary dls = dl.summary();
-  ordered_json knots = ordered_json::array();
-  for (const DeadlockRecord& d : dls.knots) {
-    ordered_json names = ordered_json::array();
-    for (VehicleId v : d.vehicles) names.push_back(s.vehicles[v.value].name);
-    knots.push_back({{"vehicles", names},
-                     {"caught", d.caught},
-                     {"start_s", d.start_s - run.warmup_s()},
-                     {"end_s", d.end_s ? ordered_json(*d.end_s - run.warmup_s()) : ordered_json(nullptr)}});
-  }
-  j["deadlocks"] = {{"detected", dls.knots.size()},
-                    {"open_at_end", dls.open},
-                    {"total_s", dls.total_s},
-                    {"min_duration_s", DeadlockParams{}.min_duration_s},
-                    {"knots", knots}};
-  const StallSummary st = dl.stalls();
-  j["stalled"] = {{"vehicles", st.vehicles},
-                  {"episodes", st.episodes},
-                  {"longest_s", st.longest_s},
-                  {"threshold_s", DeadlockParams{}.stall_s}};
+  add_safety(j, run);
+  j["deadlocks"] = deadlocks_json(run);
+  j["stalled"] = stalled_json(run);
   const std::vector<VehicleOutcome> outcomes = run.outcomes();
-  const Totals totals = totals_of(outcomes);
-  j["no_progress"] = totals.no_progress;
-
-  ordered_json vehicles = ordered_json::array();
-  for (const VehicleOutcome& o : outcomes) {
-    ordered_json v{{"name", o.name},
-                   {"steps", o.steps},
-                   {"done", o.done},
-                   {"entered_s", optional_json(o.entered_s)},
-                   {"completion_s", optional_json(o.done_s)},
-                   {"destinations_left", o.destinations_left},
-                   {"no_progress", o.no_progress}};
-    if (o.protocol) {
-      v["asks"] = o.protocol->asks;
-      v["ask_timeouts"] = o.protocol->ask_timeouts;
-      v["waits"] = o.protocol->waits;
-      v["stale_answers"] = o.protocol->stale_answers;
-      v["missed_deadlines"] = o.protocol->missed_deadlines;
-      v["seen_failed"] = o.protocol->seen_failed;
-      v["made_way"] = o.protocol->made_way;
-      if (o.protocol->gave_up > 0) v["gave_up"] = o.protocol->gave_up;
-    }
-    if (s.vehicles[vehicles.size()].lifelong) v["goals"] = o.goals;
-    if (o.bay) {
-      v["bay"] = {o.bay->x, o.bay->y};
-      v["parked_s"] = optional_json(o.parked_s);
-      v["unparked_s"] = optional_json(o.unparked_s);
-    }
-    vehicles.push_back(v);
-  }
-  const bool all_done = totals.done == outcomes.size();
-  j["all_done"] = all_done;
-  j["done"] = totals.done;
-  j["vehicle_count"] = outcomes.size();
-  j["makespan_s"] = all_done ? ordered_json(totals.makespan_s) : ordered_json(nullptr);
-  j["sum_of_steps"] = totals.steps;
-  j["vehicles"] = vehicles;
-
-  const CellNetwork& net = run.network();
-  ordered_json msgs;
-  MessageCounts total;
-  for (std::size_t k = 0; k < kMessageKindCount; ++k) {
-    const auto kind = static_cast<MessageKind>(k);
-    const MessageCounts& c = net.counts(kind);
-    msgs[std::string(message_kind_name(kind))] = counts_json(c);
-    total += c;
-  }
-  msgs["total"] = counts_json(total);
-  j["messages"] = msgs;
+  add_vehicles(j, run, outcomes);
+  j["messages"] = messages_json(run.network());
   if (const std::size_t lifelong = static_cast<std::size_t>(
           std::count_if(s.vehicles.begin(), s.vehicles.end(), [](const VehicleSpec& v) { return v.lifelong; }));
       lifelong > 0 || (s.vehicles.empty() && !s.scen_file.empty())) {
     j["lifelong"] = lifelong_json(run, outcomes, lifelong);
   }
-  const ReservationCounters& rc = net.reservation_stats();
-  j["reservation"] = {{"requests", rc.requests},
-                      {"grants", rc.grants},
-                      {"refusals", rc.refusals},
-                      {"reply_timeouts", rc.reply_timeouts},
-                      {"lease_expiries", rc.lease_expiries},
-                      {"superseded", rc.superseded},
-                      {"release_fallbacks", rc.release_fallbacks},
-                      {"quiet_refusals", rc.quiet_refusals},
-                      {"stale_asks", rc.stale_asks},
-                      {"inheritances", rc.inheritances},
-                      {"backtracks", rc.backtracks}};
-  if (const FailureProcess* f = run.failures()) {
-    std::size_t fails = 0;
-    for (const FailureEvent& e : f->history()) fails += e.failed ? 1 : 0;
-    j["failures"] = {{"failed", fails}, {"recovered", f->history().size() - fails}};
-  }
+  j["reservation"] = reservation_json(run.network().reservation_stats());
+  if (const FailureProcess* f = run.failures()) j["failures"] = failures_json(*f);
   if (!info.backend.is_null()) j["backend"] = info.backend;
   j["simulator_events"] = run.events_executed();
-  j["wall_clock"] = {{"note", "not deterministic; excluded from comparisons"}, {"seconds", info.wall_seconds}};
-  if (!info.wall_extra.is_null()) {
-    for (const auto& [k, v] : info.wall_extra.items()) j["wall_clock"][k] = v;
-  }
+  j["wall_clock"] = wall_clock_json(info);
   return j;
 }
 

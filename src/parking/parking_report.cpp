@@ -77,8 +77,15 @@ std::vector<std::pair<double, Counts>> series_of(const std::vector<Stay>& all, d
   return out;
 }
 
-ordered_json summary_of(std::vector<double> v) {
-  if (v.empty()) return {{"n", 0}, {"mean_s", nullptr}, {"median_s", nullptr}, {"p95_s", nullptr}};
+// Changes of a count (+1, -1) by time, a fall before a rise at the same time.
+void sort_steps(std::vector<std::pair<double, int>>& steps) {
+  std::sort(steps.begin(), steps.end(),
+            [](const auto& a, const auto& b) { return a.first != b.first ? a.first < b.first : a.second < b.second; });
+}
+
+DurationStats stats_of(std::vector<double> v) {
+  DurationStats d;
+  if (v.empty()) return d;
   std::sort(v.begin(), v.end());
   double sum = 0.0;
   for (double x : v) sum += x;
@@ -87,17 +94,89 @@ ordered_json summary_of(std::vector<double> v) {
     return v[std::clamp<std::size_t>(k, 1, v.size()) - 1];
   };
   const std::size_t n = v.size();
-  const double median = n % 2 == 1 ? v[n / 2] : (v[n / 2 - 1] + v[n / 2]) / 2.0;
-  return {{"n", n}, {"mean_s", sum / static_cast<double>(n)}, {"median_s", median}, {"p95_s", at(0.95)}};
+  d.n = n;
+  d.mean_s = sum / static_cast<double>(n);
+  d.median_s = n % 2 == 1 ? v[n / 2] : (v[n / 2 - 1] + v[n / 2]) / 2.0;
+  d.p95_s = at(0.95);
+  return d;
 }
 
-}  // namespace
+ordered_json stats_json(const DurationStats& d) {
+  if (d.n == 0) return {{"n", 0}, {"mean_s", nullptr}, {"median_s", nullptr}, {"p95_s", nullptr}};
+  return {{"n", d.n}, {"mean_s", d.mean_s}, {"median_s", d.median_s}, {"p95_s", d.p95_s}};
+}
 
-ParkingTotals parking_totals(const TrafficRun& run) {
-  const double end = run.end_s();
+// The entry queue as a step function: +1 at an arrival, -1 when let in.
+EntryQueue entry_queue_of(const std::vector<Stay>& all, double end) {
+  std::vector<std::pair<double, int>> queue;
+  for (const Stay& s : all) {
+    if (s.arrive_s > end) continue;
+    queue.emplace_back(s.arrive_s, +1);
+    if (s.entered_s) queue.emplace_back(*s.entered_s, -1);
+  }
+  sort_steps(queue);
+  double area = 0.0, last = 0.0;
+  long length = 0;
+  EntryQueue q;
+  for (const auto& [time, delta] : queue) {
+    area += static_cast<double>(length) * (time - last);
+    last = time;
+    length += delta;
+    q.max = std::max(q.max, length);
+  }
+  area += static_cast<double>(length) * std::max(0.0, end - last);
+  q.mean = end > 0 ? area / end : 0.0;
+  return q;
+}
+
+ordered_json throughput_json(const ParkingTotals& t, double end_s) {
+  const double hours = end_s / 3600.0;
+  const auto per_h = [hours](std::size_t n) { return hours > 0 ? static_cast<double>(n) / hours : 0.0; };
+  return {{"entered", per_h(t.entered)}, {"parked", per_h(t.parked)}, {"served", per_h(t.served)}};
+}
+
+// Occupancy over time, as in occupancy.csv: one column per count.
+ordered_json over_time_json(const std::vector<Stay>& all, double end_s) {
+  ordered_json over_time = {{"every_s", kOccupancyEveryS}};
+  std::vector<double> times;
+  std::vector<std::size_t> parked, inside, queued;
+  for (const auto& [time, c] : series_of(all, end_s, kOccupancyEveryS)) {
+    times.push_back(time);
+    parked.push_back(c.parked);
+    inside.push_back(c.inside);
+    queued.push_back(c.queued);
+  }
+  over_time["t_s"] = times;
+  over_time["parked"] = parked;
+  over_time["inside"] = inside;
+  over_time["queued"] = queued;
+  return over_time;
+}
+
+ordered_json occupancy_json(const ParkingTotals& t, const std::vector<Stay>& all, double end_s) {
+  return {{"peak", t.peak_occupancy},
+          {"peak_share", t.bays > 0 ? static_cast<double>(t.peak_occupancy) / static_cast<double>(t.bays) : 0.0},
+          {"over_time", over_time_json(all, end_s)}};
+}
+
+// Messages of the vehicles and the reservation protocol (all but routing and
+// heartbeats), and all of them, per arrival.
+ordered_json messages_json(const CellNetwork& net, std::size_t arrivals) {
+  std::uint64_t vehicle_msgs = 0, all_msgs = 0;
+  for (std::size_t k = 0; k < kMessageKindCount; ++k) {
+    const auto kind = static_cast<MessageKind>(k);
+    const std::uint64_t sent = net.counts(kind).sent;
+    all_msgs += sent;
+    if (kind != MessageKind::Heartbeat && kind != MessageKind::RoutingTable) vehicle_msgs += sent;
+  }
+  const double per_vehicle = arrivals > 0 ? 1.0 / static_cast<double>(arrivals) : 0.0;
+  return {{"vehicle_and_reservation", static_cast<double>(vehicle_msgs) * per_vehicle},
+          {"all", static_cast<double>(all_msgs) * per_vehicle}};
+}
+
+ParkingTotals totals_of(const std::vector<Stay>& all, double end, const GridMap& map) {
   ParkingTotals t;
-  t.bays = bay_count(run.scenario().map);
-  const std::vector<Stay> all = stays(run);
+  t.bays = bay_count(map);
   std::vector<std::pair<double, int>> changes;  // +1 parks, -1 leaves its bay
   for (const Stay& s : all) {
     if (s.arrive_s > end) continue;
@@ -113,8 +192,7 @@ ParkingTotals parking_totals(const TrafficRun& run) {
       if (s.unparked_s) changes.emplace_back(*s.unparked_s, -1);
     }
   }
-  std::sort(changes.begin(), changes.end(),
-            [](const auto& a, const auto& b) { return a.first != b.first ? a.first < b.first : a.second < b.second; });
+  sort_steps(changes);
   long now = 0;
   for (const auto& [time, delta] : changes) {
     now += delta;
@@ -123,77 +201,47 @@ ParkingTotals parking_totals(const TrafficRun& run) {
   return t;
 }
 
-ordered_json parking_metrics(const TrafficRun& run) {
-  const ParkingTotals t = parking_totals(run);
+}  // namespace
+
+ParkingTotals parking_totals(const TrafficRun& run) { return totals_of(stays(run), run.end_s(), run.scenario().map); }
+
+ParkingMeasures parking_measures(const TrafficRun& run) {
+  ParkingMeasures m;
   const double end = run.end_s();
-  const double hours = end / 3600.0;
   const std::vector<Stay> all = stays(run);
+  m.totals = totals_of(all, end, run.scenario().map);
   std::vector<double> search, to_exit;
-  // The entry queue as a step function: +1 at an arrival, -1 when let in.
-  std::vector<std::pair<double, int>> queue;
   for (const Stay& s : all) {
     if (s.arrive_s > end) continue;
     if (s.entered_s && s.parked_s) search.push_back(*s.parked_s - *s.entered_s);
     if (s.unparked_s && s.left_s) to_exit.push_back(*s.left_s - *s.unparked_s);
-    queue.emplace_back(s.arrive_s, +1);
-    if (s.entered_s) queue.emplace_back(*s.entered_s, -1);
   }
-  std::sort(queue.begin(), queue.end(),
-            [](const auto& a, const auto& b) { return a.first != b.first ? a.first < b.first : a.second < b.second; });
-  double area = 0.0, last = 0.0;
-  long length = 0, longest = 0;
-  for (const auto& [time, delta] : queue) {
-    area += static_cast<double>(length) * (time - last);
-    last = time;
-    length += delta;
-    longest = std::max(longest, length);
-  }
-  area += static_cast<double>(length) * std::max(0.0, end - last);
-  const CellNetwork& net = run.network();
-  std::uint64_t vehicle_msgs = 0, all_msgs = 0;
-  for (std::size_t k = 0; k < kMessageKindCount; ++k) {
-    const auto kind = static_cast<MessageKind>(k);
-    const std::uint64_t sent = net.counts(kind).sent;
-    all_msgs += sent;
-    if (kind != MessageKind::Heartbeat && kind != MessageKind::RoutingTable) vehicle_msgs += sent;
-  }
-  // Occupancy over time, as in occupancy.csv: one column per count.
-  ordered_json over_time = {{"every_s", kOccupancyEveryS}};
-  std::vector<double> times;
-  std::vector<std::size_t> parked, inside, queued;
-  for (const auto& [time, c] : series_of(all, end, kOccupancyEveryS)) {
-    times.push_back(time);
-    parked.push_back(c.parked);
-    inside.push_back(c.inside);
-    queued.push_back(c.queued);
-  }
-  over_time["t_s"] = times;
-  over_time["parked"] = parked;
-  over_time["inside"] = inside;
-  over_time["queued"] = queued;
-  const double per_vehicle = t.arrivals > 0 ? 1.0 / static_cast<double>(t.arrivals) : 0.0;
-  const auto per_h = [hours](std::size_t n) { return hours > 0 ? static_cast<double>(n) / hours : 0.0; };
-  return {
-      {"bays", t.bays},
-      {"arrivals", t.arrivals},
-      {"entered", t.entered},
-      {"parked", t.parked},
-      {"served", t.served},
-      {"unserved", t.unserved},
-      {"queued_at_end", t.queued},
-      {"inside_at_end", t.inside},
-      {"balance_holds", t.arrivals == t.served + t.unserved + t.queued + t.inside},
-      {"throughput_per_h", {{"entered", per_h(t.entered)}, {"parked", per_h(t.parked)}, {"served", per_h(t.served)}}},
-      {"entry_queue", {{"mean", end > 0 ? area / end : 0.0}, {"max", longest}}},
-      {"time_to_find_bay", summary_of(search)},
-      {"time_bay_to_exit", summary_of(to_exit)},
-      {"occupancy",
-       {{"peak", t.peak_occupancy},
-        {"peak_share", t.bays > 0 ? static_cast<double>(t.peak_occupancy) / static_cast<double>(t.bays) : 0.0},
-        {"over_time", over_time}}},
-      {"messages_per_vehicle",
-       {{"vehicle_and_reservation", static_cast<double>(vehicle_msgs) * per_vehicle},
-        {"all", static_cast<double>(all_msgs) * per_vehicle}}}};
+  m.entry_queue = entry_queue_of(all, end);
+  m.time_to_find_bay = stats_of(std::move(search));
+  m.time_bay_to_exit = stats_of(std::move(to_exit));
+  return m;
+}
+
+ordered_json parking_metrics(const TrafficRun& run) { return parking_metrics(run, parking_measures(run)); }
+
+ordered_json parking_metrics(const TrafficRun& run, const ParkingMeasures& m) {
+  const ParkingTotals& t = m.totals;
+  const double end = run.end_s();
+  return {{"bays", t.bays},
+          {"arrivals", t.arrivals},
+          {"entered", t.entered},
+          {"parked", t.parked},
+          {"served", t.served},
+          {"unserved", t.unserved},
+          {"queued_at_end", t.queued},
+          {"inside_at_end", t.inside},
+          {"balance_holds", t.arrivals == t.served + t.unserved + t.queued + t.inside},
+          {"throughput_per_h", throughput_json(t, end)},
+          {"entry_queue", {{"mean", m.entry_queue.mean}, {"max", m.entry_queue.max}}},
+          {"time_to_find_bay", stats_json(m.time_to_find_bay)},
+          {"time_bay_to_exit", stats_json(m.time_bay_to_exit)},
+          {"occupancy", occupancy_json(t, stays(run), end)},
+          {"messages_per_vehicle", messages_json(run.network(), t.arrivals)}};
 }
 
 std::string occupancy_csv(const TrafficRun& run, double every_s) {

@@ -24,6 +24,26 @@ struct ParkingTotals {
 };
 ParkingTotals parking_totals(const TrafficRun& run);
 
+// The entry queue, summed over the entries: its time-averaged and largest length.
+struct EntryQueue {
+  double mean = 0.0;
+  long max = 0;
+};
+// Durations of the vehicles that got that far, s: mean, median, 95th percentile
+// (nearest rank); n == 0: none did, and the rest is meaningless.
+struct DurationStats {
+  std::size_t n = 0;
+  double mean_s = 0.0, median_s = 0.0, p95_s = 0.0;
+};
+// The measures a comparison reads, typed; parking_metrics writes them with the rest.
+struct ParkingMeasures {
+  ParkingTotals totals;
+  EntryQueue entry_queue;
+  DurationStats time_to_find_bay;  // entry to parked
+  DurationStats time_bay_to_exit;  // leaving the bay to leaving the lot
+};
+ParkingMeasures parking_measures(const TrafficRun& run);
+
 // The "parking" section of metrics.json: the totals, throughput per hour (entered,
 // parked, served), the entry queue (time-averaged and largest, summed over the
 // entries), time to find a bay and from the bay to the exit (mean, median, 95th
@@ -31,6 +51,7 @@ ParkingTotals parking_totals(const TrafficRun& run);
 // inside and queued every kOccupancyEveryS, the rows of occupancy_csv),
 // messages per vehicle.
 nlohmann::ordered_json parking_metrics(const TrafficRun& run);
+nlohmann::ordered_json parking_metrics(const TrafficRun& run, const ParkingMeasures& measures);
 
 // How often the occupancy over time is sampled: a minute, fine enough for dwells
 // of tens of minutes, and 240 rows for the four-hour scale run.
