@@ -49,6 +49,8 @@ add_library(afada_core
   parking/capacity_table.cpp
   parking/capacity_plot.cpp
   parking/capacity_runner.cpp  # worker processes of afada for --jobs
+  parking/lot_demand.cpp
+  parking/compare_study.cpp
   stats/mann_whitney.cpp
   stats/summary.cpp
   experiments/box_plot.cpp
@@ -79,7 +81,7 @@ if(AFADA_WITH_SUMO)
 endif()
 
 add_executable(afada app/main.cpp app/routing_command.cpp app/run_command.cpp app/net_command.cpp app/parking_command.cpp
-  app/capacity_command.cpp app/experiment_command.cpp)
+  app/capacity_command.cpp app/experiment_command.cpp app/sumo_worlds.cpp)
 target_link_libraries(afada PRIVATE afada_core CLI11::CLI11 afada_options)
 if(AFADA_WITH_SUMO)
   target_link_libraries(afada PRIVATE afada_sumo)

@@ -9,12 +9,13 @@
 #include <memory>
 
 #include "app/cli_checks.hpp"
+#include "app/common_options.hpp"
 #include "app/progress.hpp"
+#include "app/sumo_worlds.hpp"
 #include "core/input_error.hpp"
 #include "core/output_files.hpp"
 #include "parking/capacity_runner.hpp"
 #include "parking/capacity_table.hpp"
-#include "sumo/sumo_backend.hpp"
 
 namespace afada {
 
@@ -35,15 +36,6 @@ struct CapacityOptions {
   bool keep_work = false;
   bool quiet = false;
 };
-
-// One SUMO world per afada run; a worker process (one of --jobs) uses one thread.
-parking::CapacityWorldMaker sumo_maker(bool two_threads) {
-  return [two_threads](Scenario& s, const fs::path& dir) {
-    auto backend = std::make_shared<sumo::SumoBackend>();
-    backend->params.two_threads = two_threads;
-    return sumo::prepare_sumo(s, dir, false, backend);
-  };
-}
 
 std::string duration_text(double s) {
   if (s < 0) return "?";
@@ -116,7 +108,7 @@ int run_capacity(CapacityOptions& o) {
 
   parking::StudyRunner runner;
   runner.jobs = o.jobs;
-  if (p.backend == "sumo") runner.make_world = sumo_maker(o.jobs <= 1);
+  if (p.backend == "sumo") runner.make_world = capacity_world_maker(o.jobs <= 1);
   runner.worker_argv = [&work](std::size_t index) {
     return std::vector<std::string>{"afada", "parking", "capacity-worker", work.string(), std::to_string(index)};
   };
@@ -159,16 +151,10 @@ int run_worker(const std::string& work, std::size_t index) {
   const std::vector<parking::CapacityRunSpec> all = parking::plan_capacity_runs(p);
   if (index >= all.size()) throw InputError("capacity-worker", 0, fmt::format("no run {}", index));
   parking::CapacityWorldMaker maker;
-  if (p.backend == "sumo") maker = sumo_maker(false);
+  if (p.backend == "sumo") maker = capacity_world_maker(false);
   (void)parking::run_into_work(p, lots, all[index], work, maker);
   return 0;
 }
-
-struct MergeOptions {
-  std::vector<std::string> dirs;
-  std::string out_dir;
-  bool quiet = false;
-};
 
 int run_merge(const MergeOptions& o) {
   const auto wall0 = std::chrono::steady_clock::now();
@@ -203,38 +189,34 @@ int run_merge(const MergeOptions& o) {
 }  // namespace
 
 void add_capacity_commands(CLI::App& parking, int& exit_code) {
-  auto o = std::make_shared<CapacityOptions>();
-  CLI::App* cmd = parking.add_subcommand(
-      "capacity",
+  const auto [cmd, o] = add_command<CapacityOptions>(
+      parking, "capacity",
       "A capacity study: served per hour, entry queue and time to find a bay against demand, over seeds, per lot "
-      "and control method, and each method's capacity (docs/capacity.md)");
-  cmd->add_option("LOT", o->params.lots, "the lots: afada maps with bays, entries and exits (several: one picture)")
+      "and control method, and each method's capacity (docs/capacity.md)",
+      exit_code, run_capacity);
+  CapacityParams& p = o->params;
+  cmd->add_option("LOT", p.lots, "the lots: afada maps with bays, entries and exits (several: one picture)")
       ->required()
       ->check(CLI::ExistingFile);
   cmd->add_option("--rates", o->rates, "demand rates, vehicles per hour: FROM:TO:STEP (e.g. 100:600:100) or one")
       ->required();
-  cmd->add_option("--seeds", o->params.seeds, "runs per lot, rate and method (seeds --seed, --seed + 1, ...)")
+  cmd->add_option("--seeds", p.seeds, "runs per lot, rate and method (seeds --seed, --seed + 1, ...)")
       ->capture_default_str();
   add_seed_option(
-      cmd, "--seed", [o](std::uint64_t s) { o->params.first_seed = s; }, "seed of the first repetition")
+      cmd, "--seed", [o = o](std::uint64_t s) { o->params.first_seed = s; }, "seed of the first repetition")
       ->default_str("1");
   cmd->add_option("--methods", o->methods, "comma-separated: afada (single-step), afada-multi, native (SUMO's own)")
       ->delimiter(',')
       ->default_str("afada,native");
-  cmd->add_option("--dwell", o->params.dwell,
-                  "dwell in a bay: fixed:S, exp:MEAN, uniform:MIN:MAX, lognormal:MEAN:SIGMA")
+  cmd->add_option("--dwell", p.dwell, "dwell in a bay: fixed:S, exp:MEAN, uniform:MIN:MAX, lognormal:MEAN:SIGMA")
       ->capture_default_str();
-  cmd->add_option("--hours", o->params.hours, "the demand window, hours")->capture_default_str();
-  cmd->add_option("--drain", o->params.drain_s, "simulated after the window, s (every measure is of the window)")
+  cmd->add_option("--hours", p.hours, "the demand window, hours")->capture_default_str();
+  cmd->add_option("--drain", p.drain_s, "simulated after the window, s (every measure is of the window)")
       ->capture_default_str();
-  cmd->add_option("--backend", o->params.backend, "world of the afada runs: sumo (libsumo) or grid; native is SUMO")
-      ->check(CLI::IsMember({"grid", "sumo"}))
-      ->capture_default_str();
-  cmd->add_option("--rule", o->params.rule,
+  add_backend_option(cmd, p.backend, "world of the afada runs: sumo (libsumo) or grid; native is SUMO");
+  add_rule_option(cmd, p.rule,
                   "traffic rule of the afada runs: inherit (bay booking and priority inheritance, the default; "
-                  "docs/reservation-protocol.md), priority or random")
-      ->check(CLI::IsMember({"priority", "random", "inherit"}))
-      ->capture_default_str();
+                  "docs/reservation-protocol.md), priority or random");
   cmd->add_option("--jobs", o->jobs, "runs at once, each in a worker process of its own")->capture_default_str();
   cmd->add_option("--shard", o->shard,
                   "run only shard I of N (1-based): the runs with index % N == I - 1; `afada parking "
@@ -247,18 +229,12 @@ void add_capacity_commands(CLI::App& parking, int& exit_code) {
                   "folder: runs.csv, capacity.json, capacity.md, entered.svg, served.svg, queue.svg, search.svg, "
                   "wall_clock.json")
       ->required();
-  cmd->add_flag("-q,--quiet", o->quiet, "print nothing but errors");
-  cmd->callback([o, &exit_code] { exit_code = run_capacity(*o); });
+  add_quiet_flag(cmd, o->quiet);
 
-  auto m = std::make_shared<MergeOptions>();
-  CLI::App* merge = parking.add_subcommand(
-      "capacity-merge", "Join the shards of one capacity study into the outputs of one whole run (same bytes)");
-  merge->add_option("DIR", m->dirs, "the shards' --out folders, all of them")
-      ->required()
-      ->check(CLI::ExistingDirectory);
-  merge->add_option("--out", m->out_dir, "folder for the merged outputs")->required();
-  merge->add_flag("-q,--quiet", m->quiet, "print nothing but errors");
-  merge->callback([m, &exit_code] { exit_code = run_merge(*m); });
+  const auto [merge, m] = add_command<MergeOptions>(
+      parking, "capacity-merge",
+      "Join the shards of one capacity study into the outputs of one whole run (same bytes)", exit_code, run_merge);
+  add_merge_options(merge, *m, "folder for the merged outputs");
 
   auto work = std::make_shared<std::string>();
   auto index = std::make_shared<std::size_t>(0);

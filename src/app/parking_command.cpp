@@ -2,26 +2,22 @@
 
 #include <fmt/format.h>
 
-#include <chrono>
-#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <memory>
 #include <sstream>
 
 #include "app/capacity_command.hpp"
 #include "app/cli_checks.hpp"
+#include "app/common_options.hpp"
 #include "app/progress.hpp"
+#include "app/sumo_worlds.hpp"
 #include "core/child_process.hpp"
-#include "core/input_error.hpp"
 #include "core/output_files.hpp"
-#include "parking/capacity_study.hpp"
-#include "parking/demand.hpp"
+#include "parking/compare_study.hpp"
+#include "parking/lot_demand.hpp"
 #include "parking/lot_generator.hpp"
-#include "parking/parking_report.hpp"
 #include "parking/sumo_native.hpp"
-#include "sumo/sumo_backend.hpp"
 #include "sumo/sumo_network.hpp"
 
 namespace afada {
@@ -84,11 +80,11 @@ int run_generate(GenerateOptions o) {
 }
 
 void add_generate_command(CLI::App& parking, int& exit_code) {
-  auto o = std::make_shared<GenerateOptions>();
-  CLI::App* cmd = parking.add_subcommand(
-      "generate",
+  const auto [cmd, o] = add_command<GenerateOptions>(
+      parking, "generate",
       "Write a parking lot as an afada map: rows of bays on both sides of aisles, in one of four layouts "
-      "(parking/README.md)");
+      "(parking/README.md)",
+      exit_code, run_generate);
   cmd->add_option("--layout", o->layout,
                   "one-way: one-way aisles (up, down, ...) between cross-aisles flowing east at the top and west at "
                   "the bottom, entries and exits on the bottom edge; two-way: the same with every aisle and "
@@ -116,80 +112,45 @@ void add_generate_command(CLI::App& parking, int& exit_code) {
   cmd->add_option("--cell-size", o->cell_size_m, "with --sumo: side of a cell in metres")
       ->check(finite_range(0.05, 1000.0))
       ->capture_default_str();
-  cmd->add_flag("-q,--quiet", o->quiet, "print nothing but errors");
-  cmd->callback([o, &exit_code] { exit_code = run_generate(*o); });
+  add_quiet_flag(cmd, o->quiet);
 }
 
-// ---- demand: shared by `demand` and `native` --------------------------------------
+// ---- demand: shared by `demand`, `native` and `compare` ---------------------------
 
 struct DemandOptions {
-  std::string lot_file;
-  double rate_per_h = 0.0;
-  double hours = 1.0;
-  std::string dwell = parking::dwell_text(parking::DwellSpec{});
-  std::uint64_t seed = 1;
-  std::string routes_file;
-  std::string entry_choice = "uniform";
-  std::string exit_choice = "uniform";
+  parking::DemandRequest request;
   CLI::Option* rate_opt = nullptr;
+  // The request, with whether --rate was given.
+  parking::DemandRequest given() const {
+    parking::DemandRequest r = request;
+    r.rate_given = rate_opt->count() > 0;
+    return r;
+  }
 };
 
 void add_demand_options(CLI::App* cmd, DemandOptions& o) {
-  cmd->add_option("LOT", o.lot_file, "the lot: an afada map with bays, entries and exits")
+  parking::DemandRequest& r = o.request;
+  cmd->add_option("LOT", r.lot_file, "the lot: an afada map with bays, entries and exits")
       ->required()
       ->check(CLI::ExistingFile);
-  o.rate_opt = cmd->add_option("--rate", o.rate_per_h, "Poisson arrivals per hour over the whole lot");
-  auto* hours = cmd->add_option("--hours", o.hours, "arrivals during this many hours")->capture_default_str();
-  cmd->add_option("--dwell", o.dwell,
+  o.rate_opt = cmd->add_option("--rate", r.rate_per_h, "Poisson arrivals per hour over the whole lot");
+  auto* hours = cmd->add_option("--hours", r.hours, "arrivals during this many hours")->capture_default_str();
+  cmd->add_option("--dwell", r.dwell,
                   "dwell in a bay, s: fixed:S, exp:MEAN, uniform:MIN:MAX or lognormal:MEAN:SIGMA (also for route-file "
                   "vehicles without a stop duration)")
       ->capture_default_str();
   add_seed_option(
-      cmd, "--seed", [&o](std::uint64_t s) { o.seed = s; }, "master seed of every random choice")
+      cmd, "--seed", [&r](std::uint64_t s) { r.seed = s; }, "master seed of every random choice")
       ->default_str("1");
-  cmd->add_option("--routes", o.routes_file, "arrivals from a SUMO route file (<vehicle>, <trip>, <flow>) instead")
+  cmd->add_option("--routes", r.routes_file, "arrivals from a SUMO route file (<vehicle>, <trip>, <flow>) instead")
       ->check(CLI::ExistingFile)
       ->excludes(o.rate_opt)
       ->excludes(hours);
-  cmd->add_option("--entry-choice", o.entry_choice, "entry of a vehicle that names none: uniform or round-robin")
+  cmd->add_option("--entry-choice", r.entry_choice, "entry of a vehicle that names none: uniform or round-robin")
       ->capture_default_str();
-  cmd->add_option("--exit-choice", o.exit_choice,
+  cmd->add_option("--exit-choice", r.exit_choice,
                   "exit of a vehicle that names none: uniform or nearest (to its entry)")
       ->capture_default_str();
-}
-
-struct Demand {
-  std::vector<parking::Arrival> arrivals;
-  parking::LotPorts ports;
-  std::string description;  // how it was made, all parameters
-  double end_s = 0.0;       // the demand window [0, end_s)
-};
-
-Demand make_demand(const DemandOptions& o, const GridMap& map) {
-  parking::DemandDef def;
-  def.rate_per_h = o.rate_per_h;
-  def.duration_s = o.hours * 3600.0;
-  def.dwell = parking::parse_dwell(o.dwell, "command line: --dwell");
-  def.entry_choice = parking::parse_entry_choice(o.entry_choice, "command line: --entry-choice");
-  def.exit_choice = parking::parse_exit_choice(o.exit_choice, "command line: --exit-choice");
-  def.seed = o.seed;
-  Demand d;
-  d.ports = parking::lot_ports(map, o.lot_file);
-  const std::string common =
-      fmt::format("dwell {}, entries {}, exits {}, seed {}", parking::dwell_text(def.dwell),
-                  parking::to_string(def.entry_choice), parking::to_string(def.exit_choice), def.seed);
-  if (!o.routes_file.empty()) {
-    d.arrivals = parking::read_route_file(o.routes_file, def, d.ports);
-    d.end_s = d.arrivals.back().t_s;
-    d.description = fmt::format("route file {} ({} where it says nothing)", o.routes_file, common);
-    return d;
-  }
-  if (o.rate_opt->count() == 0) throw InputError("command line", 0, "--rate: required (or give --routes FILE)");
-  parking::check_demand_def(def);
-  d.arrivals = parking::poisson_arrivals(def, d.ports);
-  d.end_s = def.duration_s;
-  d.description = fmt::format("Poisson {}/h for {} h, {}", def.rate_per_h, o.hours, common);
-  return d;
 }
 
 struct DemandCommandOptions {
@@ -199,27 +160,27 @@ struct DemandCommandOptions {
 };
 
 int run_demand(const DemandCommandOptions& o) {
-  const GridMap map = GridMap::read(o.demand.lot_file);
+  const parking::DemandRequest r = o.demand.given();
+  const GridMap map = GridMap::read(r.lot_file);
   OutputFiles out;
   out.reserve(o.out_file, "--out");
-  const Demand d = make_demand(o.demand, map);
+  const parking::LotDemand d = parking::make_lot_demand(r, map);
   out.add(o.out_file, parking::arrivals_csv(d.arrivals, d.ports));
   out.commit();
   if (!o.quiet) {
-    std::cout << fmt::format("afada parking demand {}: {} arrivals, {}\n  wrote {}\n", o.demand.lot_file,
-                             d.arrivals.size(), d.description, o.out_file);
+    std::cout << fmt::format("afada parking demand {}: {} arrivals, {}\n  wrote {}\n", r.lot_file, d.arrivals.size(),
+                             d.description, o.out_file);
   }
   return 0;
 }
 
 void add_demand_command(CLI::App& parking, int& exit_code) {
-  auto o = std::make_shared<DemandCommandOptions>();
-  CLI::App* cmd = parking.add_subcommand(
-      "demand", "Write the arrivals at a lot as CSV: Poisson arrivals with dwell times, or a SUMO route file's");
+  const auto [cmd, o] = add_command<DemandCommandOptions>(
+      parking, "demand", "Write the arrivals at a lot as CSV: Poisson arrivals with dwell times, or a SUMO route file's",
+      exit_code, run_demand);
   add_demand_options(cmd, o->demand);
   cmd->add_option("--out", o->out_file, "CSV file: id,t_s,entry,exit,dwell_s,entry_cell,exit_cell")->required();
-  cmd->add_flag("-q,--quiet", o->quiet, "print nothing but errors");
-  cmd->callback([o, &exit_code] { exit_code = run_demand(*o); });
+  add_quiet_flag(cmd, o->quiet);
 }
 
 // ---- native: SUMO's own parking ------------------------------------------------------
@@ -246,33 +207,38 @@ std::string native_summary(const parking::NativeMetrics& m, const std::string& d
       m.mean_parked_second_half, m.max_parked, m.teleports, m.collisions, m.wall_s, dir, dir);
 }
 
+// SUMO's last words, from its log in `dir` (empty if it wrote none).
+std::string sumo_log_end(const std::filesystem::path& dir) {
+  std::ifstream in(dir / "sumo.log", std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return last_lines(text.str());
+}
+
 int run_native_command(NativeOptions o) {
-  const GridMap map = GridMap::read(o.demand.lot_file);
+  const parking::DemandRequest r = o.demand.given();
+  const GridMap map = GridMap::read(r.lot_file);
   o.params.target = parking::parse_initial_target(o.target, "command line: --target");
   o.params.visible = !o.invisible;
-  o.params.seed = o.demand.seed;
+  o.params.seed = r.seed;
   parking::check_native_params(o.params);
-  const Demand d = make_demand(o.demand, map);
+  const parking::LotDemand d = parking::make_lot_demand(r, map);
   // SUMO writes into a scratch folder beside --out, put in its place only when the
   // run is complete and sound (src/core/output_files.hpp).
   OutputFolder folder(o.out_dir, "--out");
-  folder.refuse_input_inside(o.demand.lot_file, "the lot");
-  const parking::NativeRun run{folder.path(), std::filesystem::path(o.demand.lot_file).stem().string(), d.description,
+  folder.refuse_input_inside(r.lot_file, "the lot");
+  const parking::NativeRun run{folder.path(), std::filesystem::path(r.lot_file).stem().string(), d.description,
                                d.end_s};
-  const parking::NativeMetrics m = parking::run_native(map, o.demand.lot_file, d.arrivals, o.params, run);
+  const parking::NativeMetrics m = parking::run_native(map, r.lot_file, d.arrivals, o.params, run);
   if (!m.problem.empty()) {
-    // The folder goes with the scratch: --out keeps what it held. SUMO's last
-    // words say why.
-    std::ifstream in(folder.path() / "sumo.log", std::ios::binary);
-    std::ostringstream text;
-    text << in.rdbuf();
-    const std::string log = last_lines(text.str());
+    // The folder goes with the scratch: --out keeps what it held.
+    const std::string log = sumo_log_end(folder.path());
     std::cerr << "afada parking native: " << m.problem << (log.empty() ? "" : "\nsumo.log ends:\n" + log) << '\n';
     return 1;
   }
   folder.commit();
   if (!o.quiet) {
-    std::cout << fmt::format("afada parking native {}: {} arrivals, {}\n", o.demand.lot_file, d.arrivals.size(),
+    std::cout << fmt::format("afada parking native {}: {} arrivals, {}\n", r.lot_file, d.arrivals.size(),
                              d.description)
               << native_summary(m, o.out_dir);
   }
@@ -280,11 +246,11 @@ int run_native_command(NativeOptions o) {
 }
 
 void add_native_command(CLI::App& parking, int& exit_code) {
-  auto o = std::make_shared<NativeOptions>();
-  CLI::App* cmd = parking.add_subcommand(
-      "native",
+  const auto [cmd, o] = add_command<NativeOptions>(
+      parking, "native",
       "Simulate a lot and its arrivals with SUMO's own parking only (parkingArea per bay, parking search by "
-      "rerouters, SUMO's right of way): the baseline of docs/parking-native.md");
+      "rerouters, SUMO's right of way): the baseline of docs/parking-native.md",
+      exit_code, run_native_command);
   add_demand_options(cmd, o->demand);
   cmd->add_option("--out", o->out_dir, "folder for SUMO's files and outputs, metrics.json, timeline.csv")->required();
   cmd->add_option("--target", o->target, "first target bay: random or nearest (to the entry)")->capture_default_str();
@@ -308,236 +274,62 @@ void add_native_command(CLI::App& parking, int& exit_code) {
                   "stop the simulation at this time at the latest, s (0: no fixed horizon; to compare with a run "
                   "of fixed length)")
       ->capture_default_str();
-  cmd->add_flag("-q,--quiet", o->quiet, "print nothing but errors");
-  cmd->callback([o, &exit_code] { exit_code = run_native_command(*o); });
+  add_quiet_flag(cmd, o->quiet);
 }
 
 // ---- compare: afada single- and multi-step, SUMO's own, and a bound --------------
 
-// The afada rows' runs last the demand window and --drain, at most this long (a
-// scenario's duration_s).
-constexpr double kMaxCompareTimeS = 1e9;
-
 struct CompareOptions {
   DemandOptions demand;
-  std::string backend = "sumo";
-  double drain_s = 3600.0;
-  bool fixed_exits = false;       // afada vehicles keep the demand's exits (else: the one nearest the bay)
-  std::string rule = parking::default_afada_rule();  // the afada rows' traffic rule (a scenario's protocol.tie_break)
+  parking::CompareParams params;
   std::string out_dir;
   bool quiet = false;
-  MemoryLimit max_memory;
 };
-
-struct CompareRow {
-  std::string method;
-  std::size_t arrivals = 0, served = 0;
-  double served_per_h = 0.0;  // services completed in the demand window, per hour of it
-  std::optional<double> search_mean_s, queue_mean, queue_max;
-  std::string jams;        // deadlocks and stuck vehicles, or teleports
-  std::string collisions;  // by each oracle
-  double wall_s = 0.0;
-};
-
-// The lot as a scenario whose `parking:` section makes the same arrivals (same
-// seed, rate, dwell and choices) as the native run. Made for both afada rows
-// before either runs: the options it is made of were checked by then.
-Scenario afada_scenario(const CompareOptions& o, const Demand& d, bool multi) {
-  const std::filesystem::path lot = std::filesystem::absolute(o.demand.lot_file);
-  std::string yaml = fmt::format("name: compare-{}\nmap: '{}'\nseed: {}\nduration_s: {}\n", multi ? "multi" : "single",
-                                 lot.string(), o.demand.seed, d.end_s + o.drain_s);
-  yaml += fmt::format("protocol: {{reservation: {}, tie_break: {}}}\n", multi ? "multi" : "single", o.rule);
-  yaml += fmt::format("parking: {{search: gradient, dwell: '{}', entry_choice: {}, exit_choice: {}, ", o.demand.dwell,
-                      o.demand.entry_choice, o.fixed_exits ? o.demand.exit_choice : std::string("any"));
-  yaml += o.demand.routes_file.empty()
-              ? fmt::format("rate_per_h: {}, duration_s: {}}}\n", o.demand.rate_per_h, o.demand.hours * 3600.0)
-              : fmt::format("routes: '{}'}}\n", std::filesystem::absolute(o.demand.routes_file).string());
-  Scenario s = parse_scenario(yaml, "afada parking compare", lot.parent_path(), o.max_memory);
-  s.backend = o.backend;
-  return s;
-}
-
-// One afada run of the demand; its metrics.json goes to `out` (written with the
-// comparison's own files, all or nothing).
-CompareRow afada_row(const CompareOptions& o, const Demand& d, Scenario s, bool multi, const std::filesystem::path& dir,
-                     OutputFiles& out) {
-  const auto wall0 = std::chrono::steady_clock::now();
-  auto backend = std::make_shared<sumo::SumoBackend>();
-  TrafficRun::WorldFactory factory;
-  if (o.backend == "sumo") factory = sumo::prepare_sumo(s, dir, false, backend);
-  TrafficRun run(std::move(s), factory);
-  run.run();
-  CompareRow r;
-  r.method = multi ? "afada multi-step" : "afada single-step";
-  if (o.rule != parking::default_afada_rule()) r.method += fmt::format(" ({})", o.rule);
-  const nlohmann::ordered_json m = parking::parking_metrics(run);
-  r.arrivals = m["arrivals"].get<std::size_t>();
-  const auto outcomes = run.outcomes();
-  r.served = m["served"].get<std::size_t>();
-  std::size_t in_window = 0;
-  for (const VehicleOutcome& v : outcomes) {
-    if (v.bay && v.done && v.done_s && *v.done_s < d.end_s) ++in_window;
-  }
-  r.served_per_h = static_cast<double>(in_window) / (d.end_s / 3600.0);
-  if (m["time_to_find_bay"]["n"].get<std::size_t>() > 0) r.search_mean_s = m["time_to_find_bay"]["mean_s"];
-  r.queue_mean = m["entry_queue"]["mean"].get<double>();
-  r.queue_max = m["entry_queue"]["max"].get<double>();
-  std::size_t stuck = 0;
-  for (const VehicleOutcome& v : outcomes) stuck += v.no_progress ? 1 : 0;
-  r.jams = fmt::format("{} deadlocks, {} stuck", run.deadlocks().deadlocks().size(), stuck);
-  r.collisions = fmt::format("{}", run.safety().collisions());
-  if (backend->world != nullptr) {
-    r.collisions += fmt::format(" / {} / {}", backend->world->overlaps().size(), backend->world->sumo_collisions());
-  }
-  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  out.add(dir / "metrics.json", nlohmann::ordered_json{{"parking", m}}.dump(2) + "\n");
-  return r;
-}
 
 int run_compare(const CompareOptions& o) {
-  // Every option is checked before any run, by its own name.
-  const GridMap map = GridMap::read(o.demand.lot_file);
-  check_routing_memory(map, o.max_memory, o.demand.lot_file, 0, "");
-  if (o.backend != "sumo" && o.backend != "grid") throw InputError("command line", 0, "--backend: sumo or grid");
-  const Demand d = make_demand(o.demand, map);
-  if (!std::isfinite(o.drain_s) || o.drain_s < 0.0 || d.end_s + o.drain_s > kMaxCompareTimeS) {
-    throw InputError("command line", 0,
-                     fmt::format("--drain {}: expected seconds from 0 to {} (the demand window ends at {} s and a run "
-                                 "lasts at most {} s)",
-                                 o.drain_s, kMaxCompareTimeS - d.end_s, d.end_s, kMaxCompareTimeS));
-  }
-  parking::NativeParams np;
-  np.seed = o.demand.seed;
-  np.drain_s = o.drain_s;
-  parking::check_native_params(np);
-  std::vector<Scenario> scenarios;
-  for (const bool multi : {false, true}) scenarios.push_back(afada_scenario(o, d, multi));
-
+  parking::CompareParams p = o.params;
+  p.demand = o.demand.given();
+  parking::ComparePlan plan = parking::plan_compare(p);
   // The rows' folders and the table go into a scratch folder beside --out, put in
   // its place when all four rows are done (src/core/output_files.hpp).
   OutputFolder folder(o.out_dir, "--out");
-  folder.refuse_input_inside(o.demand.lot_file, "the lot");
+  folder.refuse_input_inside(p.demand.lot_file, "the lot");
   const std::filesystem::path& dir = folder.path();
-  const std::filesystem::path& shown = folder.target();
   OutputFiles out;
-  out.reserve(dir / "compare.md", "--out");
-  out.reserve(dir / "compare.json", "--out");
-  for (const char* row : {"afada-single", "afada-multi"}) {
-    create_output_folder(dir / row, "--out");
-    out.reserve(dir / row / "metrics.json", "--out");
-  }
-  std::vector<CompareRow> rows;
+  parking::reserve_compare_outputs(out, dir);
   const ProgressLine progress(o.quiet);
-  for (const bool multi : {false, true}) {
-    progress(static_cast<double>(rows.size()), 3.0);
-    rows.push_back(afada_row(o, d, std::move(scenarios[multi ? 1 : 0]), multi,
-                             dir / (multi ? "afada-multi" : "afada-single"), out));
-  }
-  progress(2.0, 3.0);
-  const auto wall0 = std::chrono::steady_clock::now();
-  const parking::NativeMetrics n = parking::run_native(
-      map, o.demand.lot_file, d.arrivals, np,
-      {dir / "native", std::filesystem::path(o.demand.lot_file).stem().string(), d.description, d.end_s});
-  CompareRow native;
-  native.method = "SUMO native";
-  native.arrivals = static_cast<std::size_t>(n.arrivals);
-  native.served = static_cast<std::size_t>(n.served);
-  native.served_per_h = n.throughput_per_h;
-  if (n.search_s.count > 0) native.search_mean_s = n.search_s.mean;
-  native.queue_mean = n.mean_waiting_to_enter;
-  native.queue_max = n.max_waiting_to_enter;
-  native.jams = fmt::format("{} teleports", n.teleports);
-  native.collisions = fmt::format("- / - / {}", n.collisions);
-  native.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  rows.push_back(native);
-  // The bound: an entry lets in at most one vehicle per move time, and nobody is
-  // served before arriving (time to find a bay: the first bay next to an entry).
-  const double move_s = o.backend == "sumo" ? sumo::move_time_bound_s(sumo::SumoWorldParams{}) : 1.0;
-  CompareRow bound;
-  bound.method = "bound (entry capacity)";
-  bound.arrivals = d.arrivals.size();
-  bound.served_per_h = std::min(static_cast<double>(d.arrivals.size()) / (d.end_s / 3600.0),
-                                static_cast<double>(d.ports.entries.size()) * 3600.0 / move_s);
-  bound.search_mean_s = move_s;
-  bound.queue_mean = 0.0;
-  bound.queue_max = 0.0;
-  bound.jams = "-";
-  bound.collisions = "-";
-  rows.push_back(bound);
-
-  const auto opt = [](const std::optional<double>& v, const char* f) {
-    return v ? fmt::format(fmt::runtime(f), *v) : std::string("-");
-  };
-  std::string md = fmt::format(
-      "# afada parking compare: {}\n\n{} arrivals, {}; backend {} for afada; afada's exits: {}; "
-      "served per hour of the demand window ({:.0f} s).\n\n",
-      o.demand.lot_file, d.arrivals.size(), d.description, o.backend,
-      o.fixed_exits ? "the demand's" : "nearest the bay, as the cells find it", d.end_s);
-  md +=
-      "| method | served (whole run) | served per hour (demand window) | mean time to find a bay | entry queue mean / "
-      "max | deadlocks or "
-      "teleports | collisions (afada monitor / our SUMO oracle / SUMO's) | wall |\n"
-      "|---|---|---|---|---|---|---|---|\n";
-  nlohmann::ordered_json table = nlohmann::ordered_json::array();
-  for (const CompareRow& r : rows) {
-    const std::string served = r.jams == "-" ? "-" : fmt::format("{} of {}", r.served, r.arrivals);
-    md += fmt::format("| {} | {} | {:.1f} | {} | {} / {} | {} | {} | {:.1f} s |\n", r.method, served, r.served_per_h,
-                      opt(r.search_mean_s, "{:.1f} s"), opt(r.queue_mean, "{:.2f}"), opt(r.queue_max, "{:.0f}"), r.jams,
-                      r.collisions, r.wall_s);
-    table.push_back({{"method", r.method},
-                     {"arrivals", r.arrivals},
-                     {"served", r.served},
-                     {"served_per_h", r.served_per_h},
-                     {"search_mean_s", r.search_mean_s ? nlohmann::ordered_json(*r.search_mean_s) : nullptr},
-                     {"entry_queue_mean", r.queue_mean ? nlohmann::ordered_json(*r.queue_mean) : nullptr},
-                     {"entry_queue_max", r.queue_max ? nlohmann::ordered_json(*r.queue_max) : nullptr},
-                     {"jams", r.jams},
-                     {"collisions", r.collisions},
-                     {"wall_clock_s", r.wall_s}});
-  }
-  const nlohmann::ordered_json j{{"lot", o.demand.lot_file},
-                                 {"afada_exits", o.fixed_exits ? "the demand's" : "nearest the bay (cells)"},
-                                 {"demand", d.description},
-                                 {"seed", o.demand.seed},
-                                 {"backend", o.backend},
-                                 {"drain_s", o.drain_s},
-                                 {"bound_move_time_s", move_s},
-                                 {"rows", table},
-                                 {"note", "wall_clock_s is not deterministic"}};
-  out.add(dir / "compare.md", md);
-  out.add(dir / "compare.json", j.dump(2) + "\n");
+  const parking::CompareResult r = parking::run_compare(p, std::move(plan), compare_world(p.backend), dir,
+                                                        [&progress](double done, double of) { progress(done, of); });
+  parking::add_compare_outputs(out, dir, p, r);
   out.commit();
   folder.commit();
   if (!o.quiet) {
-    std::cout << md
+    const std::filesystem::path& shown = folder.target();
+    std::cout << parking::compare_md(p, r)
               << fmt::format("\nwrote {} and {}\n", (shown / "compare.md").string(), (shown / "compare.json").string());
   }
   return 0;
 }
 
 void add_compare_command(CLI::App& parking, int& exit_code) {
-  auto o = std::make_shared<CompareOptions>();
-  CLI::App* cmd = parking.add_subcommand(
-      "compare",
+  const auto [cmd, o] = add_command<CompareOptions>(
+      parking, "compare",
       "One lot and one demand four ways: afada single-step, afada multi-step, SUMO's own parking, and the entry "
-      "capacity bound; prints and writes the table");
+      "capacity bound; prints and writes the table",
+      exit_code, run_compare);
+  parking::CompareParams& p = o->params;
   add_demand_options(cmd, o->demand);
-  cmd->add_option("--backend", o->backend, "world of the afada runs: sumo (libsumo) or grid")
-      ->check(CLI::IsMember({"grid", "sumo"}))
-      ->capture_default_str();
-  cmd->add_option("--drain", o->drain_s, "simulated time after the demand window, s")->capture_default_str();
-  cmd->add_option("--rule", o->rule,
+  add_backend_option(cmd, p.backend, "world of the afada runs: sumo (libsumo) or grid");
+  cmd->add_option("--drain", p.drain_s, "simulated time after the demand window, s")->capture_default_str();
+  add_rule_option(cmd, p.rule,
                   "traffic rule of the afada rows: inherit (priority inheritance with bay booking, the default; "
-                  "docs/reservation-protocol.md), priority, or random (the paper's)")
-      ->check(CLI::IsMember({"priority", "random", "inherit"}))
-      ->capture_default_str();
-  cmd->add_flag("--fixed-exits", o->fixed_exits,
+                  "docs/reservation-protocol.md), priority, or random (the paper's)");
+  cmd->add_flag("--fixed-exits", p.fixed_exits,
                 "afada vehicles leave by the demand's exits, as SUMO's do (default: by the exit the cells find "
                 "nearest the bay)");
   cmd->add_option("--out", o->out_dir, "folder: compare.md, compare.json, and each run's folder")->required();
-  add_memory_option(cmd, o->max_memory);
-  cmd->add_flag("-q,--quiet", o->quiet, "print nothing but errors");
-  cmd->callback([o, &exit_code] { exit_code = run_compare(*o); });
+  add_memory_option(cmd, p.max_memory);
+  add_quiet_flag(cmd, o->quiet);
 }
 
 }  // namespace
