@@ -37,6 +37,7 @@ add_library(afada_core
   experiments/scenario.cpp
   experiments/traffic_run.cpp
   experiments/traffic_report.cpp
+  experiments/run_record.cpp
   parking/lot_generator.cpp
   parking/lot_layouts.cpp
   parking/lot_aisles.cpp
@@ -56,6 +57,7 @@ add_library(afada_core
   experiments/box_plot.cpp
   experiments/paper_experiment.cpp
   experiments/paper_summary.cpp
+  experiments/experiment_run.cpp  # worker processes of afada for --jobs on SUMO
   experiments/step_attribution.cpp
   experiments/heat_map.cpp
   sumo/programs.cpp

@@ -1,36 +1,29 @@
 #include "app/experiment_command.hpp"
 
 #include <fmt/format.h>
-#include <poll.h>
-#include <unistd.h>
 
 #include <algorithm>
-#include <cerrno>
-#include <charconv>
 #include <chrono>
-#include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <iostream>
-#include <map>
 #include <memory>
-#include <set>
 #include <thread>
 
 #include "app/cli_checks.hpp"
+#include "app/common_options.hpp"
+#include "app/progress.hpp"
+#include "app/sumo_worlds.hpp"
 #include "core/child_process.hpp"
 #include "core/input_error.hpp"
 #include "core/output_files.hpp"
+#include "experiments/experiment_run.hpp"
 #include "experiments/paper_experiment.hpp"
-#include "experiments/traffic_report.hpp"
-#include "sumo/sumo_backend.hpp"
 
 namespace afada {
 
 namespace {
 
 namespace fs = std::filesystem;
-using nlohmann::ordered_json;
 
 unsigned hardware_jobs() { return std::max(1U, std::thread::hardware_concurrency()); }
 
@@ -39,113 +32,35 @@ struct ExperimentOptions {
   std::string out_dir;
   unsigned jobs = hardware_jobs();
   std::string shard;
-  std::optional<std::size_t> only;
-  std::string worker_trials;  // hidden: a child process's trials (SUMO with --jobs > 1)
+  TrialChoice choice;  // --only and the hidden --worker-trials (a child process's trials, SUMO with --jobs > 1)
   bool move_time_given = false;
   bool quiet = false;
 };
 
-// "trials 37/360 done, 1 failed" on stderr, only on a terminal and without -q.
-class TrialProgress {
- public:
-  TrialProgress(bool quiet, std::size_t total) : show_(!quiet && isatty(STDERR_FILENO) != 0), total_(total) {}
-  ~TrialProgress() {
-    if (show_) std::fprintf(stderr, "\r%60s\r", "");
-  }
-  TrialProgress(const TrialProgress&) = delete;
-  TrialProgress& operator=(const TrialProgress&) = delete;
-  void trial_done(bool done) {
-    ++finished_;
-    failed_ += done ? 0 : 1;
-    if (show_) std::fprintf(stderr, "\r  trials %zu/%zu done, %zu failed ", finished_, total_, failed_);
-  }
-
- private:
-  bool show_;
-  std::size_t total_;
-  std::size_t finished_ = 0;
-  std::size_t failed_ = 0;
-};
-
-template <typename T>
-void check_unique(const std::vector<T>& v, const char* option) {
-  for (std::size_t i = 0; i < v.size(); ++i) {
-    for (std::size_t j = i + 1; j < v.size(); ++j) {
-      if (v[i] == v[j]) throw InputError(option, 0, fmt::format("{} is given twice", v[i]));
-    }
-  }
-}
-
-// Each trial writes its SUMO network into `dir` (one SUMO run at a time per process).
-// A worker process, one of --jobs of them, uses one thread: the cores are taken.
-WorldMaker sumo_world_maker(const fs::path& dir, bool two_threads) {
-  return [dir, two_threads](Scenario& s) {
-    auto backend = std::make_shared<sumo::SumoBackend>();
-    backend->params.two_threads = two_threads;
-    return sumo::prepare_sumo(s, dir, false, backend);
-  };
-}
-
-ordered_json sumo_details() {
-  const sumo::SumoWorldParams d;
-  return {{"client", "libsumo"},
-          {"step_s", d.step_s},
-          {"vehicle_length_m", "min(3.2, 0.4 x cell_size_m)"},
-          {"max_speed_mps", d.max_speed_mps},
-          {"accel", d.accel},
-          {"decel", d.decel}};
-}
-
-std::string join(const std::vector<double>& v) {
-  std::string s;
-  for (double x : v) s += (s.empty() ? "" : ",") + fmt::format("{}", x);
-  return s;
+// Options that take a list: one word, the numbers separated by commas.
+void add_list_arg(std::vector<std::string>& a, const char* option, const std::vector<double>& v) {
+  a.emplace_back(option);
+  a.push_back(join_numbers(v));
 }
 
 // The command line of a child process running `trials` of the same experiment.
 std::vector<std::string> worker_args(const ExperimentOptions& o, const fs::path& dir,
                                      const std::vector<std::size_t>& trials) {
   const ExperimentParams& p = o.params;
-  std::string fields;
+  std::string fields, list;
   for (const std::string& f : p.fields) fields += (fields.empty() ? "" : ",") + f;
-  std::string list;
   for (std::size_t t : trials) list += (list.empty() ? "" : ",") + std::to_string(t);
-  std::vector<std::string> a = {"afada",
-                                "experiment",
-                                p.command,
-                                "--out",
-                                dir.string(),
-                                "--reps",
-                                std::to_string(p.reps),
-                                "--backend",
-                                p.backend,
-                                "--seed",
-                                std::to_string(p.master_seed),
-                                "--time-limit",
-                                fmt::format("{}", p.time_limit_s),
-                                "--scenarios",
-                                p.scenario_dir.string(),
-                                "--fields",
-                                fields,
-                                "--q",
-                                join(p.qs),
-                                "--loss",
-                                join(p.losses),
-                                "--jobs",
-                                "1",
-                                "-q",
-                                "--worker-trials",
-                                list};
-  if (!p.move_times_s.empty()) {
-    a.emplace_back("--move-time");
-    a.push_back(join(p.move_times_s));
-  }
-  if (!p.timeouts_s.empty()) {
-    a.emplace_back("--timeout");
-    a.push_back(join(p.timeouts_s));
-  }
-  a.emplace_back("--suspect-after");
-  a.push_back(join(p.suspect_after_s));
+  std::vector<std::string> a = {"afada", "experiment", p.command, "--out", dir.string(), "--reps", std::to_string(p.reps),
+                                "--backend", p.backend, "--seed", std::to_string(p.master_seed), "--time-limit",
+                                fmt::format("{}", p.time_limit_s), "--scenarios", p.scenario_dir.string(), "--fields",
+                                fields};
+  add_list_arg(a, "--q", p.qs);
+  add_list_arg(a, "--loss", p.losses);
+  for (const char* w : {"--jobs", "1", "-q", "--worker-trials"}) a.emplace_back(w);
+  a.push_back(list);
+  if (!p.move_times_s.empty()) add_list_arg(a, "--move-time", p.move_times_s);
+  if (!p.timeouts_s.empty()) add_list_arg(a, "--timeout", p.timeouts_s);
+  add_list_arg(a, "--suspect-after", p.suspect_after_s);
   if (p.max_memory.given) {  // the machine's memory is the worker's default too
     a.emplace_back("--max-memory");
     a.push_back(std::to_string(p.max_memory.bytes));
@@ -157,136 +72,13 @@ std::vector<std::string> worker_args(const ExperimentOptions& o, const fs::path&
   return a;
 }
 
-struct Worker {
-  std::optional<ChildProcess> process;
-  int out = -1;  // its stdout: a line "done INDEX 0|1" per trial; -1 once it has closed
-  fs::path dir;
-  std::vector<std::size_t> trials;
-  std::string pending;
-};
-
-Worker spawn_worker(const ExperimentOptions& o, const fs::path& dir, std::vector<std::size_t> trials) {
-  Worker w;
-  w.dir = dir;
-  w.trials = std::move(trials);
-  fs::create_directories(dir);
-  ChildSpec spec;
-  spec.argv = worker_args(o, dir, w.trials);
-  spec.program = "/proc/self/exe";
-  spec.out = ChildOutput::Capture;
-  try {
-    w.process.emplace(spec);
-  } catch (const ChildError& e) {
-    throw std::runtime_error(fmt::format("cannot start a worker process: {}", e.what()));
-  }
-  w.out = w.process->stdout_fd();
-  return w;
-}
-
-// SUMO with --jobs N > 1: libsumo runs one simulation per process, so N child
-// processes of this program each run every N-th of the trials, one after the other,
-// into a scratch folder; their rows come back in the order of `trials`.
-std::vector<TrialResult> run_in_workers(const ExperimentOptions& o, const std::vector<TrialSpec>& trials,
-                                        const fs::path& scratch, TrialProgress& progress) {
-  const std::size_t n = std::min<std::size_t>(o.jobs, trials.size());
-  std::vector<std::vector<std::size_t>> parts(n);
-  for (std::size_t i = 0; i < trials.size(); ++i) parts[i % n].push_back(trials[i].index);
-  std::vector<Worker> workers;
-  for (std::size_t k = 0; k < n; ++k)
-    workers.push_back(spawn_worker(o, scratch / fmt::format("worker-{}", k), parts[k]));
-  std::size_t open = n;
-  while (open > 0) {
-    std::vector<pollfd> fds;
-    for (const Worker& w : workers) fds.push_back({w.out, POLLIN, 0});
-    if (::poll(fds.data(), fds.size(), -1) < 0 && errno != EINTR) break;
-    for (std::size_t k = 0; k < n; ++k) {
-      if (workers[k].out < 0 || (fds[k].revents & (POLLIN | POLLHUP | POLLERR)) == 0) continue;
-      char buf[512];
-      const ssize_t got = ::read(workers[k].out, buf, sizeof buf);
-      if (got <= 0) {
-        workers[k].out = -1;  // closed with its ChildProcess
-        --open;
-        continue;
-      }
-      workers[k].pending.append(buf, static_cast<std::size_t>(got));
-      for (auto nl = workers[k].pending.find('\n'); nl != std::string::npos; nl = workers[k].pending.find('\n')) {
-        const std::string line = workers[k].pending.substr(0, nl);
-        workers[k].pending.erase(0, nl + 1);
-        if (line.rfind("done ", 0) == 0) progress.trial_done(line.back() == '1');
-      }
-    }
-  }
-  std::string failure;
-  for (std::size_t k = 0; k < n; ++k) {
-    const int status = workers[k].process->wait();  // the exit code, or 128 + a signal
-    if (failure.empty() && status != 0) {
-      failure = fmt::format("worker process {} of {} failed ({}); see its message above", k + 1, n,
-                            status > 128 ? std::string("killed") : fmt::format("exit {}", status));
-    }
-  }
-  if (!failure.empty()) throw std::runtime_error(failure);
-  std::map<std::size_t, TrialResult> by_index;
-  for (const Worker& w : workers) {
-    const fs::path csv = w.dir / "trials.csv";
-    for (TrialResult& r : parse_trials_csv(read_input_file(csv, "worker's trials"), csv.string())) {
-      by_index.emplace(r.spec.index, std::move(r));
-    }
-  }
-  std::vector<TrialResult> rows;
-  for (const TrialSpec& t : trials) {
-    const auto it = by_index.find(t.index);
-    if (it == by_index.end()) throw std::runtime_error(fmt::format("a worker process lost trial {}", t.index));
-    rows.push_back(it->second);
-  }
-  return rows;
-}
-
-std::vector<std::size_t> parse_index_list(const std::string& text, std::size_t plan_size) {
-  std::vector<std::size_t> out;
-  std::size_t start = 0;
-  while (start <= text.size()) {
-    const std::size_t comma = std::min(text.find(',', start), text.size());
-    const std::string item = text.substr(start, comma - start);
-    std::size_t v = 0;
-    const auto r = std::from_chars(item.data(), item.data() + item.size(), v);
-    if (item.empty() || r.ec != std::errc() || r.ptr != item.data() + item.size() || v >= plan_size) {
-      throw InputError("--worker-trials", 0, fmt::format("'{}' is not a trial index below {}", item, plan_size));
-    }
-    out.push_back(v);
-    start = comma + 1;
-  }
-  return out;
-}
-
-// --only ROW: that trial alone, with the full record of `afada run` besides its row.
-int run_only(const ExperimentOptions& o, OutputFolder& folder, const FieldScenario& field, const TrialSpec& t,
-             const WorldMaker& maker) {
-  const auto wall_start = std::chrono::steady_clock::now();
-  const fs::path& dir = folder.path();
-  OutputFiles out;
-  for (const char* f : {"trials.csv", "metrics.json", "moves.csv"}) out.reserve(dir / f, "--out");
-  Scenario s = trial_scenario(field.scenario, t, o.params);
-  TrafficRun::WorldFactory factory;
-  if (maker) factory = maker(s);
-  TrafficRun run(std::move(s), factory);
-  run.run();
-  const TrialResult r = trial_result(run, t);
-  TrafficReportInfo info;
-  info.scenario_file = field.file.string();
-  info.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  out.add(dir / "trials.csv", trials_csv({r}, o.params.backend));
-  out.add(dir / "metrics.json", traffic_metrics(run, info).dump(2) + "\n");
-  out.add(dir / "moves.csv", moves_csv(run));
-  out.commit();
-  folder.commit();
-  if (!o.quiet) {
-    std::cout << fmt::format("afada experiment {} --only {}: {}, q {}, loss {}, {}, rep {}, seed {}\n",
-                             o.params.command, t.index, t.field, t.q, t.loss, controller_name(t.method), t.rep, t.seed);
-    std::cout << fmt::format("  {}, {} steps, {} s simulated after a warm-up of {} s, {} cell failures\n",
-                             r.done ? "done" : "NOT done (failed)", r.steps, r.sim_time_s, r.warmup_s, r.failures);
-    std::cout << fmt::format("  wrote {}, metrics.json and moves.csv\n", (folder.target() / "trials.csv").string());
-  }
-  return 0;
+void print_only(const ExperimentOptions& o, const TrialResult& r, const fs::path& shown) {
+  const TrialSpec& t = r.spec;
+  std::cout << fmt::format("afada experiment {} --only {}: {}, q {}, loss {}, {}, rep {}, seed {}\n", o.params.command,
+                           t.index, t.field, t.q, t.loss, controller_name(t.method), t.rep, t.seed);
+  std::cout << fmt::format("  {}, {} steps, {} s simulated after a warm-up of {} s, {} cell failures\n",
+                           r.done ? "done" : "NOT done (failed)", r.steps, r.sim_time_s, r.warmup_s, r.failures);
+  std::cout << fmt::format("  wrote {}, metrics.json and moves.csv\n", (shown / "trials.csv").string());
 }
 
 void print_summary(const ExperimentOutputs& outputs, const fs::path& dir, double wall_s, std::size_t trials) {
@@ -303,115 +95,73 @@ void print_summary(const ExperimentOutputs& outputs, const fs::path& dir, double
                            outputs.plots.size());
 }
 
-// Writes the outputs into `folder` and puts it in place.
-void write_outputs(OutputFolder& folder, const ExperimentOutputs& outputs, const ordered_json& wall) {
-  const fs::path& dir = folder.path();
-  OutputFiles out;
-  out.reserve(dir / "trials.csv", "--out");
-  out.reserve(dir / "summary.json", "--out");
-  out.reserve(dir / "summary.md", "--out");
-  for (const auto& [name, svg] : outputs.plots) out.reserve(dir / name, "--out");
-  ordered_json summary = outputs.summary;
-  summary["wall_clock"] = wall;
-  out.add(dir / "trials.csv", outputs.trials_csv);
-  out.add(dir / "summary.json", summary.dump(2) + "\n");
-  out.add(dir / "summary.md", outputs.summary_md);
-  for (const auto& [name, svg] : outputs.plots) out.add(dir / name, svg);
-  out.commit();
-  folder.commit();
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// The whole experiment (or a shard): the trials, then the outputs.
+int run_all(const ExperimentOptions& o, const std::vector<FieldScenario>& fields, const std::vector<TrialSpec>& mine,
+            TrialRunner runner, OutputFolder& folder, const fs::path& scratch,
+            std::chrono::steady_clock::time_point wall_start) {
+  const ExperimentParams& p = o.params;
+  const nlohmann::ordered_json parameters = parameters_json(p, fields, runner.make_world);
+  TrialRows rows;
+  {
+    const ProgressLine line(o.quiet);
+    std::size_t finished = 0, failed = 0;
+    runner.on_done = [&](const TrialResult& r) {
+      ++finished;
+      failed += r.done ? 0 : 1;
+      line.note(fmt::format("trials {}/{} done, {} failed", finished, mine.size(), failed));
+    };
+    rows = run_chosen_trials(fields, mine, p, runner, scratch);
+  }
+  const ExperimentOutputs outputs = experiment_outputs(parameters, p, rows.rows);
+  const double wall_s = seconds_since(wall_start);
+  write_experiment_outputs(folder, outputs,
+                           {{"total_s", wall_s},
+                            {"jobs", o.jobs},
+                            {"processes", rows.processes},
+                            {"trials_per_s", static_cast<double>(rows.rows.size()) / wall_s}});
+  if (!o.quiet) print_summary(outputs, o.out_dir, wall_s, rows.rows.size());
+  return 0;
 }
 
 int run_experiment(ExperimentOptions& o) {
   const auto wall_start = std::chrono::steady_clock::now();
   ExperimentParams& p = o.params;
-  p.fields = expand_field_sets(p.fields);
-  check_unique(p.fields, "--fields");
-  check_unique(p.qs, "--q");
-  check_unique(p.losses, "--loss");
-  check_unique(p.move_times_s, "--move-time");
-  check_unique(p.timeouts_s, "--timeout");
-  check_unique(p.suspect_after_s, "--suspect-after");
+  check_experiment_params(p, o.move_time_given);
   if (!o.shard.empty()) p.shard = parse_shard(o.shard, "--shard");
-  if (p.backend == "sumo") {
-    if (o.move_time_given) {
-      throw InputError("--move-time", 0,
-                       "SUMO moves its vehicles itself (a car on cells of cell_size_m): --move-time is for --backend "
-                       "grid");
-    }
-    p.move_times_s.clear();
-    p.backend_details = sumo_details();
-  }
+  if (p.backend == "sumo") p.backend_details = sumo_details();
   const std::vector<FieldScenario> fields = load_fields(p);
-  const std::vector<TrialSpec> plan = plan_trials(p);
-  std::vector<TrialSpec> mine;
-  if (o.only) {
-    if (*o.only >= plan.size()) {
-      throw InputError("--only", 0,
-                       fmt::format("no trial {}: this experiment has trials 0 to {}", *o.only, plan.size() - 1));
-    }
-    mine.push_back(plan[*o.only]);
-  } else if (!o.worker_trials.empty()) {
-    for (std::size_t i : parse_index_list(o.worker_trials, plan.size())) mine.push_back(plan[i]);
-  } else {
-    for (const TrialSpec& t : plan) {
-      if (in_shard(t.index, p.shard)) mine.push_back(t);
-    }
-  }
+  o.choice.shard = p.shard;
+  const std::vector<TrialSpec> mine = chosen_trials(plan_trials(p), o.choice);
   // The outputs go into a scratch folder beside --out, put in its place when
   // complete (src/core/output_files.hpp).
   OutputFolder folder(o.out_dir, "--out");
-  const fs::path& dir = folder.path();
   std::optional<ScratchDir> scratch;
-  WorldMaker maker;
+  TrialRunner runner;
+  runner.jobs = o.jobs;
   if (p.backend == "sumo") {
     scratch.emplace(fs::temp_directory_path(), "afada-experiment-");
-    maker = sumo_world_maker(scratch->path(), o.worker_trials.empty());
+    runner.make_world = experiment_world_maker(scratch->path(), o.choice.worker_trials.empty());
   }
-  if (o.only) {
+  if (o.choice.only) {
     const auto it = std::find_if(fields.begin(), fields.end(), [&](const auto& f) { return f.name == mine[0].field; });
-    return run_only(o, folder, *it, mine[0], maker);
-  }
-  if (!o.worker_trials.empty()) {  // a child: rows only, and a line per trial for the parent's progress
-    OutputFiles out;
-    out.reserve(dir / "trials.csv", "--out");
-    const auto rows = run_trials(fields, mine, p, 1, maker, [](const TrialResult& r) {
-      std::cout << "done " << r.spec.index << ' ' << (r.done ? 1 : 0) << std::endl;
-    });
-    out.add(dir / "trials.csv", trials_csv(rows, p.backend));
-    out.commit();
-    folder.commit();
+    const TrialResult r = run_only_trial(*it, mine[0], p, runner.make_world, folder);
+    if (!o.quiet) print_only(o, r, folder.target());
     return 0;
   }
-  const ordered_json parameters = parameters_json(p, fields, maker);
-  std::vector<TrialResult> rows;
-  std::size_t processes = 1;
-  {
-    TrialProgress progress(o.quiet, mine.size());
-    if (p.backend == "sumo" && o.jobs > 1 && mine.size() > 1) {
-      processes = std::min<std::size_t>(o.jobs, mine.size());
-      rows = run_in_workers(o, mine, scratch->path(), progress);
-    } else {
-      const unsigned threads = p.backend == "sumo" ? 1U : o.jobs;
-      rows = run_trials(fields, mine, p, threads, maker,
-                        [&progress](const TrialResult& r) { progress.trial_done(r.done); });
-    }
+  if (!o.choice.worker_trials.empty()) {  // a child: rows only, and a line per trial for the parent's progress
+    run_worker_trials(fields, mine, p, runner.make_world,
+                      [](const TrialResult& r) { std::cout << worker_done_line(r) << std::endl; }, folder);
+    return 0;
   }
-  const ExperimentOutputs outputs = experiment_outputs(parameters, p, rows);
-  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  write_outputs(folder, outputs,
-                {{"total_s", wall_s},
-                 {"jobs", o.jobs},
-                 {"processes", processes},
-                 {"trials_per_s", static_cast<double>(rows.size()) / wall_s}});
-  if (!o.quiet) print_summary(outputs, o.out_dir, wall_s, rows.size());
-  return 0;
+  runner.worker_argv = [&o](const fs::path& dir, const std::vector<std::size_t>& trials) {
+    return worker_args(o, dir, trials);
+  };
+  return run_all(o, fields, mine, runner, folder, scratch ? scratch->path() : fs::path(), wall_start);
 }
-
-struct MergeOptions {
-  std::vector<std::string> dirs;
-  std::string out_dir;
-  bool quiet = false;
-};
 
 int run_merge(const MergeOptions& o) {
   const auto wall_start = std::chrono::steady_clock::now();
@@ -431,8 +181,8 @@ int run_merge(const MergeOptions& o) {
   OutputFolder folder(o.out_dir, "--out");
   for (const std::string& d : o.dirs) folder.refuse_input_inside(d, "the shard");
   const ExperimentOutputs outputs = experiment_outputs(m.parameters, m.params, m.rows);
-  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  write_outputs(folder, outputs, {{"merge_s", wall_s}, {"shards", m.shards_wall_clock}});
+  const double wall_s = seconds_since(wall_start);
+  write_experiment_outputs(folder, outputs, {{"merge_s", wall_s}, {"shards", m.shards_wall_clock}});
   if (!o.quiet) print_summary(outputs, o.out_dir, wall_s, m.rows.size());
   return 0;
 }
@@ -449,9 +199,7 @@ void add_trial_options(CLI::App* cmd, const std::shared_ptr<ExperimentOptions>& 
                   "trials at once: threads on the grid backend, child processes on SUMO (one simulation per "
                   "process); default: the hardware threads")
       ->check(CLI::Range(1U, 1024U));
-  cmd->add_option("--backend", p.backend, "world backend: grid (built in, fast) or sumo (libsumo)")
-      ->check(CLI::IsMember({"grid", "sumo"}))
-      ->capture_default_str();
+  add_backend_option(cmd, p.backend, "world backend: grid (built in, fast) or sumo (libsumo)");
   add_number_list_option(
       cmd, "--loss", [o](std::vector<double> v) { o->params.losses = std::move(v); }, loss_help, 0.0, 0.99, p.losses);
   add_number_list_option(
@@ -497,13 +245,13 @@ void add_trial_options(CLI::App* cmd, const std::shared_ptr<ExperimentOptions>& 
                                        "run only shard I of N (1-based): the trials with index % N == I - 1; "
                                        "`afada experiment merge` joins the shards");
   CLI::Option* only = cmd->add_option_function<std::size_t>(
-      "--only", [o](std::size_t i) { o->only = i; },
+      "--only", [o](std::size_t i) { o->choice.only = i; },
       "run only trial ROW (the index column of trials.csv), writing its row, metrics.json and moves.csv");
-  CLI::Option* worker = cmd->add_option("--worker-trials", o->worker_trials)->group("");  // hidden, for children
+  CLI::Option* worker = cmd->add_option("--worker-trials", o->choice.worker_trials)->group("");  // hidden, for children
   shard->excludes(only);
   worker->excludes(only);
   worker->excludes(shard);
-  cmd->add_flag("-q,--quiet", o->quiet, "print nothing but errors (no progress line)");
+  add_quiet_flag(cmd, o->quiet, "print nothing but errors (no progress line)");
 }
 
 }  // namespace
@@ -511,39 +259,34 @@ void add_trial_options(CLI::App* cmd, const std::shared_ptr<ExperimentOptions>& 
 void add_experiment_command(CLI::App& app, int& exit_code) {
   CLI::App* exp = app.add_subcommand("experiment", "The paper's evaluation (§V): AFADA against self-nav");
   exp->require_subcommand(1);
+  const char* loss_sweep = "message loss, cell channel and vehicle link alike; a comma list is a sweep";
 
-  auto paper = std::make_shared<ExperimentOptions>();
-  CLI::App* p = exp->add_subcommand(
-      "paper", "Round trips on the paper's fields with failing cells, AFADA against self-nav, Mann-Whitney U");
-  add_trial_options(p, paper, "message loss, cell channel and vehicle link alike; a comma list is a sweep");
-  p->callback([paper, &exit_code] { exit_code = run_experiment(*paper); });
+  const auto [paper, paper_o] = add_command<ExperimentOptions>(
+      *exp, "paper", "Round trips on the paper's fields with failing cells, AFADA against self-nav, Mann-Whitney U",
+      exit_code, run_experiment);
+  add_trial_options(paper, paper_o, loss_sweep);
 
   auto loss = std::make_shared<ExperimentOptions>();
   loss->params.command = "loss";
   loss->params.losses = {0.0, 0.05, 0.1, 0.2, 0.3};
-  CLI::App* l = exp->add_subcommand("loss", "The paper's experiment over a message-loss sweep (default 0 to 0.3)");
+  const auto l = add_command(*exp, "loss", "The paper's experiment over a message-loss sweep (default 0 to 0.3)",
+                             exit_code, run_experiment, loss).first;
   add_trial_options(l, loss, "message losses of the sweep, cell channel and vehicle link alike");
-  l->callback([loss, &exit_code] { exit_code = run_experiment(*loss); });
 
   auto sens = std::make_shared<ExperimentOptions>();
   sens->params.command = "sensitivity";
   sens->params.move_times_s = {1.0, 2.0, 5.0, 10.0};
   sens->params.timeouts_s = {4.0, 10.0, 20.0};
-  CLI::App* s = exp->add_subcommand(
-      "sensitivity",
+  const auto s = add_command(
+      *exp, "sensitivity",
       "The paper's experiment over move time x heartbeat timeout x q (default 1,2,5,10 s x 4,10,20 s x 0.05,0.01), "
-      "with a heat map of AFADA's advantage per field (advantage-FIELD.svg)");
-  add_trial_options(s, sens, "message loss, cell channel and vehicle link alike; a comma list is a sweep");
-  s->callback([sens, &exit_code] { exit_code = run_experiment(*sens); });
+      "with a heat map of AFADA's advantage per field (advantage-FIELD.svg)",
+      exit_code, run_experiment, sens).first;
+  add_trial_options(s, sens, loss_sweep);
 
-  auto merge = std::make_shared<MergeOptions>();
-  CLI::App* m = exp->add_subcommand("merge", "Join the shards of one experiment into the outputs of one whole run");
-  m->add_option("DIR", merge->dirs, "the shards' --out folders, all of them")
-      ->required()
-      ->check(CLI::ExistingDirectory);
-  m->add_option("--out", merge->out_dir, "folder for the merged outputs (created if missing)")->required();
-  m->add_flag("-q,--quiet", merge->quiet, "print nothing but errors");
-  m->callback([merge, &exit_code] { exit_code = run_merge(*merge); });
+  const auto [m, merge] = add_command<MergeOptions>(
+      *exp, "merge", "Join the shards of one experiment into the outputs of one whole run", exit_code, run_merge);
+  add_merge_options(m, *merge, "folder for the merged outputs (created if missing)");
 }
 
 }  // namespace afada

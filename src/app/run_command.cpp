@@ -12,8 +12,7 @@
 #include "app/progress.hpp"
 #include "core/input_error.hpp"
 #include "core/output_files.hpp"
-#include "experiments/traffic_report.hpp"
-#include "parking/parking_report.hpp"
+#include "experiments/run_record.hpp"
 #include "sumo/sumo_backend.hpp"
 #include "sumo/sumo_pictures.hpp"
 
@@ -36,8 +35,9 @@ struct RunOptions {
   MemoryLimit max_memory;
 };
 
-int run_scenario(const RunOptions& o) {
-  const auto wall_start = std::chrono::steady_clock::now();
+// The scenario with the command line's overrides; SUMO is the default backend
+// (this build has it), the grid when asked for.
+Scenario load_scenario(const RunOptions& o) {
   Scenario scenario = read_scenario(o.scenario_file, o.max_memory);
   if (o.seed) scenario.seed = *o.seed;
   if (o.sumo_step_s) {
@@ -46,7 +46,6 @@ int run_scenario(const RunOptions& o) {
     }
     scenario.sumo_step_s = *o.sumo_step_s;
   }
-  // SUMO is the default backend (this build has it); the grid when asked for.
   if (!o.backend.empty()) {
     scenario.backend = o.backend;
   } else if (!scenario.backend_given) {
@@ -60,90 +59,101 @@ int run_scenario(const RunOptions& o) {
                               : "--traci",
                      0, "this needs SUMO: use --backend sumo (or backend: sumo)");
   }
-
   if (scenario.backend == "sumo") sumo::check_sumo_network(scenario);
+  return scenario;
+}
 
+// The SUMO backend as the options ask: pictures and --gui drive sumo-gui through
+// libtraci in the same run.
+std::shared_ptr<sumo::SumoBackend> make_sumo_backend(const RunOptions& o, const sumo::PictureOptions& shots) {
+  auto sumo_backend = std::make_shared<sumo::SumoBackend>();
+  sumo_backend->params.fcd_period_s = o.fcd_every_s;
+  sumo_backend->params.two_threads = !o.one_thread;
+  if (o.screenshots_s > 0.0 || o.gui) {
+    sumo_backend->params.session = sumo::gui_session(!o.gui, shots);
+    if (o.gui) sumo_backend->params.realtime = 1.0;
+  } else if (o.traci) {
+    sumo_backend->params.session.client = sumo::Client::Traci;
+  }
+  return sumo_backend;
+}
+
+// What the run printed when done: where its files are.
+struct RunPrint {
+  std::string summary;
+  std::string backend_line;
+  bool lot = false;
+  bool on_sumo = false;
+  std::optional<sumo::Pictures> frames;
+};
+
+void print_run(const RunPrint& p, const std::filesystem::path& shown) {
+  std::cout << p.summary << p.backend_line;
+  std::cout << fmt::format("  wrote {} and {}\n", (shown / "metrics.json").string(), (shown / "moves.csv").string());
+  if (p.lot) {
+    std::cout << fmt::format("  occupancy over time: {} and {}\n", (shown / "occupancy.csv").string(),
+                             (shown / "occupancy.svg").string());
+  }
+  if (p.on_sumo) {
+    std::cout << fmt::format("  SUMO outputs, network and replay in {} (sumo-gui -c {})\n", shown.string(),
+                             (shown / "replay.sumocfg").string());
+  }
+  if (p.frames) {
+    std::cout << fmt::format("  pictures: {} frames in {}, animation {}\n", p.frames->frames,
+                             (shown / "frames").string(), (shown / p.frames->gif.filename()).string());
+  }
+}
+
+void run_with_progress(TrafficRun& run, bool quiet) {
+  const ProgressLine progress(quiet);
+  progress.note("warm-up: the cells route before the vehicles start");  // then the scenario's clock
+  run.run([&progress](double now, double limit) { progress(now, limit); });
+}
+
+int run_scenario(const RunOptions& o) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  Scenario scenario = load_scenario(o);
   // Everything goes into a scratch folder beside --out, put in its place only when
   // the run is complete (src/core/output_files.hpp): SUMO's own files too.
   OutputFolder folder(o.out_dir, "--out");
   folder.refuse_input_inside(o.scenario_file, "the scenario");
   folder.refuse_input_inside(scenario.map_file, "the map");
   const std::filesystem::path& dir = folder.path();
-  const std::filesystem::path& shown = folder.target();
   OutputFiles out;
-  out.reserve(dir / "metrics.json", "--out");
-  out.reserve(dir / "moves.csv", "--out");
-  const bool lot = scenario.parking.has_value();
-  if (lot) {
-    out.reserve(dir / "occupancy.csv", "--out");
-    out.reserve(dir / "occupancy.svg", "--out");
-  }
+  reserve_run_record(out, dir, scenario, "--out");
 
   // The SUMO backend writes its network and SUMO's own outputs into DIR as it runs.
-  auto sumo_backend = std::make_shared<sumo::SumoBackend>();
-  TrafficRun::WorldFactory factory;
-  // Pictures and --gui: the same run drives sumo-gui through libtraci.
+  const bool pictures = o.screenshots_s > 0.0;
   sumo::PictureOptions shots;
   shots.every_s = o.screenshots_s;
-  sumo_backend->params.fcd_period_s = o.fcd_every_s;
-  sumo_backend->params.two_threads = !o.one_thread;
-  if (pictures || o.gui) {
-    sumo_backend->params.session = sumo::gui_session(!o.gui, shots);
-    if (o.gui) sumo_backend->params.realtime = 1.0;
-  } else if (o.traci) {
-    sumo_backend->params.session.client = sumo::Client::Traci;
-  }
+  auto sumo_backend = make_sumo_backend(o, shots);
+  TrafficRun::WorldFactory factory;
   if (scenario.backend == "sumo") factory = sumo::prepare_sumo(scenario, dir, true, sumo_backend);
   auto run_ptr = std::make_unique<TrafficRun>(std::move(scenario), factory);
   TrafficRun& run = *run_ptr;
   if (pictures || o.gui) sumo::show_cells(*sumo_backend, run.network());
   if (pictures) sumo_backend->world->take_frames({shots.every_s, dir / "frames", shots.width, shots.height});
-  {
-    const ProgressLine progress(o.quiet);
-    progress.note("warm-up: the cells route before the vehicles start");  // then the scenario's clock
-    run.run([&progress](double now, double limit) { progress(now, limit); });
-  }
+  run_with_progress(run, o.quiet);
 
   TrafficReportInfo info;
   info.scenario_file = o.scenario_file;
-  const bool on_sumo = sumo_backend->world != nullptr;
-  if (on_sumo) info.backend = sumo::backend_report(*sumo_backend, run.warmup_s());
+  RunPrint print;
+  print.on_sumo = sumo_backend->world != nullptr;
+  if (print.on_sumo) info.backend = sumo::backend_report(*sumo_backend, run.warmup_s());
   info.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  if (on_sumo) info.wall_extra = sumo::backend_wall_report(*sumo_backend, info.wall_seconds);
-  nlohmann::ordered_json metrics = traffic_metrics(run, info);
-  if (lot) {
-    metrics["parking"] = parking::parking_metrics(run);
-    out.add(dir / "occupancy.csv", parking::occupancy_csv(run));
-    out.add(dir / "occupancy.svg", parking::occupancy_svg(run));
-  }
-  out.add(dir / "metrics.json", metrics.dump(2) + "\n");
-  out.add(dir / "moves.csv", moves_csv(run));
+  if (print.on_sumo) info.wall_extra = sumo::backend_wall_report(*sumo_backend, info.wall_seconds);
+  const RunRecord record = run_record(run, info);
+  add_run_record(out, dir, run, record);
   out.commit();
-  const std::string backend_line = on_sumo ? sumo::backend_summary(*sumo_backend) : std::string();
-  if (on_sumo) sumo_backend->world->write_replay(dir, "network.net.xml");
-  const std::string summary =
-      traffic_summary(run, info) + (lot ? parking::parking_summary(metrics["parking"]) : std::string());
+  if (print.on_sumo) print.backend_line = sumo::backend_summary(*sumo_backend);
+  if (print.on_sumo) sumo_backend->world->write_replay(dir, "network.net.xml");
+  print.summary = run_summary(run, info, record);
+  print.lot = record.parking;
   run_ptr.reset();  // closes SUMO, which finishes its own files
   sumo_backend->world = nullptr;
-  std::optional<sumo::Pictures> frames;
-  if (pictures) frames = sumo::make_animation(dir, shots);
+  if (pictures) print.frames = sumo::make_animation(dir, shots);
   folder.commit();
-  if (!o.quiet) {
-    std::cout << summary << backend_line;
-    std::cout << fmt::format("  wrote {} and {}\n", (shown / "metrics.json").string(), (shown / "moves.csv").string());
-    if (lot) {
-      std::cout << fmt::format("  occupancy over time: {} and {}\n", (shown / "occupancy.csv").string(),
-                               (shown / "occupancy.svg").string());
-    }
-    if (on_sumo) {
-      std::cout << fmt::format("  SUMO outputs, network and replay in {} (sumo-gui -c {})\n", shown.string(),
-                               (shown / "replay.sumocfg").string());
-    }
-    if (frames) {
-      std::cout << fmt::format("  pictures: {} frames in {}, animation {}\n", frames->frames,
-                               (shown / "frames").string(), (shown / frames->gif.filename()).string());
-    }
-  }
+  if (!o.quiet) print_run(print, folder.target());
   return 0;
 }
 
