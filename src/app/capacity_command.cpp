@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <iostream>
 #include <memory>
 
@@ -81,8 +82,8 @@ void print_capacity(const parking::CapacityOutputs& o, const std::string& shown)
       shown);
 }
 
-int run_capacity(CapacityOptions& o) {
-  const auto wall0 = std::chrono::steady_clock::now();
+// The study's parameters from the options' texts, checked (InputError naming the option).
+void read_capacity_options(CapacityOptions& o) {
   CapacityParams& p = o.params;
   p.rates_per_h = parking::parse_rates(o.rates, "--rates");
   p.methods.clear();
@@ -90,6 +91,26 @@ int run_capacity(CapacityOptions& o) {
   if (!o.shard.empty()) p.shard = parse_shard(o.shard, "--shard");
   if (o.jobs < 1) throw InputError("--jobs", 0, "at least 1");
   parking::check_capacity_params(p);
+}
+
+// The progress line, and once a line on a resumed study.
+std::function<void(const parking::StudyProgress&)> study_progress(const ProgressLine& line, bool quiet,
+                                                                  const fs::path& work) {
+  return [&line, quiet, work, resumed_shown = std::size_t{0}](const parking::StudyProgress& s) mutable {
+    if (s.resumed > 0 && resumed_shown == 0 && !quiet) {
+      std::cerr << fmt::format("afada parking capacity: resuming: {} of {} runs already done in {}\n", s.resumed,
+                               s.total, work.string());
+      resumed_shown = s.resumed;
+    }
+    line.note(fmt::format("runs {}/{} done, {} unbounded, {} failed, {} left", s.done, s.total, s.unbounded, s.errors,
+                          duration_text(s.left_s)));
+  };
+}
+
+int run_capacity(CapacityOptions& o) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  read_capacity_options(o);
+  const CapacityParams& p = o.params;
   const std::vector<parking::StudyLot> lots = parking::load_lots(p);
   const ordered_json parameters = parking::capacity_parameters(p, lots);
   std::vector<parking::CapacityRunSpec> mine;
@@ -114,16 +135,7 @@ int run_capacity(CapacityOptions& o) {
   };
   {
     const ProgressLine line(o.quiet);
-    std::size_t resumed_shown = 0;
-    runner.progress = [&line, &o, &resumed_shown, &work](const parking::StudyProgress& s) {
-      if (s.resumed > 0 && resumed_shown == 0 && !o.quiet) {
-        std::cerr << fmt::format("afada parking capacity: resuming: {} of {} runs already done in {}\n", s.resumed,
-                                 s.total, work.string());
-        resumed_shown = s.resumed;
-      }
-      line.note(fmt::format("runs {}/{} done, {} unbounded, {} failed, {} left", s.done, s.total, s.unbounded, s.errors,
-                            duration_text(s.left_s)));
-    };
+    runner.progress = study_progress(line, o.quiet, work);
     parking::run_study(p, lots, mine, work, runner);
   }
   const auto finished = parking::finished_runs(work, p);

@@ -187,19 +187,9 @@ int run_merge(const MergeOptions& o) {
   return 0;
 }
 
-void add_trial_options(CLI::App* cmd, const std::shared_ptr<ExperimentOptions>& o, const char* loss_help) {
-  ExperimentParams& p = o->params;
-  cmd->add_option("--out", o->out_dir,
-                  "folder for trials.csv, summary.json, summary.md and steps-FIELD.svg (created if missing)")
-      ->required();
-  cmd->add_option("--reps", p.reps, "repetitions per field, q, loss, move time and method")
-      ->check(CLI::Range(std::size_t{1}, std::size_t{100000}))
-      ->capture_default_str();
-  cmd->add_option("--jobs", o->jobs,
-                  "trials at once: threads on the grid backend, child processes on SUMO (one simulation per "
-                  "process); default: the hardware threads")
-      ->check(CLI::Range(1U, 1024U));
-  add_backend_option(cmd, p.backend, "world backend: grid (built in, fast) or sumo (libsumo)");
+// The sweeps: each a comma list of values, every combination a condition.
+void add_sweep_options(CLI::App* cmd, const std::shared_ptr<ExperimentOptions>& o, const char* loss_help) {
+  const ExperimentParams& p = o->params;
   add_number_list_option(
       cmd, "--loss", [o](std::vector<double> v) { o->params.losses = std::move(v); }, loss_help, 0.0, 0.99, p.losses);
   add_number_list_option(
@@ -223,6 +213,36 @@ void add_trial_options(CLI::App* cmd, const std::shared_ptr<ExperimentOptions>& 
       0.0, 3600.0, o->params.suspect_after_s);
   add_number_list_option(cmd, "--q", [o](std::vector<double> v) { o->params.qs = std::move(v); },
                          "recovery probabilities per second, a comma list (the paper's 0.05,0.01)", 0.0, 1.0, {});
+}
+
+// Which trials this process runs: a shard, one alone, or (hidden) a worker's.
+void add_choice_options(CLI::App* cmd, const std::shared_ptr<ExperimentOptions>& o) {
+  CLI::Option* shard = cmd->add_option("--shard", o->shard,
+                                       "run only shard I of N (1-based): the trials with index % N == I - 1; "
+                                       "`afada experiment merge` joins the shards");
+  CLI::Option* only = cmd->add_option_function<std::size_t>(
+      "--only", [o](std::size_t i) { o->choice.only = i; },
+      "run only trial ROW (the index column of trials.csv), writing its row, metrics.json and moves.csv");
+  CLI::Option* worker = cmd->add_option("--worker-trials", o->choice.worker_trials)->group("");  // hidden, for children
+  shard->excludes(only);
+  worker->excludes(only);
+  worker->excludes(shard);
+}
+
+void add_trial_options(CLI::App* cmd, const std::shared_ptr<ExperimentOptions>& o, const char* loss_help) {
+  ExperimentParams& p = o->params;
+  cmd->add_option("--out", o->out_dir,
+                  "folder for trials.csv, summary.json, summary.md and steps-FIELD.svg (created if missing)")
+      ->required();
+  cmd->add_option("--reps", p.reps, "repetitions per field, q, loss, move time and method")
+      ->check(CLI::Range(std::size_t{1}, std::size_t{100000}))
+      ->capture_default_str();
+  cmd->add_option("--jobs", o->jobs,
+                  "trials at once: threads on the grid backend, child processes on SUMO (one simulation per "
+                  "process); default: the hardware threads")
+      ->check(CLI::Range(1U, 1024U));
+  add_backend_option(cmd, p.backend, "world backend: grid (built in, fast) or sumo (libsumo)");
+  add_sweep_options(cmd, o, loss_help);
   cmd->add_option("--fields", p.fields, "fields, a comma list of scenarios/paper-FIELD.yaml names; `paper` stands for today's three "
                   "(simple-loop,two-bridge,two-loop, the default), `revisited` for simple-loop-revisited,"
                   "two-bridge-revisited,two-loop (docs/paper-fields.md)")->delimiter(',');
@@ -241,16 +261,7 @@ void add_trial_options(CLI::App* cmd, const std::shared_ptr<ExperimentOptions>& 
       ->check(CLI::ExistingDirectory)
       ->capture_default_str();
   add_memory_option(cmd, p.max_memory);
-  CLI::Option* shard = cmd->add_option("--shard", o->shard,
-                                       "run only shard I of N (1-based): the trials with index % N == I - 1; "
-                                       "`afada experiment merge` joins the shards");
-  CLI::Option* only = cmd->add_option_function<std::size_t>(
-      "--only", [o](std::size_t i) { o->choice.only = i; },
-      "run only trial ROW (the index column of trials.csv), writing its row, metrics.json and moves.csv");
-  CLI::Option* worker = cmd->add_option("--worker-trials", o->choice.worker_trials)->group("");  // hidden, for children
-  shard->excludes(only);
-  worker->excludes(only);
-  worker->excludes(shard);
+  add_choice_options(cmd, o);
   add_quiet_flag(cmd, o->quiet, "print nothing but errors (no progress line)");
 }
 

@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "app/cli_checks.hpp"
+#include "app/common_options.hpp"
 #include "core/input_error.hpp"
 #include "core/output_files.hpp"
 #include "sumo/sumo_network.hpp"
@@ -41,17 +42,16 @@ int run_net(const NetOptions& o) {
 }  // namespace
 
 void add_net_command(CLI::App& app, int& exit_code) {
-  auto o = std::make_shared<NetOptions>();
-  CLI::App* cmd = app.add_subcommand(
-      "net", "Write a map as a SUMO network: a junction per cell, a one-lane edge per allowed move (netconvert)");
+  const auto [cmd, o] = add_command<NetOptions>(
+      app, "net", "Write a map as a SUMO network: a junction per cell, a one-lane edge per allowed move (netconvert)",
+      exit_code, run_net);
   cmd->add_option("MAP", o->map_file, "movingai .map or afada map file")->required()->check(CLI::ExistingFile);
   cmd->add_option("--out", o->out_dir, "folder for MAP.nod.xml, MAP.edg.xml and MAP.net.xml (created if missing)")
       ->required();
   cmd->add_option("--cell-size", o->cell_size_m, "side of a cell in metres: the length of every edge")
       ->check(finite_range(0.05, 1000.0))
       ->capture_default_str();
-  cmd->add_flag("-q,--quiet", o->quiet, "print nothing but errors");
-  cmd->callback([o, &exit_code] { exit_code = run_net(*o); });
+  add_quiet_flag(cmd, o->quiet);
 }
 
 }  // namespace afada

@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "app/cli_checks.hpp"
+#include "app/common_options.hpp"
 #include "app/progress.hpp"
 #include "core/input_error.hpp"
 #include "core/output_files.hpp"
@@ -141,12 +142,47 @@ int run_routing(const RoutingOptions& o) {
   return 0;
 }
 
+// A number option in [lo, hi] of RoutingOptions, its default shown.
+struct NumberOption {
+  const char* name;
+  double RoutingOptions::*value;
+  const char* help;
+  double lo, hi;
+};
+
+void add_number_options(CLI::App* cmd, RoutingOptions& o, const std::vector<NumberOption>& options) {
+  for (const NumberOption& n : options) {
+    cmd->add_option(n.name, o.*n.value, n.help)->check(finite_range(n.lo, n.hi))->capture_default_str();
+  }
+}
+
+// The channel's faults.
+void add_channel_options(CLI::App* cmd, RoutingOptions& o) {
+  add_number_options(
+      cmd, o,
+      {{"--loss", &RoutingOptions::loss, "probability that a message is lost", 0.0, 1.0},
+       {"--duplication", &RoutingOptions::duplication, "probability that a message is delivered twice", 0.0, 1.0},
+       {"--latency", &RoutingOptions::latency_s, "fixed one-way message delay, seconds", 0.0, 60.0},
+       {"--latency-jitter", &RoutingOptions::jitter_s, "extra delay, uniform in [0, S] seconds (reorders messages)",
+        0.0, 60.0}});
+}
+
+// Algorithm 1's periods and the heartbeat timeout.
+void add_timing_options(CLI::App* cmd, RoutingOptions& o) {
+  add_number_options(
+      cmd, o,
+      {{"--routing-period", &RoutingOptions::routing_period_s, "seconds between a cell's broadcasts", 0.001, 3600.0},
+       {"--heartbeat-period", &RoutingOptions::heartbeat_period_s, "seconds between heartbeats", 0.001, 3600.0},
+       {"--heartbeat-timeout", &RoutingOptions::heartbeat_timeout_s, "silence after which a neighbour is dropped",
+        0.001, 36000.0}});
+}
+
 }  // namespace
 
 void add_routing_command(CLI::App& app, int& exit_code) {
-  auto o = std::make_shared<RoutingOptions>();
-  CLI::App* cmd = app.add_subcommand(
-      "routing", "Run the cells' self-stabilizing routing (Algorithm 1) on a map and measure convergence");
+  const auto [cmd, o] = add_command<RoutingOptions>(
+      app, "routing", "Run the cells' self-stabilizing routing (Algorithm 1) on a map and measure convergence",
+      exit_code, run_routing);
   cmd->add_option("MAP", o->map_file, "movingai .map or afada map file")->required()->check(CLI::ExistingFile);
   add_seed_option(
       cmd, "--seed", [o](std::uint64_t s) { o->seed = s; }, "master seed of the run")
@@ -170,18 +206,7 @@ void add_routing_command(CLI::App& app, int& exit_code) {
   event_option("--crash", ScriptedEvent::Kind::Crash, "crash the cell at X,Y at time T: X,Y@T (repeatable)");
   event_option("--recover", ScriptedEvent::Kind::Recover,
                "recover the crashed cell at X,Y at time T: X,Y@T (repeatable)");
-  cmd->add_option("--loss", o->loss, "probability that a message is lost")
-      ->check(finite_range(0.0, 1.0))
-      ->capture_default_str();
-  cmd->add_option("--duplication", o->duplication, "probability that a message is delivered twice")
-      ->check(finite_range(0.0, 1.0))
-      ->capture_default_str();
-  cmd->add_option("--latency", o->latency_s, "fixed one-way message delay, seconds")
-      ->check(finite_range(0.0, 60.0))
-      ->capture_default_str();
-  cmd->add_option("--latency-jitter", o->jitter_s, "extra delay, uniform in [0, S] seconds (reorders messages)")
-      ->check(finite_range(0.0, 60.0))
-      ->capture_default_str();
+  add_channel_options(cmd, *o);
   cmd->add_option("--max-diameter", o->max_diameter,
                   "D of Algorithm 1: entries >= D are ignored; default 2 * (map diameter) + 2")
       ->check(CLI::Range(1, 8190));
@@ -190,15 +215,7 @@ void add_routing_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--recovery-state", o->recovery, "what a crashed cell keeps when it recovers")
       ->check(CLI::IsMember({"keep", "empty", "corrupt"}))
       ->capture_default_str();
-  cmd->add_option("--routing-period", o->routing_period_s, "seconds between a cell's broadcasts")
-      ->check(finite_range(0.001, 3600.0))
-      ->capture_default_str();
-  cmd->add_option("--heartbeat-period", o->heartbeat_period_s, "seconds between heartbeats")
-      ->check(finite_range(0.001, 3600.0))
-      ->capture_default_str();
-  cmd->add_option("--heartbeat-timeout", o->heartbeat_timeout_s, "silence after which a neighbour is dropped")
-      ->check(finite_range(0.001, 36000.0))
-      ->capture_default_str();
+  add_timing_options(cmd, *o);
   cmd->add_option("--dump-tables", o->dump_tables,
                   "write the final tables as CSV (cell_x,cell_y,dest_x,dest_y,dist,next_x,next_y)");
   cmd->add_option("--json", o->json, "write the JSON report here");
@@ -210,8 +227,7 @@ void add_routing_command(CLI::App& app, int& exit_code) {
                   "themselves, the others relay (destination-restricted tables, docs/routing.md)")
       ->capture_default_str();
   add_memory_option(cmd, o->max_memory);
-  cmd->add_flag("-q,--quiet", o->quiet, "print nothing but errors");
-  cmd->callback([o, &exit_code] { exit_code = run_routing(*o); });
+  add_quiet_flag(cmd, o->quiet);
 }
 
 }  // namespace afada

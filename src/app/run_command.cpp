@@ -9,6 +9,7 @@
 #include <optional>
 
 #include "app/cli_checks.hpp"
+#include "app/common_options.hpp"
 #include "app/progress.hpp"
 #include "core/input_error.hpp"
 #include "core/output_files.hpp"
@@ -160,9 +161,9 @@ int run_scenario(const RunOptions& o) {
 }  // namespace
 
 void add_run_command(CLI::App& app, int& exit_code) {
-  auto o = std::make_shared<RunOptions>();
-  CLI::App* cmd =
-      app.add_subcommand("run", "Run a traffic scenario: cells guide map-less vehicles with the reservation protocol");
+  const auto [cmd, o] = add_command<RunOptions>(
+      app, "run", "Run a traffic scenario: cells guide map-less vehicles with the reservation protocol", exit_code,
+      run_scenario);
   cmd->add_option("SCENARIO", o->scenario_file, "YAML scenario file (docs/scenario-format.md)")
       ->required()
       ->check(CLI::ExistingFile);
@@ -200,8 +201,7 @@ void add_run_command(CLI::App& app, int& exit_code) {
                 "with --backend sumo: run the cells' events after each SUMO step instead of beside it on a second "
                 "thread; the same results, slower on a machine with two cores or more");
   add_memory_option(cmd, o->max_memory);
-  cmd->add_flag("-q,--quiet", o->quiet, "print nothing but errors");
-  cmd->callback([o, &exit_code] { exit_code = run_scenario(*o); });
+  add_quiet_flag(cmd, o->quiet);
 }
 
 }  // namespace afada
