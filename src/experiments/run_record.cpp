@@ -1,10 +1,15 @@
 #include "experiments/run_record.hpp"
 
+#include <algorithm>
+
 #include "parking/parking_report.hpp"
 
 namespace afada {
 
-bool is_parking_run(const Scenario& s) { return s.parking.has_value(); }
+bool is_parking_run(const Scenario& s) {
+  return s.parking || std::any_of(s.vehicles.begin(), s.vehicles.end(),
+                                  [](const VehicleSpec& v) { return v.park != BaySearch::None; });
+}
 
 void reserve_run_record(OutputFiles& out, const std::filesystem::path& dir, const Scenario& s,
                         const std::string& option) {

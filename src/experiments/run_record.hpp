@@ -16,7 +16,8 @@
 
 namespace afada {
 
-// A run that the parking measures describe: a lot's `parking:` demand.
+// A run of parking cars, whose measures the "parking" section gives: a lot's
+// `parking:` demand, or vehicles given one by one of which one parks (`park:`).
 bool is_parking_run(const Scenario& s);
 
 // Reserves the record's files in `dir` (InputError naming `option`).
