@@ -45,7 +45,7 @@ parking::CompareWorld compare_world(const std::string& backend_name) {
     auto backend = std::make_shared<sumo::SumoBackend>();
     parking::RowWorld row;
     row.factory = sumo_world(s, dir, backend->params.two_threads, backend);
-    row.collisions = [backend] {
+    row.collisions = [backend](const TrafficRun&) {
       if (backend->world == nullptr) return std::string();
       return fmt::format(" / {} / {}", backend->world->overlaps().size(), backend->world->sumo_collisions());
     };

@@ -103,7 +103,7 @@ CompareRow afada_row(const CompareParams& p, const LotDemand& d, Scenario s, boo
   r.queue_max = static_cast<double>(m.entry_queue.max);
   r.jams = fmt::format("{} deadlocks, {} stuck", run.deadlocks().deadlocks().size(), stuck);
   r.collisions = fmt::format("{}", run.safety().collisions());
-  if (row_world.collisions) r.collisions += row_world.collisions();
+  if (row_world.collisions) r.collisions += row_world.collisions(run);
   r.wall_s = seconds_since(wall0);
   metrics = ordered_json{{"parking", parking_metrics(run, m)}}.dump(2) + "\n";
   return r;

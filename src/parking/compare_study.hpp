@@ -41,7 +41,7 @@ struct RowWorld {
   TrafficRun::WorldFactory factory;
   // After the run, with it still open: what the world's own oracles counted, as
   // " / OURS / SUMO'S" after the afada monitor's count.
-  std::function<std::string()> collisions;
+  std::function<std::string(const TrafficRun&)> collisions;
 };
 struct CompareWorld {
   std::function<RowWorld(Scenario&, const std::filesystem::path& dir)> make_row;
