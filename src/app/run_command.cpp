@@ -64,32 +64,16 @@ Scenario load_scenario(const RunOptions& o) {
   return scenario;
 }
 
-// The SUMO backend as the options ask: pictures and --gui drive sumo-gui through
-// libtraci in the same run.
-std::shared_ptr<sumo::SumoBackend> make_sumo_backend(const RunOptions& o, const sumo::PictureOptions& shots) {
-  auto sumo_backend = std::make_shared<sumo::SumoBackend>();
-  sumo_backend->params.fcd_period_s = o.fcd_every_s;
-  sumo_backend->params.two_threads = !o.one_thread;
-  if (o.screenshots_s > 0.0 || o.gui) {
-    sumo_backend->params.session = sumo::gui_session(!o.gui, shots);
-    if (o.gui) sumo_backend->params.realtime = 1.0;
-  } else if (o.traci) {
-    sumo_backend->params.session.client = sumo::Client::Traci;
-  }
-  return sumo_backend;
-}
-
 // What the run printed when done: where its files are.
 struct RunPrint {
-  std::string summary;
-  std::string backend_line;
+  std::string summary;  // the run's and the backend's lines
   bool lot = false;
   bool on_sumo = false;
   std::optional<sumo::Pictures> frames;
 };
 
 void print_run(const RunPrint& p, const std::filesystem::path& shown) {
-  std::cout << p.summary << p.backend_line;
+  std::cout << p.summary;
   std::cout << fmt::format("  wrote {} and {}\n", (shown / "metrics.json").string(), (shown / "moves.csv").string());
   if (p.lot) {
     std::cout << fmt::format("  occupancy over time: {} and {}\n", (shown / "occupancy.csv").string(),
@@ -114,6 +98,7 @@ void run_with_progress(TrafficRun& run, bool quiet) {
 int run_scenario(const RunOptions& o) {
   const auto wall_start = std::chrono::steady_clock::now();
   Scenario scenario = load_scenario(o);
+  const bool pictures = o.screenshots_s > 0.0;
   // Everything goes into a scratch folder beside --out, put in its place only when
   // the run is complete (src/core/output_files.hpp): SUMO's own files too.
   OutputFolder folder(o.out_dir, "--out");
@@ -124,11 +109,19 @@ int run_scenario(const RunOptions& o) {
   reserve_run_record(out, dir, scenario, "--out");
 
   // The SUMO backend writes its network and SUMO's own outputs into DIR as it runs.
-  const bool pictures = o.screenshots_s > 0.0;
+  auto sumo_backend = std::make_shared<sumo::SumoBackend>();
+  TrafficRun::WorldFactory factory;
+  // Pictures and --gui: the same run drives sumo-gui through libtraci.
   sumo::PictureOptions shots;
   shots.every_s = o.screenshots_s;
-  auto sumo_backend = make_sumo_backend(o, shots);
-  TrafficRun::WorldFactory factory;
+  sumo_backend->params.fcd_period_s = o.fcd_every_s;
+  sumo_backend->params.two_threads = !o.one_thread;
+  if (pictures || o.gui) {
+    sumo_backend->params.session = sumo::gui_session(!o.gui, shots);
+    if (o.gui) sumo_backend->params.realtime = 1.0;
+  } else if (o.traci) {
+    sumo_backend->params.session.client = sumo::Client::Traci;
+  }
   if (scenario.backend == "sumo") factory = sumo::prepare_sumo(scenario, dir, true, sumo_backend);
   auto run_ptr = std::make_unique<TrafficRun>(std::move(scenario), factory);
   TrafficRun& run = *run_ptr;
@@ -138,18 +131,16 @@ int run_scenario(const RunOptions& o) {
 
   TrafficReportInfo info;
   info.scenario_file = o.scenario_file;
-  RunPrint print;
-  print.on_sumo = sumo_backend->world != nullptr;
-  if (print.on_sumo) info.backend = sumo::backend_report(*sumo_backend, run.warmup_s());
+  const bool on_sumo = sumo_backend->world != nullptr;
+  if (on_sumo) info.backend = sumo::backend_report(*sumo_backend, run.warmup_s());
   info.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  if (print.on_sumo) info.wall_extra = sumo::backend_wall_report(*sumo_backend, info.wall_seconds);
+  if (on_sumo) info.wall_extra = sumo::backend_wall_report(*sumo_backend, info.wall_seconds);
   const RunRecord record = run_record(run, info);
   add_run_record(out, dir, run, record);
   out.commit();
-  if (print.on_sumo) print.backend_line = sumo::backend_summary(*sumo_backend);
-  if (print.on_sumo) sumo_backend->world->write_replay(dir, "network.net.xml");
-  print.summary = run_summary(run, info, record);
-  print.lot = record.parking;
+  const std::string backend_line = on_sumo ? sumo::backend_summary(*sumo_backend) : std::string();
+  if (on_sumo) sumo_backend->world->write_replay(dir, "network.net.xml");
+  RunPrint print{run_summary(run, info, record) + backend_line, record.parking, on_sumo, std::nullopt};
   run_ptr.reset();  // closes SUMO, which finishes its own files
   sumo_backend->world = nullptr;
   if (pictures) print.frames = sumo::make_animation(dir, shots);
