@@ -1,9 +1,8 @@
 // parking/compare_study.hpp: the afada rows' scenarios, built typed, are the
 // scenarios the `parking:` section of a YAML file gives for the same options; and
 // the options are refused by their own names before any run.
-#include <gtest/gtest.h>
-
 #include <fmt/format.h>
+#include <gtest/gtest.h>
 
 #include <filesystem>
 #include <string>
@@ -96,8 +95,7 @@ TEST_F(CompareScenarios, TypedRowsAreTheScenariosItsYamlWouldGive) {
     }
   }
   // From a route file.
-  p.demand.routes_file =
-      write("f.rou.xml", "<routes><flow id=\"f\" begin=\"0\" end=\"300\" period=\"20\"/></routes>");
+  p.demand.routes_file = write("f.rou.xml", "<routes><flow id=\"f\" begin=\"0\" end=\"300\" period=\"20\"/></routes>");
   p.demand.rate_given = false;
   p.fixed_exits = false;
   const ComparePlan plan = plan_compare(p);

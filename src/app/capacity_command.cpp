@@ -244,8 +244,8 @@ void add_capacity_commands(CLI::App& parking, int& exit_code) {
   add_quiet_flag(cmd, o->quiet);
 
   const auto [merge, m] = add_command<MergeOptions>(
-      parking, "capacity-merge",
-      "Join the shards of one capacity study into the outputs of one whole run (same bytes)", exit_code, run_merge);
+      parking, "capacity-merge", "Join the shards of one capacity study into the outputs of one whole run (same bytes)",
+      exit_code, run_merge);
   add_merge_options(merge, *m, "folder for the merged outputs");
 
   auto work = std::make_shared<std::string>();

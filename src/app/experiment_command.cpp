@@ -50,9 +50,22 @@ std::vector<std::string> worker_args(const ExperimentOptions& o, const fs::path&
   std::string fields, list;
   for (const std::string& f : p.fields) fields += (fields.empty() ? "" : ",") + f;
   for (std::size_t t : trials) list += (list.empty() ? "" : ",") + std::to_string(t);
-  std::vector<std::string> a = {"afada", "experiment", p.command, "--out", dir.string(), "--reps", std::to_string(p.reps),
-                                "--backend", p.backend, "--seed", std::to_string(p.master_seed), "--time-limit",
-                                fmt::format("{}", p.time_limit_s), "--scenarios", p.scenario_dir.string(), "--fields",
+  std::vector<std::string> a = {"afada",
+                                "experiment",
+                                p.command,
+                                "--out",
+                                dir.string(),
+                                "--reps",
+                                std::to_string(p.reps),
+                                "--backend",
+                                p.backend,
+                                "--seed",
+                                std::to_string(p.master_seed),
+                                "--time-limit",
+                                fmt::format("{}", p.time_limit_s),
+                                "--scenarios",
+                                p.scenario_dir.string(),
+                                "--fields",
                                 fields};
   add_list_arg(a, "--q", p.qs);
   add_list_arg(a, "--loss", p.losses);
@@ -153,8 +166,8 @@ int run_experiment(ExperimentOptions& o) {
     return 0;
   }
   if (!o.choice.worker_trials.empty()) {  // a child: rows only, and a line per trial for the parent's progress
-    run_worker_trials(fields, mine, p, runner.make_world,
-                      [](const TrialResult& r) { std::cout << worker_done_line(r) << std::endl; }, folder);
+    const auto tell_parent = [](const TrialResult& r) { std::cout << worker_done_line(r) << std::endl; };
+    run_worker_trials(fields, mine, p, runner.make_world, tell_parent, folder);
     return 0;
   }
   runner.worker_argv = [&o](const fs::path& dir, const std::vector<std::size_t>& trials) {
@@ -199,8 +212,8 @@ void add_sweep_options(CLI::App* cmd, const std::shared_ptr<ExperimentOptions>& 
         o->move_time_given = true;
       },
       "grid backend: seconds per move from cell centre to centre, one or a comma list (a sweep); default 1 "
-      "(sensitivity: 1,2,5,10)", 0.01,
-      3600.0, {});
+      "(sensitivity: 1,2,5,10)",
+      0.01, 3600.0, {});
   add_number_list_option(
       cmd, "--timeout", [o](std::vector<double> v) { o->params.timeouts_s = std::move(v); },
       "heartbeat timeouts (routing.timeout_s), one or a comma list (a sweep), each above the scenario's heartbeat_s "
@@ -243,9 +256,11 @@ void add_trial_options(CLI::App* cmd, const std::shared_ptr<ExperimentOptions>& 
       ->check(CLI::Range(1U, 1024U));
   add_backend_option(cmd, p.backend, "world backend: grid (built in, fast) or sumo (libsumo)");
   add_sweep_options(cmd, o, loss_help);
-  cmd->add_option("--fields", p.fields, "fields, a comma list of scenarios/paper-FIELD.yaml names; `paper` stands for today's three "
+  cmd->add_option("--fields", p.fields,
+                  "fields, a comma list of scenarios/paper-FIELD.yaml names; `paper` stands for today's three "
                   "(simple-loop,two-bridge,two-loop, the default), `revisited` for simple-loop-revisited,"
-                  "two-bridge-revisited,two-loop (docs/paper-fields.md)")->delimiter(',');
+                  "two-bridge-revisited,two-loop (docs/paper-fields.md)")
+      ->delimiter(',');
   add_seed_option(
       cmd, "--seed", [o](std::uint64_t s) { o->params.master_seed = s; },
       "master seed: every trial's seed is derived from it, the field, q and rep (default 1)");
@@ -281,18 +296,21 @@ void add_experiment_command(CLI::App& app, int& exit_code) {
   loss->params.command = "loss";
   loss->params.losses = {0.0, 0.05, 0.1, 0.2, 0.3};
   const auto l = add_command(*exp, "loss", "The paper's experiment over a message-loss sweep (default 0 to 0.3)",
-                             exit_code, run_experiment, loss).first;
+                             exit_code, run_experiment, loss)
+                     .first;
   add_trial_options(l, loss, "message losses of the sweep, cell channel and vehicle link alike");
 
   auto sens = std::make_shared<ExperimentOptions>();
   sens->params.command = "sensitivity";
   sens->params.move_times_s = {1.0, 2.0, 5.0, 10.0};
   sens->params.timeouts_s = {4.0, 10.0, 20.0};
-  const auto s = add_command(
-      *exp, "sensitivity",
-      "The paper's experiment over move time x heartbeat timeout x q (default 1,2,5,10 s x 4,10,20 s x 0.05,0.01), "
-      "with a heat map of AFADA's advantage per field (advantage-FIELD.svg)",
-      exit_code, run_experiment, sens).first;
+  const auto s =
+      add_command(
+          *exp, "sensitivity",
+          "The paper's experiment over move time x heartbeat timeout x q (default 1,2,5,10 s x 4,10,20 s x 0.05,0.01), "
+          "with a heat map of AFADA's advantage per field (advantage-FIELD.svg)",
+          exit_code, run_experiment, sens)
+          .first;
   add_trial_options(s, sens, loss_sweep);
 
   const auto [m, merge] = add_command<MergeOptions>(

@@ -176,8 +176,9 @@ int run_demand(const DemandCommandOptions& o) {
 
 void add_demand_command(CLI::App& parking, int& exit_code) {
   const auto [cmd, o] = add_command<DemandCommandOptions>(
-      parking, "demand", "Write the arrivals at a lot as CSV: Poisson arrivals with dwell times, or a SUMO route file's",
-      exit_code, run_demand);
+      parking, "demand",
+      "Write the arrivals at a lot as CSV: Poisson arrivals with dwell times, or a SUMO route file's", exit_code,
+      run_demand);
   add_demand_options(cmd, o->demand);
   cmd->add_option("--out", o->out_file, "CSV file: id,t_s,entry,exit,dwell_s,entry_cell,exit_cell")->required();
   add_quiet_flag(cmd, o->quiet);
@@ -238,8 +239,7 @@ int run_native_command(NativeOptions o) {
   }
   folder.commit();
   if (!o.quiet) {
-    std::cout << fmt::format("afada parking native {}: {} arrivals, {}\n", r.lot_file, d.arrivals.size(),
-                             d.description)
+    std::cout << fmt::format("afada parking native {}: {} arrivals, {}\n", r.lot_file, d.arrivals.size(), d.description)
               << native_summary(m, o.out_dir);
   }
   return 0;

@@ -127,7 +127,8 @@ int run_routing(const RoutingOptions& o) {
   {
     const ProgressLine progress(o.quiet);
     // Seconds on a large map, before the first round.
-    progress.note(destinations ? "the ground truth: a BFS to every destination" : "the ground truth: a BFS from every cell");
+    progress.note(destinations ? "the ground truth: a BFS to every destination"
+                               : "the ground truth: a BFS from every cell");
     run.run([&progress](double now, double horizon) { progress(now, horizon); });
   }
 

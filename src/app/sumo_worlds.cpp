@@ -11,8 +11,9 @@ namespace afada {
 namespace {
 
 // A SUMO world for `s`, its files in `dir`, and the backend that sees it once open.
-TrafficRun::WorldFactory sumo_world(Scenario& s, const std::filesystem::path& dir, bool two_threads,
-                                    std::shared_ptr<sumo::SumoBackend> backend = std::make_shared<sumo::SumoBackend>()) {
+TrafficRun::WorldFactory sumo_world(
+    Scenario& s, const std::filesystem::path& dir, bool two_threads,
+    std::shared_ptr<sumo::SumoBackend> backend = std::make_shared<sumo::SumoBackend>()) {
   backend->params.two_threads = two_threads;
   return sumo::prepare_sumo(s, dir, false, backend);
 }

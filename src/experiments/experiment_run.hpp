@@ -61,7 +61,8 @@ TrialResult run_only_trial(const FieldScenario& field, const TrialSpec& t, const
 
 // Writes trials.csv, summary.json (with `wall` as its "wall_clock"), summary.md and
 // the plots into `folder` and puts it in place.
-void write_experiment_outputs(OutputFolder& folder, const ExperimentOutputs& outputs, const nlohmann::ordered_json& wall);
+void write_experiment_outputs(OutputFolder& folder, const ExperimentOutputs& outputs,
+                              const nlohmann::ordered_json& wall);
 
 // What a worker process does: `trials` one after the other on one thread, then
 // their rows alone into `folder` (trials.csv); `on_done` after each.

@@ -240,7 +240,8 @@ void add_vehicles(ordered_json& j, const TrafficRun& run, const std::vector<Vehi
   const Totals totals = totals_of(outcomes);
   j["no_progress"] = totals.no_progress;
   ordered_json vehicles = ordered_json::array();
-  for (std::size_t i = 0; i < outcomes.size(); ++i) vehicles.push_back(vehicle_json(outcomes[i], run.scenario().vehicles[i]));
+  for (std::size_t i = 0; i < outcomes.size(); ++i)
+    vehicles.push_back(vehicle_json(outcomes[i], run.scenario().vehicles[i]));
   const bool all_done = totals.done == outcomes.size();
   j["all_done"] = all_done;
   j["done"] = totals.done;

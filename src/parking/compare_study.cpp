@@ -195,8 +195,8 @@ CompareResult run_compare(const CompareParams& p, ComparePlan plan, const Compar
   for (const bool multi : {false, true}) {
     progress(static_cast<double>(r.rows.size()), 3.0);
     std::string metrics;
-    r.rows.push_back(
-        afada_row(p, r.demand, std::move(plan.afada[multi ? 1 : 0]), multi, world, dir / kAfadaRowDirs[multi], metrics));
+    r.rows.push_back(afada_row(p, r.demand, std::move(plan.afada[multi ? 1 : 0]), multi, world,
+                               dir / kAfadaRowDirs[multi], metrics));
     r.afada_metrics.push_back(std::move(metrics));
   }
   progress(2.0, 3.0);

@@ -28,9 +28,9 @@ inline constexpr double kMaxCompareTimeS = 1e9;
 
 struct CompareParams {
   DemandRequest demand;
-  std::string backend = "sumo";  // world of the afada rows: sumo or grid
-  double drain_s = 3600.0;       // simulated after the demand window, s
-  bool fixed_exits = false;      // afada cars keep the demand's exits (else: the one nearest the bay)
+  std::string backend = "sumo";             // world of the afada rows: sumo or grid
+  double drain_s = 3600.0;                  // simulated after the demand window, s
+  bool fixed_exits = false;                 // afada cars keep the demand's exits (else: the one nearest the bay)
   std::string rule = default_afada_rule();  // the afada rows' traffic rule (a scenario's protocol.tie_break)
   MemoryLimit max_memory;
 };
