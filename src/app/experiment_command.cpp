@@ -18,6 +18,7 @@
 #include "core/output_files.hpp"
 #include "experiments/experiment_run.hpp"
 #include "experiments/paper_experiment.hpp"
+#include "experiments/paper_merge.hpp"
 
 namespace afada {
 

@@ -10,7 +10,7 @@
 #include "app/common_options.hpp"
 #include "core/input_error.hpp"
 #include "core/output_files.hpp"
-#include "sumo/sumo_network.hpp"
+#include "sumo_files/sumo_network.hpp"
 
 namespace afada {
 

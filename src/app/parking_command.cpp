@@ -18,7 +18,7 @@
 #include "parking/lot_demand.hpp"
 #include "parking/lot_generator.hpp"
 #include "parking/sumo_native.hpp"
-#include "sumo/sumo_network.hpp"
+#include "sumo_files/sumo_network.hpp"
 
 namespace afada {
 

@@ -10,9 +10,9 @@
 #include <string>
 
 #include "core/output_files.hpp"
-#include "experiments/scenario.hpp"
-#include "experiments/traffic_report.hpp"
-#include "experiments/traffic_run.hpp"
+#include "sim/scenario.hpp"
+#include "sim/traffic_report.hpp"
+#include "sim/traffic_run.hpp"
 
 namespace afada {
 

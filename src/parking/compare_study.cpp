@@ -98,7 +98,7 @@ CompareRow afada_row(const CompareParams& p, const LotDemand& d, Scenario s, boo
     stuck += v.no_progress ? 1 : 0;
   }
   r.served_per_h = static_cast<double>(in_window) / (d.end_s / 3600.0);
-  if (m.time_to_find_bay.n > 0) r.search_mean_s = m.time_to_find_bay.mean_s;
+  if (m.time_to_find_bay_s.n > 0) r.search_mean_s = m.time_to_find_bay_s.mean;
   r.queue_mean = m.entry_queue.mean;
   r.queue_max = static_cast<double>(m.entry_queue.max);
   r.jams = fmt::format("{} deadlocks, {} stuck", run.deadlocks().deadlocks().size(), stuck);
@@ -115,7 +115,7 @@ CompareRow native_row(const NativeMetrics& n, double wall_s) {
   r.arrivals = static_cast<std::size_t>(n.arrivals);
   r.served = static_cast<std::size_t>(n.served);
   r.served_per_h = n.throughput_per_h;
-  if (n.search_s.count > 0) r.search_mean_s = n.search_s.mean;
+  if (n.search_s.n > 0) r.search_mean_s = n.search_s.mean;
   r.queue_mean = n.mean_waiting_to_enter;
   r.queue_max = n.max_waiting_to_enter;
   r.jams = fmt::format("{} teleports", n.teleports);

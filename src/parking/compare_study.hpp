@@ -14,8 +14,8 @@
 
 #include "core/memory_size.hpp"
 #include "core/output_files.hpp"
-#include "experiments/scenario.hpp"
-#include "experiments/traffic_run.hpp"
+#include "sim/scenario.hpp"
+#include "sim/traffic_run.hpp"
 #include "parking/capacity_study.hpp"
 #include "parking/lot_demand.hpp"
 #include "parking/sumo_native.hpp"

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "core/grid_map.hpp"
-#include "parking/demand.hpp"
+#include "sim/demand.hpp"
 
 namespace afada::parking {
 

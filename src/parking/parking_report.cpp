@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/xml_text.hpp"
+#include "stats/summary.hpp"
 
 namespace afada::parking {
 
@@ -81,29 +82,6 @@ std::vector<std::pair<double, Counts>> series_of(const std::vector<Stay>& all, d
 void sort_steps(std::vector<std::pair<double, int>>& steps) {
   std::sort(steps.begin(), steps.end(),
             [](const auto& a, const auto& b) { return a.first != b.first ? a.first < b.first : a.second < b.second; });
-}
-
-DurationStats stats_of(std::vector<double> v) {
-  DurationStats d;
-  if (v.empty()) return d;
-  std::sort(v.begin(), v.end());
-  double sum = 0.0;
-  for (double x : v) sum += x;
-  const auto at = [&v](double q) {  // nearest rank
-    const auto k = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size())));
-    return v[std::clamp<std::size_t>(k, 1, v.size()) - 1];
-  };
-  const std::size_t n = v.size();
-  d.n = n;
-  d.mean_s = sum / static_cast<double>(n);
-  d.median_s = n % 2 == 1 ? v[n / 2] : (v[n / 2 - 1] + v[n / 2]) / 2.0;
-  d.p95_s = at(0.95);
-  return d;
-}
-
-ordered_json stats_json(const DurationStats& d) {
-  if (d.n == 0) return {{"n", 0}, {"mean_s", nullptr}, {"median_s", nullptr}, {"p95_s", nullptr}};
-  return {{"n", d.n}, {"mean_s", d.mean_s}, {"median_s", d.median_s}, {"p95_s", d.p95_s}};
 }
 
 // The entry queue as a step function: +1 at an arrival, -1 when let in.
@@ -217,8 +195,8 @@ ParkingMeasures parking_measures(const TrafficRun& run) {
     if (s.unparked_s && s.left_s) to_exit.push_back(*s.left_s - *s.unparked_s);
   }
   m.entry_queue = entry_queue_of(all, end);
-  m.time_to_find_bay = stats_of(std::move(search));
-  m.time_bay_to_exit = stats_of(std::move(to_exit));
+  m.time_to_find_bay_s = stats::summarize(search);
+  m.time_bay_to_exit_s = stats::summarize(to_exit);
   return m;
 }
 
@@ -238,8 +216,8 @@ ordered_json parking_metrics(const TrafficRun& run, const ParkingMeasures& m) {
           {"balance_holds", t.arrivals == t.served + t.unserved + t.queued + t.inside},
           {"throughput_per_h", throughput_json(t, end)},
           {"entry_queue", {{"mean", m.entry_queue.mean}, {"max", m.entry_queue.max}}},
-          {"time_to_find_bay", stats_json(m.time_to_find_bay)},
-          {"time_bay_to_exit", stats_json(m.time_bay_to_exit)},
+          {"time_to_find_bay_s", stats::to_json(m.time_to_find_bay_s)},
+          {"time_bay_to_exit_s", stats::to_json(m.time_bay_to_exit_s)},
           {"occupancy", occupancy_json(t, stays(run), end)},
           {"messages_per_vehicle", messages_json(run.network(), t.arrivals)}};
 }
@@ -309,7 +287,7 @@ std::string occupancy_svg(const TrafficRun& run, double every_s) {
 
 std::string parking_summary(const ordered_json& m) {
   const auto secs = [](const ordered_json& j) {
-    return j["n"].get<std::size_t>() == 0 ? std::string("-") : fmt::format("{:.1f} s", j["mean_s"].get<double>());
+    return j["n"].get<std::size_t>() == 0 ? std::string("-") : fmt::format("{:.1f} s", j["mean"].get<double>());
   };
   return fmt::format(
       "  parking: {} arrivals, {} served ({:.0f} per hour), {} left unserved, {} queued and {} inside at the end\n"
@@ -319,7 +297,7 @@ std::string parking_summary(const ordered_json& m) {
       m["unserved"].get<std::size_t>(), m["queued_at_end"].get<std::size_t>(), m["inside_at_end"].get<std::size_t>(),
       m["bays"].get<std::size_t>(), m["occupancy"]["peak"].get<std::size_t>(),
       100 * m["occupancy"]["peak_share"].get<double>(), m["entry_queue"]["mean"].get<double>(),
-      m["entry_queue"]["max"].get<long>(), secs(m["time_to_find_bay"]), secs(m["time_bay_to_exit"]));
+      m["entry_queue"]["max"].get<long>(), secs(m["time_to_find_bay_s"]), secs(m["time_bay_to_exit_s"]));
 }
 
 }  // namespace afada::parking

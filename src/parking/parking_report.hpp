@@ -7,7 +7,8 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "experiments/traffic_run.hpp"
+#include "sim/traffic_run.hpp"
+#include "stats/summary.hpp"
 
 namespace afada::parking {
 
@@ -29,18 +30,13 @@ struct EntryQueue {
   double mean = 0.0;
   long max = 0;
 };
-// Durations of the vehicles that got that far, s: mean, median, 95th percentile
-// (nearest rank); n == 0: none did, and the rest is meaningless.
-struct DurationStats {
-  std::size_t n = 0;
-  double mean_s = 0.0, median_s = 0.0, p95_s = 0.0;
-};
 // The measures a comparison reads, typed; parking_metrics writes them with the rest.
 struct ParkingMeasures {
   ParkingTotals totals;
   EntryQueue entry_queue;
-  DurationStats time_to_find_bay;  // entry to parked
-  DurationStats time_bay_to_exit;  // leaving the bay to leaving the lot
+  // Of the vehicles that got that far, s (n == 0: none did).
+  stats::Summary time_to_find_bay_s;  // entry to parked
+  stats::Summary time_bay_to_exit_s;  // leaving the bay to leaving the lot
 };
 ParkingMeasures parking_measures(const TrafficRun& run);
 
