@@ -104,7 +104,9 @@ add_library(afada_parking
   parking/capacity_study.cpp
   parking/capacity_table.cpp
   parking/capacity_plot.cpp
-  parking/capacity_runner.cpp)  # worker processes of afada for --jobs
+  parking/capacity_runner.cpp  # worker processes of afada for --jobs
+  parking/lot_demand.cpp
+  parking/compare_study.cpp)
 target_link_libraries(afada_parking PUBLIC afada_sim afada_stats PRIVATE afada_options)
 
 # afada_experiments: the paper's evaluation (§V).
@@ -112,9 +114,11 @@ add_library(afada_experiments
   experiments/paper_experiment.cpp
   experiments/paper_merge.cpp
   experiments/paper_summary.cpp
+  experiments/experiment_run.cpp  # worker processes of afada for --jobs on SUMO
+  experiments/run_record.cpp  # a run's metrics.json, with the parking section of a lot's run
   experiments/step_attribution.cpp
   experiments/heat_map.cpp)
-target_link_libraries(afada_experiments PUBLIC afada_sim afada_stats PRIVATE afada_options)
+target_link_libraries(afada_experiments PUBLIC afada_sim afada_stats afada_parking PRIVATE afada_options)
 
 # afada_sumo: the SUMO adapter, the only code that links libsumo and libtraci.
 if(AFADA_WITH_SUMO)
@@ -130,7 +134,7 @@ if(AFADA_WITH_SUMO)
 endif()
 
 add_executable(afada app/main.cpp app/routing_command.cpp app/run_command.cpp app/net_command.cpp app/parking_command.cpp
-  app/capacity_command.cpp app/experiment_command.cpp)
+  app/capacity_command.cpp app/experiment_command.cpp app/sumo_worlds.cpp)
 target_link_libraries(afada PRIVATE afada_parking afada_experiments CLI11::CLI11 afada_options)
 if(AFADA_WITH_SUMO)
   target_link_libraries(afada PRIVATE afada_sumo)

@@ -9,11 +9,11 @@
 #include <optional>
 
 #include "app/cli_checks.hpp"
+#include "app/common_options.hpp"
 #include "app/progress.hpp"
 #include "core/input_error.hpp"
 #include "core/output_files.hpp"
-#include "parking/parking_report.hpp"
-#include "sim/traffic_report.hpp"
+#include "experiments/run_record.hpp"
 #include "sumo/sumo_backend.hpp"
 #include "sumo/sumo_pictures.hpp"
 
@@ -36,8 +36,9 @@ struct RunOptions {
   MemoryLimit max_memory;
 };
 
-int run_scenario(const RunOptions& o) {
-  const auto wall_start = std::chrono::steady_clock::now();
+// The scenario with the command line's overrides; SUMO is the default backend
+// (this build has it), the grid when asked for.
+Scenario load_scenario(const RunOptions& o) {
   Scenario scenario = read_scenario(o.scenario_file, o.max_memory);
   if (o.seed) scenario.seed = *o.seed;
   if (o.sumo_step_s) {
@@ -46,7 +47,6 @@ int run_scenario(const RunOptions& o) {
     }
     scenario.sumo_step_s = *o.sumo_step_s;
   }
-  // SUMO is the default backend (this build has it); the grid when asked for.
   if (!o.backend.empty()) {
     scenario.backend = o.backend;
   } else if (!scenario.backend_given) {
@@ -60,24 +60,53 @@ int run_scenario(const RunOptions& o) {
                               : "--traci",
                      0, "this needs SUMO: use --backend sumo (or backend: sumo)");
   }
-
   if (scenario.backend == "sumo") sumo::check_sumo_network(scenario);
+  return scenario;
+}
 
+// What the run printed when done: where its files are.
+struct RunPrint {
+  std::string summary;  // the run's and the backend's lines
+  bool lot = false;
+  bool on_sumo = false;
+  std::optional<sumo::Pictures> frames;
+};
+
+void print_run(const RunPrint& p, const std::filesystem::path& shown) {
+  std::cout << p.summary;
+  std::cout << fmt::format("  wrote {} and {}\n", (shown / "metrics.json").string(), (shown / "moves.csv").string());
+  if (p.lot) {
+    std::cout << fmt::format("  occupancy over time: {} and {}\n", (shown / "occupancy.csv").string(),
+                             (shown / "occupancy.svg").string());
+  }
+  if (p.on_sumo) {
+    std::cout << fmt::format("  SUMO outputs, network and replay in {} (sumo-gui -c {})\n", shown.string(),
+                             (shown / "replay.sumocfg").string());
+  }
+  if (p.frames) {
+    std::cout << fmt::format("  pictures: {} frames in {}, animation {}\n", p.frames->frames,
+                             (shown / "frames").string(), (shown / p.frames->gif.filename()).string());
+  }
+}
+
+void run_with_progress(TrafficRun& run, bool quiet) {
+  const ProgressLine progress(quiet);
+  progress.note("warm-up: the cells route before the vehicles start");  // then the scenario's clock
+  run.run([&progress](double now, double limit) { progress(now, limit); });
+}
+
+int run_scenario(const RunOptions& o) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  Scenario scenario = load_scenario(o);
+  const bool pictures = o.screenshots_s > 0.0;
   // Everything goes into a scratch folder beside --out, put in its place only when
   // the run is complete (src/core/output_files.hpp): SUMO's own files too.
   OutputFolder folder(o.out_dir, "--out");
   folder.refuse_input_inside(o.scenario_file, "the scenario");
   folder.refuse_input_inside(scenario.map_file, "the map");
   const std::filesystem::path& dir = folder.path();
-  const std::filesystem::path& shown = folder.target();
   OutputFiles out;
-  out.reserve(dir / "metrics.json", "--out");
-  out.reserve(dir / "moves.csv", "--out");
-  const bool lot = scenario.parking.has_value();
-  if (lot) {
-    out.reserve(dir / "occupancy.csv", "--out");
-    out.reserve(dir / "occupancy.svg", "--out");
-  }
+  reserve_run_record(out, dir, scenario, "--out");
 
   // The SUMO backend writes its network and SUMO's own outputs into DIR as it runs.
   auto sumo_backend = std::make_shared<sumo::SumoBackend>();
@@ -98,11 +127,7 @@ int run_scenario(const RunOptions& o) {
   TrafficRun& run = *run_ptr;
   if (pictures || o.gui) sumo::show_cells(*sumo_backend, run.network());
   if (pictures) sumo_backend->world->take_frames({shots.every_s, dir / "frames", shots.width, shots.height});
-  {
-    const ProgressLine progress(o.quiet);
-    progress.note("warm-up: the cells route before the vehicles start");  // then the scenario's clock
-    run.run([&progress](double now, double limit) { progress(now, limit); });
-  }
+  run_with_progress(run, o.quiet);
 
   TrafficReportInfo info;
   info.scenario_file = o.scenario_file;
@@ -110,49 +135,26 @@ int run_scenario(const RunOptions& o) {
   if (on_sumo) info.backend = sumo::backend_report(*sumo_backend, run.warmup_s());
   info.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   if (on_sumo) info.wall_extra = sumo::backend_wall_report(*sumo_backend, info.wall_seconds);
-  nlohmann::ordered_json metrics = traffic_metrics(run, info);
-  if (lot) {
-    metrics["parking"] = parking::parking_metrics(run);
-    out.add(dir / "occupancy.csv", parking::occupancy_csv(run));
-    out.add(dir / "occupancy.svg", parking::occupancy_svg(run));
-  }
-  out.add(dir / "metrics.json", metrics.dump(2) + "\n");
-  out.add(dir / "moves.csv", moves_csv(run));
+  const RunRecord record = run_record(run, info);
+  add_run_record(out, dir, run, record);
   out.commit();
   const std::string backend_line = on_sumo ? sumo::backend_summary(*sumo_backend) : std::string();
   if (on_sumo) sumo_backend->world->write_replay(dir, "network.net.xml");
-  const std::string summary =
-      traffic_summary(run, info) + (lot ? parking::parking_summary(metrics["parking"]) : std::string());
+  RunPrint print{run_summary(run, info, record) + backend_line, record.parking, on_sumo, std::nullopt};
   run_ptr.reset();  // closes SUMO, which finishes its own files
   sumo_backend->world = nullptr;
-  std::optional<sumo::Pictures> frames;
-  if (pictures) frames = sumo::make_animation(dir, shots);
+  if (pictures) print.frames = sumo::make_animation(dir, shots);
   folder.commit();
-  if (!o.quiet) {
-    std::cout << summary << backend_line;
-    std::cout << fmt::format("  wrote {} and {}\n", (shown / "metrics.json").string(), (shown / "moves.csv").string());
-    if (lot) {
-      std::cout << fmt::format("  occupancy over time: {} and {}\n", (shown / "occupancy.csv").string(),
-                               (shown / "occupancy.svg").string());
-    }
-    if (on_sumo) {
-      std::cout << fmt::format("  SUMO outputs, network and replay in {} (sumo-gui -c {})\n", shown.string(),
-                               (shown / "replay.sumocfg").string());
-    }
-    if (frames) {
-      std::cout << fmt::format("  pictures: {} frames in {}, animation {}\n", frames->frames,
-                               (shown / "frames").string(), (shown / frames->gif.filename()).string());
-    }
-  }
+  if (!o.quiet) print_run(print, folder.target());
   return 0;
 }
 
 }  // namespace
 
 void add_run_command(CLI::App& app, int& exit_code) {
-  auto o = std::make_shared<RunOptions>();
-  CLI::App* cmd =
-      app.add_subcommand("run", "Run a traffic scenario: cells guide map-less vehicles with the reservation protocol");
+  const auto [cmd, o] = add_command<RunOptions>(
+      app, "run", "Run a traffic scenario: cells guide map-less vehicles with the reservation protocol", exit_code,
+      run_scenario);
   cmd->add_option("SCENARIO", o->scenario_file, "YAML scenario file (docs/scenario-format.md)")
       ->required()
       ->check(CLI::ExistingFile);
@@ -190,8 +192,7 @@ void add_run_command(CLI::App& app, int& exit_code) {
                 "with --backend sumo: run the cells' events after each SUMO step instead of beside it on a second "
                 "thread; the same results, slower on a machine with two cores or more");
   add_memory_option(cmd, o->max_memory);
-  cmd->add_flag("-q,--quiet", o->quiet, "print nothing but errors");
-  cmd->callback([o, &exit_code] { exit_code = run_scenario(*o); });
+  add_quiet_flag(cmd, o->quiet);
 }
 
 }  // namespace afada
