@@ -44,12 +44,15 @@ target_link_libraries(afada_worlds PUBLIC afada_core PRIVATE afada_options)
 add_library(afada_cells
   cells/routing_table.cpp
   cells/connection_detector.cpp
+  cells/cell_messages.cpp
+  cells/cell_routing.cpp
   cells/cell.cpp
   cells/cell_network.cpp
   cells/recompute_pipeline.cpp
   cells/cell_reservation.cpp
+  cells/cell_reservation_asks.cpp
   cells/cell_inheritance.cpp
-  cells/cell_booking.cpp)
+  cells/bay_booking.cpp)
 target_link_libraries(afada_cells PUBLIC afada_worlds PRIVATE afada_options)
 
 # afada_vehicles: the guided vehicle and the self-nav baseline.
@@ -78,7 +81,7 @@ add_library(afada_sim
   sim/scripted_event.cpp
   sim/routing_run.cpp
   sim/routing_report.cpp
-  sim/demand.cpp  # reads SUMO route files with expat
+  sim/demand.cpp  # Poisson arrivals, or a SUMO route file read with core/xml_reader.hpp
   sim/scenario.cpp
   sim/scenario_parking.cpp
   sim/scenario_finalize.cpp
@@ -86,7 +89,7 @@ add_library(afada_sim
   sim/traffic_report.cpp)
 target_link_libraries(afada_sim
   PUBLIC afada_monitors afada_vehicles afada_sumo_files
-  PRIVATE yaml-cpp EXPAT::EXPAT afada_options)
+  PRIVATE yaml-cpp afada_options)
 
 # afada_parking: generated lots, the SUMO-native baseline, the capacity study.
 add_library(afada_parking
@@ -101,7 +104,9 @@ add_library(afada_parking
   parking/capacity_study.cpp
   parking/capacity_table.cpp
   parking/capacity_plot.cpp
-  parking/capacity_runner.cpp)  # worker processes of afada for --jobs
+  parking/capacity_runner.cpp  # worker processes of afada for --jobs
+  parking/lot_demand.cpp
+  parking/compare_study.cpp)
 target_link_libraries(afada_parking PUBLIC afada_sim afada_stats PRIVATE afada_options)
 
 # afada_experiments: the paper's evaluation (§V).
@@ -109,9 +114,11 @@ add_library(afada_experiments
   experiments/paper_experiment.cpp
   experiments/paper_merge.cpp
   experiments/paper_summary.cpp
+  experiments/experiment_run.cpp  # worker processes of afada for --jobs on SUMO
+  experiments/run_record.cpp  # a run's metrics.json, with the parking section of a lot's run
   experiments/step_attribution.cpp
   experiments/heat_map.cpp)
-target_link_libraries(afada_experiments PUBLIC afada_sim afada_stats PRIVATE afada_options)
+target_link_libraries(afada_experiments PUBLIC afada_sim afada_stats afada_parking PRIVATE afada_options)
 
 # afada_sumo: the SUMO adapter, the only code that links libsumo and libtraci.
 if(AFADA_WITH_SUMO)
@@ -132,7 +139,7 @@ if(AFADA_WITH_SUMO)
 endif()
 
 add_executable(afada app/main.cpp app/routing_command.cpp app/run_command.cpp app/net_command.cpp app/parking_command.cpp
-  app/capacity_command.cpp app/experiment_command.cpp)
+  app/capacity_command.cpp app/experiment_command.cpp app/sumo_worlds.cpp)
 target_link_libraries(afada PRIVATE afada_parking afada_experiments CLI11::CLI11 afada_options)
 if(AFADA_WITH_SUMO)
   target_link_libraries(afada PRIVATE afada_sumo)
