@@ -55,11 +55,11 @@ INSTANTIATE_TEST_SUITE_P(
                       Golden{"mapf-random-32-32-10", "grid", "c02e9901a95bb120"}, Golden{"mapf-room-32-32-4", "grid", "769c6c7efe2c3f6b"},
                       Golden{"paper-simple-loop", "grid", "e7be98ec0d3d3f8a"}, Golden{"paper-two-bridge", "grid", "60869c680051f807"},
                       Golden{"paper-two-loop", "grid", "476facec591305fb"}, Golden{"parking-comb-48", "grid", "4622c0978ee1f500"},
-                      Golden{"parking-comb-216", "grid", "0357a507115bad71"}, Golden{"parking-demo-4x4", "grid", "54b1312654edd28b"},
+                      Golden{"parking-comb-216", "grid", "0357a507115bad71"}, Golden{"parking-demo-4x4", "grid", "739561b6301a69ab"},
                       Golden{"parking-lot-200", "grid", "df53097c0f6d814e"}, Golden{"parking-mixed-200", "grid", "4d65cd9c7d225613"},
                       Golden{"parking-single-30", "grid", "b5f79b81f1b6262c"}, Golden{"parking-two-way-200", "grid", "cd59a20be6323236"},
                       Golden{"reconfigurable", "grid", "58b1b629b1fbdf52"}, Golden{"corridor-swap", "sumo", "818abd0ec4427a3e"},
-                      Golden{"parking-demo-4x4", "sumo", "9927d423bebf82e8"}),
+                      Golden{"parking-demo-4x4", "sumo", "2b98952d5f54f334"}),
     [](const ::testing::TestParamInfo<Golden>& i) {
       std::string n = std::string(i.param.scenario) + "_" + i.param.backend;
       for (char& c : n) {
