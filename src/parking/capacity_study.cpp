@@ -77,7 +77,7 @@ CapacityRow afada_row(const StudyLot& lot, const CapacityRunSpec& t, const Capac
   if (p.backend != "grid") factory = make_world(s, dir);
   TrafficRun run(std::move(s), factory);
   run.run();
-  const nlohmann::ordered_json m = parking_metrics(run);
+  const ParkingMeasures m = parking_measures(run);
   CapacityRow r;
   r.spec = t;
   std::size_t stuck = 0;
@@ -88,16 +88,12 @@ CapacityRow afada_row(const StudyLot& lot, const CapacityRunSpec& t, const Capac
     stuck += v.no_progress && v.entered_s ? 1 : 0;
   }
   r.served_per_h = static_cast<double>(r.served_in_window) / p.hours;
-  const auto& over = m["occupancy"]["over_time"];
   std::vector<QueueSample> q;
-  for (std::size_t i = 0; i < over["t_s"].size(); ++i) {
-    q.push_back({over["t_s"][i].get<double>(), over["queued"][i].get<double>()});
-  }
+  for (const OccupancySample& o : occupancy_over_time(run)) q.push_back({o.t_s, static_cast<double>(o.queued)});
   apply_queue(q, p, t.rate_per_h, r);
-  const auto& find = m["time_to_find_bay_s"];
-  if (find["n"].get<std::size_t>() > 0) {
-    r.search_mean_s = find["mean"].get<double>();
-    r.search_median_s = find["median"].get<double>();
+  if (m.time_to_find_bay_s.n > 0) {
+    r.search_mean_s = m.time_to_find_bay_s.mean;
+    r.search_median_s = m.time_to_find_bay_s.median;
   }
   r.knots = run.deadlocks().deadlocks().size();
   r.open_knots = run.deadlocks().open();

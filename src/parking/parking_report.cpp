@@ -222,6 +222,12 @@ ordered_json parking_metrics(const TrafficRun& run, const ParkingMeasures& m) {
           {"messages_per_vehicle", messages_json(run.network(), t.arrivals)}};
 }
 
+std::vector<OccupancySample> occupancy_over_time(const TrafficRun& run, double every_s) {
+  std::vector<OccupancySample> out;
+  for (const auto& [t, c] : series_of(stays(run), run.end_s(), every_s)) out.push_back({t, c.parked, c.inside, c.queued});
+  return out;
+}
+
 std::string occupancy_csv(const TrafficRun& run, double every_s) {
   const std::vector<Stay> all = stays(run);
   std::string out = "t_s,parked,inside,queued\n";

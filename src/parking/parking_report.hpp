@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "sim/traffic_run.hpp"
 #include "stats/summary.hpp"
@@ -52,7 +53,14 @@ nlohmann::ordered_json parking_metrics(const TrafficRun& run, const ParkingMeasu
 // How often the occupancy over time is sampled: a minute, fine enough for dwells
 // of tens of minutes, and 240 rows for the four-hour scale run.
 inline constexpr double kOccupancyEveryS = 60.0;
-// Every `every_s` of scenario time: t_s, parked, inside, queued (outside).
+// The vehicles parked, inside the lot and queued outside at t_s = 0, every_s, ...
+// up to the run's end.
+struct OccupancySample {
+  double t_s = 0.0;
+  std::size_t parked = 0, inside = 0, queued = 0;
+};
+std::vector<OccupancySample> occupancy_over_time(const TrafficRun& run, double every_s = kOccupancyEveryS);
+// The same as CSV: t_s, parked, inside, queued (outside).
 std::string occupancy_csv(const TrafficRun& run, double every_s = kOccupancyEveryS);
 // The same as a picture: parked and queued vehicles over time, with the bay count.
 std::string occupancy_svg(const TrafficRun& run, double every_s = kOccupancyEveryS);
