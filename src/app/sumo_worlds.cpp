@@ -45,9 +45,9 @@ parking::CompareWorld compare_world(const std::string& backend_name) {
     parking::RowWorld row;
     row.factory = sumo_world(s, dir, /*two_threads=*/true);
     row.collisions = [](const TrafficRun& run) {
-      const sumo::SumoWorld* w = sumo::sumo_world(run);
-      if (w == nullptr) return std::string();
-      return fmt::format(" / {} / {}", w->oracle().overlaps().size(), w->oracle().sumo_collisions());
+      const sumo::SumoWorld* world = sumo::sumo_world(run);
+      if (world == nullptr) return std::string();
+      return fmt::format(" / {} / {}", world->oracle().overlaps().size(), world->oracle().sumo_collisions());
     };
     return row;
   };
