@@ -1,5 +1,6 @@
 // The replay recorder's files, from hand-made traces: stock SUMO's route file with
 // a stop at every cell, released when the run released it, and its configuration.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -52,6 +53,8 @@ TEST(ReplayRecorder, TheConfigurationNamesTheNetworkAndEndsWhenTheRunDid) {
   EXPECT_NE(config.find("<step-length value=\"0.25\"/>"), std::string::npos) << config;
   EXPECT_NE(config.find("<end value=\"42.50\"/>"), std::string::npos) << config;
   EXPECT_NE(config.find("<time-to-teleport value=\"-1\"/>"), std::string::npos) << config;
+  // The run's SUMO seed, so that SUMO's drivers dawdle in the replay as in the run.
+  EXPECT_NE(config.find(fmt::format("<seed value=\"{}\"/>", sumo::sumo_seed(p.seed))), std::string::npos) << config;
 }
 
 TEST(ReplayRecorder, WritesItsThreeFilesOrSaysWhichItCannot) {

@@ -272,6 +272,20 @@ TEST_F(SumoWorldTest, TheProtocolAssumesSumosLongestMove) {
   EXPECT_DOUBLE_EQ(sumo::sumo_world(run)->move_time_bound_s(), bound);
 }
 
+// SUMO's own random numbers (its drivers dawdle: Krauss's sigma) come from the
+// run's master seed, a stream of their own, in SUMO's range.
+TEST(SumoOptions, SumoIsSeededFromTheRunsSeed) {
+  sumo::SumoWorldParams p;
+  p.seed = 9223372036854775807ULL;  // the largest master seed
+  const std::vector<std::string> args = sumo::sumo_options(p);
+  const auto at = std::find(args.begin(), args.end(), "--seed");
+  ASSERT_NE(at, args.end());
+  ASSERT_NE(at + 1, args.end());
+  EXPECT_EQ(*(at + 1), std::to_string(sumo::sumo_seed(p.seed)));
+  EXPECT_GE(sumo::sumo_seed(p.seed), 0);
+  EXPECT_NE(sumo::sumo_seed(1), sumo::sumo_seed(2));
+}
+
 TEST_F(SumoWorldTest, SumoWritesItsOutputs) {
   SumoRun r = on_sumo(scenario("map: corridor-6.map\nduration_s: 120\nvehicles:\n"
                                "  - {start: [0, 0], destinations: [[5, 0]]}\n"),

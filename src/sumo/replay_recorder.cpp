@@ -81,8 +81,11 @@ std::string ReplayRecorder::config_xml(const std::string& net_file_name) const {
       "        <time-to-teleport value=\"-1\"/>\n"
       "        <collision.action value=\"warn\"/>\n"
       "    </processing>\n"
+      "    <random_number>\n"
+      "        <seed value=\"{}\"/>\n"
+      "    </random_number>\n"
       "</configuration>\n",
-      net_file_name, params_.step_s, end_s_);
+      net_file_name, params_.step_s, end_s_, sumo_seed(params_.seed));
 }
 
 std::string ReplayRecorder::gui_xml() {

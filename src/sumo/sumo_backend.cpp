@@ -46,6 +46,7 @@ TrafficRun::WorldFactory prepare_sumo(Scenario& scenario, const std::filesystem:
   p.net_file = files.net;
   p.cell_size_m = scenario.cell_size_m;
   p.step_s = scenario.sumo_step_s;
+  p.seed = scenario.seed;
   p.length_m = std::min(p.length_m, 0.4 * scenario.cell_size_m);  // at rest within its half of the cell
   if (outputs) p.output_dir = dir;
   scenario.backend = Backend::Sumo;

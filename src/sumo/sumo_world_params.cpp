@@ -5,6 +5,8 @@
 #include <charconv>
 #include <cmath>
 
+#include "core/rng.hpp"
+
 
 namespace afada::sumo {
 
@@ -13,6 +15,8 @@ std::vector<std::string> sumo_options(const SumoWorldParams& p) {
                                 p.net_file.string(),
                                 "--step-length",
                                 fmt::format("{}", p.step_s),
+                                "--seed",
+                                fmt::format("{}", sumo_seed(p.seed)),
                                 "--collision.action",
                                 "warn",
                                 "--collision.check-junctions",
@@ -30,6 +34,10 @@ std::vector<std::string> sumo_options(const SumoWorldParams& p) {
                              "--statistic-output", out("statistics.xml"), "--collision-output", out("collisions.xml")});
   }
   return args;
+}
+
+int sumo_seed(std::uint64_t master) {
+  return static_cast<int>(derive_seed(master, StreamPurpose::Sumo) % 2147483648ULL);
 }
 
 double move_time_bound_s(const SumoWorldParams& p) {

@@ -26,6 +26,8 @@ struct SumoWorldParams {
   double max_speed_mps = 8.0;
   double accel = 2.6;  // SUMO's defaults for a passenger car
   double decel = 4.5;
+  // The run's master seed: SUMO's --seed is derived from it (sumo_seed).
+  std::uint64_t seed = 1;
   // Where SUMO writes fcd, tripinfo, summary, statistics and collisions; none: no files.
   std::optional<std::filesystem::path> output_dir;
   double fcd_period_s = 0.0;  // > 0: fcd.xml and summary.xml every so many seconds, not every step (big runs)
@@ -44,6 +46,8 @@ inline constexpr const char* kVehicleType = "afada";
 
 // SUMO's options for a world of these parameters (without the program name).
 std::vector<std::string> sumo_options(const SumoWorldParams& p);
+// SUMO's --seed: a stream of its own of the master seed, in SUMO's range (an int).
+int sumo_seed(std::uint64_t master);
 
 // The longest a move from one cell centre to the next can take with these
 // parameters: the rest-to-rest profile, plus a quarter and two steps for SUMO's
