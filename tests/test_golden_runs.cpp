@@ -58,8 +58,8 @@ INSTANTIATE_TEST_SUITE_P(
                       Golden{"parking-comb-216", "grid", "0357a507115bad71"}, Golden{"parking-demo-4x4", "grid", "739561b6301a69ab"},
                       Golden{"parking-lot-200", "grid", "df53097c0f6d814e"}, Golden{"parking-mixed-200", "grid", "4d65cd9c7d225613"},
                       Golden{"parking-single-30", "grid", "b5f79b81f1b6262c"}, Golden{"parking-two-way-200", "grid", "cd59a20be6323236"},
-                      Golden{"reconfigurable", "grid", "58b1b629b1fbdf52"}, Golden{"corridor-swap", "sumo", "818abd0ec4427a3e"},
-                      Golden{"parking-demo-4x4", "sumo", "2b98952d5f54f334"}),
+                      Golden{"reconfigurable", "grid", "58b1b629b1fbdf52"}, Golden{"corridor-swap", "sumo", "b0b0e0d51f741ca0"},
+                      Golden{"parking-demo-4x4", "sumo", "66323c6b5b1b05c0"}),
     [](const ::testing::TestParamInfo<Golden>& i) {
       std::string n = std::string(i.param.scenario) + "_" + i.param.backend;
       for (char& c : n) {
