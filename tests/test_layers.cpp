@@ -7,9 +7,9 @@
 #include <filesystem>
 #include <fstream>
 #include <optional>
-#include <regex>
 #include <sstream>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace afada {
@@ -54,9 +54,27 @@ std::vector<std::string> judge(const std::vector<Include>& includes) {
   return wrong;
 }
 
+// Text after `s`'s leading blanks and `word`, or nullopt if `s` does not start so
+// (no std::regex here: GCC 12 warns inside <regex> under ASan).
+std::optional<std::string_view> after(std::string_view s, std::string_view word) {
+  const std::size_t at = s.find_first_not_of(" \t");
+  if (at == std::string_view::npos || s.substr(at, word.size()) != word) return std::nullopt;
+  return s.substr(at + word.size());
+}
+
+// The header named by a line `#include "x/y.hpp"` (blanks allowed around `#`).
+std::optional<std::string> quoted_include(std::string_view line) {
+  auto rest = after(line, "#");
+  if (rest) rest = after(*rest, "include");
+  if (rest) rest = after(*rest, "\"");
+  if (!rest) return std::nullopt;
+  const std::size_t end = rest->find('"');
+  if (end == std::string_view::npos || end == 0) return std::nullopt;
+  return std::string(rest->substr(0, end));
+}
+
 // Every `#include "..."` of every .hpp and .cpp under `src`.
 std::vector<Include> includes_of(const fs::path& src) {
-  static const std::regex kInclude(R"(^\s*#\s*include\s*\"([^\"]+)\")");
   std::vector<Include> out;
   for (const auto& entry : fs::recursive_directory_iterator(src)) {
     const fs::path& p = entry.path();
@@ -64,9 +82,9 @@ std::vector<Include> includes_of(const fs::path& src) {
     std::ifstream in(p);
     std::string text;
     int line = 0;
-    for (std::smatch m; std::getline(in, text);) {
+    while (std::getline(in, text)) {
       ++line;
-      if (std::regex_search(text, m, kInclude)) out.push_back({fs::relative(p, src).generic_string(), line, m[1]});
+      if (auto target = quoted_include(text)) out.push_back({fs::relative(p, src).generic_string(), line, *target});
     }
   }
   return out;
@@ -124,14 +142,24 @@ TEST(Layers, EveryFolderOfTheTreeIsALayer) {
 TEST(Layers, TheArchitecturePageHasTheSameTable) {
   std::ifstream in(fs::path(AFADA_SOURCE_DIR) / "docs" / "architecture.md");
   ASSERT_TRUE(in) << "no docs/architecture.md";
-  static const std::regex kRow(R"(^\|\s*(\d+)\s*\|\s*`([a-z_]+)/`)");
   std::vector<std::string> listed;
   std::string text;
-  for (std::smatch m; std::getline(in, text);) {
-    if (std::regex_search(text, m, kRow)) {
-      EXPECT_EQ(std::stoul(m[1]), listed.size()) << text;
-      listed.push_back(m[2]);
-    }
+  while (std::getline(in, text)) {
+    // "| 3 | `cells/` | ..."
+    auto rest = after(text, "|");
+    if (!rest) continue;
+    const std::size_t digits = rest->find_first_not_of(" ");
+    const std::size_t bar = rest->find('|');
+    if (digits == std::string_view::npos || bar == std::string_view::npos || digits >= bar) continue;
+    std::string number(rest->substr(digits, bar - digits));
+    while (!number.empty() && number.back() == ' ') number.pop_back();
+    if (number.empty() || number.find_first_not_of("0123456789") != std::string::npos) continue;
+    auto folder = after(rest->substr(bar + 1), "`");
+    if (!folder) continue;
+    const std::size_t slash = folder->find("/`");
+    if (slash == std::string_view::npos) continue;
+    EXPECT_EQ(std::stoul(number), listed.size()) << text;
+    listed.push_back(std::string(folder->substr(0, slash)));
   }
   EXPECT_EQ(listed, kLayers);
 }
