@@ -388,6 +388,54 @@ TEST_F(MultiStep, ForwardsAheadAndSendsTheVehicleOn) {
   EXPECT_EQ(f_.counters.requests, 1U);
 }
 
+// Drive-through: the replies name the ports they hold beyond their cell, so the
+// vehicle is told its whole way at once; passing a cell it only says it is there,
+// and each cell it passed is released by the next, asking nothing new.
+class DriveThrough : public Row {
+ protected:
+  static ReservationParams params() {
+    ReservationParams p = paper();
+    p.horizon = 3;
+    p.drive_through = true;
+    return p;
+  }
+  DriveThrough() : Row(params()) {}
+};
+
+TEST_F(DriveThrough, TheGrantNamesTheCellsHeldBeyondTheFirst) {
+  ask_from_0();
+  for (int k = 0; k < 3; ++k) f_.deliver();  // the request and its two forwards
+  for (const auto& [to, onward] : {std::pair{2U, std::size_t{0}}, {1U, std::size_t{1}}, {0U, std::size_t{2}}}) {
+    const Sent a = f_.deliver();
+    EXPECT_EQ(a.to, CellId{to});
+    EXPECT_EQ(as<ReserveReply>(a).onward, std::vector<Direction>(onward, Direction::East));
+  }
+  const Instruction& i = f_.last_told(kV7);
+  EXPECT_EQ(i.kind, Instruction::Kind::Move);
+  EXPECT_EQ(i.port, Direction::East);
+  EXPECT_EQ(i.onward, (std::vector<Direction>{Direction::East, Direction::East}));
+  // Passing cell 1 and then cell 2, with "I am here" only: each releases the cell
+  // behind, and nobody asks anything new.
+  for (std::uint32_t c = 1; c <= 2; ++c) {
+    f_.move(c - 1, c);
+    VehicleAsk notice = ask(7, 1, {3});
+    notice.chain = 1;
+    notice.notice_only = true;
+    f_.cell(c).on_vehicle(notice);
+    f_.deliver_all();
+    EXPECT_FALSE(f_.cell(c - 1).reserved_for().has_value()) << "cell " << c - 1 << " is free once passed";
+  }
+  EXPECT_EQ(f_.counters.requests, 1U);
+  EXPECT_EQ(f_.cell(3).reserved_for(), kV7);  // still held for it, the end of its drive
+}
+
+TEST_F(MultiStep, WithoutDriveThroughTheGrantNamesNoCellsBeyond) {
+  ask_from_0();
+  f_.deliver_all();
+  EXPECT_EQ(f_.last_told(kV7).kind, Instruction::Kind::Move);
+  EXPECT_TRUE(f_.last_told(kV7).onward.empty());
+}
+
 // Two rows of three: from cell 0 to cell 2 the way is east (cell 1), the other
 // way south (cell 3). Vehicle `moving` on cell 0 asks for 2; vehicle `blocking`
 // stands on cell 1 and waits itself.

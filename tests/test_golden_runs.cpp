@@ -50,16 +50,16 @@ TEST_P(GoldenRuns, SameBytesAsRecorded) {
 
 INSTANTIATE_TEST_SUITE_P(
     Shipped, GoldenRuns,
-    ::testing::Values(Golden{"corridor-swap", "grid", "d75dca6784b71717"}, Golden{"dynamic-round-trips", "grid", "ee9164738d0c8fff"},
-                      Golden{"head-on-deadlock", "grid", "a3e3ed91fcc6c74c"}, Golden{"lossy-multistep", "grid", "b285914a285ea6b3"},
-                      Golden{"mapf-random-32-32-10", "grid", "c02e9901a95bb120"}, Golden{"mapf-room-32-32-4", "grid", "769c6c7efe2c3f6b"},
-                      Golden{"paper-simple-loop", "grid", "e7be98ec0d3d3f8a"}, Golden{"paper-two-bridge", "grid", "60869c680051f807"},
-                      Golden{"paper-two-loop", "grid", "476facec591305fb"}, Golden{"parking-comb-48", "grid", "4622c0978ee1f500"},
-                      Golden{"parking-comb-216", "grid", "0357a507115bad71"}, Golden{"parking-demo-4x4", "grid", "739561b6301a69ab"},
-                      Golden{"parking-lot-200", "grid", "df53097c0f6d814e"}, Golden{"parking-mixed-200", "grid", "4d65cd9c7d225613"},
-                      Golden{"parking-single-30", "grid", "b5f79b81f1b6262c"}, Golden{"parking-two-way-200", "grid", "cd59a20be6323236"},
-                      Golden{"reconfigurable", "grid", "58b1b629b1fbdf52"}, Golden{"corridor-swap", "sumo", "b0b0e0d51f741ca0"},
-                      Golden{"parking-demo-4x4", "sumo", "66323c6b5b1b05c0"}),
+    ::testing::Values(Golden{"corridor-swap", "grid", "47b5f7ec2af1476a"}, Golden{"dynamic-round-trips", "grid", "afb32cf74c0fa1ea"},
+                      Golden{"head-on-deadlock", "grid", "182b4153da92ab73"}, Golden{"lossy-multistep", "grid", "5167013276646ec6"},
+                      Golden{"mapf-random-32-32-10", "grid", "136e6978720e7fcb"}, Golden{"mapf-room-32-32-4", "grid", "e34428d4a4a7ad24"},
+                      Golden{"paper-simple-loop", "grid", "aec71852c8de8b57"}, Golden{"paper-two-bridge", "grid", "a2c1b4925a6ee3ee"},
+                      Golden{"paper-two-loop", "grid", "93adfe4110ae25b2"}, Golden{"parking-comb-48", "grid", "395718b8b97257d5"},
+                      Golden{"parking-comb-216", "grid", "5bf7d89625786738"}, Golden{"parking-demo-4x4", "grid", "11fdb7b0162bcfd8"},
+                      Golden{"parking-lot-200", "grid", "c077badef3b1e23f"}, Golden{"parking-mixed-200", "grid", "aa6a74022a9e1de2"},
+                      Golden{"parking-single-30", "grid", "0452b05d11c5607d"}, Golden{"parking-two-way-200", "grid", "238a3714e228eaad"},
+                      Golden{"reconfigurable", "grid", "3de9800b9ad5d02d"}, Golden{"corridor-swap", "sumo", "c8495abeecadcf09"},
+                      Golden{"parking-demo-4x4", "sumo", "d215cd79584d0e0d"}),
     [](const ::testing::TestParamInfo<Golden>& i) {
       std::string n = std::string(i.param.scenario) + "_" + i.param.backend;
       for (char& c : n) {

@@ -34,12 +34,17 @@ class FakeWorld : public World {
  public:
   void enter(VehicleId /*v*/, Position at) override { at_ = at; }
   void start_move(VehicleId /*v*/, Direction d) override { moves.push_back(d); }
+  void start_move_through(VehicleId v, Direction d, const std::vector<Direction>& then) override {
+    through.push_back(then);
+    start_move(v, d);
+  }
   void leave(VehicleId /*v*/) override { left = true; }
   std::optional<VehiclePose> pose(VehicleId /*v*/) const override {
     if (!at_) return std::nullopt;
     return VehiclePose{*at_, std::nullopt};
   }
   std::vector<Direction> moves;
+  std::vector<std::vector<Direction>> through;  // what each start_move_through said would follow
   std::optional<Position> at_;
   bool left = false;
 };
@@ -270,6 +275,57 @@ TEST_F(Guided, ASearchWithNoBayAndNoWayOnIsGivenUp) {
   EXPECT_EQ(v.stats().gave_up, 1U);
   EXPECT_EQ(last_ask().seek, BaySearch::None);
   EXPECT_EQ(last_ask().goals, std::vector<CellId>{kGoal});
+}
+
+// Drive-through: a grant that names the cells held beyond the first is one drive.
+// The vehicle commits to it at once, and at each cell it passes it says only that
+// it is there and carries on; at the last it asks again, under the same chain.
+TEST_F(Guided, DrivesThroughTheCellsAGrantHoldsAndAsksAgainOnlyAtTheLast) {
+  GuidedVehicleParams p;
+  p.drive_through = true;
+  GuidedVehicle& v = placed(p);
+  Instruction i = move(1, Direction::East, 1);
+  i.onward = {Direction::East, Direction::South};
+  link_.tell(i);
+  ASSERT_EQ(world_.through.size(), 1U);
+  EXPECT_EQ(world_.through.front(), (std::vector<Direction>{Direction::East, Direction::South}));
+  for (const Direction next : {Direction::East, Direction::South}) {
+    v.arrived();
+    EXPECT_EQ(world_.moves.back(), next);
+    EXPECT_EQ(v.phase(), GuidedVehicle::Phase::Moving);
+    EXPECT_TRUE(last_ask().notice_only);
+    EXPECT_EQ(last_ask().chain, 1U);
+  }
+  v.arrived();
+  EXPECT_EQ(v.phase(), GuidedVehicle::Phase::Resting);
+  EXPECT_FALSE(last_ask().notice_only);
+  EXPECT_EQ(last_ask().chain, 1U);
+  EXPECT_EQ(last_ask().seq, 2U);
+  EXPECT_EQ(world_.moves.size(), 3U);
+  EXPECT_EQ(v.steps(), 3U);
+}
+
+TEST_F(Guided, WithoutDriveThroughItStopsAtEveryCellAsTheGrantSays) {
+  GuidedVehicle& v = placed();
+  Instruction i = move(1, Direction::East, 1);
+  i.onward = {Direction::East};
+  link_.tell(i);
+  EXPECT_TRUE(world_.through.empty());
+  v.arrived();
+  EXPECT_EQ(v.phase(), GuidedVehicle::Phase::Resting);
+  EXPECT_FALSE(last_ask().notice_only);
+  EXPECT_EQ(world_.moves.size(), 1U);
+}
+
+// A detour is a step aside, never a drive: the vehicle stops there to let the other pass.
+TEST_F(Guided, ADetourIsNeverDrivenThrough) {
+  GuidedVehicleParams p;
+  p.drive_through = true;
+  placed(p);
+  Instruction i = move(1, Direction::East, 1, true);
+  i.onward = {Direction::East};
+  link_.tell(i);
+  EXPECT_TRUE(world_.through.empty());
 }
 
 }  // namespace

@@ -13,20 +13,21 @@
 namespace afada {
 namespace {
 
-TEST(ReplayRecorder, EachVehicleByDepartureWithAStopAtEveryCell) {
+TEST(ReplayRecorder, EachVehicleByDepartureWithAStopAtEveryCellItRestedOn) {
   sumo::SumoWorldParams p;  // 8 m cells, 0.1 s steps
   sumo::ReplayRecorder replay(p);
   replay.entered(VehicleId{2}, 1.5, "c0_0-c1_0", false);
   replay.entered(VehicleId{0}, 0.0, "c3_0-c2_0", false);
-  replay.released(VehicleId{0}, 2.0, "c2_0-c2_1", true);  // into a bay: a parking stop
-  replay.released(VehicleId{0}, 9.0, "c2_1-c2_0", false);
+  replay.released(VehicleId{0}, 2.0, {"c2_0-c2_1"}, true);  // into a bay: a parking stop
+  replay.released(VehicleId{0}, 9.0, {"c2_1-c2_0"}, false);
   replay.left(VehicleId{0}, 12.0);
-  replay.released(VehicleId{2}, 3.0, "c1_0-c2_0", false);
+  // Driving through c2_0 and c3_0 without stopping: one stop, at the end of the drive.
+  replay.released(VehicleId{2}, 3.0, {"c1_0-c2_0", "c2_0-c3_0", "c3_0-c4_0"}, false);
   EXPECT_EQ(replay.routes_xml(),
             "<!-- afada replay: each vehicle's cells as stops, released when the run released them -->\n"
             "<routes>\n"
             "    <vType id=\"afada\" length=\"3.20\" minGap=\"0\" maxSpeed=\"8.00\" accel=\"2.60\" decel=\"4.50\" "
-            "speedDev=\"0\"/>\n"
+            "sigma=\"0\" speedDev=\"0\"/>\n"
             "    <vehicle id=\"v0\" type=\"afada\" depart=\"0.00\" departLane=\"0\" departPos=\"8.00\" "
             "departSpeed=\"0\">\n"
             "        <route edges=\"c3_0-c2_0 c2_0-c2_1 c2_1-c2_0\"/>\n"
@@ -36,9 +37,9 @@ TEST(ReplayRecorder, EachVehicleByDepartureWithAStopAtEveryCell) {
             "    </vehicle>\n"
             "    <vehicle id=\"v2\" type=\"afada\" depart=\"1.50\" departLane=\"0\" departPos=\"8.00\" "
             "departSpeed=\"0\">\n"
-            "        <route edges=\"c0_0-c1_0 c1_0-c2_0\"/>\n"
+            "        <route edges=\"c0_0-c1_0 c1_0-c2_0 c2_0-c3_0 c3_0-c4_0\"/>\n"
             "        <stop lane=\"c0_0-c1_0_0\" endPos=\"8.00\" until=\"2.90\"/>\n"
-            "        <stop lane=\"c1_0-c2_0_0\" endPos=\"8.00\" duration=\"1e9\"/>\n"
+            "        <stop lane=\"c3_0-c4_0_0\" endPos=\"8.00\" duration=\"1e9\"/>\n"
             "    </vehicle>\n"
             "</routes>\n");
 }
@@ -53,7 +54,7 @@ TEST(ReplayRecorder, TheConfigurationNamesTheNetworkAndEndsWhenTheRunDid) {
   EXPECT_NE(config.find("<step-length value=\"0.25\"/>"), std::string::npos) << config;
   EXPECT_NE(config.find("<end value=\"42.50\"/>"), std::string::npos) << config;
   EXPECT_NE(config.find("<time-to-teleport value=\"-1\"/>"), std::string::npos) << config;
-  // The run's SUMO seed, so that SUMO's drivers dawdle in the replay as in the run.
+  // The run's SUMO seed, as the run had it.
   EXPECT_NE(config.find(fmt::format("<seed value=\"{}\"/>", sumo::sumo_seed(p.seed))), std::string::npos) << config;
 }
 

@@ -105,6 +105,50 @@ TEST_F(SumoWorldTest, TwoVehiclesCrossAJunctionOneAfterTheOther) {
   EXPECT_EQ(r.world().sumo_errors(), 0U);
 }
 
+// Drive-through: with a multi-step grant the vehicle drives on through the cells
+// it holds, without braking at each; it visits the same cells, in less time.
+TEST_F(SumoWorldTest, DrivingThroughVisitsTheSameCellsFasterWithoutStopping) {
+  const std::string across = "map: open-8x8.map\nduration_s: 600\nvehicles:\n  - {start: [0, 3], destinations: [[7, 3]]}\n";
+  double stop_and_go_s = 0.0;
+  std::vector<Position> cells;
+  {
+    const SumoRun r = on_sumo(scenario(across + "protocol: {reservation: multi, horizon: 4}\n"));
+    ASSERT_TRUE(r.run->all_done());
+    stop_and_go_s = r.run->moves().back().t_arrive_s - r.run->moves().front().t_arrive_s;
+    cells = visits(*r.run, 0);
+  }
+  SumoRun r = on_sumo(scenario(across + "protocol: {reservation: multi, horizon: 4, drive_through: true}\n"));
+  ASSERT_TRUE(r.run->all_done());
+  EXPECT_EQ(visits(*r.run, 0), cells);
+  const double through_s = r.run->moves().back().t_arrive_s - r.run->moves().front().t_arrive_s;
+  EXPECT_LT(through_s, 0.7 * stop_and_go_s) << through_s << " s against " << stop_and_go_s << " s";
+  // Each cell it passed is an arrival, and the move on starts at that very time.
+  const auto& m = r.run->moves();
+  std::size_t passed = 0;
+  for (std::size_t k = 2; k < m.size(); ++k) passed += m[k].t_depart_s == m[k - 1].t_arrive_s ? 1 : 0;
+  EXPECT_GE(passed, 4U);
+  EXPECT_EQ(r.run->safety().collisions(), 0U);
+  EXPECT_TRUE(r.world().oracle().overlaps().empty());
+  EXPECT_EQ(r.world().oracle().sumo_collisions(), 0U);
+  EXPECT_EQ(r.world().sumo_errors(), 0U) << r.world().error_messages().front();
+}
+
+TEST_F(SumoWorldTest, DrivingThroughAJunctionCrossedBothWaysIsSafe) {
+  SumoRun r = on_sumo(scenario(
+      "map: open-8x8.map\nduration_s: 900\nprotocol: {reservation: multi, horizon: 3, drive_through: true}\n"
+      "vehicles:\n"
+      "  - {name: we, start: [0, 3], destinations: [[7, 3], [0, 3]]}\n"
+      "  - {name: ns, start: [3, 0], destinations: [[3, 7], [3, 0]]}\n"
+      "  - {name: ew, start: [7, 4], destinations: [[0, 4]]}\n"
+      "  - {name: sn, start: [4, 7], destinations: [[4, 0]]}\n"));
+  EXPECT_TRUE(r.run->all_done());
+  EXPECT_EQ(r.run->safety().collisions(), 0U);
+  EXPECT_EQ(r.run->safety().illegal_moves(), 0U);
+  EXPECT_TRUE(r.world().oracle().overlaps().empty());
+  EXPECT_EQ(r.world().oracle().sumo_collisions(), 0U);
+  EXPECT_EQ(r.world().sumo_errors(), 0U) << r.world().error_messages().front();
+}
+
 TEST_F(SumoWorldTest, TwoWayTrafficInACorridorWithAPassingBay) {
   SumoRun r =
       on_sumo(scenario("map: passing-bay.map\nduration_s: 900\nvehicles:\n"
@@ -550,6 +594,17 @@ TEST(SumoReplay, StockSumoReproducesTheRunsFcd) {
                                      "  - {start: [0, 7], destinations: [[4, 4]], enter_s: 6}\n",
                                      "replay.yaml", AFADA_SOURCE_DIR "/networks"),
                       "open");
+}
+
+// Driving through: each drive is one stop in the route file, at its end.
+TEST(SumoReplay, StockSumoReproducesADriveThroughRun) {
+  expect_exact_replay(parse_scenario("map: open-8x8.map\nseed: 2\nduration_s: 600\n"
+                                     "protocol: {reservation: multi, horizon: 4, drive_through: true}\nvehicles:\n"
+                                     "  - {start: [0, 0], destinations: [[7, 7], [0, 0]]}\n"
+                                     "  - {start: [7, 7], destinations: [[0, 7]]}\n"
+                                     "  - {start: [0, 7], destinations: [[7, 0]], enter_s: 5, leave: true}\n",
+                                     "replay.yaml", AFADA_SOURCE_DIR "/networks"),
+                      "drive-through");
 }
 
 // With parking: vehicles that drive to the bays booked for them, dwell in them

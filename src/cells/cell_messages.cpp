@@ -36,7 +36,8 @@ std::size_t wire_bytes(const CellMessage& m) {
   if (const auto* a = std::get_if<ReserveReply>(&m)) {
     const std::size_t base = kHeaderBytes + 4 + 4 + 1 + 4 + 1;  // ..., blocker, parked
     const bool reason = a->refusal != ReserveReply::Refusal::Busy || !a->searched.empty();
-    return reason ? base + 1 + searched_bytes(a->searched) : base;
+    const std::size_t onward = a->onward.empty() ? 0 : 1 + a->onward.size();  // a count, a port each
+    return (reason ? base + 1 + searched_bytes(a->searched) : base) + onward;
   }
   if (const auto* b = std::get_if<BookRequest>(&m)) return kHeaderBytes + 4 + 4 + 1 + b->back.size();
   if (const auto* b = std::get_if<BookReply>(&m)) return kHeaderBytes + 4 + 4 + 4 + 1 + b->back.size();
@@ -50,6 +51,9 @@ std::size_t wire_bytes(const CellMessage& m) {
 std::size_t wire_bytes(const VehicleAsk& m) {
   return kHeaderBytes + 4 + 4 + 4 * m.goals.size() + 4 + 1 + (m.priority ? kRankBytes : 0) + (m.bay ? 4 : 0);
 }
-std::size_t wire_bytes(const Instruction& m) { return kHeaderBytes + 1 + 4 + 1 + 4 + 1 + 4 + 1 + (m.bay ? 4 : 0); }
+std::size_t wire_bytes(const Instruction& m) {
+  const std::size_t onward = m.onward.empty() ? 0 : 1 + m.onward.size();
+  return kHeaderBytes + 1 + 4 + 1 + 4 + 1 + 4 + 1 + (m.bay ? 4 : 0) + onward;
+}
 
 }  // namespace afada

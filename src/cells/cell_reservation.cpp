@@ -76,6 +76,7 @@ void CellReservation::answer_occupant() {
     i.chain = ahead_->seq;
     i.depth = 1;
     i.detour = ahead_->detour;
+    i.onward = ahead_->onward;
   } else {
     i.kind = Instruction::Kind::Wait;  // step 5: the vehicle asks again after a while
     i.blocked = ahead_->port;
@@ -89,6 +90,7 @@ void CellReservation::resolve_ahead(const ReserveReply& reply) {
   ahead_->pending = false;
   ahead_->granted = granted;
   ahead_->refusal = reply.refusal;
+  if (granted > 0 && config_.reservation.drive_through) ahead_->onward = reply.onward;
   if (ahead_->for_occupant) {
     if (granted == 0 && inherit_rule()) note_refusal(ahead_->port, reply);
     if (granted > 0) {
@@ -101,16 +103,27 @@ void CellReservation::resolve_ahead(const ReserveReply& reply) {
     }
     answer_occupant();
   } else {
-    const ReserveReply r{.vehicle = hold_->vehicle,
-                         .seq = hold_->seq,
-                         .granted = static_cast<std::uint8_t>(std::min(1 + granted, 255))};
+    ReserveReply r{.vehicle = hold_->vehicle,
+                   .seq = hold_->seq,
+                   .granted = static_cast<std::uint8_t>(std::min(1 + granted, 255))};
+    r.onward = held_onward();
     env_.broadcast(id(), DirectionSet::only(*hold_->from), r);
   }
+}
+
+// Drive-through: the ports held beyond this cell for its hold's request (its own
+// port ahead, then those beyond that), as a reply upstream names them.
+std::vector<Direction> CellReservation::held_onward() const {
+  if (!config_.reservation.drive_through || !ahead_ || ahead_->pending || ahead_->granted == 0) return {};
+  std::vector<Direction> onward{ahead_->port};
+  onward.insert(onward.end(), ahead_->onward.begin(), ahead_->onward.end());
+  return onward;
 }
 
 void CellReservation::reply(Direction from, const ReserveRequest& r, std::uint8_t granted) {
   const ReservationParams& rp = config_.reservation;
   ReserveReply a{.vehicle = r.vehicle, .seq = r.seq, .granted = granted};
+  if (granted > 1) a.onward = held_onward();
   if (granted == 0 && hold_ && hold_->vehicle != r.vehicle) {
     a.blocker = hold_->vehicle;
     a.blocker_parked = hold_->arrived && occupant_parked_;

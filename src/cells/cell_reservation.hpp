@@ -68,6 +68,7 @@ class CellReservation {
     bool for_occupant = true;  // false: forwarded for a chain through this cell
     bool detour = false;       // not next_i[g]: the random choice after a refusal
     ReserveReply::Refusal refusal = ReserveReply::Refusal::Busy;  // of the answer, when refused
+    std::vector<Direction> onward{};  // drive-through: the ports held beyond the cell asked
   };
   CellId id() const { return config_.id; }
   void instruct(const Instruction& i) { env_.send_to_vehicle(id(), hold_->vehicle, i); }
@@ -105,6 +106,7 @@ class CellReservation {
   // The plain answer to a request: `granted` cells held for it (0: refused, and a
   // parked or pushable vehicle in the way is asked to make way).
   void reply(Direction from, const ReserveRequest& r, std::uint8_t granted);
+  std::vector<Direction> held_onward() const;
   void answer_duplicate(Direction from, const ReserveRequest& r);
   // Whether the request may be granted; if not, the refusal is sent.
   bool grantable(Direction from, const ReserveRequest& r);

@@ -127,6 +127,7 @@ bool CellReservation::move_on_chain(const VehicleAsk& ask) {
   i.port = ahead_->port;
   i.chain = ask.chain;
   i.depth = ahead_->depth;
+  i.onward = ahead_->onward;
   instruct(i);
   return true;
 }

@@ -86,6 +86,9 @@ struct ReserveReply {
   // says which cells the search behind it has visited.
   enum class Refusal : std::uint8_t { Busy, Clearing, Stuck } refusal = Refusal::Busy;
   std::vector<CellId> searched{};
+  // Drive-through (ReservationParams::drive_through), with a grant of more than one
+  // cell: the ports of the cells held beyond the receiver, in order (granted - 1).
+  std::vector<Direction> onward{};
 };
 // "vehicle r has arrived on me: you are free" (paper, step 7).
 struct ReleaseMessage {
@@ -159,6 +162,10 @@ struct Instruction {
   bool detour = false;       // Move: not next_i[g] but a random choice after a refusal
   bool soon = false;         // Wait: the way is being cleared, ask again soon
   std::optional<CellId> bay; // Enter: the bay kept for it (booking), its destination
+  // Move, drive-through (ReservationParams::drive_through): the ports of the cells
+  // held beyond `port` under `chain`, in order; the vehicle may drive on through
+  // them without stopping (docs/reservation-protocol.md, "Driving through").
+  std::vector<Direction> onward{};
 };
 
 // Timing the cells and vehicles agree on (configuration, like the routing period).
@@ -212,6 +219,10 @@ struct ReservationParams {
   // A bay whose car has left it is let again when that car is out of the system
   // (BayFreed), or after this long without word of it.
   double bay_release_wait_s = 600.0;
+  // Multi-step: a grant names the cells it holds beyond the first, so that the
+  // vehicle drives through them without stopping at each (it still tells each cell
+  // it passes that it is there). Off: the paper's stop at every cell.
+  bool drive_through = false;
   // Test only: grant every request, as a broken protocol would (the safety monitor
   // must then catch the collisions).
   bool grant_always = false;

@@ -42,7 +42,7 @@ void read_protocol(const YamlReader& r, const YAML::Node& n, Scenario& s) {
   r.check_keys(n, "protocol",
                {"reservation", "horizon", "random_choice", "tie_break", "push", "use_window_s", "hop_s", "margin_s",
                 "reply_timeout_s", "release_fallback_s", "inherit_s", "book_bays", "booking_lease_s", "bay_release_wait_s",
-                "ask_timeout_s", "retry_wait_s"});
+                "ask_timeout_s", "retry_wait_s", "drive_through"});
   ReservationParams& rp = s.network.reservation;
   if (const YAML::Node m = n["reservation"]) {
     const int style = r.choice<int>(m, "reservation", {{"single", 1}, {"multi", 4}});
@@ -61,6 +61,10 @@ void read_protocol(const YamlReader& r, const YAML::Node& n, Scenario& s) {
          {"inherit", ReservationParams::TieBreak::Inherit}});
   }
   if (const YAML::Node p = n["push"]) rp.push = r.boolean(p, "push");
+  if (const YAML::Node d = n["drive_through"]) {
+    rp.drive_through = r.boolean(d, "drive_through");
+    if (rp.drive_through && rp.horizon == 1) r.fail(d, "drive_through: only with 'reservation: multi' (a grant of one cell has nothing to drive through)");
+  }
   // Booking goes with the inheritance rule unless the scenario says otherwise.
   rp.book_bays = rp.tie_break == ReservationParams::TieBreak::Inherit;
   if (const YAML::Node b = n["book_bays"]) rp.book_bays = r.boolean(b, "book_bays");

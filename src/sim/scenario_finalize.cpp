@@ -69,6 +69,7 @@ void share_seed_and_timing(Scenario& s) {
   }
   derive_protocol_timing(s);
   s.vehicle.ranked = s.network.reservation.tie_break == ReservationParams::TieBreak::Inherit;
+  s.vehicle.drive_through = s.network.reservation.drive_through;
 }
 
 // What a vehicle asks of the controller, and a lifelong one of the rest of its spec.

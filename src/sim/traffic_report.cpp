@@ -49,6 +49,7 @@ ordered_json protocol_json(const Scenario& s) {
           {"random_choice", r.random_choice},
           {"tie_break", tie_break_name(r.tie_break)},
           {"push", r.push},
+          {"drive_through", r.drive_through},
           {"use_window_s", r.timing.use_window_s},
           {"move_time_max_s", r.timing.move_time_max_s},
           {"hop_s", r.timing.hop_s},

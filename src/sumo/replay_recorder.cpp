@@ -12,13 +12,14 @@ namespace afada::sumo {
 
 void ReplayRecorder::entered(VehicleId v, double t_s, const std::string& edge, bool in_bay) {
   if (traces_.size() <= v.value) traces_.resize(v.value + 1);
-  traces_[v.value] = Trace{t_s, {edge}, {}, std::nullopt, {in_bay}};
+  traces_[v.value] = Trace{t_s, {edge}, {0}, {}, std::nullopt, {in_bay}};
 }
 
-void ReplayRecorder::released(VehicleId v, double t_s, const std::string& next, bool bay) {
+void ReplayRecorder::released(VehicleId v, double t_s, const std::vector<std::string>& drive, bool bay) {
   Trace& t = traces_.at(v.value);
   t.released_s.push_back(t_s);
-  t.edges.push_back(next);
+  t.edges.insert(t.edges.end(), drive.begin(), drive.end());
+  t.stop_edges.push_back(t.edges.size() - 1);
   t.parking.push_back(bay);
 }
 
@@ -31,14 +32,14 @@ std::string ReplayRecorder::vehicle_xml(std::size_t i) const {
       R"(    <vehicle id="{}" type="{}" depart="{:.2f}" departLane="0" departPos="{:.2f}" departSpeed="0">)",
       sumo_id(VehicleId{static_cast<std::uint32_t>(i)}), kVehicleType, t.depart_s, s);
   xml += fmt::format("\n        <route edges=\"{}\"/>\n", fmt::join(t.edges, " "));
-  for (std::size_t k = 0; k < t.edges.size(); ++k) {
+  for (std::size_t k = 0; k < t.stop_edges.size(); ++k) {
     // A stop released by a resume sent at SUMO time T ends in the step from T
     // on; in a route file that is `until` one step earlier. A parking stop's
     // vehicle takes a step more to get back onto its lane after a resume.
     std::optional<double> until;
     if (k < t.released_s.size()) until = t.released_s[k] - (t.parking[k] ? 0.0 : params_.step_s);
-    if (k + 1 == t.edges.size() && t.left_s) until = t.left_s;
-    xml += fmt::format(R"(        <stop lane="{}_0" endPos="{:.2f}"{})", t.edges[k], s,
+    if (k + 1 == t.stop_edges.size() && t.left_s) until = t.left_s;
+    xml += fmt::format(R"(        <stop lane="{}_0" endPos="{:.2f}"{})", t.edges[t.stop_edges[k]], s,
                        t.parking[k] ? R"( parking="true")" : "");
     xml += until ? fmt::format(R"( until="{:.2f}"/>)", std::max(0.0, *until)) : std::string(R"( duration="1e9"/>)");
     xml += "\n";
@@ -57,7 +58,7 @@ std::string ReplayRecorder::routes_xml() const {
   std::string routes = "<!-- afada replay: each vehicle's cells as stops, released when the run released them -->\n";
   routes += "<routes>\n";
   routes += fmt::format(
-      R"(    <vType id="{}" length="{:.2f}" minGap="0" maxSpeed="{:.2f}" accel="{:.2f}" decel="{:.2f}" speedDev="0"/>)",
+      R"(    <vType id="{}" length="{:.2f}" minGap="0" maxSpeed="{:.2f}" accel="{:.2f}" decel="{:.2f}" sigma="0" speedDev="0"/>)",
       kVehicleType, params_.length_m, params_.max_speed_mps, params_.accel, params_.decel);
   routes += "\n";
   for (std::size_t i : order) routes += vehicle_xml(i);

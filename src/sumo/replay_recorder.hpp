@@ -22,8 +22,9 @@ class ReplayRecorder {
   // SUMO got vehicle `v` at `t_s`, standing at the end of `edge` (off the lane in a bay).
   void entered(VehicleId v, double t_s, const std::string& edge, bool in_bay);
   // Its stop was released at `t_s` (the SUMO time the resume was sent) for one at
-  // the end of `next` (a parking stop: `bay`).
-  void released(VehicleId v, double t_s, const std::string& next, bool bay);
+  // the end of the last edge of `drive` (a parking stop: `bay`); it drives through
+  // the ones before without stopping.
+  void released(VehicleId v, double t_s, const std::vector<std::string>& drive, bool bay);
   void left(VehicleId v, double t_s);
   // SUMO's time at the end: where the replay ends.
   void ended_at(double t_s) { end_s_ = t_s; }
@@ -42,6 +43,7 @@ class ReplayRecorder {
   struct Trace {
     double depart_s = 0.0;
     std::vector<std::string> edges;
+    std::vector<std::size_t> stop_edges;  // the edges with a stop at their end, in order
     std::vector<double> released_s;  // one per stop but the last
     std::optional<double> left_s;
     std::vector<bool> parking;  // one per stop: a parking stop (in a bay)

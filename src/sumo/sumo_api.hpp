@@ -30,6 +30,7 @@ struct VehicleTypeSpec {
   double accel = 0.0;
   double decel = 0.0;
   double speed_dev = 0.0;
+  double sigma = 0.5;  // Krauss driver imperfection (SUMO's default 0.5; 0: no dawdling)
 };
 
 class SumoApi {

@@ -28,6 +28,7 @@ class ApiCalls : public SumoApi {
     Ns::VehicleType::setAccel(s.id, s.accel);
     Ns::VehicleType::setDecel(s.id, s.decel);
     Ns::VehicleType::setSpeedDeviation(s.id, s.speed_dev);
+    Ns::VehicleType::setImperfection(s.id, s.sigma);
   }
   void add_route(const std::string& id, const std::vector<std::string>& edges) override { Ns::Route::add(id, edges); }
   void add_vehicle(const std::string& id, const std::string& route, const std::string& type, double pos_m) override {

@@ -30,7 +30,9 @@ SumoWorld::SumoWorld(const GridMap& map, const SumoWorldParams& params)
       replay_(params_),
       profiler_(params_.realtime) {
   if (params.two_threads) side_ = std::make_unique<SideThread>();
-  api_.add_type({kVehicleType, params.length_m, 0.0, params.max_speed_mps, params.accel, params.decel, 0.0});
+  // No dawdling (sigma 0): a car the cells release drives off as fast as it can,
+  // as SUMO native's cars in `afada parking native` do.
+  api_.add_type({kVehicleType, params.length_m, 0.0, params.max_speed_mps, params.accel, params.decel, 0.0, 0.0});
 }
 
 SumoWorld::~SumoWorld() = default;
@@ -107,8 +109,13 @@ bool SumoWorld::try_command(VehicleId v, Car& c) {
     if (now <= *c.stopped_since + 1e-9) return false;  // stopped this very step: held one step
     // Parked off the aisle's lanes in a bay (a move off the floor, which SUMO
     // refuses below, has no cell to look at).
-    const bool bay = cells_.map().has_cell(*c.to) && cells_.map().at(*c.to).kind == CellKind::Bay;
-    send_move(v, c, next, bay, now);
+    const Position last = c.through.empty() ? *c.to : c.through.back();
+    const bool bay = cells_.map().has_cell(last) && cells_.map().at(last).kind == CellKind::Bay;
+    std::vector<std::string> drive{next};
+    for (std::size_t k = 0; k < c.through.size(); ++k) {
+      drive.push_back(edge_id(k == 0 ? *c.to : c.through[k - 1], c.through[k]));
+    }
+    send_move(v, c, drive, bay, now);
   } catch (const std::exception& e) {
     note_error(fmt::format("{} cannot move {} -> {}: {}", id, to_string(c.at), to_string(*c.to), e.what()));
     // Given up: SUMO will not report a stop for this move, so the world reports its
@@ -117,6 +124,7 @@ bool SumoWorld::try_command(VehicleId v, Car& c) {
     given_up_.push_back({v.value, session_->time_s()});
     c.route = nullptr;
     c.stop_reported = false;
+    c.through.clear();  // no drive in SUMO: the vehicle's next moves are moves of their own
     return true;
   }
   c.edge = next;
@@ -125,52 +133,98 @@ bool SumoWorld::try_command(VehicleId v, Car& c) {
   return true;
 }
 
-// A stop at the end of the granted edge `next`, and the stop it stands at resumed
-// at `now`. Its route goes on to the granted edge, the one it had if that did (a
+// A stop at the end of the last edge of `drive` (the granted edge, and with a
+// drive-through the edges of the cells after it), and the stop it stands at
+// resumed at `now`. Its route goes on along `drive`, the one it had if that did (a
 // move straight on), else a new one. Beyond its stop a route changes nothing SUMO
 // does (the replay, whose routes are whole, reproduces the run), and it saves a
 // command on most moves.
-void SumoWorld::send_move(VehicleId v, Car& c, const std::string& next, bool bay, double now) {
+void SumoWorld::send_move(VehicleId v, Car& c, const std::vector<std::string>& drive, bool bay, double now) {
   const std::string id = sumo_id(v);
-  if (c.route && c.on + 1 < c.route->edges.size() && c.route->edges[c.on + 1] == next) {
+  if (follows_route(c, drive)) {
     ++c.on;  // its route goes on there already
   } else {
-    c.route = &move_route(c, next, bay);
+    c.route = &move_route(c, drive, bay);
     c.on = 1;
     api_.set_route_id(id, c.route->id);
     ++routes_set_;
   }
-  api_.set_stop(id, next, params_.cell_size_m, bay);
+  api_.set_stop(id, drive.back(), params_.cell_size_m, bay);
   api_.resume(id);
   // Read from the next step on (SUMO does not list a resumed stop as ended); it
   // was stopped, so at rest now.
   oracle_.moving_from(id, now);
-  replay_.released(v, session_->time_s(), next, bay);
+  replay_.released(v, session_->time_s(), drive, bay);
+  if (drive.size() > 1) driving_through_.push_back(v.value);
 }
 
-// The route for a move of `c` onto `next`: its edge, `next`, and (unless `next`
-// leads into a bay, where it parks) up to kStraightOn edges straight on, short of
-// any bay; added to SUMO the first time, under a short id (SUMO finds routes by id
-// in an ordered map).
-const SumoWorld::MoveRoute& SumoWorld::move_route(const Car& c, const std::string& next, bool bay) {
-  std::string pair = c.edge + '>' + next;
-  if (const auto known = move_routes_.find(pair); known != move_routes_.end()) return known->second;
-  MoveRoute r{fmt::format("m{}", move_routes_.size()), {c.edge, next}};
-  const int dx = c.to->x - c.at.x, dy = c.to->y - c.at.y;
-  for (Position p = *c.to; !bay && r.edges.size() < 2 + kStraightOn;) {
+// Whether the route `c` has goes on along `drive` from where it stands.
+bool SumoWorld::follows_route(const Car& c, const std::vector<std::string>& drive) const {
+  if (!c.route || c.on + drive.size() >= c.route->edges.size()) return false;
+  return std::equal(drive.begin(), drive.end(), c.route->edges.begin() + static_cast<std::ptrdiff_t>(c.on + 1));
+}
+
+// The route for a move of `c` along `drive`: its edge, the edges of `drive`, and
+// (unless the last leads into a bay, where it parks) up to kStraightOn edges
+// straight on, short of any bay; added to SUMO the first time, under a short id
+// (SUMO finds routes by id in an ordered map).
+const SumoWorld::MoveRoute& SumoWorld::move_route(const Car& c, const std::vector<std::string>& drive, bool bay) {
+  std::string key = c.edge;
+  for (const std::string& e : drive) key += '>' + e;
+  if (const auto known = move_routes_.find(key); known != move_routes_.end()) return known->second;
+  MoveRoute r{fmt::format("m{}", move_routes_.size()), {c.edge}};
+  r.edges.insert(r.edges.end(), drive.begin(), drive.end());
+  const Position last = c.through.empty() ? *c.to : c.through.back();
+  const Position before = c.through.size() < 2 ? (c.through.empty() ? c.at : *c.to) : c.through[c.through.size() - 2];
+  const int dx = last.x - before.x, dy = last.y - before.y;
+  const std::size_t most = r.edges.size() + kStraightOn;
+  for (Position p = last; !bay && r.edges.size() < most;) {
     const Position q{p.x + dx, p.y + dy};
     if (!cells_.has_edge(p, q) || cells_.map().at(q).kind == CellKind::Bay) break;
     r.edges.push_back(edge_id(p, q));
     p = q;
   }
   api_.add_route(r.id, r.edges);
-  return move_routes_.emplace(std::move(pair), std::move(r)).first->second;
+  return move_routes_.emplace(std::move(key), std::move(r)).first->second;
+}
+
+void SumoWorld::start_move_through(VehicleId v, Direction d, const std::vector<Direction>& then) {
+  Car& c = car(v, "start_move_through");
+  if (c.to || c.rolling) {
+    throw std::logic_error(fmt::format("SumoWorld::start_move_through: {} is already moving", to_string(v)));
+  }
+  std::vector<Position> through;
+  Position p = step(c.at, d);
+  for (const Direction t : then) through.push_back(p = step(p, t));
+  begin_move(v, c, d, std::move(through));
 }
 
 void SumoWorld::start_move(VehicleId v, Direction d) {
   Car& c = car(v, "start_move");
   if (c.to) throw std::logic_error(fmt::format("SumoWorld::start_move: {} is already moving", to_string(v)));
   const Position from = c.at;
+  if (c.rolling) {
+    // It passed `at` at speed: the move on is the next of its drive, which SUMO has.
+    c.rolling = false;
+    if (c.through.empty() || step(from, d) != c.through.front()) {
+      throw std::logic_error(
+          fmt::format("SumoWorld::start_move: {} drives through {}, not on to {}", to_string(v), to_string(from),
+                      to_string(step(from, d))));
+    }
+    c.to = c.through.front();
+    c.through.erase(c.through.begin());
+    c.edge = edge_id(from, *c.to);
+    ++c.on;
+    notify_depart(v, from, *c.to);
+    return;
+  }
+  begin_move(v, c, d, {});
+}
+
+// A move from rest, to SUMO once it holds the vehicle (try_command).
+void SumoWorld::begin_move(VehicleId v, Car& c, Direction d, std::vector<Position> through) {
+  const Position from = c.at;
+  c.through = std::move(through);
   c.to = step(from, d);
   c.command_pending = true;  // until SUMO has it
   // The car stays where it is in cars_ (a deque), which the call does not touch:
@@ -259,6 +313,53 @@ std::vector<std::uint32_t> SumoWorld::arrived_now(double t_s, const StepNews& ne
   return arrived;
 }
 
+// Cars driving through that have left the edge into the cell they were entering:
+// each such pass is an arrival there, and the vehicle carries on at once along its
+// drive (start_move, from the arrival's observers), in vehicle order.
+void SumoWorld::note_passes() {
+  if (driving_through_.empty()) return;
+  std::sort(driving_through_.begin(), driving_through_.end());
+  std::size_t keep = 0;  // those with cells still to pass
+  for (const std::uint32_t i : driving_through_) {
+    Car& c = cars_[i];
+    while (c.present && c.to && !c.through.empty() && !c.command_pending && passed(sumo_id(VehicleId{i}), c)) {
+      const Position from = c.at;
+      c.at = *c.to;
+      c.to.reset();
+      c.rolling = true;
+      notify_arrive(VehicleId{i}, from, c.at);
+      if (c.rolling) {  // nobody carried on: SUMO drives it on to its stop regardless
+        c.rolling = false;
+        note_error(fmt::format("{} did not carry on through {}", sumo_id(VehicleId{i}), to_string(c.at)));
+        c.through.clear();
+      }
+    }
+    if (c.present && !c.through.empty()) driving_through_[keep++] = i;
+  }
+  driving_through_.resize(keep);
+}
+
+// Whether `c`, driving through, has left the edge into the cell it is entering:
+// SUMO has it on a later edge of its route, or inside the junction of a cell of
+// its drive.
+bool SumoWorld::passed(const std::string& id, const Car& c) {
+  std::string road;
+  try {
+    road = api_.road(id);
+  } catch (const std::exception& e) {
+    note_error(fmt::format("{} is lost: {}", id, e.what()));
+    return false;
+  }
+  if (road == c.edge) return false;
+  if (!road.empty() && road.front() == ':') {  // an internal lane, ":<junction>_<index>"
+    const std::string junction = road.substr(1, road.rfind('_') - 1);
+    if (junction == junction_id(*c.to)) return true;
+    return std::any_of(c.through.begin(), c.through.end(), [&](Position p) { return junction == junction_id(p); });
+  }
+  return c.route && std::find(c.route->edges.begin() + static_cast<std::ptrdiff_t>(c.on + 1), c.route->edges.end(),
+                              road) != c.route->edges.end();
+}
+
 void SumoWorld::note_arrivals(double t_s, const StepNews& news) {
   for (const std::uint32_t i : arrived_now(t_s, news)) {
     Car& c = cars_[i];
@@ -302,6 +403,7 @@ void SumoWorld::run_until(EventQueue& queue, SimTime until) {
     const bool beside = side_ && queue.next_time(SimTime::max()) <= next;
     const StepNews news = beside ? step_beside(queue, next) : step_alone(queue, next);
     const double t = session_->time_s();
+    note_passes();
     note_arrivals(t, news);
     after_step(t);
     profiler_.lap(&Share::arrivals_s);

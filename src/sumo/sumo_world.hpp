@@ -44,6 +44,10 @@ class SumoWorld final : public World {
 
   void enter(VehicleId v, Position at) override;
   void start_move(VehicleId v, Direction d) override;
+  // SUMO is given the whole drive at once: a route through every cell and one stop,
+  // at the end of the last edge. Each cell passed (the vehicle leaves the edge into
+  // it) is an arrival, and the vehicle's next start_move carries on along it.
+  void start_move_through(VehicleId v, Direction d, const std::vector<Direction>& then) override;
   void leave(VehicleId v) override;
   std::optional<VehiclePose> pose(VehicleId v) const override;
   void run_until(EventQueue& queue, SimTime until) override;
@@ -96,12 +100,21 @@ class SumoWorld final : public World {
     bool stop_reported = false;        // SUMO listed its stop at `edge` as begun: no need to ask whether it stands
     const MoveRoute* route = nullptr;  // its route in SUMO since its last new one, with `edge` at edges[on]
     std::size_t on = 0;
+    // Driving through: the cells after `to` it drives on into without stopping (its
+    // SUMO stop is at the end of the edge into the last), and whether it has just
+    // passed `at` at speed, so that its next start_move only follows SUMO.
+    std::vector<Position> through;
+    bool rolling = false;
   };
   Car& car(VehicleId v, const char* what);
   void insert(VehicleId v, Position at, const std::string& edge);
+  void begin_move(VehicleId v, Car& c, Direction d, std::vector<Position> through);
   bool try_command(VehicleId v, Car& c);
-  void send_move(VehicleId v, Car& c, const std::string& next, bool bay, double now);
-  const MoveRoute& move_route(const Car& c, const std::string& next, bool bay);
+  void send_move(VehicleId v, Car& c, const std::vector<std::string>& drive, bool bay, double now);
+  const MoveRoute& move_route(const Car& c, const std::vector<std::string>& drive, bool bay);
+  bool follows_route(const Car& c, const std::vector<std::string>& drive) const;
+  void note_passes();
+  bool passed(const std::string& id, const Car& c);
   void remove(VehicleId v);
   StepNews step_beside(EventQueue& queue, SimTime next);
   StepNews step_alone(EventQueue& queue, SimTime next);
@@ -131,6 +144,7 @@ class SumoWorld final : public World {
   std::uint64_t routes_set_ = 0;
   std::uint64_t vehicle_steps_ = 0;
   std::vector<std::pair<std::uint32_t, Car*>> pending_;  // cars whose move waits for SUMO to hold them (unordered)
+  std::vector<std::uint32_t> driving_through_;            // cars with cells still to pass at speed
   // Moves SUMO refused, with SUMO's time then: reported as arrived after the next step.
   std::vector<std::pair<std::uint32_t, double>> given_up_;
   // Two threads: while the side thread runs the events beside SUMO's step, what

@@ -168,6 +168,14 @@ void GuidedVehicle::handle_move(const Instruction& i) {
   phase_ = Phase::Moving;
   ++steps_;
   if (bay_ && !unparked_time_) unparked_time_ = queue_.now();
+  if (params_.drive_through && !i.detour && !i.onward.empty()) {
+    // Every cell of the chain is held for this request until after the vehicle
+    // could have started into it (rules 2 and 3: a move starts at the latest one
+    // move after the one before), so it commits to them all now.
+    through_ = i.onward;
+    world_.start_move_through(id_, i.port, through_);
+    return;
+  }
   world_.start_move(id_, i.port);
 }
 
@@ -193,6 +201,21 @@ void GuidedVehicle::handle_enter(const Instruction& i) {
 
 void GuidedVehicle::arrived() {
   if (phase_ != Phase::Moving) return;
+  if (!through_.empty()) {
+    // Driving through: "I am here" (step 7, so the cell behind is released), and on
+    // at once into the next cell the chain holds.
+    const Direction next = through_.front();
+    through_.erase(through_.begin());
+    VehicleAsk notice;
+    notice.vehicle = id_;
+    notice.seq = seq_;
+    notice.chain = chain_;
+    notice.notice_only = true;
+    link_.send_from_vehicle(id_, notice);
+    ++steps_;
+    world_.start_move(id_, next);
+    return;
+  }
   phase_ = Phase::Resting;
   if (detour_) {
     // Stepped aside: say so (the cell left behind is released), then give the

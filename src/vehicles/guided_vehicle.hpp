@@ -39,6 +39,10 @@ struct GuidedVehicleParams {
   // Tells the cells its rank with every ask (the inheritance rule), and answers a
   // request to make way at once, even with an ask open.
   bool ranked = false;
+  // Drives through the cells a multi-step grant holds beyond the first
+  // (ReservationParams::drive_through, the same as the cells'), telling each it
+  // passes that it is there, and asks again only at the last.
+  bool drive_through = false;
 };
 
 struct GuidedVehicleStats {
@@ -137,6 +141,7 @@ class GuidedVehicle final : public VehicleEndpoint, private EventHandler {
   SimTime task_since_{0};        // when it was given the destination it heads for (its rank)
   bool detour_ = false;      // the current move steps aside: pause on arrival to let the other pass
   std::uint32_t chain_ = 0;  // the request under which it holds cells ahead
+  std::vector<Direction> through_;  // drive-through: the moves it has promised to start on arriving, in order
   SimTime chain_asked_at_{0};
   std::optional<CellId> parked_at_;  // its last destination, where it rests when done
   bool seeking_ = false;             // looking for a bay (params_.seek)

@@ -52,6 +52,16 @@ class World {
   // and on_arrive when it is there. Throws std::logic_error if the vehicle is not
   // in the world or already moving.
   virtual void start_move(VehicleId v, Direction d) = 0;
+  // Starts a move to the neighbour in direction `d` that will not end there: the
+  // vehicle promises to start the moves `then`, in order, each the moment it
+  // arrives (start_move from on_arrive), and to rest only after the last. A world
+  // whose vehicles have momentum (SUMO) drives through the cells in between
+  // without braking; observers hear every arrival and departure as usual. The
+  // grid has no momentum: each move is one like any other.
+  virtual void start_move_through(VehicleId v, Direction d, const std::vector<Direction>& then) {
+    static_cast<void>(then);
+    start_move(v, d);
+  }
   // The vehicle leaves the system from the cell it stands on. Throws
   // std::logic_error if it is not in the world or still moving.
   virtual void leave(VehicleId v) = 0;
