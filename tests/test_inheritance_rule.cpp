@@ -4,15 +4,13 @@
 // vehicles through one door, dead-end aisles and a lot behind one gate under
 // demand, and the property test's random maps with faults. Every run is checked
 // for safety by the monitors and by a timeline rebuilt from moves.csv's rows.
-#include <gtest/gtest.h>
-
 #include <fmt/format.h>
+#include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
 #include <map>
-
-#include <unistd.h>
 
 #include "core/topology.hpp"
 #include "parking/lot_generator.hpp"
@@ -241,26 +239,29 @@ TEST(InheritanceRule, PropertyGeneratedTwoWayLotsWithLoss) {
     const int bays = parking::lot_size(def).bays;
     const auto file = dir / fmt::format("lot-{}.map", k);
     std::ofstream(file) << parking::lot_map_text(def);
-    for (const double loss : {0.0, 0.1, 0.3}) {
-      for (int seed = 1; seed <= 2; ++seed) {
-        // About a bay's worth of arrivals every two minutes of dwell: near the lot's capacity.
-        const Scenario s = parse_scenario(
-            fmt::format("map: {}\nseed: {}\nduration_s: 2400\n"
-                        "channel: {{loss: {}}}\nvehicle_link: {{loss: {}}}\n"
-                        "parking: {{rate_per_h: {}, duration_s: 900, dwell: 'exp:300', exit_choice: any}}\n",
-                        file.string(), seed, loss, loss, bays * 8),
-            "lot.yaml", dir);
-        TrafficRun run(s);
-        run.run();
-        const std::string what =
-            fmt::format("{} {} lot, loss {}, seed {}", parking::to_string(def.layout), parking::to_string(def.access),
-                        loss, seed);
-        expect_safe(run, what);
-        if (loss == 0.0) {
-          EXPECT_EQ(run.deadlocks().open(), 0U) << what;
-          std::size_t served = 0;
-          for (const auto& o : run.outcomes()) served += o.done ? 1 : 0;
-          EXPECT_GE(served * 10, s.vehicles.size() * 7) << what << ": " << served << " of " << s.vehicles.size();
+    // Single-step, and multi-step driving through what it holds.
+    for (const char* protocol : {"", "protocol: {reservation: multi, horizon: 3}\n"}) {
+      for (const double loss : {0.0, 0.1, 0.3}) {
+        for (int seed = 1; seed <= 2; ++seed) {
+          // About a bay's worth of arrivals every two minutes of dwell: near the lot's capacity.
+          const Scenario s = parse_scenario(
+              fmt::format("map: {}\nseed: {}\nduration_s: 2400\n{}"
+                          "channel: {{loss: {}}}\nvehicle_link: {{loss: {}}}\n"
+                          "parking: {{rate_per_h: {}, duration_s: 900, dwell: 'exp:300', exit_choice: any}}\n",
+                          file.string(), seed, protocol, loss, loss, bays * 8),
+              "lot.yaml", dir);
+          TrafficRun run(s);
+          run.run();
+          const std::string what =
+              fmt::format("{} {} lot, {}loss {}, seed {}", parking::to_string(def.layout),
+                          parking::to_string(def.access), *protocol ? "drive-through, " : "", loss, seed);
+          expect_safe(run, what);
+          if (loss == 0.0) {
+            EXPECT_EQ(run.deadlocks().open(), 0U) << what;
+            std::size_t served = 0;
+            for (const auto& o : run.outcomes()) served += o.done ? 1 : 0;
+            EXPECT_GE(served * 10, s.vehicles.size() * 7) << what << ": " << served << " of " << s.vehicles.size();
+          }
         }
       }
     }

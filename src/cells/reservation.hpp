@@ -221,7 +221,8 @@ struct ReservationParams {
   double bay_release_wait_s = 600.0;
   // Multi-step: a grant names the cells it holds beyond the first, so that the
   // vehicle drives through them without stopping at each (it still tells each cell
-  // it passes that it is there). Off: the paper's stop at every cell.
+  // it passes that it is there). Off: the paper's stop at every cell. Scenarios
+  // with `reservation: multi` have it on unless they say `drive_through: false`.
   bool drive_through = false;
   // Test only: grant every request, as a broken protocol would (the safety monitor
   // must then catch the collisions).

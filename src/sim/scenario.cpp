@@ -61,6 +61,7 @@ void read_protocol(const YamlReader& r, const YAML::Node& n, Scenario& s) {
          {"inherit", ReservationParams::TieBreak::Inherit}});
   }
   if (const YAML::Node p = n["push"]) rp.push = r.boolean(p, "push");
+  rp.drive_through = rp.horizon > 1;  // multi-step drives through what it holds, unless told not to
   if (const YAML::Node d = n["drive_through"]) {
     rp.drive_through = r.boolean(d, "drive_through");
     if (rp.drive_through && rp.horizon == 1) r.fail(d, "drive_through: only with 'reservation: multi' (a grant of one cell has nothing to drive through)");

@@ -207,9 +207,8 @@ void SumoWorld::start_move(VehicleId v, Direction d) {
     // It passed `at` at speed: the move on is the next of its drive, which SUMO has.
     c.rolling = false;
     if (c.through.empty() || step(from, d) != c.through.front()) {
-      throw std::logic_error(
-          fmt::format("SumoWorld::start_move: {} drives through {}, not on to {}", to_string(v), to_string(from),
-                      to_string(step(from, d))));
+      throw std::logic_error(fmt::format("SumoWorld::start_move: {} drives through {}, not on to {}", to_string(v),
+                                         to_string(from), to_string(step(from, d))));
     }
     c.to = c.through.front();
     c.through.erase(c.through.begin());

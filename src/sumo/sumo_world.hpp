@@ -144,7 +144,7 @@ class SumoWorld final : public World {
   std::uint64_t routes_set_ = 0;
   std::uint64_t vehicle_steps_ = 0;
   std::vector<std::pair<std::uint32_t, Car*>> pending_;  // cars whose move waits for SUMO to hold them (unordered)
-  std::vector<std::uint32_t> driving_through_;            // cars with cells still to pass at speed
+  std::vector<std::uint32_t> driving_through_;           // cars with cells still to pass at speed
   // Moves SUMO refused, with SUMO's time then: reported as arrived after the next step.
   std::vector<std::pair<std::uint32_t, double>> given_up_;
   // Two threads: while the side thread runs the events beside SUMO's step, what
