@@ -161,6 +161,23 @@ TEST(Scenario, ReservationStyleSetsTheHorizon) {
   EXPECT_EQ(parse(kOpen + "protocol: {horizon: 3}\n" + kOneVehicle).network.reservation.horizon, 3);
 }
 
+// Multi-step drives through what it holds, except onto cells that may fail before
+// the vehicle gets there: off by default then, and refused when asked for.
+TEST(Scenario, MultiStepDrivesThroughUnlessCellsMayFail) {
+  const auto& rp = [](const Scenario& s) { return s.network.reservation; };
+  EXPECT_FALSE(rp(parse(kOpen + kOneVehicle)).drive_through);
+  const Scenario multi = parse(kOpen + "protocol: {reservation: multi}\n" + kOneVehicle);
+  EXPECT_TRUE(rp(multi).drive_through);
+  EXPECT_TRUE(multi.vehicle.drive_through);
+  EXPECT_FALSE(rp(parse(kOpen + "protocol: {reservation: multi, drive_through: false}\n" + kOneVehicle)).drive_through);
+  const Scenario failing = parse(kOpen + "protocol: {reservation: multi}\ndynamics: {p: 0.1}\n" + kOneVehicle);
+  EXPECT_FALSE(rp(failing).drive_through);
+  EXPECT_FALSE(failing.vehicle.drive_through);
+  EXPECT_THROW(parse(kOpen + "protocol: {reservation: multi, drive_through: true}\n"
+                     "events:\n  - {t_s: 5, crash: [2, 2]}\n" + kOneVehicle),
+               InputError);
+}
+
 TEST(Scenario, FinalizeFollowsAChangedSeed) {
   // What `afada run --seed` does: change the seed, finalize again.
   Scenario s = parse(kNamed + "dynamics: {p: 0.1}\n" + "vehicles:\n  - {start: s, destinations: [g]}\n");

@@ -64,6 +64,7 @@ void read_protocol(const YamlReader& r, const YAML::Node& n, Scenario& s) {
   rp.drive_through = rp.horizon > 1;  // multi-step drives through what it holds, unless told not to
   if (const YAML::Node d = n["drive_through"]) {
     rp.drive_through = r.boolean(d, "drive_through");
+    s.drive_through_line = d.Mark().line + 1;
     if (rp.drive_through && rp.horizon == 1) r.fail(d, "drive_through: only with 'reservation: multi' (a grant of one cell has nothing to drive through)");
   }
   // Booking goes with the inheritance rule unless the scenario says otherwise.

@@ -78,6 +78,9 @@ struct Scenario {
   // its two cells' times (half a cell on each side).
   std::map<Position, double> cell_move_time_s;
   GuidedVehicleParams vehicle;
+  // The line that set protocol.drive_through (0: multi-step's default, which is
+  // off where cells fail: finalize_scenario).
+  int drive_through_line = 0;
   std::optional<FailureParams> dynamics;  // the paper's p/q process, if any
   std::vector<Position> may_fail;         // cells the process draws for (map order)
   std::vector<ScriptedEvent> events;      // times after warm-up

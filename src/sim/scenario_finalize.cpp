@@ -14,6 +14,13 @@ namespace afada {
 
 namespace {
 
+// Cells may fail or be taken away during the run.
+bool floor_may_fail(const Scenario& s) {
+  return s.dynamics.has_value() || std::any_of(s.events.begin(), s.events.end(), [](const ScriptedEvent& e) {
+           return e.kind == ScriptedEvent::Kind::Crash || e.kind == ScriptedEvent::Kind::Remove;
+         });
+}
+
 // Timeouts that the links' delays make hopeless would stop every vehicle (never
 // unsafe, but never moving either): refuse them with what to change.
 void check_timing(const Scenario& s) {
@@ -28,6 +35,11 @@ void check_timing(const Scenario& s) {
   if (s.vehicle.ask_timeout_s <= r.reply_timeout_s + 2.0 * vehicle_hop) {
     fail(fmt::format("ask_timeout_s {} must exceed reply_timeout_s {} + 2 x the vehicle link's latency + jitter {} s",
                      s.vehicle.ask_timeout_s, r.reply_timeout_s, vehicle_hop));
+  }
+  if (r.drive_through && s.drive_through_line != 0 && floor_may_fail(s)) {
+    throw InputError(s.source, s.drive_through_line,
+                     "drive_through: a vehicle that drives through commits to cells it cannot see yet, so not where "
+                     "cells fail or are removed (dynamics, crash or remove events); say drive_through: false");
   }
   if (r.timing.use_window_s < s.vehicle.ask_timeout_s) {
     fail(fmt::format("use_window_s {} must be at least ask_timeout_s {} (else grants in time are dropped)",
@@ -68,6 +80,9 @@ void share_seed_and_timing(Scenario& s) {
     };
   }
   derive_protocol_timing(s);
+  // Multi-step drives through by default, but not onto cells that may fail
+  // before the vehicle gets there (it could not stop for them).
+  if (s.drive_through_line == 0 && floor_may_fail(s)) s.network.reservation.drive_through = false;
   s.vehicle.ranked = s.network.reservation.tie_break == ReservationParams::TieBreak::Inherit;
   s.vehicle.drive_through = s.network.reservation.drive_through;
 }
