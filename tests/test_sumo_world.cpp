@@ -112,7 +112,7 @@ TEST_F(SumoWorldTest, DrivingThroughVisitsTheSameCellsFasterWithoutStopping) {
   double stop_and_go_s = 0.0;
   std::vector<Position> cells;
   {
-    const SumoRun r = on_sumo(scenario(across + "protocol: {reservation: multi, horizon: 4}\n"));
+    const SumoRun r = on_sumo(scenario(across + "protocol: {reservation: multi, horizon: 4, drive_through: false}\n"));
     ASSERT_TRUE(r.run->all_done());
     stop_and_go_s = r.run->moves().back().t_arrive_s - r.run->moves().front().t_arrive_s;
     cells = visits(*r.run, 0);
