@@ -29,6 +29,7 @@ target_link_libraries(afada_core
 # afada_stats: the statistics of the evaluations and their box plots.
 add_library(afada_stats
   stats/mann_whitney.cpp
+  stats/wilcoxon_signed_rank.cpp
   stats/summary.cpp
   stats/box_plot.cpp)
 target_link_libraries(afada_stats PUBLIC afada_core PRIVATE afada_options)

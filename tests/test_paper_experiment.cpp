@@ -17,6 +17,7 @@
 #include "experiments/paper_experiment.hpp"
 #include "stats/box_plot.hpp"
 #include "stats/mann_whitney.hpp"
+#include "stats/wilcoxon_signed_rank.hpp"
 
 namespace afada {
 namespace {
@@ -260,13 +261,26 @@ TEST_F(PaperExperiment, SummaryStatisticsAreMannWhitneyOfTheRows) {
   for (const auto& c : s["conditions"]) {
     std::vector<double> a;
     std::vector<double> b;
+    std::map<std::size_t, double> a_by_rep, b_by_rep;
     std::size_t failed_a = 0;
     for (const TrialResult& r : rows) {
       if (r.spec.field != c["field"] || r.spec.q != c["q"].get<double>()) continue;
-      std::vector<double>& into = r.spec.method == Controller::Afada ? a : b;
+      const bool afada = r.spec.method == Controller::Afada;
+      std::vector<double>& into = afada ? a : b;
       if (r.done) into.push_back(static_cast<double>(r.steps));
-      if (!r.done && r.spec.method == Controller::Afada) ++failed_a;
+      if (r.done) (afada ? a_by_rep : b_by_rep)[r.spec.rep] = static_cast<double>(r.steps);
+      if (!r.done && afada) ++failed_a;
     }
+    // The paired test: the differences of the reps both finished.
+    std::vector<double> differences;
+    for (const auto& [rep, steps] : a_by_rep) {
+      if (b_by_rep.count(rep) > 0) differences.push_back(steps - b_by_rep[rep]);
+    }
+    const SignedRankResult w = wilcoxon_signed_rank(differences);
+    const auto& paired = c["paired"]["wilcoxon_signed_rank"];
+    EXPECT_DOUBLE_EQ(paired["w_plus"].get<double>(), w.w_plus);
+    EXPECT_DOUBLE_EQ(paired["p"].get<double>(), w.p);
+    EXPECT_DOUBLE_EQ(paired["p_one_tailed_afada_fewer"].get<double>(), signed_rank_p_lower(w));
     const MannWhitneyResult m = mann_whitney_u(a, b);
     EXPECT_DOUBLE_EQ(c["mann_whitney"]["u"].get<double>(), m.u);
     EXPECT_DOUBLE_EQ(c["mann_whitney"]["p"].get<double>(), m.p);

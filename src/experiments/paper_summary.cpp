@@ -11,6 +11,7 @@
 #include "experiments/paper_experiment.hpp"
 #include "stats/box_plot.hpp"
 #include "stats/mann_whitney.hpp"
+#include "stats/wilcoxon_signed_rank.hpp"
 #include "stats/summary.hpp"
 
 namespace afada {
@@ -118,6 +119,10 @@ struct Paired {
   std::size_t afada_fewer = 0;
   std::size_t afada_more = 0;
   double mean_difference = 0.0;
+  // The signed-rank test of the differences (the pairing takes out the failures both
+  // met), and its P towards "AFADA takes fewer steps".
+  std::optional<SignedRankResult> test;
+  double p_one_tailed = 1.0;
 };
 
 struct Compared {
@@ -146,6 +151,7 @@ Compared compare(const Condition& c, const std::vector<TrialResult>& rows) {
     (afada ? afada_by_rep : self_nav_by_rep)[r.spec.rep] = static_cast<double>(r.steps);
   }
   double sum = 0.0;
+  std::vector<double> differences;
   for (const auto& [rep, a] : afada_by_rep) {
     const auto it = self_nav_by_rep.find(rep);
     if (it == self_nav_by_rep.end()) continue;
@@ -153,8 +159,13 @@ Compared compare(const Condition& c, const std::vector<TrialResult>& rows) {
     out.paired.afada_fewer += a < it->second ? 1 : 0;
     out.paired.afada_more += a > it->second ? 1 : 0;
     sum += a - it->second;
+    differences.push_back(a - it->second);
   }
-  if (out.paired.pairs > 0) out.paired.mean_difference = sum / static_cast<double>(out.paired.pairs);
+  if (out.paired.pairs > 0) {
+    out.paired.mean_difference = sum / static_cast<double>(out.paired.pairs);
+    out.paired.test = wilcoxon_signed_rank(differences);
+    out.paired.p_one_tailed = signed_rank_p_lower(*out.paired.test);
+  }
   if (!out.afada.steps.empty() && !out.self_nav.steps.empty()) {
     out.test = mann_whitney_u(out.afada.steps, out.self_nav.steps);
     const double mean = static_cast<double>(out.test->n1 * out.test->n2) / 2.0;
@@ -176,7 +187,16 @@ ordered_json compared_json(const Compared& c) {
                      {{"pairs", c.paired.pairs},
                       {"afada_fewer", c.paired.afada_fewer},
                       {"afada_more", c.paired.afada_more},
-                      {"mean_difference", c.paired.mean_difference}}}};
+                      {"mean_difference", c.paired.mean_difference},
+                      {"wilcoxon_signed_rank", c.paired.test ? ordered_json{{"w_plus", c.paired.test->w_plus},
+                                                                             {"n", c.paired.test->n},
+                                                                             {"zeros", c.paired.test->zeros},
+                                                                             {"z", c.paired.test->z},
+                                                                             {"p", c.paired.test->p},
+                                                                             {"p_one_tailed_afada_fewer",
+                                                                              c.paired.p_one_tailed},
+                                                                             {"exact", c.paired.test->exact}}
+                                                                : ordered_json(nullptr)}}}};
   if (c.test) {
     const MannWhitneyResult& m = *c.test;
     j["mann_whitney"] = {{"u", m.u},
@@ -269,21 +289,23 @@ std::string summary_markdown(const std::string& command, const ExperimentParams&
       "n1 and n2 count the finished AFADA and self-nav trials; U and P are the two-tailed Mann–Whitney U test "
       "over them (exact without ties below 50 per sample, else the normal approximation with tie and continuity "
       "corrections); P one-tailed is for \"AFADA takes fewer steps\". Both methods of a repetition share its seed, "
-      "hence the failure process: the last column counts the repetitions where AFADA took fewer and more steps "
-      "than self-nav, of those both finished.\n\n";
+      "hence the failure process: the paired columns count the repetitions where AFADA took fewer and more steps "
+      "than self-nav, of those both finished, and give the one-tailed P of the Wilcoxon signed-rank test of their "
+      "differences for \"AFADA takes fewer steps\" (zero differences dropped; exact below 50 without ties, else the "
+      "normal approximation).\n\n";
   md += "| field | q |" + swept.header() +
         " AFADA median | self-nav median | U | n1 | n2 | P | P one-tailed | AFADA failed | self-nav failed | AFADA "
-        "fewer / more (paired) |\n";
-  md += "|---|---|" + swept.rule_text() + "---|---|---|---|---|---|---|---|---|---|\n";
+        "fewer / more (paired) | P paired one-tailed |\n";
+  md += "|---|---|" + swept.rule_text() + "---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const Compared& c : table) {
     md += fmt::format("| {} | {} |", c.condition.field, num(c.condition.q)) + swept.cells(c.condition);
-    const auto u = c.test ? std::optional<double>(c.test->u) : std::nullopt;
-    md += fmt::format(" {} | {} | {} | {} | {} | {} | {} | {} of {} | {} of {} | {} / {} of {} |\n",
+    const std::string u = c.test ? fmt::format("{:.1f}", c.test->u) : std::string("–");
+    md += fmt::format(" {} | {} | {} | {} | {} | {} | {} | {} of {} | {} of {} | {} / {} of {} | {} |\n",
                       cell_or_dash(median_of(c.afada), "{:g}"), cell_or_dash(median_of(c.self_nav), "{:g}"),
-                      cell_or_dash(u, "{:.1f}"), c.afada.steps.size(), c.self_nav.steps.size(),
+                      u, c.afada.steps.size(), c.self_nav.steps.size(),
                       c.test ? p_text(c.test->p) : "–", c.test ? p_text(c.p_one_tailed) : "–", c.afada.failed(),
                       c.afada.trials, c.self_nav.failed(), c.self_nav.trials, c.paired.afada_fewer, c.paired.afada_more,
-                      c.paired.pairs);
+                      c.paired.pairs, c.paired.test ? p_text(c.paired.p_one_tailed) : "–");
   }
   md +=
       "\n## Where the steps above the optimum went\n\n"
