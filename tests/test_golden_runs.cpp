@@ -51,8 +51,8 @@ TEST_P(GoldenRuns, SameBytesAsRecorded) {
 INSTANTIATE_TEST_SUITE_P(
     Shipped, GoldenRuns,
     ::testing::Values(Golden{"corridor-swap", "grid", "47b5f7ec2af1476a"}, Golden{"dynamic-round-trips", "grid", "afb32cf74c0fa1ea"},
-                      Golden{"head-on-deadlock", "grid", "182b4153da92ab73"}, Golden{"lossy-multistep", "grid", "5d9b5ccab49c555d"},
-                      Golden{"mapf-random-32-32-10", "grid", "022b27db42a0ecae"}, Golden{"mapf-room-32-32-4", "grid", "e34428d4a4a7ad24"},
+                      Golden{"head-on-deadlock", "grid", "182b4153da92ab73"}, Golden{"lossy-multistep", "grid", "e7a24d05f5a35736"},
+                      Golden{"mapf-random-32-32-10", "grid", "5b0896488e854bab"}, Golden{"mapf-room-32-32-4", "grid", "e34428d4a4a7ad24"},
                       Golden{"paper-simple-loop", "grid", "aec71852c8de8b57"}, Golden{"paper-two-bridge", "grid", "a2c1b4925a6ee3ee"},
                       Golden{"paper-two-loop", "grid", "93adfe4110ae25b2"}, Golden{"parking-comb-48", "grid", "395718b8b97257d5"},
                       Golden{"parking-comb-216", "grid", "5bf7d89625786738"}, Golden{"parking-demo-4x4", "grid", "11fdb7b0162bcfd8"},

@@ -305,6 +305,24 @@ TEST_F(Guided, DrivesThroughTheCellsAGrantHoldsAndAsksAgainOnlyAtTheLast) {
   EXPECT_EQ(v.steps(), 3U);
 }
 
+// A world slower than its longest move: a cell of the drive reached after its
+// deadline may have lapsed, so the vehicle goes no further and asks again.
+TEST_F(Guided, DrivingThroughItStopsWhereTheNextCellsDeadlineHasGone) {
+  GuidedVehicleParams p;
+  p.drive_through = true;
+  GuidedVehicle& v = placed(p);
+  Instruction i = move(1, Direction::East, 1);
+  i.onward = {Direction::East, Direction::East};
+  link_.tell(i);
+  run_for(to_seconds(p.timing.use_deadline(2)) + 0.1);  // past the second cell's deadline
+  v.arrived();
+  EXPECT_EQ(world_.moves.size(), 1U);
+  EXPECT_EQ(v.phase(), GuidedVehicle::Phase::Resting);
+  EXPECT_EQ(v.stats().missed_deadlines, 1U);
+  EXPECT_FALSE(last_ask().notice_only);  // the notice, then a new ask
+  EXPECT_TRUE(link_.asks[link_.asks.size() - 2].notice_only);
+}
+
 TEST_F(Guided, WithoutDriveThroughItStopsAtEveryCellAsTheGrantSays) {
   GuidedVehicle& v = placed();
   Instruction i = move(1, Direction::East, 1);

@@ -414,7 +414,7 @@ TEST(Scenario, MistakesNameTheLine) {
       {kOpen + "protocol:\n  reservation: single\n  horizon: 3\n" + kOneVehicle, 4,
        "horizon: only for 'reservation: multi'"},
       {kOpen + "protocol:\n  drive_through: true\n" + kOneVehicle, 3,
-       "drive_through: only with 'reservation: multi'"},
+       "drive_through: only with multi-step reservation"},
       {kOpen + "protocol:\n  reservation: multi\n  horizon: 1\n" + kOneVehicle, 4,
        "horizon: expected a whole number in [2, 64]"},
       {kOpen + "protocol: {reservation: many}\n" + kOneVehicle, 2, "reservation: 'many' is not one of: multi, single"},

@@ -142,6 +142,17 @@ TEST_F(SumoWorldTest, DrivingThroughAJunctionCrossedBothWaysIsSafe) {
       "  - {name: ew, start: [7, 4], destinations: [[0, 4]]}\n"
       "  - {name: sn, start: [4, 7], destinations: [[4, 0]]}\n"));
   EXPECT_TRUE(r.run->all_done());
+  std::size_t passes = 0;  // a move that starts the moment the one before it ended, by the same vehicle
+  const auto& m = r.run->moves();
+  for (std::size_t k = 0; k < m.size(); ++k) {
+    for (std::size_t j = k + 1; j < m.size(); ++j) {
+      if (m[j].vehicle == m[k].vehicle && m[j].from && m[k].to) {
+        passes += m[j].t_depart_s == m[k].t_arrive_s ? 1 : 0;
+        break;
+      }
+    }
+  }
+  EXPECT_GE(passes, 8U) << "the vehicles drove through cells";
   EXPECT_EQ(r.run->safety().collisions(), 0U);
   EXPECT_EQ(r.run->safety().illegal_moves(), 0U);
   EXPECT_TRUE(r.world().oracle().overlaps().empty());

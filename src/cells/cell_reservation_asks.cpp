@@ -17,7 +17,13 @@ void CellReservation::on_vehicle(const VehicleAsk& ask) {
     return;
   }
   if (!take_occupant(ask)) return;
-  if (ask.notice_only || !new_ask(ask)) return;
+  if (ask.notice_only) {
+    // "I am here", passing through or stepped aside: its rank, if it says one, is
+    // the one this cell judges it by while it is here.
+    if (inherit_rule() && ask.priority) occupant_priority_ = ask.priority;
+    return;
+  }
+  if (!new_ask(ask)) return;
   occupant_parked_ = false;
   if (inherit_rule()) {
     if (ask.priority) occupant_priority_ = ask.priority;

@@ -7,7 +7,9 @@
 // and it is promised to no one, and with a horizon above 1 forwards the request
 // along its own next_j[g] first (multi-step), so grants come back in reverse order.
 // i then tells r to move; r, on arriving at j, asks j, which releases i and either
-// sends r on to the next cell it already holds or starts the next enquiry.
+// sends r on to the next cell it already holds or starts the next enquiry. Driving
+// through (drive_through), r is told every cell the chain holds at once, tells each
+// it passes that it is there, and asks only at the last.
 //
 // Safety rests on four rules, none of which trusts a message to arrive:
 //  1. a cell is promised to at most one vehicle at a time and never while a vehicle

@@ -24,7 +24,7 @@ enum class StreamPurpose : std::uint64_t {
   Scenario = 9,     // scenario generation (e.g. vehicles drawn from a .scen file)
   Lifelong = 10,    // a lifelong vehicle's new goals, one stream per vehicle
   Destinations = 11,  // the destinations drawn for restricted tables (afada routing --destinations N)
-  Sumo = 12,          // SUMO's own --seed (its Krauss drivers dawdle at random: sigma 0.5)
+  Sumo = 12,          // SUMO's own --seed (in the replay too; afada's drivers do not dawdle, sigma 0)
   Test = 99,
 };
 

@@ -65,7 +65,7 @@ void read_protocol(const YamlReader& r, const YAML::Node& n, Scenario& s) {
   if (const YAML::Node d = n["drive_through"]) {
     rp.drive_through = r.boolean(d, "drive_through");
     s.drive_through_line = d.Mark().line + 1;
-    if (rp.drive_through && rp.horizon == 1) r.fail(d, "drive_through: only with 'reservation: multi' (a grant of one cell has nothing to drive through)");
+    if (rp.drive_through && rp.horizon == 1) r.fail(d, "drive_through: only with multi-step reservation ('reservation: multi' or a horizon above 1; a grant of one cell has nothing to drive through)");
   }
   // Booking goes with the inheritance rule unless the scenario says otherwise.
   rp.book_bays = rp.tie_break == ReservationParams::TieBreak::Inherit;

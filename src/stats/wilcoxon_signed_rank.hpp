@@ -40,7 +40,9 @@ struct SignedRankResult {
 SignedRankResult wilcoxon_signed_rank(std::span<const double> differences);
 
 // P of a result at least this extreme towards "a tends to be smaller" (one-tailed):
-// p / 2 when W+ is below its mean, else 1 - p / 2.
+// p / 2 when W+ is below its mean, else 1 - p / 2 (the convention of the rank-sum
+// test's one-tailed P here; on that side, where it says "no evidence", it is off
+// from P(W+ <= observed) by the probability of the observed value itself).
 double signed_rank_p_lower(const SignedRankResult& r);
 
 }  // namespace afada

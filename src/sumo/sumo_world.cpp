@@ -472,7 +472,7 @@ StepNews SumoWorld::read_step(SimTime next) {
   vehicle_steps_ += oracle_.bodies_in_sumo();
   for (const std::string& id : news.arrived) {
     if (removed_.erase(id) > 0) continue;  // it left the system
-    ++vanished_;                           // our vehicles never reach a route's end: they stop at the end of every move
+    ++vanished_;                           // our vehicles never reach a route's end: they stop at the end of every drive
     note_error(fmt::format("{} left SUMO on its own", id));
   }
   return news;

@@ -1,8 +1,10 @@
 // The SUMO world backend: the World interface carried out by SUMO
 // vehicles through libsumo, in process. A vehicle at rest on a cell is held by a
 // stop at the end of an edge into that cell's junction; a move to a neighbour
-// extends its route by exactly that edge, sets a stop at its end and resumes; it
-// has arrived when SUMO says it stopped there (docs/sumo-backend.md). Teleporting is off.
+// extends its route by that edge (a drive through several cells, by all of their
+// edges), sets a stop at the end and resumes; it has arrived when SUMO says it
+// stopped there, and passed a cell of a drive when SUMO has it off the edge into
+// that cell (docs/sumo-backend.md). Teleporting is off.
 //
 // The world owns its parts, one job each: our footprint oracle, which watches
 // SUMO's own state for safety apart from the world's events (footprint_oracle.hpp);
@@ -82,7 +84,8 @@ class SumoWorld final : public World {
  private:
   // A move's route in SUMO: the edge the vehicle stands on, the granted one, and up
   // to kStraightOn edges straight on beyond it (a later move that goes straight on
-  // needs no new route). Keyed "FROM>TO" by the first two.
+  // needs no new route). Keyed by the edge it stands on and the edges of the drive,
+  // joined by '>'.
   static constexpr std::size_t kStraightOn = 3;
   struct MoveRoute {
     std::string id;

@@ -170,9 +170,11 @@ void GuidedVehicle::handle_move(const Instruction& i) {
   if (bay_ && !unparked_time_) unparked_time_ = queue_.now();
   if (params_.drive_through && !i.detour && !i.onward.empty()) {
     // Every cell of the chain is held for this request until after the vehicle
-    // could have started into it (rules 2 and 3: a move starts at the latest one
-    // move after the one before), so it commits to them all now.
+    // could have started into it (rules 2 and 3: with moves no longer than the
+    // world's longest, it starts into each before its deadline), so it commits to
+    // them all now; arrived() checks each deadline all the same.
     through_ = i.onward;
+    through_depth_ = i.depth;
     world_.start_move_through(id_, i.port, through_);
     return;
   }
@@ -202,16 +204,29 @@ void GuidedVehicle::handle_enter(const Instruction& i) {
 void GuidedVehicle::arrived() {
   if (phase_ != Phase::Moving) return;
   if (!through_.empty()) {
-    // Driving through: "I am here" (step 7, so the cell behind is released), and on
-    // at once into the next cell the chain holds.
+    // Driving through: "I am here" (step 7, so the cell behind is released; with
+    // its rank, so the cell judges it as it would its ask), and on at once into the
+    // next cell the chain holds, if still before that cell's deadline (rule 2).
     const Direction next = through_.front();
     through_.erase(through_.begin());
+    ++through_depth_;
     VehicleAsk notice;
     notice.vehicle = id_;
     notice.seq = seq_;
     notice.chain = chain_;
     notice.notice_only = true;
+    if (params_.ranked) notice.priority = rank();
     link_.send_from_vehicle(id_, notice);
+    if (queue_.now() > chain_asked_at_ + params_.timing.use_deadline(through_depth_)) {
+      // A world slower than its longest move: the promise ahead may have lapsed.
+      // A world with momentum cannot stop here (SumoWorld reports it as an error).
+      ++stats_.missed_deadlines;
+      through_.clear();
+      chain_ = 0;
+      phase_ = Phase::Resting;
+      ask();
+      return;
+    }
     ++steps_;
     world_.start_move(id_, next);
     return;

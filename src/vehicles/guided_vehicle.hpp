@@ -7,10 +7,13 @@
 // tests/test_guided_vehicle.cpp.
 //
 // Its part in the protocol's safety (cells/reservation.hpp, rules 2): it starts a
-// move only on an instruction answering its newest ask, only before the deadline
-// of the cell's place in the chain, counted on its own clock from when it asked,
-// and only into a cell it sees is not failed (entering from outside too). Every other answer it drops. Any ask
-// left unanswered for ask_timeout is replaced by a new one (a new sequence number).
+// move only on an instruction answering its newest ask (or, driving through, on the
+// one that granted the whole drive), only before the deadline of the cell's place
+// in the chain, counted on its own clock from when it asked, and only into a cell
+// it sees is not failed (entering from outside too; driving through, the cells
+// beyond the first are not in sight, so drive-through is only for floors whose
+// cells do not fail). Every other answer it drops. Any ask left unanswered for
+// ask_timeout is replaced by a new one (a new sequence number).
 #pragma once
 
 #include <functional>
@@ -142,6 +145,7 @@ class GuidedVehicle final : public VehicleEndpoint, private EventHandler {
   bool detour_ = false;      // the current move steps aside: pause on arrival to let the other pass
   std::uint32_t chain_ = 0;  // the request under which it holds cells ahead
   std::vector<Direction> through_;  // drive-through: the moves it has promised to start on arriving, in order
+  std::uint8_t through_depth_ = 0;  // the chain depth of the cell it is entering
   SimTime chain_asked_at_{0};
   std::optional<CellId> parked_at_;  // its last destination, where it rests when done
   bool seeking_ = false;             // looking for a bay (params_.seek)
