@@ -87,6 +87,16 @@ class Guided : public ::testing::Test {
     return i;
   }
   void run_for(double seconds) { queue_.run_until(queue_.now() + from_seconds(seconds)); }
+  // Placed, and granted a move east that holds the cells `onward` beyond it.
+  GuidedVehicle& granted_drive(bool drive_through, std::vector<Direction> onward, bool detour = false) {
+    GuidedVehicleParams p;
+    p.drive_through = drive_through;
+    GuidedVehicle& v = placed(p);
+    Instruction i = move(1, Direction::East, 1, detour);
+    i.onward = std::move(onward);
+    link_.tell(i);
+    return v;
+  }
 
   EventQueue queue_;
   FakeWorld world_;
@@ -281,12 +291,7 @@ TEST_F(Guided, ASearchWithNoBayAndNoWayOnIsGivenUp) {
 // The vehicle commits to it at once, and at each cell it passes it says only that
 // it is there and carries on; at the last it asks again, under the same chain.
 TEST_F(Guided, DrivesThroughTheCellsAGrantHoldsAndAsksAgainOnlyAtTheLast) {
-  GuidedVehicleParams p;
-  p.drive_through = true;
-  GuidedVehicle& v = placed(p);
-  Instruction i = move(1, Direction::East, 1);
-  i.onward = {Direction::East, Direction::South};
-  link_.tell(i);
+  GuidedVehicle& v = granted_drive(true, {Direction::East, Direction::South});
   ASSERT_EQ(world_.through.size(), 1U);
   EXPECT_EQ(world_.through.front(), (std::vector<Direction>{Direction::East, Direction::South}));
   for (const Direction next : {Direction::East, Direction::South}) {
@@ -308,13 +313,8 @@ TEST_F(Guided, DrivesThroughTheCellsAGrantHoldsAndAsksAgainOnlyAtTheLast) {
 // A world slower than its longest move: a cell of the drive reached after its
 // deadline may have lapsed, so the vehicle goes no further and asks again.
 TEST_F(Guided, DrivingThroughItStopsWhereTheNextCellsDeadlineHasGone) {
-  GuidedVehicleParams p;
-  p.drive_through = true;
-  GuidedVehicle& v = placed(p);
-  Instruction i = move(1, Direction::East, 1);
-  i.onward = {Direction::East, Direction::East};
-  link_.tell(i);
-  run_for(to_seconds(p.timing.use_deadline(2)) + 0.1);  // past the second cell's deadline
+  GuidedVehicle& v = granted_drive(true, {Direction::East, Direction::East});
+  run_for(to_seconds(GuidedVehicleParams{}.timing.use_deadline(2)) + 0.1);  // past the second cell's deadline
   v.arrived();
   EXPECT_EQ(world_.moves.size(), 1U);
   EXPECT_EQ(v.phase(), GuidedVehicle::Phase::Resting);
@@ -324,10 +324,7 @@ TEST_F(Guided, DrivingThroughItStopsWhereTheNextCellsDeadlineHasGone) {
 }
 
 TEST_F(Guided, WithoutDriveThroughItStopsAtEveryCellAsTheGrantSays) {
-  GuidedVehicle& v = placed();
-  Instruction i = move(1, Direction::East, 1);
-  i.onward = {Direction::East};
-  link_.tell(i);
+  GuidedVehicle& v = granted_drive(false, {Direction::East});
   EXPECT_TRUE(world_.through.empty());
   v.arrived();
   EXPECT_EQ(v.phase(), GuidedVehicle::Phase::Resting);
@@ -337,12 +334,7 @@ TEST_F(Guided, WithoutDriveThroughItStopsAtEveryCellAsTheGrantSays) {
 
 // A detour is a step aside, never a drive: the vehicle stops there to let the other pass.
 TEST_F(Guided, ADetourIsNeverDrivenThrough) {
-  GuidedVehicleParams p;
-  p.drive_through = true;
-  placed(p);
-  Instruction i = move(1, Direction::East, 1, true);
-  i.onward = {Direction::East};
-  link_.tell(i);
+  granted_drive(true, {Direction::East}, true);
   EXPECT_TRUE(world_.through.empty());
 }
 

@@ -226,6 +226,11 @@ struct ReservationParams {
   // it passes that it is there). Off: the paper's stop at every cell. Scenarios
   // with `reservation: multi` have it on unless they say `drive_through: false`.
   bool drive_through = false;
+  // The horizon, and with it drive_through's default: on for multi-step.
+  void set_horizon(int h) {
+    horizon = h;
+    drive_through = h > 1;
+  }
   // Test only: grant every request, as a broken protocol would (the safety monitor
   // must then catch the collisions).
   bool grant_always = false;

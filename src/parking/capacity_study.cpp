@@ -267,8 +267,7 @@ Scenario capacity_scenario(const StudyLot& lot, const CapacityRunSpec& t, const 
   s.backend_given = true;
   s.duration_s = p.hours * 3600.0 + p.drain_s;
   ReservationParams& rp = s.network.reservation;
-  rp.horizon = t.method == CapacityMethod::AfadaMulti ? 4 : 1;
-  rp.drive_through = rp.horizon > 1;
+  rp.set_horizon(t.method == CapacityMethod::AfadaMulti ? 4 : 1);
   rp.tie_break = p.rule == "inherit"  ? ReservationParams::TieBreak::Inherit
                  : p.rule == "random" ? ReservationParams::TieBreak::Random
                                       : ReservationParams::TieBreak::Priority;

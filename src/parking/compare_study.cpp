@@ -59,8 +59,7 @@ Scenario afada_scenario(const CompareParams& p, const GridMap& map, double end_s
   s.backend = parse_backend(p.backend, "--backend");
   s.duration_s = end_s + p.drain_s;
   ReservationParams& rp = s.network.reservation;
-  rp.horizon = multi ? 4 : 1;
-  rp.drive_through = multi;
+  rp.set_horizon(multi ? 4 : 1);
   rp.tie_break = tie_break_of(p.rule);
   rp.book_bays = rp.tie_break == ReservationParams::TieBreak::Inherit;
   const Scenario::Parking parking = afada_parking(p);

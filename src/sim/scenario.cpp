@@ -44,14 +44,13 @@ void read_protocol(const YamlReader& r, const YAML::Node& n, Scenario& s) {
                 "reply_timeout_s", "release_fallback_s", "inherit_s", "book_bays", "booking_lease_s", "bay_release_wait_s",
                 "ask_timeout_s", "retry_wait_s", "drive_through"});
   ReservationParams& rp = s.network.reservation;
-  if (const YAML::Node m = n["reservation"]) {
-    const int style = r.choice<int>(m, "reservation", {{"single", 1}, {"multi", 4}});
-    rp.horizon = style;
-  }
+  int horizon = rp.horizon;
+  if (const YAML::Node m = n["reservation"]) horizon = r.choice<int>(m, "reservation", {{"single", 1}, {"multi", 4}});
   if (const YAML::Node h = n["horizon"]) {
-    if (rp.horizon == 1 && n["reservation"]) r.fail(h, "horizon: only for 'reservation: multi'");
-    r.integer_into(n, "horizon", rp.horizon, 2, 64);
+    if (horizon == 1 && n["reservation"]) r.fail(h, "horizon: only for 'reservation: multi'");
+    r.integer_into(n, "horizon", horizon, 2, 64);
   }
+  rp.set_horizon(horizon);  // multi-step drives through what it holds, unless told not to (below)
   r.number_into(n, "random_choice", rp.random_choice, 0.0, 1.0);
   if (const YAML::Node t = n["tie_break"]) {
     rp.tie_break = r.choice<ReservationParams::TieBreak>(
@@ -61,7 +60,6 @@ void read_protocol(const YamlReader& r, const YAML::Node& n, Scenario& s) {
          {"inherit", ReservationParams::TieBreak::Inherit}});
   }
   if (const YAML::Node p = n["push"]) rp.push = r.boolean(p, "push");
-  rp.drive_through = rp.horizon > 1;  // multi-step drives through what it holds, unless told not to
   if (const YAML::Node d = n["drive_through"]) {
     rp.drive_through = r.boolean(d, "drive_through");
     s.drive_through_line = d.Mark().line + 1;

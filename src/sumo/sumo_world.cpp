@@ -109,12 +109,10 @@ bool SumoWorld::try_command(VehicleId v, Car& c) {
     if (now <= *c.stopped_since + 1e-9) return false;  // stopped this very step: held one step
     // Parked off the aisle's lanes in a bay (a move off the floor, which SUMO
     // refuses below, has no cell to look at).
-    const Position last = c.through.empty() ? *c.to : c.through.back();
-    const bool bay = cells_.map().has_cell(last) && cells_.map().at(last).kind == CellKind::Bay;
-    std::vector<std::string> drive{next};
-    for (std::size_t k = 0; k < c.through.size(); ++k) {
-      drive.push_back(edge_id(k == 0 ? *c.to : c.through[k - 1], c.through[k]));
-    }
+    const std::vector<Position> cells = drive_cells(c);
+    const bool bay = cells_.map().has_cell(cells.back()) && cells_.map().at(cells.back()).kind == CellKind::Bay;
+    std::vector<std::string> drive;
+    for (std::size_t k = 1; k < cells.size(); ++k) drive.push_back(edge_id(cells[k - 1], cells[k]));
     send_move(v, c, drive, bay, now);
   } catch (const std::exception& e) {
     note_error(fmt::format("{} cannot move {} -> {}: {}", id, to_string(c.at), to_string(*c.to), e.what()));
@@ -158,6 +156,14 @@ void SumoWorld::send_move(VehicleId v, Car& c, const std::vector<std::string>& d
   if (drive.size() > 1) driving_through_.push_back(v.value);
 }
 
+// The cells of the move `c` is about to start: where it stands, the cell it moves
+// to, and those it drives through after it.
+std::vector<Position> SumoWorld::drive_cells(const Car& c) {
+  std::vector<Position> cells{c.at, *c.to};
+  cells.insert(cells.end(), c.through.begin(), c.through.end());
+  return cells;
+}
+
 // Whether the route `c` has goes on along `drive` from where it stands.
 bool SumoWorld::follows_route(const Car& c, const std::vector<std::string>& drive) const {
   if (!c.route || c.on + drive.size() >= c.route->edges.size()) return false;
@@ -174,8 +180,9 @@ const SumoWorld::MoveRoute& SumoWorld::move_route(const Car& c, const std::vecto
   if (const auto known = move_routes_.find(key); known != move_routes_.end()) return known->second;
   MoveRoute r{fmt::format("m{}", move_routes_.size()), {c.edge}};
   r.edges.insert(r.edges.end(), drive.begin(), drive.end());
-  const Position last = c.through.empty() ? *c.to : c.through.back();
-  const Position before = c.through.size() < 2 ? (c.through.empty() ? c.at : *c.to) : c.through[c.through.size() - 2];
+  const std::vector<Position> cells = drive_cells(c);
+  const Position last = cells.back();
+  const Position before = cells[cells.size() - 2];
   const int dx = last.x - before.x, dy = last.y - before.y;
   const std::size_t most = r.edges.size() + kStraightOn;
   for (Position p = last; !bay && r.edges.size() < most;) {
@@ -339,8 +346,8 @@ void SumoWorld::note_passes() {
 }
 
 // Whether `c`, driving through, has left the edge into the cell it is entering:
-// SUMO has it on a later edge of its route, or inside the junction of a cell of
-// its drive.
+// SUMO has it on a later edge of its route (afada's networks have no internal
+// lanes, sumo_files/sumo_network.hpp, so a car is always on one of its edges).
 bool SumoWorld::passed(const std::string& id, const Car& c) {
   std::string road;
   try {
@@ -350,11 +357,6 @@ bool SumoWorld::passed(const std::string& id, const Car& c) {
     return false;
   }
   if (road == c.edge) return false;
-  if (!road.empty() && road.front() == ':') {  // an internal lane, ":<junction>_<index>"
-    const std::string junction = road.substr(1, road.rfind('_') - 1);
-    if (junction == junction_id(*c.to)) return true;
-    return std::any_of(c.through.begin(), c.through.end(), [&](Position p) { return junction == junction_id(p); });
-  }
   return c.route && std::find(c.route->edges.begin() + static_cast<std::ptrdiff_t>(c.on + 1), c.route->edges.end(),
                               road) != c.route->edges.end();
 }

@@ -115,6 +115,7 @@ class SumoWorld final : public World {
   bool try_command(VehicleId v, Car& c);
   void send_move(VehicleId v, Car& c, const std::vector<std::string>& drive, bool bay, double now);
   const MoveRoute& move_route(const Car& c, const std::vector<std::string>& drive, bool bay);
+  static std::vector<Position> drive_cells(const Car& c);
   bool follows_route(const Car& c, const std::vector<std::string>& drive) const;
   void note_passes();
   bool passed(const std::string& id, const Car& c);

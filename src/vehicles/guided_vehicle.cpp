@@ -201,6 +201,18 @@ void GuidedVehicle::handle_enter(const Instruction& i) {
   ask();
 }
 
+// "I am here" (step 7) without asking anything: the cell behind is released, and
+// under the inheritance rule the cell here learns the vehicle's rank.
+void GuidedVehicle::notice_here() {
+  VehicleAsk notice;
+  notice.vehicle = id_;
+  notice.seq = seq_;
+  notice.chain = chain_;
+  notice.notice_only = true;
+  if (params_.ranked) notice.priority = rank();
+  link_.send_from_vehicle(id_, notice);
+}
+
 void GuidedVehicle::arrived() {
   if (phase_ != Phase::Moving) return;
   if (!through_.empty()) {
@@ -210,13 +222,7 @@ void GuidedVehicle::arrived() {
     const Direction next = through_.front();
     through_.erase(through_.begin());
     ++through_depth_;
-    VehicleAsk notice;
-    notice.vehicle = id_;
-    notice.seq = seq_;
-    notice.chain = chain_;
-    notice.notice_only = true;
-    if (params_.ranked) notice.priority = rank();
-    link_.send_from_vehicle(id_, notice);
+    notice_here();
     if (queue_.now() > chain_asked_at_ + params_.timing.use_deadline(through_depth_)) {
       // A world slower than its longest move: the promise ahead may have lapsed.
       // A world with momentum cannot stop here (SumoWorld reports it as an error).
@@ -237,11 +243,7 @@ void GuidedVehicle::arrived() {
     // vehicle it made way for time to pass before asking.
     detour_ = false;
     chain_ = 0;
-    VehicleAsk notice;
-    notice.vehicle = id_;
-    notice.seq = seq_;
-    notice.notice_only = true;
-    link_.send_from_vehicle(id_, notice);
+    notice_here();
     retry_later(true);
     return;
   }

@@ -118,6 +118,7 @@ class GuidedVehicle final : public VehicleEndpoint, private EventHandler {
   // A new ask (new sequence number); `make_way`: to step aside, not towards `avoid`.
   void ask(bool make_way = false, std::optional<Direction> avoid = std::nullopt);
   void retry_later(bool stepped_aside = false);
+  void notice_here();
   void pause(double seconds);  // then asks again (a Retry timer)
   void handle_move(const Instruction& i);
   void handle_enter(const Instruction& i);
